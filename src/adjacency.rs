@@ -1,0 +1,472 @@
+//! Half-edge adjacency on welded vertices, with edge fans for non-manifold
+//! edges.
+//!
+//! Layout follows the usual triangle half-edge scheme (as in parry's
+//! `TopoMesh` and OpenMesh): half-edge `h = 3·f + i` runs from corner `i` of
+//! face `f` to corner `(i + 1) % 3`, so `next`, `prev` and `face` are
+//! arithmetic and need no storage. Every undirected edge `{u, v}` (`u < v`)
+//! owns a *fan*: the list of half-edges of non-degenerate faces that run
+//! along it, in either direction. A manifold edge has a fan of two and its
+//! half-edges are each other's `twin`; a boundary edge has a fan of one; a
+//! non-manifold edge has three or more. `twin` is [`NO_TWIN`] for anything
+//! but an edge with exactly two faces, so code that walks twins never crosses
+//! a non-manifold edge by accident, while the silhouette stage reads fans and
+//! handles every edge with one rule.
+//!
+//! Construction is a counting sort of half-edges by their smaller endpoint
+//! followed by a small sort of each bucket by the larger endpoint: linear
+//! time, no hashing, and edge ids come out in `(u, v)` order, so the result
+//! is deterministic.
+//!
+//! Degenerate faces (a repeated welded vertex, or exactly zero area by the
+//! exact test in [`crate::predicates::is_zero_area`]) are excluded: their
+//! half-edges have no edge and no twin.
+
+use crate::predicates::is_zero_area;
+use crate::weld::{weld_exact, Weld};
+use crate::Mesh;
+
+/// Sentinel for "no such half-edge / edge": a boundary or non-manifold
+/// half-edge's twin, or the edge of a degenerate face's half-edge.
+pub const NO_TWIN: u32 = u32::MAX;
+
+/// Sentinel edge id for half-edges of degenerate faces.
+pub const NO_EDGE: u32 = u32::MAX;
+
+/// Half-edge adjacency of a mesh after exact welding.
+///
+/// ```
+/// use shadow_volume::{Adjacency, Mesh};
+/// // two triangles sharing the diagonal of a unit square
+/// let mesh = Mesh::from_slices(
+///     &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+///     &[0, 1, 2, 0, 2, 3],
+/// )?;
+/// let adj = Adjacency::new(&mesh);
+/// assert_eq!(adj.edge_count(), 5);
+/// let diagonal = adj.find_edge(0, 2).unwrap();
+/// assert_eq!(adj.edge_fan(diagonal).len(), 2);
+/// # Ok::<(), shadow_volume::MeshError>(())
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct Adjacency {
+    weld: Weld,
+    triangles: Vec<[u32; 3]>,
+    degenerate: Vec<bool>,
+    degenerate_count: usize,
+    twin: Vec<u32>,
+    edge_of: Vec<u32>,
+    edges: Vec<[u32; 2]>,
+    fan_offsets: Vec<u32>,
+    fan: Vec<u32>,
+}
+
+impl Adjacency {
+    /// Welds the mesh exactly and builds its adjacency.
+    ///
+    /// ```
+    /// use shadow_volume::{Adjacency, Mesh};
+    /// let adj = Adjacency::new(&Mesh::default());
+    /// assert_eq!(adj.face_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn new(mesh: &Mesh) -> Self {
+        Self::with_weld(mesh, weld_exact(mesh.positions()))
+    }
+
+    /// Builds adjacency using a weld computed by the caller (for example a
+    /// [`crate::weld::weld_within`] tolerance weld).
+    ///
+    /// The weld must have been computed from `mesh.positions()`; indices it
+    /// does not cover make their faces degenerate.
+    ///
+    /// ```
+    /// use shadow_volume::{weld::weld_within, Adjacency, Mesh};
+    /// let mesh = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [1e-6, 0.0, 0.0]], &[0, 1, 2])?;
+    /// let adj = Adjacency::with_weld(&mesh, weld_within(mesh.positions(), 1e-3).unwrap());
+    /// assert_eq!(adj.degenerate_count(), 1);
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    #[must_use]
+    pub fn with_weld(mesh: &Mesh, weld: Weld) -> Self {
+        let triangles = weld.apply(mesh.triangles());
+        let nv = weld.positions.len();
+        let nf = triangles.len();
+        let pos = &weld.positions;
+        let mut degenerate = vec![false; nf];
+        let mut degenerate_count = 0;
+        for (f, t) in triangles.iter().enumerate() {
+            let bad = t.iter().any(|&i| i as usize >= nv)
+                || t[0] == t[1]
+                || t[1] == t[2]
+                || t[2] == t[0]
+                || is_zero_area(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
+            if bad {
+                degenerate[f] = true;
+                degenerate_count += 1;
+            }
+        }
+
+        // Counting sort of half-edges by their smaller endpoint.
+        let mut offsets = vec![0u32; nv + 1];
+        for (f, t) in triangles.iter().enumerate() {
+            if !degenerate[f] {
+                for i in 0..3 {
+                    let lo = t[i].min(t[(i + 1) % 3]);
+                    offsets[lo as usize + 1] += 1;
+                }
+            }
+        }
+        for v in 0..nv {
+            offsets[v + 1] += offsets[v];
+        }
+        let nh = offsets[nv] as usize;
+        let mut cursor = offsets.clone();
+        // key = (larger endpoint << 32) | half-edge id
+        let mut bucket = vec![0u64; nh];
+        for (f, t) in triangles.iter().enumerate() {
+            if !degenerate[f] {
+                for i in 0..3 {
+                    let (a, b) = (t[i], t[(i + 1) % 3]);
+                    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+                    let slot = &mut cursor[lo as usize];
+                    bucket[*slot as usize] = ((hi as u64) << 32) | (3 * f + i) as u64;
+                    *slot += 1;
+                }
+            }
+        }
+        drop(cursor);
+
+        let mut twin = vec![NO_TWIN; 3 * nf];
+        let mut edge_of = vec![NO_EDGE; 3 * nf];
+        let mut edges = Vec::with_capacity(nh / 2 + 1);
+        let mut fan_offsets = Vec::with_capacity(nh / 2 + 2);
+        fan_offsets.push(0u32);
+        let mut fan = Vec::with_capacity(nh);
+        for lo in 0..nv {
+            let (s, e) = (offsets[lo] as usize, offsets[lo + 1] as usize);
+            let b = &mut bucket[s..e];
+            if b.len() <= 16 {
+                insertion_sort(b);
+            } else {
+                b.sort_unstable();
+            }
+            let mut k = 0;
+            while k < b.len() {
+                let hi = (b[k] >> 32) as u32;
+                let mut j = k + 1;
+                while j < b.len() && (b[j] >> 32) as u32 == hi {
+                    j += 1;
+                }
+                let id = edges.len() as u32;
+                edges.push([lo as u32, hi]);
+                for &key in &b[k..j] {
+                    let h = key as u32;
+                    edge_of[h as usize] = id;
+                    fan.push(h);
+                }
+                if j - k == 2 {
+                    let (h0, h1) = (b[k] as u32, b[k + 1] as u32);
+                    twin[h0 as usize] = h1;
+                    twin[h1 as usize] = h0;
+                }
+                fan_offsets.push(fan.len() as u32);
+                k = j;
+            }
+        }
+        Self {
+            weld,
+            triangles,
+            degenerate,
+            degenerate_count,
+            twin,
+            edge_of,
+            edges,
+            fan_offsets,
+            fan,
+        }
+    }
+
+    /// The weld the adjacency was built on (remap table and welded positions).
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// let adj = Adjacency::new(&Mesh::default());
+    /// assert!(adj.weld().remap.is_empty());
+    /// ```
+    #[must_use]
+    pub fn weld(&self) -> &Weld {
+        &self.weld
+    }
+
+    /// Welded vertex positions.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// assert!(Adjacency::new(&Mesh::default()).positions().is_empty());
+    /// ```
+    #[must_use]
+    pub fn positions(&self) -> &[glam::Vec3] {
+        &self.weld.positions
+    }
+
+    /// Triangles in welded ids, degenerate ones included, in input order.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// assert!(Adjacency::new(&Mesh::default()).triangles().is_empty());
+    /// ```
+    #[must_use]
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// Number of welded vertices (referenced or not).
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// assert_eq!(Adjacency::new(&Mesh::default()).vertex_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn vertex_count(&self) -> usize {
+        self.weld.positions.len()
+    }
+
+    /// Number of faces, degenerate ones included.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// assert_eq!(Adjacency::new(&Mesh::default()).face_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn face_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Whether face `f` is degenerate (repeated welded vertex or zero area).
+    /// Out-of-range faces read as degenerate.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// assert!(Adjacency::new(&Mesh::default()).is_degenerate(0));
+    /// ```
+    #[must_use]
+    pub fn is_degenerate(&self, f: usize) -> bool {
+        self.degenerate.get(f).copied().unwrap_or(true)
+    }
+
+    /// Per-face degenerate flags.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// assert!(Adjacency::new(&Mesh::default()).degenerate_flags().is_empty());
+    /// ```
+    #[must_use]
+    pub fn degenerate_flags(&self) -> &[bool] {
+        &self.degenerate
+    }
+
+    /// Number of degenerate faces.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// assert_eq!(Adjacency::new(&Mesh::default()).degenerate_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn degenerate_count(&self) -> usize {
+        self.degenerate_count
+    }
+
+    /// Number of undirected edges of non-degenerate faces.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// assert_eq!(Adjacency::new(&Mesh::default()).edge_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn edge_count(&self) -> usize {
+        self.edges.len()
+    }
+
+    /// Edge endpoints `[u, v]` with `u < v`, indexed by edge id, sorted.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// let m = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[2, 1, 0])?;
+    /// assert_eq!(Adjacency::new(&m).edges(), &[[0, 1], [0, 2], [1, 2]]);
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    #[must_use]
+    pub fn edges(&self) -> &[[u32; 2]] {
+        &self.edges
+    }
+
+    /// Half-edges running along edge `e` (either direction), in increasing
+    /// half-edge order. Empty for an out-of-range edge.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// let m = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
+    /// let adj = Adjacency::new(&m);
+    /// assert_eq!(adj.edge_fan(0), &[0]);
+    /// assert!(adj.edge_fan(99).is_empty());
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    #[must_use]
+    pub fn edge_fan(&self, e: usize) -> &[u32] {
+        match (self.fan_offsets.get(e), self.fan_offsets.get(e + 1)) {
+            (Some(&s), Some(&t)) => &self.fan[s as usize..t as usize],
+            _ => &[],
+        }
+    }
+
+    /// CSR offsets into [`Adjacency::fan`]: edge `e`'s fan is
+    /// `fan()[fan_offsets()[e]..fan_offsets()[e + 1]]`.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// assert_eq!(Adjacency::new(&Mesh::default()).fan_offsets(), &[0]);
+    /// ```
+    #[must_use]
+    pub fn fan_offsets(&self) -> &[u32] {
+        if self.fan_offsets.is_empty() {
+            &[0]
+        } else {
+            &self.fan_offsets
+        }
+    }
+
+    /// All fans concatenated (see [`Adjacency::fan_offsets`]).
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// assert!(Adjacency::new(&Mesh::default()).fan().is_empty());
+    /// ```
+    #[must_use]
+    pub fn fan(&self) -> &[u32] {
+        &self.fan
+    }
+
+    /// The edge with endpoints `a` and `b` (either order), if any.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// let m = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
+    /// let adj = Adjacency::new(&m);
+    /// assert_eq!(adj.find_edge(2, 1), Some(2));
+    /// assert_eq!(adj.find_edge(0, 0), None);
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    #[must_use]
+    pub fn find_edge(&self, a: u32, b: u32) -> Option<usize> {
+        let key = [a.min(b), a.max(b)];
+        self.edges.binary_search(&key).ok()
+    }
+
+    /// The twin of half-edge `h`: the other half-edge of a two-face edge,
+    /// or [`NO_TWIN`] on a boundary, non-manifold or degenerate edge.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh, adjacency::NO_TWIN};
+    /// let m = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
+    /// assert_eq!(Adjacency::new(&m).twin(0), NO_TWIN);
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    #[must_use]
+    pub fn twin(&self, h: u32) -> u32 {
+        self.twin.get(h as usize).copied().unwrap_or(NO_TWIN)
+    }
+
+    /// The undirected edge of half-edge `h`, or [`NO_EDGE`].
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// let m = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
+    /// assert_eq!(Adjacency::new(&m).edge(1), 2); // 1 -> 2
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    #[must_use]
+    pub fn edge(&self, h: u32) -> u32 {
+        self.edge_of.get(h as usize).copied().unwrap_or(NO_EDGE)
+    }
+
+    /// Per-half-edge edge ids (see [`Adjacency::edge`]).
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// assert!(Adjacency::new(&Mesh::default()).half_edge_edges().is_empty());
+    /// ```
+    #[must_use]
+    pub fn half_edge_edges(&self) -> &[u32] {
+        &self.edge_of
+    }
+
+    /// The next half-edge around the same face.
+    ///
+    /// ```
+    /// # use shadow_volume::Adjacency;
+    /// assert_eq!(Adjacency::next(5), 3);
+    /// ```
+    #[must_use]
+    pub fn next(h: u32) -> u32 {
+        if h % 3 == 2 {
+            h - 2
+        } else {
+            h + 1
+        }
+    }
+
+    /// The previous half-edge around the same face.
+    ///
+    /// ```
+    /// # use shadow_volume::Adjacency;
+    /// assert_eq!(Adjacency::prev(3), 5);
+    /// ```
+    #[must_use]
+    pub fn prev(h: u32) -> u32 {
+        if h % 3 == 0 {
+            h + 2
+        } else {
+            h - 1
+        }
+    }
+
+    /// The face of half-edge `h`.
+    ///
+    /// ```
+    /// # use shadow_volume::Adjacency;
+    /// assert_eq!(Adjacency::face(7), 2);
+    /// ```
+    #[must_use]
+    pub fn face(h: u32) -> u32 {
+        h / 3
+    }
+
+    /// Origin and target welded vertex of half-edge `h`
+    /// (`None` if out of range).
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// let m = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
+    /// assert_eq!(Adjacency::new(&m).endpoints(2), Some((2, 0)));
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    #[must_use]
+    pub fn endpoints(&self, h: u32) -> Option<(u32, u32)> {
+        let t = self.triangles.get(h as usize / 3)?;
+        let i = h as usize % 3;
+        Some((t[i], t[(i + 1) % 3]))
+    }
+}
+
+fn insertion_sort(v: &mut [u64]) {
+    for i in 1..v.len() {
+        let x = v[i];
+        let mut j = i;
+        while j > 0 && v[j - 1] > x {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+    }
+}

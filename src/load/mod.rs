@@ -1,0 +1,1 @@
+//! Mesh loaders (placeholder, being written).

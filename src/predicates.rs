@@ -1,0 +1,243 @@
+//! Exact geometric predicates on `f32` inputs.
+//!
+//! Follows Shewchuk, "Adaptive Precision Floating-Point Arithmetic and Fast
+//! Robust Geometric Predicates" (1997): a floating-point filter with a proven
+//! error bound decides the sign when it can, and exact expansion arithmetic
+//! (Knuth's two-sum, Dekker's two-product, Shewchuk's grow-expansion with
+//! zero elimination) decides the rest.
+//!
+//! The exact stage works on the polynomial expanded in the original `f32`
+//! coordinates. A product of two `f32` values is exact in `f64`, a product
+//! of three is exact as a two-term expansion, and `f32`'s exponent range is
+//! small enough that nothing here overflows or underflows in `f64`, so the
+//! result is the true sign for every finite `f32` input.
+
+use glam::{Vec3, Vec4};
+
+/// Unit round-off of `f64`.
+pub(crate) const EPS: f64 = f64::EPSILON * 0.5;
+
+#[inline]
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let x = a + b;
+    let bv = x - a;
+    let av = x - bv;
+    (x, (a - av) + (b - bv))
+}
+
+#[inline]
+fn split(a: f64) -> (f64, f64) {
+    // 2^27 + 1
+    let c = 134_217_729.0 * a;
+    let hi = c - (c - a);
+    (hi, a - hi)
+}
+
+/// `a * b` as an exact two-term expansion `(product, error)`.
+#[inline]
+fn two_product(a: f64, b: f64) -> (f64, f64) {
+    let x = a * b;
+    let (ah, al) = split(a);
+    let (bh, bl) = split(b);
+    let err = x - ah * bh - al * bh - ah * bl;
+    (x, al * bl - err)
+}
+
+/// Sign (-1, 0, 1) of the exact sum of `terms`.
+///
+/// Builds a non-overlapping expansion with Shewchuk's grow-expansion (zero
+/// elimination); its largest component carries the sign.
+pub(crate) fn exact_sum_sign(terms: &[f64]) -> i32 {
+    let mut e = [0.0f64; 64];
+    let mut len = 0usize;
+    for &b in terms {
+        let mut q = b;
+        let mut out = 0usize;
+        for i in 0..len {
+            let (s, h) = two_sum(q, e[i]);
+            q = s;
+            if h != 0.0 {
+                e[out] = h;
+                out += 1;
+            }
+        }
+        if q != 0.0 && out < e.len() {
+            e[out] = q;
+            out += 1;
+        }
+        len = out;
+    }
+    if len == 0 {
+        0
+    } else if e[len - 1] > 0.0 {
+        1
+    } else {
+        -1
+    }
+}
+
+/// Pushes the exact value of `x * y * z` (f32 inputs) as two terms.
+#[inline]
+fn push_triple(terms: &mut [f64; 64], n: &mut usize, x: f32, y: f32, z: f32, sign: f64) {
+    let xy = x as f64 * y as f64; // exact: 48 significant bits
+    let (p, e) = two_product(xy, z as f64);
+    terms[*n] = sign * p;
+    terms[*n + 1] = sign * e;
+    *n += 2;
+}
+
+/// The six exact terms of `(a × b + b × c + c × a)[k]`, which equals
+/// `((b − a) × (c − a))[k]`, the face normal's `k`-th component.
+#[inline]
+fn normal_terms(a: Vec3, b: Vec3, c: Vec3, k: usize) -> [(f32, f32, f32, f32); 3] {
+    let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+    // (p × q)[k] = p[i] q[j] − p[j] q[i]
+    [
+        (a[i], b[j], a[j], b[i]),
+        (b[i], c[j], b[j], c[i]),
+        (c[i], a[j], c[j], a[i]),
+    ]
+}
+
+/// True when the triangle `(a, b, c)` has exactly zero area: the three
+/// points are collinear (or coincide) in exact arithmetic on the `f32`
+/// inputs.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::predicates::is_zero_area;
+/// assert!(is_zero_area(Vec3::ZERO, Vec3::X, Vec3::new(2.0, 0.0, 0.0)));
+/// assert!(!is_zero_area(Vec3::ZERO, Vec3::X, Vec3::new(2.0, 1e-30, 0.0)));
+/// ```
+#[must_use]
+pub fn is_zero_area(a: Vec3, b: Vec3, c: Vec3) -> bool {
+    for k in 0..3 {
+        let pairs = normal_terms(a, b, c, k);
+        let mut t = [0.0f64; 6];
+        let mut sum = 0.0;
+        let mut abs = 0.0;
+        for (n, &(p, q, r, s)) in pairs.iter().enumerate() {
+            // products of two f32 are exact in f64
+            t[2 * n] = p as f64 * q as f64;
+            t[2 * n + 1] = -(r as f64 * s as f64);
+            sum += t[2 * n] + t[2 * n + 1];
+            abs += t[2 * n].abs() + t[2 * n + 1].abs();
+        }
+        // Six exact terms summed with rounding: |error| <= 5 eps * abs.
+        if sum.abs() > 8.0 * EPS * abs {
+            return false;
+        }
+        if exact_sum_sign(&t) != 0 {
+            return false;
+        }
+    }
+    true
+}
+
+/// Sign (-1, 0, 1) of `det(b − a, c − a, l − w·a)` for a homogeneous light
+/// `(l, w)` with `w` equal to 0 or 1, evaluated exactly.
+///
+/// Positive means the light is on the front (counter-clockwise) side of the
+/// face's plane. Lights with other `w` must be normalised first; any other
+/// `w` gives 0.
+///
+/// ```
+/// use glam::{Vec3, Vec4};
+/// use shadow_volume::predicates::orient_light_exact;
+/// let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
+/// assert_eq!(orient_light_exact(a, b, c, Vec4::new(0.0, 0.0, 5.0, 1.0)), 1);
+/// assert_eq!(orient_light_exact(a, b, c, Vec4::new(0.0, 0.0, -1.0, 0.0)), -1);
+/// assert_eq!(orient_light_exact(a, b, c, Vec4::new(3.0, 7.0, 0.0, 1.0)), 0);
+/// ```
+#[must_use]
+pub fn orient_light_exact(a: Vec3, b: Vec3, c: Vec3, light: Vec4) -> i32 {
+    if light.w != 0.0 && light.w != 1.0 {
+        return 0;
+    }
+    // det(b−a, c−a, l − w a) = l · (a×b + b×c + c×a) − w · det(a, b, c)
+    let l = light.truncate();
+    let mut terms = [0.0f64; 64];
+    let mut n = 0usize;
+    for k in 0..3 {
+        for &(p, q, r, s) in &normal_terms(a, b, c, k) {
+            push_triple(&mut terms, &mut n, l[k], p, q, 1.0);
+            push_triple(&mut terms, &mut n, l[k], r, s, -1.0);
+        }
+    }
+    if light.w == 1.0 {
+        // det(a, b, c) = a · (b × c)
+        for k in 0..3 {
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            push_triple(&mut terms, &mut n, a[k], b[i], c[j], -1.0);
+            push_triple(&mut terms, &mut n, a[k], b[j], c[i], 1.0);
+        }
+    }
+    exact_sum_sign(&terms[..n])
+}
+
+/// Sign of `det(b − a, c − a, l − w·a)` with Shewchuk's orient3d filter
+/// (error bound `(7 + 56ε)ε · permanent`) and the exact fallback.
+///
+/// ```
+/// use glam::{Vec3, Vec4};
+/// use shadow_volume::predicates::orient_light;
+/// let l = Vec4::new(0.25, 0.25, 1e-30, 1.0);
+/// assert_eq!(orient_light(Vec3::ZERO, Vec3::X, Vec3::Y, l), 1);
+/// ```
+#[must_use]
+#[inline]
+pub fn orient_light(a: Vec3, b: Vec3, c: Vec3, light: Vec4) -> i32 {
+    let ad = a.as_dvec3();
+    let e1 = b.as_dvec3() - ad;
+    let e2 = c.as_dvec3() - ad;
+    let v = light.truncate().as_dvec3() - light.w as f64 * ad;
+    let m0 = e1.y * e2.z - e1.z * e2.y;
+    let m1 = e1.z * e2.x - e1.x * e2.z;
+    let m2 = e1.x * e2.y - e1.y * e2.x;
+    let det = v.x * m0 + v.y * m1 + v.z * m2;
+    let perm = v.x.abs() * ((e1.y * e2.z).abs() + (e1.z * e2.y).abs())
+        + v.y.abs() * ((e1.z * e2.x).abs() + (e1.x * e2.z).abs())
+        + v.z.abs() * ((e1.x * e2.y).abs() + (e1.y * e2.x).abs());
+    let bound = (7.0 + 56.0 * EPS) * EPS * perm;
+    if det > bound {
+        1
+    } else if -det > bound {
+        -1
+    } else {
+        orient_light_exact(a, b, c, light)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exact_sum_sees_tiny_residue() {
+        assert_eq!(exact_sum_sign(&[1e300, 1.0, -1e300]), 1);
+        assert_eq!(exact_sum_sign(&[1.0, -1.0]), 0);
+        assert_eq!(exact_sum_sign(&[]), 0);
+        assert_eq!(exact_sum_sign(&[1e-300, -1e300, 1e300, -2e-300]), -1);
+    }
+
+    #[test]
+    fn two_product_is_exact() {
+        let a = 1.0 + f64::EPSILON;
+        let (p, e) = two_product(a, a);
+        // (1+u)^2 = 1 + 2u + u^2
+        assert_eq!(p, 1.0 + 2.0 * f64::EPSILON);
+        assert_eq!(e, f64::EPSILON * f64::EPSILON);
+    }
+
+    #[test]
+    fn light_nearly_in_plane_far_from_origin() {
+        let a = Vec3::new(1e6, 1e6, 1.0);
+        let b = Vec3::new(1e6 + 1.0, 1e6, 1.0);
+        let c = Vec3::new(1e6, 1e6 + 1.0, 1.0);
+        let above = Vec4::new(1e6 + 0.5, 1e6 + 0.5, 1.0 + 1e-7, 1.0);
+        let on = Vec4::new(1e6 + 0.5, 1e6 + 0.5, 1.0, 1.0);
+        assert_eq!(orient_light(a, b, c, above), 1);
+        assert_eq!(orient_light(a, b, c, on), 0);
+        assert_eq!(orient_light_exact(a, b, c, above), 1);
+    }
+}

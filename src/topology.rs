@@ -1,0 +1,258 @@
+//! The topology report: counts that tell whether a mesh is a closed,
+//! consistently oriented 2-manifold — the precondition of the cheap
+//! (closed) shadow-volume scheme — and if not, what is wrong.
+//!
+//! Definitions follow libigl's `is_edge_manifold` / `is_vertex_manifold`
+//! and CGAL's `is_closed`, made exact below.
+
+use crate::weld::UnionFind;
+use crate::{Adjacency, Mesh};
+
+/// Topology of a mesh after exact welding.
+///
+/// Degenerate faces (a repeated welded vertex, or exactly zero area) are
+/// excluded from every count except `faces` and `degenerate_faces`.
+///
+/// - `vertices`: welded vertices referenced by a non-degenerate face.
+/// - `faces`: all triangles after triangulation, degenerate ones included.
+/// - `degenerate_faces`: faces with a repeated welded vertex or zero area.
+/// - `edges`: distinct undirected edges of non-degenerate faces.
+/// - `boundary_edges`: edges with exactly one incident face.
+/// - `nonmanifold_edges`: edges with three or more incident faces.
+/// - `orientation_conflicts`: edges with exactly two incident faces that
+///   traverse the edge in the same direction.
+/// - `boundary_loops`: connected components of the graph formed by the
+///   boundary edges (and their endpoints).
+/// - `nonmanifold_vertices`: vertices whose incident faces do not form one
+///   set connected through edges at that vertex.
+/// - `components`: sets of faces connected through shared edges (any shared
+///   edge, manifold or not).
+/// - `euler_characteristic`: `vertices − edges + (faces − degenerate_faces)`.
+/// - `closed`: `boundary_edges`, `nonmanifold_edges`,
+///   `orientation_conflicts` and `nonmanifold_vertices` are all zero.
+///
+/// ```
+/// use shadow_volume::{Mesh, TopologyReport};
+/// // a tetrahedron
+/// let tet = Mesh::from_slices(
+///     &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+///     &[0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3],
+/// )?;
+/// let r = TopologyReport::of(&tet);
+/// assert!(r.closed);
+/// assert_eq!(r.euler_characteristic, 2);
+/// # Ok::<(), shadow_volume::MeshError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub struct TopologyReport {
+    /// Welded vertices referenced by a non-degenerate face.
+    pub vertices: usize,
+    /// All triangles, degenerate ones included.
+    pub faces: usize,
+    /// Faces with a repeated welded vertex or exactly zero area.
+    pub degenerate_faces: usize,
+    /// Distinct undirected edges of non-degenerate faces.
+    pub edges: usize,
+    /// Edges with exactly one incident face.
+    pub boundary_edges: usize,
+    /// Edges with three or more incident faces.
+    pub nonmanifold_edges: usize,
+    /// Two-face edges traversed in the same direction by both faces.
+    pub orientation_conflicts: usize,
+    /// Connected components of the boundary-edge graph.
+    pub boundary_loops: usize,
+    /// Vertices whose face fan falls apart into several edge-connected sets.
+    pub nonmanifold_vertices: usize,
+    /// Edge-connected sets of faces.
+    pub components: usize,
+    /// `vertices − edges + non-degenerate faces`.
+    pub euler_characteristic: i64,
+    /// No boundary, non-manifold or conflicting edge and no non-manifold
+    /// vertex.
+    pub closed: bool,
+}
+
+impl TopologyReport {
+    /// Welds `mesh` exactly and reports its topology.
+    ///
+    /// ```
+    /// use shadow_volume::{Mesh, TopologyReport};
+    /// let r = TopologyReport::of(&Mesh::default());
+    /// assert_eq!(r.faces, 0);
+    /// assert!(r.closed); // the empty mesh has no defects
+    /// ```
+    #[must_use]
+    pub fn of(mesh: &Mesh) -> Self {
+        Self::from_adjacency(&Adjacency::new(mesh))
+    }
+
+    /// Reports the topology of already built adjacency.
+    ///
+    /// ```
+    /// use shadow_volume::{Adjacency, Mesh, TopologyReport};
+    /// let m = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
+    /// let r = TopologyReport::from_adjacency(&Adjacency::new(&m));
+    /// assert_eq!((r.boundary_edges, r.boundary_loops, r.closed), (3, 1, false));
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    #[must_use]
+    pub fn from_adjacency(adj: &Adjacency) -> Self {
+        let nv = adj.vertex_count();
+        let nf = adj.face_count();
+        let tris = adj.triangles();
+        let mut referenced = vec![false; nv];
+        for (f, t) in tris.iter().enumerate() {
+            if !adj.is_degenerate(f) {
+                for &v in t {
+                    referenced[v as usize] = true;
+                }
+            }
+        }
+        let vertices = referenced.iter().filter(|&&r| r).count();
+
+        let mut boundary_edges = 0;
+        let mut nonmanifold_edges = 0;
+        let mut orientation_conflicts = 0;
+        let mut faces_uf = UnionFind::new(nf);
+        let mut boundary_uf = UnionFind::new(nv);
+        let mut on_boundary = vec![false; nv];
+        // One set per face corner; corners of one vertex are joined through
+        // the edges at that vertex.
+        let mut corner_uf = UnionFind::new(3 * nf);
+        for (e, &[u, v]) in adj.edges().iter().enumerate() {
+            let fan = adj.edge_fan(e);
+            match fan.len() {
+                1 => {
+                    boundary_edges += 1;
+                    boundary_uf.union(u, v);
+                    on_boundary[u as usize] = true;
+                    on_boundary[v as usize] = true;
+                }
+                2 => {
+                    let same = adj.endpoints(fan[0]) == adj.endpoints(fan[1]);
+                    if same {
+                        orientation_conflicts += 1;
+                    }
+                }
+                _ => nonmanifold_edges += 1,
+            }
+            let h0 = fan[0];
+            let (c0u, c0v) = corners_of(adj, h0, u);
+            for &h in &fan[1..] {
+                faces_uf.union(Adjacency::face(h0), Adjacency::face(h));
+                let (cu, cv) = corners_of(adj, h, u);
+                corner_uf.union(c0u, cu);
+                corner_uf.union(c0v, cv);
+            }
+        }
+
+        let mut components = 0;
+        for f in 0..nf {
+            if !adj.is_degenerate(f) && faces_uf.find(f as u32) == f as u32 {
+                components += 1;
+            }
+        }
+        let mut boundary_loops = 0;
+        for v in 0..nv {
+            if on_boundary[v] && boundary_uf.find(v as u32) == v as u32 {
+                boundary_loops += 1;
+            }
+        }
+        // Count the corner sets per vertex: a set's root is one of its
+        // corners, so counting roots per vertex counts the sets.
+        let mut sets_at = vec![0u32; nv];
+        for f in 0..nf {
+            if adj.is_degenerate(f) {
+                continue;
+            }
+            for (i, &v) in tris[f].iter().enumerate() {
+                let c = (3 * f + i) as u32;
+                if corner_uf.find(c) == c {
+                    sets_at[v as usize] += 1;
+                }
+            }
+        }
+        let nonmanifold_vertices = sets_at.iter().filter(|&&n| n > 1).count();
+        let edges = adj.edge_count();
+        let good_faces = nf - adj.degenerate_count();
+        let closed = boundary_edges == 0
+            && nonmanifold_edges == 0
+            && orientation_conflicts == 0
+            && nonmanifold_vertices == 0;
+        Self {
+            vertices,
+            faces: nf,
+            degenerate_faces: adj.degenerate_count(),
+            edges,
+            boundary_edges,
+            nonmanifold_edges,
+            orientation_conflicts,
+            boundary_loops,
+            nonmanifold_vertices,
+            components,
+            euler_characteristic: vertices as i64 - edges as i64 + good_faces as i64,
+            closed,
+        }
+    }
+
+    /// The report as `(name, value)` pairs in a fixed order; the names are
+    /// the field names (and the CLI's JSON keys).
+    ///
+    /// ```
+    /// use shadow_volume::{Mesh, TopologyReport};
+    /// let r = TopologyReport::of(&Mesh::default());
+    /// assert_eq!(r.entries()[0].0, "vertices");
+    /// assert_eq!(r.entries().len(), 12);
+    /// ```
+    #[must_use]
+    pub fn entries(&self) -> [(&'static str, TopologyValue); 12] {
+        use TopologyValue::{Bool, Count, Signed};
+        [
+            ("vertices", Count(self.vertices)),
+            ("faces", Count(self.faces)),
+            ("degenerate_faces", Count(self.degenerate_faces)),
+            ("edges", Count(self.edges)),
+            ("boundary_edges", Count(self.boundary_edges)),
+            ("nonmanifold_edges", Count(self.nonmanifold_edges)),
+            ("orientation_conflicts", Count(self.orientation_conflicts)),
+            ("boundary_loops", Count(self.boundary_loops)),
+            ("nonmanifold_vertices", Count(self.nonmanifold_vertices)),
+            ("components", Count(self.components)),
+            ("euler_characteristic", Signed(self.euler_characteristic)),
+            ("closed", Bool(self.closed)),
+        ]
+    }
+}
+
+/// A value in [`TopologyReport::entries`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TopologyValue {
+    /// A count.
+    Count(usize),
+    /// A signed number (the Euler characteristic).
+    Signed(i64),
+    /// A flag.
+    Bool(bool),
+}
+
+impl std::fmt::Display for TopologyValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Count(n) => write!(f, "{n}"),
+            Self::Signed(n) => write!(f, "{n}"),
+            Self::Bool(b) => write!(f, "{b}"),
+        }
+    }
+}
+
+/// The corner ids of half-edge `h`'s face at the edge's smaller endpoint `u`
+/// and at its other endpoint.
+fn corners_of(adj: &Adjacency, h: u32, u: u32) -> (u32, u32) {
+    let at_origin = h;
+    let at_target = Adjacency::next(h);
+    match adj.endpoints(h) {
+        Some((o, _)) if o == u => (at_origin, at_target),
+        _ => (at_target, at_origin),
+    }
+}

@@ -1,0 +1,336 @@
+//! Vertex welding: exact (bit-identical positions) and within a tolerance.
+//!
+//! Loaders split vertices at UV and normal seams, so two triangles that share
+//! an edge in space often share no index. Adjacency, silhouettes and the
+//! watertightness of every shadow volume depend on seeing through that, which
+//! is why Doom 3 and OGRE both weld by exact position before building edges.
+//! Both functions here return a remap table so callers keep their own vertex
+//! buffers and only borrow the welded ids.
+
+use glam::Vec3;
+
+use crate::Mesh;
+
+/// The result of welding: one entry per input vertex naming its welded id,
+/// and one position per welded vertex.
+///
+/// Welded ids are numbered in order of first appearance in the input.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::weld::weld_exact;
+/// let w = weld_exact(&[Vec3::ZERO, Vec3::X, Vec3::new(-0.0, 0.0, 0.0)]);
+/// assert_eq!(w.remap, vec![0, 1, 0]);
+/// assert_eq!(w.positions.len(), 2);
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Weld {
+    /// `remap[input_vertex]` is the welded id of that vertex.
+    pub remap: Vec<u32>,
+    /// Position of each welded vertex.
+    pub positions: Vec<Vec3>,
+}
+
+impl Weld {
+    /// Rewrites triangles to welded ids. Indices outside the remap table
+    /// (impossible for a validated [`Mesh`]) map to `u32::MAX`.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::weld::weld_exact;
+    /// let w = weld_exact(&[Vec3::ZERO, Vec3::X, Vec3::ZERO]);
+    /// assert_eq!(w.apply(&[[0, 1, 2]]), vec![[0, 1, 0]]);
+    /// ```
+    #[must_use]
+    pub fn apply(&self, triangles: &[[u32; 3]]) -> Vec<[u32; 3]> {
+        let map = |i: u32| self.remap.get(i as usize).copied().unwrap_or(u32::MAX);
+        triangles
+            .iter()
+            .map(|t| [map(t[0]), map(t[1]), map(t[2])])
+            .collect()
+    }
+
+    /// The welded mesh: welded positions with triangles rewritten.
+    ///
+    /// ```
+    /// use shadow_volume::{weld::weld_exact, Mesh};
+    /// let soup = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]], &[0, 1, 2])?;
+    /// let welded = weld_exact(soup.positions()).mesh(&soup);
+    /// assert_eq!(welded.positions().len(), 2);
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    #[must_use]
+    pub fn mesh(&self, mesh: &Mesh) -> Mesh {
+        let triangles = self.apply(mesh.triangles());
+        // Welded positions come from a validated mesh and every remapped
+        // index is in range, so this cannot fail; fall back to the input if
+        // the weld was built for another mesh.
+        Mesh::new(self.positions.clone(), triangles).unwrap_or_else(|_| mesh.clone())
+    }
+}
+
+/// Why a tolerance weld cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum WeldError {
+    /// The distance is negative, NaN or infinite.
+    #[error("weld distance {0} must be finite and non-negative")]
+    InvalidDistance(f32),
+}
+
+/// The key of a position for exact welding: its bit pattern with `-0.0`
+/// folded onto `+0.0`.
+#[inline]
+fn exact_key(p: Vec3) -> [u32; 3] {
+    let k = |v: f32| {
+        let b = v.to_bits();
+        if b == 0x8000_0000 {
+            0
+        } else {
+            b
+        }
+    };
+    [k(p.x), k(p.y), k(p.z)]
+}
+
+#[inline]
+fn hash_key(k: [u32; 3]) -> u64 {
+    let mut h = (k[0] as u64) | ((k[1] as u64) << 32);
+    h = h.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    h ^= (k[2] as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+    h ^= h >> 29;
+    h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    h ^ (h >> 32)
+}
+
+/// Welds bit-identical positions (`-0.0` equals `+0.0`) into one vertex.
+///
+/// Runs in linear time with an open-addressing hash table; welded ids are
+/// numbered in order of first appearance.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::weld::weld_exact;
+/// let w = weld_exact(&[Vec3::X, Vec3::Y, Vec3::X]);
+/// assert_eq!(w.remap, vec![0, 1, 0]);
+/// ```
+#[must_use]
+pub fn weld_exact(positions: &[Vec3]) -> Weld {
+    let n = positions.len();
+    let cap = (n.max(1) * 2).next_power_of_two();
+    let mask = cap - 1;
+    let mut table = vec![u32::MAX; cap];
+    let mut keys: Vec<[u32; 3]> = Vec::with_capacity(n / 2 + 1);
+    let mut out = Vec::with_capacity(n / 2 + 1);
+    let mut remap = Vec::with_capacity(n);
+    for &p in positions {
+        let key = exact_key(p);
+        let mut slot = hash_key(key) as usize & mask;
+        let id = loop {
+            let e = table[slot];
+            if e == u32::MAX {
+                let id = keys.len() as u32;
+                table[slot] = id;
+                keys.push(key);
+                out.push(p);
+                break id;
+            }
+            if keys[e as usize] == key {
+                break e;
+            }
+            slot = (slot + 1) & mask;
+        };
+        remap.push(id);
+    }
+    // Canonical zeros: a welded vertex made of -0.0 and +0.0 reads +0.0.
+    for p in &mut out {
+        *p += Vec3::ZERO;
+    }
+    Weld {
+        remap,
+        positions: out,
+    }
+}
+
+/// Welds positions within `distance` of each other (Euclidean, computed in
+/// `f64`).
+///
+/// The rule is order-independent: two vertices end up in the same welded
+/// vertex exactly when a chain of vertices connects them in which each step
+/// is at most `distance` long (the connected components of the
+/// "within distance" graph). Each welded vertex takes the smallest member
+/// position in lexicographic (x, y, z) order, so permuting the input permutes
+/// the ids but never changes which positions merge or where they go. Chains
+/// mean a long run of closely spaced vertices collapses into one; choose the
+/// distance below the mesh's smallest feature. Candidates are found by
+/// hashing into a grid of cells `distance` wide and scanning the 27
+/// neighbouring cells. `distance == 0` is exact welding.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::weld::weld_within;
+/// let w = weld_within(&[Vec3::ZERO, Vec3::new(1e-4, 0.0, 0.0), Vec3::X], 1e-3)?;
+/// assert_eq!(w.remap, vec![0, 0, 1]);
+/// # Ok::<(), shadow_volume::weld::WeldError>(())
+/// ```
+pub fn weld_within(positions: &[Vec3], distance: f32) -> Result<Weld, WeldError> {
+    if !(distance.is_finite() && distance >= 0.0) {
+        return Err(WeldError::InvalidDistance(distance));
+    }
+    // Exact weld first: duplicates are the common case, and it makes the
+    // grid smaller.
+    let exact = weld_exact(positions);
+    if distance == 0.0 || exact.positions.is_empty() {
+        return Ok(exact);
+    }
+    let pts = &exact.positions;
+    let d = distance as f64;
+    let d2 = d * d;
+    let cell = |p: Vec3| -> [i64; 3] {
+        // `as` saturates, so huge coordinates or tiny distances share edge
+        // cells: slower, never wrong, because the distance test is exact.
+        [
+            (p.x as f64 / d).floor() as i64,
+            (p.y as f64 / d).floor() as i64,
+            (p.z as f64 / d).floor() as i64,
+        ]
+    };
+    let mut order: Vec<([i64; 3], u32)> = pts
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| (cell(p), i as u32))
+        .collect();
+    order.sort_unstable();
+    let mut uf = UnionFind::new(pts.len());
+    for &(c, i) in &order {
+        let p = pts[i as usize].as_dvec3();
+        for dx in -1i64..=1 {
+            for dy in -1i64..=1 {
+                for dz in -1i64..=1 {
+                    let key = [
+                        c[0].saturating_add(dx),
+                        c[1].saturating_add(dy),
+                        c[2].saturating_add(dz),
+                    ];
+                    let start = order.partition_point(|e| e.0 < key);
+                    for &(k, j) in &order[start..] {
+                        if k != key {
+                            break;
+                        }
+                        if j > i && p.distance_squared(pts[j as usize].as_dvec3()) <= d2 {
+                            uf.union(i, j);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Representative position: lexicographically smallest member.
+    let n = pts.len();
+    let mut best: Vec<u32> = (0..n as u32).collect();
+    for i in 0..n as u32 {
+        let r = uf.find(i) as usize;
+        if lex_less(pts[i as usize], pts[best[r] as usize]) {
+            best[r] = i;
+        }
+    }
+    let mut new_id = vec![u32::MAX; n];
+    let mut out = Vec::new();
+    let mut remap = Vec::with_capacity(positions.len());
+    for &e in &exact.remap {
+        let r = uf.find(e) as usize;
+        if new_id[r] == u32::MAX {
+            new_id[r] = out.len() as u32;
+            out.push(pts[best[r] as usize]);
+        }
+        remap.push(new_id[r]);
+    }
+    Ok(Weld {
+        remap,
+        positions: out,
+    })
+}
+
+fn lex_less(a: Vec3, b: Vec3) -> bool {
+    a.x.total_cmp(&b.x)
+        .then(a.y.total_cmp(&b.y))
+        .then(a.z.total_cmp(&b.z))
+        .is_lt()
+}
+
+/// Disjoint sets over `0..n` with path halving and union by index.
+#[derive(Debug, Clone)]
+pub(crate) struct UnionFind {
+    parent: Vec<u32>,
+}
+
+impl UnionFind {
+    pub(crate) fn new(n: usize) -> Self {
+        Self {
+            parent: (0..n as u32).collect(),
+        }
+    }
+
+    pub(crate) fn find(&mut self, mut x: u32) -> u32 {
+        while self.parent[x as usize] != x {
+            let gp = self.parent[self.parent[x as usize] as usize];
+            self.parent[x as usize] = gp;
+            x = gp;
+        }
+        x
+    }
+
+    /// Joins the sets of `a` and `b`; the smaller root becomes the root.
+    /// Returns whether they were separate.
+    pub(crate) fn union(&mut self, a: u32, b: u32) -> bool {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra == rb {
+            return false;
+        }
+        let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
+        self.parent[hi as usize] = lo;
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chain_merges_transitively() {
+        let p = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(0.9, 0.0, 0.0),
+            Vec3::new(1.8, 0.0, 0.0),
+            Vec3::new(5.0, 0.0, 0.0),
+        ];
+        let w = weld_within(&p, 1.0).unwrap();
+        assert_eq!(w.remap, vec![0, 0, 0, 1]);
+        assert_eq!(w.positions[0], Vec3::ZERO);
+        let rev: Vec<Vec3> = p.iter().rev().copied().collect();
+        let w2 = weld_within(&rev, 1.0).unwrap();
+        assert_eq!(w2.remap, vec![0, 1, 1, 1]);
+        assert_eq!(w2.positions[1], Vec3::ZERO);
+    }
+
+    #[test]
+    fn invalid_distance_is_an_error() {
+        assert!(weld_within(&[Vec3::ZERO], -1.0).is_err());
+        assert!(weld_within(&[Vec3::ZERO], f32::NAN).is_err());
+    }
+
+    #[test]
+    fn huge_coordinates_tiny_distance() {
+        let p = [Vec3::splat(3e38), Vec3::splat(-3e38), Vec3::splat(3e38)];
+        let w = weld_within(&p, 1e-30).unwrap();
+        assert_eq!(w.remap, vec![0, 1, 0]);
+    }
+
+    #[test]
+    fn negative_zero_welds() {
+        let w = weld_exact(&[Vec3::new(-0.0, 1.0, 0.0), Vec3::new(0.0, 1.0, -0.0)]);
+        assert_eq!(w.remap, vec![0, 0]);
+        assert_eq!(w.positions[0].x.to_bits(), 0);
+    }
+}
