@@ -13,6 +13,8 @@
 //! | adjacency | [`adjacency`] | half-edges, edge fans for non-manifold edges |
 //! | report | [`topology`] | closedness, manifoldness, Euler characteristic |
 //! | predicates | [`predicates`] | exact orientation tests on `f32` inputs |
+//! | output | [`export`] | OBJ text, `v x y z w` for vertices at infinity |
+//! | fixtures | [`shapes`] | procedural meshes with known topology |
 //!
 //! With `default-features = false` the crate is the geometry core only:
 //! `glam`, `bytemuck` and `thiserror`, no loader and no CLI dependencies.
@@ -33,6 +35,7 @@
 #![warn(missing_docs)]
 
 pub mod adjacency;
+pub mod export;
 #[cfg(any(feature = "obj", feature = "gltf"))]
 pub mod load;
 pub mod mesh;

@@ -279,3 +279,23 @@ pub fn explode(mesh: &Mesh) -> Mesh {
         .collect();
     build(positions, triangles)
 }
+
+/// The named shapes the CLI's `generate` command writes into `data/`:
+/// `(file stem, mesh)`.
+///
+/// ```
+/// let names: Vec<_> = shadow_volume::shapes::catalogue().into_iter().map(|(n, _)| n).collect();
+/// assert!(names.contains(&"torus"));
+/// ```
+#[must_use]
+pub fn catalogue() -> Vec<(&'static str, Mesh)> {
+    vec![
+        ("cube", cube(Vec3::splat(-1.0), Vec3::splat(1.0))),
+        ("icosphere", icosphere(Vec3::ZERO, 1.0, 2)),
+        ("torus", torus(Vec3::ZERO, 2.0, 0.6, 48, 24)),
+        (
+            "open_cylinder",
+            open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 32, 4),
+        ),
+    ]
+}

@@ -1,0 +1,289 @@
+//! Topology report on procedural shapes with known answers, and its
+//! invariance under relabelling (proptest).
+
+use glam::Vec3;
+use proptest::prelude::*;
+use shadow_volume::weld::{weld_exact, weld_within};
+use shadow_volume::{shapes, Adjacency, Mesh, MeshError, TopologyReport};
+
+fn report(m: &Mesh) -> TopologyReport {
+    TopologyReport::of(m)
+}
+
+fn tri_mesh(positions: &[Vec3], tris: &[[u32; 3]]) -> Mesh {
+    Mesh::from_triangles(positions, tris).unwrap()
+}
+
+fn tetra(offset: Vec3) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let p = vec![
+        offset,
+        offset + Vec3::X,
+        offset + Vec3::Y,
+        offset + Vec3::Z,
+    ];
+    (p, vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+}
+
+#[test]
+fn cube_is_closed_with_euler_two() {
+    let r = report(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    assert_eq!((r.vertices, r.edges, r.faces), (8, 18, 12));
+    assert_eq!(r.euler_characteristic, 2);
+    assert_eq!(r.components, 1);
+    assert_eq!(r.boundary_loops, 0);
+    assert!(r.closed);
+}
+
+#[test]
+fn spheres_are_closed_genus_zero() {
+    for m in [
+        shapes::icosphere(Vec3::ZERO, 1.0, 3),
+        shapes::uv_sphere(Vec3::ONE, 2.0, 17, 9),
+    ] {
+        let r = report(&m);
+        assert!(r.closed, "{r:?}");
+        assert_eq!(r.euler_characteristic, 2);
+        assert_eq!(r.degenerate_faces, 0);
+        assert_eq!(3 * r.faces, 2 * r.edges);
+    }
+}
+
+#[test]
+fn torus_has_euler_zero() {
+    let r = report(&shapes::torus(Vec3::ZERO, 3.0, 1.0, 24, 12));
+    assert!(r.closed);
+    assert_eq!(r.euler_characteristic, 0);
+    assert_eq!(r.vertices, 24 * 12);
+}
+
+#[test]
+fn cube_without_one_face_has_one_boundary_loop() {
+    let cube = shapes::cube(Vec3::ZERO, Vec3::ONE);
+    let tris = &cube.triangles()[2..]; // drop both triangles of one side
+    let r = report(&tri_mesh(cube.positions(), tris));
+    assert_eq!(r.boundary_edges, 4);
+    assert_eq!(r.boundary_loops, 1);
+    assert_eq!(r.euler_characteristic, 1);
+    assert!(!r.closed);
+}
+
+#[test]
+fn two_tetrahedra_sharing_an_edge_make_a_nonmanifold_edge() {
+    // Second tetrahedron rotated so that it shares edge (0, 1) only.
+    let (mut p, mut t) = tetra(Vec3::ZERO);
+    p.push(Vec3::new(0.0, -1.0, 0.0));
+    p.push(Vec3::new(0.0, 0.0, -1.0));
+    // faces of tetra (0, 1, 4, 5), outward
+    t.extend_from_slice(&[[0, 1, 4], [0, 5, 1], [0, 4, 5], [1, 5, 4]]);
+    let r = report(&tri_mesh(&p, &t));
+    assert_eq!(r.nonmanifold_edges, 1);
+    assert_eq!(r.boundary_edges, 0);
+    assert_eq!(r.nonmanifold_vertices, 0);
+    assert_eq!(r.components, 1);
+    assert!(!r.closed);
+}
+
+#[test]
+fn cubes_touching_at_a_vertex_make_a_nonmanifold_vertex() {
+    let mut m = shapes::cube(Vec3::ZERO, Vec3::ONE);
+    m.append(&shapes::cube(Vec3::ONE, Vec3::splat(2.0))).unwrap();
+    let r = report(&m);
+    assert_eq!(r.nonmanifold_vertices, 1);
+    assert_eq!(r.vertices, 15);
+    assert_eq!(r.components, 2);
+    assert_eq!(r.nonmanifold_edges, 0);
+    assert_eq!(r.boundary_edges, 0);
+    assert!(!r.closed);
+}
+
+#[test]
+fn one_flipped_face_gives_three_orientation_conflicts() {
+    let cube = shapes::cube(Vec3::ZERO, Vec3::ONE);
+    let mut tris = cube.triangles().to_vec();
+    tris[5].swap(1, 2);
+    let r = report(&tri_mesh(cube.positions(), &tris));
+    assert_eq!(r.orientation_conflicts, 3);
+    assert_eq!(r.boundary_edges, 0);
+    assert!(!r.closed);
+}
+
+#[test]
+fn degenerate_faces_are_counted_and_excluded() {
+    let mut p = shapes::cube(Vec3::ZERO, Vec3::ONE).positions().to_vec();
+    let mut t = shapes::cube(Vec3::ZERO, Vec3::ONE).triangles().to_vec();
+    p.push(Vec3::new(0.5, 0.0, 0.0)); // on edge 0-1: collinear sliver
+    t.push([0, 1, 8]);
+    t.push([2, 2, 3]); // repeated vertex
+    p.push(Vec3::new(0.0, 0.0, 0.0)); // a duplicate of vertex 0 (welds)
+    t.push([9, 0, 5]); // repeated *welded* vertex
+    let r = report(&tri_mesh(&p, &t));
+    assert_eq!(r.faces, 15);
+    assert_eq!(r.degenerate_faces, 3);
+    assert_eq!(r.vertices, 8, "degenerate-only vertices are not counted");
+    assert!(r.closed);
+    assert_eq!(r.euler_characteristic, 2);
+}
+
+#[test]
+fn nearly_collinear_face_is_not_degenerate() {
+    let p = [Vec3::ZERO, Vec3::new(1.0, 1.0, 1.0), Vec3::new(2.0, 2.0, 2.0 + 2.4e-7)];
+    let r = report(&tri_mesh(&p, &[[0, 1, 2]]));
+    assert_eq!(r.degenerate_faces, 0);
+    let q = [Vec3::ZERO, Vec3::new(1.0, 1.0, 1.0), Vec3::new(2.0, 2.0, 2.0)];
+    assert_eq!(report(&tri_mesh(&q, &[[0, 1, 2]])).degenerate_faces, 1);
+}
+
+#[test]
+fn soup_welds_back_to_the_original_topology() {
+    let torus = shapes::torus(Vec3::ZERO, 2.0, 0.5, 20, 10);
+    let soup = shapes::explode(&torus);
+    let soup_report = TopologyReport::from_adjacency(&Adjacency::with_weld(
+        &soup,
+        weld_exact(&[]), // an empty weld leaves every face without vertices
+    ));
+    assert_eq!(soup_report.degenerate_faces, soup.triangles().len());
+    assert_eq!(report(&soup), report(&torus));
+}
+
+#[test]
+fn tolerance_weld_closes_a_cracked_cube() {
+    let cube = shapes::cube(Vec3::ZERO, Vec3::ONE);
+    let mut soup = shapes::explode(&cube).into_parts();
+    for p in soup.0.iter_mut().step_by(3) {
+        *p += Vec3::splat(1e-5);
+    }
+    let soup = Mesh::new(soup.0, soup.1).unwrap();
+    assert!(!report(&soup).closed);
+    let w = weld_within(soup.positions(), 1e-4).unwrap();
+    let r = TopologyReport::from_adjacency(&Adjacency::with_weld(&soup, w));
+    assert!(r.closed, "{r:?}");
+    assert_eq!(r.vertices, 8);
+}
+
+#[test]
+fn empty_mesh_reports_zero() {
+    let r = report(&Mesh::default());
+    assert!(r.closed);
+    assert!(r.entries().iter().all(|(name, v)| {
+        *name == "closed" || v.to_string() == "0"
+    }));
+}
+
+/// A random triangle soup over a small lattice, so that vertices coincide
+/// and edges are shared (random floats would almost never weld).
+fn lattice_mesh() -> impl Strategy<Value = Mesh> {
+    (2usize..40).prop_flat_map(|nv| {
+        let pts = prop::collection::vec((0u8..4, 0u8..4, 0u8..3), nv);
+        let tris = prop::collection::vec((0..nv as u32, 0..nv as u32, 0..nv as u32), 0..60);
+        (pts, tris).prop_map(|(pts, tris)| {
+            let p: Vec<Vec3> = pts
+                .into_iter()
+                .map(|(x, y, z)| Vec3::new(x as f32, y as f32, z as f32 * 0.5))
+                .collect();
+            let t: Vec<[u32; 3]> = tris.into_iter().map(|(a, b, c)| [a, b, c]).collect();
+            Mesh::new(p, t).unwrap()
+        })
+    })
+}
+
+fn shape_mesh() -> impl Strategy<Value = Mesh> {
+    prop_oneof![
+        (3u32..12, 3u32..8).prop_map(|(u, v)| shapes::torus(Vec3::ZERO, 2.0, 0.5, u, v)),
+        (0u32..3).prop_map(|s| shapes::icosphere(Vec3::ZERO, 1.0, s)),
+        (3u32..10, 2u32..6).prop_map(|(s, r)| shapes::uv_sphere(Vec3::ZERO, 1.0, s, r)),
+        (1u32..5, 1u32..5).prop_map(|(x, y)| shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, x, y)),
+        lattice_mesh(),
+    ]
+}
+
+/// Shuffle faces, rotate each triangle's corners, renumber the vertices.
+fn relabel(m: &Mesh, seed: u64) -> Mesh {
+    let mut rng = seed | 1;
+    let mut next = move || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        rng
+    };
+    let n = m.positions().len();
+    let mut perm: Vec<u32> = (0..n as u32).collect();
+    for i in (1..n).rev() {
+        perm.swap(i, (next() % (i as u64 + 1)) as usize);
+    }
+    let mut positions = vec![Vec3::ZERO; n];
+    for (old, &new) in perm.iter().enumerate() {
+        positions[new as usize] = m.positions()[old];
+    }
+    let mut tris: Vec<[u32; 3]> = m
+        .triangles()
+        .iter()
+        .map(|t| {
+            let r = (next() % 3) as usize;
+            let t = [t[r], t[(r + 1) % 3], t[(r + 2) % 3]];
+            [perm[t[0] as usize], perm[t[1] as usize], perm[t[2] as usize]]
+        })
+        .collect();
+    for i in (1..tris.len()).rev() {
+        tris.swap(i, (next() % (i as u64 + 1)) as usize);
+    }
+    Mesh::new(positions, tris).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn report_is_invariant_under_relabelling(m in shape_mesh(), seed in any::<u64>()) {
+        prop_assert_eq!(report(&relabel(&m, seed)), report(&m));
+    }
+
+    #[test]
+    fn exploding_and_welding_restores_the_report(m in shape_mesh()) {
+        let soup = shapes::explode(&m);
+        let welded = weld_exact(soup.positions()).mesh(&soup);
+        prop_assert_eq!(report(&welded), report(&m));
+        // Welding is idempotent.
+        prop_assert_eq!(weld_exact(welded.positions()).positions.len(), welded.positions().len());
+    }
+
+    #[test]
+    fn euler_and_edge_counts_are_consistent(m in shape_mesh()) {
+        let r = report(&m);
+        let good = (r.faces - r.degenerate_faces) as i64;
+        prop_assert_eq!(r.euler_characteristic, r.vertices as i64 - r.edges as i64 + good);
+        prop_assert!(r.boundary_edges + r.nonmanifold_edges <= r.edges);
+        prop_assert!(r.boundary_loops <= r.boundary_edges);
+        prop_assert!(r.components <= r.faces - r.degenerate_faces);
+    }
+
+    #[test]
+    fn out_of_range_indices_are_errors(
+        nv in 0usize..20,
+        idx in prop::collection::vec(any::<u32>(), 0..40),
+    ) {
+        let pos = vec![[0.0f32; 3]; nv];
+        let res = Mesh::from_slices(&pos, &idx);
+        if idx.len() % 3 != 0 {
+            prop_assert_eq!(res, Err(MeshError::IndexCountNotMultipleOfThree { len: idx.len() }));
+        } else if let Some(k) = idx.iter().position(|&i| i as usize >= nv) {
+            let is_expected = matches!(
+                res,
+                Err(MeshError::IndexOutOfRange { triangle, corner, index, vertex_count })
+                    if triangle == k / 3 && corner == k % 3 && index == idx[k] && vertex_count == nv
+            );
+            prop_assert!(is_expected);
+        } else {
+            let m = res.unwrap();
+            // valid input: every stage runs
+            let _ = report(&m);
+        }
+    }
+
+    #[test]
+    fn tolerance_weld_is_order_independent(m in lattice_mesh(), seed in any::<u64>(), d in 0.0f32..1.2) {
+        let r1 = TopologyReport::from_adjacency(&Adjacency::with_weld(&m, weld_within(m.positions(), d).unwrap()));
+        let m2 = relabel(&m, seed);
+        let r2 = TopologyReport::from_adjacency(&Adjacency::with_weld(&m2, weld_within(m2.positions(), d).unwrap()));
+        prop_assert_eq!(r1, r2);
+    }
+}
