@@ -43,12 +43,12 @@ fn two_product(a: f64, b: f64) -> (f64, f64) {
     (x, al * bl - err)
 }
 
-/// Sign (-1, 0, 1) of the exact sum of `terms`.
+/// Sign (-1, 0, 1) of the exact sum of `terms` (at most 128 of them).
 ///
 /// Builds a non-overlapping expansion with Shewchuk's grow-expansion (zero
 /// elimination); its largest component carries the sign.
 pub(crate) fn exact_sum_sign(terms: &[f64]) -> i32 {
-    let mut e = [0.0f64; 64];
+    let mut e = [0.0f64; 128];
     let mut len = 0usize;
     for &b in terms {
         let mut q = b;
@@ -97,6 +97,127 @@ fn normal_terms(a: Vec3, b: Vec3, c: Vec3, k: usize) -> [(f32, f32, f32, f32); 3
         (b[i], c[j], b[j], c[i]),
         (c[i], a[j], c[j], a[i]),
     ]
+}
+
+/// Sign of the 3×3 determinant with rows `r0, r1, r2`, exact for `f32`
+/// entries.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::predicates::det3_sign;
+/// assert_eq!(det3_sign(Vec3::X, Vec3::Y, Vec3::Z), 1);
+/// assert_eq!(det3_sign(Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.0)), 0);
+/// ```
+#[must_use]
+pub fn det3_sign(r0: Vec3, r1: Vec3, r2: Vec3) -> i32 {
+    let (a, b, c) = (r0.as_dvec3(), r1.as_dvec3(), r2.as_dvec3());
+    let t = [
+        a.x * b.y * c.z,
+        -(a.x * b.z * c.y),
+        a.y * b.z * c.x,
+        -(a.y * b.x * c.z),
+        a.z * b.x * c.y,
+        -(a.z * b.y * c.x),
+    ];
+    let sum: f64 = t.iter().sum();
+    let abs: f64 = t.iter().map(|x| x.abs()).sum();
+    // one rounding per triple product (the pair product is exact) plus five
+    // additions
+    if sum.abs() > 8.0 * EPS * abs {
+        return if sum > 0.0 { 1 } else { -1 };
+    }
+    let mut terms = [0.0f64; 64];
+    let mut n = 0;
+    let p = [r0, r1, r2];
+    for (i, j, k, s) in [
+        (0, 1, 2, 1.0),
+        (0, 2, 1, -1.0),
+        (1, 2, 0, 1.0),
+        (1, 0, 2, -1.0),
+        (2, 0, 1, 1.0),
+        (2, 1, 0, -1.0),
+    ] {
+        push_triple(&mut terms, &mut n, p[0][i], p[1][j], p[2][k], s);
+    }
+    exact_sum_sign(&terms[..n])
+}
+
+/// Sign of the 4×4 determinant with rows `r` (homogeneous points), exact
+/// for `f32` entries: an `f64` filter, then 24 four-fold products as exact
+/// four-term expansions.
+///
+/// ```
+/// use shadow_volume::predicates::det4_sign;
+/// let id = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
+/// assert_eq!(det4_sign(&id), 1);
+/// ```
+#[must_use]
+pub fn det4_sign(r: &[[f32; 4]; 4]) -> i32 {
+    let m = |i: usize, j: usize| r[i][j] as f64;
+    // 2×2 minors of rows 0, 1 and of rows 2, 3 (products exact in f64)
+    let pairs = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+    let mut s = [0.0; 6];
+    let mut sa = [0.0; 6];
+    let mut c = [0.0; 6];
+    let mut ca = [0.0; 6];
+    for (k, &(i, j)) in pairs.iter().enumerate() {
+        let (p, q) = (m(0, i) * m(1, j), m(0, j) * m(1, i));
+        s[k] = p - q;
+        sa[k] = p.abs() + q.abs();
+        let (p, q) = (m(2, i) * m(3, j), m(2, j) * m(3, i));
+        c[k] = p - q;
+        ca[k] = p.abs() + q.abs();
+    }
+    let det = s[0] * c[5] - s[1] * c[4] + s[2] * c[3] + s[3] * c[2] - s[4] * c[1] + s[5] * c[0];
+    let perm = sa[0] * ca[5]
+        + sa[1] * ca[4]
+        + sa[2] * ca[3]
+        + sa[3] * ca[2]
+        + sa[4] * ca[1]
+        + sa[5] * ca[0];
+    if det.abs() > 16.0 * EPS * perm {
+        return if det > 0.0 { 1 } else { -1 };
+    }
+    if perm == 0.0 {
+        return 0;
+    }
+    // Leibniz expansion: 24 signed products of four f32 entries.
+    let mut terms = [0.0f64; 96];
+    let mut n = 0;
+    let mut perm_idx = [0usize, 1, 2, 3];
+    let mut sign = 1.0;
+    permute(&mut perm_idx, 0, &mut sign, &mut |p, sg| {
+        let xy = r[0][p[0]] as f64 * r[1][p[1]] as f64;
+        let (h, l) = two_product(xy, r[2][p[2]] as f64);
+        let w = r[3][p[3]] as f64;
+        let (a, b) = two_product(h, w);
+        let (c2, d) = two_product(l, w);
+        terms[n] = sg * a;
+        terms[n + 1] = sg * b;
+        terms[n + 2] = sg * c2;
+        terms[n + 3] = sg * d;
+        n += 4;
+    });
+    exact_sum_sign(&terms[..n])
+}
+
+/// Heap's-style recursive enumeration of permutations with their parity.
+fn permute(p: &mut [usize; 4], k: usize, sign: &mut f64, f: &mut impl FnMut(&[usize; 4], f64)) {
+    if k == 4 {
+        f(p, *sign);
+        return;
+    }
+    for i in k..4 {
+        p.swap(k, i);
+        if i != k {
+            *sign = -*sign;
+        }
+        permute(p, k + 1, sign, f);
+        p.swap(k, i);
+        if i != k {
+            *sign = -*sign;
+        }
+    }
 }
 
 /// True when the triangle `(a, b, c)` has exactly zero area: the three
@@ -218,6 +339,64 @@ mod tests {
         assert_eq!(exact_sum_sign(&[1.0, -1.0]), 0);
         assert_eq!(exact_sum_sign(&[]), 0);
         assert_eq!(exact_sum_sign(&[1e-300, -1e300, 1e300, -2e-300]), -1);
+    }
+
+    #[test]
+    fn det4_exact_agrees_with_integer_arithmetic() {
+        // small integers: f64 Laplace is exact, so compare the exact path
+        // (forced by a near-singular matrix) with an i128 determinant
+        let mut seed = 12345u64;
+        for _ in 0..2000 {
+            let mut r = [[0.0f32; 4]; 4];
+            let mut ri = [[0i128; 4]; 4];
+            for i in 0..4 {
+                for j in 0..4 {
+                    seed = seed
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    let v = ((seed >> 40) % 7) as i128 - 3;
+                    ri[i][j] = v;
+                    r[i][j] = v as f32;
+                }
+            }
+            if seed % 3 == 0 {
+                r[3] = [
+                    r[0][0] + r[1][0],
+                    r[0][1] + r[1][1],
+                    r[0][2] + r[1][2],
+                    r[0][3] + r[1][3],
+                ];
+                for j in 0..4 {
+                    ri[3][j] = ri[0][j] + ri[1][j];
+                }
+            }
+            let mut p = [0usize, 1, 2, 3];
+            let mut det = 0i128;
+            permute(&mut p, 0, &mut 1.0, &mut |p, s| {
+                det += (s as i128) * ri[0][p[0]] * ri[1][p[1]] * ri[2][p[2]] * ri[3][p[3]];
+            });
+            assert_eq!(det4_sign(&r), det.signum() as i32, "{r:?}");
+        }
+    }
+
+    #[test]
+    fn det4_exact_on_huge_and_tiny_entries() {
+        let big = 3.0e38f32;
+        let tiny = 1.0e-44f32;
+        let r = [
+            [big, 0.0, 0.0, 0.0],
+            [0.0, tiny, 0.0, 0.0],
+            [0.0, 0.0, big, 0.0],
+            [0.0, 0.0, 0.0, tiny],
+        ];
+        assert_eq!(det4_sign(&r), 1);
+        let r = [
+            [1.0, 1.0, 0.0, 0.0],
+            [1.0, 1.0 + f32::EPSILON, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ];
+        assert_eq!(det4_sign(&r), 1);
     }
 
     #[test]

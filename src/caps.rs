@@ -1,0 +1,77 @@
+//! Light and dark caps: the front and far ends of the volume, needed by
+//! z-fail ("Carmack's reverse") and by any view whose near plane cuts the
+//! volume.
+//!
+//! Follows Everitt and Kilgard (2002) for the closed scheme and Stich,
+//! Wächter and Keller (GPU Gems 3 ch. 11) for the robust one:
+//!
+//! - closed scheme: the light cap is the lit faces as they are; the dark cap
+//!   is the same faces projected to infinity with reversed winding;
+//! - robust scheme: every face contributes — lit faces as they are, faces
+//!   behind the light flipped — and its projection with the reverse of that
+//!   winding closes it at infinity. Faces whose plane contains the light
+//!   have shadows of zero volume and contribute nothing.
+//!
+//! A directional light projects every vertex to one point, so its dark cap
+//! is empty and is not emitted.
+
+use glam::Vec3;
+
+use crate::extrude::VertexPairs;
+use crate::volume::{Part, VolumeSink};
+
+/// The winding a face contributes to the caps: `Some(false)` as is,
+/// `Some(true)` flipped, `None` not at all.
+#[inline]
+pub(crate) fn cap_winding(facing: i8, robust: bool) -> Option<bool> {
+    match facing {
+        1 => Some(false),
+        -1 if robust => Some(true),
+        _ => None,
+    }
+}
+
+/// Emits the light cap (and, for point lights, the dark cap) into `sink`;
+/// returns `(light_cap_triangles, dark_cap_triangles)`.
+pub(crate) fn emit_caps<S: VolumeSink>(
+    triangles: &[[u32; 3]],
+    facing: &[i8],
+    robust: bool,
+    positions: &[Vec3],
+    pairs: &mut VertexPairs,
+    directional: bool,
+    sink: &mut S,
+) -> (usize, usize) {
+    let mut light = 0;
+    for (t, &s) in triangles.iter().zip(facing) {
+        if let Some(flip) = cap_winding(s, robust) {
+            let (a, _) = pairs.pair(t[0], positions, sink);
+            let (b, _) = pairs.pair(t[1], positions, sink);
+            let (c, _) = pairs.pair(t[2], positions, sink);
+            if flip {
+                sink.add_triangle(Part::LightCap, a, c, b);
+            } else {
+                sink.add_triangle(Part::LightCap, a, b, c);
+            }
+            light += 1;
+        }
+    }
+    if directional {
+        return (light, 0);
+    }
+    let mut dark = 0;
+    for (t, &s) in triangles.iter().zip(facing) {
+        if let Some(flip) = cap_winding(s, robust) {
+            let (_, a) = pairs.pair(t[0], positions, sink);
+            let (_, b) = pairs.pair(t[1], positions, sink);
+            let (_, c) = pairs.pair(t[2], positions, sink);
+            if flip {
+                sink.add_triangle(Part::DarkCap, a, b, c);
+            } else {
+                sink.add_triangle(Part::DarkCap, a, c, b);
+            }
+            dark += 1;
+        }
+    }
+    (light, dark)
+}

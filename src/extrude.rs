@@ -1,0 +1,128 @@
+//! Extrusion to infinity: vertex pairs at `w = 1` and `w = 0`, and the side
+//! quads of silhouette edges.
+//!
+//! Follows Everitt and Kilgard, "Practical and Robust Stenciled Shadow
+//! Volumes" (2002): a vertex `v` extruded away from the light `(l, w_L)` is
+//! the point at infinity `(w_L·v − l, 0)`, so no far plane is needed. Every
+//! mesh vertex the volume uses is written once at `w = 1` and once at
+//! `w = 0` and shared by sides and caps, so the parts meet in bit-identical
+//! vertices (Doom 3's shadow vertex pairs). For a directional light every
+//! vertex extrudes to the same point `(−l, 0)`: one shared vertex, and each
+//! side quad collapses to a triangle.
+//!
+//! Side quads are split along a deterministic diagonal — from the endpoint
+//! with the smaller welded id to the other endpoint's infinite copy — so
+//! coincident quads always split the same way (Doom 3's dmap: "a perfect
+//! shadow volume will have every edge exactly matched with an opposite").
+
+use glam::{Vec3, Vec4};
+
+use crate::silhouette::SilhouetteEdge;
+use crate::volume::{Part, VolumeError, VolumeSink};
+
+const UNSET: u32 = u32::MAX;
+
+/// Output ids of each welded vertex's finite and infinite copies, reused
+/// between lights (only touched entries are reset).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct VertexPairs {
+    finite: Vec<u32>,
+    infinite: Vec<u32>,
+    touched: Vec<u32>,
+    shared_infinity: u32,
+    light: Vec4,
+    pub(crate) emitted: usize,
+}
+
+impl VertexPairs {
+    pub(crate) fn reset(&mut self, vertex_count: usize, light: Vec4) {
+        for &v in &self.touched {
+            self.finite[v as usize] = UNSET;
+            self.infinite[v as usize] = UNSET;
+        }
+        self.touched.clear();
+        self.finite.resize(vertex_count, UNSET);
+        self.infinite.resize(vertex_count, UNSET);
+        self.shared_infinity = UNSET;
+        self.light = light;
+        self.emitted = 0;
+    }
+
+    /// The infinite copy of `p` away from the light, or why there is none.
+    pub(crate) fn extrude(light: Vec4, vertex: u32, p: Vec3) -> Result<[f32; 4], VolumeError> {
+        let d = if light.w == 0.0 {
+            -light.truncate()
+        } else {
+            p - light.truncate()
+        };
+        if d == Vec3::ZERO {
+            return Err(VolumeError::LightAtVertex { vertex });
+        }
+        if !d.is_finite() {
+            return Err(VolumeError::NonFiniteExtrusion { vertex });
+        }
+        Ok([d.x, d.y, d.z, 0.0])
+    }
+
+    /// Ids `(finite, infinite)` of welded vertex `v`, emitting them on
+    /// first use. Extrusions must have been validated.
+    pub(crate) fn pair<S: VolumeSink>(
+        &mut self,
+        v: u32,
+        positions: &[Vec3],
+        sink: &mut S,
+    ) -> (u32, u32) {
+        let i = v as usize;
+        if self.finite[i] == UNSET {
+            let p = positions[i];
+            self.finite[i] = sink.add_vertex([p.x, p.y, p.z, 1.0]);
+            self.emitted += 1;
+            self.touched.push(v);
+            if self.light.w == 0.0 {
+                if self.shared_infinity == UNSET {
+                    let l = self.light.truncate();
+                    self.shared_infinity = sink.add_vertex([-l.x, -l.y, -l.z, 0.0]);
+                    self.emitted += 1;
+                }
+                self.infinite[i] = self.shared_infinity;
+            } else {
+                let q = Self::extrude(self.light, v, p).unwrap_or([0.0; 4]);
+                self.infinite[i] = sink.add_vertex(q);
+                self.emitted += 1;
+            }
+        }
+        (self.finite[i], self.infinite[i])
+    }
+}
+
+/// Emits the side quads of `silhouette` (`|m|` per edge) into `sink`;
+/// returns the number of quads.
+pub(crate) fn emit_sides<S: VolumeSink>(
+    silhouette: &[SilhouetteEdge],
+    positions: &[Vec3],
+    pairs: &mut VertexPairs,
+    directional: bool,
+    sink: &mut S,
+) -> usize {
+    let mut quads = 0;
+    for e in silhouette {
+        let [u, v] = e.vertices;
+        // m > 0: the lit faces run u → v, so the side runs v → u.
+        let (p, q) = if e.multiplicity > 0 { (v, u) } else { (u, v) };
+        let (pf, pi) = pairs.pair(p, positions, sink);
+        let (qf, qi) = pairs.pair(q, positions, sink);
+        for _ in 0..e.multiplicity.unsigned_abs() {
+            if directional {
+                sink.add_triangle(Part::Sides, pf, qf, qi);
+            } else if p < q {
+                sink.add_triangle(Part::Sides, pf, qf, qi);
+                sink.add_triangle(Part::Sides, pf, qi, pi);
+            } else {
+                sink.add_triangle(Part::Sides, pf, qf, pi);
+                sink.add_triangle(Part::Sides, qf, qi, pi);
+            }
+            quads += 1;
+        }
+    }
+    quads
+}

@@ -1,0 +1,417 @@
+//! Lights and the facing test: one lit/unlit bit per face per light.
+//!
+//! Every later decision (silhouette multiplicities, caps) reads these bits,
+//! so two faces that share an edge can never disagree about it and no crack
+//! can open — the classic failure of volumes whose silhouette edges each
+//! re-derive facing from their own arithmetic (REFERENCES.md: "computing it
+//! from a different base vertex can give a different sign").
+//!
+//! A face `(a, b, c)` is **lit** by the homogeneous light `(l, w)` iff
+//! `det(b − a, c − a, l − w·a) > 0` strictly — Shewchuk's orient3d up to
+//! sign. A light exactly in the face's plane leaves it unlit; degenerate
+//! faces are never lit.
+//!
+//! Three precisions:
+//! - [`Precision::Fast`]: `f32` plane equations precomputed once per mesh,
+//!   `n·l + d·w` in `f32`. Goes wrong when the light is within about
+//!   `2⁻²⁴ · |n|·(|l| + |a|)` of a face's plane: on a tilted wall of 80k
+//!   triangles with the light 1e-6 off its plane it misclassifies hundreds
+//!   of faces (see `tests/facing.rs` and docs/accuracy.md).
+//! - [`Precision::F64`]: the determinant from the vertices in `f64`. Wrong
+//!   only when the light is within about `2⁻⁵⁰` relative of the plane, or
+//!   for coordinates spanning more than ~29 binary orders of magnitude.
+//! - [`Precision::Exact`]: the same `f32` planes, with a per-face proven
+//!   error bound; faces the filter cannot decide are re-evaluated exactly
+//!   ([`crate::predicates::orient_light_exact`]). Always the true sign of
+//!   the determinant of the `f32` inputs (Shewchuk 1997's adaptive scheme).
+
+use glam::{Vec3, Vec4};
+
+use crate::predicates::{orient_light_exact, EPS};
+use crate::Adjacency;
+
+/// A point or directional light in homogeneous coordinates.
+///
+/// Stored normalised: `w = 1` for a point light, `w = 0` for a directional
+/// light whose `xyz` points *towards* the light. Every precision mode sees
+/// the same normalised `f32` values.
+///
+/// ```
+/// use glam::{Vec3, Vec4};
+/// use shadow_volume::Light;
+/// let p = Light::from_homogeneous(Vec4::new(2.0, 4.0, 6.0, 2.0))?;
+/// assert_eq!(p.homogeneous(), Vec4::new(1.0, 2.0, 3.0, 1.0));
+/// assert!(Light::directional(Vec3::ZERO).is_err());
+/// # Ok::<(), shadow_volume::facing::LightError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Light {
+    v: Vec4,
+}
+
+/// Why a light is not usable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LightError {
+    /// A coordinate is NaN or infinite (also after dividing by `w`).
+    #[error("light {0} has a non-finite coordinate")]
+    NonFinite(Vec4),
+    /// `w < 0`: a point behind the projective plane at infinity.
+    #[error("light {0} has w < 0; use w > 0 for a point light or w = 0 for a direction")]
+    NegativeW(Vec4),
+    /// A directional light with a zero direction.
+    #[error("directional light has a zero direction")]
+    ZeroDirection,
+}
+
+impl Light {
+    /// A point light at `position`.
+    ///
+    /// ```
+    /// # use shadow_volume::Light;
+    /// let l = Light::point(glam::Vec3::new(0.0, 5.0, 0.0))?;
+    /// assert!(l.is_point());
+    /// # Ok::<(), shadow_volume::facing::LightError>(())
+    /// ```
+    pub fn point(position: Vec3) -> Result<Self, LightError> {
+        Self::from_homogeneous(position.extend(1.0))
+    }
+
+    /// A directional light; `towards_light` points from the scene to the
+    /// light (it is not normalised).
+    ///
+    /// ```
+    /// # use shadow_volume::Light;
+    /// let sun = Light::directional(glam::Vec3::new(1.0, 2.0, 1.0))?;
+    /// assert!(!sun.is_point());
+    /// # Ok::<(), shadow_volume::facing::LightError>(())
+    /// ```
+    pub fn directional(towards_light: Vec3) -> Result<Self, LightError> {
+        Self::from_homogeneous(towards_light.extend(0.0))
+    }
+
+    /// A light from homogeneous coordinates: `w > 0` is the point `xyz / w`,
+    /// `w = 0` the direction `xyz`.
+    ///
+    /// ```
+    /// # use shadow_volume::Light;
+    /// use glam::Vec4;
+    /// assert!(Light::from_homogeneous(Vec4::new(0.0, 0.0, 1.0, -1.0)).is_err());
+    /// ```
+    pub fn from_homogeneous(v: Vec4) -> Result<Self, LightError> {
+        if !v.is_finite() {
+            return Err(LightError::NonFinite(v));
+        }
+        if v.w < 0.0 {
+            return Err(LightError::NegativeW(v));
+        }
+        if v.w == 0.0 {
+            if v.truncate() == Vec3::ZERO {
+                return Err(LightError::ZeroDirection);
+            }
+            // -0.0 is 0.0: a direction keeps w exactly 0.
+            return Ok(Self {
+                v: v.truncate().extend(0.0),
+            });
+        }
+        let p = v.truncate() / v.w;
+        if !p.is_finite() {
+            return Err(LightError::NonFinite(v));
+        }
+        Ok(Self { v: p.extend(1.0) })
+    }
+
+    /// The normalised homogeneous coordinates (`w` is 0 or 1).
+    ///
+    /// ```
+    /// # use shadow_volume::Light;
+    /// let l = Light::point(glam::Vec3::ONE)?;
+    /// assert_eq!(l.homogeneous().w, 1.0);
+    /// # Ok::<(), shadow_volume::facing::LightError>(())
+    /// ```
+    #[must_use]
+    pub fn homogeneous(&self) -> Vec4 {
+        self.v
+    }
+
+    /// Whether this is a point light (`w = 1`).
+    ///
+    /// ```
+    /// # use shadow_volume::Light;
+    /// assert!(Light::point(glam::Vec3::ZERO)?.is_point());
+    /// # Ok::<(), shadow_volume::facing::LightError>(())
+    /// ```
+    #[must_use]
+    pub fn is_point(&self) -> bool {
+        self.v.w != 0.0
+    }
+}
+
+/// How the facing determinant is evaluated. See the module docs for when
+/// each one goes wrong.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+#[non_exhaustive]
+pub enum Precision {
+    /// `f32` plane equations.
+    Fast,
+    /// `f64` determinant from the vertices.
+    F64,
+    /// Filtered `f32` planes with an exact fallback: always right.
+    #[default]
+    Exact,
+}
+
+impl Precision {
+    /// The lower-case name used by the CLI and JSON (`fast`, `f64`, `exact`).
+    ///
+    /// ```
+    /// assert_eq!(shadow_volume::Precision::Exact.name(), "exact");
+    /// ```
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fast => "fast",
+            Self::F64 => "f64",
+            Self::Exact => "exact",
+        }
+    }
+}
+
+/// Per-face data for the facing test, precomputed once per mesh: `f32`
+/// planes `(n, d)` with `n = (b − a) × (c − a)` and `d = −n·a`, and for
+/// each plane a proven bound on its error against the exact values.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{shapes, Adjacency, facing::FacePlanes};
+/// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+/// let planes = FacePlanes::new(&adj);
+/// assert_eq!(planes.len(), 12);
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct FacePlanes {
+    planes: Vec<[f32; 4]>,
+    /// `[e_n, e_d]`: `|n − n_exact|_∞ ≤ e_n`, `|d − d_exact| ≤ e_d`.
+    bounds: Vec<[f32; 2]>,
+}
+
+impl FacePlanes {
+    /// Computes planes and error bounds for every face of `adj`
+    /// (degenerate faces get a zero plane and are never lit).
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh, facing::FacePlanes};
+    /// assert!(FacePlanes::new(&Adjacency::new(&Mesh::default())).is_empty());
+    /// ```
+    #[must_use]
+    pub fn new(adj: &Adjacency) -> Self {
+        let pos = adj.positions();
+        let mut planes = Vec::with_capacity(adj.face_count());
+        let mut bounds = Vec::with_capacity(adj.face_count());
+        for (f, t) in adj.triangles().iter().enumerate() {
+            if adj.is_degenerate(f) {
+                planes.push([0.0; 4]);
+                bounds.push([0.0; 2]);
+                continue;
+            }
+            let (plane, bound) =
+                plane_with_bound(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
+            planes.push(plane);
+            bounds.push(bound);
+        }
+        Self { planes, bounds }
+    }
+
+    /// Number of faces.
+    ///
+    /// ```
+    /// # use shadow_volume::facing::FacePlanes;
+    /// assert_eq!(FacePlanes::default().len(), 0);
+    /// ```
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.planes.len()
+    }
+
+    /// Whether there are no faces.
+    ///
+    /// ```
+    /// # use shadow_volume::facing::FacePlanes;
+    /// assert!(FacePlanes::default().is_empty());
+    /// ```
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.planes.is_empty()
+    }
+
+    /// The `f32` planes `[n.x, n.y, n.z, d]`.
+    ///
+    /// ```
+    /// # use shadow_volume::facing::FacePlanes;
+    /// assert!(FacePlanes::default().planes().is_empty());
+    /// ```
+    #[must_use]
+    pub fn planes(&self) -> &[[f32; 4]] {
+        &self.planes
+    }
+}
+
+fn plane_with_bound(a: Vec3, b: Vec3, c: Vec3) -> ([f32; 4], [f32; 2]) {
+    let ad = a.as_dvec3();
+    let e1 = b.as_dvec3() - ad;
+    let e2 = c.as_dvec3() - ad;
+    let n = [
+        e1.y * e2.z - e1.z * e2.y,
+        e1.z * e2.x - e1.x * e2.z,
+        e1.x * e2.y - e1.y * e2.x,
+    ];
+    let perm = [
+        (e1.y * e2.z).abs() + (e1.z * e2.y).abs(),
+        (e1.z * e2.x).abs() + (e1.x * e2.z).abs(),
+        (e1.x * e2.y).abs() + (e1.y * e2.x).abs(),
+    ];
+    // Two rounded differences, a rounded product, a rounded difference:
+    // |n − n_exact| ≤ ((1 + ε)⁴ − 1)·perm < 5ε·perm.
+    let err_n = [
+        5.0 * EPS * perm[0],
+        5.0 * EPS * perm[1],
+        5.0 * EPS * perm[2],
+    ];
+    let nf = [n[0] as f32, n[1] as f32, n[2] as f32];
+    let mut e_n: f64 = 0.0;
+    for k in 0..3 {
+        e_n = e_n.max(err_n[k] + (nf[k] as f64 - n[k]).abs());
+    }
+    let na = [n[0] * ad.x, n[1] * ad.y, n[2] * ad.z];
+    let d = -(na[0] + na[1] + na[2]);
+    let df = d as f32;
+    let e_d = err_n[0] * ad.x.abs()
+        + err_n[1] * ad.y.abs()
+        + err_n[2] * ad.z.abs()
+        + 4.0 * EPS * (na[0].abs() + na[1].abs() + na[2].abs())
+        + (df as f64 - d).abs();
+    // Inflate for the rounding of the bound computation itself and of the
+    // conversion to f32.
+    let up = |x: f64| -> f32 {
+        let y = (x * (1.0 + 1e-6)) as f32 * (1.0 + 1.0 / 1048576.0);
+        if y.is_finite() {
+            y
+        } else {
+            f32::INFINITY
+        }
+    };
+    let planes = [nf[0], nf[1], nf[2], df];
+    if planes.iter().all(|v| v.is_finite()) {
+        (planes, [up(e_n), up(e_d)])
+    } else {
+        // Overflowing planes: the filter never decides, exact always runs.
+        ([0.0; 4], [f32::INFINITY; 2])
+    }
+}
+
+/// Counts of how a facing pass decided.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FacingStats {
+    /// Faces lit.
+    pub lit: usize,
+    /// Faces the `Exact` filter could not decide (evaluated exactly).
+    pub exact_fallbacks: usize,
+}
+
+/// Computes one facing value per face of `adj` into `facing` (resized to
+/// the face count): `1` lit (light strictly in front), `-1` strictly behind,
+/// `0` exactly in the face's plane or degenerate. A face is *lit* iff its
+/// value is `1`. `planes` must come from the same adjacency; otherwise
+/// every face reads `0`.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{shapes, Adjacency, Light, Precision};
+/// use shadow_volume::facing::{compute_facing, FacePlanes};
+/// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+/// let planes = FacePlanes::new(&adj);
+/// let mut facing = Vec::new();
+/// let light = Light::point(Vec3::new(0.5, 0.5, 10.0))?;
+/// let stats = compute_facing(&adj, &planes, light, Precision::Exact, &mut facing);
+/// assert_eq!(stats.lit, 2); // the top face's two triangles
+/// assert_eq!(facing.iter().filter(|&&s| s == 0).count(), 8); // the sides' planes contain the light
+/// # Ok::<(), shadow_volume::facing::LightError>(())
+/// ```
+pub fn compute_facing(
+    adj: &Adjacency,
+    planes: &FacePlanes,
+    light: Light,
+    precision: Precision,
+    facing: &mut Vec<i8>,
+) -> FacingStats {
+    let nf = adj.face_count();
+    facing.clear();
+    facing.resize(nf, 0);
+    let l = light.homogeneous();
+    let mut stats = FacingStats::default();
+    if planes.len() != nf {
+        return stats;
+    }
+    match precision {
+        Precision::Fast => {
+            for (out, p) in facing.iter_mut().zip(&planes.planes) {
+                *out = sign_f32(p[0] * l.x + p[1] * l.y + p[2] * l.z + p[3] * l.w);
+            }
+        }
+        Precision::F64 => {
+            let pos = adj.positions();
+            let ld = l.as_dvec4();
+            for (f, t) in adj.triangles().iter().enumerate() {
+                if adj.is_degenerate(f) {
+                    continue;
+                }
+                let a = pos[t[0] as usize].as_dvec3();
+                let e1 = pos[t[1] as usize].as_dvec3() - a;
+                let e2 = pos[t[2] as usize].as_dvec3() - a;
+                let v = ld.truncate() - ld.w * a;
+                let d = e1.cross(e2).dot(v);
+                facing[f] = (d > 0.0) as i8 - (d < 0.0) as i8;
+            }
+        }
+        Precision::Exact => {
+            let (lx, ly, lz, lw) = (l.x as f64, l.y as f64, l.z as f64, l.w as f64);
+            let l1 = lx.abs() + ly.abs() + lz.abs();
+            let pos = adj.positions();
+            let tris = adj.triangles();
+            for (f, (p, e)) in planes.planes.iter().zip(&planes.bounds).enumerate() {
+                let t0 = p[0] as f64 * lx;
+                let t1 = p[1] as f64 * ly;
+                let t2 = p[2] as f64 * lz;
+                let t3 = p[3] as f64 * lw;
+                let s = t0 + t1 + t2 + t3;
+                let bound = (e[0] as f64 * l1
+                    + e[1] as f64 * lw
+                    + 4.0 * EPS * (t0.abs() + t1.abs() + t2.abs() + t3.abs()))
+                    * (1.0 + 1e-9);
+                facing[f] = if s > bound {
+                    1
+                } else if -s > bound {
+                    -1
+                } else if adj.is_degenerate(f) {
+                    0
+                } else {
+                    stats.exact_fallbacks += 1;
+                    let t = tris[f];
+                    orient_light_exact(
+                        pos[t[0] as usize],
+                        pos[t[1] as usize],
+                        pos[t[2] as usize],
+                        l,
+                    ) as i8
+                };
+            }
+        }
+    }
+    stats.lit = facing.iter().filter(|&&s| s > 0).count();
+    stats
+}
+
+#[inline]
+fn sign_f32(x: f32) -> i8 {
+    (x > 0.0) as i8 - (x < 0.0) as i8
+}

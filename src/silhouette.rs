@@ -1,0 +1,301 @@
+//! Silhouette edges with multiplicity: one rule for manifold, open and
+//! non-manifold edges.
+//!
+//! Follows Aldridge and Woods, "Robust, geometry-independent shadow volumes"
+//! (Graphite 2004) and Stich, Wächter and Keller, GPU Gems 3 ch. 11: each
+//! face that contains the undirected edge `{u, v}` (`u < v`) traverses it
+//! `u → v` (+1) or `v → u` (−1), and the edge's multiplicity is
+//!
+//! - [`Scheme::Closed`]: `m = Σ over lit faces of ±1`;
+//! - [`Scheme::Robust`]: `m = Σ over all faces of s·(±1)`, `s = +1` lit and
+//!   `−1` unlit (unlit faces enter with flipped winding). A face whose plane
+//!   contains the light exactly has a shadow of zero volume; it enters with
+//!   `s = 0`, so no degenerate cap triangle is ever emitted.
+//!
+//! The edge gets `|m|` side quads oriented by the sign of `m`. On a closed,
+//! consistently oriented mesh the closed scheme gives `m ∈ {−1, 0, 1}` — the
+//! textbook silhouette — and the robust scheme exactly twice that; open
+//! edges and 3-way edges need no special case (Doom 3's "dangling" faces and
+//! its warning about 3-way edges are both subsumed).
+
+use crate::Adjacency;
+
+/// Which faces contribute to the volume.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+#[non_exhaustive]
+pub enum Scheme {
+    /// `Closed` where the topology report says closed, `Robust` otherwise.
+    #[default]
+    Auto,
+    /// Lit faces only: correct for closed, consistently oriented meshes;
+    /// the stencil count is the number of lit faces between a point and
+    /// the light.
+    Closed,
+    /// Every face (unlit ones flipped): correct for any triangle soup —
+    /// open, non-manifold, non-orientable, self-intersecting — at about
+    /// twice the geometry; the count is the number of surfaces crossed.
+    Robust,
+}
+
+impl Scheme {
+    /// The lower-case name used by the CLI and JSON.
+    ///
+    /// ```
+    /// assert_eq!(shadow_volume::Scheme::Robust.name(), "robust");
+    /// ```
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::Closed => "closed",
+            Self::Robust => "robust",
+        }
+    }
+}
+
+/// A silhouette edge: welded endpoints `[u, v]` (`u < v`), its edge id in
+/// the [`Adjacency`], and its non-zero multiplicity `m`.
+///
+/// `m > 0` means the lit side runs `u → v` (the side quad runs `v → u` at
+/// the mesh); `m < 0` the opposite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SilhouetteEdge {
+    /// Edge id in the adjacency.
+    pub edge: u32,
+    /// Endpoints, `u < v`.
+    pub vertices: [u32; 2],
+    /// Signed multiplicity, never 0.
+    pub multiplicity: i32,
+}
+
+/// The per-edge face lists the silhouette pass reads, packed for one
+/// streaming pass: for each edge its endpoints and, per incident
+/// non-degenerate face, `face << 1 | reversed` where `reversed` means the
+/// face traverses the edge `v → u`. Built once per mesh.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{shapes, Adjacency, silhouette::EdgeFaces};
+/// let fans = EdgeFaces::new(&Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE)));
+/// assert_eq!(fans.edge_count(), 18);
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct EdgeFaces {
+    edges: Vec<[u32; 2]>,
+    offsets: Vec<u32>,
+    entries: Vec<u32>,
+}
+
+impl EdgeFaces {
+    /// Packs the fans of `adj`.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh, silhouette::EdgeFaces};
+    /// assert_eq!(EdgeFaces::new(&Adjacency::new(&Mesh::default())).edge_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn new(adj: &Adjacency) -> Self {
+        let tris = adj.triangles();
+        let entries = adj
+            .fan()
+            .iter()
+            .map(|&h| {
+                let f = h / 3;
+                let (o, t) = adj.endpoints(h).unwrap_or((0, 0));
+                (f << 1) | u32::from(o > t)
+            })
+            .collect();
+        debug_assert!(tris.len() < (1 << 31));
+        Self {
+            edges: adj.edges().to_vec(),
+            offsets: adj.fan_offsets().to_vec(),
+            entries,
+        }
+    }
+
+    /// Number of edges.
+    ///
+    /// ```
+    /// # use shadow_volume::silhouette::EdgeFaces;
+    /// assert_eq!(EdgeFaces::default().edge_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn edge_count(&self) -> usize {
+        self.edges.len()
+    }
+
+    /// Endpoints of each edge (`u < v`).
+    ///
+    /// ```
+    /// # use shadow_volume::silhouette::EdgeFaces;
+    /// assert!(EdgeFaces::default().edges().is_empty());
+    /// ```
+    #[must_use]
+    pub fn edges(&self) -> &[[u32; 2]] {
+        &self.edges
+    }
+
+    /// CSR offsets into [`EdgeFaces::entries`] (length `edge_count + 1`,
+    /// or empty when there are no edges).
+    ///
+    /// ```
+    /// # use shadow_volume::silhouette::EdgeFaces;
+    /// assert!(EdgeFaces::default().offsets().is_empty());
+    /// ```
+    #[must_use]
+    pub fn offsets(&self) -> &[u32] {
+        &self.offsets
+    }
+
+    /// Packed `face << 1 | reversed` entries.
+    ///
+    /// ```
+    /// # use shadow_volume::silhouette::EdgeFaces;
+    /// assert!(EdgeFaces::default().entries().is_empty());
+    /// ```
+    #[must_use]
+    pub fn entries(&self) -> &[u32] {
+        &self.entries
+    }
+}
+
+/// Finds every edge with non-zero multiplicity under `scheme`
+/// (`Auto` is treated as `Closed`; resolve it first), writing them to `out`
+/// (cleared first) in edge order. `facing` holds one value per face from
+/// [`crate::facing::compute_facing`] (`1` lit, `-1` behind, `0` in plane).
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{shapes, Adjacency, Light, Precision, Scheme};
+/// use shadow_volume::facing::{compute_facing, FacePlanes};
+/// use shadow_volume::silhouette::{find_silhouette, EdgeFaces};
+/// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+/// let mut facing = Vec::new();
+/// compute_facing(&adj, &FacePlanes::new(&adj), Light::point(Vec3::new(0.5, 0.5, 9.0))?, Precision::Exact, &mut facing);
+/// let mut sil = Vec::new();
+/// find_silhouette(&EdgeFaces::new(&adj), &facing, Scheme::Closed, &mut sil);
+/// assert_eq!(sil.len(), 4); // the rim of the top face
+/// # Ok::<(), shadow_volume::facing::LightError>(())
+/// ```
+pub fn find_silhouette(
+    fans: &EdgeFaces,
+    facing: &[i8],
+    scheme: Scheme,
+    out: &mut Vec<SilhouetteEdge>,
+) {
+    out.clear();
+    let robust = scheme == Scheme::Robust;
+    let offsets = &fans.offsets;
+    let entries = &fans.entries;
+    let contribution = |x: u32| -> i32 {
+        let s = facing.get((x >> 1) as usize).copied().unwrap_or(0) as i32;
+        let dir = 1 - 2 * (x & 1) as i32;
+        if robust {
+            s * dir
+        } else {
+            (s > 0) as i32 * dir
+        }
+    };
+    for (e, &vertices) in fans.edges.iter().enumerate() {
+        let (s, t) = (offsets[e] as usize, offsets[e + 1] as usize);
+        let m: i32 = entries[s..t].iter().map(|&x| contribution(x)).sum();
+        if m != 0 {
+            out.push(SilhouetteEdge {
+                edge: e as u32,
+                vertices,
+                multiplicity: m,
+            });
+        }
+    }
+}
+
+/// A chain of silhouette edges in side-quad direction: `vertices[i] →
+/// vertices[i + 1]`, closing back to `vertices[0]` when `closed`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SilhouetteLoop {
+    /// Welded vertex ids along the chain.
+    pub vertices: Vec<u32>,
+    /// Whether the chain returns to its start.
+    pub closed: bool,
+}
+
+/// Chains silhouette edges (each used `|m|` times, in the direction of its
+/// side quads at the mesh: `v → u` for `m > 0`) into loops. Where several
+/// chains meet at a vertex the smallest outgoing edge is taken first, so the
+/// result is deterministic. A volume that is closed has only closed loops.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{shapes, Adjacency, Light, Precision, Scheme};
+/// use shadow_volume::facing::{compute_facing, FacePlanes};
+/// use shadow_volume::silhouette::{find_silhouette, silhouette_loops, EdgeFaces};
+/// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+/// let mut facing = Vec::new();
+/// compute_facing(&adj, &FacePlanes::new(&adj), Light::point(Vec3::new(0.5, 0.5, 9.0))?, Precision::Exact, &mut facing);
+/// let mut sil = Vec::new();
+/// find_silhouette(&EdgeFaces::new(&adj), &facing, Scheme::Closed, &mut sil);
+/// let loops = silhouette_loops(&sil);
+/// assert_eq!(loops.len(), 1);
+/// assert!(loops[0].closed && loops[0].vertices.len() == 4);
+/// # Ok::<(), shadow_volume::facing::LightError>(())
+/// ```
+#[must_use]
+pub fn silhouette_loops(edges: &[SilhouetteEdge]) -> Vec<SilhouetteLoop> {
+    // Directed edges (from, to), one per unit of multiplicity, sorted.
+    let mut directed: Vec<(u32, u32)> = Vec::new();
+    for e in edges {
+        let [u, v] = e.vertices;
+        let d = if e.multiplicity > 0 { (v, u) } else { (u, v) };
+        for _ in 0..e.multiplicity.unsigned_abs() {
+            directed.push(d);
+        }
+    }
+    directed.sort_unstable();
+    let mut used = vec![false; directed.len()];
+    let mut in_deg = std::collections::HashMap::<u32, i64>::new();
+    for &(a, b) in &directed {
+        *in_deg.entry(b).or_default() += 1;
+        *in_deg.entry(a).or_default() -= 1;
+    }
+    // Start open chains at vertices with more outgoing than incoming edges.
+    let mut starts: Vec<usize> = (0..directed.len())
+        .filter(|&i| in_deg.get(&directed[i].0).copied().unwrap_or(0) < 0)
+        .collect();
+    starts.extend(0..directed.len());
+    let mut loops = Vec::new();
+    for start in starts {
+        if used[start] {
+            continue;
+        }
+        let first = directed[start].0;
+        let mut chain = vec![first];
+        let mut cur = start;
+        loop {
+            used[cur] = true;
+            let to = directed[cur].1;
+            if to == first {
+                loops.push(SilhouetteLoop {
+                    vertices: chain,
+                    closed: true,
+                });
+                break;
+            }
+            chain.push(to);
+            let lo = directed.partition_point(|&(a, _)| a < to);
+            match (lo..directed.len())
+                .take_while(|&i| directed[i].0 == to)
+                .find(|&i| !used[i])
+            {
+                Some(next) => cur = next,
+                None => {
+                    loops.push(SilhouetteLoop {
+                        vertices: chain,
+                        closed: false,
+                    });
+                    break;
+                }
+            }
+        }
+    }
+    loops
+}

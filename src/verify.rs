@@ -1,0 +1,558 @@
+//! The watertightness verifier — one checker for tests, fuzz targets and
+//! the CLI (spade's `sanity_check` principle).
+//!
+//! Numerical gaps are the classic failure of shadow volumes: a pixel seen
+//! through a crack gets a wrong stencil count. Two independent checks:
+//!
+//! 1. **Combinatorial** ([`check_closed`]): every directed edge `a → b`
+//!    has a reverse partner `b → a` (counted with multiplicity: the robust
+//!    scheme legitimately emits coincident quads), checked once by vertex
+//!    index and once by bit-identical coordinates — two distinct indices
+//!    with the same coordinates would hide a crack from a coordinate-only
+//!    check, and a coordinate crack from an index-only one. Degenerate
+//!    triangles (a repeated vertex, or three homogeneous points on one
+//!    projective line), invalid vertices, and T-junctions (a vertex inside
+//!    an unmatched edge) are reported with their indices. Balanced edges
+//!    also mean consistent orientation: a flipped triangle unbalances all
+//!    three of its edges.
+//! 2. **Geometric** ([`winding_number`], [`check_winding`]): the signed
+//!    number of volume boundaries crossed along a ray from a finite point
+//!    to beyond infinity must not depend on the ray. Crossings are decided
+//!    with exact 4×4 orientation determinants on the homogeneous `f32`
+//!    coordinates ([`crate::predicates::det4_sign`]), so vertices at
+//!    `w = 0` need no special far plane; a ray that touches an edge or a
+//!    vertex is reported as inconclusive rather than guessed.
+
+use std::collections::HashMap;
+
+use glam::Vec3;
+
+use crate::predicates::{det3_sign, det4_sign};
+
+/// One defect found by [`check_closed`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Defect {
+    /// A triangle refers to a vertex that does not exist.
+    IndexOutOfRange {
+        /// Triangle number.
+        triangle: usize,
+        /// The bad index.
+        index: u32,
+    },
+    /// A vertex with a non-finite coordinate, `w < 0`, or all zero.
+    InvalidVertex {
+        /// Vertex index.
+        vertex: u32,
+    },
+    /// A triangle with a repeated vertex (by index or by coordinates) or
+    /// whose three homogeneous points are collinear.
+    DegenerateTriangle {
+        /// Triangle number.
+        triangle: usize,
+    },
+    /// The directed edge `from → to` occurs `forward` times but `to → from`
+    /// only `backward` times (by vertex index).
+    UnmatchedEdge {
+        /// Edge start (vertex index).
+        from: u32,
+        /// Edge end (vertex index).
+        to: u32,
+        /// Occurrences of `from → to`.
+        forward: u32,
+        /// Occurrences of `to → from`.
+        backward: u32,
+        /// A triangle containing `from → to`.
+        triangle: usize,
+    },
+    /// As [`Defect::UnmatchedEdge`], but with vertices identified by their
+    /// bit-identical coordinates; `from` and `to` are representative
+    /// vertex indices.
+    UnmatchedEdgeByPosition {
+        /// Edge start (a vertex index with that position).
+        from: u32,
+        /// Edge end (a vertex index with that position).
+        to: u32,
+        /// Occurrences of `from → to`.
+        forward: u32,
+        /// Occurrences of `to → from`.
+        backward: u32,
+        /// A triangle containing the edge.
+        triangle: usize,
+    },
+    /// Vertex `vertex` lies strictly inside the unmatched edge
+    /// `from → to`.
+    TJunction {
+        /// Edge start.
+        from: u32,
+        /// Edge end.
+        to: u32,
+        /// The vertex on the edge.
+        vertex: u32,
+    },
+}
+
+/// What [`check_closed`] found.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct WatertightReport {
+    /// Triangles checked.
+    pub triangles: usize,
+    /// Distinct directed edges (by index).
+    pub directed_edges: usize,
+    /// Distinct vertex indices whose coordinates equal another index's.
+    pub shared_positions: usize,
+    /// Every defect, at most [`WatertightReport::MAX_DEFECTS`] of them.
+    pub defects: Vec<Defect>,
+    /// Defects found in all (may exceed `defects.len()`).
+    pub defect_count: usize,
+}
+
+impl WatertightReport {
+    /// At most this many defects are stored.
+    pub const MAX_DEFECTS: usize = 1000;
+
+    /// No defect at all.
+    ///
+    /// ```
+    /// use shadow_volume::verify::check_closed;
+    /// assert!(check_closed(&[], &[]).is_watertight());
+    /// ```
+    #[must_use]
+    pub fn is_watertight(&self) -> bool {
+        self.defect_count == 0
+    }
+
+    fn push(&mut self, d: Defect) {
+        self.defect_count += 1;
+        if self.defects.len() < Self::MAX_DEFECTS {
+            self.defects.push(d);
+        }
+    }
+}
+
+fn canonical_bits(p: [f32; 4]) -> [u32; 4] {
+    p.map(|v| (v + 0.0).to_bits())
+}
+
+/// Checks that the triangles `indices` (a flat list, three per triangle;
+/// a trailing partial triangle is reported as out of range) over homogeneous
+/// `positions` form a closed, consistently oriented surface.
+///
+/// ```
+/// use shadow_volume::verify::{check_closed, Defect};
+/// // a tetrahedron, one face missing
+/// let p = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]];
+/// let r = check_closed(&p, &[0, 2, 1, 0, 1, 3, 0, 3, 2]);
+/// assert!(!r.is_watertight());
+/// assert!(r.defects.iter().any(|d| matches!(d, Defect::UnmatchedEdge { from: 1, to: 2, .. })));
+/// let r = check_closed(&p, &[0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3]);
+/// assert!(r.is_watertight());
+/// ```
+#[must_use]
+pub fn check_closed(positions: &[[f32; 4]], indices: &[u32]) -> WatertightReport {
+    let mut report = WatertightReport {
+        triangles: indices.len() / 3,
+        ..Default::default()
+    };
+    if indices.len() % 3 != 0 {
+        report.push(Defect::IndexOutOfRange {
+            triangle: indices.len() / 3,
+            index: u32::MAX,
+        });
+    }
+    let nv = positions.len();
+    let mut valid = vec![true; nv];
+    for (v, p) in positions.iter().enumerate() {
+        if !p.iter().all(|c| c.is_finite()) || p[3] < 0.0 || p.iter().all(|&c| c == 0.0) {
+            valid[v] = false;
+            report.push(Defect::InvalidVertex { vertex: v as u32 });
+        }
+    }
+    // Vertex ids by position: the smallest index with the same bits.
+    let mut by_pos: HashMap<[u32; 4], u32> = HashMap::with_capacity(nv);
+    let mut pos_id = Vec::with_capacity(nv);
+    for (v, p) in positions.iter().enumerate() {
+        let id = *by_pos.entry(canonical_bits(*p)).or_insert(v as u32);
+        if id != v as u32 {
+            report.shared_positions += 1;
+        }
+        pos_id.push(id);
+    }
+    let mut by_index: HashMap<(u32, u32), (u32, usize)> = HashMap::with_capacity(indices.len());
+    let mut by_position: HashMap<(u32, u32), (u32, usize)> = HashMap::with_capacity(indices.len());
+    for (t, tri) in indices.chunks_exact(3).enumerate() {
+        if let Some(&bad) = tri.iter().find(|&&i| i as usize >= nv) {
+            report.push(Defect::IndexOutOfRange {
+                triangle: t,
+                index: bad,
+            });
+            continue;
+        }
+        let [a, b, c] = [tri[0], tri[1], tri[2]];
+        let [pa, pb, pc] = [pos_id[a as usize], pos_id[b as usize], pos_id[c as usize]];
+        let all_valid = valid[a as usize] && valid[b as usize] && valid[c as usize];
+        if a == b
+            || b == c
+            || c == a
+            || pa == pb
+            || pb == pc
+            || pc == pa
+            || (all_valid
+                && collinear(
+                    positions[a as usize],
+                    positions[b as usize],
+                    positions[c as usize],
+                ))
+        {
+            report.push(Defect::DegenerateTriangle { triangle: t });
+        }
+        for (x, y) in [(a, b), (b, c), (c, a)] {
+            by_index.entry((x, y)).or_insert((0, t)).0 += 1;
+            by_position
+                .entry((pos_id[x as usize], pos_id[y as usize]))
+                .or_insert((0, t))
+                .0 += 1;
+        }
+    }
+    report.directed_edges = by_index.len();
+    let mut unmatched = Vec::new();
+    let mut sorted: Vec<_> = by_index.iter().collect();
+    sorted.sort_unstable();
+    for (&(from, to), &(forward, triangle)) in sorted {
+        let backward = by_index.get(&(to, from)).map_or(0, |e| e.0);
+        if forward != backward {
+            report.push(Defect::UnmatchedEdge {
+                from,
+                to,
+                forward,
+                backward,
+                triangle,
+            });
+            unmatched.push((from, to));
+        }
+    }
+    let mut sorted: Vec<_> = by_position.iter().collect();
+    sorted.sort_unstable();
+    for (&(from, to), &(forward, triangle)) in sorted {
+        let backward = by_position.get(&(to, from)).map_or(0, |e| e.0);
+        if forward != backward {
+            report.push(Defect::UnmatchedEdgeByPosition {
+                from,
+                to,
+                forward,
+                backward,
+                triangle,
+            });
+        }
+    }
+    find_t_junctions(positions, &unmatched, &mut report);
+    report
+}
+
+/// Three homogeneous points on one projective line: every 3×3 minor of the
+/// 3×4 matrix is zero (exactly).
+fn collinear(a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> bool {
+    let cols = [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]];
+    cols.iter().all(|&[i, j, k]| {
+        det3_sign(
+            Vec3::new(a[i], a[j], a[k]),
+            Vec3::new(b[i], b[j], b[k]),
+            Vec3::new(c[i], c[j], c[k]),
+        ) == 0
+    })
+}
+
+/// Looks for vertices of unmatched edges strictly inside other unmatched
+/// edges (finite points only; quadratic, so bounded).
+fn find_t_junctions(
+    positions: &[[f32; 4]],
+    unmatched: &[(u32, u32)],
+    report: &mut WatertightReport,
+) {
+    const LIMIT: usize = 2048;
+    if unmatched.is_empty() || unmatched.len() > LIMIT {
+        return;
+    }
+    let mut candidates: Vec<u32> = unmatched.iter().flat_map(|&(a, b)| [a, b]).collect();
+    candidates.sort_unstable();
+    candidates.dedup();
+    for &(a, b) in unmatched {
+        let (pa, pb) = (positions[a as usize], positions[b as usize]);
+        if pa[3] != 1.0 || pb[3] != 1.0 {
+            continue;
+        }
+        for &v in &candidates {
+            let pv = positions[v as usize];
+            if v == a || v == b || pv[3] != 1.0 || pv == pa || pv == pb {
+                continue;
+            }
+            if collinear(pa, pb, pv) {
+                let (a3, b3, v3) = (
+                    Vec3::from_slice(&pa[..3]).as_dvec3(),
+                    Vec3::from_slice(&pb[..3]).as_dvec3(),
+                    Vec3::from_slice(&pv[..3]).as_dvec3(),
+                );
+                let t = (v3 - a3).dot(b3 - a3) / (b3 - a3).length_squared();
+                if t > 0.0 && t < 1.0 {
+                    report.push(Defect::TJunction {
+                        from: a,
+                        to: b,
+                        vertex: v,
+                    });
+                }
+            }
+        }
+    }
+}
+
+/// How a path segment meets one triangle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Crossing {
+    /// No intersection.
+    Miss,
+    /// Crosses the triangle's interior; `+1` when leaving through its
+    /// front (counter-clockwise) side, `−1` when entering.
+    Cross(i32),
+    /// Touches an edge, a vertex or lies in the plane: the caller should
+    /// pick another path.
+    Degenerate,
+}
+
+/// How the projective segment from `x` to `y` (the points `λx + μy`,
+/// `λ, μ ≥ 0`, homogeneous) meets the triangle `(a, b, c)` (the points
+/// `αa + βb + γc`, all coefficients `≥ 0`). Exact on `f32` inputs.
+///
+/// With `x = (p, 1)` and `y = (d, 0)` this is the ray from `p` in direction
+/// `d`; with `y = (l, 1)` the segment from `p` to `l`.
+///
+/// ```
+/// use shadow_volume::verify::{segment_crossing, Crossing};
+/// let (a, b, c) = ([0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0]);
+/// let up = segment_crossing([0.2, 0.2, -1.0, 1.0], [0.0, 0.0, 1.0, 0.0], a, b, c);
+/// assert_eq!(up, Crossing::Cross(1)); // leaves through the front (+z) side
+/// let miss = segment_crossing([0.2, 0.2, 1.0, 1.0], [0.0, 0.0, 1.0, 0.0], a, b, c);
+/// assert_eq!(miss, Crossing::Miss);
+/// ```
+#[must_use]
+pub fn segment_crossing(
+    x: [f32; 4],
+    y: [f32; 4],
+    a: [f32; 4],
+    b: [f32; 4],
+    c: [f32; 4],
+) -> Crossing {
+    // The five vectors x, y, a, b, c in R⁴ satisfy one linear relation
+    // λx + μy − αa − βb − γc = 0 whose coefficients are the signed 4×4
+    // minors (Cramer). A crossing needs all five of one strict sign.
+    let coeffs = [
+        det4_sign(&[y, a, b, c]),  // λ
+        -det4_sign(&[x, a, b, c]), // μ
+        -det4_sign(&[x, y, b, c]), // α
+        det4_sign(&[x, y, a, c]),  // β
+        -det4_sign(&[x, y, a, b]), // γ
+    ];
+    classify(&coeffs)
+}
+
+fn classify(coeffs: &[i32]) -> Crossing {
+    let pos = coeffs.iter().filter(|&&s| s > 0).count();
+    let neg = coeffs.iter().filter(|&&s| s < 0).count();
+    if pos > 0 && neg > 0 {
+        Crossing::Miss
+    } else if pos == coeffs.len() {
+        Crossing::Cross(1)
+    } else if neg == coeffs.len() {
+        Crossing::Cross(-1)
+    } else {
+        // a zero coefficient: through an edge, a vertex, an endpoint or
+        // within the plane
+        Crossing::Degenerate
+    }
+}
+
+/// The winding number of the closed surface `indices` over homogeneous
+/// `positions` around the finite point `p`, counted along the path from
+/// `p` in direction `d` through infinity to the antipode `(−p, −1)`, which
+/// no volume (all `w ≥ 0`) contains. `None` when the path touches an edge
+/// or vertex (choose another direction) or an index is out of range.
+///
+/// For a shadow volume this is the stencil count z-fail computes at `p`.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::verify::winding_number;
+/// let p = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]];
+/// let tet = [0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3];
+/// let inside = Vec3::splat(0.2);
+/// assert_eq!(winding_number(&p, &tet, inside, Vec3::new(0.3, 0.5, 0.7)), Some(1));
+/// assert_eq!(winding_number(&p, &tet, Vec3::splat(2.0), Vec3::new(-0.3, -0.5, -0.7)), Some(0));
+/// ```
+#[must_use]
+pub fn winding_number(positions: &[[f32; 4]], indices: &[u32], p: Vec3, d: Vec3) -> Option<i32> {
+    let x = [p.x, p.y, p.z, 1.0];
+    let y = [d.x, d.y, d.z, 0.0];
+    let mut w = 0;
+    for tri in indices.chunks_exact(3) {
+        let a = *positions.get(tri[0] as usize)?;
+        let b = *positions.get(tri[1] as usize)?;
+        let c = *positions.get(tri[2] as usize)?;
+        let crossing = if a[3] == 0.0 && b[3] == 0.0 && c[3] == 0.0 {
+            at_infinity(d, a, b, c)
+        } else {
+            segment_crossing(x, y, a, b, c)
+        };
+        match crossing {
+            Crossing::Miss => {}
+            Crossing::Cross(s) => w += s,
+            Crossing::Degenerate => return None,
+        }
+    }
+    Some(w)
+}
+
+/// The path crosses the plane at infinity at `(d, 0)`, going from `w > 0` to
+/// `w < 0`: it crosses a triangle at infinity iff `d` is strictly inside the
+/// triangle's cone of directions, leaving through its front when the
+/// directions are counter-clockwise seen from outside (`det > 0`).
+fn at_infinity(d: Vec3, a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> Crossing {
+    let (a, b, c) = (
+        Vec3::from_slice(&a[..3]),
+        Vec3::from_slice(&b[..3]),
+        Vec3::from_slice(&c[..3]),
+    );
+    let o = det3_sign(a, b, c);
+    if o == 0 {
+        return Crossing::Degenerate;
+    }
+    // Cramer: d = αa + βb + γc; inside the cone iff α, β, γ > 0.
+    let coeffs = [
+        o * det3_sign(d, b, c),
+        o * det3_sign(a, d, c),
+        o * det3_sign(a, b, d),
+    ];
+    if coeffs.iter().any(|&s| s < 0) {
+        Crossing::Miss
+    } else if coeffs.iter().all(|&s| s > 0) {
+        Crossing::Cross(o)
+    } else {
+        Crossing::Degenerate
+    }
+}
+
+/// What [`check_winding`] found.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct WindingReport {
+    /// Points with at least two conclusive rays.
+    pub points_checked: usize,
+    /// Rays that touched an edge or vertex and were not counted.
+    pub inconclusive_rays: usize,
+    /// Points whose rays disagreed: `(point index, winding numbers seen)`.
+    pub disagreements: Vec<(usize, Vec<i32>)>,
+    /// The agreed winding number per point (`None` if undecided).
+    pub windings: Vec<Option<i32>>,
+}
+
+impl WindingReport {
+    /// All checked points had rays that agreed.
+    ///
+    /// ```
+    /// assert!(shadow_volume::verify::WindingReport::default().is_consistent());
+    /// ```
+    #[must_use]
+    pub fn is_consistent(&self) -> bool {
+        self.disagreements.is_empty()
+    }
+}
+
+/// Fixed, well-spread ray directions (irrational-ish components, so rays
+/// rarely run through mesh vertices).
+#[must_use]
+pub(crate) fn ray_direction(k: usize) -> Vec3 {
+    let g = 0.618_034_f32;
+    let t = (k as f32 + 0.5) * g;
+    let z = 1.0 - 2.0 * ((k as f32 * 0.754_877_7 + 0.31) % 1.0);
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let phi = std::f32::consts::TAU * (t % 1.0);
+    Vec3::new(r * phi.cos() + 1e-3, r * phi.sin() + 2e-3, z + 3e-3)
+}
+
+/// Checks geometric closedness: for each point, the winding number along
+/// `rays` different directions must agree.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::verify::check_winding;
+/// let p = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]];
+/// let open = [0, 2, 1, 0, 1, 3, 0, 3, 2]; // one face missing
+/// let r = check_winding(&p, &open, &[Vec3::splat(0.2)], 8);
+/// assert!(!r.is_consistent());
+/// ```
+#[must_use]
+pub fn check_winding(
+    positions: &[[f32; 4]],
+    indices: &[u32],
+    points: &[Vec3],
+    rays: usize,
+) -> WindingReport {
+    let mut report = WindingReport::default();
+    for (i, &p) in points.iter().enumerate() {
+        let mut seen = Vec::new();
+        for k in 0..rays.max(2) * 2 {
+            if seen.len() == rays.max(2) {
+                break;
+            }
+            match winding_number(positions, indices, p, ray_direction(k + 7 * i)) {
+                Some(w) => seen.push(w),
+                None => report.inconclusive_rays += 1,
+            }
+        }
+        if seen.len() >= 2 {
+            report.points_checked += 1;
+        }
+        let agreed = seen.windows(2).all(|w| w[0] == w[1]);
+        if !agreed {
+            report.disagreements.push((i, seen.clone()));
+        }
+        report
+            .windings
+            .push(if agreed { seen.first().copied() } else { None });
+    }
+    report
+}
+
+/// Whether the segment from `p` to the light `light` (homogeneous: `w = 1`
+/// a point, `w = 0` a direction) crosses any of the triangles, the
+/// independent ground truth a shadow volume must agree with. `None` when
+/// the segment touches a triangle's edge, vertex or plane.
+///
+/// ```
+/// use glam::{Vec3, Vec4};
+/// use shadow_volume::{shapes, verify::segment_hits};
+/// let cube = shapes::cube(Vec3::ZERO, Vec3::ONE);
+/// let light = Vec4::new(0.5, 0.5, 5.0, 1.0);
+/// assert_eq!(segment_hits(&cube, Vec3::new(0.4, 0.45, -1.0), light), Some(true));
+/// assert_eq!(segment_hits(&cube, Vec3::new(3.0, 0.5, -1.0), light), Some(false));
+/// ```
+#[must_use]
+pub fn segment_hits(mesh: &crate::Mesh, p: Vec3, light: glam::Vec4) -> Option<bool> {
+    let x = [p.x, p.y, p.z, 1.0];
+    let y = light.to_array();
+    let pos = mesh.positions();
+    let mut hit = false;
+    for t in mesh.triangles() {
+        let [a, b, c] = t.map(|i| pos[i as usize].extend(1.0).to_array());
+        if crate::predicates::is_zero_area(
+            pos[t[0] as usize],
+            pos[t[1] as usize],
+            pos[t[2] as usize],
+        ) {
+            continue;
+        }
+        match segment_crossing(x, y, a, b, c) {
+            Crossing::Miss => {}
+            Crossing::Cross(_) => hit = true,
+            Crossing::Degenerate => return None,
+        }
+    }
+    Some(hit)
+}

@@ -1,0 +1,735 @@
+//! The shadow-volume builder: facing → silhouette → sides → caps, written
+//! into a sink.
+//!
+//! The output sink follows lyon's `GeometryBuilder` (nical/lyon): the
+//! builder calls [`VolumeSink::add_vertex`] and [`VolumeSink::add_triangle`]
+//! so an engine can write straight into its own vertex type;
+//! [`VolumeBuffers`] covers the common case (GPU-ready `[f32; 4]` positions
+//! and `u32` indices with per-part ranges), [`CountingSink`] counts without
+//! storing, and [`InvertWinding`] flips every triangle.
+//!
+//! Conventions: the volume is a closed, outward-facing surface with
+//! counter-clockwise front faces; vertices at infinity have `w = 0`. Parts
+//! are emitted in the order sides, light cap, dark cap (Doom 3's layout), so
+//! one index buffer can be drawn in part — sides only for z-pass.
+
+use std::ops::Range;
+
+use crate::caps::emit_caps;
+use crate::extrude::{emit_sides, VertexPairs};
+use crate::facing::{compute_facing, FacePlanes, Light, Precision};
+use crate::silhouette::{find_silhouette, EdgeFaces, Scheme, SilhouetteEdge};
+use crate::{Adjacency, Mesh, TopologyReport};
+
+/// Which part of the volume a triangle belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Part {
+    /// Extruded silhouette edges.
+    Sides,
+    /// The faces at the caster (front cap).
+    LightCap,
+    /// The faces projected to infinity (back cap).
+    DarkCap,
+}
+
+/// Receives the volume's vertices and triangles.
+///
+/// Triangles arrive grouped by part in the order sides, light cap, dark
+/// cap; vertex ids are whatever [`VolumeSink::add_vertex`] returned.
+///
+/// ```
+/// use shadow_volume::volume::{Part, VolumeSink};
+/// /// Keeps only the z-pass part.
+/// #[derive(Default)]
+/// struct SidesOnly { vertices: Vec<[f32; 4]>, indices: Vec<u32> }
+/// impl VolumeSink for SidesOnly {
+///     fn add_vertex(&mut self, p: [f32; 4]) -> u32 {
+///         self.vertices.push(p);
+///         self.vertices.len() as u32 - 1
+///     }
+///     fn add_triangle(&mut self, part: Part, a: u32, b: u32, c: u32) {
+///         if part == Part::Sides { self.indices.extend_from_slice(&[a, b, c]); }
+///     }
+/// }
+/// ```
+pub trait VolumeSink {
+    /// Called once before anything else with upper bounds on the vertex
+    /// and triangle counts.
+    fn begin(&mut self, max_vertices: usize, max_triangles: usize) {
+        let _ = (max_vertices, max_triangles);
+    }
+    /// Adds a homogeneous vertex and returns its id.
+    fn add_vertex(&mut self, position: [f32; 4]) -> u32;
+    /// Adds a counter-clockwise (outward) triangle.
+    fn add_triangle(&mut self, part: Part, a: u32, b: u32, c: u32);
+    /// Called after the last triangle.
+    fn end(&mut self) {}
+    /// Called instead of `end` when the build fails; discard the output.
+    fn abort(&mut self) {}
+}
+
+/// GPU-ready volume buffers: `[f32; 4]` positions (`bytemuck::Pod`), `u32`
+/// indices, and index ranges per part (in indices, not triangles).
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+/// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+/// let v = VolumeBuilder::new()
+///     .build_buffers(&caster, Light::point(Vec3::new(0.5, 0.5, 3.0))?, &VolumeOptions::DEFAULT)?;
+/// let bytes: &[u8] = bytemuck::cast_slice(&v.positions);
+/// assert_eq!(bytes.len(), v.positions.len() * 16);
+/// assert_eq!(v.sides.end, v.light_cap.start);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct VolumeBuffers {
+    /// Homogeneous positions; `w = 0` at infinity.
+    pub positions: Vec<[f32; 4]>,
+    /// Triangle list, counter-clockwise outward.
+    pub indices: Vec<u32>,
+    /// Index range of the side quads.
+    pub sides: Range<u32>,
+    /// Index range of the light cap.
+    pub light_cap: Range<u32>,
+    /// Index range of the dark cap.
+    pub dark_cap: Range<u32>,
+}
+
+impl VolumeBuffers {
+    /// Clears the buffers, keeping their memory.
+    ///
+    /// ```
+    /// # use shadow_volume::volume::VolumeBuffers;
+    /// let mut b = VolumeBuffers::default();
+    /// b.clear();
+    /// assert!(b.indices.is_empty());
+    /// ```
+    pub fn clear(&mut self) {
+        self.positions.clear();
+        self.indices.clear();
+        self.sides = 0..0;
+        self.light_cap = 0..0;
+        self.dark_cap = 0..0;
+    }
+
+    /// The triangles as index triples.
+    ///
+    /// ```
+    /// # use shadow_volume::volume::VolumeBuffers;
+    /// assert!(VolumeBuffers::default().triangles().is_empty());
+    /// ```
+    #[must_use]
+    pub fn triangles(&self) -> Vec<[u32; 3]> {
+        self.indices
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect()
+    }
+}
+
+impl VolumeSink for VolumeBuffers {
+    fn begin(&mut self, max_vertices: usize, max_triangles: usize) {
+        self.clear();
+        self.positions.reserve(max_vertices.min(1 << 24));
+        self.indices.reserve((3 * max_triangles).min(1 << 26));
+    }
+    fn add_vertex(&mut self, position: [f32; 4]) -> u32 {
+        self.positions.push(position);
+        self.positions.len() as u32 - 1
+    }
+    fn add_triangle(&mut self, part: Part, a: u32, b: u32, c: u32) {
+        self.indices.extend_from_slice(&[a, b, c]);
+        let end = self.indices.len() as u32;
+        match part {
+            Part::Sides => {
+                self.sides.end = end;
+                self.light_cap = end..end;
+                self.dark_cap = end..end;
+            }
+            Part::LightCap => {
+                self.light_cap.end = end;
+                self.dark_cap = end..end;
+            }
+            Part::DarkCap => self.dark_cap.end = end,
+        }
+    }
+    fn abort(&mut self) {
+        self.clear();
+    }
+}
+
+/// A sink that only counts.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+/// use shadow_volume::volume::CountingSink;
+/// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+/// let mut count = CountingSink::default();
+/// VolumeBuilder::new().build(&caster, Light::directional(Vec3::Z)?, &VolumeOptions::DEFAULT, &mut count)?;
+/// assert_eq!(count.triangles, [4, 2, 0]); // 4 side triangles, 2 light-cap triangles
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CountingSink {
+    /// Vertices added.
+    pub vertices: usize,
+    /// Triangles per part: sides, light cap, dark cap.
+    pub triangles: [usize; 3],
+}
+
+impl VolumeSink for CountingSink {
+    fn add_vertex(&mut self, _: [f32; 4]) -> u32 {
+        self.vertices += 1;
+        self.vertices as u32 - 1
+    }
+    fn add_triangle(&mut self, part: Part, _: u32, _: u32, _: u32) {
+        self.triangles[part as usize] += 1;
+    }
+}
+
+/// Wraps a sink and reverses every triangle's winding (for engines whose
+/// front faces are clockwise).
+///
+/// ```
+/// use shadow_volume::volume::{InvertWinding, Part, VolumeBuffers, VolumeSink};
+/// let mut inner = VolumeBuffers::default();
+/// InvertWinding(&mut inner).add_triangle(Part::Sides, 0, 1, 2);
+/// assert_eq!(inner.indices, vec![0, 2, 1]);
+/// ```
+#[derive(Debug)]
+pub struct InvertWinding<'a, S: VolumeSink>(pub &'a mut S);
+
+impl<S: VolumeSink> VolumeSink for InvertWinding<'_, S> {
+    fn begin(&mut self, v: usize, t: usize) {
+        self.0.begin(v, t);
+    }
+    fn add_vertex(&mut self, position: [f32; 4]) -> u32 {
+        self.0.add_vertex(position)
+    }
+    fn add_triangle(&mut self, part: Part, a: u32, b: u32, c: u32) {
+        self.0.add_triangle(part, a, c, b);
+    }
+    fn end(&mut self) {
+        self.0.end();
+    }
+    fn abort(&mut self) {
+        self.0.abort();
+    }
+}
+
+/// Which caps to build.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+#[non_exhaustive]
+pub enum Caps {
+    /// Light and dark cap (z-fail; the dark cap is empty for directional
+    /// lights).
+    #[default]
+    Both,
+    /// Sides only (z-pass, valid when the near plane cannot cut the
+    /// volume; see [`crate::select`]).
+    None,
+}
+
+/// Options of a build. `#[non_exhaustive]`: start from
+/// [`VolumeOptions::DEFAULT`] and use the `with_*` setters.
+///
+/// ```
+/// use shadow_volume::{Precision, Scheme, VolumeOptions};
+/// let o = VolumeOptions::DEFAULT.with_precision(Precision::Fast).with_scheme(Scheme::Robust);
+/// assert_eq!(o.precision, Precision::Fast);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub struct VolumeOptions {
+    /// How facing is evaluated (default: exact).
+    pub precision: Precision,
+    /// Which faces contribute (default: auto).
+    pub scheme: Scheme,
+    /// Which caps to build (default: both).
+    pub caps: Caps,
+}
+
+impl VolumeOptions {
+    /// Exact facing, automatic scheme, both caps.
+    pub const DEFAULT: Self = Self {
+        precision: Precision::Exact,
+        scheme: Scheme::Auto,
+        caps: Caps::Both,
+    };
+
+    /// Sets the precision.
+    ///
+    /// ```
+    /// # use shadow_volume::{Precision, VolumeOptions};
+    /// assert_eq!(VolumeOptions::DEFAULT.with_precision(Precision::F64).precision, Precision::F64);
+    /// ```
+    #[must_use]
+    pub const fn with_precision(mut self, precision: Precision) -> Self {
+        self.precision = precision;
+        self
+    }
+
+    /// Sets the scheme.
+    ///
+    /// ```
+    /// # use shadow_volume::{Scheme, VolumeOptions};
+    /// assert_eq!(VolumeOptions::DEFAULT.with_scheme(Scheme::Closed).scheme, Scheme::Closed);
+    /// ```
+    #[must_use]
+    pub const fn with_scheme(mut self, scheme: Scheme) -> Self {
+        self.scheme = scheme;
+        self
+    }
+
+    /// Sets the caps.
+    ///
+    /// ```
+    /// # use shadow_volume::{volume::Caps, VolumeOptions};
+    /// assert_eq!(VolumeOptions::DEFAULT.with_caps(Caps::None).caps, Caps::None);
+    /// ```
+    #[must_use]
+    pub const fn with_caps(mut self, caps: Caps) -> Self {
+        self.caps = caps;
+        self
+    }
+}
+
+impl Default for VolumeOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Why a volume cannot be built for this light.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum VolumeError {
+    /// A point light sits exactly on a vertex the volume uses: the
+    /// direction away from the light is undefined there.
+    #[error("the point light coincides with welded vertex {vertex}")]
+    LightAtVertex {
+        /// Welded vertex id.
+        vertex: u32,
+    },
+    /// `v − l` overflows `f32` for this vertex.
+    #[error("extruding welded vertex {vertex} away from the light overflows f32")]
+    NonFiniteExtrusion {
+        /// Welded vertex id.
+        vertex: u32,
+    },
+    /// The volume would need more vertices than `u32` indices address.
+    #[error("the volume needs {0} vertices, more than u32 indices address")]
+    TooLarge(usize),
+}
+
+/// Counts describing one built volume.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct VolumeStats {
+    /// Faces of the caster, degenerate ones included.
+    pub faces: usize,
+    /// Faces lit by the light.
+    pub faces_lit: usize,
+    /// Edges with non-zero multiplicity.
+    pub silhouette_edges: usize,
+    /// Side quads emitted (`Σ |m|`); a directional light's quads are
+    /// single triangles.
+    pub side_quads: usize,
+    /// Side triangles emitted.
+    pub side_triangles: usize,
+    /// Light-cap triangles emitted.
+    pub light_cap_triangles: usize,
+    /// Dark-cap triangles emitted.
+    pub dark_cap_triangles: usize,
+    /// All triangles emitted.
+    pub triangles: usize,
+    /// Vertices emitted.
+    pub vertices: usize,
+    /// The scheme used (`Auto` resolved).
+    pub scheme: Scheme,
+    /// The precision used.
+    pub precision: Precision,
+    /// Faces the exact filter could not decide (0 unless `Exact`).
+    pub exact_fallbacks: usize,
+}
+
+/// A mesh prepared for volume building: adjacency, face planes, packed edge
+/// fans and topology report, all computed once.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{shapes, Caster};
+/// let c = Caster::new(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 16, 8));
+/// assert!(c.report().closed);
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct Caster {
+    adjacency: Adjacency,
+    planes: FacePlanes,
+    fans: EdgeFaces,
+    report: TopologyReport,
+}
+
+impl Caster {
+    /// Welds exactly and prepares `mesh`.
+    ///
+    /// ```
+    /// # use shadow_volume::{Caster, Mesh};
+    /// assert_eq!(Caster::new(&Mesh::default()).adjacency().face_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn new(mesh: &Mesh) -> Self {
+        Self::from_adjacency(Adjacency::new(mesh))
+    }
+
+    /// Prepares already built adjacency (e.g. after a tolerance weld).
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Caster, Mesh};
+    /// let c = Caster::from_adjacency(Adjacency::new(&Mesh::default()));
+    /// assert!(c.report().closed);
+    /// ```
+    #[must_use]
+    pub fn from_adjacency(adjacency: Adjacency) -> Self {
+        let planes = FacePlanes::new(&adjacency);
+        let fans = EdgeFaces::new(&adjacency);
+        let report = TopologyReport::from_adjacency(&adjacency);
+        Self {
+            adjacency,
+            planes,
+            fans,
+            report,
+        }
+    }
+
+    /// The adjacency (welded positions and triangles).
+    ///
+    /// ```
+    /// # use shadow_volume::{Caster, Mesh};
+    /// assert_eq!(Caster::new(&Mesh::default()).adjacency().edge_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn adjacency(&self) -> &Adjacency {
+        &self.adjacency
+    }
+
+    /// The topology report.
+    ///
+    /// ```
+    /// # use shadow_volume::{Caster, Mesh};
+    /// assert_eq!(Caster::new(&Mesh::default()).report().faces, 0);
+    /// ```
+    #[must_use]
+    pub fn report(&self) -> &TopologyReport {
+        &self.report
+    }
+
+    /// The precomputed face planes.
+    ///
+    /// ```
+    /// # use shadow_volume::{Caster, Mesh};
+    /// assert!(Caster::new(&Mesh::default()).planes().is_empty());
+    /// ```
+    #[must_use]
+    pub fn planes(&self) -> &FacePlanes {
+        &self.planes
+    }
+
+    /// The packed edge fans the silhouette pass reads.
+    ///
+    /// ```
+    /// # use shadow_volume::{Caster, Mesh};
+    /// assert_eq!(Caster::new(&Mesh::default()).edge_faces().edge_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn edge_faces(&self) -> &EdgeFaces {
+        &self.fans
+    }
+
+    /// `scheme` with `Auto` resolved by the topology report.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{shapes, Caster, Scheme};
+    /// let open = Caster::new(&shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 2, 2));
+    /// assert_eq!(open.resolve(Scheme::Auto), Scheme::Robust);
+    /// ```
+    #[must_use]
+    pub fn resolve(&self, scheme: Scheme) -> Scheme {
+        match scheme {
+            Scheme::Auto if self.report.closed => Scheme::Closed,
+            Scheme::Auto => Scheme::Robust,
+            s => s,
+        }
+    }
+
+    /// Axis-aligned bounds of the welded vertices used by non-degenerate
+    /// faces, or `None` when there are none.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{shapes, Caster};
+    /// let c = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// assert_eq!(c.bounds(), Some((Vec3::ZERO, Vec3::ONE)));
+    /// ```
+    #[must_use]
+    pub fn bounds(&self) -> Option<(glam::Vec3, glam::Vec3)> {
+        let pos = self.adjacency.positions();
+        let mut it = self
+            .adjacency
+            .triangles()
+            .iter()
+            .enumerate()
+            .filter(|(f, _)| !self.adjacency.is_degenerate(*f))
+            .flat_map(|(_, t)| t.iter());
+        let first = pos[*it.next()? as usize];
+        Some(it.fold((first, first), |(lo, hi), &i| {
+            (lo.min(pos[i as usize]), hi.max(pos[i as usize]))
+        }))
+    }
+}
+
+/// Builds shadow volumes, keeping its scratch memory (facing values,
+/// silhouette list, vertex map) between lights and casters.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{shapes, verify, Caster, Light, VolumeBuilder, VolumeOptions};
+/// let caster = Caster::new(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 24, 12));
+/// let mut builder = VolumeBuilder::new();
+/// for light in [Light::point(Vec3::new(1.0, 2.0, 5.0))?, Light::directional(Vec3::new(0.3, 0.1, 1.0))?] {
+///     let volume = builder.build_buffers(&caster, light, &VolumeOptions::DEFAULT)?;
+///     assert!(verify::check_closed(&volume.positions, &volume.indices).is_watertight());
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct VolumeBuilder {
+    facing: Vec<i8>,
+    silhouette: Vec<SilhouetteEdge>,
+    pairs: VertexPairs,
+}
+
+impl VolumeBuilder {
+    /// A builder with empty scratch memory.
+    ///
+    /// ```
+    /// let _b = shadow_volume::VolumeBuilder::new();
+    /// ```
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Facing values of the last build (`1` lit, `-1` behind, `0` in plane).
+    ///
+    /// ```
+    /// assert!(shadow_volume::VolumeBuilder::new().facing().is_empty());
+    /// ```
+    #[must_use]
+    pub fn facing(&self) -> &[i8] {
+        &self.facing
+    }
+
+    /// Silhouette edges of the last build.
+    ///
+    /// ```
+    /// assert!(shadow_volume::VolumeBuilder::new().silhouette().is_empty());
+    /// ```
+    #[must_use]
+    pub fn silhouette(&self) -> &[SilhouetteEdge] {
+        &self.silhouette
+    }
+
+    /// Computes facing and silhouette only (no output): the first two
+    /// stages of [`VolumeBuilder::build`]. Returns `(faces_lit,
+    /// exact_fallbacks)`.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{shapes, Caster, Light, Precision, Scheme, VolumeBuilder};
+    /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// let mut b = VolumeBuilder::new();
+    /// b.classify(&caster, Light::directional(Vec3::Z)?, Precision::Exact, Scheme::Closed);
+    /// assert_eq!(b.silhouette().len(), 4);
+    /// # Ok::<(), shadow_volume::facing::LightError>(())
+    /// ```
+    pub fn classify(
+        &mut self,
+        caster: &Caster,
+        light: Light,
+        precision: Precision,
+        scheme: Scheme,
+    ) -> (usize, usize) {
+        let stats = compute_facing(
+            &caster.adjacency,
+            &caster.planes,
+            light,
+            precision,
+            &mut self.facing,
+        );
+        find_silhouette(
+            &caster.fans,
+            &self.facing,
+            caster.resolve(scheme),
+            &mut self.silhouette,
+        );
+        (stats.lit, stats.exact_fallbacks)
+    }
+
+    /// Builds the volume of `caster` for `light` into `sink`.
+    ///
+    /// On error nothing is emitted except through [`VolumeSink::abort`].
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+    /// use shadow_volume::volume::{VolumeBuffers, VolumeError};
+    /// let caster = Caster::new(&shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 1, 1));
+    /// let mut out = VolumeBuffers::default();
+    /// let err = VolumeBuilder::new()
+    ///     .build(&caster, Light::point(Vec3::ZERO)?, &VolumeOptions::DEFAULT, &mut out)
+    ///     .unwrap_err();
+    /// assert_eq!(err, VolumeError::LightAtVertex { vertex: 0 });
+    /// # Ok::<(), shadow_volume::facing::LightError>(())
+    /// ```
+    pub fn build<S: VolumeSink>(
+        &mut self,
+        caster: &Caster,
+        light: Light,
+        options: &VolumeOptions,
+        sink: &mut S,
+    ) -> Result<VolumeStats, VolumeError> {
+        let scheme = caster.resolve(options.scheme);
+        let (faces_lit, exact_fallbacks) = self.classify(caster, light, options.precision, scheme);
+        let robust = scheme == Scheme::Robust;
+        let adj = &caster.adjacency;
+        let positions = adj.positions();
+        let l = light.homogeneous();
+        let directional = !light.is_point();
+        let caps = options.caps == Caps::Both;
+
+        // Validate every extrusion before anything is emitted.
+        if !directional {
+            let check = |v: u32| VertexPairs::extrude(l, v, positions[v as usize]).map(|_| ());
+            for e in &self.silhouette {
+                check(e.vertices[0])?;
+                check(e.vertices[1])?;
+            }
+            if caps {
+                for (t, &s) in adj.triangles().iter().zip(&self.facing) {
+                    if crate::caps::cap_winding(s, robust).is_some() {
+                        t.iter().try_for_each(|&v| check(v))?;
+                    }
+                }
+            }
+        }
+        let max_vertices = 2 * positions.len() + 1;
+        if max_vertices > u32::MAX as usize {
+            return Err(VolumeError::TooLarge(max_vertices));
+        }
+        let quads: usize = self
+            .silhouette
+            .iter()
+            .map(|e| e.multiplicity.unsigned_abs() as usize)
+            .sum();
+        let cap_faces = if caps {
+            self.facing
+                .iter()
+                .filter(|&&s| crate::caps::cap_winding(s, robust).is_some())
+                .count()
+        } else {
+            0
+        };
+        sink.begin(
+            max_vertices.min(4 * quads + 3 * cap_faces + 1),
+            2 * quads + 2 * cap_faces,
+        );
+        self.pairs.reset(positions.len(), l);
+        let side_quads = emit_sides(
+            &self.silhouette,
+            positions,
+            &mut self.pairs,
+            directional,
+            sink,
+        );
+        let (light_cap, dark_cap) = if caps {
+            emit_caps(
+                adj.triangles(),
+                &self.facing,
+                robust,
+                positions,
+                &mut self.pairs,
+                directional,
+                sink,
+            )
+        } else {
+            (0, 0)
+        };
+        sink.end();
+        let side_triangles = if directional {
+            side_quads
+        } else {
+            2 * side_quads
+        };
+        Ok(VolumeStats {
+            faces: adj.face_count(),
+            faces_lit,
+            silhouette_edges: self.silhouette.len(),
+            side_quads,
+            side_triangles,
+            light_cap_triangles: light_cap,
+            dark_cap_triangles: dark_cap,
+            triangles: side_triangles + light_cap + dark_cap,
+            vertices: self.pairs.emitted,
+            scheme,
+            precision: options.precision,
+            exact_fallbacks,
+        })
+    }
+
+    /// Builds into fresh [`VolumeBuffers`] and returns them with the stats.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+    /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// let v = VolumeBuilder::new().build_buffers(&caster, Light::point(Vec3::splat(3.0))?, &VolumeOptions::DEFAULT)?;
+    /// assert_eq!(v.stats.silhouette_edges, 6);
+    /// assert_eq!(v.stats.triangles * 3, v.buffers.indices.len());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn build_buffers(
+        &mut self,
+        caster: &Caster,
+        light: Light,
+        options: &VolumeOptions,
+    ) -> Result<ShadowVolume, VolumeError> {
+        let mut buffers = VolumeBuffers::default();
+        match self.build(caster, light, options, &mut buffers) {
+            Ok(stats) => Ok(ShadowVolume { buffers, stats }),
+            Err(e) => {
+                buffers.abort();
+                Err(e)
+            }
+        }
+    }
+}
+
+/// A built volume: its buffers and stats.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShadowVolume {
+    /// Positions, indices and part ranges.
+    pub buffers: VolumeBuffers,
+    /// Counts.
+    pub stats: VolumeStats,
+}
+
+impl std::ops::Deref for ShadowVolume {
+    type Target = VolumeBuffers;
+    fn deref(&self) -> &VolumeBuffers {
+        &self.buffers
+    }
+}
