@@ -27,9 +27,11 @@ pub enum Scheme {
     /// `Closed` where the topology report says closed, `Robust` otherwise.
     #[default]
     Auto,
-    /// Lit faces only: correct for closed, consistently oriented meshes;
-    /// the stencil count is the number of lit faces between a point and
-    /// the light.
+    /// Lit faces only: correct for closed, consistently oriented meshes
+    /// with the light outside them; the stencil count is the number of lit
+    /// faces between a point and the light. (A point light *inside* a
+    /// closed caster lights no outward face, so this scheme casts nothing
+    /// there, where the robust one shadows everything outside.)
     Closed,
     /// Every face (unlit ones flipped): correct for any triangle soup —
     /// open, non-manifold, non-orientable, self-intersecting — at about

@@ -150,13 +150,36 @@ fn open_and_nonmanifold_meshes_get_correct_robust_volumes() {
 }
 
 #[test]
-fn closed_scheme_on_an_open_mesh_is_caught_by_the_verifier() {
-    // "geometry without back sides casts no shadow": the closed scheme on
-    // an open box leaves a hole, which the verifier must see.
+fn closed_scheme_on_an_open_mesh_misses_shadow_that_robust_finds() {
+    // "Geometry without back sides casts no shadow": a box without its top,
+    // lit from above, has no lit face. The closed volume is still closed
+    // (it is a sum of prisms) but counts 0 under the box; robust counts 1.
     let cube = shapes::cube(Vec3::splat(-1.0), Vec3::ONE);
     let open_top = Mesh::from_triangles(cube.positions(), &cube.triangles()[..10]).unwrap();
-    let v = build(&open_top, Light::point(Vec3::new(0.2, 0.3, 5.0)).unwrap(), Scheme::Closed);
-    assert!(!check_closed(&v.positions, &v.indices).is_watertight());
+    let light = Light::point(Vec3::new(0.2, 0.3, 5.0)).unwrap();
+    let below = Vec3::new(0.1, -0.2, -3.0);
+    assert_eq!(segment_hits(&open_top, below, light.homogeneous()), Some(true));
+    let closed = build(&open_top, light, Scheme::Closed);
+    assert!(check_closed(&closed.positions, &closed.indices).is_watertight());
+    assert_eq!(winding(&closed, below), Some(0));
+    let robust = build(&open_top, light, Scheme::Auto);
+    assert_eq!(robust.stats.scheme, Scheme::Robust);
+    assert_eq!(winding(&robust, below), Some(1));
+}
+
+/// Whether a point light is inside the closed mesh (winding of the mesh
+/// around it): the closed scheme assumes it is not.
+fn light_inside(mesh: &Mesh, light: Light) -> bool {
+    if !light.is_point() {
+        return false;
+    }
+    let p: Vec<[f32; 4]> = mesh.positions().iter().map(|v| v.extend(1.0).to_array()).collect();
+    let idx: Vec<u32> = mesh.triangles().iter().flatten().copied().collect();
+    let l = light.homogeneous().truncate();
+    [Vec3::new(0.3, 0.5, 0.8), Vec3::new(-0.7, 0.2, 0.1), Vec3::new(0.1, -0.6, 0.4)]
+        .iter()
+        .find_map(|&d| winding_number(&p, &idx, l, d))
+        .is_none_or(|w| w != 0)
 }
 
 #[test]
@@ -374,10 +397,18 @@ fn prop_check(mesh: &Mesh, light: Light, scheme: Scheme, seed: u64) -> Result<()
     let pts = sample_points(Vec3::splat(-3.0), Vec3::splat(3.0), 6, seed);
     let wr = check_winding(&v.positions, &v.indices, &pts, 3);
     prop_assert!(wr.is_consistent(), "{:?}", wr.disagreements);
+    let robust = v.stats.scheme == Scheme::Robust;
+    let enclosed = !robust && light_inside(mesh, light);
     for (p, w) in pts.iter().zip(&wr.windings) {
-        if let (Some(w), Some(hit)) = (w, segment_hits(mesh, *p, light.homogeneous())) {
-            prop_assert_eq!(*w != 0, hit, "at {}", p);
-            prop_assert!(*w >= 0);
+        if let (Some(w), Some(hit), Some(count)) = (
+            w,
+            segment_hits(mesh, *p, light.homogeneous()),
+            expected_count(mesh, *p, light, robust),
+        ) {
+            prop_assert_eq!(*w, count, "count at {}", p);
+            if !enclosed {
+                prop_assert_eq!(*w != 0, hit, "shadow at {}", p);
+            }
         }
     }
     Ok(())
