@@ -61,3 +61,87 @@ fn write_faces(s: &mut String, triangles: &[[u32; 3]]) {
         );
     }
 }
+
+/// Why OBJ text could not be read back as a homogeneous triangle mesh.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ObjReadError {
+    /// A `v` line without 3 or 4 numbers, or with a non-number.
+    #[error("line {line}: bad vertex")]
+    BadVertex {
+        /// 1-based line number.
+        line: usize,
+    },
+    /// An `f` line that is not a triangle of valid 1-based (or negative,
+    /// relative) indices.
+    #[error("line {line}: bad face")]
+    BadFace {
+        /// 1-based line number.
+        line: usize,
+    },
+}
+
+/// Reads `v x y z [w]` and triangular `f a b c` lines (other lines are
+/// ignored; `f` entries may carry `/vt/vn` suffixes, which are dropped) into
+/// homogeneous positions and a flat index list — the inverse of
+/// [`homogeneous_to_obj`], used to re-verify a volume from its file alone.
+/// `w` defaults to 1.
+///
+/// ```
+/// use shadow_volume::export::{homogeneous_to_obj, read_homogeneous_obj};
+/// let p = [[0.1, 0.2, 0.3, 1.0], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]];
+/// let text = homogeneous_to_obj(&p, &[[0, 1, 2]]);
+/// assert_eq!(read_homogeneous_obj(&text)?, (p.to_vec(), vec![0, 1, 2]));
+/// # Ok::<(), shadow_volume::export::ObjReadError>(())
+/// ```
+pub fn read_homogeneous_obj(text: &str) -> Result<(Vec<[f32; 4]>, Vec<u32>), ObjReadError> {
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    let mut face_lines = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let line_no = n + 1;
+        let mut it = line.split_whitespace();
+        match it.next() {
+            Some("v") => {
+                let vals: Result<Vec<f32>, _> = it.map(str::parse::<f32>).collect();
+                let vals = vals.map_err(|_| ObjReadError::BadVertex { line: line_no })?;
+                let p = match vals.as_slice() {
+                    [x, y, z] => [*x, *y, *z, 1.0],
+                    [x, y, z, w] => [*x, *y, *z, *w],
+                    _ => return Err(ObjReadError::BadVertex { line: line_no }),
+                };
+                positions.push(p);
+            }
+            Some("f") => {
+                let refs: Vec<&str> = it.collect();
+                if refs.len() != 3 {
+                    return Err(ObjReadError::BadFace { line: line_no });
+                }
+                for r in refs {
+                    let first = r.split('/').next().unwrap_or("");
+                    let i: i64 = first
+                        .parse()
+                        .map_err(|_| ObjReadError::BadFace { line: line_no })?;
+                    let idx = if i > 0 {
+                        i - 1
+                    } else {
+                        positions.len() as i64 + i
+                    };
+                    // forward references are legal OBJ: checked at the end
+                    if idx < 0 || idx >= u32::MAX as i64 || (i < 0 && idx >= positions.len() as i64) {
+                        return Err(ObjReadError::BadFace { line: line_no });
+                    }
+                    indices.push(idx as u32);
+                    face_lines.push(line_no);
+                }
+            }
+            _ => {}
+        }
+    }
+    if let Some(k) = indices.iter().position(|&i| i as usize >= positions.len()) {
+        return Err(ObjReadError::BadFace {
+            line: face_lines[k],
+        });
+    }
+    Ok((positions, indices))
+}

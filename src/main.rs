@@ -2,6 +2,9 @@
 //!
 //! ```text
 //! shadow-volume inspect MESH [--weld exact|DISTANCE] [--json]
+//! shadow-volume volume MESH --light X,Y,Z,W [--precision fast|f64|exact]
+//!     [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
+//! shadow-volume verify VOLUME.obj [--json]
 //! shadow-volume generate DIR
 //! ```
 //!
@@ -15,10 +18,18 @@ use lexopt::prelude::*;
 use serde_json::{json, Map, Value};
 use shadow_volume::topology::TopologyValue;
 use shadow_volume::weld::{weld_exact, weld_within};
-use shadow_volume::{load, shapes, Adjacency, TopologyReport};
+use shadow_volume::verify::{check_closed, check_winding, WatertightReport, WindingReport};
+use shadow_volume::volume::Caps;
+use shadow_volume::{
+    load, shapes, Adjacency, Caster, Light, Precision, Scheme, TopologyReport, VolumeBuilder,
+    VolumeOptions,
+};
 
 const USAGE: &str = "usage:
   shadow-volume inspect MESH [--weld exact|DISTANCE] [--json]
+  shadow-volume volume MESH --light X,Y,Z,W [--precision fast|f64|exact]
+      [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
+  shadow-volume verify VOLUME.obj [--json]
   shadow-volume generate DIR";
 
 /// A failure with its exit code.
@@ -31,7 +42,7 @@ impl Failure {
     fn usage(message: impl std::fmt::Display) -> Self {
         Self {
             code: 2,
-            message: format!("{message}\n{USAGE}"),
+            message: format!("{message} (see 'shadow-volume help')"),
         }
     }
     fn input(message: impl std::fmt::Display) -> Self {
@@ -75,6 +86,8 @@ fn run() -> Result<(), Failure> {
     };
     match command.as_str() {
         "inspect" => inspect(&mut parser),
+        "volume" => volume(&mut parser),
+        "verify" => verify(&mut parser),
         "generate" => generate(&mut parser),
         "help" => {
             println!("{USAGE}");
@@ -114,7 +127,7 @@ fn inspect(parser: &mut lexopt::Parser) -> Result<(), Failure> {
         }
     }
     let path = path.ok_or_else(|| Failure::usage("inspect needs a MESH file"))?;
-    let scene = load::load_file(&path).map_err(|e| Failure::input(e))?;
+    let scene = load::load_file(&path).map_err(Failure::input)?;
     let mesh = &scene.mesh;
     let w = match weld {
         WeldArg::Exact => weld_exact(mesh.positions()),
@@ -177,4 +190,249 @@ fn generate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
 
 fn write_file(path: &Path, text: &str) -> Result<(), Failure> {
     std::fs::write(path, text).map_err(|e| Failure::input(format!("{}: {e}", path.display())))
+}
+
+fn parse_light(s: &str) -> Result<Light, Failure> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| Failure::usage(format!("--light takes X,Y,Z,W numbers, not '{s}'")))?;
+    let [x, y, z, w] = v[..] else {
+        return Err(Failure::usage(format!("--light takes four numbers X,Y,Z,W, not '{s}'")));
+    };
+    Light::from_homogeneous(glam::Vec4::new(x, y, z, w)).map_err(Failure::usage)
+}
+
+fn parse_precision(s: &str) -> Result<Precision, Failure> {
+    match s {
+        "fast" => Ok(Precision::Fast),
+        "f64" => Ok(Precision::F64),
+        "exact" => Ok(Precision::Exact),
+        _ => Err(Failure::usage(format!("--precision takes fast, f64 or exact, not '{s}'"))),
+    }
+}
+
+fn parse_scheme(s: &str) -> Result<Scheme, Failure> {
+    match s {
+        "auto" => Ok(Scheme::Auto),
+        "closed" => Ok(Scheme::Closed),
+        "robust" => Ok(Scheme::Robust),
+        _ => Err(Failure::usage(format!("--scheme takes auto, closed or robust, not '{s}'"))),
+    }
+}
+
+/// Points for the geometric check: a jittered grid over the volume's
+/// finite part, grown by half its size, limited so that the check stays
+/// within a budget of ray/triangle tests.
+fn probe_points(positions: &[[f32; 4]], triangles: usize) -> Vec<glam::Vec3> {
+    let finite: Vec<glam::Vec3> = positions
+        .iter()
+        .filter(|p| p[3] != 0.0)
+        .map(|p| glam::Vec3::new(p[0], p[1], p[2]) / p[3])
+        .collect();
+    let Some(&first) = finite.first() else {
+        return vec![glam::Vec3::new(0.1, 0.2, 0.3)];
+    };
+    let (lo, hi) = finite.iter().fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+    let pad = (hi - lo) * 0.5 + glam::Vec3::splat(1e-3);
+    let (lo, hi) = (lo - pad, hi + pad);
+    const BUDGET: usize = 4_000_000;
+    let n = (BUDGET / (3 * triangles.max(1))).clamp(2, 27);
+    let side = (n as f32).cbrt().ceil() as usize;
+    let mut pts = Vec::new();
+    for i in 0..side {
+        for j in 0..side {
+            for k in 0..side {
+                if pts.len() < n {
+                    let t = glam::Vec3::new(
+                        (i as f32 + 0.37) / side as f32,
+                        (j as f32 + 0.61) / side as f32,
+                        (k as f32 + 0.53) / side as f32,
+                    );
+                    pts.push(lo + (hi - lo) * t);
+                }
+            }
+        }
+    }
+    pts
+}
+
+/// The verifier's verdict as JSON fields.
+fn verdict_json(obj: &mut Map<String, Value>, closed: &WatertightReport, winding: &WindingReport) {
+    let watertight = closed.is_watertight() && winding.is_consistent();
+    obj.insert("watertight".into(), json!(watertight));
+    obj.insert("defects".into(), json!(closed.defect_count));
+    obj.insert(
+        "first_defects".into(),
+        json!(closed.defects.iter().take(10).map(|d| format!("{d:?}")).collect::<Vec<_>>()),
+    );
+    obj.insert("winding_points".into(), json!(winding.points_checked));
+    obj.insert("winding_consistent".into(), json!(winding.is_consistent()));
+}
+
+fn print_verdict(closed: &WatertightReport, winding: &WindingReport) {
+    println!(
+        "  {:<22} {}",
+        "watertight",
+        closed.is_watertight() && winding.is_consistent()
+    );
+    println!("  {:<22} {}", "defects", closed.defect_count);
+    for d in closed.defects.iter().take(10) {
+        println!("    {d:?}");
+    }
+    println!(
+        "  {:<22} {} points, consistent: {}",
+        "winding check",
+        winding.points_checked,
+        winding.is_consistent()
+    );
+}
+
+fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
+    let mut path: Option<PathBuf> = None;
+    let mut light: Option<Light> = None;
+    let mut options = VolumeOptions::DEFAULT;
+    let mut out: Option<PathBuf> = None;
+    let mut as_json = false;
+    while let Some(arg) = parser.next()? {
+        match arg {
+            Long("light") => light = Some(parse_light(&parser.value()?.string()?)?),
+            Long("precision") => {
+                options = options.with_precision(parse_precision(&parser.value()?.string()?)?)
+            }
+            Long("scheme") => options = options.with_scheme(parse_scheme(&parser.value()?.string()?)?),
+            Long("caps") => {
+                let caps = match parser.value()?.string()?.as_str() {
+                    // Without a camera there is nothing to decide from: a
+                    // volume that is right for every view has caps.
+                    "auto" | "both" => Caps::Both,
+                    "none" => Caps::None,
+                    other => {
+                        return Err(Failure::usage(format!(
+                            "--caps takes auto, none or both, not '{other}'"
+                        )))
+                    }
+                };
+                options = options.with_caps(caps);
+            }
+            Long("out") => out = Some(parser.value()?.into()),
+            Long("json") => as_json = true,
+            Value(v) if path.is_none() => path = Some(v.into()),
+            other => return Err(other.unexpected().into()),
+        }
+    }
+    let path = path.ok_or_else(|| Failure::usage("volume needs a MESH file"))?;
+    let light = light.ok_or_else(|| Failure::usage("volume needs --light X,Y,Z,W"))?;
+    let scene = load::load_file(&path).map_err(Failure::input)?;
+    let caster = Caster::new(&scene.mesh);
+    let mut builder = VolumeBuilder::new();
+    let v = builder
+        .build_buffers(&caster, light, &options)
+        .map_err(Failure::input)?;
+    let loops = shadow_volume::silhouette::silhouette_loops(builder.silhouette());
+    let closed = check_closed(&v.positions, &v.indices);
+    let winding = check_winding(
+        &v.positions,
+        &v.indices,
+        &probe_points(&v.positions, v.stats.triangles),
+        3,
+    );
+    if let Some(out) = &out {
+        let tris = v.triangles();
+        write_file(out, &shadow_volume::export::homogeneous_to_obj(&v.positions, &tris))?;
+    }
+    let s = &v.stats;
+    let l = light.homogeneous();
+    if as_json {
+        let mut obj = Map::new();
+        obj.insert("file".into(), json!(path.display().to_string()));
+        obj.insert("light".into(), json!([l.x, l.y, l.z, l.w]));
+        obj.insert("faces".into(), json!(s.faces));
+        obj.insert("faces_lit".into(), json!(s.faces_lit));
+        obj.insert("silhouette_edges".into(), json!(s.silhouette_edges));
+        obj.insert("silhouette_loops".into(), json!(loops.len()));
+        obj.insert("side_quads".into(), json!(s.side_quads));
+        obj.insert("side_triangles".into(), json!(s.side_triangles));
+        obj.insert("light_cap_triangles".into(), json!(s.light_cap_triangles));
+        obj.insert("dark_cap_triangles".into(), json!(s.dark_cap_triangles));
+        obj.insert("triangles".into(), json!(s.triangles));
+        obj.insert("vertices".into(), json!(s.vertices));
+        obj.insert("scheme".into(), json!(s.scheme.name()));
+        obj.insert("precision".into(), json!(s.precision.name()));
+        obj.insert("exact_fallbacks".into(), json!(s.exact_fallbacks));
+        obj.insert("mesh_closed".into(), json!(caster.report().closed));
+        verdict_json(&mut obj, &closed, &winding);
+        if let Some(out) = &out {
+            obj.insert("out".into(), json!(out.display().to_string()));
+        }
+        println!("{}", Value::Object(obj));
+    } else {
+        println!("{} lit by ({}, {}, {}, {})", path.display(), l.x, l.y, l.z, l.w);
+        let rows: [(&str, String); 13] = [
+            ("scheme", s.scheme.name().into()),
+            ("precision", s.precision.name().into()),
+            ("faces", s.faces.to_string()),
+            ("faces_lit", s.faces_lit.to_string()),
+            ("silhouette_edges", s.silhouette_edges.to_string()),
+            ("silhouette_loops", loops.len().to_string()),
+            ("side_quads", s.side_quads.to_string()),
+            ("light_cap_triangles", s.light_cap_triangles.to_string()),
+            ("dark_cap_triangles", s.dark_cap_triangles.to_string()),
+            ("triangles", s.triangles.to_string()),
+            ("vertices", s.vertices.to_string()),
+            ("exact_fallbacks", s.exact_fallbacks.to_string()),
+            ("mesh_closed", caster.report().closed.to_string()),
+        ];
+        for (k, val) in rows {
+            println!("  {k:<22} {val}");
+        }
+        print_verdict(&closed, &winding);
+        if let Some(out) = &out {
+            println!("  {:<22} {}", "written", out.display());
+        }
+    }
+    Ok(())
+}
+
+/// Re-verifies a volume from its OBJ file alone.
+fn verify(parser: &mut lexopt::Parser) -> Result<(), Failure> {
+    let mut path: Option<PathBuf> = None;
+    let mut as_json = false;
+    while let Some(arg) = parser.next()? {
+        match arg {
+            Long("json") => as_json = true,
+            Value(v) if path.is_none() => path = Some(v.into()),
+            other => return Err(other.unexpected().into()),
+        }
+    }
+    let path = path.ok_or_else(|| Failure::usage("verify needs a VOLUME.obj file"))?;
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+    let (positions, indices) = shadow_volume::export::read_homogeneous_obj(&text)
+        .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
+    let closed = check_closed(&positions, &indices);
+    let winding = check_winding(&positions, &indices, &probe_points(&positions, indices.len() / 3), 3);
+    if as_json {
+        let mut obj = Map::new();
+        obj.insert("file".into(), json!(path.display().to_string()));
+        obj.insert("vertices".into(), json!(positions.len()));
+        obj.insert("triangles".into(), json!(indices.len() / 3));
+        verdict_json(&mut obj, &closed, &winding);
+        println!("{}", Value::Object(obj));
+    } else {
+        println!("{}", path.display());
+        println!("  {:<22} {}", "vertices", positions.len());
+        println!("  {:<22} {}", "triangles", indices.len() / 3);
+        print_verdict(&closed, &winding);
+    }
+    if closed.is_watertight() && winding.is_consistent() {
+        Ok(())
+    } else {
+        Err(Failure::input(format!(
+            "{}: not watertight ({} defects)",
+            path.display(),
+            closed.defect_count
+        )))
+    }
 }
