@@ -10,9 +10,10 @@
 //!    index and once by bit-identical coordinates — two distinct indices
 //!    with the same coordinates would hide a crack from a coordinate-only
 //!    check, and a coordinate crack from an index-only one. Degenerate
-//!    triangles (a repeated vertex, or three homogeneous points on one
-//!    projective line), invalid vertices, and T-junctions (a vertex inside
-//!    an unmatched edge) are reported with their indices. Balanced edges
+//!    triangles (a repeated vertex), invalid vertices, and T-junctions (a
+//!    vertex inside an unmatched edge) are reported with their indices;
+//!    zero-area triangles (three distinct points on one projective line)
+//!    are listed apart, since they cover no pixel and break no pairing. Balanced edges
 //!    also mean consistent orientation: a flipped triangle unbalances all
 //!    three of its edges.
 //! 2. **Geometric** ([`winding_number`], [`check_winding`]): the signed
@@ -45,8 +46,8 @@ pub enum Defect {
         /// Vertex index.
         vertex: u32,
     },
-    /// A triangle with a repeated vertex (by index or by coordinates) or
-    /// whose three homogeneous points are collinear.
+    /// A triangle with a repeated vertex index, or two finite vertices with
+    /// the same coordinates.
     DegenerateTriangle {
         /// Triangle number.
         triangle: usize,
@@ -101,6 +102,13 @@ pub struct WatertightReport {
     pub directed_edges: usize,
     /// Distinct vertex indices whose coordinates equal another index's.
     pub shared_positions: usize,
+    /// Triangles with three distinct vertex indices on one projective line
+    /// (or two coinciding at infinity): zero area, so they cover no pixel
+    /// and keep every edge paired. Not a defect: they arise where rounding
+    /// `v − l` to `f32` flattens the projection of a sliver face, or merges
+    /// two vertices closer than its resolution, at infinity. Listed (at most
+    /// [`WatertightReport::MAX_DEFECTS`]) so callers can see them.
+    pub zero_area_triangles: Vec<usize>,
     /// Every defect, at most [`WatertightReport::MAX_DEFECTS`] of them.
     pub defects: Vec<Defect>,
     /// Defects found in all (may exceed `defects.len()`).
@@ -191,20 +199,25 @@ pub fn check_closed(positions: &[[f32; 4]], indices: &[u32]) -> WatertightReport
         let [a, b, c] = [tri[0], tri[1], tri[2]];
         let [pa, pb, pc] = [pos_id[a as usize], pos_id[b as usize], pos_id[c as usize]];
         let all_valid = valid[a as usize] && valid[b as usize] && valid[c as usize];
+        // Coincident positions at infinity are rounding (v − l in f32 for
+        // vertices closer than its resolution), not construction errors.
+        let finite_pair = |x: u32, px: u32, py: u32| px == py && positions[x as usize][3] != 0.0;
         if a == b
             || b == c
             || c == a
-            || pa == pb
-            || pb == pc
-            || pc == pa
-            || (all_valid
-                && collinear(
-                    positions[a as usize],
-                    positions[b as usize],
-                    positions[c as usize],
-                ))
+            || finite_pair(a, pa, pb)
+            || finite_pair(b, pb, pc)
+            || finite_pair(c, pc, pa)
         {
             report.push(Defect::DegenerateTriangle { triangle: t });
+        } else if all_valid
+            && (pa == pb
+                || pb == pc
+                || pc == pa
+                || collinear(positions[a as usize], positions[b as usize], positions[c as usize]))
+            && report.zero_area_triangles.len() < WatertightReport::MAX_DEFECTS
+        {
+            report.zero_area_triangles.push(t);
         }
         for (x, y) in [(a, b), (b, c), (c, a)] {
             by_index.entry((x, y)).or_insert((0, t)).0 += 1;

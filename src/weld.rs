@@ -32,6 +32,23 @@ pub struct Weld {
 }
 
 impl Weld {
+    /// The weld that merges nothing: every vertex keeps its own id (to see
+    /// a mesh's topology by index, as an OBJ file's `v` records define it).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::weld::Weld;
+    /// let w = Weld::identity(&[Vec3::ZERO, Vec3::ZERO]);
+    /// assert_eq!(w.remap, vec![0, 1]);
+    /// ```
+    #[must_use]
+    pub fn identity(positions: &[Vec3]) -> Self {
+        Self {
+            remap: (0..positions.len() as u32).collect(),
+            positions: positions.to_vec(),
+        }
+    }
+
     /// Rewrites triangles to welded ids. Indices outside the remap table
     /// (impossible for a validated [`Mesh`]) map to `u32::MAX`.
     ///
@@ -117,11 +134,14 @@ fn hash_key(k: [u32; 3]) -> u64 {
 #[must_use]
 pub fn weld_exact(positions: &[Vec3]) -> Weld {
     let n = positions.len();
-    let cap = (n.max(1) * 2).next_power_of_two();
-    let mask = cap - 1;
-    let mut table = vec![u32::MAX; cap];
-    let mut keys: Vec<[u32; 3]> = Vec::with_capacity(n / 2 + 1);
-    let mut out = Vec::with_capacity(n / 2 + 1);
+    // The table starts sized for a third of the input being unique and
+    // doubles when half full. Sizing it for every vertex being unique would
+    // make it several times larger than soups and seam-split meshes need,
+    // and the first touch of each slot is a cache miss (and, in a fresh
+    // allocation, a page fault).
+    let mut table = vec![u32::MAX; (n / 3).max(16).next_power_of_two()];
+    let mut mask = table.len() - 1;
+    let mut keys: Vec<[u32; 3]> = Vec::with_capacity(n / 4 + 1);
     let mut remap = Vec::with_capacity(n);
     for &p in positions {
         let key = exact_key(p);
@@ -132,7 +152,10 @@ pub fn weld_exact(positions: &[Vec3]) -> Weld {
                 let id = keys.len() as u32;
                 table[slot] = id;
                 keys.push(key);
-                out.push(p);
+                if 2 * keys.len() > table.len() {
+                    table = rehash(&keys, 2 * table.len());
+                    mask = table.len() - 1;
+                }
                 break id;
             }
             if keys[e as usize] == key {
@@ -142,14 +165,39 @@ pub fn weld_exact(positions: &[Vec3]) -> Weld {
         };
         remap.push(id);
     }
-    // Canonical zeros: a welded vertex made of -0.0 and +0.0 reads +0.0.
-    for p in &mut out {
-        *p += Vec3::ZERO;
-    }
+    // Each key is its first occurrence's bit pattern with -0.0 folded onto
+    // +0.0, so a welded vertex made of -0.0 and +0.0 reads +0.0 (canonical
+    // zeros); adding zero gives, for every other value, exactly what adding
+    // zero to the first occurrence gives.
+    let out = keys
+        .iter()
+        .map(|k| {
+            Vec3::new(
+                f32::from_bits(k[0]),
+                f32::from_bits(k[1]),
+                f32::from_bits(k[2]),
+            ) + Vec3::ZERO
+        })
+        .collect();
     Weld {
         remap,
         positions: out,
     }
+}
+
+/// A fresh [`weld_exact`] table of `cap` slots (a power of two) holding
+/// ids `0..keys.len()`.
+fn rehash(keys: &[[u32; 3]], cap: usize) -> Vec<u32> {
+    let mask = cap - 1;
+    let mut table = vec![u32::MAX; cap];
+    for (id, &key) in keys.iter().enumerate() {
+        let mut slot = hash_key(key) as usize & mask;
+        while table[slot] != u32::MAX {
+            slot = (slot + 1) & mask;
+        }
+        table[slot] = id as u32;
+    }
+    table
 }
 
 /// Welds positions within `distance` of each other (Euclidean, computed in
