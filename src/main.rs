@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! shadow-volume inspect MESH [--weld exact|DISTANCE] [--json]
-//! shadow-volume volume MESH --light X,Y,Z,W [--precision fast|f64|exact]
+//! shadow-volume volume [MESH] [--light X,Y,Z,W] [--precision fast|f64|exact]
 //!     [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
 //! shadow-volume verify VOLUME.obj [--json]
 //! shadow-volume generate DIR
@@ -27,7 +27,7 @@ use shadow_volume::{
 
 const USAGE: &str = "usage:
   shadow-volume inspect MESH [--weld exact|DISTANCE] [--json]
-  shadow-volume volume MESH --light X,Y,Z,W [--precision fast|f64|exact]
+  shadow-volume volume [MESH] [--light X,Y,Z,W] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
   shadow-volume verify VOLUME.obj [--json]
   shadow-volume generate DIR";
@@ -322,10 +322,23 @@ fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
             other => return Err(other.unexpected().into()),
         }
     }
-    let path = path.ok_or_else(|| Failure::usage("volume needs a MESH file"))?;
-    let light = light.ok_or_else(|| Failure::usage("volume needs --light X,Y,Z,W"))?;
-    let scene = load::load_file(&path).map_err(Failure::input)?;
-    let caster = Caster::new(&scene.mesh);
+    // Without a mesh: the built-in torus (the same as data/torus.obj) and a
+    // point light above it.
+    let (path, mesh) = match path {
+        Some(p) => {
+            let scene = load::load_file(&p).map_err(Failure::input)?;
+            (p, scene.mesh)
+        }
+        None => (
+            PathBuf::from("built-in torus"),
+            shapes::torus(glam::Vec3::ZERO, 2.0, 0.6, 48, 24),
+        ),
+    };
+    let light = match light {
+        Some(l) => l,
+        None => Light::point(glam::Vec3::new(1.0, 2.0, 6.0)).map_err(Failure::usage)?,
+    };
+    let caster = Caster::new(&mesh);
     let mut builder = VolumeBuilder::new();
     let v = builder
         .build_buffers(&caster, light, &options)

@@ -146,7 +146,7 @@ fn bad_inputs_give_one_line_errors_and_exit_codes() {
     for (args, code) in [
         (vec!["inspect".to_string(), "/nonexistent/mesh.obj".into()], 1),
         (vec!["inspect".into(), data("torus.obj"), "--weld".into(), "-1".into()], 2),
-        (vec!["volume".into(), data("torus.obj")], 2),
+        (vec!["volume".into(), data("torus.obj"), "--light".into()], 2),
         (vec!["volume".into(), data("torus.obj"), "--light".into(), "1,2,nan,1".into()], 2),
         (vec!["volume".into(), data("torus.obj"), "--light".into(), "1,2,3,-1".into()], 2),
         (vec!["frobnicate".into()], 2),
@@ -159,6 +159,15 @@ fn bad_inputs_give_one_line_errors_and_exit_codes() {
         assert!(err.starts_with("shadow-volume: "), "{err}");
         assert!(!err.contains("panicked"), "{err}");
     }
+}
+
+#[test]
+fn volume_without_arguments_runs_the_built_in_default() {
+    let v = json_of(&["volume", "--json"]);
+    assert_eq!(v["watertight"], true);
+    assert_eq!(v["faces"], 48 * 24 * 2);
+    let file = json_of(&["volume", &data("torus.obj"), "--light", "1,2,6,1", "--json"]);
+    assert_eq!(v["triangles"], file["triangles"], "the default is data/torus.obj lit from (1, 2, 6)");
 }
 
 #[test]
