@@ -191,7 +191,11 @@ impl Precision {
 #[derive(Debug, Clone, Default)]
 pub struct FacePlanes {
     planes: Vec<[f32; 4]>,
-    /// `[e_n, e_d]`: `|n − n_exact|_∞ ≤ e_n`, `|d − d_exact| ≤ e_d`.
+    /// `[E₁, E₂]`: `|fl₃₂(n·l + d·w) − det| ≤ E₁·|l|₁ + E₂·|w|` for any light,
+    /// rounding of the `f32` evaluation included (the first filter stage).
+    bounds32: Vec<[f32; 2]>,
+    /// `[e_n, e_d]`: `|n − n_exact|_∞ ≤ e_n`, `|d − d_exact| ≤ e_d` (the
+    /// `f64` second stage).
     bounds: Vec<[f32; 2]>,
 }
 
@@ -208,18 +212,25 @@ impl FacePlanes {
         let pos = adj.positions();
         let mut planes = Vec::with_capacity(adj.face_count());
         let mut bounds = Vec::with_capacity(adj.face_count());
+        let mut bounds32 = Vec::with_capacity(adj.face_count());
         for (f, t) in adj.triangles().iter().enumerate() {
             if adj.is_degenerate(f) {
                 planes.push([0.0; 4]);
                 bounds.push([0.0; 2]);
+                bounds32.push([0.0; 2]);
                 continue;
             }
             let (plane, bound) =
                 plane_with_bound(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
             planes.push(plane);
             bounds.push(bound);
+            bounds32.push(f32_stage_bound(plane, bound));
         }
-        Self { planes, bounds }
+        Self {
+            planes,
+            bounds32,
+            bounds,
+        }
     }
 
     /// Number of faces.
@@ -309,6 +320,27 @@ fn plane_with_bound(a: Vec3, b: Vec3, c: Vec3) -> ([f32; 4], [f32; 2]) {
     }
 }
 
+/// Unit round-off of `f32`.
+const EPS32: f64 = 1.0 / 16_777_216.0;
+
+/// The `f32` filter's constants: the plane's own error plus the rounding
+/// of a four-term `f32` dot product (`γ₄ ≤ 4.01 u`), inflated for the
+/// rounding of the bound's own evaluation.
+fn f32_stage_bound(plane: [f32; 4], bound: [f32; 2]) -> [f32; 2] {
+    let n_max = plane[0].abs().max(plane[1].abs()).max(plane[2].abs()) as f64;
+    let e1 = (bound[0] as f64 + 4.01 * EPS32 * n_max) * (1.0 + 1e-5);
+    let e2 = (bound[1] as f64 + 4.01 * EPS32 * plane[3].abs() as f64) * (1.0 + 1e-5);
+    let up = |x: f64| {
+        let y = x as f32 * (1.0 + 1.0 / 1_048_576.0);
+        if y.is_finite() {
+            y
+        } else {
+            f32::INFINITY
+        }
+    };
+    [up(e1), up(e2)]
+}
+
 /// Counts of how a facing pass decided.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct FacingStats {
@@ -376,9 +408,33 @@ pub fn compute_facing(
         Precision::Exact => {
             let (lx, ly, lz, lw) = (l.x as f64, l.y as f64, l.z as f64, l.w as f64);
             let l1 = lx.abs() + ly.abs() + lz.abs();
+            // stage 1 constants, in f32: |l|₁ rounded up, and an absolute
+            // term for products that underflow into subnormals
+            let l1_32 = (l.x.abs() + l.y.abs() + l.z.abs()) * (1.0 + 1.0 / 1_048_576.0);
+            let lw_32 = l.w.abs();
+            const TINY: f32 = 16.0 * f32::from_bits(1);
             let pos = adj.positions();
             let tris = adj.triangles();
-            for (f, (p, e)) in planes.planes.iter().zip(&planes.bounds).enumerate() {
+            for (f, ((p, e32), out)) in planes
+                .planes
+                .iter()
+                .zip(&planes.bounds32)
+                .zip(facing.iter_mut())
+                .enumerate()
+            {
+                // stage 1: f32 plane evaluation with its proven bound
+                let s32 = p[0] * l.x + p[1] * l.y + p[2] * l.z + p[3] * l.w;
+                let b32 = e32[0] * l1_32 + e32[1] * lw_32 + TINY;
+                if s32.abs() > b32 && s32.is_finite() {
+                    *out = if s32 > 0.0 { 1 } else { -1 };
+                    continue;
+                }
+                if adj.is_degenerate(f) {
+                    *out = 0;
+                    continue;
+                }
+                // stage 2: exact products in f64
+                let e = planes.bounds[f];
                 let t0 = p[0] as f64 * lx;
                 let t1 = p[1] as f64 * ly;
                 let t2 = p[2] as f64 * lz;
@@ -388,13 +444,12 @@ pub fn compute_facing(
                     + e[1] as f64 * lw
                     + 4.0 * EPS * (t0.abs() + t1.abs() + t2.abs() + t3.abs()))
                     * (1.0 + 1e-9);
-                facing[f] = if s > bound {
+                *out = if s > bound {
                     1
                 } else if -s > bound {
                     -1
-                } else if adj.is_degenerate(f) {
-                    0
                 } else {
+                    // stage 3: exact
                     stats.exact_fallbacks += 1;
                     let t = tris[f];
                     orient_light_exact(

@@ -71,21 +71,28 @@ pub struct SilhouetteEdge {
 }
 
 /// The per-edge face lists the silhouette pass reads, packed for one
-/// streaming pass: for each edge its endpoints and, per incident
-/// non-degenerate face, `face << 1 | reversed` where `reversed` means the
-/// face traverses the edge `v → u`. Built once per mesh.
+/// streaming pass. Each incident non-degenerate face is stored as
+/// `face << 1 | reversed`, where `reversed` means the face traverses the
+/// edge `v → u`. Edges with exactly two faces — almost all of them — are
+/// stored as bare pairs (8 bytes an edge, no offsets); the others (boundary
+/// and non-manifold edges) in a CSR list. Endpoints and edge ids are only
+/// read for silhouette edges. Built once per mesh.
 ///
 /// ```
 /// use glam::Vec3;
 /// use shadow_volume::{shapes, Adjacency, silhouette::EdgeFaces};
 /// let fans = EdgeFaces::new(&Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE)));
 /// assert_eq!(fans.edge_count(), 18);
+/// assert_eq!(fans.pairs().len(), 18);
 /// ```
 #[derive(Debug, Clone, Default)]
 pub struct EdgeFaces {
     edges: Vec<[u32; 2]>,
+    pairs: Vec<[u32; 2]>,
+    pair_edge: Vec<u32>,
     offsets: Vec<u32>,
     entries: Vec<u32>,
+    other_edge: Vec<u32>,
 }
 
 impl EdgeFaces {
@@ -97,22 +104,29 @@ impl EdgeFaces {
     /// ```
     #[must_use]
     pub fn new(adj: &Adjacency) -> Self {
-        let tris = adj.triangles();
-        let entries = adj
-            .fan()
-            .iter()
-            .map(|&h| {
-                let f = h / 3;
-                let (o, t) = adj.endpoints(h).unwrap_or((0, 0));
-                (f << 1) | u32::from(o > t)
-            })
-            .collect();
-        debug_assert!(tris.len() < (1 << 31));
-        Self {
+        let pack = |h: u32| {
+            let (o, t) = adj.endpoints(h).unwrap_or((0, 0));
+            ((h / 3) << 1) | u32::from(o > t)
+        };
+        let mut out = Self {
             edges: adj.edges().to_vec(),
-            offsets: adj.fan_offsets().to_vec(),
-            entries,
+            offsets: vec![0],
+            ..Self::default()
+        };
+        for e in 0..adj.edge_count() {
+            match adj.edge_fan(e) {
+                &[h0, h1] => {
+                    out.pairs.push([pack(h0), pack(h1)]);
+                    out.pair_edge.push(e as u32);
+                }
+                fan => {
+                    out.entries.extend(fan.iter().map(|&h| pack(h)));
+                    out.offsets.push(out.entries.len() as u32);
+                    out.other_edge.push(e as u32);
+                }
+            }
         }
+        out
     }
 
     /// Number of edges.
@@ -126,7 +140,7 @@ impl EdgeFaces {
         self.edges.len()
     }
 
-    /// Endpoints of each edge (`u < v`).
+    /// Endpoints of each edge (`u < v`), by adjacency edge id.
     ///
     /// ```
     /// # use shadow_volume::silhouette::EdgeFaces;
@@ -137,8 +151,19 @@ impl EdgeFaces {
         &self.edges
     }
 
-    /// CSR offsets into [`EdgeFaces::entries`] (length `edge_count + 1`,
-    /// or empty when there are no edges).
+    /// Packed entries of the two-face edges.
+    ///
+    /// ```
+    /// # use shadow_volume::silhouette::EdgeFaces;
+    /// assert!(EdgeFaces::default().pairs().is_empty());
+    /// ```
+    #[must_use]
+    pub fn pairs(&self) -> &[[u32; 2]] {
+        &self.pairs
+    }
+
+    /// CSR offsets into [`EdgeFaces::entries`] for the other edges (one
+    /// more than their number).
     ///
     /// ```
     /// # use shadow_volume::silhouette::EdgeFaces;
@@ -149,7 +174,7 @@ impl EdgeFaces {
         &self.offsets
     }
 
-    /// Packed `face << 1 | reversed` entries.
+    /// Packed entries of the edges that do not have exactly two faces.
     ///
     /// ```
     /// # use shadow_volume::silhouette::EdgeFaces;
@@ -161,9 +186,47 @@ impl EdgeFaces {
     }
 }
 
+/// The signed contribution of one packed entry.
+#[inline(always)]
+fn contribution<const ROBUST: bool>(facing: &[i8], x: u32) -> i32 {
+    let s = facing.get((x >> 1) as usize).copied().unwrap_or(0) as i32;
+    let v = if ROBUST { s } else { s.max(0) };
+    let flip = -((x & 1) as i32); // 0 or -1
+    (v ^ flip) - flip // v or -v
+}
+
+fn scan<const ROBUST: bool>(fans: &EdgeFaces, facing: &[i8], out: &mut Vec<SilhouetteEdge>) {
+    for (k, p) in fans.pairs.iter().enumerate() {
+        let m = contribution::<ROBUST>(facing, p[0]) + contribution::<ROBUST>(facing, p[1]);
+        if m != 0 {
+            let e = fans.pair_edge[k];
+            out.push(SilhouetteEdge {
+                edge: e,
+                vertices: fans.edges[e as usize],
+                multiplicity: m,
+            });
+        }
+    }
+    for (k, w) in fans.offsets.windows(2).enumerate() {
+        let m: i32 = fans.entries[w[0] as usize..w[1] as usize]
+            .iter()
+            .map(|&x| contribution::<ROBUST>(facing, x))
+            .sum();
+        if m != 0 {
+            let e = fans.other_edge[k];
+            out.push(SilhouetteEdge {
+                edge: e,
+                vertices: fans.edges[e as usize],
+                multiplicity: m,
+            });
+        }
+    }
+}
+
 /// Finds every edge with non-zero multiplicity under `scheme`
 /// (`Auto` is treated as `Closed`; resolve it first), writing them to `out`
-/// (cleared first) in edge order. `facing` holds one value per face from
+/// (cleared first): two-face edges first, then the others, each in edge
+/// order. `facing` holds one value per face from
 /// [`crate::facing::compute_facing`] (`1` lit, `-1` behind, `0` in plane).
 ///
 /// ```
@@ -186,28 +249,10 @@ pub fn find_silhouette(
     out: &mut Vec<SilhouetteEdge>,
 ) {
     out.clear();
-    let robust = scheme == Scheme::Robust;
-    let offsets = &fans.offsets;
-    let entries = &fans.entries;
-    let contribution = |x: u32| -> i32 {
-        let s = facing.get((x >> 1) as usize).copied().unwrap_or(0) as i32;
-        let dir = 1 - 2 * (x & 1) as i32;
-        if robust {
-            s * dir
-        } else {
-            (s > 0) as i32 * dir
-        }
-    };
-    for (e, &vertices) in fans.edges.iter().enumerate() {
-        let (s, t) = (offsets[e] as usize, offsets[e + 1] as usize);
-        let m: i32 = entries[s..t].iter().map(|&x| contribution(x)).sum();
-        if m != 0 {
-            out.push(SilhouetteEdge {
-                edge: e as u32,
-                vertices,
-                multiplicity: m,
-            });
-        }
+    if scheme == Scheme::Robust {
+        scan::<true>(fans, facing, out);
+    } else {
+        scan::<false>(fans, facing, out);
     }
 }
 
