@@ -366,9 +366,7 @@ mod tests {
                     r[0][2] + r[1][2],
                     r[0][3] + r[1][3],
                 ];
-                for j in 0..4 {
-                    ri[3][j] = ri[0][j] + ri[1][j];
-                }
+                ri[3] = [0, 1, 2, 3].map(|j| ri[0][j] + ri[1][j]);
             }
             let mut p = [0usize, 1, 2, 3];
             let mut det = 0i128;

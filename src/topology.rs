@@ -154,19 +154,19 @@ impl TopologyReport {
             }
         }
         let mut boundary_loops = 0;
-        for v in 0..nv {
-            if on_boundary[v] && boundary_uf.find(v as u32) == v as u32 {
+        for (v, &b) in on_boundary.iter().enumerate() {
+            if b && boundary_uf.find(v as u32) == v as u32 {
                 boundary_loops += 1;
             }
         }
         // Count the corner sets per vertex: a set's root is one of its
         // corners, so counting roots per vertex counts the sets.
         let mut sets_at = vec![0u32; nv];
-        for f in 0..nf {
+        for (f, t) in tris.iter().enumerate() {
             if adj.is_degenerate(f) {
                 continue;
             }
-            for (i, &v) in tris[f].iter().enumerate() {
+            for (i, &v) in t.iter().enumerate() {
                 let c = (3 * f + i) as u32;
                 if corner_uf.find(c) == c {
                     sets_at[v as usize] += 1;
