@@ -42,7 +42,9 @@ fn inputs() -> Vec<(String, Mesh)> {
     for (name, rel) in REAL {
         match shadow_volume::load::load_file(&dir.join(rel)) {
             Ok(s) => v.push((name.to_string(), s.mesh)),
-            Err(e) => eprintln!("note: skipping {name} ({e}); ../shared/data is needed for real meshes"),
+            Err(e) => {
+                eprintln!("note: skipping {name} ({e}); ../shared/data is needed for real meshes")
+            }
         }
     }
     v
@@ -58,7 +60,11 @@ fn light_for(mesh: &Mesh) -> Light {
 fn streaming_bound(caster: &Caster, out: &mut Vec<i8>) -> u64 {
     let planes = caster.planes().planes();
     out.clear();
-    out.extend(planes.iter().map(|p| (p[0] + p[1] + p[2] + p[3] > 0.0) as i8));
+    out.extend(
+        planes
+            .iter()
+            .map(|p| (p[0] + p[1] + p[2] + p[3] > 0.0) as i8),
+    );
     let fans = caster.edge_faces();
     let mut acc = 0u64;
     for p in fans.pairs() {
@@ -118,9 +124,17 @@ fn bench(c: &mut Criterion) {
         let mut builder = VolumeBuilder::new();
         let mut out = VolumeBuffers::default();
         for p in [Precision::Fast, Precision::F64, Precision::Exact] {
-            let opts = VolumeOptions::DEFAULT.with_precision(p).with_caps(Caps::None);
+            let opts = VolumeOptions::DEFAULT
+                .with_precision(p)
+                .with_caps(Caps::None);
             g.bench_function(p.name(), |b| {
-                b.iter(|| black_box(builder.build(&caster, light, &opts, &mut out).map(|s| s.side_quads)))
+                b.iter(|| {
+                    black_box(
+                        builder
+                            .build(&caster, light, &opts, &mut out)
+                            .map(|s| s.side_quads),
+                    )
+                })
             });
         }
         g.finish();
@@ -133,7 +147,10 @@ fn bench(c: &mut Criterion) {
 fn print_table(names: &[String]) {
     let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/target/criterion"));
     let median = |group: &str, f: &str| -> Option<f64> {
-        let p = root.join(format!("silhouette_{group}")).join(f).join("new/estimates.json");
+        let p = root
+            .join(format!("silhouette_{group}"))
+            .join(f)
+            .join("new/estimates.json");
         let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).ok()?).ok()?;
         v["median"]["point_estimate"].as_f64()
     };

@@ -21,7 +21,11 @@ fn wall(origin: Vec3) -> (Adjacency, Vec3, Vec3, Vec3) {
 fn main() {
     println!("| wall origin | light offset from plane | fast wrong | f64 wrong | exact fallbacks | of faces |");
     println!("|---|---|---|---|---|---|");
-    for origin in [Vec3::new(3.1, -2.3, 1.7), Vec3::new(1e4, -2e4, 3e3), Vec3::new(1e6, 2e6, -1e6)] {
+    for origin in [
+        Vec3::new(3.1, -2.3, 1.7),
+        Vec3::new(1e4, -2e4, 3e3),
+        Vec3::new(1e6, 2e6, -1e6),
+    ] {
         let (adj, centre, u, normal) = wall(origin);
         let planes = FacePlanes::new(&adj);
         for offset in [1e-2f32, 1e-4, 1e-6, 1e-7, 0.0] {
@@ -32,11 +36,21 @@ fn main() {
             for (k, p) in [Precision::Fast, Precision::F64].into_iter().enumerate() {
                 let mut f = Vec::new();
                 compute_facing(&adj, &planes, light, p, &mut f);
-                wrong[k] = f.iter().zip(&truth).filter(|(a, b)| (**a > 0) != (**b > 0)).count();
+                wrong[k] = f
+                    .iter()
+                    .zip(&truth)
+                    .filter(|(a, b)| (**a > 0) != (**b > 0))
+                    .count();
             }
             println!(
                 "| ({}, {}, {}) | {offset:e} | {} | {} | {} | {} |",
-                origin.x, origin.y, origin.z, wrong[0], wrong[1], stats.exact_fallbacks, adj.face_count()
+                origin.x,
+                origin.y,
+                origin.z,
+                wrong[0],
+                wrong[1],
+                stats.exact_fallbacks,
+                adj.face_count()
             );
         }
     }

@@ -128,7 +128,8 @@ pub fn read_homogeneous_obj(text: &str) -> Result<(Vec<[f32; 4]>, Vec<u32>), Obj
                         positions.len() as i64 + i
                     };
                     // forward references are legal OBJ: checked at the end
-                    if idx < 0 || idx >= u32::MAX as i64 || (i < 0 && idx >= positions.len() as i64) {
+                    if idx < 0 || idx >= u32::MAX as i64 || (i < 0 && idx >= positions.len() as i64)
+                    {
                         return Err(ObjReadError::BadFace { line: line_no });
                     }
                     indices.push(idx as u32);

@@ -17,9 +17,9 @@ use std::process::ExitCode;
 use lexopt::prelude::*;
 use serde_json::{json, Map, Value};
 use shadow_volume::topology::TopologyValue;
-use shadow_volume::weld::{weld_exact, weld_within};
 use shadow_volume::verify::{check_closed, check_winding, WatertightReport, WindingReport};
 use shadow_volume::volume::Caps;
+use shadow_volume::weld::{weld_exact, weld_within};
 use shadow_volume::{
     load, shapes, Adjacency, Caster, Light, Precision, Scheme, TopologyReport, VolumeBuilder,
     VolumeOptions,
@@ -178,8 +178,7 @@ fn generate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
         }
     }
     let dir = dir.ok_or_else(|| Failure::usage("generate needs a DIR"))?;
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| Failure::input(format!("{}: {e}", dir.display())))?;
+    std::fs::create_dir_all(&dir).map_err(|e| Failure::input(format!("{}: {e}", dir.display())))?;
     for (name, mesh) in shapes::catalogue() {
         let file = dir.join(format!("{name}.obj"));
         write_file(&file, &shadow_volume::export::mesh_to_obj(&mesh))?;
@@ -199,7 +198,9 @@ fn parse_light(s: &str) -> Result<Light, Failure> {
         .collect::<Result<_, _>>()
         .map_err(|_| Failure::usage(format!("--light takes X,Y,Z,W numbers, not '{s}'")))?;
     let [x, y, z, w] = v[..] else {
-        return Err(Failure::usage(format!("--light takes four numbers X,Y,Z,W, not '{s}'")));
+        return Err(Failure::usage(format!(
+            "--light takes four numbers X,Y,Z,W, not '{s}'"
+        )));
     };
     Light::from_homogeneous(glam::Vec4::new(x, y, z, w)).map_err(Failure::usage)
 }
@@ -209,7 +210,9 @@ fn parse_precision(s: &str) -> Result<Precision, Failure> {
         "fast" => Ok(Precision::Fast),
         "f64" => Ok(Precision::F64),
         "exact" => Ok(Precision::Exact),
-        _ => Err(Failure::usage(format!("--precision takes fast, f64 or exact, not '{s}'"))),
+        _ => Err(Failure::usage(format!(
+            "--precision takes fast, f64 or exact, not '{s}'"
+        ))),
     }
 }
 
@@ -218,7 +221,9 @@ fn parse_scheme(s: &str) -> Result<Scheme, Failure> {
         "auto" => Ok(Scheme::Auto),
         "closed" => Ok(Scheme::Closed),
         "robust" => Ok(Scheme::Robust),
-        _ => Err(Failure::usage(format!("--scheme takes auto, closed or robust, not '{s}'"))),
+        _ => Err(Failure::usage(format!(
+            "--scheme takes auto, closed or robust, not '{s}'"
+        ))),
     }
 }
 
@@ -234,7 +239,9 @@ fn probe_points(positions: &[[f32; 4]], triangles: usize) -> Vec<glam::Vec3> {
     let Some(&first) = finite.first() else {
         return vec![glam::Vec3::new(0.1, 0.2, 0.3)];
     };
-    let (lo, hi) = finite.iter().fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+    let (lo, hi) = finite
+        .iter()
+        .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
     let pad = (hi - lo) * 0.5 + glam::Vec3::splat(1e-3);
     let (lo, hi) = (lo - pad, hi + pad);
     const BUDGET: usize = 4_000_000;
@@ -265,7 +272,12 @@ fn verdict_json(obj: &mut Map<String, Value>, closed: &WatertightReport, winding
     obj.insert("defects".into(), json!(closed.defect_count));
     obj.insert(
         "first_defects".into(),
-        json!(closed.defects.iter().take(10).map(|d| format!("{d:?}")).collect::<Vec<_>>()),
+        json!(closed
+            .defects
+            .iter()
+            .take(10)
+            .map(|d| format!("{d:?}"))
+            .collect::<Vec<_>>()),
     );
     obj.insert("winding_points".into(), json!(winding.points_checked));
     obj.insert("winding_consistent".into(), json!(winding.is_consistent()));
@@ -301,7 +313,9 @@ fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
             Long("precision") => {
                 options = options.with_precision(parse_precision(&parser.value()?.string()?)?)
             }
-            Long("scheme") => options = options.with_scheme(parse_scheme(&parser.value()?.string()?)?),
+            Long("scheme") => {
+                options = options.with_scheme(parse_scheme(&parser.value()?.string()?)?)
+            }
             Long("caps") => {
                 let caps = match parser.value()?.string()?.as_str() {
                     // Without a camera there is nothing to decide from: a
@@ -353,7 +367,10 @@ fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     );
     if let Some(out) = &out {
         let tris = v.triangles();
-        write_file(out, &shadow_volume::export::homogeneous_to_obj(&v.positions, &tris))?;
+        write_file(
+            out,
+            &shadow_volume::export::homogeneous_to_obj(&v.positions, &tris),
+        )?;
     }
     let s = &v.stats;
     let l = light.homogeneous();
@@ -381,7 +398,14 @@ fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
         }
         println!("{}", Value::Object(obj));
     } else {
-        println!("{} lit by ({}, {}, {}, {})", path.display(), l.x, l.y, l.z, l.w);
+        println!(
+            "{} lit by ({}, {}, {}, {})",
+            path.display(),
+            l.x,
+            l.y,
+            l.z,
+            l.w
+        );
         let rows: [(&str, String); 13] = [
             ("scheme", s.scheme.name().into()),
             ("precision", s.precision.name().into()),
@@ -425,7 +449,12 @@ fn verify(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     let (positions, indices) = shadow_volume::export::read_homogeneous_obj(&text)
         .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
     let closed = check_closed(&positions, &indices);
-    let winding = check_winding(&positions, &indices, &probe_points(&positions, indices.len() / 3), 3);
+    let winding = check_winding(
+        &positions,
+        &indices,
+        &probe_points(&positions, indices.len() / 3),
+        3,
+    );
     if as_json {
         let mut obj = Map::new();
         obj.insert("file".into(), json!(path.display().to_string()));

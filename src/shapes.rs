@@ -67,7 +67,11 @@ pub fn uv_sphere(center: Vec3, radius: f32, segments: u32, rings: u32) -> Mesh {
         let theta = std::f32::consts::PI * r as f32 / rings as f32;
         for s in 0..seg {
             let phi = TAU * s as f32 / seg as f32;
-            let dir = Vec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+            let dir = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            );
             positions.push(center + dir * radius);
         }
     }
@@ -236,7 +240,14 @@ pub fn grid(origin: Vec3, u: Vec3, v: Vec3, nx: u32, ny: u32) -> Mesh {
 /// assert_eq!(c.triangles().len(), 2 * 12 * 2);
 /// ```
 #[must_use]
-pub fn open_cylinder(center: Vec3, radius: f32, z0: f32, z1: f32, segments: u32, rows: u32) -> Mesh {
+pub fn open_cylinder(
+    center: Vec3,
+    radius: f32,
+    z0: f32,
+    z1: f32,
+    segments: u32,
+    rows: u32,
+) -> Mesh {
     let (seg, rows) = (segments.max(3), rows.max(1));
     let mut positions = Vec::new();
     for r in 0..=rows {

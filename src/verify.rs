@@ -214,7 +214,11 @@ pub fn check_closed(positions: &[[f32; 4]], indices: &[u32]) -> WatertightReport
             && (pa == pb
                 || pb == pc
                 || pc == pa
-                || collinear(positions[a as usize], positions[b as usize], positions[c as usize]))
+                || collinear(
+                    positions[a as usize],
+                    positions[b as usize],
+                    positions[c as usize],
+                ))
             && report.zero_area_triangles.len() < WatertightReport::MAX_DEFECTS
         {
             report.zero_area_triangles.push(t);

@@ -14,7 +14,11 @@ fn data(name: &str) -> String {
 
 fn json_of(args: &[&str]) -> serde_json::Value {
     let out = bin().args(args).output().unwrap();
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("one JSON object on stdout")
 }
 
@@ -55,7 +59,10 @@ fn inspect_with_a_tolerance_weld() {
     // every cube vertex is 2 apart: nothing merges at 0.5
     assert_eq!(v["vertices"], 8);
     let v = json_of(&["inspect", &data("cube.obj"), "--weld", "2.5", "--json"]);
-    assert_eq!(v["vertices"], 0, "everything collapses: all faces degenerate");
+    assert_eq!(
+        v["vertices"], 0,
+        "everything collapses: all faces degenerate"
+    );
     assert_eq!(v["degenerate_faces"], 12);
 }
 
@@ -90,7 +97,11 @@ fn volume_json_contract_and_round_trip_through_obj() {
     assert_eq!(v["scheme"], "closed");
     assert_eq!(v["precision"], "exact");
     let text = std::fs::read_to_string(&out).unwrap();
-    assert!(text.lines().any(|l| l.starts_with("v ") && l.ends_with(" 0.0")), "w = 0 vertices");
+    assert!(
+        text.lines()
+            .any(|l| l.starts_with("v ") && l.ends_with(" 0.0")),
+        "w = 0 vertices"
+    );
     let faces = text.lines().filter(|l| l.starts_with("f ")).count();
     assert_eq!(faces as u64, v["triangles"].as_u64().unwrap());
     let check = json_of(&["verify", out.to_str().unwrap(), "--json"]);
@@ -112,7 +123,10 @@ fn volume_json_contract_and_round_trip_through_obj() {
     };
     let bad = tmp("broken.obj");
     std::fs::write(&bad, broken).unwrap();
-    let o = bin().args(["verify", bad.to_str().unwrap()]).output().unwrap();
+    let o = bin()
+        .args(["verify", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(1));
 }
 
@@ -133,9 +147,21 @@ fn volume_options_are_honoured() {
     assert_eq!(v["precision"], "fast");
     assert_eq!(v["light_cap_triangles"], 0);
     assert_eq!(v["dark_cap_triangles"], 0);
-    let c = json_of(&["volume", &data("cube.obj"), "--light", "4,4,4,2", "--scheme", "robust", "--json"]);
+    let c = json_of(&[
+        "volume",
+        &data("cube.obj"),
+        "--light",
+        "4,4,4,2",
+        "--scheme",
+        "robust",
+        "--json",
+    ]);
     assert_eq!(c["scheme"], "robust");
-    assert_eq!(c["light"], serde_json::json!([2.0, 2.0, 2.0, 1.0]), "w > 0 is normalised");
+    assert_eq!(
+        c["light"],
+        serde_json::json!([2.0, 2.0, 2.0, 1.0]),
+        "w > 0 is normalised"
+    );
     assert_eq!(c["watertight"], true);
 }
 
@@ -144,18 +170,52 @@ fn bad_inputs_give_one_line_errors_and_exit_codes() {
     let garbage = tmp("garbage.obj");
     std::fs::write(&garbage, "v 1 2\nf 1 2 3 4 5\nthis is not obj\n").unwrap();
     for (args, code) in [
-        (vec!["inspect".to_string(), "/nonexistent/mesh.obj".into()], 1),
-        (vec!["inspect".into(), data("torus.obj"), "--weld".into(), "-1".into()], 2),
-        (vec!["volume".into(), data("torus.obj"), "--light".into()], 2),
-        (vec!["volume".into(), data("torus.obj"), "--light".into(), "1,2,nan,1".into()], 2),
-        (vec!["volume".into(), data("torus.obj"), "--light".into(), "1,2,3,-1".into()], 2),
+        (
+            vec!["inspect".to_string(), "/nonexistent/mesh.obj".into()],
+            1,
+        ),
+        (
+            vec![
+                "inspect".into(),
+                data("torus.obj"),
+                "--weld".into(),
+                "-1".into(),
+            ],
+            2,
+        ),
+        (
+            vec!["volume".into(), data("torus.obj"), "--light".into()],
+            2,
+        ),
+        (
+            vec![
+                "volume".into(),
+                data("torus.obj"),
+                "--light".into(),
+                "1,2,nan,1".into(),
+            ],
+            2,
+        ),
+        (
+            vec![
+                "volume".into(),
+                data("torus.obj"),
+                "--light".into(),
+                "1,2,3,-1".into(),
+            ],
+            2,
+        ),
         (vec!["frobnicate".into()], 2),
         (vec!["inspect".into(), garbage.to_str().unwrap().into()], 1),
     ] {
         let o = bin().args(&args).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: one line, got {err}");
+        assert_eq!(
+            err.trim_end().lines().count(),
+            1,
+            "{args:?}: one line, got {err}"
+        );
         assert!(err.starts_with("shadow-volume: "), "{err}");
         assert!(!err.contains("panicked"), "{err}");
     }
@@ -167,17 +227,26 @@ fn volume_without_arguments_runs_the_built_in_default() {
     assert_eq!(v["watertight"], true);
     assert_eq!(v["faces"], 48 * 24 * 2);
     let file = json_of(&["volume", &data("torus.obj"), "--light", "1,2,6,1", "--json"]);
-    assert_eq!(v["triangles"], file["triangles"], "the default is data/torus.obj lit from (1, 2, 6)");
+    assert_eq!(
+        v["triangles"], file["triangles"],
+        "the default is data/torus.obj lit from (1, 2, 6)"
+    );
 }
 
 #[test]
 fn generated_data_matches_the_committed_files() {
     let dir = tmp("generated");
-    let o = bin().args(["generate", dir.to_str().unwrap()]).output().unwrap();
+    let o = bin()
+        .args(["generate", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
     assert!(o.status.success());
     for name in ["cube", "icosphere", "torus", "open_cylinder"] {
         let fresh = std::fs::read_to_string(dir.join(format!("{name}.obj"))).unwrap();
         let committed = std::fs::read_to_string(data(&format!("{name}.obj"))).unwrap();
-        assert_eq!(fresh, committed, "data/{name}.obj is stale: run `cargo run -- generate data`");
+        assert_eq!(
+            fresh, committed,
+            "data/{name}.obj is stale: run `cargo run -- generate data`"
+        );
     }
 }

@@ -14,7 +14,10 @@ use glam::{Vec3, Vec4};
 use shadow_volume::facing::{compute_facing, FacePlanes};
 use shadow_volume::verify::{check_closed, check_winding};
 use shadow_volume::weld::Weld;
-use shadow_volume::{load, Adjacency, Caster, Light, Mesh, Precision, Scheme, TopologyReport, VolumeBuilder, VolumeOptions};
+use shadow_volume::{
+    load, Adjacency, Caster, Light, Mesh, Precision, Scheme, TopologyReport, VolumeBuilder,
+    VolumeOptions,
+};
 
 fn data_dir() -> PathBuf {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
@@ -43,7 +46,9 @@ fn parse_sources(dir: &Path) -> Vec<Facts> {
             folder = h.trim().to_string();
             continue;
         }
-        let Some(start) = line.find("[stats: ") else { continue };
+        let Some(start) = line.find("[stats: ") else {
+            continue;
+        };
         let Some(p0) = line.find("| `") else { continue };
         let rest = &line[p0 + 3..];
         let Some(p1) = rest.find('`') else { continue };
@@ -51,13 +56,18 @@ fn parse_sources(dir: &Path) -> Vec<Facts> {
         let stats = &line[start + 8..];
         let stats = &stats[..stats.find(']').unwrap_or(stats.len())];
         let is_gltf = rel.ends_with(".gltf") || rel.ends_with(".glb");
-        let closed = if stats.contains("CLOSED 2-manifold") || stats.contains("closed after pos-weld") {
-            Some(true)
-        } else if stats.contains("OPEN") || stats.contains("NON-MANIFOLD") || stats.contains("edge-closed") || stats.contains("boundary e=") {
-            Some(false)
-        } else {
-            None
-        };
+        let closed =
+            if stats.contains("CLOSED 2-manifold") || stats.contains("closed after pos-weld") {
+                Some(true)
+            } else if stats.contains("OPEN")
+                || stats.contains("NON-MANIFOLD")
+                || stats.contains("edge-closed")
+                || stats.contains("boundary e=")
+            {
+                Some(false)
+            } else {
+                None
+            };
         let mut numbers = BTreeMap::new();
         for part in stats.split([';', ' ']) {
             if let Some((k, v)) = part.split_once('=') {
@@ -67,9 +77,16 @@ fn parse_sources(dir: &Path) -> Vec<Facts> {
             }
         }
         // "boundary e=" and "flipped e=" split into "e" keys: re-read them
-        for (label, key) in [("boundary e=", "boundary"), ("flipped e=", "flipped"), ("zero-area faces=", "zero_area")] {
+        for (label, key) in [
+            ("boundary e=", "boundary"),
+            ("flipped e=", "flipped"),
+            ("zero-area faces=", "zero_area"),
+        ] {
             if let Some(i) = stats.find(label) {
-                let n: String = stats[i + label.len()..].chars().take_while(|c| c.is_ascii_digit()).collect();
+                let n: String = stats[i + label.len()..]
+                    .chars()
+                    .take_while(|c| c.is_ascii_digit())
+                    .collect();
                 if let Ok(n) = n.parse() {
                     numbers.insert(key.to_string(), n);
                 }
@@ -111,19 +128,34 @@ fn topology_agrees_with_the_independent_facts() {
         //   2656 boundary edges on mode5.gltf, where ours (alternating
         //   winding, per the spec) is closed. Skinned meshes: we apply node
         //   transforms, their welded counts do not.
-        let degenerate = ["zero-area", "INVALID", "dup-index"].iter().any(|k| f.stats.contains(k));
+        let degenerate = ["zero-area", "INVALID", "dup-index"]
+            .iter()
+            .any(|k| f.stats.contains(k));
         let big_polygons = f
             .stats
             .split("arity ")
             .nth(1)
             .map(|a| a.split(')').next().unwrap_or(""))
-            .is_some_and(|a| a.split(',').any(|e| e.trim().split(':').next().and_then(|n| n.parse::<u32>().ok()).is_some_and(|n| n >= 5)));
-        let strips_or_skins = f.stats.contains("modes 5") || f.stats.contains("modes 6") || f.stats.contains("skins=")
-            || f.stats.contains(",5:") || f.stats.contains(",6:");
+            .is_some_and(|a| {
+                a.split(',').any(|e| {
+                    e.trim()
+                        .split(':')
+                        .next()
+                        .and_then(|n| n.parse::<u32>().ok())
+                        .is_some_and(|n| n >= 5)
+                })
+            });
+        let strips_or_skins = f.stats.contains("modes 5")
+            || f.stats.contains("modes 6")
+            || f.stats.contains("skins=")
+            || f.stats.contains(",5:")
+            || f.stats.contains(",6:");
         if degenerate || big_polygons || strips_or_skins {
             continue;
         }
-        let Some(mesh) = load_mesh(&f.path) else { continue };
+        let Some(mesh) = load_mesh(&f.path) else {
+            continue;
+        };
         if mesh.triangles().is_empty() {
             continue;
         }
@@ -132,7 +164,10 @@ fn topology_agrees_with_the_independent_facts() {
         let r = if f.is_gltf {
             TopologyReport::of(&mesh)
         } else {
-            TopologyReport::from_adjacency(&Adjacency::with_weld(&mesh, Weld::identity(mesh.positions())))
+            TopologyReport::from_adjacency(&Adjacency::with_weld(
+                &mesh,
+                Weld::identity(mesh.positions()),
+            ))
         };
         compared += 1;
         // Known errors in SOURCES.md, each re-counted independently:
@@ -146,32 +181,62 @@ fn topology_agrees_with_the_independent_facts() {
                 .any(|(file, key)| f.path.ends_with(file) && *key == what);
             if let (Some(&t), false) = (theirs, known) {
                 if t != ours {
-                    mismatches.push(format!("{}: {what} ours {ours} theirs {t}", f.path.display()));
+                    mismatches.push(format!(
+                        "{}: {what} ours {ours} theirs {t}",
+                        f.path.display()
+                    ));
                 }
             }
         };
-        check("boundary_edges", r.boundary_edges as i64, f.numbers.get("boundary"));
-        check("nonmanifold_edges", r.nonmanifold_edges as i64, f.numbers.get("nm-edges"));
+        check(
+            "boundary_edges",
+            r.boundary_edges as i64,
+            f.numbers.get("boundary"),
+        );
+        check(
+            "nonmanifold_edges",
+            r.nonmanifold_edges as i64,
+            f.numbers.get("nm-edges"),
+        );
         if !f.is_gltf {
             // glTF rows only list edge facts after welding
             if !f.numbers.contains_key("nm-verts") {
                 check("components", r.components as i64, f.numbers.get("comps"));
             }
-            check("nonmanifold_vertices", r.nonmanifold_vertices as i64, f.numbers.get("nm-verts"));
-            check("orientation_conflicts", r.orientation_conflicts as i64, f.numbers.get("flipped"));
+            check(
+                "nonmanifold_vertices",
+                r.nonmanifold_vertices as i64,
+                f.numbers.get("nm-verts"),
+            );
+            check(
+                "orientation_conflicts",
+                r.orientation_conflicts as i64,
+                f.numbers.get("flipped"),
+            );
         }
         if let Some(c) = f.closed {
             if c != r.closed {
-                mismatches.push(format!("{}: closed ours {} theirs {c}", f.path.display(), r.closed));
+                mismatches.push(format!(
+                    "{}: closed ours {} theirs {c}",
+                    f.path.display(),
+                    r.closed
+                ));
             }
         }
     }
-    eprintln!("compared {compared} meshes; {} mismatches", mismatches.len());
+    eprintln!(
+        "compared {compared} meshes; {} mismatches",
+        mismatches.len()
+    );
     for m in &mismatches {
         eprintln!("  {m}");
     }
     assert!(compared > 40, "only {compared} meshes loaded");
-    assert!(mismatches.is_empty(), "{} mismatches (listed above)", mismatches.len());
+    assert!(
+        mismatches.is_empty(),
+        "{} mismatches (listed above)",
+        mismatches.len()
+    );
 }
 
 /// Every mesh file under the data set that loads, with its report.
@@ -179,12 +244,20 @@ fn loadable_meshes(dir: &Path, max_triangles: usize) -> Vec<(PathBuf, Mesh)> {
     let mut files = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
-        let Ok(rd) = std::fs::read_dir(&d) else { continue };
+        let Ok(rd) = std::fs::read_dir(&d) else {
+            continue;
+        };
         for e in rd.flatten() {
             let p = e.path();
             if p.is_dir() {
                 stack.push(p);
-            } else if matches!(p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(), Some("obj" | "gltf" | "glb")) {
+            } else if matches!(
+                p.extension()
+                    .and_then(|e| e.to_str())
+                    .map(str::to_ascii_lowercase)
+                    .as_deref(),
+                Some("obj" | "gltf" | "glb")
+            ) {
                 files.push(p);
             }
         }
@@ -216,7 +289,11 @@ fn lights_for(mesh: &Mesh) -> Vec<Light> {
 }
 
 fn orient_robust(a: Vec3, b: Vec3, c: Vec3, l: Vec4) -> bool {
-    let p = |v: Vec3| robust::Coord3D { x: v.x as f64, y: v.y as f64, z: v.z as f64 };
+    let p = |v: Vec3| robust::Coord3D {
+        x: v.x as f64,
+        y: v.y as f64,
+        z: v.z as f64,
+    };
     robust::orient3d(p(b), p(c), p(l.truncate()), p(a)) > 0.0
 }
 
@@ -227,7 +304,8 @@ fn every_mesh_gets_a_watertight_volume_and_exact_facing_matches_orient3d() {
     let meshes = loadable_meshes(&dir, 400_000);
     assert!(meshes.len() > 40, "only {} meshes loaded", meshes.len());
     let mut builder = VolumeBuilder::new();
-    let (mut volumes, mut closed_meshes, mut fast_wrong, mut faces_checked) = (0, 0, 0usize, 0usize);
+    let (mut volumes, mut closed_meshes, mut fast_wrong, mut faces_checked) =
+        (0, 0, 0usize, 0usize);
     for (path, mesh) in &meshes {
         let caster = Caster::new(mesh);
         let adj: &Adjacency = caster.adjacency();
@@ -247,25 +325,48 @@ fn every_mesh_gets_a_watertight_volume_and_exact_facing_matches_orient3d() {
                     if adj.is_degenerate(f) {
                         continue;
                     }
-                    let truth = orient_robust(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize], light.homogeneous());
+                    let truth = orient_robust(
+                        pos[t[0] as usize],
+                        pos[t[1] as usize],
+                        pos[t[2] as usize],
+                        light.homogeneous(),
+                    );
                     assert_eq!(exact[f] > 0, truth, "{}: face {f}", path.display());
                     fast_wrong += usize::from((fast[f] > 0) != truth);
                     faces_checked += 1;
                 }
             }
             for scheme in [Scheme::Auto, Scheme::Robust] {
-                let v = match builder.build_buffers(&caster, light, &VolumeOptions::DEFAULT.with_scheme(scheme)) {
+                let v = match builder.build_buffers(
+                    &caster,
+                    light,
+                    &VolumeOptions::DEFAULT.with_scheme(scheme),
+                ) {
                     Ok(v) => v,
                     Err(e) => panic!("{}: {e}", path.display()),
                 };
                 let r = check_closed(&v.positions, &v.indices);
-                assert!(r.is_watertight(), "{} {scheme:?}: {:?}", path.display(), &r.defects[..r.defects.len().min(3)]);
+                assert!(
+                    r.is_watertight(),
+                    "{} {scheme:?}: {:?}",
+                    path.display(),
+                    &r.defects[..r.defects.len().min(3)]
+                );
                 volumes += 1;
                 if mesh.triangles().len() <= 20_000 && scheme == Scheme::Auto {
                     let (lo, hi) = mesh.bounds().unwrap();
-                    let pts = [lo + (hi - lo) * 0.37, lo + (hi - lo) * Vec3::new(0.61, 0.29, 0.83), hi + (hi - lo) * 0.3];
+                    let pts = [
+                        lo + (hi - lo) * 0.37,
+                        lo + (hi - lo) * Vec3::new(0.61, 0.29, 0.83),
+                        hi + (hi - lo) * 0.3,
+                    ];
                     let w = check_winding(&v.positions, &v.indices, &pts, 3);
-                    assert!(w.is_consistent(), "{}: {:?}", path.display(), w.disagreements);
+                    assert!(
+                        w.is_consistent(),
+                        "{}: {:?}",
+                        path.display(),
+                        w.disagreements
+                    );
                 }
             }
         }

@@ -15,12 +15,7 @@ fn tri_mesh(positions: &[Vec3], tris: &[[u32; 3]]) -> Mesh {
 }
 
 fn tetra(offset: Vec3) -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let p = vec![
-        offset,
-        offset + Vec3::X,
-        offset + Vec3::Y,
-        offset + Vec3::Z,
-    ];
+    let p = vec![offset, offset + Vec3::X, offset + Vec3::Y, offset + Vec3::Z];
     (p, vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
 }
 
@@ -86,7 +81,8 @@ fn two_tetrahedra_sharing_an_edge_make_a_nonmanifold_edge() {
 #[test]
 fn cubes_touching_at_a_vertex_make_a_nonmanifold_vertex() {
     let mut m = shapes::cube(Vec3::ZERO, Vec3::ONE);
-    m.append(&shapes::cube(Vec3::ONE, Vec3::splat(2.0))).unwrap();
+    m.append(&shapes::cube(Vec3::ONE, Vec3::splat(2.0)))
+        .unwrap();
     let r = report(&m);
     assert_eq!(r.nonmanifold_vertices, 1);
     assert_eq!(r.vertices, 15);
@@ -126,10 +122,18 @@ fn degenerate_faces_are_counted_and_excluded() {
 
 #[test]
 fn nearly_collinear_face_is_not_degenerate() {
-    let p = [Vec3::ZERO, Vec3::new(1.0, 1.0, 1.0), Vec3::new(2.0, 2.0, 2.0 + 2.4e-7)];
+    let p = [
+        Vec3::ZERO,
+        Vec3::new(1.0, 1.0, 1.0),
+        Vec3::new(2.0, 2.0, 2.0 + 2.4e-7),
+    ];
     let r = report(&tri_mesh(&p, &[[0, 1, 2]]));
     assert_eq!(r.degenerate_faces, 0);
-    let q = [Vec3::ZERO, Vec3::new(1.0, 1.0, 1.0), Vec3::new(2.0, 2.0, 2.0)];
+    let q = [
+        Vec3::ZERO,
+        Vec3::new(1.0, 1.0, 1.0),
+        Vec3::new(2.0, 2.0, 2.0),
+    ];
     assert_eq!(report(&tri_mesh(&q, &[[0, 1, 2]])).degenerate_faces, 1);
 }
 
@@ -164,9 +168,10 @@ fn tolerance_weld_closes_a_cracked_cube() {
 fn empty_mesh_reports_zero() {
     let r = report(&Mesh::default());
     assert!(r.closed);
-    assert!(r.entries().iter().all(|(name, v)| {
-        *name == "closed" || v.to_string() == "0"
-    }));
+    assert!(r
+        .entries()
+        .iter()
+        .all(|(name, v)| { *name == "closed" || v.to_string() == "0" }));
 }
 
 /// A random triangle soup over a small lattice, so that vertices coincide
@@ -220,7 +225,11 @@ fn relabel(m: &Mesh, seed: u64) -> Mesh {
         .map(|t| {
             let r = (next() % 3) as usize;
             let t = [t[r], t[(r + 1) % 3], t[(r + 2) % 3]];
-            [perm[t[0] as usize], perm[t[1] as usize], perm[t[2] as usize]]
+            [
+                perm[t[0] as usize],
+                perm[t[1] as usize],
+                perm[t[2] as usize],
+            ]
         })
         .collect();
     for i in (1..tris.len()).rev() {

@@ -22,9 +22,13 @@ fn build(mesh: &Mesh, light: Light, scheme: Scheme) -> ShadowVolume {
 
 /// Deterministic pseudo-random points in the box `[lo, hi]`.
 fn sample_points(lo: Vec3, hi: Vec3, n: usize, seed: u64) -> Vec<Vec3> {
-    let mut s = seed.wrapping_mul(2862933555777941757).wrapping_add(3037000493);
+    let mut s = seed
+        .wrapping_mul(2862933555777941757)
+        .wrapping_add(3037000493);
     let mut next = move || {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((s >> 40) as f32) / (1u64 << 24) as f32
     };
     (0..n)
@@ -50,7 +54,13 @@ fn expected_count(mesh: &Mesh, p: Vec3, light: Light, robust: bool) -> Option<i3
     let l = light.homogeneous();
     let adj = Adjacency::new(mesh);
     let mut facing = Vec::new();
-    compute_facing(&adj, &FacePlanes::new(&adj), light, Precision::Exact, &mut facing);
+    compute_facing(
+        &adj,
+        &FacePlanes::new(&adj),
+        light,
+        Precision::Exact,
+        &mut facing,
+    );
     let mut count = 0;
     for (f, t) in adj.triangles().iter().enumerate() {
         if facing[f] == 0 || (!robust && facing[f] < 0) {
@@ -72,7 +82,11 @@ fn expected_count(mesh: &Mesh, p: Vec3, light: Light, robust: bool) -> Option<i3
 fn check_volume(mesh: &Mesh, light: Light, scheme: Scheme, points: usize) {
     let v = build(mesh, light, scheme);
     let report = check_closed(&v.positions, &v.indices);
-    assert!(report.is_watertight(), "{scheme:?} {light:?}: {:?}", &report.defects[..report.defects.len().min(5)]);
+    assert!(
+        report.is_watertight(),
+        "{scheme:?} {light:?}: {:?}",
+        &report.defects[..report.defects.len().min(5)]
+    );
     let (lo, hi) = mesh.bounds().unwrap();
     let pad = (hi - lo) * 0.75 + Vec3::splat(0.1);
     let pts = sample_points(lo - pad, hi + pad, points, 7);
@@ -92,7 +106,10 @@ fn check_volume(mesh: &Mesh, light: Light, scheme: Scheme, points: usize) {
         assert_eq!(w != 0, hit, "shadow at {p} ({scheme:?}, {light:?})");
         compared += 1;
     }
-    assert!(compared * 10 >= points * 8, "too few conclusive points: {compared}/{points}");
+    assert!(
+        compared * 10 >= points * 8,
+        "too few conclusive points: {compared}/{points}"
+    );
 }
 
 fn lights() -> Vec<Light> {
@@ -130,10 +147,20 @@ fn open_and_nonmanifold_meshes_get_correct_robust_volumes() {
     let flipped = Mesh::from_triangles(cube.positions(), &flipped).unwrap();
     let mut fins = cube.clone();
     // a fin through an edge of the cube: a 3-way edge
-    let fin = Mesh::from_slices(&[[1.0, 1.0, -1.0], [1.0, 1.0, 1.0], [2.0, 2.0, 0.0]], &[0, 1, 2]).unwrap();
+    let fin = Mesh::from_slices(
+        &[[1.0, 1.0, -1.0], [1.0, 1.0, 1.0], [2.0, 2.0, 0.0]],
+        &[0, 1, 2],
+    )
+    .unwrap();
     fins.append(&fin).unwrap();
     let meshes = [
-        shapes::grid(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(2.0, 0.0, 0.3), Vec3::new(0.0, 2.0, 0.0), 3, 2),
+        shapes::grid(
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(2.0, 0.0, 0.3),
+            Vec3::new(0.0, 2.0, 0.0),
+            3,
+            2,
+        ),
         shapes::open_cylinder(Vec3::ZERO, 0.8, -0.5, 0.7, 9, 2),
         open_box,
         flipped,
@@ -158,7 +185,10 @@ fn closed_scheme_on_an_open_mesh_misses_shadow_that_robust_finds() {
     let open_top = Mesh::from_triangles(cube.positions(), &cube.triangles()[..10]).unwrap();
     let light = Light::point(Vec3::new(0.2, 0.3, 5.0)).unwrap();
     let below = Vec3::new(0.1, -0.2, -3.0);
-    assert_eq!(segment_hits(&open_top, below, light.homogeneous()), Some(true));
+    assert_eq!(
+        segment_hits(&open_top, below, light.homogeneous()),
+        Some(true)
+    );
     let closed = build(&open_top, light, Scheme::Closed);
     assert!(check_closed(&closed.positions, &closed.indices).is_watertight());
     assert_eq!(winding(&closed, below), Some(0));
@@ -173,18 +203,30 @@ fn light_inside(mesh: &Mesh, light: Light) -> bool {
     if !light.is_point() {
         return false;
     }
-    let p: Vec<[f32; 4]> = mesh.positions().iter().map(|v| v.extend(1.0).to_array()).collect();
+    let p: Vec<[f32; 4]> = mesh
+        .positions()
+        .iter()
+        .map(|v| v.extend(1.0).to_array())
+        .collect();
     let idx: Vec<u32> = mesh.triangles().iter().flatten().copied().collect();
     let l = light.homogeneous().truncate();
-    [Vec3::new(0.3, 0.5, 0.8), Vec3::new(-0.7, 0.2, 0.1), Vec3::new(0.1, -0.6, 0.4)]
-        .iter()
-        .find_map(|&d| winding_number(&p, &idx, l, d))
-        .is_none_or(|w| w != 0)
+    [
+        Vec3::new(0.3, 0.5, 0.8),
+        Vec3::new(-0.7, 0.2, 0.1),
+        Vec3::new(0.1, -0.6, 0.4),
+    ]
+    .iter()
+    .find_map(|&d| winding_number(&p, &idx, l, d))
+    .is_none_or(|w| w != 0)
 }
 
 #[test]
 fn a_removed_side_quad_is_a_defect() {
-    let v = build(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 16, 8), Light::point(Vec3::new(1.0, 0.0, 5.0)).unwrap(), Scheme::Closed);
+    let v = build(
+        &shapes::torus(Vec3::ZERO, 2.0, 0.5, 16, 8),
+        Light::point(Vec3::new(1.0, 0.0, 5.0)).unwrap(),
+        Scheme::Closed,
+    );
     let mut idx = v.indices.clone();
     idx.drain(0..6);
     let r = check_closed(&v.positions, &idx);
@@ -214,13 +256,20 @@ fn closed_scheme_multiplicities_are_unit_and_robust_doubles_them() {
         }
         let loops = shadow_volume::silhouette::silhouette_loops(&closed);
         assert!(loops.iter().all(|l| l.closed));
-        assert_eq!(loops.iter().map(|l| l.vertices.len()).sum::<usize>(), closed.len());
+        assert_eq!(
+            loops.iter().map(|l| l.vertices.len()).sum::<usize>(),
+            closed.len()
+        );
     }
 }
 
 #[test]
 fn directional_lights_have_no_dark_cap_and_triangle_sides() {
-    let v = build(&shapes::icosphere(Vec3::ZERO, 1.0, 2), Light::directional(Vec3::new(0.3, 0.2, 1.0)).unwrap(), Scheme::Closed);
+    let v = build(
+        &shapes::icosphere(Vec3::ZERO, 1.0, 2),
+        Light::directional(Vec3::new(0.3, 0.2, 1.0)).unwrap(),
+        Scheme::Closed,
+    );
     assert_eq!(v.stats.dark_cap_triangles, 0);
     assert!(v.dark_cap.is_empty());
     assert_eq!(v.stats.side_triangles, v.stats.side_quads);
@@ -230,7 +279,11 @@ fn directional_lights_have_no_dark_cap_and_triangle_sides() {
 
 #[test]
 fn point_light_vertices_come_in_pairs_shared_by_all_parts() {
-    let v = build(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 20, 10), Light::point(Vec3::new(0.0, 1.0, 4.0)).unwrap(), Scheme::Closed);
+    let v = build(
+        &shapes::torus(Vec3::ZERO, 2.0, 0.5, 20, 10),
+        Light::point(Vec3::new(0.0, 1.0, 4.0)).unwrap(),
+        Scheme::Closed,
+    );
     let finite = v.positions.iter().filter(|p| p[3] == 1.0).count();
     let infinite = v.positions.iter().filter(|p| p[3] == 0.0).count();
     assert_eq!(finite, infinite);
@@ -253,8 +306,12 @@ fn builder_reuse_gives_the_same_volume_as_a_fresh_builder() {
     let ls = lights();
     let mut reused = VolumeBuilder::new();
     for (i, &l) in ls.iter().enumerate() {
-        let a = reused.build_buffers(&caster, l, &VolumeOptions::DEFAULT).unwrap();
-        let b = VolumeBuilder::new().build_buffers(&caster, l, &VolumeOptions::DEFAULT).unwrap();
+        let a = reused
+            .build_buffers(&caster, l, &VolumeOptions::DEFAULT)
+            .unwrap();
+        let b = VolumeBuilder::new()
+            .build_buffers(&caster, l, &VolumeOptions::DEFAULT)
+            .unwrap();
         assert_eq!(a, b, "light {i}");
     }
 }
@@ -264,7 +321,12 @@ fn caps_none_gives_sides_only() {
     let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
     let mut count = CountingSink::default();
     let stats = VolumeBuilder::new()
-        .build(&caster, Light::point(Vec3::splat(3.0)).unwrap(), &VolumeOptions::DEFAULT.with_caps(Caps::None), &mut count)
+        .build(
+            &caster,
+            Light::point(Vec3::splat(3.0)).unwrap(),
+            &VolumeOptions::DEFAULT.with_caps(Caps::None),
+            &mut count,
+        )
         .unwrap();
     assert_eq!(count.triangles, [12, 0, 0]);
     assert_eq!(stats.side_quads, 6);
@@ -274,7 +336,11 @@ fn caps_none_gives_sides_only() {
 fn light_on_a_used_vertex_is_an_error_not_a_crack() {
     let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
     // light exactly at a corner: the faces there are coplanar with it
-    let r = VolumeBuilder::new().build_buffers(&caster, Light::point(Vec3::ONE).unwrap(), &VolumeOptions::DEFAULT);
+    let r = VolumeBuilder::new().build_buffers(
+        &caster,
+        Light::point(Vec3::ONE).unwrap(),
+        &VolumeOptions::DEFAULT,
+    );
     match r {
         Err(VolumeError::LightAtVertex { vertex }) => {
             assert_eq!(caster.adjacency().positions()[vertex as usize], Vec3::ONE)
@@ -293,12 +359,19 @@ fn tilted_wall(n: u32) -> (Mesh, Light) {
     let wall = shapes::grid(origin, u * 10.0, v * 10.0, n, n);
     let centre = origin + u * 5.0 + v * 5.0;
     let normal = u.cross(v).normalize();
-    (wall, Light::point(centre + normal * 1e-6 + u * 7.0).unwrap())
+    (
+        wall,
+        Light::point(centre + normal * 1e-6 + u * 7.0).unwrap(),
+    )
 }
 
 fn robust_lit(a: Vec3, b: Vec3, c: Vec3, l: Vec4) -> i8 {
     // det(b − a, c − a, l − a) = orient3d(b, c, l, a)
-    let p = |v: Vec3| robust::Coord3D { x: v.x as f64, y: v.y as f64, z: v.z as f64 };
+    let p = |v: Vec3| robust::Coord3D {
+        x: v.x as f64,
+        y: v.y as f64,
+        z: v.z as f64,
+    };
     let o = robust::orient3d(p(b), p(c), p(l.truncate()), p(a));
     (o > 0.0) as i8 - (o < 0.0) as i8
 }
@@ -312,17 +385,38 @@ fn exact_facing_matches_an_independent_exact_predicate_on_the_tilted_wall() {
     let truth: Vec<i8> = adj
         .triangles()
         .iter()
-        .map(|t| robust_lit(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize], light.homogeneous()))
+        .map(|t| {
+            robust_lit(
+                pos[t[0] as usize],
+                pos[t[1] as usize],
+                pos[t[2] as usize],
+                light.homogeneous(),
+            )
+        })
         .collect();
     let mut wrong = [0usize; 3];
-    for (k, p) in [Precision::Fast, Precision::F64, Precision::Exact].into_iter().enumerate() {
+    for (k, p) in [Precision::Fast, Precision::F64, Precision::Exact]
+        .into_iter()
+        .enumerate()
+    {
         let mut facing = Vec::new();
         compute_facing(&adj, &planes, light, p, &mut facing);
-        wrong[k] = facing.iter().zip(&truth).filter(|(a, b)| (**a > 0) != (**b > 0)).count();
+        wrong[k] = facing
+            .iter()
+            .zip(&truth)
+            .filter(|(a, b)| (**a > 0) != (**b > 0))
+            .count();
     }
     assert_eq!(wrong[2], 0, "exact must be exact");
-    assert!(wrong[0] > 50, "f32 should misclassify many faces here, got {}", wrong[0]);
-    eprintln!("tilted wall, light 1e-6 off plane: fast wrong {}, f64 wrong {}, exact wrong {}", wrong[0], wrong[1], wrong[2]);
+    assert!(
+        wrong[0] > 50,
+        "f32 should misclassify many faces here, got {}",
+        wrong[0]
+    );
+    eprintln!(
+        "tilted wall, light 1e-6 off plane: fast wrong {}, f64 wrong {}, exact wrong {}",
+        wrong[0], wrong[1], wrong[2]
+    );
     // and every precision still gives a watertight volume: facing is
     // decided once per face
     let caster = Caster::new(&wall);
@@ -330,13 +424,24 @@ fn exact_facing_matches_an_independent_exact_predicate_on_the_tilted_wall() {
         let v = VolumeBuilder::new()
             .build_buffers(&caster, light, &VolumeOptions::DEFAULT.with_precision(p))
             .unwrap();
-        assert!(check_closed(&v.positions, &v.indices).is_watertight(), "{p:?}");
+        assert!(
+            check_closed(&v.positions, &v.indices).is_watertight(),
+            "{p:?}"
+        );
     }
 }
 
 #[test]
 fn method_selection_examples() {
-    let cam = Camera::look_at(Vec3::new(0.0, -10.0, 1.0), Vec3::ZERO, Vec3::Z, 1.0, 1.33, 0.1).unwrap();
+    let cam = Camera::look_at(
+        Vec3::new(0.0, -10.0, 1.0),
+        Vec3::ZERO,
+        Vec3::Z,
+        1.0,
+        1.33,
+        0.1,
+    )
+    .unwrap();
     let sun = Light::directional(Vec3::new(0.0, 0.0, 1.0)).unwrap();
     // caster directly above the eye: its shadow covers the camera
     let above_eye = (Vec3::new(-1.0, -11.0, 4.0), Vec3::new(1.0, -9.0, 5.0));
@@ -352,9 +457,15 @@ fn method_selection_examples() {
 
 fn arb_light() -> impl Strategy<Value = Light> {
     prop_oneof![
-        (-6.0f32..6.0, -6.0f32..6.0, -6.0f32..6.0).prop_map(|(x, y, z)| Light::point(Vec3::new(x, y, z))),
-        (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0).prop_map(|(x, y, z)| Light::directional(Vec3::new(x, y, z))),
-        (-1.0f32..1.0, -1.0f32..1.0).prop_map(|(x, y)| Light::point(Vec3::new(x * 1e5, y * 1e5, 3e5))),
+        (-6.0f32..6.0, -6.0f32..6.0, -6.0f32..6.0)
+            .prop_map(|(x, y, z)| Light::point(Vec3::new(x, y, z))),
+        (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0)
+            .prop_map(|(x, y, z)| Light::directional(Vec3::new(x, y, z))),
+        (-1.0f32..1.0, -1.0f32..1.0).prop_map(|(x, y)| Light::point(Vec3::new(
+            x * 1e5,
+            y * 1e5,
+            3e5
+        ))),
         // nearly coplanar with the lattice planes z = k/2
         (-3.0f32..3.0, -3.0f32..3.0, 0i32..4, -1.0f32..1.0)
             .prop_map(|(x, y, k, e)| Light::point(Vec3::new(x, y, k as f32 * 0.5 + e * 1e-6))),
@@ -378,7 +489,13 @@ fn lattice_mesh() -> impl Strategy<Value = Mesh> {
 
 fn closed_mesh() -> impl Strategy<Value = Mesh> {
     prop_oneof![
-        (3u32..9, 3u32..6, 0.2f32..0.9).prop_map(|(u, v, r)| shapes::torus(Vec3::new(0.1, -0.2, 0.3), 1.5, r, u, v)),
+        (3u32..9, 3u32..6, 0.2f32..0.9).prop_map(|(u, v, r)| shapes::torus(
+            Vec3::new(0.1, -0.2, 0.3),
+            1.5,
+            r,
+            u,
+            v
+        )),
         (0u32..2).prop_map(|s| shapes::icosphere(Vec3::new(0.3, 0.1, -0.2), 1.3, s)),
         (3u32..8, 2u32..5).prop_map(|(s, r)| shapes::uv_sphere(Vec3::ZERO, 1.0, s, r)),
         Just(shapes::cube(Vec3::splat(-1.0), Vec3::ONE)),
@@ -387,13 +504,21 @@ fn closed_mesh() -> impl Strategy<Value = Mesh> {
 
 fn prop_check(mesh: &Mesh, light: Light, scheme: Scheme, seed: u64) -> Result<(), TestCaseError> {
     let caster = Caster::new(mesh);
-    let v = match VolumeBuilder::new().build_buffers(&caster, light, &VolumeOptions::DEFAULT.with_scheme(scheme)) {
+    let v = match VolumeBuilder::new().build_buffers(
+        &caster,
+        light,
+        &VolumeOptions::DEFAULT.with_scheme(scheme),
+    ) {
         Ok(v) => v,
         Err(VolumeError::LightAtVertex { .. }) => return Ok(()),
         Err(e) => return Err(TestCaseError::fail(e.to_string())),
     };
     let r = check_closed(&v.positions, &v.indices);
-    prop_assert!(r.is_watertight(), "{:?}", &r.defects[..r.defects.len().min(4)]);
+    prop_assert!(
+        r.is_watertight(),
+        "{:?}",
+        &r.defects[..r.defects.len().min(4)]
+    );
     let pts = sample_points(Vec3::splat(-3.0), Vec3::splat(3.0), 6, seed);
     let wr = check_winding(&v.positions, &v.indices, &pts, 3);
     prop_assert!(wr.is_consistent(), "{:?}", wr.disagreements);
