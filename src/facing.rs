@@ -378,19 +378,24 @@ pub fn compute_facing(
 ) -> FacingStats {
     let nf = adj.face_count();
     facing.clear();
-    facing.resize(nf, 0);
     let l = light.homogeneous();
     let mut stats = FacingStats::default();
     if planes.len() != nf {
+        facing.resize(nf, 0);
         return stats;
     }
     match precision {
         Precision::Fast => {
-            for (out, p) in facing.iter_mut().zip(&planes.planes) {
-                *out = sign_f32(p[0] * l.x + p[1] * l.y + p[2] * l.z + p[3] * l.w);
-            }
+            // one pass, no pre-fill
+            facing.extend(
+                planes
+                    .planes
+                    .iter()
+                    .map(|p| sign_f32(p[0] * l.x + p[1] * l.y + p[2] * l.z + p[3] * l.w)),
+            );
         }
         Precision::F64 => {
+            facing.resize(nf, 0);
             let pos = adj.positions();
             let ld = l.as_dvec4();
             for (f, t) in adj.triangles().iter().enumerate() {
@@ -406,6 +411,7 @@ pub fn compute_facing(
             }
         }
         Precision::Exact => {
+            facing.resize(nf, 0);
             let (lx, ly, lz, lw) = (l.x as f64, l.y as f64, l.z as f64, l.w as f64);
             let l1 = lx.abs() + ly.abs() + lz.abs();
             // stage 1 constants, in f32: |l|₁ rounded up, and an absolute

@@ -71,12 +71,15 @@ pub struct SilhouetteEdge {
 }
 
 /// The per-edge face lists the silhouette pass reads, packed for one
-/// streaming pass. Each incident non-degenerate face is stored as
-/// `face << 1 | reversed`, where `reversed` means the face traverses the
-/// edge `v → u`. Edges with exactly two faces — almost all of them — are
-/// stored as bare pairs (8 bytes an edge, no offsets); the others (boundary
-/// and non-manifold edges) in a CSR list. Endpoints and edge ids are only
-/// read for silhouette edges. Built once per mesh.
+/// streaming pass. Edges with exactly two faces that traverse them in
+/// opposite directions — almost all edges of almost all meshes — are bare
+/// pairs `[forward, backward]` of face ids (8 bytes an edge, no offsets, no
+/// direction bits): `forward` runs `u → v`, so the multiplicity is
+/// `value(forward) − value(backward)`. All other edges (boundary,
+/// non-manifold, orientation conflicts) are in a CSR list of
+/// `face << 1 | reversed` entries, where `reversed` means the face runs
+/// `v → u`. Endpoints and edge ids are only read for silhouette edges.
+/// Built once per mesh.
 ///
 /// ```
 /// use glam::Vec3;
@@ -104,10 +107,11 @@ impl EdgeFaces {
     /// ```
     #[must_use]
     pub fn new(adj: &Adjacency) -> Self {
-        let pack = |h: u32| {
+        let reversed = |h: u32| {
             let (o, t) = adj.endpoints(h).unwrap_or((0, 0));
-            ((h / 3) << 1) | u32::from(o > t)
+            o > t
         };
+        let pack = |h: u32| ((h / 3) << 1) | u32::from(reversed(h));
         let mut out = Self {
             edges: adj.edges().to_vec(),
             offsets: vec![0],
@@ -115,8 +119,9 @@ impl EdgeFaces {
         };
         for e in 0..adj.edge_count() {
             match adj.edge_fan(e) {
-                &[h0, h1] => {
-                    out.pairs.push([pack(h0), pack(h1)]);
+                &[h0, h1] if reversed(h0) != reversed(h1) => {
+                    let (f0, f1) = (h0 / 3, h1 / 3);
+                    out.pairs.push(if reversed(h0) { [f1, f0] } else { [f0, f1] });
                     out.pair_edge.push(e as u32);
                 }
                 fan => {
@@ -151,7 +156,8 @@ impl EdgeFaces {
         &self.edges
     }
 
-    /// Packed entries of the two-face edges.
+    /// `[forward, backward]` face ids of the consistently oriented two-face
+    /// edges.
     ///
     /// ```
     /// # use shadow_volume::silhouette::EdgeFaces;
@@ -174,7 +180,7 @@ impl EdgeFaces {
         &self.offsets
     }
 
-    /// Packed entries of the edges that do not have exactly two faces.
+    /// Packed entries of the other edges.
     ///
     /// ```
     /// # use shadow_volume::silhouette::EdgeFaces;
@@ -186,18 +192,28 @@ impl EdgeFaces {
     }
 }
 
-/// The signed contribution of one packed entry.
+/// A face's weight: its facing value (robust) or whether it is lit (closed).
+#[inline(always)]
+fn value<const ROBUST: bool>(facing: &[i8], f: u32) -> i32 {
+    let s = facing.get(f as usize).copied().unwrap_or(0) as i32;
+    if ROBUST {
+        s
+    } else {
+        s.max(0)
+    }
+}
+
+/// The signed contribution of one packed CSR entry.
 #[inline(always)]
 fn contribution<const ROBUST: bool>(facing: &[i8], x: u32) -> i32 {
-    let s = facing.get((x >> 1) as usize).copied().unwrap_or(0) as i32;
-    let v = if ROBUST { s } else { s.max(0) };
+    let v = value::<ROBUST>(facing, x >> 1);
     let flip = -((x & 1) as i32); // 0 or -1
     (v ^ flip) - flip // v or -v
 }
 
 fn scan<const ROBUST: bool>(fans: &EdgeFaces, facing: &[i8], out: &mut Vec<SilhouetteEdge>) {
     for (k, p) in fans.pairs.iter().enumerate() {
-        let m = contribution::<ROBUST>(facing, p[0]) + contribution::<ROBUST>(facing, p[1]);
+        let m = value::<ROBUST>(facing, p[0]) - value::<ROBUST>(facing, p[1]);
         if m != 0 {
             let e = fans.pair_edge[k];
             out.push(SilhouetteEdge {
