@@ -122,8 +122,8 @@ fn hash_key(k: [u32; 3]) -> u64 {
 
 /// Welds bit-identical positions (`-0.0` equals `+0.0`) into one vertex.
 ///
-/// Runs in linear time with an open-addressing hash table; welded ids are
-/// numbered in order of first appearance.
+/// Runs in linear (amortised) time with an open-addressing hash table;
+/// welded ids are numbered in order of first appearance.
 ///
 /// ```
 /// use glam::Vec3;
@@ -134,42 +134,28 @@ fn hash_key(k: [u32; 3]) -> u64 {
 #[must_use]
 pub fn weld_exact(positions: &[Vec3]) -> Weld {
     let n = positions.len();
-    // The table starts sized for a third of the input being unique and
-    // doubles when half full. Sizing it for every vertex being unique would
-    // make it several times larger than soups and seam-split meshes need,
-    // and the first touch of each slot is a cache miss (and, in a fresh
-    // allocation, a page fault).
-    let mut table = vec![u32::MAX; (n / 3).max(16).next_power_of_two()];
-    let mut mask = table.len() - 1;
-    let mut keys: Vec<[u32; 3]> = Vec::with_capacity(n / 4 + 1);
+    let full = (2 * n).max(16).next_power_of_two();
+    let mut table = ExactTable::new(full.min((n / 3).max(TABLE_FLOOR).next_power_of_two()));
     let mut remap = Vec::with_capacity(n);
-    for &p in positions {
-        let key = exact_key(p);
-        let mut slot = hash_key(key) as usize & mask;
-        let id = loop {
-            let e = table[slot];
-            if e == u32::MAX {
-                let id = keys.len() as u32;
-                table[slot] = id;
-                keys.push(key);
-                if 2 * keys.len() > table.len() {
-                    table = rehash(&keys, 2 * table.len());
-                    mask = table.len() - 1;
-                }
-                break id;
-            }
-            if keys[e as usize] == key {
-                break e;
-            }
-            slot = (slot + 1) & mask;
-        };
-        remap.push(id);
+    // A table smaller than `full` is resized once, after the first eighth
+    // of the input, to twice the unique count that eighth predicts.
+    let split = if table.slots.len() < full { n / 8 } else { 0 };
+    let (head, tail) = positions.split_at(split);
+    remap.extend(head.iter().map(|&p| table.id(exact_key(p))));
+    if let Some(ratio) = n.checked_div(split) {
+        let predicted = table.keys.len() * ratio;
+        let slots = (2 * predicted).next_power_of_two().min(full);
+        if slots > table.slots.len() {
+            table.rehash(slots);
+        }
     }
+    remap.extend(tail.iter().map(|&p| table.id(exact_key(p))));
     // Each key is its first occurrence's bit pattern with -0.0 folded onto
     // +0.0, so a welded vertex made of -0.0 and +0.0 reads +0.0 (canonical
     // zeros); adding zero gives, for every other value, exactly what adding
     // zero to the first occurrence gives.
-    let out = keys
+    let out = table
+        .keys
         .iter()
         .map(|k| {
             Vec3::new(
@@ -185,19 +171,71 @@ pub fn weld_exact(positions: &[Vec3]) -> Weld {
     }
 }
 
-/// A fresh [`weld_exact`] table of `cap` slots (a power of two) holding
-/// ids `0..keys.len()`.
-fn rehash(keys: &[[u32; 3]], cap: usize) -> Vec<u32> {
-    let mask = cap - 1;
-    let mut table = vec![u32::MAX; cap];
-    for (id, &key) in keys.iter().enumerate() {
+/// Smallest initial [`weld_exact`] table for large inputs: 2^18 slots
+/// (1 MiB), which stays in a typical L2 cache.
+///
+/// Small inputs get twice their size in slots, which keeps probes short.
+/// Large ones start at a third of their size (at least this floor) and are
+/// resized from a prediction: soups and seam-split meshes have several
+/// copies of each position, so a table sized for every vertex being unique
+/// would be several times larger than needed, and the first touch of each
+/// slot is a cache miss (and, in a fresh allocation, a page fault).
+const TABLE_FLOOR: usize = 1 << 18;
+
+/// Open-addressing (linear probing) table of welded ids, keyed by
+/// [`exact_key`]; ids are numbered in order of first appearance.
+struct ExactTable {
+    /// Power-of-two many slots; `u32::MAX` is empty.
+    slots: Vec<u32>,
+    /// `keys[id]` is the key of welded id `id`.
+    keys: Vec<[u32; 3]>,
+}
+
+impl ExactTable {
+    fn new(slots: usize) -> Self {
+        Self {
+            slots: vec![u32::MAX; slots],
+            keys: Vec::with_capacity(slots / 2),
+        }
+    }
+
+    /// The id of `key`, inserting it if new; doubles the table when half
+    /// full.
+    #[inline]
+    fn id(&mut self, key: [u32; 3]) -> u32 {
+        let mask = self.slots.len() - 1;
         let mut slot = hash_key(key) as usize & mask;
-        while table[slot] != u32::MAX {
+        loop {
+            let e = self.slots[slot];
+            if e == u32::MAX {
+                let id = self.keys.len() as u32;
+                self.slots[slot] = id;
+                self.keys.push(key);
+                if 2 * self.keys.len() > self.slots.len() {
+                    self.rehash(2 * self.slots.len());
+                }
+                return id;
+            }
+            if self.keys[e as usize] == key {
+                return e;
+            }
             slot = (slot + 1) & mask;
         }
-        table[slot] = id as u32;
     }
-    table
+
+    /// Rebuilds the table with `slots` slots (a power of two).
+    fn rehash(&mut self, slots: usize) {
+        let mask = slots - 1;
+        let mut table = vec![u32::MAX; slots];
+        for (id, &key) in self.keys.iter().enumerate() {
+            let mut slot = hash_key(key) as usize & mask;
+            while table[slot] != u32::MAX {
+                slot = (slot + 1) & mask;
+            }
+            table[slot] = id as u32;
+        }
+        self.slots = table;
+    }
 }
 
 /// Welds positions within `distance` of each other (Euclidean, computed in
