@@ -18,7 +18,7 @@
 use glam::Vec3;
 
 use crate::extrude::VertexPairs;
-use crate::volume::{Part, VolumeSink};
+use crate::volume::{Part, VolumeError, VolumeSink};
 
 /// The winding a face contributes to the caps: `Some(false)` as is,
 /// `Some(true)` flipped, `None` not at all.
@@ -41,13 +41,13 @@ pub(crate) fn emit_caps<S: VolumeSink>(
     pairs: &mut VertexPairs,
     directional: bool,
     sink: &mut S,
-) -> (usize, usize) {
+) -> Result<(usize, usize), VolumeError> {
     let mut light = 0;
     for (t, &s) in triangles.iter().zip(facing) {
         if let Some(flip) = cap_winding(s, robust) {
-            let (a, _) = pairs.pair(t[0], positions, sink);
-            let (b, _) = pairs.pair(t[1], positions, sink);
-            let (c, _) = pairs.pair(t[2], positions, sink);
+            let (a, _) = pairs.pair(t[0], positions, sink)?;
+            let (b, _) = pairs.pair(t[1], positions, sink)?;
+            let (c, _) = pairs.pair(t[2], positions, sink)?;
             if flip {
                 sink.add_triangle(Part::LightCap, a, c, b);
             } else {
@@ -57,14 +57,14 @@ pub(crate) fn emit_caps<S: VolumeSink>(
         }
     }
     if directional {
-        return (light, 0);
+        return Ok((light, 0));
     }
     let mut dark = 0;
     for (t, &s) in triangles.iter().zip(facing) {
         if let Some(flip) = cap_winding(s, robust) {
-            let (_, a) = pairs.pair(t[0], positions, sink);
-            let (_, b) = pairs.pair(t[1], positions, sink);
-            let (_, c) = pairs.pair(t[2], positions, sink);
+            let (_, a) = pairs.pair(t[0], positions, sink)?;
+            let (_, b) = pairs.pair(t[1], positions, sink)?;
+            let (_, c) = pairs.pair(t[2], positions, sink)?;
             if flip {
                 sink.add_triangle(Part::DarkCap, a, b, c);
             } else {
@@ -73,5 +73,5 @@ pub(crate) fn emit_caps<S: VolumeSink>(
             dark += 1;
         }
     }
-    (light, dark)
+    Ok((light, dark))
 }

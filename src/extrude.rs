@@ -26,8 +26,7 @@ const UNSET: u32 = u32::MAX;
 /// between lights (only touched entries are reset).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct VertexPairs {
-    finite: Vec<u32>,
-    infinite: Vec<u32>,
+    ids: Vec<[u32; 2]>,
     touched: Vec<u32>,
     shared_infinity: u32,
     light: Vec4,
@@ -37,12 +36,10 @@ pub(crate) struct VertexPairs {
 impl VertexPairs {
     pub(crate) fn reset(&mut self, vertex_count: usize, light: Vec4) {
         for &v in &self.touched {
-            self.finite[v as usize] = UNSET;
-            self.infinite[v as usize] = UNSET;
+            self.ids[v as usize] = [UNSET; 2];
         }
         self.touched.clear();
-        self.finite.resize(vertex_count, UNSET);
-        self.infinite.resize(vertex_count, UNSET);
+        self.ids.resize(vertex_count, [UNSET; 2]);
         self.shared_infinity = UNSET;
         self.light = light;
         self.emitted = 0;
@@ -65,33 +62,54 @@ impl VertexPairs {
     }
 
     /// Ids `(finite, infinite)` of welded vertex `v`, emitting them on
-    /// first use. Extrusions must have been validated.
+    /// first use; an extrusion that cannot be computed is an error (the
+    /// caller aborts the sink).
+    #[inline]
     pub(crate) fn pair<S: VolumeSink>(
         &mut self,
         v: u32,
         positions: &[Vec3],
         sink: &mut S,
-    ) -> (u32, u32) {
-        let i = v as usize;
-        if self.finite[i] == UNSET {
-            let p = positions[i];
-            self.finite[i] = sink.add_vertex([p.x, p.y, p.z, 1.0]);
-            self.emitted += 1;
-            self.touched.push(v);
-            if self.light.w == 0.0 {
+    ) -> Result<(u32, u32), VolumeError> {
+        let [f, i] = self.ids[v as usize];
+        if f != UNSET {
+            return Ok((f, i));
+        }
+        self.first_use(v, positions, sink)
+    }
+
+    #[cold]
+    fn first_use<S: VolumeSink>(
+        &mut self,
+        v: u32,
+        positions: &[Vec3],
+        sink: &mut S,
+    ) -> Result<(u32, u32), VolumeError> {
+        let p = positions[v as usize];
+        let infinite = if self.light.w == 0.0 {
+            None
+        } else {
+            Some(Self::extrude(self.light, v, p)?)
+        };
+        let f = sink.add_vertex([p.x, p.y, p.z, 1.0]);
+        self.emitted += 1;
+        let i = match infinite {
+            Some(q) => {
+                self.emitted += 1;
+                sink.add_vertex(q)
+            }
+            None => {
                 if self.shared_infinity == UNSET {
                     let l = self.light.truncate();
                     self.shared_infinity = sink.add_vertex([-l.x, -l.y, -l.z, 0.0]);
                     self.emitted += 1;
                 }
-                self.infinite[i] = self.shared_infinity;
-            } else {
-                let q = Self::extrude(self.light, v, p).unwrap_or([0.0; 4]);
-                self.infinite[i] = sink.add_vertex(q);
-                self.emitted += 1;
+                self.shared_infinity
             }
-        }
-        (self.finite[i], self.infinite[i])
+        };
+        self.ids[v as usize] = [f, i];
+        self.touched.push(v);
+        Ok((f, i))
     }
 }
 
@@ -103,14 +121,14 @@ pub(crate) fn emit_sides<S: VolumeSink>(
     pairs: &mut VertexPairs,
     directional: bool,
     sink: &mut S,
-) -> usize {
+) -> Result<usize, VolumeError> {
     let mut quads = 0;
     for e in silhouette {
         let [u, v] = e.vertices;
         // m > 0: the lit faces run u → v, so the side runs v → u.
         let (p, q) = if e.multiplicity > 0 { (v, u) } else { (u, v) };
-        let (pf, pi) = pairs.pair(p, positions, sink);
-        let (qf, qi) = pairs.pair(q, positions, sink);
+        let (pf, pi) = pairs.pair(p, positions, sink)?;
+        let (qf, qi) = pairs.pair(q, positions, sink)?;
         for _ in 0..e.multiplicity.unsigned_abs() {
             if directional {
                 sink.add_triangle(Part::Sides, pf, qf, qi);
@@ -124,5 +142,5 @@ pub(crate) fn emit_sides<S: VolumeSink>(
             quads += 1;
         }
     }
-    quads
+    Ok(quads)
 }

@@ -69,7 +69,8 @@ pub trait VolumeSink {
 }
 
 /// GPU-ready volume buffers: `[f32; 4]` positions (`bytemuck::Pod`), `u32`
-/// indices, and index ranges per part (in indices, not triangles).
+/// indices, and index ranges per part (in indices, not triangles), final
+/// once [`VolumeSink::end`] has run (the builder calls it).
 ///
 /// ```
 /// use glam::Vec3;
@@ -140,19 +141,21 @@ impl VolumeSink for VolumeBuffers {
     }
     fn add_triangle(&mut self, part: Part, a: u32, b: u32, c: u32) {
         self.indices.extend_from_slice(&[a, b, c]);
+        // Parts arrive in order: record where each one ends so far.
         let end = self.indices.len() as u32;
         match part {
-            Part::Sides => {
-                self.sides.end = end;
-                self.light_cap = end..end;
-                self.dark_cap = end..end;
-            }
-            Part::LightCap => {
-                self.light_cap.end = end;
-                self.dark_cap = end..end;
-            }
+            Part::Sides => self.sides.end = end,
+            Part::LightCap => self.light_cap.end = end,
             Part::DarkCap => self.dark_cap.end = end,
         }
+    }
+    fn end(&mut self) {
+        let sides = self.sides.end;
+        let light = self.light_cap.end.max(sides);
+        let dark = self.dark_cap.end.max(light);
+        self.sides = 0..sides;
+        self.light_cap = sides..light;
+        self.dark_cap = light..dark;
     }
     fn abort(&mut self) {
         self.clear();
@@ -581,7 +584,9 @@ impl VolumeBuilder {
 
     /// Builds the volume of `caster` for `light` into `sink`.
     ///
-    /// On error nothing is emitted except through [`VolumeSink::abort`].
+    /// On error (a point light exactly on a vertex the volume uses, or an
+    /// extrusion that overflows `f32`) the sink has received part of the
+    /// volume and then [`VolumeSink::abort`]: discard it.
     ///
     /// ```
     /// use glam::Vec3;
@@ -611,23 +616,9 @@ impl VolumeBuilder {
         let directional = !light.is_point();
         let caps = options.caps == Caps::Both;
 
-        // Validate every extrusion before anything is emitted.
-        if !directional {
-            let check = |v: u32| VertexPairs::extrude(l, v, positions[v as usize]).map(|_| ());
-            for e in &self.silhouette {
-                check(e.vertices[0])?;
-                check(e.vertices[1])?;
-            }
-            if caps {
-                for (t, &s) in adj.triangles().iter().zip(&self.facing) {
-                    if crate::caps::cap_winding(s, robust).is_some() {
-                        t.iter().try_for_each(|&v| check(v))?;
-                    }
-                }
-            }
-        }
         let max_vertices = 2 * positions.len() + 1;
         if max_vertices > u32::MAX as usize {
+            sink.abort();
             return Err(VolumeError::TooLarge(max_vertices));
         }
         let quads: usize = self
@@ -635,38 +626,40 @@ impl VolumeBuilder {
             .iter()
             .map(|e| e.multiplicity.unsigned_abs() as usize)
             .sum();
-        let cap_faces = if caps {
-            self.facing
-                .iter()
-                .filter(|&&s| crate::caps::cap_winding(s, robust).is_some())
-                .count()
-        } else {
-            0
+        // Caps reuse the side vertices; bound the rest by the lit faces.
+        let cap_faces = match (caps, robust) {
+            (false, _) => 0,
+            (true, false) => faces_lit,
+            (true, true) => adj.face_count(),
         };
         sink.begin(
             max_vertices.min(4 * quads + 3 * cap_faces + 1),
             2 * quads + 2 * cap_faces,
         );
         self.pairs.reset(positions.len(), l);
-        let side_quads = emit_sides(
-            &self.silhouette,
-            positions,
-            &mut self.pairs,
-            directional,
-            sink,
-        );
-        let (light_cap, dark_cap) = if caps {
-            emit_caps(
-                adj.triangles(),
-                &self.facing,
-                robust,
-                positions,
-                &mut self.pairs,
-                directional,
-                sink,
-            )
-        } else {
-            (0, 0)
+        let emitted = emit_sides(&self.silhouette, positions, &mut self.pairs, directional, sink)
+            .and_then(|side_quads| {
+                let caps = if caps {
+                    emit_caps(
+                        adj.triangles(),
+                        &self.facing,
+                        robust,
+                        positions,
+                        &mut self.pairs,
+                        directional,
+                        sink,
+                    )?
+                } else {
+                    (0, 0)
+                };
+                Ok((side_quads, caps))
+            });
+        let (side_quads, (light_cap, dark_cap)) = match emitted {
+            Ok(v) => v,
+            Err(e) => {
+                sink.abort();
+                return Err(e);
+            }
         };
         sink.end();
         let side_triangles = if directional {
