@@ -424,7 +424,7 @@ impl Adjacency {
     /// ```
     #[must_use]
     pub fn prev(h: u32) -> u32 {
-        if h % 3 == 0 {
+        if h.is_multiple_of(3) {
             h + 2
         } else {
             h - 1

@@ -366,7 +366,7 @@ pub struct FacingStats {
 /// let light = Light::point(Vec3::new(0.5, 0.5, 10.0))?;
 /// let stats = compute_facing(&adj, &planes, light, Precision::Exact, &mut facing);
 /// assert_eq!(stats.lit, 2); // the top face's two triangles
-/// assert_eq!(facing.iter().filter(|&&s| s == 0).count(), 8); // the sides' planes contain the light
+/// assert_eq!(facing.iter().filter(|&&s| s == -1).count(), 10); // the rest face away
 /// # Ok::<(), shadow_volume::facing::LightError>(())
 /// ```
 pub fn compute_facing(

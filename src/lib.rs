@@ -20,6 +20,9 @@
 //! | volume | [`volume`] | the builder, sinks, GPU-ready buffers |
 //! | select | [`select`] | per-caster none / z-pass / z-fail |
 //! | verify | [`verify`] | the one watertightness checker |
+//! | render | `render` (feature `render`) | headless wgpu stencil renderer |
+//! | trace | [`trace`] | BVH and watertight ray casting (CPU ground truth) |
+//! | validate | `validate` (feature `render`) | GPU stencil vs CPU truth, per pixel |
 //! | output | [`export`] | OBJ text, `v x y z w` for vertices at infinity |
 //! | fixtures | [`shapes`] | procedural meshes with known topology |
 //!
@@ -66,10 +69,15 @@ pub mod facing;
 pub mod load;
 pub mod mesh;
 pub mod predicates;
+#[cfg(feature = "render")]
+pub mod render;
 pub mod select;
 pub mod shapes;
 pub mod silhouette;
 pub mod topology;
+pub mod trace;
+#[cfg(feature = "render")]
+pub mod validate;
 pub mod verify;
 pub mod volume;
 pub mod weld;

@@ -216,7 +216,7 @@ impl Mesh {
 }
 
 fn triangles_from_flat(indices: &[u32]) -> Result<Vec<[u32; 3]>, MeshError> {
-    if indices.len() % 3 != 0 {
+    if !indices.len().is_multiple_of(3) {
         return Err(MeshError::IndexCountNotMultipleOfThree { len: indices.len() });
     }
     Ok(indices

@@ -359,7 +359,7 @@ mod tests {
                     r[i][j] = v as f32;
                 }
             }
-            if seed % 3 == 0 {
+            if seed.is_multiple_of(3) {
                 r[3] = [
                     r[0][0] + r[1][0],
                     r[0][1] + r[1][1],

@@ -121,7 +121,8 @@ impl EdgeFaces {
             match adj.edge_fan(e) {
                 &[h0, h1] if reversed(h0) != reversed(h1) => {
                     let (f0, f1) = (h0 / 3, h1 / 3);
-                    out.pairs.push(if reversed(h0) { [f1, f0] } else { [f0, f1] });
+                    out.pairs
+                        .push(if reversed(h0) { [f1, f0] } else { [f0, f1] });
                     out.pair_edge.push(e as u32);
                 }
                 fan => {

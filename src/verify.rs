@@ -152,7 +152,7 @@ fn canonical_bits(p: [f32; 4]) -> [u32; 4] {
 /// let p = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]];
 /// let r = check_closed(&p, &[0, 2, 1, 0, 1, 3, 0, 3, 2]);
 /// assert!(!r.is_watertight());
-/// assert!(r.defects.iter().any(|d| matches!(d, Defect::UnmatchedEdge { from: 1, to: 2, .. })));
+/// assert!(r.defects.iter().any(|d| matches!(d, Defect::UnmatchedEdge { from: 2, to: 1, .. })));
 /// let r = check_closed(&p, &[0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3]);
 /// assert!(r.is_watertight());
 /// ```
@@ -162,7 +162,7 @@ pub fn check_closed(positions: &[[f32; 4]], indices: &[u32]) -> WatertightReport
         triangles: indices.len() / 3,
         ..Default::default()
     };
-    if indices.len() % 3 != 0 {
+    if !indices.len().is_multiple_of(3) {
         report.push(Defect::IndexOutOfRange {
             triangle: indices.len() / 3,
             index: u32::MAX,

@@ -310,7 +310,10 @@ impl Default for VolumeOptions {
 #[non_exhaustive]
 pub enum VolumeError {
     /// A point light sits exactly on a vertex the volume uses: the
-    /// direction away from the light is undefined there.
+    /// direction away from the light is undefined there. With `Exact`
+    /// facing this cannot happen (every face through the light is in its
+    /// plane and contributes nothing); `Fast` and `F64` rounding can cause
+    /// it.
     #[error("the point light coincides with welded vertex {vertex}")]
     LightAtVertex {
         /// Welded vertex id.
@@ -590,15 +593,22 @@ impl VolumeBuilder {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+    /// use shadow_volume::{Caster, Light, VolumeBuilder, VolumeOptions};
     /// use shadow_volume::volume::{VolumeBuffers, VolumeError};
-    /// let caster = Caster::new(&shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 1, 1));
+    /// // v − l overflows f32 for a vertex at 3e38 and a light at −3e38
+    /// let far = shadow_volume::Mesh::from_slices(
+    ///     &[[3e38, 0.0, 0.0], [3e38, 1.0, 0.0], [3e38, 0.0, 1.0]],
+    ///     &[0, 1, 2],
+    /// )?;
+    /// let caster = Caster::new(&far);
     /// let mut out = VolumeBuffers::default();
+    /// let light = Light::point(Vec3::new(-3e38, 0.3, 0.3))?;
     /// let err = VolumeBuilder::new()
-    ///     .build(&caster, Light::point(Vec3::ZERO)?, &VolumeOptions::DEFAULT, &mut out)
+    ///     .build(&caster, light, &VolumeOptions::DEFAULT, &mut out)
     ///     .unwrap_err();
-    /// assert_eq!(err, VolumeError::LightAtVertex { vertex: 0 });
-    /// # Ok::<(), shadow_volume::facing::LightError>(())
+    /// assert!(matches!(err, VolumeError::NonFiniteExtrusion { .. }));
+    /// assert!(out.indices.is_empty(), "aborted output is discarded");
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn build<S: VolumeSink>(
         &mut self,
@@ -637,23 +647,29 @@ impl VolumeBuilder {
             2 * quads + 2 * cap_faces,
         );
         self.pairs.reset(positions.len(), l);
-        let emitted = emit_sides(&self.silhouette, positions, &mut self.pairs, directional, sink)
-            .and_then(|side_quads| {
-                let caps = if caps {
-                    emit_caps(
-                        adj.triangles(),
-                        &self.facing,
-                        robust,
-                        positions,
-                        &mut self.pairs,
-                        directional,
-                        sink,
-                    )?
-                } else {
-                    (0, 0)
-                };
-                Ok((side_quads, caps))
-            });
+        let emitted = emit_sides(
+            &self.silhouette,
+            positions,
+            &mut self.pairs,
+            directional,
+            sink,
+        )
+        .and_then(|side_quads| {
+            let caps = if caps {
+                emit_caps(
+                    adj.triangles(),
+                    &self.facing,
+                    robust,
+                    positions,
+                    &mut self.pairs,
+                    directional,
+                    sink,
+                )?
+            } else {
+                (0, 0)
+            };
+            Ok((side_quads, caps))
+        });
         let (side_quads, (light_cap, dark_cap)) = match emitted {
             Ok(v) => v,
             Err(e) => {

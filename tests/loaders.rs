@@ -805,7 +805,7 @@ fn gltf_zero_filled_and_sparse_accessors() {
 
 fn glb(json: &str, bin: Option<&[u8]>) -> Vec<u8> {
     let mut json = json.as_bytes().to_vec();
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     let mut out = Vec::new();

@@ -727,7 +727,7 @@ impl Decoder<'_> {
         let mut triangles = Vec::with_capacity(triangle_count);
         match mode {
             Mode::Triangles => {
-                if indices.len() % 3 != 0 {
+                if !indices.len().is_multiple_of(3) {
                     return Err(Fault::Load(LoadError::InvalidMesh(
                         MeshError::IndexCountNotMultipleOfThree { len: indices.len() },
                     )));

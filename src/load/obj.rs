@@ -300,14 +300,14 @@ fn triangulate(
 ) -> Result<(Result<Mesh, crate::MeshError>, Counts), LoadError> {
     let corrupt = |what: &str| LoadError::Obj(format!("tobj returned inconsistent data: {what}"));
     let indices = &mesh.indices;
-    if mesh.positions.len() % 3 != 0 {
+    if !mesh.positions.len().is_multiple_of(3) {
         return Err(corrupt("position count is not a multiple of 3"));
     }
     let mut counts = Counts::default();
     // Count first, so the triangle buffer is sized by a checked number.
     let mut triangle_count = 0usize;
     if mesh.face_arities.is_empty() {
-        if indices.len() % 3 != 0 {
+        if !indices.len().is_multiple_of(3) {
             return Err(corrupt("index count is not a multiple of 3"));
         }
         counts.elements = indices.len() / 3;

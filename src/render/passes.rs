@@ -1,0 +1,318 @@
+//! One straight-line function per pass, recorded into one command encoder
+//! (the style of the wgpu examples).
+
+use std::ops::Range;
+
+use super::pipelines::Pipelines;
+use super::Method;
+
+/// The frame's render targets.
+pub(super) struct Targets {
+    pub width: u32,
+    pub height: u32,
+    pub color: wgpu::Texture,
+    pub color_view: wgpu::TextureView,
+    pub depth: wgpu::Texture,
+    pub depth_view: wgpu::TextureView,
+    /// R8 target of the stencil-through-colour readback, where used.
+    pub bits: Option<(wgpu::Texture, wgpu::TextureView)>,
+}
+
+/// The scene's triangles on the GPU: `vec4` positions (w = 1), `u32` indices.
+pub(super) struct GpuScene<'a> {
+    pub vertices: &'a wgpu::Buffer,
+    pub indices: &'a wgpu::Buffer,
+    pub index_range: Range<u32>,
+}
+
+/// One shadow volume on the GPU, wherever its geometry came from (uploaded
+/// from a [`super::VolumeDraw`] today; a compute pass could fill the same
+/// buffers): `vec4` positions, `u32` indices into them counting from 0,
+/// counter-clockwise outward.
+pub(super) struct GpuVolume<'a> {
+    pub vertices: &'a wgpu::Buffer,
+    pub indices: &'a wgpu::Buffer,
+    pub index_range: Range<u32>,
+    pub method: Method,
+}
+
+/// Where one uniform block sits: the bind group and its dynamic offset.
+#[derive(Clone, Copy)]
+pub(super) struct UniformSlot<'a> {
+    pub bind_group: &'a wgpu::BindGroup,
+    pub offset: u32,
+}
+
+fn draw_scene(pass: &mut wgpu::RenderPass<'_>, scene: &GpuScene<'_>) {
+    if scene.index_range.is_empty() {
+        return;
+    }
+    pass.set_vertex_buffer(0, scene.vertices.slice(..));
+    pass.set_index_buffer(scene.indices.slice(..), wgpu::IndexFormat::Uint32);
+    pass.draw_indexed(scene.index_range.clone(), 0, 0..1);
+}
+
+/// Pass 1: clear depth to 0 (infinity under reverse-Z) and colour to black,
+/// draw the scene with depth writes and the ambient term.
+pub(super) fn depth_ambient_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    pipelines: &Pipelines,
+    targets: &Targets,
+    scene: &GpuScene<'_>,
+    uniforms: UniformSlot<'_>,
+) {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("depth + ambient"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: &targets.color_view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &targets.depth_view,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(0.0),
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(0),
+                store: wgpu::StoreOp::Store,
+            }),
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(&pipelines.scene);
+    pass.set_bind_group(0, uniforms.bind_group, &[uniforms.offset]);
+    draw_scene(&mut pass, scene);
+}
+
+/// Pass 2a: clear the stencil to 0 and count one light's volume
+/// boundaries with two-sided wrapping stencil ops — no colour, no depth
+/// writes, no culling. Knows nothing of where the volumes came from.
+pub(super) fn stencil_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    pipelines: &Pipelines,
+    targets: &Targets,
+    volumes: &[GpuVolume<'_>],
+    uniforms: UniformSlot<'_>,
+) {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("shadow volumes"),
+        color_attachments: &[],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &targets.depth_view,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Load,
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(0),
+                store: wgpu::StoreOp::Store,
+            }),
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_bind_group(0, uniforms.bind_group, &[uniforms.offset]);
+    for volume in volumes {
+        let pipeline = match volume.method {
+            Method::None => continue,
+            Method::ZPass => &pipelines.zpass,
+            Method::ZFail => &pipelines.zfail,
+        };
+        if volume.index_range.is_empty() {
+            continue;
+        }
+        pass.set_pipeline(pipeline);
+        pass.set_vertex_buffer(0, volume.vertices.slice(..));
+        pass.set_index_buffer(volume.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(volume.index_range.clone(), 0, 0..1);
+    }
+}
+
+/// Pass 2b (copy): the stencil aspect straight into `buffer` at `offset`,
+/// rows padded to [`wgpu::COPY_BYTES_PER_ROW_ALIGNMENT`].
+pub(super) fn copy_stencil(
+    encoder: &mut wgpu::CommandEncoder,
+    targets: &Targets,
+    buffer: &wgpu::Buffer,
+    offset: u64,
+    padded_row: u32,
+) {
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture: &targets.depth,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::StencilOnly,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset,
+                bytes_per_row: Some(padded_row),
+                rows_per_image: Some(targets.height),
+            },
+        },
+        extent(targets),
+    );
+}
+
+/// Pass 2b (colour pass): rebuild the stencil value in an R8 target, one
+/// stencil-tested full-screen triangle per bit adding 2^bit / 255, then
+/// copy that into `buffer` at `offset`. For adapters that cannot copy a
+/// depth/stencil texture to a buffer (GL).
+pub(super) fn stencil_through_colour(
+    encoder: &mut wgpu::CommandEncoder,
+    pipelines: &Pipelines,
+    targets: &Targets,
+    buffer: &wgpu::Buffer,
+    offset: u64,
+    padded_row: u32,
+) {
+    let Some((bits, bits_view)) = &targets.bits else {
+        return;
+    };
+    {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("stencil to colour"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: bits_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                }),
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        // `(reference & mask) == (stencil & mask)` with every bit set in the
+        // reference: passes where the stencil has this pipeline's bit.
+        pass.set_stencil_reference(0xff);
+        for (bit, pipeline) in pipelines.stencil_bits.iter().enumerate() {
+            let value = f64::from(1u32 << bit) / 255.0;
+            pass.set_pipeline(pipeline);
+            pass.set_blend_constant(wgpu::Color {
+                r: value,
+                g: value,
+                b: value,
+                a: value,
+            });
+            pass.draw(0..3, 0..1);
+        }
+    }
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture: bits,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset,
+                bytes_per_row: Some(padded_row),
+                rows_per_image: Some(targets.height),
+            },
+        },
+        extent(targets),
+    );
+}
+
+/// Pass 2c: redraw the scene at `Equal` depth where the stencil is 0,
+/// adding the light's Lambert term.
+pub(super) fn lighting_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    pipelines: &Pipelines,
+    targets: &Targets,
+    scene: &GpuScene<'_>,
+    uniforms: UniformSlot<'_>,
+) {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("lighting"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: &targets.color_view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Load,
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &targets.depth_view,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Load,
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Load,
+                store: wgpu::StoreOp::Store,
+            }),
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(&pipelines.light);
+    pass.set_bind_group(0, uniforms.bind_group, &[uniforms.offset]);
+    pass.set_stencil_reference(0);
+    draw_scene(&mut pass, scene);
+}
+
+/// Pass 3: the lit image into `buffer` at `offset`.
+pub(super) fn copy_color(
+    encoder: &mut wgpu::CommandEncoder,
+    targets: &Targets,
+    buffer: &wgpu::Buffer,
+    offset: u64,
+    padded_row: u32,
+) {
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture: &targets.color,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset,
+                bytes_per_row: Some(padded_row),
+                rows_per_image: Some(targets.height),
+            },
+        },
+        extent(targets),
+    );
+}
+
+fn extent(targets: &Targets) -> wgpu::Extent3d {
+    wgpu::Extent3d {
+        width: targets.width,
+        height: targets.height,
+        depth_or_array_layers: 1,
+    }
+}

@@ -1,0 +1,295 @@
+//! The render pipelines, created once per [`super::Renderer`].
+
+use std::num::NonZeroU64;
+
+use wgpu::{
+    BlendComponent, BlendFactor, BlendOperation, BlendState, ColorTargetState, ColorWrites,
+    CompareFunction, DepthBiasState, DepthStencilState, Face, FrontFace, StencilFaceState,
+    StencilOperation, StencilState, TextureFormat,
+};
+
+/// Colour target of the lit image.
+pub(super) const COLOR_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
+/// Colour target of the stencil-through-colour readback.
+pub(super) const BITS_FORMAT: TextureFormat = TextureFormat::R8Unorm;
+/// Size of [`Uniforms`] in bytes.
+pub(super) const UNIFORM_SIZE: u64 = std::mem::size_of::<Uniforms>() as u64;
+
+/// One uniform block (`Uniforms` in `shaders.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub(super) struct Uniforms {
+    pub view_proj: [[f32; 4]; 4],
+    pub eye: [f32; 4],
+    /// rgb ambient, a albedo.
+    pub ambient: [f32; 4],
+    pub light: [f32; 4],
+    pub color: [f32; 4],
+}
+
+const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 1] = [wgpu::VertexAttribute {
+    format: wgpu::VertexFormat::Float32x4,
+    offset: 0,
+    shader_location: 0,
+}];
+
+/// Every mesh (scene and volumes) is a `vec4` position stream.
+const VERTEX_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+    array_stride: 16,
+    step_mode: wgpu::VertexStepMode::Vertex,
+    attributes: &VERTEX_ATTRIBUTES,
+};
+
+/// Counts on depth pass: front faces +1, back faces −1.
+const ZPASS: StencilState = StencilState {
+    front: StencilFaceState {
+        compare: CompareFunction::Always,
+        fail_op: StencilOperation::Keep,
+        depth_fail_op: StencilOperation::Keep,
+        pass_op: StencilOperation::IncrementWrap,
+    },
+    back: StencilFaceState {
+        compare: CompareFunction::Always,
+        fail_op: StencilOperation::Keep,
+        depth_fail_op: StencilOperation::Keep,
+        pass_op: StencilOperation::DecrementWrap,
+    },
+    read_mask: 0xff,
+    write_mask: 0xff,
+};
+
+/// Carmack's reverse, counts on depth fail: back faces +1, front faces −1.
+const ZFAIL: StencilState = StencilState {
+    front: StencilFaceState {
+        compare: CompareFunction::Always,
+        fail_op: StencilOperation::Keep,
+        depth_fail_op: StencilOperation::DecrementWrap,
+        pass_op: StencilOperation::Keep,
+    },
+    back: StencilFaceState {
+        compare: CompareFunction::Always,
+        fail_op: StencilOperation::Keep,
+        depth_fail_op: StencilOperation::IncrementWrap,
+        pass_op: StencilOperation::Keep,
+    },
+    read_mask: 0xff,
+    write_mask: 0xff,
+};
+
+/// Passes where `(stencil & read_mask) == (reference & read_mask)`; writes nothing.
+const fn stencil_equal(read_mask: u32) -> StencilState {
+    let face = StencilFaceState {
+        compare: CompareFunction::Equal,
+        fail_op: StencilOperation::Keep,
+        depth_fail_op: StencilOperation::Keep,
+        pass_op: StencilOperation::Keep,
+    };
+    StencilState {
+        front: face,
+        back: face,
+        read_mask,
+        write_mask: 0,
+    }
+}
+
+/// The pipelines and the one bind group layout they share.
+#[derive(Debug)]
+pub(super) struct Pipelines {
+    pub bind_group_layout: wgpu::BindGroupLayout,
+    /// Pass 1: depth (written, `Greater`) and ambient colour.
+    pub scene: wgpu::RenderPipeline,
+    /// Pass 2a, z-pass volumes: no colour, no depth writes, no culling.
+    pub zpass: wgpu::RenderPipeline,
+    /// Pass 2a, z-fail volumes.
+    pub zfail: wgpu::RenderPipeline,
+    /// Pass 2c: depth `Equal`, stencil `Equal` 0, additive.
+    pub light: wgpu::RenderPipeline,
+    /// Pass 2b on adapters without stencil copies: one per stencil bit.
+    pub stencil_bits: Vec<wgpu::RenderPipeline>,
+}
+
+impl Pipelines {
+    pub fn new(
+        device: &wgpu::Device,
+        depth_format: TextureFormat,
+        unclipped_depth: bool,
+        colour_pass_readback: bool,
+    ) -> Self {
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("shadow-volume shaders"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shaders.wgsl").into()),
+        });
+        let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shadow-volume uniforms"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: NonZeroU64::new(UNIFORM_SIZE),
+                },
+                count: None,
+            }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow-volume layout"),
+            bind_group_layouts: &[Some(&bind_group_layout)],
+            immediate_size: 0,
+        });
+
+        // Identical rasterisation state everywhere the scene or a volume is
+        // drawn, so all passes see the same fragments at the same depths.
+        let primitive = |cull_mode: Option<Face>| wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            strip_index_format: None,
+            front_face: FrontFace::Ccw,
+            cull_mode,
+            unclipped_depth,
+            polygon_mode: wgpu::PolygonMode::Fill,
+            conservative: false,
+        };
+        let depth = |write: bool, compare: Option<CompareFunction>, stencil: StencilState| {
+            Some(DepthStencilState {
+                format: depth_format,
+                depth_write_enabled: Some(write),
+                depth_compare: compare,
+                stencil,
+                bias: DepthBiasState::default(),
+            })
+        };
+        let vertex = wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("vs_main"),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            buffers: &[Some(VERTEX_LAYOUT)],
+        };
+        let fragment = |entry_point: &'static str, targets| wgpu::FragmentState {
+            module: &shader,
+            entry_point: Some(entry_point),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            targets,
+        };
+        let pipeline = |label: &str,
+                        layout: &wgpu::PipelineLayout,
+                        vertex: wgpu::VertexState<'_>,
+                        cull: Option<Face>,
+                        depth_stencil: Option<DepthStencilState>,
+                        fragment: Option<wgpu::FragmentState<'_>>| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(layout),
+                vertex,
+                primitive: primitive(cull),
+                depth_stencil,
+                multisample: wgpu::MultisampleState::default(),
+                fragment,
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+
+        let opaque = [Some(ColorTargetState {
+            format: COLOR_FORMAT,
+            blend: None,
+            write_mask: ColorWrites::ALL,
+        })];
+        let add = BlendComponent {
+            src_factor: BlendFactor::One,
+            dst_factor: BlendFactor::One,
+            operation: BlendOperation::Add,
+        };
+        let additive = [Some(ColorTargetState {
+            format: COLOR_FORMAT,
+            blend: Some(BlendState {
+                color: add,
+                alpha: add,
+            }),
+            write_mask: ColorWrites::ALL,
+        })];
+
+        let scene = pipeline(
+            "scene depth + ambient",
+            &layout,
+            vertex.clone(),
+            Some(Face::Back),
+            depth(
+                true,
+                Some(CompareFunction::Greater),
+                StencilState::default(),
+            ),
+            Some(fragment("fs_ambient", &opaque)),
+        );
+        let zpass = pipeline(
+            "volumes z-pass",
+            &layout,
+            vertex.clone(),
+            None,
+            depth(false, Some(CompareFunction::Greater), ZPASS),
+            None,
+        );
+        let zfail = pipeline(
+            "volumes z-fail",
+            &layout,
+            vertex.clone(),
+            None,
+            depth(false, Some(CompareFunction::Greater), ZFAIL),
+            None,
+        );
+        let light = pipeline(
+            "lighting",
+            &layout,
+            vertex,
+            Some(Face::Back),
+            depth(false, Some(CompareFunction::Equal), stencil_equal(0xff)),
+            Some(fragment("fs_light", &additive)),
+        );
+
+        let mut stencil_bits = Vec::new();
+        if colour_pass_readback {
+            // Full-screen triangles: no vertex buffer, no uniforms.
+            let empty = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("stencil bits layout"),
+                bind_group_layouts: &[],
+                immediate_size: 0,
+            });
+            let bit_value = BlendComponent {
+                src_factor: BlendFactor::Constant,
+                dst_factor: BlendFactor::One,
+                operation: BlendOperation::Add,
+            };
+            let bits_target = [Some(ColorTargetState {
+                format: BITS_FORMAT,
+                blend: Some(BlendState {
+                    color: bit_value,
+                    alpha: bit_value,
+                }),
+                write_mask: ColorWrites::ALL,
+            })];
+            for bit in 0..8 {
+                stencil_bits.push(pipeline(
+                    "stencil bit to colour",
+                    &empty,
+                    wgpu::VertexState {
+                        module: &shader,
+                        entry_point: Some("vs_fullscreen"),
+                        compilation_options: wgpu::PipelineCompilationOptions::default(),
+                        buffers: &[],
+                    },
+                    None,
+                    depth(false, None, stencil_equal(1 << bit)),
+                    Some(fragment("fs_one", &bits_target)),
+                ));
+            }
+        }
+
+        Self {
+            bind_group_layout,
+            scene,
+            zpass,
+            zfail,
+            light,
+            stencil_bits,
+        }
+    }
+}

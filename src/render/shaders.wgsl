@@ -1,0 +1,89 @@
+// Shaders of the headless stencil renderer (`src/render/mod.rs`).
+//
+// Every vertex shader marks its clip position `@invariant`, and the scene,
+// the volumes and the lighting pass all run the *same* entry point
+// `vs_main` on `vec4` positions (the scene uploaded with w = 1): a light
+// cap that reuses the scene's vertices gets bit-identical depths, which
+// the strict `Greater` depth test then counts as behind the surface.
+
+struct Uniforms {
+    // wgpu clip convention, infinite reverse-Z: near = depth 1, infinity = 0.
+    view_proj: mat4x4<f32>,
+    // The eye: (x, y, z, 1), or (dx, dy, dz, 0) towards the viewer for an
+    // orthographic camera. Only orients the flat normals.
+    eye: vec4<f32>,
+    // rgb: ambient colour; a: albedo.
+    ambient: vec4<f32>,
+    // (x, y, z, 1) point light, or (dx, dy, dz, 0) direction towards it.
+    light: vec4<f32>,
+    // rgb: the light's colour.
+    color: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> u: Uniforms;
+
+struct VertexOutput {
+    @invariant @builtin(position) clip: vec4<f32>,
+    // World position (meaningful for the scene's w = 1 vertices only).
+    @location(0) world: vec3<f32>,
+}
+
+@vertex
+fn vs_main(@location(0) position: vec4<f32>) -> VertexOutput {
+    var out: VertexOutput;
+    out.clip = u.view_proj * position;
+    out.world = position.xyz;
+    return out;
+}
+
+// Pass 1: depth + ambient.
+@fragment
+fn fs_ambient() -> @location(0) vec4<f32> {
+    return vec4<f32>(u.ambient.rgb * u.ambient.a, 1.0);
+}
+
+// Pass 2c: one light where the stencil is 0, added (One + One).
+@fragment
+fn fs_light(in: VertexOutput) -> @location(0) vec4<f32> {
+    // Flat normal from the screen-space derivatives (uniform control flow).
+    let c = cross(dpdx(in.world), dpdy(in.world));
+    let len = length(c);
+    var n = vec3<f32>(0.0);
+    if len > 0.0 {
+        n = c / len;
+    }
+    // Orient it towards the viewer, whatever the screen's handedness.
+    let to_eye = u.eye.xyz - in.world * u.eye.w;
+    if dot(n, to_eye) < 0.0 {
+        n = -n;
+    }
+    let to_light = u.light.xyz - in.world * u.light.w;
+    let l_len = length(to_light);
+    var lambert = 0.0;
+    if l_len > 0.0 {
+        lambert = max(dot(n, to_light / l_len), 0.0);
+    }
+    return vec4<f32>(u.color.rgb * (u.ambient.a * lambert), 0.0);
+}
+
+// Stencil read back through colour (for adapters that cannot copy a
+// stencil aspect to a buffer, e.g. GL): one full-screen triangle per bit,
+// stencil-tested with that bit's read mask, adding 2^bit / 255 through the
+// blend constant into an R8Unorm target.
+struct FullscreenOutput {
+    @invariant @builtin(position) clip: vec4<f32>,
+}
+
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) i: u32) -> FullscreenOutput {
+    let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
+    let y = f32(i & 2u) * 2.0 - 1.0;
+    var out: FullscreenOutput;
+    out.clip = vec4<f32>(x, y, 0.5, 1.0);
+    return out;
+}
+
+@fragment
+fn fs_one() -> @location(0) vec4<f32> {
+    return vec4<f32>(1.0);
+}

@@ -1,0 +1,1 @@
+//! CPU ray casting (work in progress).

@@ -1,0 +1,1 @@
+//! GPU stencil vs CPU truth (work in progress).

@@ -1,0 +1,804 @@
+//! The headless stencil renderer on a real rasteriser (lavapipe on CI):
+//! z-pass and z-fail counts, the eye-in-shadow failure of z-pass, broken
+//! volumes, directional lights, lighting, several lights, both readbacks.
+//!
+//! Without an adapter every GPU test fails with the renderer's message
+//! (which names `mesa-vulkan-drivers`) unless `SHADOW_VOLUME_SKIP_GPU=1`.
+//! `SHADOW_VOLUME_PNG_DIR=dir` writes the images there for inspection.
+#![cfg(feature = "render")]
+
+use std::sync::OnceLock;
+
+use glam::{Mat4, Vec3, Vec4};
+use shadow_volume::render::{
+    stencil_heatmap, write_png, BackendChoice, Frame, FrameLight, FrameOutput, Method, RenderError,
+    Renderer, RendererOptions, StencilReadback, VolumeDraw, ALBEDO, HEAT_MANY, HEAT_NEGATIVE,
+    HEAT_ONE, HEAT_TWO, HEAT_ZERO,
+};
+use shadow_volume::volume::VolumeBuffers;
+use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+
+const W: u32 = 256;
+const H: u32 = 192;
+const AMBIENT: [f32; 3] = [0.1, 0.1, 0.1];
+
+fn skip_gpu() -> bool {
+    std::env::var_os("SHADOW_VOLUME_SKIP_GPU").is_some_and(|v| v == "1")
+}
+
+/// The shared renderer, or `None` (after a note) where there is none and
+/// `SHADOW_VOLUME_SKIP_GPU=1`; otherwise a missing adapter fails the test.
+fn renderer() -> Option<&'static Renderer> {
+    static RENDERER: OnceLock<Result<Renderer, RenderError>> = OnceLock::new();
+    match RENDERER.get_or_init(|| {
+        let r = Renderer::new();
+        if let Ok(r) = &r {
+            eprintln!("adapter: {}", r.adapter());
+        }
+        r
+    }) {
+        Ok(r) => Some(r),
+        Err(e) if skip_gpu() => {
+            eprintln!("note: SHADOW_VOLUME_SKIP_GPU=1 and no renderer, skipping: {e}");
+            None
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
+
+/// Ground plane (z = 0, facing +z) and the cube caster above it.
+struct Scene {
+    caster: Caster,
+    positions: Vec<[f32; 3]>,
+    indices: Vec<u32>,
+}
+
+fn scene() -> Scene {
+    let caster = Caster::new(&shapes::cube(
+        Vec3::new(-0.5, -0.5, 1.0),
+        Vec3::new(0.5, 0.5, 2.0),
+    ));
+    let ground = shapes::grid(
+        Vec3::new(-4.0, -4.0, 0.0),
+        Vec3::new(8.0, 0.0, 0.0),
+        Vec3::new(0.0, 8.0, 0.0),
+        8,
+        8,
+    );
+    let mut positions: Vec<[f32; 3]> = ground.positions().iter().map(|p| p.to_array()).collect();
+    let mut indices: Vec<u32> = ground.triangles().iter().flatten().copied().collect();
+    // The caster's own welded geometry, so its light cap coincides exactly.
+    let base = positions.len() as u32;
+    positions.extend(caster.adjacency().positions().iter().map(|p| p.to_array()));
+    indices.extend(
+        caster
+            .adjacency()
+            .triangles()
+            .iter()
+            .flatten()
+            .map(|&i| i + base),
+    );
+    Scene {
+        caster,
+        positions,
+        indices,
+    }
+}
+
+fn volume(scene: &Scene, light: Light) -> VolumeBuffers {
+    VolumeBuilder::new()
+        .build_buffers(&scene.caster, light, &VolumeOptions::DEFAULT)
+        .expect("the cube's volume builds")
+        .buffers
+}
+
+fn camera(eye: Vec3, target: Vec3, fovy_degrees: f32) -> Mat4 {
+    Mat4::perspective_infinite_reverse_rh(fovy_degrees.to_radians(), W as f32 / H as f32, 0.1)
+        * Mat4::look_at_rh(eye, target, Vec3::Z)
+}
+
+/// A camera above, outside every shadow, seeing the cube and its shadow.
+fn outside_camera() -> Mat4 {
+    camera(Vec3::new(4.0, -5.0, 4.0), Vec3::new(0.0, 0.0, 0.5), 60.0)
+}
+
+/// The eye under the cube, above the ground, inside the shadow volume,
+/// looking sideways along the ground.
+fn inside_camera() -> Mat4 {
+    camera(Vec3::new(0.0, 0.0, 0.5), Vec3::new(4.0, 0.0, 0.0), 80.0)
+}
+
+/// The pixel that world point `p` projects to.
+fn pixel(view_proj: Mat4, p: Vec3) -> (u32, u32) {
+    let clip = view_proj * p.extend(1.0);
+    assert!(clip.w > 0.0, "{p} is behind the camera");
+    let ndc = clip.truncate() / clip.w;
+    let x = (ndc.x + 1.0) * 0.5 * W as f32;
+    let y = (1.0 - ndc.y) * 0.5 * H as f32;
+    assert!(
+        (0.0..W as f32).contains(&x) && (0.0..H as f32).contains(&y),
+        "{p} projects off screen to ({x}, {y})"
+    );
+    (x as u32, y as u32)
+}
+
+fn point_light(p: Vec3) -> Light {
+    Light::point(p).expect("a valid light")
+}
+
+fn render(
+    renderer: &Renderer,
+    view_proj: Mat4,
+    scene: &Scene,
+    lights: &[FrameLight<'_>],
+) -> FrameOutput {
+    let frame = Frame {
+        width: W,
+        height: H,
+        view_proj,
+        scene_positions: &scene.positions,
+        scene_indices: &scene.indices,
+        ambient: AMBIENT,
+        lights,
+    };
+    let out = renderer.render(&frame).expect("the frame renders");
+    assert_eq!((out.width, out.height), (W, H));
+    assert_eq!(out.stencil.len(), lights.len());
+    assert!(out.stencil.iter().all(|s| s.len() == (W * H) as usize));
+    assert_eq!(out.color.len(), (W * H) as usize);
+    out
+}
+
+/// One light, one volume drawn with `method`; the stencil image.
+fn stencil_of(
+    renderer: &Renderer,
+    view_proj: Mat4,
+    scene: &Scene,
+    light: Light,
+    draw: VolumeDraw<'_>,
+    name: &str,
+) -> Vec<u8> {
+    let volumes = [draw];
+    let lights = [FrameLight {
+        light: light.homogeneous(),
+        color: [0.8; 3],
+        volumes: &volumes,
+    }];
+    let out = render(renderer, view_proj, scene, &lights);
+    save(name, &out);
+    out.stencil.into_iter().next().unwrap_or_default()
+}
+
+fn at(stencil: &[u8], (x, y): (u32, u32)) -> u8 {
+    stencil[(y * W + x) as usize]
+}
+
+fn differing(a: &[u8], b: &[u8]) -> usize {
+    a.iter().zip(b).filter(|(x, y)| x != y).count()
+}
+
+/// Writes the lit image and the stencil heat maps where asked to.
+fn save(name: &str, out: &FrameOutput) {
+    let Some(dir) = std::env::var_os("SHADOW_VOLUME_PNG_DIR") else {
+        return;
+    };
+    let dir = std::path::PathBuf::from(dir);
+    write_png(dir.join(format!("{name}-color.png")), W, H, &out.color).expect("PNG written");
+    for (l, s) in out.stencil.iter().enumerate() {
+        write_png(
+            dir.join(format!("{name}-stencil{l}.png")),
+            W,
+            H,
+            &stencil_heatmap(s),
+        )
+        .expect("PNG written");
+    }
+}
+
+#[test]
+fn adapter_report_is_filled_in() {
+    let Some(r) = renderer() else { return };
+    let a = r.adapter();
+    println!("{a}");
+    assert!(!a.name.is_empty());
+    assert!(a.backend == "Vulkan" || a.backend == "Gl", "{}", a.backend);
+    assert!(
+        a.depth_format == "Depth32FloatStencil8" || a.depth_format == "Depth24PlusStencil8",
+        "{}",
+        a.depth_format
+    );
+    assert!(
+        a.stencil_readback == "copy" || a.stencil_readback == "colour-pass",
+        "{}",
+        a.stencil_readback
+    );
+}
+
+/// (a) Eye outside every shadow: z-pass and z-fail agree pixel for pixel,
+/// the ground under the cube counts exactly 1, lit ground 0.
+#[test]
+fn zpass_and_zfail_agree_with_the_eye_outside() {
+    let Some(r) = renderer() else { return };
+    let scene = scene();
+    let light = point_light(Vec3::new(0.0, 0.0, 6.0));
+    let vol = volume(&scene, light);
+    let cam = outside_camera();
+    let zpass = stencil_of(
+        r,
+        cam,
+        &scene,
+        light,
+        VolumeDraw::from_buffers(&vol, Method::ZPass).unwrap(),
+        "a-zpass",
+    );
+    let zfail = stencil_of(
+        r,
+        cam,
+        &scene,
+        light,
+        VolumeDraw::from_buffers(&vol, Method::ZFail).unwrap(),
+        "a-zfail",
+    );
+    assert_eq!(
+        differing(&zpass, &zfail),
+        0,
+        "z-pass and z-fail disagree with the eye outside the shadow"
+    );
+    let under = pixel(cam, Vec3::new(0.0, 0.0, 0.0));
+    let in_shadow = pixel(cam, Vec3::new(0.6, -0.6, 0.0));
+    // The cube's top face is lit although its light cap lies exactly on it
+    // (strict depth test, invariant positions); its sides face away.
+    let top = pixel(cam, Vec3::new(0.0, 0.0, 2.0));
+    let side = pixel(cam, Vec3::new(0.5, 0.0, 1.5));
+    for stencil in [&zpass, &zfail] {
+        assert_eq!(at(stencil, under), 1, "ground under the cube");
+        assert_eq!(at(stencil, in_shadow), 1, "ground at the shadow's corner");
+        assert_eq!(at(stencil, top), 0, "the cube's top face");
+        assert_eq!(at(stencil, side), 1, "the cube's +x face (self-shadowed)");
+        for lit in [
+            Vec3::new(2.5, 2.5, 0.0),
+            Vec3::new(-2.5, -2.5, 0.0),
+            Vec3::new(1.2, 0.0, 0.0),
+        ] {
+            assert_eq!(at(stencil, pixel(cam, lit)), 0, "lit ground at {lit}");
+        }
+        // One convex volume: nothing counts twice or negative.
+        assert!(stencil.iter().all(|&s| s <= 1));
+    }
+    let shadowed = zfail.iter().filter(|&&s| s == 1).count();
+    assert!(shadowed > 500, "only {shadowed} pixels in shadow");
+}
+
+/// (b) Eye inside the shadow volume: z-fail still counts right, z-pass
+/// does not (the near plane cuts the volume).
+#[test]
+fn zfail_survives_the_eye_in_shadow_and_zpass_does_not() {
+    let Some(r) = renderer() else { return };
+    let scene = scene();
+    let light = point_light(Vec3::new(0.0, 0.0, 6.0));
+    let vol = volume(&scene, light);
+    let cam = inside_camera();
+    let zpass = stencil_of(
+        r,
+        cam,
+        &scene,
+        light,
+        VolumeDraw::from_buffers(&vol, Method::ZPass).unwrap(),
+        "b-zpass",
+    );
+    let zfail = stencil_of(
+        r,
+        cam,
+        &scene,
+        light,
+        VolumeDraw::from_buffers(&vol, Method::ZFail).unwrap(),
+        "b-zfail",
+    );
+    let shadowed = pixel(cam, Vec3::new(0.6, 0.0, 0.0));
+    let lit = pixel(cam, Vec3::new(3.0, 0.0, 0.0));
+    assert_eq!(
+        at(&zfail, shadowed),
+        1,
+        "z-fail: shadowed ground next to the eye"
+    );
+    assert_eq!(at(&zfail, lit), 0, "z-fail: lit ground far away");
+    assert!(zfail.iter().all(|&s| s <= 1), "z-fail counts 0 or 1");
+    // z-pass misses the entry face behind the near plane: the far ground
+    // counts −1 (255) and the shadowed ground 0.
+    assert_eq!(at(&zpass, lit), 255, "z-pass: far ground");
+    assert_eq!(at(&zpass, shadowed), 0, "z-pass: shadowed ground");
+    let wrong = differing(&zpass, &zfail);
+    assert!(
+        wrong > 0,
+        "z-pass should get pixels wrong with the eye in shadow"
+    );
+    println!("z-pass differs from z-fail in {wrong} of {} pixels", W * H);
+}
+
+/// (c) A volume missing one side quad is not closed, and the stencil
+/// shows it, for both methods.
+#[test]
+fn a_missing_side_quad_changes_the_stencil() {
+    let Some(r) = renderer() else { return };
+    let scene = scene();
+    let light = point_light(Vec3::new(0.0, 0.0, 6.0));
+    let vol = volume(&scene, light);
+    let cam = outside_camera();
+    let sides = vol.sides.start as usize..vol.sides.end as usize;
+    assert!(sides.len() >= 12, "the cube has at least two side quads");
+    // Drop the first quad (6 indices) of the sides.
+    let mut broken = vol.indices[..sides.start].to_vec();
+    broken.extend_from_slice(&vol.indices[sides.start + 6..]);
+    let broken_sides = &broken[sides.start..sides.end - 6];
+    for (method, intact, damaged) in [
+        (Method::ZPass, &vol.indices[sides.clone()], broken_sides),
+        (Method::ZFail, &vol.indices[..], &broken[..]),
+    ] {
+        let draw = |indices| VolumeDraw {
+            positions: &vol.positions,
+            indices,
+            method,
+        };
+        let name = method.name();
+        let good = stencil_of(r, cam, &scene, light, draw(intact), &format!("c-{name}"));
+        let bad = stencil_of(
+            r,
+            cam,
+            &scene,
+            light,
+            draw(damaged),
+            &format!("c-{name}-broken"),
+        );
+        let changed = differing(&good, &bad);
+        assert!(
+            changed > 0,
+            "{name}: a missing side quad left the stencil unchanged"
+        );
+        println!("{name}: a missing side quad changes {changed} pixels");
+    }
+}
+
+/// (d) A directional light: no dark cap (the sides meet at one point at
+/// infinity), both methods agree, and the shadow falls where it should.
+#[test]
+fn a_directional_light_needs_no_dark_cap() {
+    let Some(r) = renderer() else { return };
+    let scene = scene();
+    let towards = Vec3::new(0.3, 0.2, 1.0);
+    let light = Light::directional(towards).expect("a valid direction");
+    let vol = volume(&scene, light);
+    assert!(vol.dark_cap.is_empty(), "dark cap {:?}", vol.dark_cap);
+    assert!(!vol.light_cap.is_empty());
+    let cam = outside_camera();
+    let zpass = stencil_of(
+        r,
+        cam,
+        &scene,
+        light,
+        VolumeDraw::from_buffers(&vol, Method::ZPass).unwrap(),
+        "d-zpass",
+    );
+    let zfail = stencil_of(
+        r,
+        cam,
+        &scene,
+        light,
+        VolumeDraw::from_buffers(&vol, Method::ZFail).unwrap(),
+        "d-zfail",
+    );
+    assert_eq!(differing(&zpass, &zfail), 0, "z-pass and z-fail disagree");
+    // The cube's centre (0, 0, 1.5) projected along −towards onto z = 0.
+    let shadow_centre = Vec3::new(0.0, 0.0, 1.5) - towards * 1.5;
+    let shadowed = pixel(cam, shadow_centre);
+    for stencil in [&zpass, &zfail] {
+        assert_eq!(at(stencil, shadowed), 1, "ground at {shadow_centre}");
+        assert_eq!(at(stencil, pixel(cam, Vec3::new(2.5, 2.5, 0.0))), 0);
+        assert_eq!(at(stencil, pixel(cam, Vec3::new(1.0, 0.0, 0.0))), 0);
+        assert!(stencil.iter().all(|&s| s <= 1));
+    }
+}
+
+fn expected_channel(ambient: f32, lambert_colour: f32) -> f32 {
+    (ambient * ALBEDO + lambert_colour * ALBEDO) * 255.0
+}
+
+/// (e) The lit image is darker in the shadow: ambient only there, ambient
+/// plus Lambert outside.
+#[test]
+fn the_lit_image_is_darker_in_shadow() {
+    let Some(r) = renderer() else { return };
+    let scene = scene();
+    let light_pos = Vec3::new(0.0, 0.0, 6.0);
+    let light = point_light(light_pos);
+    let vol = volume(&scene, light);
+    let cam = outside_camera();
+    let volumes = [VolumeDraw::from_buffers(&vol, Method::ZFail).unwrap()];
+    let colour = [0.8, 0.6, 0.4];
+    let lights = [FrameLight {
+        light: light.homogeneous(),
+        color: colour,
+        volumes: &volumes,
+    }];
+    let out = render(r, cam, &scene, &lights);
+    save("e", &out);
+    let (sx, sy) = pixel(cam, Vec3::new(0.0, 0.0, 0.0));
+    let lit_point = Vec3::new(1.2, 0.0, 0.0);
+    let (lx, ly) = pixel(cam, lit_point);
+    let shadow = out.color_at(sx, sy).unwrap();
+    let lit = out.color_at(lx, ly).unwrap();
+    let n_dot_l = (light_pos - lit_point).normalize().z;
+    for c in 0..3 {
+        let ambient_only = expected_channel(AMBIENT[c], 0.0);
+        let lit_expected = expected_channel(AMBIENT[c], colour[c] * n_dot_l);
+        assert!(
+            (f32::from(shadow[c]) - ambient_only).abs() <= 1.5,
+            "shadow {shadow:?}, expected ambient {ambient_only}"
+        );
+        assert!(
+            (f32::from(lit[c]) - lit_expected).abs() <= 3.0,
+            "lit {lit:?}, expected {lit_expected}"
+        );
+        assert!(
+            shadow[c] < lit[c],
+            "shadow {shadow:?} not darker than {lit:?}"
+        );
+    }
+    assert_eq!(shadow[3], 255);
+    // The caster's top face faces the light: ambient + full Lambert.
+    let (tx, ty) = pixel(cam, Vec3::new(0.0, 0.0, 2.0));
+    let top = out.color_at(tx, ty).unwrap();
+    for c in 0..3 {
+        let expected = expected_channel(AMBIENT[c], colour[c]);
+        assert!(
+            (f32::from(top[c]) - expected).abs() <= 3.0,
+            "top face {top:?}, expected {expected}"
+        );
+    }
+}
+
+/// (f) Two lights: two stencil images, each the same as alone, and the
+/// colours add.
+#[test]
+fn two_lights_give_two_stencils_and_add_up() {
+    let Some(r) = renderer() else { return };
+    let scene = scene();
+    let a = point_light(Vec3::new(0.0, 0.0, 6.0));
+    let b = point_light(Vec3::new(2.5, 0.0, 6.0));
+    let (vol_a, vol_b) = (volume(&scene, a), volume(&scene, b));
+    let draws_a = [VolumeDraw::from_buffers(&vol_a, Method::ZFail).unwrap()];
+    let draws_b = [VolumeDraw::from_buffers(&vol_b, Method::ZFail).unwrap()];
+    let light_a = FrameLight {
+        light: a.homogeneous(),
+        color: [0.4, 0.2, 0.1],
+        volumes: &draws_a,
+    };
+    let light_b = FrameLight {
+        light: b.homogeneous(),
+        color: [0.1, 0.2, 0.4],
+        volumes: &draws_b,
+    };
+    let cam = outside_camera();
+    let both = render(r, cam, &scene, &[light_a, light_b]);
+    let only_a = render(r, cam, &scene, &[light_a]);
+    let only_b = render(r, cam, &scene, &[light_b]);
+    let none = render(r, cam, &scene, &[]);
+    save("f-both", &both);
+    assert_eq!(both.stencil.len(), 2);
+    assert_eq!(both.stencil[0], only_a.stencil[0]);
+    assert_eq!(both.stencil[1], only_b.stencil[0]);
+
+    let a_only_shadow = pixel(cam, Vec3::new(0.6, 0.0, 0.0));
+    let b_only_shadow = pixel(cam, Vec3::new(-1.5, 0.0, 0.0));
+    let both_lit = pixel(cam, Vec3::new(2.5, 2.5, 0.0));
+    assert_eq!(
+        (
+            at(&both.stencil[0], a_only_shadow),
+            at(&both.stencil[1], a_only_shadow)
+        ),
+        (1, 0)
+    );
+    assert_eq!(
+        (
+            at(&both.stencil[0], b_only_shadow),
+            at(&both.stencil[1], b_only_shadow)
+        ),
+        (0, 1)
+    );
+    assert_eq!(
+        (
+            at(&both.stencil[0], both_lit),
+            at(&both.stencil[1], both_lit)
+        ),
+        (0, 0)
+    );
+    // colour(a + b) = colour(a) + colour(b) − ambient, to rounding.
+    let mut brighter = 0;
+    for i in 0..(W * H) as usize {
+        for c in 0..3 {
+            let sum = i32::from(only_a.color[i][c]) + i32::from(only_b.color[i][c])
+                - i32::from(none.color[i][c]);
+            let got = i32::from(both.color[i][c]);
+            assert!(
+                (got - sum.min(255)).abs() <= 2,
+                "pixel {i} channel {c}: {got}, expected {sum}"
+            );
+        }
+        if both.color[i][0] > only_a.color[i][0] && both.color[i][2] > only_b.color[i][2] {
+            brighter += 1;
+        }
+    }
+    assert!(brighter > 1000, "only {brighter} pixels lit by both lights");
+    let (x, y) = both_lit;
+    let px = both.color_at(x, y).unwrap();
+    assert!(px[0] > only_b.color_at(x, y).unwrap()[0]);
+    assert!(px[2] > only_a.color_at(x, y).unwrap()[2]);
+}
+
+/// The colour-pass readback (the GL path) gives the copy's images, all
+/// eight bits included (z-pass with the eye in shadow counts −1 = 255).
+#[test]
+fn colour_pass_readback_matches_the_copy() {
+    let Some(r) = renderer() else { return };
+    let colour_pass = Renderer::with_options(
+        RendererOptions::from_env()
+            .expect("a valid SHADOW_VOLUME_BACKEND")
+            .with_stencil_readback(StencilReadback::ColourPass),
+    )
+    .expect("an adapter that works for the default renderer works for this one");
+    assert_eq!(colour_pass.adapter().stencil_readback, "colour-pass");
+    let scene = scene();
+    let light = point_light(Vec3::new(0.0, 0.0, 6.0));
+    let vol = volume(&scene, light);
+    // Two overlapping copies of the volume count 2 where one counts 1.
+    let zfail = VolumeDraw::from_buffers(&vol, Method::ZFail).unwrap();
+    let zpass = VolumeDraw::from_buffers(&vol, Method::ZPass).unwrap();
+    let draws = [zfail, zfail];
+    for (cam, volumes, expect_max) in [
+        (inside_camera(), &[zpass][..], 255u8),
+        (outside_camera(), &draws[..], 2u8),
+    ] {
+        let lights = [FrameLight {
+            light: light.homogeneous(),
+            color: [0.8; 3],
+            volumes,
+        }];
+        let reference = render(r, cam, &scene, &lights);
+        let through_colour = render(&colour_pass, cam, &scene, &lights);
+        assert_eq!(
+            reference.stencil[0].iter().max(),
+            Some(&expect_max),
+            "the scene should exercise the readback"
+        );
+        assert_eq!(
+            differing(&reference.stencil[0], &through_colour.stencil[0]),
+            0,
+            "colour-pass stencil differs from {}",
+            r.adapter().stencil_readback
+        );
+        assert_eq!(reference.color, through_colour.color);
+    }
+}
+
+/// The GL backend (llvmpipe through EGL where Mesa is installed) counts
+/// like the default one. Skipped with a note where there is no GL adapter:
+/// GL is the fallback, not a requirement.
+#[test]
+fn gl_backend_matches_the_default_backend() {
+    let Some(r) = renderer() else { return };
+    let gl = match Renderer::with_options(RendererOptions::DEFAULT.with_backend(BackendChoice::Gl))
+    {
+        Ok(gl) => gl,
+        Err(e) => {
+            eprintln!("note: no GL renderer, not comparing: {e}");
+            return;
+        }
+    };
+    eprintln!("GL adapter: {}", gl.adapter());
+    let scene = scene();
+    let light = point_light(Vec3::new(0.0, 0.0, 6.0));
+    let vol = volume(&scene, light);
+    for (cam, method, name) in [
+        (outside_camera(), Method::ZPass, "gl-a-zpass"),
+        (outside_camera(), Method::ZFail, "gl-a-zfail"),
+        (inside_camera(), Method::ZFail, "gl-b-zfail"),
+        (inside_camera(), Method::ZPass, "gl-b-zpass"),
+    ] {
+        let draw = VolumeDraw::from_buffers(&vol, method).unwrap();
+        let reference = stencil_of(r, cam, &scene, light, draw, &format!("{name}-ref"));
+        let on_gl = stencil_of(&gl, cam, &scene, light, draw, name);
+        let changed = differing(&reference, &on_gl);
+        // Two rasterisers may round a few edge pixels differently.
+        assert!(
+            changed <= (W * H / 1000) as usize,
+            "{name}: GL differs in {changed} pixels"
+        );
+        if changed > 0 {
+            eprintln!("{name}: GL differs in {changed} edge pixels");
+        }
+    }
+}
+
+#[test]
+fn invalid_frames_are_errors() {
+    let Some(r) = renderer() else { return };
+    let scene = scene();
+    let good = Frame {
+        width: W,
+        height: H,
+        view_proj: outside_camera(),
+        scene_positions: &scene.positions,
+        scene_indices: &scene.indices,
+        ambient: AMBIENT,
+        lights: &[],
+    };
+    assert!(r.render(&good).is_ok());
+    let out_of_range = [0, 1, scene.positions.len() as u32];
+    let volume_positions = [[0.0, 0.0, 0.0, 1.0]; 3];
+    let volumes = [VolumeDraw {
+        positions: &volume_positions,
+        indices: &[0, 1, 3],
+        method: Method::ZFail,
+    }];
+    let bad_volume = [FrameLight {
+        light: Vec4::new(0.0, 0.0, 6.0, 1.0),
+        color: [1.0; 3],
+        volumes: &volumes,
+    }];
+    let zero_light = [FrameLight {
+        light: Vec4::ZERO,
+        color: [1.0; 3],
+        volumes: &[],
+    }];
+    for (what, frame) in [
+        ("zero width", Frame { width: 0, ..good }),
+        (
+            "too large",
+            Frame {
+                width: 1 << 20,
+                ..good
+            },
+        ),
+        (
+            "singular view_proj",
+            Frame {
+                view_proj: Mat4::ZERO,
+                ..good
+            },
+        ),
+        (
+            "NaN view_proj",
+            Frame {
+                view_proj: Mat4::from_cols_array(&[f32::NAN; 16]),
+                ..good
+            },
+        ),
+        (
+            "index out of range",
+            Frame {
+                scene_indices: &out_of_range,
+                ..good
+            },
+        ),
+        (
+            "not triangles",
+            Frame {
+                scene_indices: &scene.indices[..4],
+                ..good
+            },
+        ),
+        (
+            "volume index out of range",
+            Frame {
+                lights: &bad_volume,
+                ..good
+            },
+        ),
+        (
+            "zero light",
+            Frame {
+                lights: &zero_light,
+                ..good
+            },
+        ),
+    ] {
+        match r.render(&frame) {
+            Err(RenderError::InvalidFrame(message)) => println!("{what}: {message}"),
+            other => panic!("{what}: expected InvalidFrame, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn an_empty_frame_is_black() {
+    let Some(r) = renderer() else { return };
+    let out = r
+        .render(&Frame {
+            width: 17,
+            height: 5,
+            view_proj: outside_camera(),
+            scene_positions: &[],
+            scene_indices: &[],
+            ambient: AMBIENT,
+            lights: &[FrameLight {
+                light: Vec4::new(0.0, 0.0, 1.0, 0.0),
+                color: [1.0; 3],
+                volumes: &[],
+            }],
+        })
+        .expect("an empty frame renders");
+    assert_eq!(out.stencil, vec![vec![0; 17 * 5]]);
+    assert!(out.color.iter().all(|&c| c == [0, 0, 0, 255]));
+}
+
+#[test]
+fn heatmap_colours() {
+    let map = stencil_heatmap(&[0, 1, 2, 3, 127, 128, 255]);
+    assert_eq!(
+        map,
+        vec![
+            HEAT_ZERO,
+            HEAT_ONE,
+            HEAT_TWO,
+            HEAT_MANY,
+            HEAT_MANY,
+            HEAT_NEGATIVE,
+            HEAT_NEGATIVE
+        ]
+    );
+    let all = [HEAT_ZERO, HEAT_ONE, HEAT_TWO, HEAT_MANY, HEAT_NEGATIVE];
+    for (i, a) in all.iter().enumerate() {
+        assert_eq!(a[3], 255, "opaque");
+        for b in &all[i + 1..] {
+            assert_ne!(a, b, "distinct colours");
+        }
+    }
+    assert!(stencil_heatmap(&[]).is_empty());
+}
+
+#[test]
+fn png_round_trip_and_size_check() {
+    let dir = std::env::temp_dir().join(format!("shadow-volume-render-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("heat.png");
+    let pixels = stencil_heatmap(&[0, 1, 2, 255, 3, 0]);
+    write_png(&path, 3, 2, &pixels).expect("PNG written");
+
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (3, 2));
+    assert_eq!(info.color_type, png::ColorType::Rgba);
+    assert_eq!(
+        &buf[..info.buffer_size()],
+        bytemuck::cast_slice::<_, u8>(&pixels)
+    );
+
+    assert!(matches!(
+        write_png(&path, 4, 2, &pixels),
+        Err(RenderError::Image(_))
+    ));
+    assert!(matches!(
+        write_png(&path, 0, 0, &[]),
+        Err(RenderError::Image(_))
+    ));
+    assert!(matches!(
+        write_png(dir.join("no/such/dir.png"), 3, 2, &pixels),
+        Err(RenderError::Image(_))
+    ));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn backend_names_parse() {
+    assert_eq!(
+        BackendChoice::parse("vulkan").unwrap(),
+        BackendChoice::Vulkan
+    );
+    assert_eq!(BackendChoice::parse("GL").unwrap(), BackendChoice::Gl);
+    assert_eq!(BackendChoice::parse("auto").unwrap(), BackendChoice::Auto);
+    match BackendChoice::parse("dx12") {
+        Err(RenderError::Config(message)) => assert!(message.contains("SHADOW_VOLUME_BACKEND")),
+        other => panic!("{other:?}"),
+    }
+}
