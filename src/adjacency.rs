@@ -28,9 +28,21 @@ use crate::Mesh;
 
 /// Sentinel for "no such half-edge / edge": a boundary or non-manifold
 /// half-edge's twin, or the edge of a degenerate face's half-edge.
+/// ```
+/// use shadow_volume::{adjacency::NO_TWIN, Adjacency, Mesh};
+/// let tri = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
+/// assert_eq!(Adjacency::new(&tri).twin(0), NO_TWIN); // a boundary edge
+/// # Ok::<(), shadow_volume::MeshError>(())
+/// ```
 pub const NO_TWIN: u32 = u32::MAX;
 
 /// Sentinel edge id for half-edges of degenerate faces.
+/// ```
+/// use shadow_volume::{adjacency::NO_EDGE, Adjacency, Mesh};
+/// let sliver = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], &[0, 1, 2])?;
+/// assert_eq!(Adjacency::new(&sliver).edge(0), NO_EDGE); // degenerate face
+/// # Ok::<(), shadow_volume::MeshError>(())
+/// ```
 pub const NO_EDGE: u32 = u32::MAX;
 
 /// Half-edge adjacency of a mesh after exact welding.

@@ -63,6 +63,11 @@ fn write_faces(s: &mut String, triangles: &[[u32; 3]]) {
 }
 
 /// Why OBJ text could not be read back as a homogeneous triangle mesh.
+///
+/// ```
+/// use shadow_volume::export::{read_homogeneous_obj, ObjReadError};
+/// assert_eq!(read_homogeneous_obj("v 1 2\n"), Err(ObjReadError::BadVertex { line: 1 }));
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ObjReadError {

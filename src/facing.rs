@@ -50,6 +50,11 @@ pub struct Light {
 }
 
 /// Why a light is not usable.
+///
+/// ```
+/// use shadow_volume::{facing::LightError, Light};
+/// assert_eq!(Light::directional(glam::Vec3::ZERO), Err(LightError::ZeroDirection));
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum LightError {
@@ -149,6 +154,11 @@ impl Light {
 
 /// How the facing determinant is evaluated. See the module docs for when
 /// each one goes wrong.
+///
+/// ```
+/// use shadow_volume::{Precision, VolumeOptions};
+/// assert_eq!(VolumeOptions::DEFAULT.precision, Precision::Exact);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
 #[non_exhaustive]
 pub enum Precision {
@@ -342,6 +352,16 @@ fn f32_stage_bound(plane: [f32; 4], bound: [f32; 2]) -> [f32; 2] {
 }
 
 /// Counts of how a facing pass decided.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{facing::{compute_facing, FacePlanes}, shapes, Adjacency, Light, Precision};
+/// let adj = Adjacency::new(&shapes::icosphere(Vec3::ZERO, 1.0, 1));
+/// let mut f = Vec::new();
+/// let stats = compute_facing(&adj, &FacePlanes::new(&adj), Light::point(Vec3::splat(5.0))?, Precision::Exact, &mut f);
+/// assert!(stats.lit > 0 && stats.exact_fallbacks == 0);
+/// # Ok::<(), shadow_volume::facing::LightError>(())
+/// ```
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct FacingStats {
     /// Faces lit.

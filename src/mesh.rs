@@ -11,6 +11,12 @@ use glam::Vec3;
 ///
 /// Every variant carries the index of the offending element so the caller can
 /// find it in their own buffers.
+///
+/// ```
+/// use shadow_volume::{Mesh, MeshError};
+/// let err = Mesh::from_slices(&[[0.0, f32::INFINITY, 0.0]], &[]).unwrap_err();
+/// assert!(matches!(err, MeshError::NonFiniteCoordinate { vertex: 0, axis: 1, .. }));
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum MeshError {

@@ -26,6 +26,11 @@ use crate::volume::{Caps, CountingSink, VolumeError, VolumeSink, VolumeStats};
 use crate::{Caster, Light, VolumeBuilder, VolumeOptions};
 
 /// How to draw one caster's volume.
+///
+/// ```
+/// use shadow_volume::select::Method;
+/// assert_ne!(Method::ZPass, Method::ZFail);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Method {
     /// No volume: it cannot reach the view.
@@ -53,6 +58,12 @@ impl Method {
 }
 
 /// Why a camera is not usable.
+///
+/// ```
+/// use shadow_volume::select::{Camera, CameraError};
+/// let e = Camera::look_at(glam::Vec3::ZERO, glam::Vec3::X, glam::Vec3::Z, 0.0, 1.0, 0.1);
+/// assert!(matches!(e, Err(CameraError::InvalidPerspective(_))));
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum CameraError {
@@ -374,6 +385,8 @@ fn interval(points: &[DVec3], a: DVec3) -> (f64, f64) {
 }
 
 /// The outcome of [`build_for_view`].
+///
+/// See [`build_for_view`] for an example.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ViewVolume {
     /// The method used.

@@ -21,6 +21,11 @@
 use crate::Adjacency;
 
 /// Which faces contribute to the volume.
+///
+/// ```
+/// use shadow_volume::{Scheme, VolumeOptions};
+/// assert_eq!(VolumeOptions::DEFAULT.scheme, Scheme::Auto);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
 #[non_exhaustive]
 pub enum Scheme {
@@ -60,6 +65,16 @@ impl Scheme {
 ///
 /// `m > 0` means the lit side runs `u → v` (the side quad runs `v → u` at
 /// the mesh); `m < 0` the opposite.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{shapes, Caster, Light, Precision, Scheme, VolumeBuilder};
+/// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+/// let mut b = VolumeBuilder::new();
+/// b.classify(&caster, Light::directional(Vec3::Z)?, Precision::Exact, Scheme::Closed);
+/// assert!(b.silhouette().iter().all(|e| e.vertices[0] < e.vertices[1] && e.multiplicity.abs() == 1));
+/// # Ok::<(), shadow_volume::facing::LightError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SilhouetteEdge {
     /// Edge id in the adjacency.
@@ -275,6 +290,8 @@ pub fn find_silhouette(
 
 /// A chain of silhouette edges in side-quad direction: `vertices[i] →
 /// vertices[i + 1]`, closing back to `vertices[0]` when `closed`.
+///
+/// See [`silhouette_loops`] for an example.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SilhouetteLoop {
     /// Welded vertex ids along the chain.

@@ -226,6 +226,11 @@ impl TopologyReport {
 }
 
 /// A value in [`TopologyReport::entries`].
+///
+/// ```
+/// use shadow_volume::topology::TopologyValue;
+/// assert_eq!(TopologyValue::Signed(-2).to_string(), "-2");
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TopologyValue {
     /// A count.

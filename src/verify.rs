@@ -31,6 +31,12 @@ use glam::Vec3;
 use crate::predicates::{det3_sign, det4_sign};
 
 /// One defect found by [`check_closed`].
+///
+/// ```
+/// use shadow_volume::verify::{check_closed, Defect};
+/// let r = check_closed(&[[0.0, 0.0, 0.0, 1.0]], &[0, 0, 1]);
+/// assert!(r.defects.contains(&Defect::IndexOutOfRange { triangle: 0, index: 1 }));
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Defect {
@@ -94,6 +100,12 @@ pub enum Defect {
 }
 
 /// What [`check_closed`] found.
+///
+/// ```
+/// use shadow_volume::verify::check_closed;
+/// let r = check_closed(&[], &[]);
+/// assert_eq!((r.triangles, r.defect_count), (0, 0));
+/// ```
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct WatertightReport {
     /// Triangles checked.
@@ -117,6 +129,10 @@ pub struct WatertightReport {
 
 impl WatertightReport {
     /// At most this many defects are stored.
+    ///
+    /// ```
+    /// assert_eq!(shadow_volume::verify::WatertightReport::MAX_DEFECTS, 1000);
+    /// ```
     pub const MAX_DEFECTS: usize = 1000;
 
     /// No defect at all.
@@ -323,6 +339,8 @@ fn find_t_junctions(
 }
 
 /// How a path segment meets one triangle.
+///
+/// See [`segment_crossing`] for an example.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Crossing {
     /// No intersection.
@@ -457,6 +475,8 @@ fn at_infinity(d: Vec3, a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> Crossing {
 }
 
 /// What [`check_winding`] found.
+///
+/// See [`check_winding`] for an example.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct WindingReport {
     /// Points with at least two conclusive rays.

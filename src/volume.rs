@@ -22,6 +22,13 @@ use crate::silhouette::{find_silhouette, EdgeFaces, Scheme, SilhouetteEdge};
 use crate::{Adjacency, Mesh, TopologyReport};
 
 /// Which part of the volume a triangle belongs to.
+///
+/// ```
+/// use shadow_volume::volume::{CountingSink, Part, VolumeSink};
+/// let mut c = CountingSink::default();
+/// c.add_triangle(Part::DarkCap, 0, 1, 2);
+/// assert_eq!(c.triangles[Part::DarkCap as usize], 1);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Part {
     /// Extruded silhouette edges.
@@ -223,6 +230,11 @@ impl<S: VolumeSink> VolumeSink for InvertWinding<'_, S> {
 }
 
 /// Which caps to build.
+///
+/// ```
+/// use shadow_volume::{volume::Caps, VolumeOptions};
+/// assert_eq!(VolumeOptions::DEFAULT.caps, Caps::Both);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
 #[non_exhaustive]
 pub enum Caps {
@@ -256,6 +268,10 @@ pub struct VolumeOptions {
 
 impl VolumeOptions {
     /// Exact facing, automatic scheme, both caps.
+    ///
+    /// ```
+    /// assert_eq!(shadow_volume::VolumeOptions::DEFAULT, shadow_volume::VolumeOptions::default());
+    /// ```
     pub const DEFAULT: Self = Self {
         precision: Precision::Exact,
         scheme: Scheme::Auto,
@@ -306,6 +322,8 @@ impl Default for VolumeOptions {
 }
 
 /// Why a volume cannot be built for this light.
+///
+/// See [`VolumeBuilder::build`] for an example.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum VolumeError {
@@ -331,6 +349,8 @@ pub enum VolumeError {
 }
 
 /// Counts describing one built volume.
+///
+/// See [`VolumeBuilder::build_buffers`] for an example.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub struct VolumeStats {
@@ -728,6 +748,8 @@ impl VolumeBuilder {
 }
 
 /// A built volume: its buffers and stats.
+///
+/// See [`VolumeBuilder::build_buffers`] for an example.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShadowVolume {
     /// Positions, indices and part ranges.

@@ -87,6 +87,11 @@ impl Weld {
 }
 
 /// Why a tolerance weld cannot run.
+///
+/// ```
+/// use shadow_volume::weld::{weld_within, WeldError};
+/// assert_eq!(weld_within(&[], -1.0), Err(WeldError::InvalidDistance(-1.0)));
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum WeldError {
