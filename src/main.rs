@@ -5,6 +5,9 @@
 //! shadow-volume volume [MESH] [--light X,Y,Z,W] [--precision fast|f64|exact]
 //!     [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
 //! shadow-volume verify VOLUME.obj [--json]
+//! shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
+//!     [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
+//!     [--scheme auto|closed|robust] [--out DIR] [--json]
 //! shadow-volume generate DIR
 //! ```
 //!
@@ -30,6 +33,9 @@ const USAGE: &str = "usage:
   shadow-volume volume [MESH] [--light X,Y,Z,W] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
   shadow-volume verify VOLUME.obj [--json]
+  shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
+      [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
+      [--scheme auto|closed|robust] [--out DIR] [--json]
   shadow-volume generate DIR";
 
 /// A failure with its exit code.
@@ -88,6 +94,7 @@ fn run() -> Result<(), Failure> {
         "inspect" => inspect(&mut parser),
         "volume" => volume(&mut parser),
         "verify" => verify(&mut parser),
+        "validate" => validate(&mut parser),
         "generate" => generate(&mut parser),
         "help" => {
             println!("{USAGE}");
@@ -477,4 +484,197 @@ fn verify(parser: &mut lexopt::Parser) -> Result<(), Failure> {
             closed.defect_count
         )))
     }
+}
+
+fn parse_vec3(s: &str, what: &str) -> Result<glam::Vec3, Failure> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| Failure::usage(format!("{what} takes X,Y,Z numbers, not '{s}'")))?;
+    match v[..] {
+        [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => {
+            Ok(glam::Vec3::new(x, y, z))
+        }
+        _ => Err(Failure::usage(format!(
+            "{what} takes three finite numbers X,Y,Z, not '{s}'"
+        ))),
+    }
+}
+
+/// Renders a scene on the GPU and checks every pixel's stencil count
+/// against the CPU ground truth.
+fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
+    use shadow_volume::select::Method;
+    use shadow_volume::validate::{default_scene, scene_for_mesh, ValidateOptions};
+    let mut meshes: Vec<PathBuf> = Vec::new();
+    let mut lights: Vec<Light> = Vec::new();
+    let mut camera: Option<(glam::Vec3, glam::Vec3, f32)> = None;
+    let mut size: Option<(u32, u32)> = None;
+    let mut options = ValidateOptions::DEFAULT;
+    let mut out = PathBuf::from("out");
+    let mut as_json = false;
+    while let Some(arg) = parser.next()? {
+        match arg {
+            Long("light") => lights.push(parse_light(&parser.value()?.string()?)?),
+            Long("camera") => {
+                let v = parser.value()?.string()?;
+                let parts: Vec<&str> = v.split(':').collect();
+                let [eye, target, fov] = parts[..] else {
+                    return Err(Failure::usage(format!("--camera takes EYE:TARGET:FOVY, not '{v}'")));
+                };
+                let fov: f32 = fov
+                    .parse()
+                    .ok()
+                    .filter(|f: &f32| *f > 0.0 && *f < 180.0)
+                    .ok_or_else(|| Failure::usage(format!("--camera FOVY is degrees in (0, 180), not '{fov}'")))?;
+                camera = Some((parse_vec3(eye, "--camera EYE")?, parse_vec3(target, "--camera TARGET")?, fov.to_radians()));
+            }
+            Long("size") => {
+                let v = parser.value()?.string()?;
+                let parsed = v
+                    .split_once(['x', 'X'])
+                    .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
+                    .filter(|&(w, h)| (1..=8192).contains(&w) && (1..=8192).contains(&h));
+                size = Some(parsed.ok_or_else(|| Failure::usage(format!("--size takes WxH (1..8192), not '{v}'")))?);
+            }
+            Long("method") => {
+                options.method = match parser.value()?.string()?.as_str() {
+                    "auto" => None,
+                    "zpass" => Some(Method::ZPass),
+                    "zfail" => Some(Method::ZFail),
+                    other => return Err(Failure::usage(format!("--method takes auto, zpass or zfail, not '{other}'"))),
+                }
+            }
+            Long("precision") => options.precision = parse_precision(&parser.value()?.string()?)?,
+            Long("scheme") => options.scheme = parse_scheme(&parser.value()?.string()?)?,
+            Long("soft") | Long("shadow-map") => {
+                return Err(Failure::usage(
+                    "--soft and --shadow-map are not implemented yet (soft shadows and the shadow-map comparison come next)",
+                ))
+            }
+            Long("out") => out = parser.value()?.into(),
+            Long("json") => as_json = true,
+            Value(v) => meshes.push(v.into()),
+            other => return Err(other.unexpected().into()),
+        }
+    }
+    let mut scene = if meshes.is_empty() {
+        default_scene()
+    } else {
+        let mut merged = shadow_volume::Mesh::default();
+        for (i, p) in meshes.iter().enumerate() {
+            if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+                eprint!("\rloading {}/{}: {}", i + 1, meshes.len(), p.display());
+            }
+            let scene = load::load_file(p).map_err(Failure::input)?;
+            merged.append(&scene.mesh).map_err(Failure::input)?;
+        }
+        let name = meshes
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(" + ");
+        scene_for_mesh(merged, &name)
+    };
+    if !lights.is_empty() {
+        scene.lights = lights;
+    }
+    if let Some((eye, target, fov)) = camera {
+        scene.eye = eye;
+        scene.target = target;
+        scene.fov_y = fov;
+    }
+    if let Some((w, h)) = size {
+        scene.width = w;
+        scene.height = h;
+    }
+    let renderer = shadow_volume::render::Renderer::new().map_err(Failure::input)?;
+    if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        eprintln!(
+            "\rvalidating {}x{} with {} light(s) on {}",
+            scene.width,
+            scene.height,
+            scene.lights.len(),
+            renderer.adapter().name
+        );
+    }
+    let report =
+        shadow_volume::validate::validate(&renderer, &scene, &options).map_err(Failure::input)?;
+    let written = report.write_images(&out).map_err(Failure::input)?;
+    if as_json {
+        let a = &report.adapter;
+        let lights: Vec<Value> = report
+            .lights
+            .iter()
+            .map(|l| {
+                json!({
+                    "light": [l.light.x, l.light.y, l.light.z, l.light.w],
+                    "method": l.method,
+                    "pixels": l.pixels,
+                    "shadowed_pixels": l.shadowed_pixels,
+                    "count_mismatches": l.count_mismatches,
+                    "shadow_mismatches": l.shadow_mismatches,
+                    "boundary_pixels": l.boundary_pixels,
+                    "count_mismatches_outside_band": l.count_mismatches_outside_band,
+                    "shadow_mismatches_outside_band": l.shadow_mismatches_outside_band,
+                    "casters": l.casters.iter().map(|c| json!({
+                        "name": c.name,
+                        "method": c.method.name(),
+                        "triangles": c.triangles,
+                        "triangles_saved": c.triangles_saved,
+                    })).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        let v = json!({
+            "adapter": a.to_string(),
+            "adapter_name": a.name,
+            "backend": a.backend,
+            "unclipped_depth": a.unclipped_depth,
+            "width": report.width,
+            "height": report.height,
+            "lights": lights,
+            "images": written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+        });
+        println!("{v}");
+    } else {
+        println!("adapter: {}", report.adapter);
+        println!("image: {}x{}", report.width, report.height);
+        println!(
+            "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>10}",
+            "light", "method", "shadowed", "count_mis", "shadow_mis", "boundary", "outside"
+        );
+        for l in &report.lights {
+            let name = format!(
+                "({}, {}, {}, {})",
+                l.light.x, l.light.y, l.light.z, l.light.w
+            );
+            println!(
+                "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>4}/{:<5}",
+                name,
+                l.method,
+                l.shadowed_pixels,
+                l.count_mismatches,
+                l.shadow_mismatches,
+                l.boundary_pixels,
+                l.count_mismatches_outside_band,
+                l.shadow_mismatches_outside_band
+            );
+            for c in &l.casters {
+                println!(
+                    "      {:<24} {:>6} {:>8} triangles, {} saved",
+                    c.name,
+                    c.method.name(),
+                    c.triangles,
+                    c.triangles_saved
+                );
+            }
+        }
+        println!("  (outside = count/shadow mismatches outside the boundary band)");
+        for p in &written {
+            println!("  wrote {}", p.display());
+        }
+    }
+    Ok(())
 }

@@ -12,7 +12,13 @@
 //!   towards the light), does not touch the caster's box. Then no point of
 //!   the near plane is in shadow, so no volume can be cut by it and
 //!   counting boundaries in front of the surface is exact;
-//! - **z-fail** — everything else.
+//! - **z-fail** — everything else, and always for casters that are not
+//!   closed (the robust scheme). For them z-pass is wrong even with the eye
+//!   outside every volume: a view ray can pass through a culled back face
+//!   of the open surface before it reaches what it sees, and that face's
+//!   light cap — which z-pass does not draw — is a volume boundary it
+//!   crosses (found by `validate` on a tube seen from above). Blender's
+//!   Workbench forces non-manifold objects to z-fail for the same reason.
 //!
 //! Both tests are conservative: they prove separation with a separating-
 //! axis test (box faces, pyramid faces, and the cross products of their
@@ -384,6 +390,39 @@ fn interval(points: &[DVec3], a: DVec3) -> (f64, f64) {
         })
 }
 
+/// [`choose_method`] for a prepared caster: its bounds, and z-fail instead
+/// of z-pass when `scheme` resolves to the robust scheme (an open or
+/// non-manifold caster; see the module docs).
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{shapes, Caster, Light, Scheme};
+/// use shadow_volume::select::{choose_for_caster, Camera, Method};
+/// let cam = Camera::look_at(Vec3::new(0.0, -10.0, 1.0), Vec3::ZERO, Vec3::Z, 1.0, 1.0, 0.1)?;
+/// let light = Light::point(Vec3::new(0.0, 0.0, 10.0)).unwrap();
+/// let closed = Caster::new(&shapes::cube(Vec3::splat(-1.0), Vec3::ONE));
+/// let open = Caster::new(&shapes::open_cylinder(Vec3::ZERO, 1.0, -1.0, 1.0, 16, 1));
+/// assert_eq!(choose_for_caster(&closed, Scheme::Auto, light, &cam, None), Method::ZPass);
+/// assert_eq!(choose_for_caster(&open, Scheme::Auto, light, &cam, None), Method::ZFail);
+/// # Ok::<(), shadow_volume::select::CameraError>(())
+/// ```
+#[must_use]
+pub fn choose_for_caster(
+    caster: &Caster,
+    scheme: crate::Scheme,
+    light: Light,
+    camera: &Camera,
+    range: Option<f32>,
+) -> Method {
+    match caster.bounds() {
+        None => Method::None,
+        Some(b) => match choose_method(b, light, camera, range) {
+            Method::ZPass if caster.resolve(scheme) == crate::Scheme::Robust => Method::ZFail,
+            m => m,
+        },
+    }
+}
+
 /// The outcome of [`build_for_view`].
 ///
 /// See [`build_for_view`] for an example.
@@ -427,10 +466,8 @@ pub fn build_for_view<S: VolumeSink>(
     options: &VolumeOptions,
     sink: &mut S,
 ) -> Result<ViewVolume, VolumeError> {
-    let method = forced.unwrap_or_else(|| match caster.bounds() {
-        Some(b) => choose_method(b, light, camera, range),
-        None => Method::None,
-    });
+    let method =
+        forced.unwrap_or_else(|| choose_for_caster(caster, options.scheme, light, camera, range));
     match method {
         Method::None => {
             let mut count = CountingSink::default();

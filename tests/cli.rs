@@ -250,3 +250,48 @@ fn generated_data_matches_the_committed_files() {
         );
     }
 }
+
+#[test]
+fn validate_json_contract_on_the_default_scene() {
+    if std::env::var_os("SHADOW_VOLUME_SKIP_GPU").is_some() {
+        eprintln!("note: SHADOW_VOLUME_SKIP_GPU set, skipping the GPU validation");
+        return;
+    }
+    let out = tmp("validate");
+    let v = json_of(&[
+        "validate",
+        "--size",
+        "256x192",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    for key in ["adapter", "width", "height", "lights"] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64()),
+        (Some(256), Some(192))
+    );
+    let lights = v["lights"].as_array().unwrap();
+    assert_eq!(lights.len(), 2);
+    for l in lights {
+        for key in [
+            "light",
+            "method",
+            "pixels",
+            "shadowed_pixels",
+            "count_mismatches",
+            "shadow_mismatches",
+            "boundary_pixels",
+        ] {
+            assert!(l.get(key).is_some(), "missing lights[].{key}");
+        }
+        assert_eq!(l["pixels"], 256 * 192);
+        assert_eq!(l["count_mismatches_outside_band"], 0);
+        assert_eq!(l["shadow_mismatches_outside_band"], 0);
+    }
+    assert!(out.join("lit.png").is_file());
+    let bad = bin().args(["validate", "--size", "0x5"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}
