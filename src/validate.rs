@@ -131,7 +131,7 @@ use crate::render::{
 };
 use crate::select::{choose_for_caster, Camera, CameraError};
 use crate::trace::{Bvh, Cull};
-use crate::verify::{segment_crossing, Crossing};
+use crate::verify::{at_infinity, collinear, segment_crossing, Crossing};
 use crate::volume::{VolumeBuffers, VolumeError};
 use crate::{
     shapes, Adjacency, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
@@ -1084,45 +1084,6 @@ fn cofactors(p: [f32; 4], q: [f32; 4], r: [f32; 4]) -> (DVec4, DVec4) {
         perm[i] = terms.iter().map(|t| t.abs()).sum();
     }
     (DVec4::from_array(cof), DVec4::from_array(perm))
-}
-
-/// Three homogeneous points on one projective line (every 3×3 minor zero,
-/// exactly): a triangle that covers nothing.
-fn collinear(a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> bool {
-    [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]
-        .iter()
-        .all(|&[i, j, k]| {
-            det3_sign(
-                Vec3::new(a[i], a[j], a[k]),
-                Vec3::new(b[i], b[j], b[k]),
-                Vec3::new(c[i], c[j], c[k]),
-            ) == 0
-        })
-}
-
-/// The crossing at infinity of the ray with direction `d` and a triangle
-/// with all three vertices at `w = 0` (the logic of `verify`'s
-/// `at_infinity`): it crosses iff `d` is strictly inside the triangle's
-/// cone of directions, leaving through its front when the directions are
-/// counter-clockwise seen from outside.
-fn at_infinity(d: Vec3, a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> Crossing {
-    let (a, b, c) = (xyz(a), xyz(b), xyz(c));
-    let o = det3_sign(a, b, c);
-    if o == 0 {
-        return Crossing::Degenerate;
-    }
-    let coeffs = [
-        o * det3_sign(d, b, c),
-        o * det3_sign(a, d, c),
-        o * det3_sign(a, b, d),
-    ];
-    if coeffs.iter().any(|&s| s < 0) {
-        Crossing::Miss
-    } else if coeffs.iter().all(|&s| s > 0) {
-        Crossing::Cross(o)
-    } else {
-        Crossing::Degenerate
-    }
 }
 
 /// Canonical bits of a position (`−0` as `+0`).

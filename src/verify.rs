@@ -284,7 +284,7 @@ pub fn check_closed(positions: &[[f32; 4]], indices: &[u32]) -> WatertightReport
 
 /// Three homogeneous points on one projective line: every 3×3 minor of the
 /// 3×4 matrix is zero (exactly).
-fn collinear(a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> bool {
+pub(crate) fn collinear(a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> bool {
     let cols = [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]];
     cols.iter().all(|&[i, j, k]| {
         det3_sign(
@@ -449,7 +449,7 @@ pub fn winding_number(positions: &[[f32; 4]], indices: &[u32], p: Vec3, d: Vec3)
 /// `w < 0`: it crosses a triangle at infinity iff `d` is strictly inside the
 /// triangle's cone of directions, leaving through its front when the
 /// directions are counter-clockwise seen from outside (`det > 0`).
-fn at_infinity(d: Vec3, a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> Crossing {
+pub(crate) fn at_infinity(d: Vec3, a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> Crossing {
     let (a, b, c) = (
         Vec3::from_slice(&a[..3]),
         Vec3::from_slice(&b[..3]),
