@@ -7,7 +7,7 @@
 //! shadow-volume verify VOLUME.obj [--json]
 //! shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
 //!     [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
-//!     [--scheme auto|closed|robust] [--out DIR] [--json]
+//!     [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--out DIR] [--json]
 //! shadow-volume generate DIR
 //! ```
 //!
@@ -35,7 +35,7 @@ const USAGE: &str = "usage:
   shadow-volume verify VOLUME.obj [--json]
   shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
       [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
-      [--scheme auto|closed|robust] [--out DIR] [--json]
+      [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--out DIR] [--json]
   shadow-volume generate DIR";
 
 /// A failure with its exit code.
@@ -514,6 +514,8 @@ fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     let mut options = ValidateOptions::DEFAULT;
     let mut out = PathBuf::from("out");
     let mut as_json = false;
+    let mut soft: Option<usize> = None;
+    let mut soft_radius = 0.4f32;
     while let Some(arg) = parser.next()? {
         match arg {
             Long("light") => lights.push(parse_light(&parser.value()?.string()?)?),
@@ -521,14 +523,22 @@ fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
                 let v = parser.value()?.string()?;
                 let parts: Vec<&str> = v.split(':').collect();
                 let [eye, target, fov] = parts[..] else {
-                    return Err(Failure::usage(format!("--camera takes EYE:TARGET:FOVY, not '{v}'")));
+                    return Err(Failure::usage(format!(
+                        "--camera takes EYE:TARGET:FOVY, not '{v}'"
+                    )));
                 };
                 let fov: f32 = fov
                     .parse()
                     .ok()
                     .filter(|f: &f32| *f > 0.0 && *f < 180.0)
-                    .ok_or_else(|| Failure::usage(format!("--camera FOVY is degrees in (0, 180), not '{fov}'")))?;
-                camera = Some((parse_vec3(eye, "--camera EYE")?, parse_vec3(target, "--camera TARGET")?, fov.to_radians()));
+                    .ok_or_else(|| {
+                        Failure::usage(format!("--camera FOVY is degrees in (0, 180), not '{fov}'"))
+                    })?;
+                camera = Some((
+                    parse_vec3(eye, "--camera EYE")?,
+                    parse_vec3(target, "--camera TARGET")?,
+                    fov.to_radians(),
+                ));
             }
             Long("size") => {
                 let v = parser.value()?.string()?;
@@ -536,21 +546,50 @@ fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
                     .split_once(['x', 'X'])
                     .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
                     .filter(|&(w, h)| (1..=8192).contains(&w) && (1..=8192).contains(&h));
-                size = Some(parsed.ok_or_else(|| Failure::usage(format!("--size takes WxH (1..8192), not '{v}'")))?);
+                size = Some(parsed.ok_or_else(|| {
+                    Failure::usage(format!("--size takes WxH (1..8192), not '{v}'"))
+                })?);
             }
             Long("method") => {
                 options.method = match parser.value()?.string()?.as_str() {
                     "auto" => None,
                     "zpass" => Some(Method::ZPass),
                     "zfail" => Some(Method::ZFail),
-                    other => return Err(Failure::usage(format!("--method takes auto, zpass or zfail, not '{other}'"))),
+                    other => {
+                        return Err(Failure::usage(format!(
+                            "--method takes auto, zpass or zfail, not '{other}'"
+                        )))
+                    }
                 }
             }
             Long("precision") => options.precision = parse_precision(&parser.value()?.string()?)?,
             Long("scheme") => options.scheme = parse_scheme(&parser.value()?.string()?)?,
-            Long("soft") | Long("shadow-map") => {
+            Long("soft") => {
+                let v = parser.value()?.string()?;
+                soft = Some(
+                    v.parse::<usize>()
+                        .ok()
+                        .filter(|n| (1..=4096).contains(n))
+                        .ok_or_else(|| {
+                            Failure::usage(format!(
+                                "--soft takes a sample count 1..4096, not '{v}'"
+                            ))
+                        })?,
+                );
+            }
+            Long("soft-radius") => {
+                let v = parser.value()?.string()?;
+                soft_radius = v
+                    .parse::<f32>()
+                    .ok()
+                    .filter(|r| r.is_finite() && *r >= 0.0)
+                    .ok_or_else(|| {
+                        Failure::usage(format!("--soft-radius takes a distance >= 0, not '{v}'"))
+                    })?;
+            }
+            Long("shadow-map") => {
                 return Err(Failure::usage(
-                    "--soft and --shadow-map are not implemented yet (soft shadows and the shadow-map comparison come next)",
+                    "--shadow-map is not implemented yet (the shadow-map comparison comes next)",
                 ))
             }
             Long("out") => out = parser.value()?.into(),
@@ -601,7 +640,32 @@ fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     }
     let report =
         shadow_volume::validate::validate(&renderer, &scene, &options).map_err(Failure::input)?;
-    let written = report.write_images(&out).map_err(Failure::input)?;
+    let mut written = report.write_images(&out).map_err(Failure::input)?;
+    let soft = match soft {
+        Some(n) => {
+            if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+                eprintln!("soft shadows: {n} light samples over a sphere of radius {soft_radius}");
+            }
+            let s =
+                shadow_volume::validate::validate_soft(&renderer, &scene, &options, n, soft_radius)
+                    .map_err(Failure::input)?;
+            written.extend(s.write_images(&out).map_err(Failure::input)?);
+            Some(s)
+        }
+        None => None,
+    };
+    let soft_json = soft.as_ref().map(|s| {
+        json!({
+            "samples": s.samples,
+            "radius": s.radius,
+            "pixels": s.pixels,
+            "penumbra_pixels": s.penumbra_pixels,
+            "mean_error": s.mean_error,
+            "max_error": s.max_error,
+            "mean_error_outside_band": s.mean_error_outside_band,
+            "max_error_outside_band": s.max_error_outside_band,
+        })
+    });
     if as_json {
         let a = &report.adapter;
         let lights: Vec<Value> = report
@@ -637,6 +701,10 @@ fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
             "lights": lights,
             "images": written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
         });
+        let mut v = v;
+        if let (Some(obj), Some(sj)) = (v.as_object_mut(), soft_json) {
+            obj.insert("soft".into(), sj);
+        }
         println!("{v}");
     } else {
         println!("adapter: {}", report.adapter);
@@ -672,6 +740,18 @@ fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
             }
         }
         println!("  (outside = count/shadow mismatches outside the boundary band)");
+        if let Some(s) = &soft {
+            println!(
+                "soft shadows: {} samples, radius {}: {} penumbra pixels, lit-fraction error mean {:.5} max {:.3} (outside the band: mean {:.5}, max {:.3})",
+                s.samples,
+                s.radius,
+                s.penumbra_pixels,
+                s.mean_error,
+                s.max_error,
+                s.mean_error_outside_band,
+                s.max_error_outside_band
+            );
+        }
         for p in &written {
             println!("  wrote {}", p.display());
         }

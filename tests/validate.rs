@@ -415,3 +415,29 @@ fn open_real_meshes_validate() {
         assert!(v.lights.iter().any(|l| l.shadowed_pixels > 0), "{name}");
     }
 }
+
+#[test]
+fn soft_shadows_by_accumulation_match_the_cpu_visibility() {
+    let Some(r) = renderer() else { return };
+    let mut scene = default_scene();
+    scene.width = 240;
+    scene.height = 180;
+    let soft = shadow_volume::validate::validate_soft(r, &scene, &ValidateOptions::DEFAULT, 8, 0.5)
+        .expect("soft validation");
+    assert_eq!(soft.samples, 8);
+    assert_eq!(soft.hard.lights.len(), 8);
+    assert!(
+        soft.penumbra_pixels > 100,
+        "a spherical light must make a penumbra: {}",
+        soft.penumbra_pixels
+    );
+    assert_eq!(
+        soft.max_error_outside_band, 0.0,
+        "outside the band every sample agrees"
+    );
+    assert!(soft.mean_error < 0.01, "mean error {}", soft.mean_error);
+    // a point light (radius 0) has no penumbra
+    let hard = shadow_volume::validate::validate_soft(r, &scene, &ValidateOptions::DEFAULT, 2, 0.0)
+        .unwrap();
+    assert_eq!(hard.penumbra_pixels, 0);
+}
