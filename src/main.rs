@@ -588,9 +588,17 @@ fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
                     })?;
             }
             Long("shadow-map") => {
-                return Err(Failure::usage(
-                    "--shadow-map is not implemented yet (the shadow-map comparison comes next)",
-                ))
+                let v = parser.value()?.string()?;
+                options.shadow_map = Some(
+                    v.parse::<u32>()
+                        .ok()
+                        .filter(|n| (64..=8192).contains(n))
+                        .ok_or_else(|| {
+                            Failure::usage(format!(
+                                "--shadow-map takes a map size 64..8192, not '{v}'"
+                            ))
+                        })?,
+                );
             }
             Long("out") => out = parser.value()?.into(),
             Long("json") => as_json = true,
@@ -702,6 +710,32 @@ fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
             "images": written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
         });
         let mut v = v;
+        if let (Some(obj), Some(p)) = (v.as_object_mut(), report.shadow_map) {
+            let per_light: Vec<Value> = report
+                .lights
+                .iter()
+                .map(|l| {
+                    json!({
+                        "light": [l.light.x, l.light.y, l.light.z, l.light.w],
+                        "shadowed_pixels": l.shadowed_pixels,
+                        "shadow_mismatches": l.shadow_map_mismatches,
+                        "shadow_mismatches_outside_band": l.shadow_map_mismatches_outside_band,
+                    })
+                })
+                .collect();
+            obj.insert(
+                "shadow_map".into(),
+                json!({
+                    "size": p.size,
+                    "bias": {
+                        "constant": p.constant,
+                        "slope_scale": p.slope_scale,
+                        "clamp": p.clamp,
+                    },
+                    "lights": per_light,
+                }),
+            );
+        }
         if let (Some(obj), Some(sj)) = (v.as_object_mut(), soft_json) {
             obj.insert("soft".into(), sj);
         }
@@ -740,6 +774,24 @@ fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
             }
         }
         println!("  (outside = count/shadow mismatches outside the boundary band)");
+        if let Some(p) = report.shadow_map {
+            println!(
+                "shadow map {0}x{0} (bias constant {1}, slope scale {2}, clamp {3}):",
+                p.size, p.constant, p.slope_scale, p.clamp
+            );
+            for l in &report.lights {
+                println!(
+                    "  ({}, {}, {}, {}): shadowed {}, shadow-map mismatches {} ({} outside the band)",
+                    l.light.x,
+                    l.light.y,
+                    l.light.z,
+                    l.light.w,
+                    l.shadowed_pixels,
+                    l.shadow_map_mismatches.unwrap_or(0),
+                    l.shadow_map_mismatches_outside_band.unwrap_or(0)
+                );
+            }
+        }
         if let Some(s) = &soft {
             println!(
                 "soft shadows: {} samples, radius {}: {} penumbra pixels, lit-fraction error mean {:.5} max {:.3} (outside the band: mean {:.5}, max {:.3})",

@@ -127,7 +127,7 @@ use glam::{DMat4, DVec3, DVec4, Mat4, Vec3, Vec4};
 use crate::predicates::{det3_sign, det4_sign, orient_light};
 use crate::render::{
     stencil_heatmap, write_png, AdapterReport, Frame, FrameLight, Method, RenderError, Renderer,
-    VolumeDraw,
+    ShadowMapParams, VolumeDraw,
 };
 use crate::select::{choose_for_caster, Camera, CameraError};
 use crate::trace::{Bvh, Cull};
@@ -378,6 +378,10 @@ pub struct ValidateOptions {
     /// counting the intact volume.
     #[doc(hidden)]
     pub sabotage: bool,
+    /// Also render the shadow-mapping baseline with square maps of this
+    /// size (default bias, see [`ShadowMapParams`]) and count its
+    /// mismatches against the same shadow truth; `None`: not.
+    pub shadow_map: Option<u32>,
 }
 
 impl ValidateOptions {
@@ -393,6 +397,7 @@ impl ValidateOptions {
         precision: Precision::Exact,
         scheme: Scheme::Auto,
         sabotage: false,
+        shadow_map: None,
     };
 
     /// Sets (or with `None` clears) the forced method.
@@ -437,6 +442,19 @@ impl ValidateOptions {
     /// use shadow_volume::validate::ValidateOptions;
     /// assert!(ValidateOptions::DEFAULT.with_sabotage(true).sabotage);
     /// ```
+    /// Sets (or with `None` clears) the shadow-map baseline's size.
+    ///
+    /// ```
+    /// use shadow_volume::validate::ValidateOptions;
+    /// assert_eq!(ValidateOptions::DEFAULT.with_shadow_map(Some(512)).shadow_map, Some(512));
+    /// assert_eq!(ValidateOptions::DEFAULT.shadow_map, None);
+    /// ```
+    #[must_use]
+    pub const fn with_shadow_map(mut self, size: Option<u32>) -> Self {
+        self.shadow_map = size;
+        self
+    }
+
     #[doc(hidden)]
     #[must_use]
     pub const fn with_sabotage(mut self, sabotage: bool) -> Self {
@@ -519,6 +537,8 @@ pub struct CasterMethod {
 ///     boundary_pixels: 5,
 ///     count_mismatches_outside_band: 0,
 ///     shadow_mismatches_outside_band: 0,
+///     shadow_map_mismatches: None,
+///     shadow_map_mismatches_outside_band: None,
 /// };
 /// assert!(l.is_clean());
 /// ```
@@ -545,6 +565,13 @@ pub struct LightValidation {
     pub count_mismatches_outside_band: usize,
     /// [`LightValidation::shadow_mismatches`] outside the band.
     pub shadow_mismatches_outside_band: usize,
+    /// With [`ValidateOptions::shadow_map`]: surface pixels where the
+    /// shadow-mapping baseline disagrees with the same shadow truth. Not
+    /// part of [`LightValidation::is_clean`] (shadow maps are expected to
+    /// miss: acne, peter-panning, aliasing).
+    pub shadow_map_mismatches: Option<usize>,
+    /// [`LightValidation::shadow_map_mismatches`] outside the band.
+    pub shadow_map_mismatches_outside_band: Option<usize>,
 }
 
 impl LightValidation {
@@ -563,6 +590,8 @@ impl LightValidation {
     ///     boundary_pixels: 0,
     ///     count_mismatches_outside_band: 0,
     ///     shadow_mismatches_outside_band: 0,
+    ///     shadow_map_mismatches: Some(40),
+    ///     shadow_map_mismatches_outside_band: Some(30),
     /// };
     /// assert!(l.is_clean());
     /// l.shadow_mismatches_outside_band = 1;
@@ -602,6 +631,13 @@ pub struct Validation {
     /// shadow mismatches [`SHADOW_MISMATCH_COLOUR`], both
     /// [`BOTH_MISMATCH_COLOUR`] (half as bright inside the band).
     pub mismatch_maps: Vec<Vec<[u8; 4]>>,
+    /// The shadow-map baseline's parameters, with
+    /// [`ValidateOptions::shadow_map`].
+    pub shadow_map: Option<ShadowMapParams>,
+    /// Per light, with [`ValidateOptions::shadow_map`]: the shadow map's
+    /// mismatch map (as [`Validation::mismatch_maps`], mismatches in
+    /// [`SHADOW_MISMATCH_COLOUR`]); empty without.
+    pub shadow_map_maps: Vec<Vec<[u8; 4]>>,
 }
 
 /// Mismatch-map colour of the boundary band: dim grey.
@@ -647,7 +683,8 @@ impl Validation {
     }
 
     /// Writes `lit.png`, and per light `i` `stencil_light{i}.png` (a
-    /// [`stencil_heatmap`]) and `mismatch_light{i}.png` into `dir`
+    /// [`stencil_heatmap`]) and `mismatch_light{i}.png` (and with a shadow
+    /// map `shadowmap_light{i}.png`, its mismatch map) into `dir`
     /// (created if missing); returns the paths written.
     ///
     /// # Errors
@@ -680,6 +717,9 @@ impl Validation {
         }
         for (i, map) in self.mismatch_maps.iter().enumerate() {
             write(format!("mismatch_light{i}.png"), map)?;
+        }
+        for (i, map) in self.shadow_map_maps.iter().enumerate() {
+            write(format!("shadowmap_light{i}.png"), map)?;
         }
         Ok(written)
     }
@@ -743,6 +783,7 @@ fn run(
                 .collect()
         })
         .collect();
+    let shadow_map_params = options.shadow_map.map(ShadowMapParams::with_size);
     let lights: Vec<FrameLight<'_>> = prepared
         .lights
         .iter()
@@ -754,6 +795,7 @@ fn run(
                 .and_then(|c| c.get(i).copied())
                 .unwrap_or(LIGHT_COLOURS[i.min(LIGHT_COLOURS.len() - 1)]),
             volumes,
+            shadow_map: shadow_map_params,
         })
         .collect();
     let frame = Frame {
@@ -774,6 +816,7 @@ fn run(
     let n = prepared.width * prepared.height;
     let mut results = Vec::with_capacity(prepared.lights.len());
     let mut maps = Vec::with_capacity(prepared.lights.len());
+    let mut shadow_map_maps = Vec::new();
     for (l, (light, t)) in prepared.lights.iter().zip(&truth).enumerate() {
         let stencil = out.stencil.get(l).map_or(&[][..], |s| &s[..]);
         let mut r = LightValidation {
@@ -787,6 +830,8 @@ fn run(
             boundary_pixels: 0,
             count_mismatches_outside_band: 0,
             shadow_mismatches_outside_band: 0,
+            shadow_map_mismatches: None,
+            shadow_map_mismatches_outside_band: None,
         };
         let mut map = Vec::with_capacity(n);
         for i in 0..n {
@@ -817,6 +862,30 @@ fn run(
                 (None, false) => [base[0] / 3, base[1] / 3, base[2] / 3, 255],
             });
         }
+        if let Some(Some(sm)) = out.shadow_maps.get(l) {
+            let (mut all, mut outside) = (0, 0);
+            let mut sm_map = Vec::with_capacity(n);
+            for i in 0..n {
+                let bad = match t.shadow[i] {
+                    NO_SURFACE => false,
+                    s => sm.get(i).is_none_or(|&g| (g != 0) != (s == SHADOWED)),
+                };
+                let band = t.band[i];
+                all += usize::from(bad);
+                outside += usize::from(bad && !band);
+                let base = out.color.get(i).copied().unwrap_or([0, 0, 0, 255]);
+                let c = SHADOW_MISMATCH_COLOUR;
+                sm_map.push(match (bad, band) {
+                    (true, false) => c,
+                    (true, true) => [c[0] / 2, c[1] / 2, c[2] / 2, 255],
+                    (false, true) => BAND_COLOUR,
+                    (false, false) => [base[0] / 3, base[1] / 3, base[2] / 3, 255],
+                });
+            }
+            r.shadow_map_mismatches = Some(all);
+            r.shadow_map_mismatches_outside_band = Some(outside);
+            shadow_map_maps.push(sm_map);
+        }
         results.push(r);
         maps.push(map);
     }
@@ -828,6 +897,8 @@ fn run(
         color: out.color,
         stencils: out.stencil,
         mismatch_maps: maps,
+        shadow_map: shadow_map_params,
+        shadow_map_maps,
     };
     Ok((validation, truth))
 }

@@ -292,6 +292,28 @@ fn validate_json_contract_on_the_default_scene() {
         assert_eq!(l["shadow_mismatches_outside_band"], 0);
     }
     assert!(out.join("lit.png").is_file());
+    let sm = json_of(&[
+        "validate",
+        "--size",
+        "160x120",
+        "--shadow-map",
+        "256",
+        "--soft",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(sm["shadow_map"]["size"], 256);
+    let per_light = sm["shadow_map"]["lights"]
+        .as_array()
+        .expect("shadow_map.lights");
+    assert_eq!(per_light.len(), 2);
+    assert!(per_light
+        .iter()
+        .all(|l| l["shadow_mismatches"].as_u64().is_some()));
+    assert_eq!(sm["soft"]["samples"], 4);
+    assert_eq!(sm["soft"]["max_error_outside_band"], 0.0);
     let bad = bin().args(["validate", "--size", "0x5"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
 }

@@ -12,8 +12,8 @@ use std::sync::OnceLock;
 use glam::{Mat4, Vec3, Vec4};
 use shadow_volume::render::{
     stencil_heatmap, write_png, BackendChoice, Frame, FrameLight, FrameOutput, Method, RenderError,
-    Renderer, RendererOptions, StencilReadback, VolumeDraw, ALBEDO, HEAT_MANY, HEAT_NEGATIVE,
-    HEAT_ONE, HEAT_TWO, HEAT_ZERO,
+    Renderer, RendererOptions, ShadowMapParams, StencilReadback, VolumeDraw, ALBEDO, HEAT_MANY,
+    HEAT_NEGATIVE, HEAT_ONE, HEAT_TWO, HEAT_ZERO,
 };
 use shadow_volume::volume::VolumeBuffers;
 use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
@@ -163,6 +163,7 @@ fn stencil_of(
         light: light.homogeneous(),
         color: [0.8; 3],
         volumes: &volumes,
+        shadow_map: None,
     }];
     let out = render(renderer, view_proj, scene, &lights);
     save(name, &out);
@@ -418,6 +419,7 @@ fn the_lit_image_is_darker_in_shadow() {
         light: light.homogeneous(),
         color: colour,
         volumes: &volumes,
+        shadow_map: None,
     }];
     let out = render(r, cam, &scene, &lights);
     save("e", &out);
@@ -471,11 +473,13 @@ fn two_lights_give_two_stencils_and_add_up() {
         light: a.homogeneous(),
         color: [0.4, 0.2, 0.1],
         volumes: &draws_a,
+        shadow_map: None,
     };
     let light_b = FrameLight {
         light: b.homogeneous(),
         color: [0.1, 0.2, 0.4],
         volumes: &draws_b,
+        shadow_map: None,
     };
     let cam = outside_camera();
     let both = render(r, cam, &scene, &[light_a, light_b]);
@@ -561,6 +565,7 @@ fn colour_pass_readback_matches_the_copy() {
             light: light.homogeneous(),
             color: [0.8; 3],
             volumes,
+            shadow_map: None,
         }];
         let reference = render(r, cam, &scene, &lights);
         let through_colour = render(&colour_pass, cam, &scene, &lights);
@@ -643,11 +648,13 @@ fn invalid_frames_are_errors() {
         light: Vec4::new(0.0, 0.0, 6.0, 1.0),
         color: [1.0; 3],
         volumes: &volumes,
+        shadow_map: None,
     }];
     let zero_light = [FrameLight {
         light: Vec4::ZERO,
         color: [1.0; 3],
         volumes: &[],
+        shadow_map: None,
     }];
     for (what, frame) in [
         ("zero width", Frame { width: 0, ..good }),
@@ -723,6 +730,7 @@ fn an_empty_frame_is_black() {
                 light: Vec4::new(0.0, 0.0, 1.0, 0.0),
                 color: [1.0; 3],
                 volumes: &[],
+                shadow_map: None,
             }],
         })
         .expect("an empty frame renders");
@@ -800,5 +808,51 @@ fn backend_names_parse() {
     match BackendChoice::parse("dx12") {
         Err(RenderError::Config(message)) => assert!(message.contains("SHADOW_VOLUME_BACKEND")),
         other => panic!("{other:?}"),
+    }
+}
+
+/// The shadow-mapping baseline: the ground under the cube is shadowed, a
+/// far ground point lit; no map for a light that asks for none.
+#[test]
+fn shadow_map_marks_the_ground_under_the_cube() {
+    let Some(r) = renderer() else { return };
+    let scene = scene();
+    let cam = outside_camera();
+    for (what, light) in [
+        ("point", Vec4::new(0.0, 0.0, 6.0, 1.0)),
+        ("directional", Vec4::new(0.0, 0.0, 1.0, 0.0)),
+    ] {
+        let lights = [
+            FrameLight {
+                light,
+                color: [0.8; 3],
+                volumes: &[],
+                shadow_map: Some(ShadowMapParams::with_size(512)),
+            },
+            FrameLight {
+                light,
+                color: [0.1; 3],
+                volumes: &[],
+                shadow_map: None,
+            },
+        ];
+        let out = render(r, cam, &scene, &lights);
+        assert_eq!(out.shadow_maps.len(), 2);
+        assert!(out.shadow_maps[1].is_none(), "{what}");
+        let map = out.shadow_maps[0].as_ref().expect("a shadow map");
+        assert_eq!(map.len(), (W * H) as usize);
+        let at = |p: Vec3| {
+            let (x, y) = pixel(cam, p);
+            map[(y * W + x) as usize]
+        };
+        assert_eq!(at(Vec3::new(0.0, -0.2, 0.0)), 1, "{what}: under the cube");
+        assert_eq!(
+            at(Vec3::new(2.5, -2.5, 0.0)),
+            0,
+            "{what}: far from the cube"
+        );
+        // (Surfaces facing the light itself, e.g. the cube's top, may show
+        // shadow acne at this bias: not asserted.)
+        save(&format!("shadow-map-{what}"), &out);
     }
 }

@@ -441,3 +441,40 @@ fn soft_shadows_by_accumulation_match_the_cpu_visibility() {
         .unwrap();
     assert_eq!(hard.penumbra_pixels, 0);
 }
+
+/// The shadow-mapping baseline against the same shadow truth: at 256² it
+/// misses outside the band (acne, peter-panning, aliasing), at 2048² less,
+/// while the volumes in the same run stay exact outside the band.
+#[test]
+fn shadow_maps_miss_where_volumes_do_not() {
+    let Some(r) = renderer() else { return };
+    let scene = sized(default_scene(), W, H);
+    let mut outside = Vec::new();
+    for size in [256u32, 2048] {
+        let options = ValidateOptions::DEFAULT.with_shadow_map(Some(size));
+        let v = run(r, &format!("shadow_map_{size}"), &scene, &options);
+        assert_clean(&v, SMALL_BAND);
+        assert_eq!(v.shadow_map.map(|p| p.size), Some(size));
+        assert_eq!(v.shadow_map_maps.len(), scene.lights.len());
+        let per_light: Vec<usize> = v
+            .lights
+            .iter()
+            .map(|l| {
+                let all = l.shadow_map_mismatches.expect("shadow map counted");
+                let out = l.shadow_map_mismatches_outside_band.expect("counted");
+                assert!(out <= all);
+                out
+            })
+            .collect();
+        println!("shadow map {size}²: mismatches outside the band per light {per_light:?}");
+        outside.push(per_light.iter().sum::<usize>());
+    }
+    assert!(
+        outside[0] > 0,
+        "a 256² shadow map matched exactly: {outside:?}"
+    );
+    assert!(
+        outside[1] < outside[0],
+        "2048² is not better than 256²: {outside:?}"
+    );
+}

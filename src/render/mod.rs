@@ -33,6 +33,11 @@
 //!    depth/stencil copies such as GL, one stencil-tested full-screen draw
 //!    per bit into an R8 target), then add the light's Lambert term where
 //!    the stencil is 0 (redrawing the scene at `Equal` depth, `One + One`);
+//!    Where the light asks for [`FrameLight::shadow_map`], the
+//!    shadow-mapping baseline follows: a biased depth-only pass from the
+//!    light, then a camera pass at `Equal` depth testing each pixel against
+//!    the map into an R8 target, read back as [`FrameOutput::shadow_maps`]
+//!    (see [`ShadowMapParams`]);
 //! 3. read the colour target back.
 //!
 //! The readback follows the wgpu examples' headless pattern (`capture`,
@@ -53,7 +58,7 @@
 //! let scene: Vec<[f32; 3]> = caster.adjacency().positions().iter().map(|p| p.to_array()).collect();
 //! let indices: Vec<u32> = caster.adjacency().triangles().iter().flatten().copied().collect();
 //! let volumes = [VolumeDraw::from_buffers(&volume, Method::ZFail)?];
-//! let lights = [FrameLight { light: light.homogeneous(), color: [0.8; 3], volumes: &volumes }];
+//! let lights = [FrameLight { light: light.homogeneous(), color: [0.8; 3], volumes: &volumes, shadow_map: None }];
 //! let frame = Frame {
 //!     width: 256,
 //!     height: 192,
@@ -81,6 +86,7 @@ use glam::{Mat4, Vec4};
 mod image;
 mod passes;
 mod pipelines;
+mod shadow_map;
 
 pub use self::image::{
     stencil_heatmap, write_png, HEAT_MANY, HEAT_NEGATIVE, HEAT_ONE, HEAT_TWO, HEAT_ZERO,
@@ -95,8 +101,12 @@ pub use self::image::{
 /// ```
 pub use crate::select::Method;
 
+pub use self::shadow_map::{light_view_proj, ShadowMapParams, MAX_FOV_DEGREES};
+
 use self::passes::{GpuScene, GpuVolume, Targets, UniformSlot};
-use self::pipelines::{Pipelines, Uniforms, BITS_FORMAT, COLOR_FORMAT, UNIFORM_SIZE};
+use self::pipelines::{
+    Pipelines, Uniforms, BITS_FORMAT, COLOR_FORMAT, SHADOW_DEPTH_FORMAT, UNIFORM_SIZE,
+};
 use crate::volume::VolumeBuffers;
 
 /// The surface colour of everything in the scene (grey, linear): the
@@ -472,7 +482,12 @@ impl<'a> VolumeDraw<'a> {
 ///
 /// ```
 /// use shadow_volume::render::FrameLight;
-/// let sun = FrameLight { light: glam::Vec4::new(0.3, 0.2, 1.0, 0.0), color: [1.0, 0.9, 0.8], volumes: &[] };
+/// let sun = FrameLight {
+///     light: glam::Vec4::new(0.3, 0.2, 1.0, 0.0),
+///     color: [1.0, 0.9, 0.8],
+///     volumes: &[],
+///     shadow_map: None,
+/// };
 /// assert_eq!(sun.light.w, 0.0); // directional
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -484,6 +499,9 @@ pub struct FrameLight<'a> {
     pub color: [f32; 3],
     /// This light's shadow volumes.
     pub volumes: &'a [VolumeDraw<'a>],
+    /// Also render the shadow-mapping baseline for this light (see
+    /// [`ShadowMapParams`]) into [`FrameOutput::shadow_maps`]; `None`: not.
+    pub shadow_map: Option<ShadowMapParams>,
 }
 
 /// Everything one image needs. Positions are world space; the scene is
@@ -586,6 +604,13 @@ impl Frame<'_> {
             if !light.color.iter().all(|c| c.is_finite()) {
                 return bad(format!("light {l} colour {:?} is not finite", light.color));
             }
+            if let Some(map) = light.shadow_map {
+                if map.size == 0 || !map.slope_scale.is_finite() || !map.clamp.is_finite() {
+                    return bad(format!(
+                        "light {l} shadow map {map:?} needs a size ≥ 1 and a finite bias"
+                    ));
+                }
+            }
             for (j, volume) in light.volumes.iter().enumerate() {
                 if let Some(i) = volume
                     .positions
@@ -630,7 +655,13 @@ fn check_triangles(what: &str, indices: &[u32], vertices: usize) -> Result<(), R
 ///
 /// ```
 /// use shadow_volume::render::FrameOutput;
-/// let out = FrameOutput { width: 2, height: 1, stencil: vec![vec![0, 1]], color: vec![[0, 0, 0, 255]; 2] };
+/// let out = FrameOutput {
+///     width: 2,
+///     height: 1,
+///     stencil: vec![vec![0, 1]],
+///     color: vec![[0, 0, 0, 255]; 2],
+///     shadow_maps: vec![None],
+/// };
 /// assert_eq!(out.stencil_at(0, 1, 0), Some(1));
 /// assert_eq!(out.stencil_at(1, 0, 0), None);
 /// ```
@@ -646,6 +677,10 @@ pub struct FrameOutput {
     pub stencil: Vec<Vec<u8>>,
     /// The lit image (RGBA8, linear), row-major, top row first.
     pub color: Vec<[u8; 4]>,
+    /// Per light, where it asked for [`FrameLight::shadow_map`]: the
+    /// shadow-mapping baseline per pixel, 1 = shadowed, 0 = lit or no
+    /// surface, row-major, top row first.
+    pub shadow_maps: Vec<Option<Vec<u8>>>,
 }
 
 impl FrameOutput {
@@ -657,7 +692,7 @@ impl FrameOutput {
     ///
     /// ```
     /// # use shadow_volume::render::FrameOutput;
-    /// let out = FrameOutput { width: 1, height: 1, stencil: vec![vec![255]], color: vec![[0; 4]] };
+    /// let out = FrameOutput { width: 1, height: 1, stencil: vec![vec![255]], color: vec![[0; 4]], shadow_maps: vec![] };
     /// assert_eq!(out.stencil_at(0, 0, 0).map(|s| s as i8), Some(-1));
     /// ```
     #[must_use]
@@ -670,7 +705,7 @@ impl FrameOutput {
     ///
     /// ```
     /// # use shadow_volume::render::FrameOutput;
-    /// let out = FrameOutput { width: 1, height: 1, stencil: vec![], color: vec![[9, 8, 7, 255]] };
+    /// let out = FrameOutput { width: 1, height: 1, stencil: vec![], color: vec![[9, 8, 7, 255]], shadow_maps: vec![] };
     /// assert_eq!(out.color_at(0, 0), Some([9, 8, 7, 255]));
     /// ```
     #[must_use]
@@ -971,7 +1006,22 @@ impl Renderer {
             )));
         }
         let geometry = Geometry::gather(frame)?;
-        let layout = ReadbackLayout::new(width, height, frame.lights.len())?;
+        let with_maps: Vec<bool> = frame
+            .lights
+            .iter()
+            .map(|l| l.shadow_map.is_some())
+            .collect();
+        for (l, light) in frame.lights.iter().enumerate() {
+            if let Some(map) = light.shadow_map {
+                if map.size > self.max_dimension {
+                    return Err(RenderError::InvalidFrame(format!(
+                        "light {l}'s shadow map is {0}²; this adapter allows at most {1}²",
+                        map.size, self.max_dimension
+                    )));
+                }
+            }
+        }
+        let layout = ReadbackLayout::new(width, height, frame.lights.len(), &with_maps)?;
         let uniform_bytes = self.uniform_stride * (1 + frame.lights.len() as u64);
         for (what, size) in [
             ("vertex", geometry.vertices.len() as u64 * 16),
@@ -1051,7 +1101,13 @@ impl Renderer {
             // Fits: uniform_bytes ≤ u32::MAX was checked above.
             offset: (self.uniform_stride * entry as u64) as u32,
         };
-        let targets = self.targets(width, height, !frame.lights.is_empty());
+        let targets = self.targets(
+            width,
+            height,
+            !frame.lights.is_empty(),
+            with_maps.contains(&true),
+        );
+        let maps = self.shadow_map_resources(frame);
         let scene = GpuScene {
             vertices: &vertices,
             indices: &indices,
@@ -1093,6 +1149,29 @@ impl Renderer {
                 ),
             }
             passes::lighting_pass(&mut encoder, &self.pipelines, &targets, &scene, uniforms);
+            if let Some(map) = &maps[l] {
+                passes::shadow_depth_pass(
+                    &mut encoder,
+                    &map.pipeline,
+                    &map.depth_view,
+                    &scene,
+                    UniformSlot {
+                        bind_group: &map.uniforms,
+                        offset: 0,
+                    },
+                );
+                passes::shadow_test_pass(
+                    &mut encoder,
+                    &self.pipelines,
+                    &targets,
+                    &scene,
+                    uniforms,
+                    &map.test,
+                    &readback,
+                    layout.shadow_map_offset(l),
+                    layout.stencil_row,
+                );
+            }
         }
         passes::copy_color(&mut encoder, &targets, &readback, 0, layout.color_row);
         let submission = self.queue.submit([encoder.finish()]);
@@ -1102,7 +1181,116 @@ impl Renderer {
         }
         self.take_uncaptured()?;
         let bytes = self.map_and_read(&readback, submission)?;
-        Ok(layout.unpack(&bytes, frame.lights.len()))
+        Ok(layout.unpack(&bytes, frame.lights.len(), &with_maps))
+    }
+
+    /// Per light that asks for a shadow map: its depth map, biased depth
+    /// pipeline, light-space uniforms and the test pass's bind group.
+    fn shadow_map_resources(&self, frame: &Frame<'_>) -> Vec<Option<ShadowMapResources>> {
+        let (mut min, mut max) = (glam::Vec3::splat(f32::MAX), glam::Vec3::splat(f32::MIN));
+        for p in frame.scene_positions {
+            let p = glam::Vec3::from_array(*p);
+            min = min.min(p);
+            max = max.max(p);
+        }
+        if frame.scene_positions.is_empty() {
+            (min, max) = (glam::Vec3::splat(-1.0), glam::Vec3::ONE);
+        }
+        frame
+            .lights
+            .iter()
+            .map(|light| {
+                let params = light.shadow_map?;
+                let device = &self.device;
+                let view_proj = light_view_proj(light.light, min, max);
+                let block = Uniforms {
+                    view_proj: view_proj.to_cols_array_2d(),
+                    eye: [0.0; 4],
+                    ambient: [0.0; 4],
+                    light: light.light.to_array(),
+                    color: [0.0; 4],
+                };
+                let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("shadow map uniforms"),
+                    size: UNIFORM_SIZE,
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                self.queue
+                    .write_buffer(&buffer, 0, bytemuck::bytes_of(&block));
+                let depth = device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("shadow map"),
+                    size: wgpu::Extent3d {
+                        width: params.size,
+                        height: params.size,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: SHADOW_DEPTH_FORMAT,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                        | wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                });
+                let depth_view = depth.create_view(&wgpu::TextureViewDescriptor::default());
+                let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+                    label: Some("shadow map comparison"),
+                    address_mode_u: wgpu::AddressMode::ClampToEdge,
+                    address_mode_v: wgpu::AddressMode::ClampToEdge,
+                    address_mode_w: wgpu::AddressMode::ClampToEdge,
+                    mag_filter: wgpu::FilterMode::Nearest,
+                    min_filter: wgpu::FilterMode::Nearest,
+                    compare: Some(wgpu::CompareFunction::LessEqual),
+                    ..Default::default()
+                });
+                let binding = wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(UNIFORM_SIZE),
+                });
+                let uniforms = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("shadow map light uniforms"),
+                    layout: &self.pipelines.bind_group_layout,
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: binding.clone(),
+                    }],
+                });
+                let test = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("shadow map test"),
+                    layout: &self.pipelines.shadow_bind_group_layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: binding,
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: wgpu::BindingResource::TextureView(&depth_view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2,
+                            resource: wgpu::BindingResource::Sampler(&sampler),
+                        },
+                    ],
+                });
+                let pipeline = self.pipelines.shadow_depth(
+                    device,
+                    wgpu::DepthBiasState {
+                        constant: params.constant,
+                        slope_scale: params.slope_scale,
+                        clamp: params.clamp,
+                    },
+                );
+                Some(ShadowMapResources {
+                    depth_view,
+                    pipeline,
+                    uniforms,
+                    test,
+                })
+            })
+            .collect()
     }
 
     /// The uniform blocks: entry 0 the scene's, entry `l + 1` light `l`'s.
@@ -1127,7 +1315,7 @@ impl Renderer {
         bytes
     }
 
-    fn targets(&self, width: u32, height: u32, lights: bool) -> Targets {
+    fn targets(&self, width: u32, height: u32, lights: bool, shadow_maps: bool) -> Targets {
         let size = wgpu::Extent3d {
             width,
             height,
@@ -1159,7 +1347,13 @@ impl Renderer {
             let view = bits.create_view(&wgpu::TextureViewDescriptor::default());
             (bits, view)
         });
+        let shadow = shadow_maps.then(|| {
+            let shadow = texture("shadow map test", BITS_FORMAT, attachment | copy_src);
+            let view = shadow.create_view(&wgpu::TextureViewDescriptor::default());
+            (shadow, view)
+        });
         Targets {
+            shadow,
             width,
             height,
             color_view: color.create_view(&wgpu::TextureViewDescriptor::default()),
@@ -1253,6 +1447,16 @@ fn eye_of(view_proj: Mat4) -> Vec4 {
     d.extend(0.0)
 }
 
+/// One light's shadow-map baseline on the GPU.
+struct ShadowMapResources {
+    depth_view: wgpu::TextureView,
+    pipeline: wgpu::RenderPipeline,
+    /// Group 0 with the light's view_proj (depth pass).
+    uniforms: wgpu::BindGroup,
+    /// Group 1 of the test pass.
+    test: wgpu::BindGroup,
+}
+
 /// The frame's geometry in one vertex and one index buffer: the scene
 /// (w = 1) first, then every volume, its indices rebased.
 struct Geometry {
@@ -1303,17 +1507,19 @@ impl Geometry {
 }
 
 /// Where the images sit in the one readback buffer: colour first, then one
-/// stencil image per light, rows padded to 256 bytes.
+/// stencil image per light, then one shadow-map image per light (only where
+/// some light has one), rows padded to 256 bytes.
 struct ReadbackLayout {
     width: u32,
     height: u32,
+    lights: usize,
     color_row: u32,
     stencil_row: u32,
     total: u64,
 }
 
 impl ReadbackLayout {
-    fn new(width: u32, height: u32, lights: usize) -> Result<Self, RenderError> {
+    fn new(width: u32, height: u32, lights: usize, maps: &[bool]) -> Result<Self, RenderError> {
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let pad = |bytes: u64| {
             u32::try_from(bytes.div_ceil(u64::from(align)) * u64::from(align)).map_err(|_| {
@@ -1322,8 +1528,13 @@ impl ReadbackLayout {
         };
         let color_row = pad(u64::from(width) * 4)?;
         let stencil_row = pad(u64::from(width))?;
+        let images = if maps.contains(&true) {
+            2 * lights as u64
+        } else {
+            lights as u64
+        };
         let total = u64::from(height)
-            .checked_mul(u64::from(color_row) + lights as u64 * u64::from(stencil_row))
+            .checked_mul(u64::from(color_row) + images * u64::from(stencil_row))
             .ok_or_else(|| {
                 RenderError::InvalidFrame(format!(
                     "{width}×{height} images for {lights} lights overflow a buffer size"
@@ -1332,6 +1543,7 @@ impl ReadbackLayout {
         Ok(Self {
             width,
             height,
+            lights,
             color_row,
             stencil_row,
             total,
@@ -1343,7 +1555,11 @@ impl ReadbackLayout {
             + light as u64 * u64::from(self.stencil_row) * u64::from(self.height)
     }
 
-    fn unpack(&self, bytes: &[u8], lights: usize) -> FrameOutput {
+    fn shadow_map_offset(&self, light: usize) -> u64 {
+        self.stencil_offset(self.lights + light)
+    }
+
+    fn unpack(&self, bytes: &[u8], lights: usize, maps: &[bool]) -> FrameOutput {
         let (w, h) = (self.width as usize, self.height as usize);
         let rows = |offset: u64, row: u32, bpp: usize| {
             let (offset, row) = (offset as usize, row as usize);
@@ -1362,11 +1578,21 @@ impl ReadbackLayout {
         let stencil = (0..lights)
             .map(|l| rows(self.stencil_offset(l), self.stencil_row, 1).collect())
             .collect();
+        let shadow_maps = (0..lights)
+            .map(|l| {
+                maps.get(l).copied().unwrap_or(false).then(|| {
+                    rows(self.shadow_map_offset(l), self.stencil_row, 1)
+                        .map(|v| u8::from(v >= 128))
+                        .collect()
+                })
+            })
+            .collect();
         FrameOutput {
             width: self.width,
             height: self.height,
             stencil,
             color,
+            shadow_maps,
         }
     }
 }
@@ -1386,13 +1612,13 @@ mod tests {
 
     #[test]
     fn readback_layout_pads_rows() {
-        let layout = ReadbackLayout::new(3, 2, 2).unwrap();
+        let layout = ReadbackLayout::new(3, 2, 2, &[false, false]).unwrap();
         assert_eq!((layout.color_row, layout.stencil_row), (256, 256));
         assert_eq!(layout.total, 256 * 2 * 3);
         let mut bytes = vec![0u8; layout.total as usize];
         bytes[layout.stencil_offset(1) as usize + 256 + 2] = 7; // light 1, (2, 1)
         bytes[4] = 9; // colour (1, 0).r
-        let out = layout.unpack(&bytes, 2);
+        let out = layout.unpack(&bytes, 2, &[false, false]);
         assert_eq!(out.stencil_at(1, 2, 1), Some(7));
         assert_eq!(out.stencil[0], vec![0; 6]);
         assert_eq!(out.color_at(1, 0), Some([9, 0, 0, 0]));

@@ -16,6 +16,8 @@ pub(super) struct Targets {
     pub depth_view: wgpu::TextureView,
     /// R8 target of the stencil-through-colour readback, where used.
     pub bits: Option<(wgpu::Texture, wgpu::TextureView)>,
+    /// R8 target of the shadow-map baseline, where a light asks for one.
+    pub shadow: Option<(wgpu::Texture, wgpu::TextureView)>,
 }
 
 /// The scene's triangles on the GPU: `vec4` positions (w = 1), `u32` indices.
@@ -315,4 +317,103 @@ fn extent(targets: &Targets) -> wgpu::Extent3d {
         height: targets.height,
         depth_or_array_layers: 1,
     }
+}
+
+/// Shadow-map baseline, pass A: the scene's depth from the light into
+/// `map` (cleared to 1, standard Z), with the biased depth pipeline.
+pub(super) fn shadow_depth_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    pipeline: &wgpu::RenderPipeline,
+    map: &wgpu::TextureView,
+    scene: &GpuScene<'_>,
+    uniforms: UniformSlot<'_>,
+) {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("shadow map depth"),
+        color_attachments: &[],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: map,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, uniforms.bind_group, &[uniforms.offset]);
+    draw_scene(&mut pass, scene);
+}
+
+/// Shadow-map baseline, pass B: the scene from the camera at `Equal`
+/// depth, each visible fragment tested against the map (group 1), 1 =
+/// shadowed / 0 = lit into the R8 target, then copied into `buffer` at
+/// `offset`.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn shadow_test_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    pipelines: &Pipelines,
+    targets: &Targets,
+    scene: &GpuScene<'_>,
+    uniforms: UniformSlot<'_>,
+    shadow_group: &wgpu::BindGroup,
+    buffer: &wgpu::Buffer,
+    offset: u64,
+    padded_row: u32,
+) {
+    let Some((target, view)) = &targets.shadow else {
+        return;
+    };
+    {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shadow map test"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                }),
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&pipelines.shadow_test);
+        pass.set_bind_group(0, uniforms.bind_group, &[uniforms.offset]);
+        pass.set_bind_group(1, shadow_group, &[]);
+        draw_scene(&mut pass, scene);
+    }
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture: target,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset,
+                bytes_per_row: Some(padded_row),
+                rows_per_image: Some(targets.height),
+            },
+        },
+        extent(targets),
+    );
 }

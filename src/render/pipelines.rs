@@ -12,6 +12,8 @@ use wgpu::{
 pub(super) const COLOR_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
 /// Colour target of the stencil-through-colour readback.
 pub(super) const BITS_FORMAT: TextureFormat = TextureFormat::R8Unorm;
+/// The light's depth map of the shadow-mapping baseline.
+pub(super) const SHADOW_DEPTH_FORMAT: TextureFormat = TextureFormat::Depth32Float;
 /// Size of [`Uniforms`] in bytes.
 pub(super) const UNIFORM_SIZE: u64 = std::mem::size_of::<Uniforms>() as u64;
 
@@ -106,6 +108,14 @@ pub(super) struct Pipelines {
     pub light: wgpu::RenderPipeline,
     /// Pass 2b on adapters without stencil copies: one per stencil bit.
     pub stencil_bits: Vec<wgpu::RenderPipeline>,
+    /// Shadow-map baseline: group 1 (the light's uniforms, its depth map,
+    /// a comparison sampler).
+    pub shadow_bind_group_layout: wgpu::BindGroupLayout,
+    /// Shadow-map baseline: camera view at `Equal` depth, 1 = shadowed
+    /// into an R8 target.
+    pub shadow_test: wgpu::RenderPipeline,
+    shader: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
 }
 
 impl Pipelines {
@@ -135,6 +145,44 @@ impl Pipelines {
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("shadow-volume layout"),
             bind_group_layouts: &[Some(&bind_group_layout)],
+            immediate_size: 0,
+        });
+
+        let shadow_bind_group_layout =
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("shadow map"),
+                entries: &[
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 0,
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Buffer {
+                            ty: wgpu::BufferBindingType::Uniform,
+                            has_dynamic_offset: false,
+                            min_binding_size: NonZeroU64::new(UNIFORM_SIZE),
+                        },
+                        count: None,
+                    },
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 1,
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Texture {
+                            sample_type: wgpu::TextureSampleType::Depth,
+                            view_dimension: wgpu::TextureViewDimension::D2,
+                            multisampled: false,
+                        },
+                        count: None,
+                    },
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 2,
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                        count: None,
+                    },
+                ],
+            });
+        let shadow_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow map test layout"),
+            bind_group_layouts: &[Some(&bind_group_layout), Some(&shadow_bind_group_layout)],
             immediate_size: 0,
         });
 
@@ -236,6 +284,19 @@ impl Pipelines {
             depth(false, Some(CompareFunction::Greater), ZFAIL),
             None,
         );
+        let shadow_target = [Some(ColorTargetState {
+            format: BITS_FORMAT,
+            blend: None,
+            write_mask: ColorWrites::ALL,
+        })];
+        let shadow_test = pipeline(
+            "shadow map test",
+            &shadow_layout,
+            vertex.clone(),
+            Some(Face::Back),
+            depth(false, Some(CompareFunction::Equal), StencilState::default()),
+            Some(fragment("fs_shadow_map", &shadow_target)),
+        );
         let light = pipeline(
             "lighting",
             &layout,
@@ -290,6 +351,49 @@ impl Pipelines {
             zfail,
             light,
             stencil_bits,
+            shadow_bind_group_layout,
+            shadow_test,
+            shader,
+            layout,
         }
+    }
+
+    /// The depth-only pass from a light into a [`SHADOW_DEPTH_FORMAT`] map
+    /// (standard Z, `Less`), no culling, with `bias`.
+    pub fn shadow_depth(
+        &self,
+        device: &wgpu::Device,
+        bias: DepthBiasState,
+    ) -> wgpu::RenderPipeline {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow map depth"),
+            layout: Some(&self.layout),
+            vertex: wgpu::VertexState {
+                module: &self.shader,
+                entry_point: Some("vs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                buffers: &[Some(VERTEX_LAYOUT)],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                strip_index_format: None,
+                front_face: FrontFace::Ccw,
+                cull_mode: None,
+                unclipped_depth: false,
+                polygon_mode: wgpu::PolygonMode::Fill,
+                conservative: false,
+            },
+            depth_stencil: Some(DepthStencilState {
+                format: SHADOW_DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(CompareFunction::Less),
+                stencil: StencilState::default(),
+                bias,
+            }),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        })
     }
 }

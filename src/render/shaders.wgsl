@@ -87,3 +87,27 @@ fn vs_fullscreen(@builtin(vertex_index) i: u32) -> FullscreenOutput {
 fn fs_one() -> @location(0) vec4<f32> {
     return vec4<f32>(1.0);
 }
+
+// Shadow-mapping baseline (`shadow_map.rs`). The depth-only pass from the
+// light runs `vs_main` with the light's view_proj in `u` and no fragment
+// shader; this pass redraws the scene from the camera at `Equal` depth and
+// tests each fragment against the map: 1 = shadowed, 0 = lit (outside the
+// map or behind the light: lit).
+@group(1) @binding(0) var<uniform> sm: Uniforms;
+@group(1) @binding(1) var sm_depth: texture_depth_2d;
+@group(1) @binding(2) var sm_sampler: sampler_comparison;
+
+@fragment
+fn fs_shadow_map(in: VertexOutput) -> @location(0) vec4<f32> {
+    let p = sm.view_proj * vec4<f32>(in.world, 1.0);
+    let w = max(p.w, 1e-30);
+    let ndc = p.xyz / w;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    let lit = textureSampleCompareLevel(sm_depth, sm_sampler, clamp(uv, vec2<f32>(0.0), vec2<f32>(1.0)), clamp(ndc.z, 0.0, 1.0));
+    let inside = p.w > 0.0 && all(abs(ndc.xy) <= vec2<f32>(1.0)) && ndc.z >= 0.0 && ndc.z <= 1.0;
+    var shadowed = 0.0;
+    if inside {
+        shadowed = 1.0 - lit;
+    }
+    return vec4<f32>(shadowed, 0.0, 0.0, 1.0);
+}
