@@ -183,32 +183,13 @@ pub(super) fn stencil_through_colour(
         return;
     };
     {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("stencil to colour"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: bits_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                }),
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = over_depth_stencil(
+            encoder,
+            "stencil to colour",
+            bits_view,
+            wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            targets,
+        );
         // `(reference & mask) == (stencil & mask)` with every bit set in the
         // reference: passes where the stencil has this pipeline's bit.
         pass.set_stencil_reference(0xff);
@@ -252,32 +233,13 @@ pub(super) fn lighting_pass(
     scene: &GpuScene<'_>,
     uniforms: UniformSlot<'_>,
 ) {
-    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("lighting"),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view: &targets.color_view,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Load,
-                store: wgpu::StoreOp::Store,
-            },
-        })],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &targets.depth_view,
-            depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Load,
-                store: wgpu::StoreOp::Store,
-            }),
-            stencil_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Load,
-                store: wgpu::StoreOp::Store,
-            }),
-        }),
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
+    let mut pass = over_depth_stencil(
+        encoder,
+        "lighting",
+        &targets.color_view,
+        wgpu::LoadOp::Load,
+        targets,
+    );
     pass.set_pipeline(&pipelines.light);
     pass.set_bind_group(0, uniforms.bind_group, &[uniforms.offset]);
     pass.set_stencil_reference(0);
@@ -368,32 +330,13 @@ pub(super) fn shadow_test_pass(
         return;
     };
     {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("shadow map test"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                }),
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = over_depth_stencil(
+            encoder,
+            "shadow map test",
+            view,
+            wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            targets,
+        );
         pass.set_pipeline(&pipelines.shadow_test);
         pass.set_bind_group(0, uniforms.bind_group, &[uniforms.offset]);
         pass.set_bind_group(1, shadow_group, &[]);
@@ -416,4 +359,42 @@ pub(super) fn shadow_test_pass(
         },
         extent(targets),
     );
+}
+
+/// A pass over the frame's depth and stencil (both loaded and kept) into
+/// one colour target: the lighting pass and the passes that read the
+/// stencil or the shadow map per visible pixel.
+fn over_depth_stencil<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    view: &wgpu::TextureView,
+    load: wgpu::LoadOp<wgpu::Color>,
+    targets: &Targets,
+) -> wgpu::RenderPass<'e> {
+    fn keep<T>() -> Option<wgpu::Operations<T>> {
+        Some(wgpu::Operations {
+            load: wgpu::LoadOp::Load,
+            store: wgpu::StoreOp::Store,
+        })
+    }
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load,
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &targets.depth_view,
+            depth_ops: keep(),
+            stencil_ops: keep(),
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
 }
