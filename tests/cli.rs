@@ -253,8 +253,8 @@ fn generated_data_matches_the_committed_files() {
 
 #[test]
 fn validate_json_contract_on_the_default_scene() {
-    if std::env::var_os("SHADOW_VOLUME_SKIP_GPU").is_some() {
-        eprintln!("note: SHADOW_VOLUME_SKIP_GPU set, skipping the GPU validation");
+    if std::env::var_os("SHADOW_VOLUME_SKIP_GPU").is_some_and(|v| v == "1") {
+        eprintln!("note: SHADOW_VOLUME_SKIP_GPU=1, skipping the GPU validation");
         return;
     }
     let out = tmp("validate");

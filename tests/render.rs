@@ -7,8 +7,6 @@
 //! `SHADOW_VOLUME_PNG_DIR=dir` writes the images there for inspection.
 #![cfg(feature = "render")]
 
-use std::sync::OnceLock;
-
 use glam::{Mat4, Vec3, Vec4};
 use shadow_volume::render::{
     stencil_heatmap, write_png, BackendChoice, Frame, FrameLight, FrameOutput, Method, RenderError,
@@ -22,29 +20,8 @@ const W: u32 = 256;
 const H: u32 = 192;
 const AMBIENT: [f32; 3] = [0.1, 0.1, 0.1];
 
-fn skip_gpu() -> bool {
-    std::env::var_os("SHADOW_VOLUME_SKIP_GPU").is_some_and(|v| v == "1")
-}
-
-/// The shared renderer, or `None` (after a note) where there is none and
-/// `SHADOW_VOLUME_SKIP_GPU=1`; otherwise a missing adapter fails the test.
-fn renderer() -> Option<&'static Renderer> {
-    static RENDERER: OnceLock<Result<Renderer, RenderError>> = OnceLock::new();
-    match RENDERER.get_or_init(|| {
-        let r = Renderer::new();
-        if let Ok(r) = &r {
-            eprintln!("adapter: {}", r.adapter());
-        }
-        r
-    }) {
-        Ok(r) => Some(r),
-        Err(e) if skip_gpu() => {
-            eprintln!("note: SHADOW_VOLUME_SKIP_GPU=1 and no renderer, skipping: {e}");
-            None
-        }
-        Err(e) => panic!("{e}"),
-    }
-}
+mod common;
+use common::renderer;
 
 /// Ground plane (z = 0, facing +z) and the cube caster above it.
 struct Scene {

@@ -11,11 +11,10 @@
 #[cfg(feature = "obj")]
 use std::path::Path;
 use std::path::PathBuf;
-use std::sync::OnceLock;
 use std::time::Instant;
 
 use glam::Vec3;
-use shadow_volume::render::{Method, RenderError, Renderer};
+use shadow_volume::render::{Method, Renderer};
 use shadow_volume::validate::{
     default_scene, scene_for_mesh, validate, Scene, ValidateOptions, Validation,
 };
@@ -27,29 +26,8 @@ const H: u32 = 240;
 /// band is about 1.3 % at 1024 × 768).
 const SMALL_BAND: f64 = 0.05;
 
-fn skip_gpu() -> bool {
-    std::env::var_os("SHADOW_VOLUME_SKIP_GPU").is_some_and(|v| v == "1")
-}
-
-/// The shared renderer, or `None` (after a note) where there is none and
-/// `SHADOW_VOLUME_SKIP_GPU=1`; otherwise a missing adapter fails the test.
-fn renderer() -> Option<&'static Renderer> {
-    static RENDERER: OnceLock<Result<Renderer, RenderError>> = OnceLock::new();
-    match RENDERER.get_or_init(|| {
-        let r = Renderer::new();
-        if let Ok(r) = &r {
-            eprintln!("adapter: {}", r.adapter());
-        }
-        r
-    }) {
-        Ok(r) => Some(r),
-        Err(e) if skip_gpu() => {
-            eprintln!("note: SHADOW_VOLUME_SKIP_GPU=1 and no renderer, skipping: {e}");
-            None
-        }
-        Err(e) => panic!("{e}"),
-    }
-}
+mod common;
+use common::renderer;
 
 fn sized(mut scene: Scene, w: u32, h: u32) -> Scene {
     scene.width = w;
