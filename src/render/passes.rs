@@ -148,22 +148,14 @@ pub(super) fn copy_stencil(
     offset: u64,
     padded_row: u32,
 ) {
-    encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture: &targets.depth,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::StencilOnly,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset,
-                bytes_per_row: Some(padded_row),
-                rows_per_image: Some(targets.height),
-            },
-        },
-        extent(targets),
+    copy_to_buffer(
+        encoder,
+        &targets.depth,
+        wgpu::TextureAspect::StencilOnly,
+        targets,
+        buffer,
+        offset,
+        padded_row,
     );
 }
 
@@ -205,22 +197,14 @@ pub(super) fn stencil_through_colour(
             pass.draw(0..3, 0..1);
         }
     }
-    encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture: bits,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset,
-                bytes_per_row: Some(padded_row),
-                rows_per_image: Some(targets.height),
-            },
-        },
-        extent(targets),
+    copy_to_buffer(
+        encoder,
+        bits,
+        wgpu::TextureAspect::All,
+        targets,
+        buffer,
+        offset,
+        padded_row,
     );
 }
 
@@ -254,12 +238,35 @@ pub(super) fn copy_color(
     offset: u64,
     padded_row: u32,
 ) {
+    copy_to_buffer(
+        encoder,
+        &targets.color,
+        wgpu::TextureAspect::All,
+        targets,
+        buffer,
+        offset,
+        padded_row,
+    );
+}
+
+/// Copies one aspect of a full-frame texture into `buffer` at `offset`, rows
+/// padded to `padded_row` bytes ([`wgpu::COPY_BYTES_PER_ROW_ALIGNMENT`]):
+/// the one readback every pass above ends with.
+fn copy_to_buffer(
+    encoder: &mut wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+    aspect: wgpu::TextureAspect,
+    targets: &Targets,
+    buffer: &wgpu::Buffer,
+    offset: u64,
+    padded_row: u32,
+) {
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
-            texture: &targets.color,
+            texture,
             mip_level: 0,
             origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
+            aspect,
         },
         wgpu::TexelCopyBufferInfo {
             buffer,
@@ -342,22 +349,14 @@ pub(super) fn shadow_test_pass(
         pass.set_bind_group(1, shadow_group, &[]);
         draw_scene(&mut pass, scene);
     }
-    encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture: target,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset,
-                bytes_per_row: Some(padded_row),
-                rows_per_image: Some(targets.height),
-            },
-        },
-        extent(targets),
+    copy_to_buffer(
+        encoder,
+        target,
+        wgpu::TextureAspect::All,
+        targets,
+        buffer,
+        offset,
+        padded_row,
     );
 }
 
