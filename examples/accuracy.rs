@@ -39,7 +39,7 @@ fn main() {
                 wrong[k] = f
                     .iter()
                     .zip(&truth)
-                    .filter(|(a, b)| (**a > 0) != (**b > 0))
+                    .filter(|(a, b)| a.is_lit() != b.is_lit())
                     .count();
             }
             println!(

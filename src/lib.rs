@@ -3,28 +3,25 @@
 //! Stencil shadow volumes from triangle meshes, built so they are provably
 //! watertight.
 //!
-//! The pipeline, one module per stage:
+//! The pipeline, one folder per stage, each depending only on those above
+//! it:
 //!
 //! | stage | module | what it does |
 //! |---|---|---|
-//! | input | [`mesh`] | validated positions + index triples |
-//! | input | `load` (features `obj`, `gltf`) | OBJ and glTF/GLB files, untrusted |
-//! | weld | [`weld`] | exact and tolerance welding with remap tables |
-//! | adjacency | [`adjacency`] | half-edges, edge fans for non-manifold edges |
-//! | report | [`topology`] | closedness, manifoldness, Euler characteristic |
-//! | predicates | [`predicates`] | exact orientation tests on `f32` inputs |
-//! | facing | [`facing`] | lights; one lit/behind/in-plane value per face |
-//! | silhouette | [`silhouette`] | edge multiplicities, loops |
-//! | extrude | `extrude` | `w = 0` vertex pairs, side quads |
-//! | caps | `caps` | light and dark caps |
-//! | volume | [`volume`] | the builder, sinks, GPU-ready buffers |
-//! | select | [`select`] | per-caster none / z-pass / z-fail |
-//! | verify | [`verify`] | the one watertightness checker |
+//! | predicates | [`predicates`] | exact orientation tests on `f32` inputs; crossings with triangles at infinity |
+//! | mesh | [`mesh`] | validated [`Mesh`], welding, half-edge adjacency, topology report, procedural shapes |
+//! | light | [`light`] | point and directional lights, a face's [`Facing`](light::Facing) |
+//! | volume | [`volume`] | per light: facing → silhouette → `w = 0` extrusion → caps → a sink; per view: none / z-pass / z-fail |
+//! | proof | [`watertight`] | the one watertightness checker (tests, fuzz targets, CLI) |
+//! | truth | [`truth`] | the CPU ground truth per pixel: BVH, watertight rays, counts, boundary band |
 //! | render | `render` (feature `render`) | headless wgpu stencil renderer |
-//! | trace | [`trace`] | BVH and watertight ray casting (CPU ground truth) |
-//! | validate | `validate` (feature `render`) | GPU stencil vs CPU truth, per pixel |
-//! | output | [`export`] | OBJ text, `v x y z w` for vertices at infinity |
-//! | fixtures | [`shapes`] | procedural meshes with known topology |
+//! | validate | `validate` (feature `render`) | GPU stencil vs CPU truth, per pixel; scenes, soft shadows, reports |
+//! | io | [`io`], `load` (features `obj`, `gltf`) | OBJ and glTF/GLB in (untrusted), OBJ out (`v x y z w`) |
+//!
+//! Import directions that never exist: `mesh` and `predicates` import
+//! nothing of `volume`, `render` or `io`; `volume` imports nothing of
+//! `watertight`, `truth`, `render` or `validate`; `render` imports nothing
+//! of `validate`; `truth` imports nothing of `render`.
 //!
 //! With `default-features = false` the crate is the geometry core only:
 //! `glam`, `bytemuck` and `thiserror`, no loader and no CLI dependencies.
@@ -33,11 +30,11 @@
 //!
 //! ```
 //! use glam::Vec3;
-//! use shadow_volume::{shapes, verify, Caster, Light, VolumeBuilder, VolumeOptions};
+//! use shadow_volume::{mesh::shapes, watertight, Caster, Light, VolumeBuilder, VolumeOptions};
 //! let caster = Caster::new(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 32, 16));
 //! let light = Light::point(Vec3::new(1.0, 2.0, 6.0))?;
 //! let volume = VolumeBuilder::new().build_buffers(&caster, light, &VolumeOptions::DEFAULT)?;
-//! assert!(verify::check_closed(&volume.positions, &volume.indices).is_watertight());
+//! assert!(watertight::check_closed(&volume.positions, &volume.indices).is_watertight());
 //! // sides first, then the caps: draw `volume.sides` alone for z-pass
 //! assert_eq!(volume.sides.start, 0);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -60,31 +57,48 @@
 #![deny(rustdoc::broken_intra_doc_links)]
 #![warn(missing_docs)]
 
-pub mod adjacency;
-mod caps;
-pub mod export;
-mod extrude;
-pub mod facing;
+pub mod io;
+pub mod light;
 #[cfg(any(feature = "obj", feature = "gltf"))]
 pub mod load;
 pub mod mesh;
 pub mod predicates;
 #[cfg(feature = "render")]
 pub mod render;
-pub mod select;
-pub mod shapes;
-pub mod silhouette;
-pub mod topology;
-pub mod trace;
+pub mod truth;
 #[cfg(feature = "render")]
 pub mod validate;
-pub mod verify;
 pub mod volume;
-pub mod weld;
+pub mod watertight;
 
-pub use adjacency::Adjacency;
-pub use facing::{Light, Precision};
-pub use mesh::{Mesh, MeshError};
-pub use silhouette::Scheme;
-pub use topology::TopologyReport;
-pub use volume::{Caster, ShadowVolume, VolumeBuilder, VolumeOptions};
+pub use light::{Facing, Light, LightError};
+pub use mesh::{Adjacency, Mesh, MeshError, TopologyReport};
+pub use volume::{Caster, Precision, Scheme, ShadowVolume, VolumeBuilder, VolumeOptions};
+
+// Paths of 0.1, before the modules moved into their stages' folders; kept
+// so that code written against them still builds.
+#[doc(hidden)]
+pub use io::export;
+#[doc(hidden)]
+pub use mesh::{adjacency, shapes, topology, weld};
+#[doc(hidden)]
+pub use truth as trace;
+#[doc(hidden)]
+pub use volume::method as select;
+#[doc(hidden)]
+pub use volume::silhouette;
+
+/// Old path of [`volume::facing`] and [`light`].
+#[doc(hidden)]
+pub mod facing {
+    pub use crate::light::{Light, LightError};
+    pub use crate::volume::facing::*;
+}
+
+/// Old path of [`watertight`] and the crossing tests of
+/// [`predicates::homogeneous`].
+#[doc(hidden)]
+pub mod verify {
+    pub use crate::predicates::homogeneous::{segment_crossing, Crossing};
+    pub use crate::watertight::*;
+}

@@ -331,8 +331,8 @@ fn every_mesh_gets_a_watertight_volume_and_exact_facing_matches_orient3d() {
                         pos[t[2] as usize],
                         light.homogeneous(),
                     );
-                    assert_eq!(exact[f] > 0, truth, "{}: face {f}", path.display());
-                    fast_wrong += usize::from((fast[f] > 0) != truth);
+                    assert_eq!(exact[f].is_lit(), truth, "{}: face {f}", path.display());
+                    fast_wrong += usize::from(fast[f].is_lit() != truth);
                     faces_checked += 1;
                 }
             }

@@ -5,6 +5,7 @@
 use glam::{Vec3, Vec4};
 use proptest::prelude::*;
 use shadow_volume::facing::{compute_facing, FacePlanes};
+use shadow_volume::light::Facing;
 use shadow_volume::select::{choose_method, Camera, Method};
 use shadow_volume::verify::{check_closed, check_winding, segment_hits, winding_number};
 use shadow_volume::volume::{Caps, CountingSink, VolumeError};
@@ -63,7 +64,7 @@ fn expected_count(mesh: &Mesh, p: Vec3, light: Light, robust: bool) -> Option<i3
     );
     let mut count = 0;
     for (f, t) in adj.triangles().iter().enumerate() {
-        if facing[f] == 0 || (!robust && facing[f] < 0) {
+        if facing[f] == Facing::InPlane || (!robust && facing[f] == Facing::Behind) {
             continue;
         }
         let pos = adj.positions();
@@ -247,7 +248,7 @@ fn closed_scheme_multiplicities_are_unit_and_robust_doubles_them() {
         b.classify(&caster, l, Precision::Exact, Scheme::Robust);
         let robust = b.silhouette().to_vec();
         // Faces with the light exactly in their plane contribute to neither.
-        let no_coplanar = b.facing().iter().all(|&s| s != 0);
+        let no_coplanar = b.facing().iter().all(|&s| s != Facing::InPlane);
         if no_coplanar {
             assert_eq!(closed.len(), robust.len());
             for (c, r) in closed.iter().zip(&robust) {
@@ -404,7 +405,7 @@ fn exact_facing_matches_an_independent_exact_predicate_on_the_tilted_wall() {
         wrong[k] = facing
             .iter()
             .zip(&truth)
-            .filter(|(a, b)| (**a > 0) != (**b > 0))
+            .filter(|(a, b)| a.is_lit() != (**b > 0))
             .count();
     }
     assert_eq!(wrong[2], 0, "exact must be exact");

@@ -5,8 +5,8 @@
 //! Definitions follow libigl's `is_edge_manifold` / `is_vertex_manifold`
 //! and CGAL's `is_closed`, made exact below.
 
-use crate::weld::UnionFind;
-use crate::{Adjacency, Mesh};
+use crate::mesh::weld::UnionFind;
+use crate::mesh::{Adjacency, Mesh};
 
 /// Topology of a mesh after exact welding.
 ///

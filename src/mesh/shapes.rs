@@ -8,7 +8,7 @@ use std::f32::consts::TAU;
 
 use glam::Vec3;
 
-use crate::Mesh;
+use crate::mesh::Mesh;
 
 fn build(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> Mesh {
     // The shapes are built in range; an invalid one would be a bug here,

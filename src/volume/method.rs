@@ -28,8 +28,11 @@
 
 use glam::{DVec3, Mat4, Vec3, Vec4};
 
-use crate::volume::{Caps, CountingSink, VolumeError, VolumeSink, VolumeStats};
-use crate::{Caster, Light, VolumeBuilder, VolumeOptions};
+use crate::light::Light;
+use crate::volume::builder::{Caps, Caster, VolumeBuilder, VolumeOptions, VolumeStats};
+use crate::volume::caps::cap_winding;
+use crate::volume::silhouette::Scheme;
+use crate::volume::sink::{CountingSink, VolumeBuffers, VolumeError, VolumeSink};
 
 /// How to draw one caster's volume.
 ///
@@ -59,6 +62,50 @@ impl Method {
             Self::None => "none",
             Self::ZPass => "zpass",
             Self::ZFail => "zfail",
+        }
+    }
+
+    /// The caps this method draws: both for z-fail, none for z-pass and
+    /// for no volume.
+    ///
+    /// ```
+    /// use shadow_volume::volume::{Caps, Method};
+    /// assert_eq!(Method::ZFail.caps(), Caps::Both);
+    /// assert_eq!(Method::ZPass.caps(), Caps::None);
+    /// ```
+    #[must_use]
+    pub fn caps(self) -> Caps {
+        match self {
+            Self::ZFail => Caps::Both,
+            Self::ZPass | Self::None => Caps::None,
+        }
+    }
+
+    /// The part of a built volume this method draws — the one place that
+    /// rule is written: every index for z-fail, the side range for z-pass,
+    /// nothing for [`Method::None`]. `None` when the buffers' side range
+    /// does not lie inside their indices (buffers edited by hand).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+    /// use shadow_volume::volume::Method;
+    /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// let v = VolumeBuilder::new()
+    ///     .build_buffers(&caster, Light::point(Vec3::new(0.5, 0.5, 3.0))?, &VolumeOptions::DEFAULT)?;
+    /// assert_eq!(Method::ZFail.drawn(&v.buffers).map(<[u32]>::len), Some(v.indices.len()));
+    /// assert_eq!(Method::ZPass.drawn(&v.buffers).map(<[u32]>::len), Some(v.stats.side_triangles * 3));
+    /// assert_eq!(Method::None.drawn(&v.buffers), Some(&[][..]));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    #[must_use]
+    pub fn drawn(self, buffers: &VolumeBuffers) -> Option<&[u32]> {
+        match self {
+            Self::None => Some(&[]),
+            Self::ZFail => Some(&buffers.indices),
+            Self::ZPass => buffers
+                .indices
+                .get(buffers.sides.start as usize..buffers.sides.end as usize),
         }
     }
 }
@@ -409,7 +456,7 @@ fn interval(points: &[DVec3], a: DVec3) -> (f64, f64) {
 #[must_use]
 pub fn choose_for_caster(
     caster: &Caster,
-    scheme: crate::Scheme,
+    scheme: Scheme,
     light: Light,
     camera: &Camera,
     range: Option<f32>,
@@ -417,7 +464,7 @@ pub fn choose_for_caster(
     match caster.bounds() {
         None => Method::None,
         Some(b) => match choose_method(b, light, camera, range) {
-            Method::ZPass if caster.resolve(scheme) == crate::Scheme::Robust => Method::ZFail,
+            Method::ZPass if caster.resolve(scheme) == Scheme::Robust => Method::ZFail,
             m => m,
         },
     }
@@ -468,6 +515,7 @@ pub fn build_for_view<S: VolumeSink>(
 ) -> Result<ViewVolume, VolumeError> {
     let method =
         forced.unwrap_or_else(|| choose_for_caster(caster, options.scheme, light, camera, range));
+    let caps = options.with_caps(method.caps());
     match method {
         Method::None => {
             let mut count = CountingSink::default();
@@ -478,27 +526,23 @@ pub fn build_for_view<S: VolumeSink>(
                 triangles_saved: full.triangles,
             })
         }
-        Method::ZPass => {
-            let stats = builder.build(caster, light, &options.with_caps(Caps::None), sink)?;
-            let robust = stats.scheme == crate::Scheme::Robust;
-            let cap_faces = builder
-                .facing()
-                .iter()
-                .filter(|&&s| s == 1 || (robust && s == -1))
-                .count();
-            let per_face = if light.is_point() { 2 } else { 1 };
+        Method::ZPass | Method::ZFail => {
+            let stats = builder.build(caster, light, &caps, sink)?;
+            let triangles_saved = if caps.caps == Caps::Both {
+                0
+            } else {
+                let robust = stats.scheme == Scheme::Robust;
+                let cap_faces = builder
+                    .facing()
+                    .iter()
+                    .filter(|&&s| cap_winding(s, robust).is_some())
+                    .count();
+                cap_faces * if light.is_point() { 2 } else { 1 }
+            };
             Ok(ViewVolume {
                 method,
                 stats: Some(stats),
-                triangles_saved: cap_faces * per_face,
-            })
-        }
-        Method::ZFail => {
-            let stats = builder.build(caster, light, &options.with_caps(Caps::Both), sink)?;
-            Ok(ViewVolume {
-                method,
-                stats: Some(stats),
-                triangles_saved: 0,
+                triangles_saved,
             })
         }
     }

@@ -17,16 +17,29 @@
 
 use glam::Vec3;
 
-use crate::extrude::VertexPairs;
-use crate::volume::{Part, VolumeError, VolumeSink};
+use crate::light::Facing;
+use crate::volume::extrude::VertexPairs;
+use crate::volume::sink::{Part, VolumeError, VolumeSink};
 
-/// The winding a face contributes to the caps: `Some(false)` as is,
-/// `Some(true)` flipped, `None` not at all.
+/// The cap rule, the one place it is written: the winding a face with
+/// this facing contributes to the light cap — `Some(false)` as is,
+/// `Some(true)` flipped, `None` not at all (its dark-cap copy has the
+/// reverse winding). Lit faces always contribute; faces behind the light
+/// only in the robust scheme; faces in the light's plane never.
+///
+/// ```
+/// use shadow_volume::{light::Facing, volume::caps::cap_winding};
+/// assert_eq!(cap_winding(Facing::Lit, false), Some(false));
+/// assert_eq!(cap_winding(Facing::Behind, true), Some(true));
+/// assert_eq!(cap_winding(Facing::Behind, false), None);
+/// assert_eq!(cap_winding(Facing::InPlane, true), None);
+/// ```
 #[inline]
-pub(crate) fn cap_winding(facing: i8, robust: bool) -> Option<bool> {
+#[must_use]
+pub fn cap_winding(facing: Facing, robust: bool) -> Option<bool> {
     match facing {
-        1 => Some(false),
-        -1 if robust => Some(true),
+        Facing::Lit => Some(false),
+        Facing::Behind if robust => Some(true),
         _ => None,
     }
 }
@@ -35,7 +48,7 @@ pub(crate) fn cap_winding(facing: i8, robust: bool) -> Option<bool> {
 /// returns `(light_cap_triangles, dark_cap_triangles)`.
 pub(crate) fn emit_caps<S: VolumeSink>(
     triangles: &[[u32; 3]],
-    facing: &[i8],
+    facing: &[Facing],
     robust: bool,
     positions: &[Vec3],
     pairs: &mut VertexPairs,

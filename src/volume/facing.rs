@@ -1,4 +1,4 @@
-//! Lights and the facing test: one lit/unlit bit per face per light.
+//! The facing test: one [`Facing`] per face per light.
 //!
 //! Every later decision (silhouette multiplicities, caps) reads these bits,
 //! so two faces that share an edge can never disagree about it and no crack
@@ -25,132 +25,11 @@
 //!   ([`crate::predicates::orient_light_exact`]). Always the true sign of
 //!   the determinant of the `f32` inputs (Shewchuk 1997's adaptive scheme).
 
-use glam::{Vec3, Vec4};
+use glam::Vec3;
 
+use crate::light::{Facing, Light};
+use crate::mesh::Adjacency;
 use crate::predicates::{orient_light_exact, EPS};
-use crate::Adjacency;
-
-/// A point or directional light in homogeneous coordinates.
-///
-/// Stored normalised: `w = 1` for a point light, `w = 0` for a directional
-/// light whose `xyz` points *towards* the light. Every precision mode sees
-/// the same normalised `f32` values.
-///
-/// ```
-/// use glam::{Vec3, Vec4};
-/// use shadow_volume::Light;
-/// let p = Light::from_homogeneous(Vec4::new(2.0, 4.0, 6.0, 2.0))?;
-/// assert_eq!(p.homogeneous(), Vec4::new(1.0, 2.0, 3.0, 1.0));
-/// assert!(Light::directional(Vec3::ZERO).is_err());
-/// # Ok::<(), shadow_volume::facing::LightError>(())
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Light {
-    v: Vec4,
-}
-
-/// Why a light is not usable.
-///
-/// ```
-/// use shadow_volume::{facing::LightError, Light};
-/// assert_eq!(Light::directional(glam::Vec3::ZERO), Err(LightError::ZeroDirection));
-/// ```
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum LightError {
-    /// A coordinate is NaN or infinite (also after dividing by `w`).
-    #[error("light {0} has a non-finite coordinate")]
-    NonFinite(Vec4),
-    /// `w < 0`: a point behind the projective plane at infinity.
-    #[error("light {0} has w < 0; use w > 0 for a point light or w = 0 for a direction")]
-    NegativeW(Vec4),
-    /// A directional light with a zero direction.
-    #[error("directional light has a zero direction")]
-    ZeroDirection,
-}
-
-impl Light {
-    /// A point light at `position`.
-    ///
-    /// ```
-    /// # use shadow_volume::Light;
-    /// let l = Light::point(glam::Vec3::new(0.0, 5.0, 0.0))?;
-    /// assert!(l.is_point());
-    /// # Ok::<(), shadow_volume::facing::LightError>(())
-    /// ```
-    pub fn point(position: Vec3) -> Result<Self, LightError> {
-        Self::from_homogeneous(position.extend(1.0))
-    }
-
-    /// A directional light; `towards_light` points from the scene to the
-    /// light (it is not normalised).
-    ///
-    /// ```
-    /// # use shadow_volume::Light;
-    /// let sun = Light::directional(glam::Vec3::new(1.0, 2.0, 1.0))?;
-    /// assert!(!sun.is_point());
-    /// # Ok::<(), shadow_volume::facing::LightError>(())
-    /// ```
-    pub fn directional(towards_light: Vec3) -> Result<Self, LightError> {
-        Self::from_homogeneous(towards_light.extend(0.0))
-    }
-
-    /// A light from homogeneous coordinates: `w > 0` is the point `xyz / w`,
-    /// `w = 0` the direction `xyz`.
-    ///
-    /// ```
-    /// # use shadow_volume::Light;
-    /// use glam::Vec4;
-    /// assert!(Light::from_homogeneous(Vec4::new(0.0, 0.0, 1.0, -1.0)).is_err());
-    /// ```
-    pub fn from_homogeneous(v: Vec4) -> Result<Self, LightError> {
-        if !v.is_finite() {
-            return Err(LightError::NonFinite(v));
-        }
-        if v.w < 0.0 {
-            return Err(LightError::NegativeW(v));
-        }
-        if v.w == 0.0 {
-            if v.truncate() == Vec3::ZERO {
-                return Err(LightError::ZeroDirection);
-            }
-            // -0.0 is 0.0: a direction keeps w exactly 0.
-            return Ok(Self {
-                v: v.truncate().extend(0.0),
-            });
-        }
-        let p = v.truncate() / v.w;
-        if !p.is_finite() {
-            return Err(LightError::NonFinite(v));
-        }
-        Ok(Self { v: p.extend(1.0) })
-    }
-
-    /// The normalised homogeneous coordinates (`w` is 0 or 1).
-    ///
-    /// ```
-    /// # use shadow_volume::Light;
-    /// let l = Light::point(glam::Vec3::ONE)?;
-    /// assert_eq!(l.homogeneous().w, 1.0);
-    /// # Ok::<(), shadow_volume::facing::LightError>(())
-    /// ```
-    #[must_use]
-    pub fn homogeneous(&self) -> Vec4 {
-        self.v
-    }
-
-    /// Whether this is a point light (`w = 1`).
-    ///
-    /// ```
-    /// # use shadow_volume::Light;
-    /// assert!(Light::point(glam::Vec3::ZERO)?.is_point());
-    /// # Ok::<(), shadow_volume::facing::LightError>(())
-    /// ```
-    #[must_use]
-    pub fn is_point(&self) -> bool {
-        self.v.w != 0.0
-    }
-}
 
 /// How the facing determinant is evaluated. See the module docs for when
 /// each one goes wrong.
@@ -386,7 +265,7 @@ pub struct FacingStats {
 /// let light = Light::point(Vec3::new(0.5, 0.5, 10.0))?;
 /// let stats = compute_facing(&adj, &planes, light, Precision::Exact, &mut facing);
 /// assert_eq!(stats.lit, 2); // the top face's two triangles
-/// assert_eq!(facing.iter().filter(|&&s| s == -1).count(), 10); // the rest face away
+/// assert_eq!(facing.iter().filter(|&&s| s == Facing::Behind).count(), 10); // the rest face away
 /// # Ok::<(), shadow_volume::facing::LightError>(())
 /// ```
 pub fn compute_facing(
@@ -394,14 +273,14 @@ pub fn compute_facing(
     planes: &FacePlanes,
     light: Light,
     precision: Precision,
-    facing: &mut Vec<i8>,
+    facing: &mut Vec<Facing>,
 ) -> FacingStats {
     let nf = adj.face_count();
     facing.clear();
     let l = light.homogeneous();
     let mut stats = FacingStats::default();
     if planes.len() != nf {
-        facing.resize(nf, 0);
+        facing.resize(nf, Facing::InPlane);
         return stats;
     }
     match precision {
@@ -415,7 +294,7 @@ pub fn compute_facing(
             );
         }
         Precision::F64 => {
-            facing.resize(nf, 0);
+            facing.resize(nf, Facing::InPlane);
             let pos = adj.positions();
             let ld = l.as_dvec4();
             for (f, t) in adj.triangles().iter().enumerate() {
@@ -427,11 +306,11 @@ pub fn compute_facing(
                 let e2 = pos[t[2] as usize].as_dvec3() - a;
                 let v = ld.truncate() - ld.w * a;
                 let d = e1.cross(e2).dot(v);
-                facing[f] = (d > 0.0) as i8 - (d < 0.0) as i8;
+                facing[f] = Facing::from_sign(d);
             }
         }
         Precision::Exact => {
-            facing.resize(nf, 0);
+            facing.resize(nf, Facing::InPlane);
             let (lx, ly, lz, lw) = (l.x as f64, l.y as f64, l.z as f64, l.w as f64);
             let l1 = lx.abs() + ly.abs() + lz.abs();
             // stage 1 constants, in f32: |l|₁ rounded up, and an absolute
@@ -452,11 +331,15 @@ pub fn compute_facing(
                 let s32 = p[0] * l.x + p[1] * l.y + p[2] * l.z + p[3] * l.w;
                 let b32 = e32[0] * l1_32 + e32[1] * lw_32 + TINY;
                 if s32.abs() > b32 && s32.is_finite() {
-                    *out = if s32 > 0.0 { 1 } else { -1 };
+                    *out = if s32 > 0.0 {
+                        Facing::Lit
+                    } else {
+                        Facing::Behind
+                    };
                     continue;
                 }
                 if adj.is_degenerate(f) {
-                    *out = 0;
+                    *out = Facing::InPlane;
                     continue;
                 }
                 // stage 2: exact products in f64
@@ -471,28 +354,28 @@ pub fn compute_facing(
                     + 4.0 * EPS * (t0.abs() + t1.abs() + t2.abs() + t3.abs()))
                     * (1.0 + 1e-9);
                 *out = if s > bound {
-                    1
+                    Facing::Lit
                 } else if -s > bound {
-                    -1
+                    Facing::Behind
                 } else {
                     // stage 3: exact
                     stats.exact_fallbacks += 1;
                     let t = tris[f];
-                    orient_light_exact(
+                    Facing::from_sign(orient_light_exact(
                         pos[t[0] as usize],
                         pos[t[1] as usize],
                         pos[t[2] as usize],
                         l,
-                    ) as i8
+                    ))
                 };
             }
         }
     }
-    stats.lit = facing.iter().filter(|&&s| s > 0).count();
+    stats.lit = facing.iter().filter(|s| s.is_lit()).count();
     stats
 }
 
 #[inline]
-fn sign_f32(x: f32) -> i8 {
-    (x > 0.0) as i8 - (x < 0.0) as i8
+fn sign_f32(x: f32) -> Facing {
+    Facing::from_sign(x)
 }

@@ -9,7 +9,7 @@
 
 use glam::Vec3;
 
-use crate::Mesh;
+use crate::mesh::{Mesh, NO_INDEX};
 
 /// The result of welding: one entry per input vertex naming its welded id,
 /// and one position per welded vertex.
@@ -50,7 +50,7 @@ impl Weld {
     }
 
     /// Rewrites triangles to welded ids. Indices outside the remap table
-    /// (impossible for a validated [`Mesh`]) map to `u32::MAX`.
+    /// (impossible for a validated [`Mesh`]) map to [`NO_INDEX`].
     ///
     /// ```
     /// use glam::Vec3;
@@ -60,7 +60,7 @@ impl Weld {
     /// ```
     #[must_use]
     pub fn apply(&self, triangles: &[[u32; 3]]) -> Vec<[u32; 3]> {
-        let map = |i: u32| self.remap.get(i as usize).copied().unwrap_or(u32::MAX);
+        let map = |i: u32| self.remap.get(i as usize).copied().unwrap_or(NO_INDEX);
         triangles
             .iter()
             .map(|t| [map(t[0]), map(t[1]), map(t[2])])
@@ -100,19 +100,34 @@ pub enum WeldError {
     InvalidDistance(f32),
 }
 
-/// The key of a position for exact welding: its bit pattern with `-0.0`
-/// folded onto `+0.0`.
+/// The key two positions are welded, paired and matched by, everywhere in
+/// the crate: the bit pattern of each coordinate with `-0.0` folded onto
+/// `+0.0` (the only two distinct bit patterns of one `f32` value). Used by
+/// the exact weld, the watertightness verifier's coordinate pairing and the
+/// ground truth's coincident-triangle lookup, so the three can never
+/// disagree about "the same point".
+///
+/// ```
+/// use shadow_volume::mesh::weld::position_key;
+/// assert_eq!(position_key([-0.0, 1.0]), position_key([0.0, 1.0]));
+/// assert_ne!(position_key([1.0, 0.0, 0.0, 1.0]), position_key([1.0, 0.0, 0.0, 0.0]));
+/// ```
 #[inline]
-fn exact_key(p: Vec3) -> [u32; 3] {
-    let k = |v: f32| {
+#[must_use]
+pub fn position_key<const N: usize>(p: [f32; N]) -> [u32; N] {
+    p.map(|v| {
         let b = v.to_bits();
         if b == 0x8000_0000 {
             0
         } else {
             b
         }
-    };
-    [k(p.x), k(p.y), k(p.z)]
+    })
+}
+
+#[inline]
+fn exact_key(p: Vec3) -> [u32; 3] {
+    position_key(p.to_array())
 }
 
 #[inline]
@@ -188,9 +203,9 @@ pub fn weld_exact(positions: &[Vec3]) -> Weld {
 const TABLE_FLOOR: usize = 1 << 18;
 
 /// Open-addressing (linear probing) table of welded ids, keyed by
-/// [`exact_key`]; ids are numbered in order of first appearance.
+/// [`position_key`]; ids are numbered in order of first appearance.
 struct ExactTable {
-    /// Power-of-two many slots; `u32::MAX` is empty.
+    /// Power-of-two many slots; [`NO_INDEX`] is empty.
     slots: Vec<u32>,
     /// `keys[id]` is the key of welded id `id`.
     keys: Vec<[u32; 3]>,
@@ -199,7 +214,7 @@ struct ExactTable {
 impl ExactTable {
     fn new(slots: usize) -> Self {
         Self {
-            slots: vec![u32::MAX; slots],
+            slots: vec![NO_INDEX; slots],
             keys: Vec::with_capacity(slots / 2),
         }
     }
@@ -212,7 +227,7 @@ impl ExactTable {
         let mut slot = hash_key(key) as usize & mask;
         loop {
             let e = self.slots[slot];
-            if e == u32::MAX {
+            if e == NO_INDEX {
                 let id = self.keys.len() as u32;
                 self.slots[slot] = id;
                 self.keys.push(key);
@@ -231,10 +246,10 @@ impl ExactTable {
     /// Rebuilds the table with `slots` slots (a power of two).
     fn rehash(&mut self, slots: usize) {
         let mask = slots - 1;
-        let mut table = vec![u32::MAX; slots];
+        let mut table = vec![NO_INDEX; slots];
         for (id, &key) in self.keys.iter().enumerate() {
             let mut slot = hash_key(key) as usize & mask;
-            while table[slot] != u32::MAX {
+            while table[slot] != NO_INDEX {
                 slot = (slot + 1) & mask;
             }
             table[slot] = id as u32;
@@ -325,12 +340,12 @@ pub fn weld_within(positions: &[Vec3], distance: f32) -> Result<Weld, WeldError>
             best[r] = i;
         }
     }
-    let mut new_id = vec![u32::MAX; n];
+    let mut new_id = vec![NO_INDEX; n];
     let mut out = Vec::new();
     let mut remap = Vec::with_capacity(positions.len());
     for &e in &exact.remap {
         let r = uf.find(e) as usize;
-        if new_id[r] == u32::MAX {
+        if new_id[r] == NO_INDEX {
             new_id[r] = out.len() as u32;
             out.push(pts[best[r] as usize]);
         }

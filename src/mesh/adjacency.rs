@@ -22,9 +22,9 @@
 //! exact test in [`crate::predicates::is_zero_area`]) are excluded: their
 //! half-edges have no edge and no twin.
 
+use crate::mesh::weld::{weld_exact, Weld};
+use crate::mesh::{Mesh, NO_INDEX};
 use crate::predicates::is_zero_area;
-use crate::weld::{weld_exact, Weld};
-use crate::Mesh;
 
 /// Sentinel for "no such half-edge / edge": a boundary or non-manifold
 /// half-edge's twin, or the edge of a degenerate face's half-edge.
@@ -34,7 +34,7 @@ use crate::Mesh;
 /// assert_eq!(Adjacency::new(&tri).twin(0), NO_TWIN); // a boundary edge
 /// # Ok::<(), shadow_volume::MeshError>(())
 /// ```
-pub const NO_TWIN: u32 = u32::MAX;
+pub const NO_TWIN: u32 = NO_INDEX;
 
 /// Sentinel edge id for half-edges of degenerate faces.
 /// ```
@@ -43,7 +43,7 @@ pub const NO_TWIN: u32 = u32::MAX;
 /// assert_eq!(Adjacency::new(&sliver).edge(0), NO_EDGE); // degenerate face
 /// # Ok::<(), shadow_volume::MeshError>(())
 /// ```
-pub const NO_EDGE: u32 = u32::MAX;
+pub const NO_EDGE: u32 = NO_INDEX;
 
 /// Half-edge adjacency of a mesh after exact welding.
 ///

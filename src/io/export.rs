@@ -8,7 +8,7 @@
 
 use std::fmt::Write;
 
-use crate::Mesh;
+use crate::mesh::Mesh;
 
 /// OBJ text of a mesh: `v x y z` lines, then `f a b c` lines (1-based).
 ///

@@ -18,7 +18,8 @@
 //! edges and 3-way edges need no special case (Doom 3's "dangling" faces and
 //! its warning about 3-way edges are both subsumed).
 
-use crate::Adjacency;
+use crate::light::Facing;
+use crate::mesh::Adjacency;
 
 /// Which faces contribute to the volume.
 ///
@@ -210,8 +211,8 @@ impl EdgeFaces {
 
 /// A face's weight: its facing value (robust) or whether it is lit (closed).
 #[inline(always)]
-fn value<const ROBUST: bool>(facing: &[i8], f: u32) -> i32 {
-    let s = facing.get(f as usize).copied().unwrap_or(0) as i32;
+fn value<const ROBUST: bool>(facing: &[Facing], f: u32) -> i32 {
+    let s = facing.get(f as usize).copied().unwrap_or(Facing::InPlane) as i32;
     if ROBUST {
         s
     } else {
@@ -221,13 +222,13 @@ fn value<const ROBUST: bool>(facing: &[i8], f: u32) -> i32 {
 
 /// The signed contribution of one packed CSR entry.
 #[inline(always)]
-fn contribution<const ROBUST: bool>(facing: &[i8], x: u32) -> i32 {
+fn contribution<const ROBUST: bool>(facing: &[Facing], x: u32) -> i32 {
     let v = value::<ROBUST>(facing, x >> 1);
     let flip = -((x & 1) as i32); // 0 or -1
     (v ^ flip) - flip // v or -v
 }
 
-fn scan<const ROBUST: bool>(fans: &EdgeFaces, facing: &[i8], out: &mut Vec<SilhouetteEdge>) {
+fn scan<const ROBUST: bool>(fans: &EdgeFaces, facing: &[Facing], out: &mut Vec<SilhouetteEdge>) {
     for (k, p) in fans.pairs.iter().enumerate() {
         let m = value::<ROBUST>(facing, p[0]) - value::<ROBUST>(facing, p[1]);
         if m != 0 {
@@ -259,7 +260,7 @@ fn scan<const ROBUST: bool>(fans: &EdgeFaces, facing: &[i8], out: &mut Vec<Silho
 /// (`Auto` is treated as `Closed`; resolve it first), writing them to `out`
 /// (cleared first): two-face edges first, then the others, each in edge
 /// order. `facing` holds one value per face from
-/// [`crate::facing::compute_facing`] (`1` lit, `-1` behind, `0` in plane).
+/// [`crate::volume::facing::compute_facing`].
 ///
 /// ```
 /// use glam::Vec3;
@@ -276,7 +277,7 @@ fn scan<const ROBUST: bool>(fans: &EdgeFaces, facing: &[i8], out: &mut Vec<Silho
 /// ```
 pub fn find_silhouette(
     fans: &EdgeFaces,
-    facing: &[i8],
+    facing: &[Facing],
     scheme: Scheme,
     out: &mut Vec<SilhouetteEdge>,
 ) {

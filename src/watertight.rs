@@ -20,7 +20,7 @@
 //!    number of volume boundaries crossed along a ray from a finite point
 //!    to beyond infinity must not depend on the ray. Crossings are decided
 //!    with exact 4×4 orientation determinants on the homogeneous `f32`
-//!    coordinates ([`crate::predicates::det4_sign`]), so vertices at
+//!    coordinates ([`crate::predicates::homogeneous`]), so vertices at
 //!    `w = 0` need no special far plane; a ray that touches an edge or a
 //!    vertex is reported as inconclusive rather than guessed.
 
@@ -28,12 +28,15 @@ use std::collections::HashMap;
 
 use glam::Vec3;
 
-use crate::predicates::{det3_sign, det4_sign};
+use crate::mesh::weld::position_key;
+use crate::mesh::{Mesh, NO_INDEX};
+use crate::predicates::homogeneous::{at_infinity, collinear, segment_crossing, Crossing};
+use crate::predicates::is_zero_area;
 
 /// One defect found by [`check_closed`].
 ///
 /// ```
-/// use shadow_volume::verify::{check_closed, Defect};
+/// use shadow_volume::watertight::{check_closed, Defect};
 /// let r = check_closed(&[[0.0, 0.0, 0.0, 1.0]], &[0, 0, 1]);
 /// assert!(r.defects.contains(&Defect::IndexOutOfRange { triangle: 0, index: 1 }));
 /// ```
@@ -102,7 +105,7 @@ pub enum Defect {
 /// What [`check_closed`] found.
 ///
 /// ```
-/// use shadow_volume::verify::check_closed;
+/// use shadow_volume::watertight::check_closed;
 /// let r = check_closed(&[], &[]);
 /// assert_eq!((r.triangles, r.defect_count), (0, 0));
 /// ```
@@ -131,14 +134,14 @@ impl WatertightReport {
     /// At most this many defects are stored.
     ///
     /// ```
-    /// assert_eq!(shadow_volume::verify::WatertightReport::MAX_DEFECTS, 1000);
+    /// assert_eq!(shadow_volume::watertight::WatertightReport::MAX_DEFECTS, 1000);
     /// ```
     pub const MAX_DEFECTS: usize = 1000;
 
     /// No defect at all.
     ///
     /// ```
-    /// use shadow_volume::verify::check_closed;
+    /// use shadow_volume::watertight::check_closed;
     /// assert!(check_closed(&[], &[]).is_watertight());
     /// ```
     #[must_use]
@@ -154,16 +157,12 @@ impl WatertightReport {
     }
 }
 
-fn canonical_bits(p: [f32; 4]) -> [u32; 4] {
-    p.map(|v| (v + 0.0).to_bits())
-}
-
 /// Checks that the triangles `indices` (a flat list, three per triangle;
 /// a trailing partial triangle is reported as out of range) over homogeneous
 /// `positions` form a closed, consistently oriented surface.
 ///
 /// ```
-/// use shadow_volume::verify::{check_closed, Defect};
+/// use shadow_volume::watertight::{check_closed, Defect};
 /// // a tetrahedron, one face missing
 /// let p = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]];
 /// let r = check_closed(&p, &[0, 2, 1, 0, 1, 3, 0, 3, 2]);
@@ -181,7 +180,7 @@ pub fn check_closed(positions: &[[f32; 4]], indices: &[u32]) -> WatertightReport
     if !indices.len().is_multiple_of(3) {
         report.push(Defect::IndexOutOfRange {
             triangle: indices.len() / 3,
-            index: u32::MAX,
+            index: NO_INDEX,
         });
     }
     let nv = positions.len();
@@ -196,7 +195,7 @@ pub fn check_closed(positions: &[[f32; 4]], indices: &[u32]) -> WatertightReport
     let mut by_pos: HashMap<[u32; 4], u32> = HashMap::with_capacity(nv);
     let mut pos_id = Vec::with_capacity(nv);
     for (v, p) in positions.iter().enumerate() {
-        let id = *by_pos.entry(canonical_bits(*p)).or_insert(v as u32);
+        let id = *by_pos.entry(position_key(*p)).or_insert(v as u32);
         if id != v as u32 {
             report.shared_positions += 1;
         }
@@ -282,19 +281,6 @@ pub fn check_closed(positions: &[[f32; 4]], indices: &[u32]) -> WatertightReport
     report
 }
 
-/// Three homogeneous points on one projective line: every 3×3 minor of the
-/// 3×4 matrix is zero (exactly).
-pub(crate) fn collinear(a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> bool {
-    let cols = [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]];
-    cols.iter().all(|&[i, j, k]| {
-        det3_sign(
-            Vec3::new(a[i], a[j], a[k]),
-            Vec3::new(b[i], b[j], b[k]),
-            Vec3::new(c[i], c[j], c[k]),
-        ) == 0
-    })
-}
-
 /// Looks for vertices of unmatched edges strictly inside other unmatched
 /// edges (finite points only; quadratic, so bounded).
 fn find_t_junctions(
@@ -338,73 +324,6 @@ fn find_t_junctions(
     }
 }
 
-/// How a path segment meets one triangle.
-///
-/// See [`segment_crossing`] for an example.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Crossing {
-    /// No intersection.
-    Miss,
-    /// Crosses the triangle's interior; `+1` when leaving through its
-    /// front (counter-clockwise) side, `−1` when entering.
-    Cross(i32),
-    /// Touches an edge, a vertex or lies in the plane: the caller should
-    /// pick another path.
-    Degenerate,
-}
-
-/// How the projective segment from `x` to `y` (the points `λx + μy`,
-/// `λ, μ ≥ 0`, homogeneous) meets the triangle `(a, b, c)` (the points
-/// `αa + βb + γc`, all coefficients `≥ 0`). Exact on `f32` inputs.
-///
-/// With `x = (p, 1)` and `y = (d, 0)` this is the ray from `p` in direction
-/// `d`; with `y = (l, 1)` the segment from `p` to `l`.
-///
-/// ```
-/// use shadow_volume::verify::{segment_crossing, Crossing};
-/// let (a, b, c) = ([0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0]);
-/// let up = segment_crossing([0.2, 0.2, -1.0, 1.0], [0.0, 0.0, 1.0, 0.0], a, b, c);
-/// assert_eq!(up, Crossing::Cross(1)); // leaves through the front (+z) side
-/// let miss = segment_crossing([0.2, 0.2, 1.0, 1.0], [0.0, 0.0, 1.0, 0.0], a, b, c);
-/// assert_eq!(miss, Crossing::Miss);
-/// ```
-#[must_use]
-pub fn segment_crossing(
-    x: [f32; 4],
-    y: [f32; 4],
-    a: [f32; 4],
-    b: [f32; 4],
-    c: [f32; 4],
-) -> Crossing {
-    // The five vectors x, y, a, b, c in R⁴ satisfy one linear relation
-    // λx + μy − αa − βb − γc = 0 whose coefficients are the signed 4×4
-    // minors (Cramer). A crossing needs all five of one strict sign.
-    let coeffs = [
-        det4_sign(&[y, a, b, c]),  // λ
-        -det4_sign(&[x, a, b, c]), // μ
-        -det4_sign(&[x, y, b, c]), // α
-        det4_sign(&[x, y, a, c]),  // β
-        -det4_sign(&[x, y, a, b]), // γ
-    ];
-    classify(&coeffs)
-}
-
-fn classify(coeffs: &[i32]) -> Crossing {
-    let pos = coeffs.iter().filter(|&&s| s > 0).count();
-    let neg = coeffs.iter().filter(|&&s| s < 0).count();
-    if pos > 0 && neg > 0 {
-        Crossing::Miss
-    } else if pos == coeffs.len() {
-        Crossing::Cross(1)
-    } else if neg == coeffs.len() {
-        Crossing::Cross(-1)
-    } else {
-        // a zero coefficient: through an edge, a vertex, an endpoint or
-        // within the plane
-        Crossing::Degenerate
-    }
-}
-
 /// The winding number of the closed surface `indices` over homogeneous
 /// `positions` around the finite point `p`, counted along the path from
 /// `p` in direction `d` through infinity to the antipode `(−p, −1)`, which
@@ -415,7 +334,7 @@ fn classify(coeffs: &[i32]) -> Crossing {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::verify::winding_number;
+/// use shadow_volume::watertight::winding_number;
 /// let p = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]];
 /// let tet = [0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3];
 /// let inside = Vec3::splat(0.2);
@@ -445,35 +364,6 @@ pub fn winding_number(positions: &[[f32; 4]], indices: &[u32], p: Vec3, d: Vec3)
     Some(w)
 }
 
-/// The path crosses the plane at infinity at `(d, 0)`, going from `w > 0` to
-/// `w < 0`: it crosses a triangle at infinity iff `d` is strictly inside the
-/// triangle's cone of directions, leaving through its front when the
-/// directions are counter-clockwise seen from outside (`det > 0`).
-pub(crate) fn at_infinity(d: Vec3, a: [f32; 4], b: [f32; 4], c: [f32; 4]) -> Crossing {
-    let (a, b, c) = (
-        Vec3::from_slice(&a[..3]),
-        Vec3::from_slice(&b[..3]),
-        Vec3::from_slice(&c[..3]),
-    );
-    let o = det3_sign(a, b, c);
-    if o == 0 {
-        return Crossing::Degenerate;
-    }
-    // Cramer: d = αa + βb + γc; inside the cone iff α, β, γ > 0.
-    let coeffs = [
-        o * det3_sign(d, b, c),
-        o * det3_sign(a, d, c),
-        o * det3_sign(a, b, d),
-    ];
-    if coeffs.iter().any(|&s| s < 0) {
-        Crossing::Miss
-    } else if coeffs.iter().all(|&s| s > 0) {
-        Crossing::Cross(o)
-    } else {
-        Crossing::Degenerate
-    }
-}
-
 /// What [`check_winding`] found.
 ///
 /// See [`check_winding`] for an example.
@@ -493,7 +383,7 @@ impl WindingReport {
     /// All checked points had rays that agreed.
     ///
     /// ```
-    /// assert!(shadow_volume::verify::WindingReport::default().is_consistent());
+    /// assert!(shadow_volume::watertight::WindingReport::default().is_consistent());
     /// ```
     #[must_use]
     pub fn is_consistent(&self) -> bool {
@@ -518,7 +408,7 @@ pub(crate) fn ray_direction(k: usize) -> Vec3 {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::verify::check_winding;
+/// use shadow_volume::watertight::check_winding;
 /// let p = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]];
 /// let open = [0, 2, 1, 0, 1, 3, 0, 3, 2]; // one face missing
 /// let r = check_winding(&p, &open, &[Vec3::splat(0.2)], 8);
@@ -571,18 +461,14 @@ pub fn check_winding(
 /// assert_eq!(segment_hits(&cube, Vec3::new(3.0, 0.5, -1.0), light), Some(false));
 /// ```
 #[must_use]
-pub fn segment_hits(mesh: &crate::Mesh, p: Vec3, light: glam::Vec4) -> Option<bool> {
+pub fn segment_hits(mesh: &Mesh, p: Vec3, light: glam::Vec4) -> Option<bool> {
     let x = [p.x, p.y, p.z, 1.0];
     let y = light.to_array();
     let pos = mesh.positions();
     let mut hit = false;
     for t in mesh.triangles() {
         let [a, b, c] = t.map(|i| pos[i as usize].extend(1.0).to_array());
-        if crate::predicates::is_zero_area(
-            pos[t[0] as usize],
-            pos[t[1] as usize],
-            pos[t[2] as usize],
-        ) {
+        if is_zero_area(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]) {
             continue;
         }
         match segment_crossing(x, y, a, b, c) {

@@ -17,10 +17,9 @@
 
 use glam::{Vec3, Vec4};
 
-use crate::silhouette::SilhouetteEdge;
-use crate::volume::{Part, VolumeError, VolumeSink};
-
-const UNSET: u32 = u32::MAX;
+use crate::mesh::NO_INDEX as UNSET;
+use crate::volume::silhouette::SilhouetteEdge;
+use crate::volume::sink::{Part, VolumeError, VolumeSink};
 
 /// Output ids of each welded vertex's finite and infinite copies, reused
 /// between lights (only touched entries are reset).

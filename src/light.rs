@@ -1,0 +1,203 @@
+//! Lights, and what a light makes of one face.
+//!
+//! A light is a homogeneous point: `w = 1` a point light, `w = 0` a
+//! directional one (a point at infinity) — the representation Everitt and
+//! Kilgard's infinite extrusion (NVIDIA 2002) and Blinn's "A Trip Down the
+//! Graphics Pipeline: The Homogeneous Perspective Transform" (1993) work
+//! in, so one formula serves both kinds. A face's [`Facing`] is the sign of
+//! its orientation against the light (computed in [`crate::volume::facing`]).
+
+use glam::{Vec3, Vec4};
+
+/// A point or directional light in homogeneous coordinates.
+///
+/// Stored normalised: `w = 1` for a point light, `w = 0` for a directional
+/// light whose `xyz` points *towards* the light. Every precision mode sees
+/// the same normalised `f32` values.
+///
+/// ```
+/// use glam::{Vec3, Vec4};
+/// use shadow_volume::Light;
+/// let p = Light::from_homogeneous(Vec4::new(2.0, 4.0, 6.0, 2.0))?;
+/// assert_eq!(p.homogeneous(), Vec4::new(1.0, 2.0, 3.0, 1.0));
+/// assert!(Light::directional(Vec3::ZERO).is_err());
+/// # Ok::<(), shadow_volume::light::LightError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Light {
+    v: Vec4,
+}
+
+/// Why a light is not usable.
+///
+/// ```
+/// use shadow_volume::{facing::LightError, Light};
+/// assert_eq!(Light::directional(glam::Vec3::ZERO), Err(LightError::ZeroDirection));
+/// ```
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LightError {
+    /// A coordinate is NaN or infinite (also after dividing by `w`).
+    #[error("light {0} has a non-finite coordinate")]
+    NonFinite(Vec4),
+    /// `w < 0`: a point behind the projective plane at infinity.
+    #[error("light {0} has w < 0; use w > 0 for a point light or w = 0 for a direction")]
+    NegativeW(Vec4),
+    /// A directional light with a zero direction.
+    #[error("directional light has a zero direction")]
+    ZeroDirection,
+}
+
+impl Light {
+    /// A point light at `position`.
+    ///
+    /// ```
+    /// # use shadow_volume::Light;
+    /// let l = Light::point(glam::Vec3::new(0.0, 5.0, 0.0))?;
+    /// assert!(l.is_point());
+    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// ```
+    pub fn point(position: Vec3) -> Result<Self, LightError> {
+        Self::from_homogeneous(position.extend(1.0))
+    }
+
+    /// A directional light; `towards_light` points from the scene to the
+    /// light (it is not normalised).
+    ///
+    /// ```
+    /// # use shadow_volume::Light;
+    /// let sun = Light::directional(glam::Vec3::new(1.0, 2.0, 1.0))?;
+    /// assert!(!sun.is_point());
+    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// ```
+    pub fn directional(towards_light: Vec3) -> Result<Self, LightError> {
+        Self::from_homogeneous(towards_light.extend(0.0))
+    }
+
+    /// A light from homogeneous coordinates: `w > 0` is the point `xyz / w`,
+    /// `w = 0` the direction `xyz`.
+    ///
+    /// ```
+    /// # use shadow_volume::Light;
+    /// use glam::Vec4;
+    /// assert!(Light::from_homogeneous(Vec4::new(0.0, 0.0, 1.0, -1.0)).is_err());
+    /// ```
+    pub fn from_homogeneous(v: Vec4) -> Result<Self, LightError> {
+        if !v.is_finite() {
+            return Err(LightError::NonFinite(v));
+        }
+        if v.w < 0.0 {
+            return Err(LightError::NegativeW(v));
+        }
+        if v.w == 0.0 {
+            if v.truncate() == Vec3::ZERO {
+                return Err(LightError::ZeroDirection);
+            }
+            // -0.0 is 0.0: a direction keeps w exactly 0.
+            return Ok(Self {
+                v: v.truncate().extend(0.0),
+            });
+        }
+        let p = v.truncate() / v.w;
+        if !p.is_finite() {
+            return Err(LightError::NonFinite(v));
+        }
+        Ok(Self { v: p.extend(1.0) })
+    }
+
+    /// The normalised homogeneous coordinates (`w` is 0 or 1).
+    ///
+    /// ```
+    /// # use shadow_volume::Light;
+    /// let l = Light::point(glam::Vec3::ONE)?;
+    /// assert_eq!(l.homogeneous().w, 1.0);
+    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// ```
+    #[must_use]
+    pub fn homogeneous(&self) -> Vec4 {
+        self.v
+    }
+
+    /// Whether this is a point light (`w = 1`).
+    ///
+    /// ```
+    /// # use shadow_volume::Light;
+    /// assert!(Light::point(glam::Vec3::ZERO)?.is_point());
+    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// ```
+    #[must_use]
+    pub fn is_point(&self) -> bool {
+        self.v.w != 0.0
+    }
+}
+
+/// How one face stands to one light: the sign of `det(b − a, c − a, l −
+/// w·a)` for the face `(a, b, c)` and the homogeneous light `(l, w)`.
+///
+/// Stored as one byte (`repr(i8)`, the value being the sign), so a facing
+/// array is the compact per-face bit the silhouette pass reads; [`Facing::value`]
+/// gives the sign as a number. Every later decision (silhouette
+/// multiplicities, caps) reads these values, never its own arithmetic.
+///
+/// ```
+/// use shadow_volume::light::Facing;
+/// assert_eq!(Facing::from_sign(3.5_f32), Facing::Lit);
+/// assert_eq!(Facing::Behind.value(), -1);
+/// assert!(!Facing::InPlane.is_lit());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[repr(i8)]
+pub enum Facing {
+    /// The face turns its back to the light (negative determinant).
+    Behind = -1,
+    /// The light is in the face's plane, or the face has zero area: neither
+    /// lit nor behind.
+    #[default]
+    InPlane = 0,
+    /// The light is on the face's front side (positive determinant).
+    Lit = 1,
+}
+
+impl Facing {
+    /// The facing whose sign is that of `x` (`0` and NaN: [`Facing::InPlane`]).
+    ///
+    /// ```
+    /// use shadow_volume::light::Facing;
+    /// assert_eq!(Facing::from_sign(-0.0_f64), Facing::InPlane);
+    /// assert_eq!(Facing::from_sign(-2_i32), Facing::Behind);
+    /// ```
+    #[inline]
+    #[must_use]
+    pub fn from_sign<T: PartialOrd + Default>(x: T) -> Self {
+        let zero = T::default();
+        if x > zero {
+            Self::Lit
+        } else if x < zero {
+            Self::Behind
+        } else {
+            Self::InPlane
+        }
+    }
+
+    /// The sign: `1` lit, `-1` behind, `0` in plane.
+    ///
+    /// ```
+    /// assert_eq!(shadow_volume::light::Facing::Lit.value(), 1);
+    /// ```
+    #[inline]
+    #[must_use]
+    pub const fn value(self) -> i8 {
+        self as i8
+    }
+
+    /// Whether the face is lit.
+    ///
+    /// ```
+    /// assert!(shadow_volume::light::Facing::Lit.is_lit());
+    /// ```
+    #[inline]
+    #[must_use]
+    pub const fn is_lit(self) -> bool {
+        matches!(self, Self::Lit)
+    }
+}

@@ -1,0 +1,138 @@
+//! The boundary band: the pixels where rasterisation and ray casting may
+//! legitimately disagree, found by sampling each pixel's centre and its
+//! four corners (see the [module docs](super) for the four rules), and the
+//! per-pixel truths assembled from those samples.
+
+use crate::mesh::NO_INDEX;
+
+use super::{GroundTruth, LightTruth, Shadow};
+
+/// Samples on a grid (pixel centres or corners): per sample the hit
+/// object, and per sample and light the count and the flags.
+pub(crate) struct Grid {
+    cols: usize,
+    lights: usize,
+    object: Vec<u32>,
+    count: Vec<i32>,
+    flags: Vec<u8>,
+}
+
+pub(crate) const F_SHADOW: u8 = 1;
+pub(crate) const F_SURFACE: u8 = 2;
+pub(crate) const F_DEGENERATE: u8 = 4;
+
+impl Grid {
+    fn at(&self, x: usize, y: usize, l: usize) -> (u32, i32, u8) {
+        let s = y * self.cols + x;
+        let k = s * self.lights + l;
+        (self.object[s], self.count[k], self.flags[k])
+    }
+}
+
+impl GroundTruth {
+    /// Samples `rows × cols` points at `(x + offset, y + offset)`, the rows
+    /// shared among threads.
+    fn grid(&self, cols: usize, rows: usize, offset: f64, unclipped: bool) -> Grid {
+        let nl = self.lights.len();
+        let mut object = vec![NO_INDEX; cols * rows];
+        let mut count = vec![0i32; cols * rows * nl];
+        let mut flags = vec![0u8; cols * rows * nl];
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .clamp(1, 32);
+        let rows_per = rows.div_ceil(threads).max(1);
+        std::thread::scope(|scope| {
+            let chunks = object
+                .chunks_mut(rows_per * cols)
+                .zip(count.chunks_mut((rows_per * cols * nl).max(1)))
+                .zip(flags.chunks_mut((rows_per * cols * nl).max(1)))
+                .enumerate();
+            for (chunk, ((object, count), flags)) in chunks {
+                scope.spawn(move || {
+                    let mut slots = vec![(0i32, 0u8); nl];
+                    for (i, obj) in object.iter_mut().enumerate() {
+                        let y = chunk * rows_per + i / cols;
+                        let x = i % cols;
+                        *obj = self.sample(
+                            x as f64 + offset,
+                            y as f64 + offset,
+                            unclipped,
+                            &mut slots,
+                        );
+                        for (l, &(c, f)) in slots.iter().enumerate() {
+                            if let (Some(cs), Some(fs)) =
+                                (count.get_mut(i * nl + l), flags.get_mut(i * nl + l))
+                            {
+                                *cs = c;
+                                *fs = f;
+                            }
+                        }
+                    }
+                });
+            }
+        });
+        Grid {
+            cols,
+            lights: nl,
+            object,
+            count,
+            flags,
+        }
+    }
+
+    /// Per light: expected counts, shadow truth and the boundary band, for
+    /// a rasteriser with (`unclipped = true`) or without depth clamping.
+    /// The pixel rows are shared among threads.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::truth::{GroundTruth, Shadow, TruthView};
+    /// use shadow_volume::{mesh::shapes, Light};
+    /// let floor = shapes::grid(Vec3::new(-4.0, -4.0, 0.0), Vec3::X * 8.0, Vec3::Y * 8.0, 1, 1);
+    /// let view = TruthView::look_at(Vec3::new(0.0, -0.01, 9.0), Vec3::ZERO, Vec3::Z, 1.0, 0.1, 32, 32);
+    /// let light = Light::point(Vec3::new(0.0, 0.0, 5.0))?;
+    /// // no caster: everything lit, nothing counted
+    /// let truth = GroundTruth::new(view, &floor.positions().iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+    ///     &floor.triangles().iter().flatten().copied().collect::<Vec<_>>(), &[0, 0], &[false], &[(light, vec![])])?;
+    /// let t = &truth.compute(true)[0];
+    /// assert!(t.shadow.iter().all(|&s| s == Shadow::Lit));
+    /// assert!(t.expected.iter().all(|&c| c == 0));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn compute(&self, unclipped: bool) -> Vec<LightTruth> {
+        let (w, h) = (self.width, self.height);
+        let centres = self.grid(w, h, 0.5, unclipped);
+        let corners = self.grid(w + 1, h + 1, 0.0, unclipped);
+        (0..self.lights.len())
+            .map(|l| {
+                let mut t = LightTruth {
+                    expected: Vec::with_capacity(w * h),
+                    shadow: Vec::with_capacity(w * h),
+                    band: Vec::with_capacity(w * h),
+                };
+                for y in 0..h {
+                    for x in 0..w {
+                        let (obj, count, flags) = centres.at(x, y, l);
+                        let surface = flags & F_SURFACE != 0;
+                        t.expected.push(count);
+                        t.shadow.push(match (surface, flags & F_SHADOW != 0) {
+                            (false, _) => Shadow::NoSurface,
+                            (true, true) => Shadow::Shadowed,
+                            (true, false) => Shadow::Lit,
+                        });
+                        let mut band = flags & F_DEGENERATE != 0;
+                        for (cx, cy) in [(x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1)] {
+                            let (o, c, f) = corners.at(cx, cy, l);
+                            band |= o != obj
+                                || c != count
+                                || f & F_DEGENERATE != 0
+                                || (f & (F_SHADOW | F_SURFACE)) != (flags & (F_SHADOW | F_SURFACE));
+                        }
+                        t.band.push(band);
+                    }
+                }
+                t
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,433 @@
+//! Render a scene, compare every pixel's stencil with the ground truth,
+//! and keep what was found: counts per light, the images, the mismatch
+//! maps.
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec4;
+
+use crate::render::{
+    stencil_heatmap, write_png, AdapterReport, Frame, FrameLight, RenderError, Renderer,
+    ShadowMapParams, VolumeDraw,
+};
+use crate::truth::{LightTruth, Shadow};
+use crate::volume::method::Method;
+
+use super::prepare::Prepared;
+use super::{Scene, ValidateError, ValidateOptions};
+
+/// One caster's volume for one light.
+///
+/// ```
+/// use shadow_volume::{render::Method, validate::CasterMethod};
+/// let c = CasterMethod { name: "torus".into(), method: Method::ZPass, triangles: 96, triangles_saved: 1152 };
+/// assert_eq!(c.method.name(), "zpass");
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CasterMethod {
+    /// The object's name.
+    pub name: String,
+    /// How its volume was counted.
+    pub method: Method,
+    /// Triangles drawn.
+    pub triangles: usize,
+    /// Triangles a full z-fail volume has beyond those drawn.
+    pub triangles_saved: usize,
+}
+
+/// The comparison for one light.
+///
+/// ```
+/// use shadow_volume::validate::LightValidation;
+/// let l = LightValidation {
+///     light: glam::Vec4::new(0.0, 0.0, 5.0, 1.0),
+///     method: "zfail".into(),
+///     casters: vec![],
+///     pixels: 100,
+///     shadowed_pixels: 10,
+///     count_mismatches: 2,
+///     shadow_mismatches: 1,
+///     boundary_pixels: 5,
+///     count_mismatches_outside_band: 0,
+///     shadow_mismatches_outside_band: 0,
+///     shadow_map_mismatches: None,
+///     shadow_map_mismatches_outside_band: None,
+/// };
+/// assert!(l.is_clean());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct LightValidation {
+    /// The light, homogeneous (`w = 1` point, `w = 0` direction towards
+    /// it).
+    pub light: Vec4,
+    /// `zfail`, `zpass` or `none` when every caster used it, else `mixed`.
+    pub method: String,
+    /// Per shadow caster: its method and triangle counts.
+    pub casters: Vec<CasterMethod>,
+    /// Pixels compared (`width × height`).
+    pub pixels: usize,
+    /// Pixels whose visible surface is in shadow by the CPU truth.
+    pub shadowed_pixels: usize,
+    /// Pixels whose stencil differs from the expected count (mod 256).
+    pub count_mismatches: usize,
+    /// Surface pixels whose stencil ≠ 0 disagrees with the shadow truth.
+    pub shadow_mismatches: usize,
+    /// Pixels in the boundary band (see the module docs).
+    pub boundary_pixels: usize,
+    /// [`LightValidation::count_mismatches`] outside the band.
+    pub count_mismatches_outside_band: usize,
+    /// [`LightValidation::shadow_mismatches`] outside the band.
+    pub shadow_mismatches_outside_band: usize,
+    /// With [`ValidateOptions::shadow_map`]: surface pixels where the
+    /// shadow-mapping baseline disagrees with the same shadow truth. Not
+    /// part of [`LightValidation::is_clean`] (shadow maps are expected to
+    /// miss: acne, peter-panning, aliasing).
+    pub shadow_map_mismatches: Option<usize>,
+    /// [`LightValidation::shadow_map_mismatches`] outside the band.
+    pub shadow_map_mismatches_outside_band: Option<usize>,
+}
+
+impl LightValidation {
+    /// No mismatch outside the band.
+    ///
+    /// ```
+    /// use shadow_volume::validate::LightValidation;
+    /// let mut l = LightValidation {
+    ///     light: glam::Vec4::new(0.3, 0.2, 1.0, 0.0),
+    ///     method: "zpass".into(),
+    ///     casters: vec![],
+    ///     pixels: 4,
+    ///     shadowed_pixels: 1,
+    ///     count_mismatches: 0,
+    ///     shadow_mismatches: 0,
+    ///     boundary_pixels: 0,
+    ///     count_mismatches_outside_band: 0,
+    ///     shadow_mismatches_outside_band: 0,
+    ///     shadow_map_mismatches: Some(40),
+    ///     shadow_map_mismatches_outside_band: Some(30),
+    /// };
+    /// assert!(l.is_clean());
+    /// l.shadow_mismatches_outside_band = 1;
+    /// assert!(!l.is_clean());
+    /// ```
+    #[must_use]
+    pub fn is_clean(&self) -> bool {
+        self.count_mismatches_outside_band == 0 && self.shadow_mismatches_outside_band == 0
+    }
+}
+
+/// Everything [`validate`] found, with the images.
+///
+/// ```no_run
+/// use shadow_volume::render::Renderer;
+/// use shadow_volume::validate::{default_scene, validate, ValidateOptions};
+/// let v = validate(&Renderer::new()?, &default_scene(), &ValidateOptions::DEFAULT)?;
+/// assert!(v.is_clean(), "{:#?}", v.lights);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Validation {
+    /// What rendered it.
+    pub adapter: AdapterReport,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Per light, in the scene's order.
+    pub lights: Vec<LightValidation>,
+    /// The lit image (RGBA8), top row first.
+    pub color: Vec<[u8; 4]>,
+    /// Per light, the stencil read back, top row first.
+    pub stencils: Vec<Vec<u8>>,
+    /// Per light: the lit image dimmed, the boundary band dim grey
+    /// ([`BAND_COLOR`]), count mismatches [`COUNT_MISMATCH_COLOR`],
+    /// shadow mismatches [`SHADOW_MISMATCH_COLOR`], both
+    /// [`BOTH_MISMATCH_COLOR`] (half as bright inside the band).
+    pub mismatch_maps: Vec<Vec<[u8; 4]>>,
+    /// The shadow-map baseline's parameters, with
+    /// [`ValidateOptions::shadow_map`].
+    pub shadow_map: Option<ShadowMapParams>,
+    /// Per light, with [`ValidateOptions::shadow_map`]: the shadow map's
+    /// mismatch map (as [`Validation::mismatch_maps`], mismatches in
+    /// [`SHADOW_MISMATCH_COLOR`]); empty without.
+    pub shadow_map_maps: Vec<Vec<[u8; 4]>>,
+}
+
+/// Mismatch-map colour of the boundary band: dim grey.
+///
+/// ```
+/// assert_eq!(shadow_volume::validate::BAND_COLOR, [70, 70, 70, 255]);
+/// ```
+pub const BAND_COLOR: [u8; 4] = [70, 70, 70, 255];
+/// Mismatch-map colour of a count mismatch: red.
+///
+/// ```
+/// assert_eq!(shadow_volume::validate::COUNT_MISMATCH_COLOR[0], 255);
+/// ```
+pub const COUNT_MISMATCH_COLOR: [u8; 4] = [255, 30, 30, 255];
+/// Mismatch-map colour of a shadow mismatch: light blue.
+///
+/// ```
+/// assert_eq!(shadow_volume::validate::SHADOW_MISMATCH_COLOR[2], 255);
+/// ```
+pub const SHADOW_MISMATCH_COLOR: [u8; 4] = [40, 190, 255, 255];
+/// Mismatch-map colour of a pixel with both mismatches: magenta.
+///
+/// ```
+/// assert_eq!(shadow_volume::validate::BOTH_MISMATCH_COLOR, [255, 0, 255, 255]);
+/// ```
+pub const BOTH_MISMATCH_COLOR: [u8; 4] = [255, 0, 255, 255];
+
+/// Old name of [`BAND_COLOR`].
+#[deprecated(since = "0.2.0", note = "renamed BAND_COLOR")]
+pub const BAND_COLOUR: [u8; 4] = BAND_COLOR;
+/// Old name of [`COUNT_MISMATCH_COLOR`].
+#[deprecated(since = "0.2.0", note = "renamed COUNT_MISMATCH_COLOR")]
+pub const COUNT_MISMATCH_COLOUR: [u8; 4] = COUNT_MISMATCH_COLOR;
+/// Old name of [`SHADOW_MISMATCH_COLOR`].
+#[deprecated(since = "0.2.0", note = "renamed SHADOW_MISMATCH_COLOR")]
+pub const SHADOW_MISMATCH_COLOUR: [u8; 4] = SHADOW_MISMATCH_COLOR;
+/// Old name of [`BOTH_MISMATCH_COLOR`].
+#[deprecated(since = "0.2.0", note = "renamed BOTH_MISMATCH_COLOR")]
+pub const BOTH_MISMATCH_COLOUR: [u8; 4] = BOTH_MISMATCH_COLOR;
+
+impl Validation {
+    /// No mismatch outside the band for any light.
+    ///
+    /// ```no_run
+    /// use shadow_volume::render::Renderer;
+    /// use shadow_volume::validate::{default_scene, validate, ValidateOptions};
+    /// let v = validate(&Renderer::new()?, &default_scene(), &ValidateOptions::DEFAULT)?;
+    /// if !v.is_clean() {
+    ///     v.write_images("mismatches".as_ref())?;
+    /// }
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    #[must_use]
+    pub fn is_clean(&self) -> bool {
+        self.lights.iter().all(LightValidation::is_clean)
+    }
+
+    /// Writes `lit.png`, and per light `i` `stencil_light{i}.png` (a
+    /// [`stencil_heatmap`]) and `mismatch_light{i}.png` (and with a shadow
+    /// map `shadowmap_light{i}.png`, its mismatch map) into `dir`
+    /// (created if missing); returns the paths written.
+    ///
+    /// # Errors
+    ///
+    /// [`ValidateError::Io`] when the folder cannot be created or an image
+    /// cannot be written.
+    ///
+    /// ```no_run
+    /// use shadow_volume::render::Renderer;
+    /// use shadow_volume::validate::{default_scene, validate, ValidateOptions};
+    /// let v = validate(&Renderer::new()?, &default_scene(), &ValidateOptions::DEFAULT)?;
+    /// let files = v.write_images("out".as_ref())?;
+    /// assert_eq!(files.len(), 1 + 2 * v.lights.len());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn write_images(&self, dir: &Path) -> Result<Vec<PathBuf>, ValidateError> {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| ValidateError::Io(format!("creating {}: {e}", dir.display())))?;
+        let mut written = Vec::new();
+        let mut write = |name: String, rgba: &[[u8; 4]]| -> Result<(), ValidateError> {
+            let path = dir.join(name);
+            write_png(&path, self.width, self.height, rgba)
+                .map_err(|e| ValidateError::Io(e.to_string()))?;
+            written.push(path);
+            Ok(())
+        };
+        write("lit.png".into(), &self.color)?;
+        for (i, stencil) in self.stencils.iter().enumerate() {
+            write(format!("stencil_light{i}.png"), &stencil_heatmap(stencil))?;
+        }
+        for (i, map) in self.mismatch_maps.iter().enumerate() {
+            write(format!("mismatch_light{i}.png"), map)?;
+        }
+        for (i, map) in self.shadow_map_maps.iter().enumerate() {
+            write(format!("shadowmap_light{i}.png"), map)?;
+        }
+        Ok(written)
+    }
+}
+
+/// Light colours of the lit image (the first light is the key light).
+pub(super) const LIGHT_COLORS: [[f32; 3]; 2] = [[0.62, 0.58, 0.5], [0.3, 0.32, 0.38]];
+const AMBIENT: [f32; 3] = [0.12, 0.12, 0.13];
+
+/// Renders `scene` (every light in one [`Renderer::render`] call) and
+/// compares each light's stencil with the CPU's expected count and shadow
+/// truth per pixel (see the module docs).
+///
+/// # Errors
+///
+/// [`ValidateError::InvalidScene`] for an empty image or a scene the
+/// renderer rejects before drawing, [`ValidateError::Camera`] for an
+/// unusable view, [`ValidateError::Volume`] when a volume cannot be built
+/// (a point light on a vertex), [`ValidateError::Render`] when the GPU
+/// fails.
+///
+/// ```no_run
+/// use glam::Vec3;
+/// use shadow_volume::render::Renderer;
+/// use shadow_volume::{shapes, validate::{scene_for_mesh, validate, ValidateOptions}};
+/// let mut scene = scene_for_mesh(shapes::torus(Vec3::ZERO, 2.0, 0.6, 48, 24), "torus");
+/// scene.width = 320;
+/// scene.height = 240;
+/// let v = validate(&Renderer::new()?, &scene, &ValidateOptions::DEFAULT)?;
+/// assert_eq!(v.lights[0].count_mismatches_outside_band, 0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn validate(
+    renderer: &Renderer,
+    scene: &Scene,
+    options: &ValidateOptions,
+) -> Result<Validation, ValidateError> {
+    run(renderer, scene, options, None).map(|(v, _)| v)
+}
+
+/// [`validate`], also returning the per-light truths; `colors` overrides
+/// the lights' colours.
+pub(super) fn run(
+    renderer: &Renderer,
+    scene: &Scene,
+    options: &ValidateOptions,
+    colors: Option<&[[f32; 3]]>,
+) -> Result<(Validation, Vec<LightTruth>), ValidateError> {
+    let prepared = Prepared::new(scene, options)?;
+    let frame_lights: Vec<Vec<VolumeDraw<'_>>> = prepared
+        .lights
+        .iter()
+        .map(|l| {
+            l.volumes
+                .iter()
+                .map(|v| VolumeDraw {
+                    positions: &v.buffers.positions,
+                    indices: v.gpu_indices(),
+                    method: v.method,
+                })
+                .collect()
+        })
+        .collect();
+    let shadow_map_params = options.shadow_map.map(ShadowMapParams::with_size);
+    let lights: Vec<FrameLight<'_>> = prepared
+        .lights
+        .iter()
+        .zip(&frame_lights)
+        .enumerate()
+        .map(|(i, (l, volumes))| FrameLight {
+            light: l.light.homogeneous(),
+            color: colors
+                .and_then(|c| c.get(i).copied())
+                .unwrap_or(LIGHT_COLORS[i.min(LIGHT_COLORS.len() - 1)]),
+            volumes,
+            shadow_map: shadow_map_params,
+        })
+        .collect();
+    let frame = Frame {
+        width: scene.width,
+        height: scene.height,
+        view_proj: prepared.view_proj,
+        scene_positions: &prepared.scene_positions,
+        scene_indices: &prepared.scene_indices,
+        ambient: AMBIENT,
+        lights: &lights,
+    };
+    // the renderer checks the frame before it touches the GPU
+    let out = renderer.render(&frame).map_err(|e| match e {
+        RenderError::InvalidFrame(m) => ValidateError::InvalidScene(m),
+        e => ValidateError::Render(e),
+    })?;
+    let truth = prepared.truth.compute(renderer.adapter().unclipped_depth);
+    let (width, height) = prepared.truth.size();
+    let n = width * height;
+    let mut results = Vec::with_capacity(prepared.lights.len());
+    let mut maps = Vec::with_capacity(prepared.lights.len());
+    let mut shadow_map_maps = Vec::new();
+    for (l, (light, t)) in prepared.lights.iter().zip(&truth).enumerate() {
+        let stencil = out.stencil.get(l).map_or(&[][..], |s| &s[..]);
+        let mut r = LightValidation {
+            light: light.light.homogeneous(),
+            method: light.method_name(),
+            casters: light.casters.clone(),
+            pixels: n,
+            shadowed_pixels: 0,
+            count_mismatches: 0,
+            shadow_mismatches: 0,
+            boundary_pixels: 0,
+            count_mismatches_outside_band: 0,
+            shadow_mismatches_outside_band: 0,
+            shadow_map_mismatches: None,
+            shadow_map_mismatches_outside_band: None,
+        };
+        let mut map = Vec::with_capacity(n);
+        for i in 0..n {
+            let gpu = stencil.get(i).copied();
+            let count_bad = gpu != Some(t.expected[i].rem_euclid(256) as u8);
+            let shadow_bad = match t.shadow[i] {
+                Shadow::NoSurface => false,
+                s => gpu.is_none_or(|g| (g != 0) != (s == Shadow::Shadowed)),
+            };
+            let band = t.band[i];
+            r.shadowed_pixels += usize::from(t.shadow[i] == Shadow::Shadowed);
+            r.count_mismatches += usize::from(count_bad);
+            r.shadow_mismatches += usize::from(shadow_bad);
+            r.boundary_pixels += usize::from(band);
+            r.count_mismatches_outside_band += usize::from(count_bad && !band);
+            r.shadow_mismatches_outside_band += usize::from(shadow_bad && !band);
+            let colour = match (count_bad, shadow_bad) {
+                (true, true) => Some(BOTH_MISMATCH_COLOR),
+                (true, false) => Some(COUNT_MISMATCH_COLOR),
+                (false, true) => Some(SHADOW_MISMATCH_COLOR),
+                (false, false) => None,
+            };
+            let base = out.color.get(i).copied().unwrap_or([0, 0, 0, 255]);
+            map.push(match (colour, band) {
+                (Some(c), false) => c,
+                (Some(c), true) => [c[0] / 2, c[1] / 2, c[2] / 2, 255],
+                (None, true) => BAND_COLOR,
+                (None, false) => [base[0] / 3, base[1] / 3, base[2] / 3, 255],
+            });
+        }
+        if let Some(Some(sm)) = out.shadow_maps.get(l) {
+            let (mut all, mut outside) = (0, 0);
+            let mut sm_map = Vec::with_capacity(n);
+            for i in 0..n {
+                let bad = match t.shadow[i] {
+                    Shadow::NoSurface => false,
+                    s => sm
+                        .get(i)
+                        .is_none_or(|&g| (g != 0) != (s == Shadow::Shadowed)),
+                };
+                let band = t.band[i];
+                all += usize::from(bad);
+                outside += usize::from(bad && !band);
+                let base = out.color.get(i).copied().unwrap_or([0, 0, 0, 255]);
+                let c = SHADOW_MISMATCH_COLOR;
+                sm_map.push(match (bad, band) {
+                    (true, false) => c,
+                    (true, true) => [c[0] / 2, c[1] / 2, c[2] / 2, 255],
+                    (false, true) => BAND_COLOR,
+                    (false, false) => [base[0] / 3, base[1] / 3, base[2] / 3, 255],
+                });
+            }
+            r.shadow_map_mismatches = Some(all);
+            r.shadow_map_mismatches_outside_band = Some(outside);
+            shadow_map_maps.push(sm_map);
+        }
+        results.push(r);
+        maps.push(map);
+    }
+    let validation = Validation {
+        adapter: renderer.adapter().clone(),
+        width: scene.width,
+        height: scene.height,
+        lights: results,
+        color: out.color,
+        stencils: out.stencil,
+        mismatch_maps: maps,
+        shadow_map: shadow_map_params,
+        shadow_map_maps,
+    };
+    Ok((validation, truth))
+}

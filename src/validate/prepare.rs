@@ -1,0 +1,237 @@
+//! Preparation: a [`Scene`] turned into what the GPU frame and the ground
+//! truth share — the welded scene triangles, each caster's volume per
+//! light with its method, and the [`GroundTruth`] over exactly those
+//! triangles.
+
+use crate::light::Light;
+use crate::mesh::Adjacency;
+use crate::truth::{DrawnVolume, GroundTruth, TruthError};
+use crate::volume::builder::{Caster, VolumeBuilder, VolumeOptions};
+use crate::volume::method::{choose_for_caster, CameraError, Method};
+use crate::volume::sink::VolumeBuffers;
+
+use super::compare::CasterMethod;
+use super::{Scene, ValidateError, ValidateOptions};
+
+/// One drawn volume.
+pub(super) struct PreparedVolume {
+    pub(super) buffers: VolumeBuffers,
+    pub(super) method: Method,
+    /// What the GPU draws instead of the intact volume (a test hook's
+    /// crack); `None`: the intact draw.
+    gpu_indices: Option<Vec<u32>>,
+}
+
+impl PreparedVolume {
+    /// The intact draw: what [`Method::drawn`] says this method draws.
+    fn drawn(&self) -> &[u32] {
+        self.method.drawn(&self.buffers).unwrap_or(&[])
+    }
+
+    /// What the GPU draws.
+    pub(super) fn gpu_indices(&self) -> &[u32] {
+        self.gpu_indices.as_deref().unwrap_or_else(|| self.drawn())
+    }
+}
+
+/// One light: its volumes and their methods.
+pub(super) struct PreparedLight {
+    pub(super) light: Light,
+    pub(super) casters: Vec<CasterMethod>,
+    pub(super) volumes: Vec<PreparedVolume>,
+}
+
+impl PreparedLight {
+    pub(super) fn method_name(&self) -> String {
+        let mut names = self.casters.iter().map(|c| c.method.name());
+        match names.next() {
+            None => "none".into(),
+            Some(first) if names.all(|n| n == first) => first.into(),
+            Some(_) => "mixed".into(),
+        }
+    }
+}
+
+/// Everything the GPU frame and the CPU truth share.
+pub(super) struct Prepared {
+    pub(super) view_proj: glam::Mat4,
+    pub(super) scene_positions: Vec<[f32; 3]>,
+    pub(super) scene_indices: Vec<u32>,
+    pub(super) lights: Vec<PreparedLight>,
+    pub(super) truth: GroundTruth,
+}
+
+fn truth_error(e: TruthError) -> ValidateError {
+    match e {
+        TruthError::SingularView => ValidateError::Camera(CameraError::Singular),
+        e => ValidateError::InvalidScene(e.to_string()),
+    }
+}
+
+impl Prepared {
+    pub(super) fn new(scene: &Scene, options: &ValidateOptions) -> Result<Self, ValidateError> {
+        let view = scene.truth_view();
+        view.check().map_err(truth_error)?;
+        let camera = scene.camera()?;
+
+        // The scene: every object's welded triangles.
+        let mut scene_positions: Vec<[f32; 3]> = Vec::new();
+        let mut scene_indices: Vec<u32> = Vec::new();
+        let mut tri_object = Vec::new();
+        let mut casters: Vec<Option<Caster>> = Vec::with_capacity(scene.objects.len());
+        for (o, object) in scene.objects.iter().enumerate() {
+            let caster = object.casts_shadow.then(|| Caster::new(&object.mesh));
+            let receiver;
+            let adjacency = match &caster {
+                Some(c) => c.adjacency(),
+                None => {
+                    receiver = Adjacency::new(&object.mesh);
+                    &receiver
+                }
+            };
+            let base = u32::try_from(scene_positions.len())
+                .ok()
+                .filter(|b| b.checked_add(adjacency.positions().len() as u32).is_some())
+                .ok_or_else(|| ValidateError::InvalidScene("too many vertices".into()))?;
+            scene_positions.extend(adjacency.positions().iter().map(|p| p.to_array()));
+            for t in adjacency.triangles() {
+                scene_indices.extend(t.iter().map(|&i| i + base));
+                tri_object.push(o as u32);
+            }
+            casters.push(caster);
+        }
+        let casts: Vec<bool> = scene.objects.iter().map(|o| o.casts_shadow).collect();
+
+        let mut builder = VolumeBuilder::new();
+        let volume_options = VolumeOptions::DEFAULT
+            .with_precision(options.precision)
+            .with_scheme(options.scheme);
+        let mut lights = Vec::with_capacity(scene.lights.len());
+        for (l, &light) in scene.lights.iter().enumerate() {
+            let mut prepared = PreparedLight {
+                light,
+                casters: Vec::new(),
+                volumes: Vec::new(),
+            };
+            for (o, caster) in casters.iter().enumerate() {
+                let Some(caster) = caster else { continue };
+                let name = scene.objects[o].name.clone();
+                let method = options.method.unwrap_or_else(|| {
+                    choose_for_caster(caster, options.scheme, light, &camera, None)
+                });
+                let buffers = builder
+                    .build_buffers(caster, light, &volume_options)
+                    .map_err(|source| ValidateError::Volume {
+                        object: name.clone(),
+                        light: l,
+                        source,
+                    })?
+                    .buffers;
+                let drawn = method.drawn(&buffers).map(<[u32]>::len).ok_or_else(|| {
+                    ValidateError::InvalidScene(format!(
+                        "the side range {:?} is outside the {} indices",
+                        buffers.sides,
+                        buffers.indices.len()
+                    ))
+                })? / 3;
+                prepared.casters.push(CasterMethod {
+                    name,
+                    method,
+                    triangles: drawn,
+                    triangles_saved: buffers.indices.len() / 3 - drawn,
+                });
+                if method != Method::None && drawn > 0 {
+                    prepared.volumes.push(PreparedVolume {
+                        buffers,
+                        method,
+                        gpu_indices: None,
+                    });
+                }
+            }
+            lights.push(prepared);
+        }
+        let truth_lights: Vec<(Light, Vec<DrawnVolume<'_>>)> = lights
+            .iter()
+            .map(|l| {
+                let volumes = l
+                    .volumes
+                    .iter()
+                    .map(|v| DrawnVolume {
+                        positions: &v.buffers.positions,
+                        indices: v.drawn(),
+                        method: v.method,
+                    })
+                    .collect();
+                (l.light, volumes)
+            })
+            .collect();
+        let truth = GroundTruth::new(
+            view,
+            &scene_positions,
+            &scene_indices,
+            &tri_object,
+            &casts,
+            &truth_lights,
+        )
+        .map_err(truth_error)?;
+        drop(truth_lights);
+        #[cfg(any(test, feature = "test-hooks"))]
+        if options.sabotage {
+            for light in &mut lights {
+                crack(light, &truth);
+            }
+        }
+        Ok(Self {
+            view_proj: view.view_proj,
+            scene_positions,
+            scene_indices,
+            lights,
+            truth,
+        })
+    }
+}
+
+/// Test hook: removes from the first drawn volume's GPU indices the side
+/// quad whose removal changes the most stencil counts (point lights: two
+/// triangles per quad, directional lights: one), estimated on a coarse
+/// grid of pixel centres — the crossings behind the visible surface for
+/// z-fail, in front of it for z-pass. The truth keeps the intact volume.
+#[cfg(any(test, feature = "test-hooks"))]
+fn crack(light: &mut PreparedLight, truth: &GroundTruth) {
+    let per_quad = if light.light.is_point() { 6 } else { 3 };
+    let Some(volume) = light.volumes.first_mut() else {
+        return;
+    };
+    let drawn = volume.drawn().to_vec();
+    let sides = (volume.buffers.sides.end as usize).min(drawn.len());
+    let (width, height) = truth.size();
+    let rays: Vec<(glam::Vec3, f64)> = (0..48)
+        .flat_map(|j| (0..64).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            truth.primary_hit(
+                (i as f64 + 0.5) * width as f64 / 64.0,
+                (j as f64 + 0.5) * height as f64 / 48.0,
+            )
+        })
+        .collect();
+    let zfail = volume.method == Method::ZFail;
+    let positions = &volume.buffers.positions;
+    let crossings = |q: usize| -> usize {
+        drawn[q * per_quad..(q + 1) * per_quad]
+            .chunks_exact(3)
+            .map(|t| {
+                let tri = [t[0], t[1], t[2]].map(|k| positions.get(k as usize).copied());
+                match tri {
+                    [Some(a), Some(b), Some(c)] => truth.crossings_counted(a, b, c, zfail, &rays),
+                    _ => 0,
+                }
+            })
+            .sum()
+    };
+    let Some(best) = (0..sides / per_quad).max_by_key(|&q| crossings(q)) else {
+        return;
+    };
+    let mut cracked = drawn;
+    cracked.drain(best * per_quad..(best + 1) * per_quad);
+    volume.gpu_indices = Some(cracked);
+}

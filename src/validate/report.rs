@@ -1,0 +1,100 @@
+//! The result tables, as the CLI prints them and tests show them on
+//! failure: `Display` for [`Validation`] and [`SoftValidation`].
+
+use std::fmt;
+
+use super::{SoftValidation, Validation};
+
+impl fmt::Display for Validation {
+    /// The adapter, the image size, one row per light (method, shadowed
+    /// pixels, mismatches, band, mismatches outside the band) with a line
+    /// per caster, and the shadow-map baseline when it ran.
+    ///
+    /// ```no_run
+    /// use shadow_volume::render::Renderer;
+    /// use shadow_volume::validate::{default_scene, validate, ValidateOptions};
+    /// let v = validate(&Renderer::new()?, &default_scene(), &ValidateOptions::DEFAULT)?;
+    /// print!("{v}");
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "adapter: {}", self.adapter)?;
+        writeln!(f, "image: {}x{}", self.width, self.height)?;
+        writeln!(
+            f,
+            "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>10}",
+            "light", "method", "shadowed", "count_mis", "shadow_mis", "boundary", "outside"
+        )?;
+        for l in &self.lights {
+            let name = format!(
+                "({}, {}, {}, {})",
+                l.light.x, l.light.y, l.light.z, l.light.w
+            );
+            writeln!(
+                f,
+                "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>4}/{:<5}",
+                name,
+                l.method,
+                l.shadowed_pixels,
+                l.count_mismatches,
+                l.shadow_mismatches,
+                l.boundary_pixels,
+                l.count_mismatches_outside_band,
+                l.shadow_mismatches_outside_band
+            )?;
+            for c in &l.casters {
+                writeln!(
+                    f,
+                    "      {:<24} {:>6} {:>8} triangles, {} saved",
+                    c.name,
+                    c.method.name(),
+                    c.triangles,
+                    c.triangles_saved
+                )?;
+            }
+        }
+        writeln!(
+            f,
+            "  (outside = count/shadow mismatches outside the boundary band)"
+        )?;
+        if let Some(p) = self.shadow_map {
+            writeln!(
+                f,
+                "shadow map {0}x{0} (bias constant {1}, slope scale {2}, clamp {3}):",
+                p.size, p.constant, p.slope_scale, p.clamp
+            )?;
+            for l in &self.lights {
+                writeln!(
+                    f,
+                    "  ({}, {}, {}, {}): shadowed {}, shadow-map mismatches {} ({} outside the band)",
+                    l.light.x,
+                    l.light.y,
+                    l.light.z,
+                    l.light.w,
+                    l.shadowed_pixels,
+                    l.shadow_map_mismatches.unwrap_or(0),
+                    l.shadow_map_mismatches_outside_band.unwrap_or(0)
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for SoftValidation {
+    /// One line: samples, radius, penumbra pixels, the lit-fraction error
+    /// (mean, max; and outside the band).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "soft shadows: {} samples, radius {}: {} penumbra pixels, lit-fraction error mean {:.5} max {:.3} (outside the band: mean {:.5}, max {:.3})",
+            self.samples,
+            self.radius,
+            self.penumbra_pixels,
+            self.mean_error,
+            self.max_error,
+            self.mean_error_outside_band,
+            self.max_error_outside_band
+        )
+    }
+}

@@ -1,0 +1,30 @@
+//! Per light: the shadow volume of a prepared mesh, stage by stage.
+//!
+//! | module | stage | follows |
+//! |---|---|---|
+//! | [`facing`] | one [`Facing`](crate::light::Facing) per face, three precisions | Shewchuk 1997 (filter → exact) |
+//! | [`silhouette`] | edge multiplicities under the closed / robust scheme, loops | Aldridge and Woods 2004; Stich, Wächter and Keller, GPU Gems 3 ch. 11 |
+//! | `extrude` | `w = 0` vertex pairs, side quads | Everitt and Kilgard 2002; Doom 3's shadow vertex pairs |
+//! | [`caps`] | light and dark caps, the cap rule | Everitt and Kilgard 2002; Stich et al. 2007 |
+//! | [`builder`] | [`Caster`] (per mesh, once) and [`VolumeBuilder`] (per light) | — |
+//! | [`sink`] | where the triangles go: [`VolumeSink`], [`VolumeBuffers`] | lyon's `GeometryBuilder` |
+//! | [`method`] | per caster none / z-pass / z-fail for a view | McGuire et al. 2003; Doom 3 |
+//!
+//! Depends on [`crate::mesh`], [`crate::light`] and [`crate::predicates`],
+//! never on the verifier, the ground truth or the renderer that check it.
+
+pub mod builder;
+pub mod caps;
+mod extrude;
+pub mod facing;
+pub mod method;
+pub mod silhouette;
+pub mod sink;
+
+pub use self::builder::{Caps, Caster, ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
+pub use self::facing::Precision;
+pub use self::method::{
+    build_for_view, choose_for_caster, choose_method, Camera, CameraError, Method, ViewVolume,
+};
+pub use self::silhouette::Scheme;
+pub use self::sink::{CountingSink, InvertWinding, Part, VolumeBuffers, VolumeError, VolumeSink};
