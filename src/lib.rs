@@ -17,6 +17,7 @@
 //! | render | `render` (feature `render`) | headless wgpu stencil renderer |
 //! | validate | `validate` (feature `render`) | GPU stencil vs CPU truth, per pixel; scenes, soft shadows, reports |
 //! | io | [`io`], `load` (features `obj`, `gltf`) | OBJ and glTF/GLB in (untrusted), OBJ out (`v x y z w`) |
+//! | testing | `strategies` (feature `proptest`) | proptest strategies for meshes and lights |
 //!
 //! Import directions that never exist: `mesh` and `predicates` import
 //! nothing of `volume`, `render` or `io`; `volume` imports nothing of
@@ -65,6 +66,8 @@ pub mod mesh;
 pub mod predicates;
 #[cfg(feature = "render")]
 pub mod render;
+#[cfg(feature = "proptest")]
+pub mod strategies;
 pub mod truth;
 #[cfg(feature = "render")]
 pub mod validate;

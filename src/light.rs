@@ -31,7 +31,7 @@ pub struct Light {
 /// Why a light is not usable.
 ///
 /// ```
-/// use shadow_volume::{facing::LightError, Light};
+/// use shadow_volume::{light::LightError, Light};
 /// assert_eq!(Light::directional(glam::Vec3::ZERO), Err(LightError::ZeroDirection));
 /// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -19,10 +19,10 @@ use std::process::ExitCode;
 
 use lexopt::prelude::*;
 use serde_json::{json, Map, Value};
-use shadow_volume::topology::TopologyValue;
-use shadow_volume::verify::{check_closed, check_winding, WatertightReport, WindingReport};
+use shadow_volume::mesh::topology::TopologyValue;
+use shadow_volume::mesh::weld::{weld_exact, weld_within};
 use shadow_volume::volume::Caps;
-use shadow_volume::weld::{weld_exact, weld_within};
+use shadow_volume::watertight::{check_closed, check_winding, WatertightReport, WindingReport};
 use shadow_volume::{
     load, shapes, Adjacency, Caster, Light, Precision, Scheme, TopologyReport, VolumeBuilder,
     VolumeOptions,
@@ -188,7 +188,7 @@ fn generate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     std::fs::create_dir_all(&dir).map_err(|e| Failure::input(format!("{}: {e}", dir.display())))?;
     for (name, mesh) in shapes::catalogue() {
         let file = dir.join(format!("{name}.obj"));
-        write_file(&file, &shadow_volume::export::mesh_to_obj(&mesh))?;
+        write_file(&file, &shadow_volume::io::export::mesh_to_obj(&mesh))?;
         println!("{}", file.display());
     }
     Ok(())
@@ -364,7 +364,7 @@ fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     let v = builder
         .build_buffers(&caster, light, &options)
         .map_err(Failure::input)?;
-    let loops = shadow_volume::silhouette::silhouette_loops(builder.silhouette());
+    let loops = shadow_volume::volume::silhouette::silhouette_loops(builder.silhouette());
     let closed = check_closed(&v.positions, &v.indices);
     let winding = check_winding(
         &v.positions,
@@ -376,7 +376,7 @@ fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
         let tris = v.triangles();
         write_file(
             out,
-            &shadow_volume::export::homogeneous_to_obj(&v.positions, &tris),
+            &shadow_volume::io::export::homogeneous_to_obj(&v.positions, &tris),
         )?;
     }
     let s = &v.stats;
@@ -453,7 +453,7 @@ fn verify(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     let path = path.ok_or_else(|| Failure::usage("verify needs a VOLUME.obj file"))?;
     let text = std::fs::read_to_string(&path)
         .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
-    let (positions, indices) = shadow_volume::export::read_homogeneous_obj(&text)
+    let (positions, indices) = shadow_volume::io::export::read_homogeneous_obj(&text)
         .map_err(|e| Failure::input(format!("{}: {e}", path.display())))?;
     let closed = check_closed(&positions, &indices);
     let winding = check_winding(
@@ -505,8 +505,8 @@ fn parse_vec3(s: &str, what: &str) -> Result<glam::Vec3, Failure> {
 /// Renders a scene on the GPU and checks every pixel's stencil count
 /// against the CPU ground truth.
 fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
-    use shadow_volume::select::Method;
     use shadow_volume::validate::{default_scene, scene_for_mesh, ValidateOptions};
+    use shadow_volume::volume::method::Method;
     let mut meshes: Vec<PathBuf> = Vec::new();
     let mut lights: Vec<Light> = Vec::new();
     let mut camera: Option<(glam::Vec3, glam::Vec3, f32)> = None;

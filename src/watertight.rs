@@ -454,7 +454,7 @@ pub fn check_winding(
 ///
 /// ```
 /// use glam::{Vec3, Vec4};
-/// use shadow_volume::{shapes, verify::segment_hits};
+/// use shadow_volume::{mesh::shapes, watertight::segment_hits};
 /// let cube = shapes::cube(Vec3::ZERO, Vec3::ONE);
 /// let light = Vec4::new(0.5, 0.5, 5.0, 1.0);
 /// assert_eq!(segment_hits(&cube, Vec3::new(0.4, 0.45, -1.0), light), Some(true));

@@ -4,7 +4,7 @@
 use glam::Vec3;
 use proptest::prelude::*;
 use shadow_volume::weld::{weld_exact, weld_within};
-use shadow_volume::{shapes, Adjacency, Mesh, MeshError, TopologyReport};
+use shadow_volume::{shapes, strategies, Adjacency, Mesh, MeshError, TopologyReport};
 
 fn report(m: &Mesh) -> TopologyReport {
     TopologyReport::of(m)
@@ -174,33 +174,6 @@ fn empty_mesh_reports_zero() {
         .all(|(name, v)| { *name == "closed" || v.to_string() == "0" }));
 }
 
-/// A random triangle soup over a small lattice, so that vertices coincide
-/// and edges are shared (random floats would almost never weld).
-fn lattice_mesh() -> impl Strategy<Value = Mesh> {
-    (2usize..40).prop_flat_map(|nv| {
-        let pts = prop::collection::vec((0u8..4, 0u8..4, 0u8..3), nv);
-        let tris = prop::collection::vec((0..nv as u32, 0..nv as u32, 0..nv as u32), 0..60);
-        (pts, tris).prop_map(|(pts, tris)| {
-            let p: Vec<Vec3> = pts
-                .into_iter()
-                .map(|(x, y, z)| Vec3::new(x as f32, y as f32, z as f32 * 0.5))
-                .collect();
-            let t: Vec<[u32; 3]> = tris.into_iter().map(|(a, b, c)| [a, b, c]).collect();
-            Mesh::new(p, t).unwrap()
-        })
-    })
-}
-
-fn shape_mesh() -> impl Strategy<Value = Mesh> {
-    prop_oneof![
-        (3u32..12, 3u32..8).prop_map(|(u, v)| shapes::torus(Vec3::ZERO, 2.0, 0.5, u, v)),
-        (0u32..3).prop_map(|s| shapes::icosphere(Vec3::ZERO, 1.0, s)),
-        (3u32..10, 2u32..6).prop_map(|(s, r)| shapes::uv_sphere(Vec3::ZERO, 1.0, s, r)),
-        (1u32..5, 1u32..5).prop_map(|(x, y)| shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, x, y)),
-        lattice_mesh(),
-    ]
-}
-
 /// Shuffle faces, rotate each triangle's corners, renumber the vertices.
 fn relabel(m: &Mesh, seed: u64) -> Mesh {
     let mut rng = seed | 1;
@@ -242,12 +215,12 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
     #[test]
-    fn report_is_invariant_under_relabelling(m in shape_mesh(), seed in any::<u64>()) {
+    fn report_is_invariant_under_relabelling(m in strategies::any_shape(), seed in any::<u64>()) {
         prop_assert_eq!(report(&relabel(&m, seed)), report(&m));
     }
 
     #[test]
-    fn exploding_and_welding_restores_the_report(m in shape_mesh()) {
+    fn exploding_and_welding_restores_the_report(m in strategies::any_shape()) {
         let soup = shapes::explode(&m);
         let welded = weld_exact(soup.positions()).mesh(&soup);
         prop_assert_eq!(report(&welded), report(&m));
@@ -256,7 +229,7 @@ proptest! {
     }
 
     #[test]
-    fn euler_and_edge_counts_are_consistent(m in shape_mesh()) {
+    fn euler_and_edge_counts_are_consistent(m in strategies::any_shape()) {
         let r = report(&m);
         let good = (r.faces - r.degenerate_faces) as i64;
         prop_assert_eq!(r.euler_characteristic, r.vertices as i64 - r.edges as i64 + good);
@@ -289,7 +262,7 @@ proptest! {
     }
 
     #[test]
-    fn tolerance_weld_is_order_independent(m in lattice_mesh(), seed in any::<u64>(), d in 0.0f32..1.2) {
+    fn tolerance_weld_is_order_independent(m in strategies::lattice_mesh(2..40, 0..60, Vec3::ZERO), seed in any::<u64>(), d in 0.0f32..1.2) {
         let r1 = TopologyReport::from_adjacency(&Adjacency::with_weld(&m, weld_within(m.positions(), d).unwrap()));
         let m2 = relabel(&m, seed);
         let r2 = TopologyReport::from_adjacency(&Adjacency::with_weld(&m2, weld_within(m2.positions(), d).unwrap()));

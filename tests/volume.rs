@@ -10,8 +10,8 @@ use shadow_volume::select::{choose_method, Camera, Method};
 use shadow_volume::verify::{check_closed, check_winding, segment_hits, winding_number};
 use shadow_volume::volume::{Caps, CountingSink, VolumeError};
 use shadow_volume::{
-    shapes, Adjacency, Caster, Light, Mesh, Precision, Scheme, ShadowVolume, VolumeBuilder,
-    VolumeOptions,
+    shapes, strategies, Adjacency, Caster, Light, Mesh, Precision, Scheme, ShadowVolume,
+    VolumeBuilder, VolumeOptions,
 };
 
 fn build(mesh: &Mesh, light: Light, scheme: Scheme) -> ShadowVolume {
@@ -456,53 +456,6 @@ fn method_selection_examples() {
     assert_ne!(choose_method(ahead, lamp, &cam, Some(2.0)), Method::None);
 }
 
-fn arb_light() -> impl Strategy<Value = Light> {
-    prop_oneof![
-        (-6.0f32..6.0, -6.0f32..6.0, -6.0f32..6.0)
-            .prop_map(|(x, y, z)| Light::point(Vec3::new(x, y, z))),
-        (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0)
-            .prop_map(|(x, y, z)| Light::directional(Vec3::new(x, y, z))),
-        (-1.0f32..1.0, -1.0f32..1.0).prop_map(|(x, y)| Light::point(Vec3::new(
-            x * 1e5,
-            y * 1e5,
-            3e5
-        ))),
-        // nearly coplanar with the lattice planes z = k/2
-        (-3.0f32..3.0, -3.0f32..3.0, 0i32..4, -1.0f32..1.0)
-            .prop_map(|(x, y, k, e)| Light::point(Vec3::new(x, y, k as f32 * 0.5 + e * 1e-6))),
-    ]
-    .prop_filter_map("valid light", |l| l.ok())
-}
-
-fn lattice_mesh() -> impl Strategy<Value = Mesh> {
-    (3usize..16).prop_flat_map(|nv| {
-        let pts = prop::collection::vec((0u8..4, 0u8..4, 0u8..3), nv);
-        let tris = prop::collection::vec((0..nv as u32, 0..nv as u32, 0..nv as u32), 1..14);
-        (pts, tris).prop_map(|(pts, tris)| {
-            let p: Vec<Vec3> = pts
-                .into_iter()
-                .map(|(x, y, z)| Vec3::new(x as f32 - 1.5, y as f32 - 1.5, z as f32 * 0.5))
-                .collect();
-            Mesh::new(p, tris.into_iter().map(|(a, b, c)| [a, b, c]).collect()).unwrap()
-        })
-    })
-}
-
-fn closed_mesh() -> impl Strategy<Value = Mesh> {
-    prop_oneof![
-        (3u32..9, 3u32..6, 0.2f32..0.9).prop_map(|(u, v, r)| shapes::torus(
-            Vec3::new(0.1, -0.2, 0.3),
-            1.5,
-            r,
-            u,
-            v
-        )),
-        (0u32..2).prop_map(|s| shapes::icosphere(Vec3::new(0.3, 0.1, -0.2), 1.3, s)),
-        (3u32..8, 2u32..5).prop_map(|(s, r)| shapes::uv_sphere(Vec3::ZERO, 1.0, s, r)),
-        Just(shapes::cube(Vec3::splat(-1.0), Vec3::ONE)),
-    ]
-}
-
 fn prop_check(mesh: &Mesh, light: Light, scheme: Scheme, seed: u64) -> Result<(), TestCaseError> {
     let caster = Caster::new(mesh);
     let v = match VolumeBuilder::new().build_buffers(
@@ -544,17 +497,17 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(96))]
 
     #[test]
-    fn robust_volumes_of_any_soup_are_closed_and_right(m in lattice_mesh(), l in arb_light(), seed in any::<u64>()) {
+    fn robust_volumes_of_any_soup_are_closed_and_right(m in strategies::lattice_mesh(3..16, 1..14, Vec3::new(-1.5, -1.5, 0.0)), l in strategies::light(), seed in any::<u64>()) {
         prop_check(&m, l, Scheme::Robust, seed)?;
     }
 
     #[test]
-    fn closed_volumes_of_closed_meshes_are_closed_and_right(m in closed_mesh(), l in arb_light(), seed in any::<u64>()) {
+    fn closed_volumes_of_closed_meshes_are_closed_and_right(m in strategies::closed_mesh(), l in strategies::light(), seed in any::<u64>()) {
         prop_check(&m, l, Scheme::Closed, seed)?;
     }
 
     #[test]
-    fn every_precision_gives_a_watertight_volume(m in closed_mesh(), l in arb_light()) {
+    fn every_precision_gives_a_watertight_volume(m in strategies::closed_mesh(), l in strategies::light()) {
         let caster = Caster::new(&m);
         for p in [Precision::Fast, Precision::F64, Precision::Exact] {
             if let Ok(v) = VolumeBuilder::new().build_buffers(&caster, l, &VolumeOptions::DEFAULT.with_precision(p)) {
@@ -567,7 +520,7 @@ proptest! {
     fn zpass_is_never_chosen_when_the_near_plane_is_in_shadow(
         eye in (-6.0f32..6.0, -6.0f32..6.0, -6.0f32..6.0),
         look in (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0),
-        l in arb_light(),
+        l in strategies::light(),
         lo in (-2.0f32..1.0, -2.0f32..1.0, -2.0f32..1.0),
         size in (0.1f32..2.0, 0.1f32..2.0, 0.1f32..2.0),
         near in 0.05f32..1.0,

@@ -14,7 +14,7 @@ use crate::mesh::Mesh;
 ///
 /// ```
 /// use glam::Vec3;
-/// let text = shadow_volume::export::mesh_to_obj(&shadow_volume::shapes::cube(Vec3::ZERO, Vec3::ONE));
+/// let text = shadow_volume::io::export::mesh_to_obj(&shadow_volume::mesh::shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// assert_eq!(text.lines().filter(|l| l.starts_with("f ")).count(), 12);
 /// ```
 #[must_use]
@@ -33,7 +33,7 @@ pub fn mesh_to_obj(mesh: &Mesh) -> String {
 /// are; an OBJ reader will reject them.
 ///
 /// ```
-/// let text = shadow_volume::export::homogeneous_to_obj(
+/// let text = shadow_volume::io::export::homogeneous_to_obj(
 ///     &[[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]],
 ///     &[[0, 1, 2]],
 /// );
@@ -65,7 +65,7 @@ fn write_faces(s: &mut String, triangles: &[[u32; 3]]) {
 /// Why OBJ text could not be read back as a homogeneous triangle mesh.
 ///
 /// ```
-/// use shadow_volume::export::{read_homogeneous_obj, ObjReadError};
+/// use shadow_volume::io::export::{read_homogeneous_obj, ObjReadError};
 /// assert_eq!(read_homogeneous_obj("v 1 2\n"), Err(ObjReadError::BadVertex { line: 1 }));
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -93,11 +93,11 @@ pub enum ObjReadError {
 /// `w` defaults to 1.
 ///
 /// ```
-/// use shadow_volume::export::{homogeneous_to_obj, read_homogeneous_obj};
+/// use shadow_volume::io::export::{homogeneous_to_obj, read_homogeneous_obj};
 /// let p = [[0.1, 0.2, 0.3, 1.0], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]];
 /// let text = homogeneous_to_obj(&p, &[[0, 1, 2]]);
 /// assert_eq!(read_homogeneous_obj(&text)?, (p.to_vec(), vec![0, 1, 2]));
-/// # Ok::<(), shadow_volume::export::ObjReadError>(())
+/// # Ok::<(), shadow_volume::io::export::ObjReadError>(())
 /// ```
 pub fn read_homogeneous_obj(text: &str) -> Result<(Vec<[f32; 4]>, Vec<u32>), ObjReadError> {
     let mut positions = Vec::new();

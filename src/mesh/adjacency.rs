@@ -87,7 +87,7 @@ impl Adjacency {
     }
 
     /// Builds adjacency using a weld computed by the caller (for example a
-    /// [`crate::weld::weld_within`] tolerance weld).
+    /// [`crate::mesh::weld::weld_within`] tolerance weld).
     ///
     /// The weld must have been computed from `mesh.positions()`; indices it
     /// does not cover make their faces degenerate.

@@ -21,7 +21,7 @@ fn build(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> Mesh {
 ///
 /// ```
 /// use glam::Vec3;
-/// let cube = shadow_volume::shapes::cube(Vec3::ZERO, Vec3::ONE);
+/// let cube = shadow_volume::mesh::shapes::cube(Vec3::ZERO, Vec3::ONE);
 /// assert_eq!((cube.positions().len(), cube.triangles().len()), (8, 12));
 /// ```
 #[must_use]
@@ -56,7 +56,7 @@ pub fn cube(min: Vec3, max: Vec3) -> Mesh {
 ///
 /// ```
 /// use glam::Vec3;
-/// let s = shadow_volume::shapes::uv_sphere(Vec3::ZERO, 1.0, 8, 4);
+/// let s = shadow_volume::mesh::shapes::uv_sphere(Vec3::ZERO, 1.0, 8, 4);
 /// assert_eq!(s.positions().len(), 2 + 8 * 3);
 /// ```
 #[must_use]
@@ -102,7 +102,7 @@ pub fn uv_sphere(center: Vec3, radius: f32, segments: u32, rings: u32) -> Mesh {
 ///
 /// ```
 /// use glam::Vec3;
-/// let s = shadow_volume::shapes::icosphere(Vec3::ZERO, 1.0, 1);
+/// let s = shadow_volume::mesh::shapes::icosphere(Vec3::ZERO, 1.0, 1);
 /// assert_eq!((s.positions().len(), s.triangles().len()), (42, 80));
 /// ```
 #[must_use]
@@ -174,7 +174,7 @@ pub fn icosphere(center: Vec3, radius: f32, subdivisions: u32) -> Mesh {
 ///
 /// ```
 /// use glam::Vec3;
-/// let t = shadow_volume::shapes::torus(Vec3::ZERO, 2.0, 0.5, 16, 8);
+/// let t = shadow_volume::mesh::shapes::torus(Vec3::ZERO, 2.0, 0.5, 16, 8);
 /// assert_eq!(t.triangles().len(), 2 * 16 * 8);
 /// ```
 #[must_use]
@@ -207,7 +207,7 @@ pub fn torus(center: Vec3, major: f32, minor: f32, nu: u32, nv: u32) -> Mesh {
 ///
 /// ```
 /// use glam::Vec3;
-/// let g = shadow_volume::shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 4, 3);
+/// let g = shadow_volume::mesh::shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 4, 3);
 /// assert_eq!((g.positions().len(), g.triangles().len()), (20, 24));
 /// ```
 #[must_use]
@@ -236,7 +236,7 @@ pub fn grid(origin: Vec3, u: Vec3, v: Vec3, nx: u32, ny: u32) -> Mesh {
 ///
 /// ```
 /// use glam::Vec3;
-/// let c = shadow_volume::shapes::open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 12, 2);
+/// let c = shadow_volume::mesh::shapes::open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 12, 2);
 /// assert_eq!(c.triangles().len(), 2 * 12 * 2);
 /// ```
 #[must_use]
@@ -274,7 +274,7 @@ pub fn open_cylinder(
 ///
 /// ```
 /// use glam::Vec3;
-/// let soup = shadow_volume::shapes::explode(&shadow_volume::shapes::cube(Vec3::ZERO, Vec3::ONE));
+/// let soup = shadow_volume::mesh::shapes::explode(&shadow_volume::mesh::shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// assert_eq!(soup.positions().len(), 36);
 /// ```
 #[must_use]
@@ -295,7 +295,7 @@ pub fn explode(mesh: &Mesh) -> Mesh {
 /// `(file stem, mesh)`.
 ///
 /// ```
-/// let names: Vec<_> = shadow_volume::shapes::catalogue().into_iter().map(|(n, _)| n).collect();
+/// let names: Vec<_> = shadow_volume::mesh::shapes::catalogue().into_iter().map(|(n, _)| n).collect();
 /// assert!(names.contains(&"torus"));
 /// ```
 #[must_use]

@@ -228,7 +228,7 @@ impl TopologyReport {
 /// A value in [`TopologyReport::entries`].
 ///
 /// ```
-/// use shadow_volume::topology::TopologyValue;
+/// use shadow_volume::mesh::topology::TopologyValue;
 /// assert_eq!(TopologyValue::Signed(-2).to_string(), "-2");
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -91,11 +91,12 @@ impl GroundTruth {
     /// let floor = shapes::grid(Vec3::new(-4.0, -4.0, 0.0), Vec3::X * 8.0, Vec3::Y * 8.0, 1, 1);
     /// let view = TruthView::look_at(Vec3::new(0.0, -0.01, 9.0), Vec3::ZERO, Vec3::Z, 1.0, 0.1, 32, 32);
     /// let light = Light::point(Vec3::new(0.0, 0.0, 5.0))?;
-    /// // no caster: everything lit, nothing counted
+    /// // no caster: nothing in shadow, nothing counted
     /// let truth = GroundTruth::new(view, &floor.positions().iter().map(|p| p.to_array()).collect::<Vec<_>>(),
     ///     &floor.triangles().iter().flatten().copied().collect::<Vec<_>>(), &[0, 0], &[false], &[(light, vec![])])?;
     /// let t = &truth.compute(true)[0];
-    /// assert!(t.shadow.iter().all(|&s| s == Shadow::Lit));
+    /// assert!(t.shadow.iter().all(|&s| s != Shadow::Shadowed));
+    /// assert!(t.shadow.iter().filter(|&&s| s == Shadow::Lit).count() > 500);
     /// assert!(t.expected.iter().all(|&c| c == 0));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```

@@ -120,6 +120,8 @@ mod band;
 pub mod bvh;
 pub(crate) mod count;
 pub mod ray;
+#[cfg(test)]
+mod tests;
 
 pub use self::bvh::Bvh;
 pub use self::ray::{intersect_triangle, Cull, Hit, TriangleHit};
@@ -366,7 +368,7 @@ impl GroundTruth {
             .chunks_exact(3)
             .map(|c| [c[0], c[1], c[2]])
             .collect();
-        if scene_indices.len() % 3 != 0 || triangle_object.len() != triangles.len() {
+        if !scene_indices.len().is_multiple_of(3) || triangle_object.len() != triangles.len() {
             return Err(TruthError::LengthMismatch {
                 what: "triangle objects",
                 expected: scene_indices.len().div_ceil(3),

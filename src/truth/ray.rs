@@ -13,7 +13,8 @@
 //!   written as a symbolic perturbation of the ray by `(ε, ε²)` in the
 //!   sheared frame): when an edge function is exactly zero the hit counts
 //!   for only one side, so a ray through a shared edge or vertex of a
-//!   consistently oriented mesh hits exactly one triangle;
+//!   consistently oriented mesh hits exactly one triangle.
+//!
 //! Triangles with a non-finite vertex or an index out of range are left
 //! out; degenerate (zero-area) triangles are never hit.
 //!
@@ -32,7 +33,7 @@ use glam::Vec3;
 /// Which triangles a ray ignores by their orientation.
 ///
 /// ```
-/// use shadow_volume::trace::Cull;
+/// use shadow_volume::truth::Cull;
 /// assert_eq!(Cull::default(), Cull::None);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -52,7 +53,7 @@ pub enum Cull {
 /// barycentric coordinates: the point is `(1 − u − v)·a + u·b + v·c`.
 ///
 /// ```
-/// use shadow_volume::trace::Hit;
+/// use shadow_volume::truth::Hit;
 /// let h = Hit { t: 1.0, triangle: 3, u: 0.25, v: 0.5 };
 /// assert!(h.u + h.v <= 1.0);
 /// ```
@@ -71,7 +72,7 @@ pub struct Hit {
 /// The hit of one ray with one triangle (see [`intersect_triangle`]).
 ///
 /// ```
-/// use shadow_volume::trace::TriangleHit;
+/// use shadow_volume::truth::TriangleHit;
 /// let h = TriangleHit { t: 2.0, u: 0.1, v: 0.2 };
 /// assert_eq!(h.t, 2.0);
 /// ```
@@ -264,7 +265,7 @@ fn keep_sign(rounded: f32, exact: f64) -> f32 {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::trace::{intersect_triangle, Cull};
+/// use shadow_volume::truth::{intersect_triangle, Cull};
 /// let tri = [Vec3::ZERO, Vec3::X, Vec3::Y];
 /// let down = intersect_triangle(Vec3::new(0.25, 0.25, 1.0), Vec3::NEG_Z, tri, 0.0, 10.0, Cull::Back);
 /// assert_eq!(down.map(|h| h.t), Some(1.0));

@@ -270,7 +270,7 @@ const AMBIENT: [f32; 3] = [0.12, 0.12, 0.13];
 /// ```no_run
 /// use glam::Vec3;
 /// use shadow_volume::render::Renderer;
-/// use shadow_volume::{shapes, validate::{scene_for_mesh, validate, ValidateOptions}};
+/// use shadow_volume::{mesh::shapes, validate::{scene_for_mesh, validate, ValidateOptions}};
 /// let mut scene = scene_for_mesh(shapes::torus(Vec3::ZERO, 2.0, 0.6, 48, 24), "torus");
 /// scene.width = 320;
 /// scene.height = 240;

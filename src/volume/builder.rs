@@ -29,7 +29,7 @@ pub enum Caps {
     #[default]
     Both,
     /// Sides only (z-pass, valid when the near plane cannot cut the
-    /// volume; see [`crate::select`]).
+    /// volume; see [`crate::volume::method`]).
     None,
 }
 
@@ -145,7 +145,7 @@ pub struct VolumeStats {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{shapes, Caster};
+/// use shadow_volume::{mesh::shapes, Caster};
 /// let c = Caster::new(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 16, 8));
 /// assert!(c.report().closed);
 /// ```
@@ -237,7 +237,7 @@ impl Caster {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::{shapes, Caster, Scheme};
+    /// use shadow_volume::{mesh::shapes, Caster, Scheme};
     /// let open = Caster::new(&shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 2, 2));
     /// assert_eq!(open.resolve(Scheme::Auto), Scheme::Robust);
     /// ```
@@ -255,7 +255,7 @@ impl Caster {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::{shapes, Caster};
+    /// use shadow_volume::{mesh::shapes, Caster};
     /// let c = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
     /// assert_eq!(c.bounds(), Some((Vec3::ZERO, Vec3::ONE)));
     /// ```
@@ -281,12 +281,12 @@ impl Caster {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{shapes, verify, Caster, Light, VolumeBuilder, VolumeOptions};
+/// use shadow_volume::{mesh::shapes, watertight, Caster, Light, VolumeBuilder, VolumeOptions};
 /// let caster = Caster::new(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 24, 12));
 /// let mut builder = VolumeBuilder::new();
 /// for light in [Light::point(Vec3::new(1.0, 2.0, 5.0))?, Light::directional(Vec3::new(0.3, 0.1, 1.0))?] {
 ///     let volume = builder.build_buffers(&caster, light, &VolumeOptions::DEFAULT)?;
-///     assert!(verify::check_closed(&volume.positions, &volume.indices).is_watertight());
+///     assert!(watertight::check_closed(&volume.positions, &volume.indices).is_watertight());
 /// }
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
@@ -334,12 +334,12 @@ impl VolumeBuilder {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::{shapes, Caster, Light, Precision, Scheme, VolumeBuilder};
+    /// use shadow_volume::{mesh::shapes, Caster, Light, Precision, Scheme, VolumeBuilder};
     /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
     /// let mut b = VolumeBuilder::new();
     /// b.classify(&caster, Light::directional(Vec3::Z)?, Precision::Exact, Scheme::Closed);
     /// assert_eq!(b.silhouette().len(), 4);
-    /// # Ok::<(), shadow_volume::facing::LightError>(())
+    /// # Ok::<(), shadow_volume::light::LightError>(())
     /// ```
     pub fn classify(
         &mut self,
@@ -482,7 +482,7 @@ impl VolumeBuilder {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+    /// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
     /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
     /// let v = VolumeBuilder::new().build_buffers(&caster, Light::point(Vec3::splat(3.0))?, &VolumeOptions::DEFAULT)?;
     /// assert_eq!(v.stats.silhouette_edges, 6);

@@ -72,7 +72,7 @@ impl Precision {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{shapes, Adjacency, facing::FacePlanes};
+/// use shadow_volume::{mesh::shapes, Adjacency, volume::facing::FacePlanes};
 /// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let planes = FacePlanes::new(&adj);
 /// assert_eq!(planes.len(), 12);
@@ -93,7 +93,7 @@ impl FacePlanes {
     /// (degenerate faces get a zero plane and are never lit).
     ///
     /// ```
-    /// # use shadow_volume::{Adjacency, Mesh, facing::FacePlanes};
+    /// # use shadow_volume::{Adjacency, Mesh, volume::facing::FacePlanes};
     /// assert!(FacePlanes::new(&Adjacency::new(&Mesh::default())).is_empty());
     /// ```
     #[must_use]
@@ -125,7 +125,7 @@ impl FacePlanes {
     /// Number of faces.
     ///
     /// ```
-    /// # use shadow_volume::facing::FacePlanes;
+    /// # use shadow_volume::volume::facing::FacePlanes;
     /// assert_eq!(FacePlanes::default().len(), 0);
     /// ```
     #[must_use]
@@ -136,7 +136,7 @@ impl FacePlanes {
     /// Whether there are no faces.
     ///
     /// ```
-    /// # use shadow_volume::facing::FacePlanes;
+    /// # use shadow_volume::volume::facing::FacePlanes;
     /// assert!(FacePlanes::default().is_empty());
     /// ```
     #[must_use]
@@ -147,7 +147,7 @@ impl FacePlanes {
     /// The `f32` planes `[n.x, n.y, n.z, d]`.
     ///
     /// ```
-    /// # use shadow_volume::facing::FacePlanes;
+    /// # use shadow_volume::volume::facing::FacePlanes;
     /// assert!(FacePlanes::default().planes().is_empty());
     /// ```
     #[must_use]
@@ -234,12 +234,12 @@ fn f32_stage_bound(plane: [f32; 4], bound: [f32; 2]) -> [f32; 2] {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{facing::{compute_facing, FacePlanes}, shapes, Adjacency, Light, Precision};
+/// use shadow_volume::{volume::facing::{compute_facing, FacePlanes}, mesh::shapes, Adjacency, Light, Precision};
 /// let adj = Adjacency::new(&shapes::icosphere(Vec3::ZERO, 1.0, 1));
 /// let mut f = Vec::new();
 /// let stats = compute_facing(&adj, &FacePlanes::new(&adj), Light::point(Vec3::splat(5.0))?, Precision::Exact, &mut f);
 /// assert!(stats.lit > 0 && stats.exact_fallbacks == 0);
-/// # Ok::<(), shadow_volume::facing::LightError>(())
+/// # Ok::<(), shadow_volume::light::LightError>(())
 /// ```
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct FacingStats {
@@ -257,8 +257,8 @@ pub struct FacingStats {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{shapes, Adjacency, Light, Precision};
-/// use shadow_volume::facing::{compute_facing, FacePlanes};
+/// use shadow_volume::{mesh::shapes, Adjacency, Facing, Light, Precision};
+/// use shadow_volume::volume::facing::{compute_facing, FacePlanes};
 /// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let planes = FacePlanes::new(&adj);
 /// let mut facing = Vec::new();
@@ -266,7 +266,7 @@ pub struct FacingStats {
 /// let stats = compute_facing(&adj, &planes, light, Precision::Exact, &mut facing);
 /// assert_eq!(stats.lit, 2); // the top face's two triangles
 /// assert_eq!(facing.iter().filter(|&&s| s == Facing::Behind).count(), 10); // the rest face away
-/// # Ok::<(), shadow_volume::facing::LightError>(())
+/// # Ok::<(), shadow_volume::light::LightError>(())
 /// ```
 pub fn compute_facing(
     adj: &Adjacency,

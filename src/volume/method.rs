@@ -37,7 +37,7 @@ use crate::volume::sink::{CountingSink, VolumeBuffers, VolumeError, VolumeSink};
 /// How to draw one caster's volume.
 ///
 /// ```
-/// use shadow_volume::select::Method;
+/// use shadow_volume::volume::method::Method;
 /// assert_ne!(Method::ZPass, Method::ZFail);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -54,7 +54,7 @@ impl Method {
     /// `none`, `zpass` or `zfail`.
     ///
     /// ```
-    /// assert_eq!(shadow_volume::select::Method::ZFail.name(), "zfail");
+    /// assert_eq!(shadow_volume::volume::method::Method::ZFail.name(), "zfail");
     /// ```
     #[must_use]
     pub fn name(self) -> &'static str {
@@ -88,7 +88,7 @@ impl Method {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+    /// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
     /// use shadow_volume::volume::Method;
     /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
     /// let v = VolumeBuilder::new()
@@ -113,7 +113,7 @@ impl Method {
 /// Why a camera is not usable.
 ///
 /// ```
-/// use shadow_volume::select::{Camera, CameraError};
+/// use shadow_volume::volume::method::{Camera, CameraError};
 /// let e = Camera::look_at(glam::Vec3::ZERO, glam::Vec3::X, glam::Vec3::Z, 0.0, 1.0, 0.1);
 /// assert!(matches!(e, Err(CameraError::InvalidPerspective(_))));
 /// ```
@@ -134,10 +134,10 @@ pub enum CameraError {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::select::Camera;
+/// use shadow_volume::volume::method::Camera;
 /// let cam = Camera::look_at(Vec3::new(0.0, -10.0, 2.0), Vec3::ZERO, Vec3::Z, 1.0, 4.0 / 3.0, 0.1)?;
 /// assert!((cam.near_corners()[0] - cam.eye()).length() < 0.2);
-/// # Ok::<(), shadow_volume::select::CameraError>(())
+/// # Ok::<(), shadow_volume::volume::method::CameraError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Camera {
@@ -154,7 +154,7 @@ impl Camera {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::select::Camera;
+    /// use shadow_volume::volume::method::Camera;
     /// assert!(Camera::look_at(Vec3::ZERO, Vec3::ZERO, Vec3::Z, 1.0, 1.0, 0.1).is_err());
     /// ```
     pub fn look_at(
@@ -196,7 +196,7 @@ impl Camera {
     ///
     /// ```
     /// use glam::Mat4;
-    /// use shadow_volume::select::Camera;
+    /// use shadow_volume::volume::method::Camera;
     /// assert!(Camera::from_view_proj(Mat4::ZERO, false).is_err());
     /// ```
     pub fn from_view_proj(view_proj: Mat4, reverse_z: bool) -> Result<Self, CameraError> {
@@ -256,10 +256,10 @@ impl Camera {
     ///
     /// ```
     /// # use glam::{Mat4, Vec3};
-    /// # use shadow_volume::select::Camera;
+    /// # use shadow_volume::volume::method::Camera;
     /// let cam = Camera::from_view_proj(Mat4::IDENTITY, false)?;
     /// assert_eq!(cam.view_proj(), Mat4::IDENTITY);
-    /// # Ok::<(), shadow_volume::select::CameraError>(())
+    /// # Ok::<(), shadow_volume::volume::method::CameraError>(())
     /// ```
     #[must_use]
     pub fn view_proj(&self) -> Mat4 {
@@ -270,10 +270,10 @@ impl Camera {
     ///
     /// ```
     /// # use glam::Vec3;
-    /// # use shadow_volume::select::Camera;
+    /// # use shadow_volume::volume::method::Camera;
     /// let cam = Camera::look_at(Vec3::new(1.0, 2.0, 3.0), Vec3::ZERO, Vec3::Z, 1.0, 1.0, 0.1)?;
     /// assert!((cam.eye() - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-4);
-    /// # Ok::<(), shadow_volume::select::CameraError>(())
+    /// # Ok::<(), shadow_volume::volume::method::CameraError>(())
     /// ```
     #[must_use]
     pub fn eye(&self) -> Vec3 {
@@ -284,10 +284,10 @@ impl Camera {
     ///
     /// ```
     /// # use glam::Vec3;
-    /// # use shadow_volume::select::Camera;
+    /// # use shadow_volume::volume::method::Camera;
     /// let cam = Camera::look_at(Vec3::ZERO, Vec3::X, Vec3::Z, 1.0, 1.0, 0.5)?;
     /// assert!(cam.near_corners().iter().all(|c| (c.x - 0.5).abs() < 1e-5));
-    /// # Ok::<(), shadow_volume::select::CameraError>(())
+    /// # Ok::<(), shadow_volume::volume::method::CameraError>(())
     /// ```
     #[must_use]
     pub fn near_corners(&self) -> [Vec3; 4] {
@@ -300,7 +300,7 @@ impl Camera {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{Light, select::{choose_method, Camera, Method}};
+/// use shadow_volume::{Light, volume::method::{choose_method, Camera, Method}};
 /// let cam = Camera::look_at(Vec3::new(0.0, -10.0, 1.0), Vec3::ZERO, Vec3::Z, 1.0, 1.0, 0.1)?;
 /// let light = Light::point(Vec3::new(0.0, 0.0, 10.0)).unwrap();
 /// let bounds = (Vec3::splat(-1.0), Vec3::splat(1.0));
@@ -312,7 +312,7 @@ impl Camera {
 /// let behind = (Vec3::new(-1.0, -30.0, -1.0), Vec3::new(1.0, -28.0, 1.0));
 /// let sun = Light::directional(Vec3::new(0.0, 1.0, 0.0)).unwrap();
 /// assert_eq!(choose_method(behind, sun, &cam, None), Method::None);
-/// # Ok::<(), shadow_volume::select::CameraError>(())
+/// # Ok::<(), shadow_volume::volume::method::CameraError>(())
 /// ```
 #[must_use]
 pub fn choose_method(
@@ -443,15 +443,15 @@ fn interval(points: &[DVec3], a: DVec3) -> (f64, f64) {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{shapes, Caster, Light, Scheme};
-/// use shadow_volume::select::{choose_for_caster, Camera, Method};
+/// use shadow_volume::{mesh::shapes, Caster, Light, Scheme};
+/// use shadow_volume::volume::method::{choose_for_caster, Camera, Method};
 /// let cam = Camera::look_at(Vec3::new(0.0, -10.0, 1.0), Vec3::ZERO, Vec3::Z, 1.0, 1.0, 0.1)?;
 /// let light = Light::point(Vec3::new(0.0, 0.0, 10.0)).unwrap();
 /// let closed = Caster::new(&shapes::cube(Vec3::splat(-1.0), Vec3::ONE));
 /// let open = Caster::new(&shapes::open_cylinder(Vec3::ZERO, 1.0, -1.0, 1.0, 16, 1));
 /// assert_eq!(choose_for_caster(&closed, Scheme::Auto, light, &cam, None), Method::ZPass);
 /// assert_eq!(choose_for_caster(&open, Scheme::Auto, light, &cam, None), Method::ZFail);
-/// # Ok::<(), shadow_volume::select::CameraError>(())
+/// # Ok::<(), shadow_volume::volume::method::CameraError>(())
 /// ```
 #[must_use]
 pub fn choose_for_caster(
@@ -490,8 +490,8 @@ pub struct ViewVolume {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
-/// use shadow_volume::select::{build_for_view, Camera, Method};
+/// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+/// use shadow_volume::volume::method::{build_for_view, Camera, Method};
 /// use shadow_volume::volume::VolumeBuffers;
 /// let caster = Caster::new(&shapes::cube(Vec3::splat(-1.0), Vec3::ONE));
 /// let cam = Camera::look_at(Vec3::new(0.0, -10.0, 1.0), Vec3::ZERO, Vec3::Z, 1.0, 1.0, 0.1)?;

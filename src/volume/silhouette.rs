@@ -69,12 +69,12 @@ impl Scheme {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{shapes, Caster, Light, Precision, Scheme, VolumeBuilder};
+/// use shadow_volume::{mesh::shapes, Caster, Light, Precision, Scheme, VolumeBuilder};
 /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let mut b = VolumeBuilder::new();
 /// b.classify(&caster, Light::directional(Vec3::Z)?, Precision::Exact, Scheme::Closed);
 /// assert!(b.silhouette().iter().all(|e| e.vertices[0] < e.vertices[1] && e.multiplicity.abs() == 1));
-/// # Ok::<(), shadow_volume::facing::LightError>(())
+/// # Ok::<(), shadow_volume::light::LightError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SilhouetteEdge {
@@ -99,7 +99,7 @@ pub struct SilhouetteEdge {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{shapes, Adjacency, silhouette::EdgeFaces};
+/// use shadow_volume::{mesh::shapes, Adjacency, volume::silhouette::EdgeFaces};
 /// let fans = EdgeFaces::new(&Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE)));
 /// assert_eq!(fans.edge_count(), 18);
 /// assert_eq!(fans.pairs().len(), 18);
@@ -118,7 +118,7 @@ impl EdgeFaces {
     /// Packs the fans of `adj`.
     ///
     /// ```
-    /// # use shadow_volume::{Adjacency, Mesh, silhouette::EdgeFaces};
+    /// # use shadow_volume::{Adjacency, Mesh, volume::silhouette::EdgeFaces};
     /// assert_eq!(EdgeFaces::new(&Adjacency::new(&Mesh::default())).edge_count(), 0);
     /// ```
     #[must_use]
@@ -154,7 +154,7 @@ impl EdgeFaces {
     /// Number of edges.
     ///
     /// ```
-    /// # use shadow_volume::silhouette::EdgeFaces;
+    /// # use shadow_volume::volume::silhouette::EdgeFaces;
     /// assert_eq!(EdgeFaces::default().edge_count(), 0);
     /// ```
     #[must_use]
@@ -165,7 +165,7 @@ impl EdgeFaces {
     /// Endpoints of each edge (`u < v`), by adjacency edge id.
     ///
     /// ```
-    /// # use shadow_volume::silhouette::EdgeFaces;
+    /// # use shadow_volume::volume::silhouette::EdgeFaces;
     /// assert!(EdgeFaces::default().edges().is_empty());
     /// ```
     #[must_use]
@@ -177,7 +177,7 @@ impl EdgeFaces {
     /// edges.
     ///
     /// ```
-    /// # use shadow_volume::silhouette::EdgeFaces;
+    /// # use shadow_volume::volume::silhouette::EdgeFaces;
     /// assert!(EdgeFaces::default().pairs().is_empty());
     /// ```
     #[must_use]
@@ -189,7 +189,7 @@ impl EdgeFaces {
     /// more than their number).
     ///
     /// ```
-    /// # use shadow_volume::silhouette::EdgeFaces;
+    /// # use shadow_volume::volume::silhouette::EdgeFaces;
     /// assert!(EdgeFaces::default().offsets().is_empty());
     /// ```
     #[must_use]
@@ -200,7 +200,7 @@ impl EdgeFaces {
     /// Packed entries of the other edges.
     ///
     /// ```
-    /// # use shadow_volume::silhouette::EdgeFaces;
+    /// # use shadow_volume::volume::silhouette::EdgeFaces;
     /// assert!(EdgeFaces::default().entries().is_empty());
     /// ```
     #[must_use]
@@ -264,16 +264,16 @@ fn scan<const ROBUST: bool>(fans: &EdgeFaces, facing: &[Facing], out: &mut Vec<S
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{shapes, Adjacency, Light, Precision, Scheme};
-/// use shadow_volume::facing::{compute_facing, FacePlanes};
-/// use shadow_volume::silhouette::{find_silhouette, EdgeFaces};
+/// use shadow_volume::{mesh::shapes, Adjacency, Light, Precision, Scheme};
+/// use shadow_volume::volume::facing::{compute_facing, FacePlanes};
+/// use shadow_volume::volume::silhouette::{find_silhouette, EdgeFaces};
 /// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let mut facing = Vec::new();
 /// compute_facing(&adj, &FacePlanes::new(&adj), Light::point(Vec3::new(0.5, 0.5, 9.0))?, Precision::Exact, &mut facing);
 /// let mut sil = Vec::new();
 /// find_silhouette(&EdgeFaces::new(&adj), &facing, Scheme::Closed, &mut sil);
 /// assert_eq!(sil.len(), 4); // the rim of the top face
-/// # Ok::<(), shadow_volume::facing::LightError>(())
+/// # Ok::<(), shadow_volume::light::LightError>(())
 /// ```
 pub fn find_silhouette(
     fans: &EdgeFaces,
@@ -308,9 +308,9 @@ pub struct SilhouetteLoop {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{shapes, Adjacency, Light, Precision, Scheme};
-/// use shadow_volume::facing::{compute_facing, FacePlanes};
-/// use shadow_volume::silhouette::{find_silhouette, silhouette_loops, EdgeFaces};
+/// use shadow_volume::{mesh::shapes, Adjacency, Light, Precision, Scheme};
+/// use shadow_volume::volume::facing::{compute_facing, FacePlanes};
+/// use shadow_volume::volume::silhouette::{find_silhouette, silhouette_loops, EdgeFaces};
 /// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let mut facing = Vec::new();
 /// compute_facing(&adj, &FacePlanes::new(&adj), Light::point(Vec3::new(0.5, 0.5, 9.0))?, Precision::Exact, &mut facing);
@@ -319,7 +319,7 @@ pub struct SilhouetteLoop {
 /// let loops = silhouette_loops(&sil);
 /// assert_eq!(loops.len(), 1);
 /// assert!(loops[0].closed && loops[0].vertices.len() == 4);
-/// # Ok::<(), shadow_volume::facing::LightError>(())
+/// # Ok::<(), shadow_volume::light::LightError>(())
 /// ```
 #[must_use]
 pub fn silhouette_loops(edges: &[SilhouetteEdge]) -> Vec<SilhouetteLoop> {

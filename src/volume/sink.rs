@@ -74,7 +74,7 @@ pub trait VolumeSink {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+/// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
 /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let v = VolumeBuilder::new()
 ///     .build_buffers(&caster, Light::point(Vec3::new(0.5, 0.5, 3.0))?, &VolumeOptions::DEFAULT)?;
@@ -166,7 +166,7 @@ impl VolumeSink for VolumeBuffers {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+/// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
 /// use shadow_volume::volume::CountingSink;
 /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let mut count = CountingSink::default();

@@ -1,0 +1,238 @@
+//! The folder listing is the architecture: these checks keep it so. They
+//! read the crate's own sources (no build needed) and fail when a module
+//! imports a stage it must not, when the top-level modules' imports form
+//! a cycle, when code imports through the crate root's re-exports instead
+//! of the defining module, or when a source file grows past 700 lines.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            sources(&p, out);
+        } else if p.extension().is_some_and(|e| e == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The library's source files (the binary under `src/bin/` excluded), as
+/// (top-level module, path relative to `src/`, code lines without
+/// comments).
+fn library() -> Vec<(String, String, Vec<String>)> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    sources(&src, &mut files);
+    files
+        .into_iter()
+        .filter_map(|p| {
+            let rel = p
+                .strip_prefix(&src)
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
+            if rel.starts_with("bin/") || rel == "main.rs" {
+                return None;
+            }
+            let top = rel
+                .split('/')
+                .next()
+                .unwrap()
+                .trim_end_matches(".rs")
+                .to_string();
+            let text = std::fs::read_to_string(&p).unwrap();
+            let code = text
+                .lines()
+                .map(str::trim_start)
+                .filter(|l| !l.starts_with("//"))
+                .map(String::from)
+                .collect();
+            Some((top, rel, code))
+        })
+        .collect()
+}
+
+/// The top-level modules a line refers to through `crate::`.
+fn crate_refs(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = line;
+    while let Some(i) = rest.find("crate::") {
+        let after = &rest[i + 7..];
+        let name: String = after
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        if !name.is_empty() {
+            out.push(name);
+        }
+        rest = after;
+    }
+    out
+}
+
+/// `module → modules it refers to`, over every non-comment line.
+fn graph() -> BTreeMap<String, BTreeSet<String>> {
+    let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (top, _, code) in library() {
+        if top == "lib" {
+            continue;
+        }
+        let deps = g.entry(top.clone()).or_default();
+        for line in &code {
+            for r in crate_refs(line) {
+                if r != top {
+                    deps.insert(r);
+                }
+            }
+        }
+    }
+    g
+}
+
+#[test]
+fn forbidden_import_directions_do_not_exist() {
+    let forbidden: [(&str, &[&str]); 5] = [
+        (
+            "mesh",
+            &[
+                "volume",
+                "render",
+                "io",
+                "load",
+                "truth",
+                "validate",
+                "watertight",
+                "light",
+            ],
+        ),
+        (
+            "predicates",
+            &[
+                "mesh",
+                "volume",
+                "render",
+                "io",
+                "load",
+                "truth",
+                "validate",
+                "watertight",
+                "light",
+            ],
+        ),
+        (
+            "volume",
+            &["watertight", "truth", "render", "validate", "io", "load"],
+        ),
+        ("render", &["validate", "truth"]),
+        ("truth", &["render", "validate"]),
+    ];
+    let mut bad = Vec::new();
+    for (top, rel, code) in library() {
+        for (module, never) in forbidden {
+            if top != module {
+                continue;
+            }
+            for (n, line) in code.iter().enumerate() {
+                for r in crate_refs(line) {
+                    if never.contains(&r.as_str()) {
+                        bad.push(format!(
+                            "src/{rel}: `{line}` ({module} must not use {r}) [code line {n}]"
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
+
+#[test]
+fn top_level_modules_import_no_cycle() {
+    let g = graph();
+    // depth-first search for a back edge
+    fn visit(
+        n: &str,
+        g: &BTreeMap<String, BTreeSet<String>>,
+        state: &mut BTreeMap<String, u8>,
+        path: &mut Vec<String>,
+    ) -> Option<Vec<String>> {
+        match state.get(n) {
+            Some(2) => return None,
+            Some(1) => {
+                let start = path.iter().position(|p| p == n).unwrap();
+                let mut cycle = path[start..].to_vec();
+                cycle.push(n.to_string());
+                return Some(cycle);
+            }
+            _ => {}
+        }
+        state.insert(n.to_string(), 1);
+        path.push(n.to_string());
+        for d in g.get(n).into_iter().flatten() {
+            if g.contains_key(d) {
+                if let Some(c) = visit(d, g, state, path) {
+                    return Some(c);
+                }
+            }
+        }
+        path.pop();
+        state.insert(n.to_string(), 2);
+        None
+    }
+    let mut state = BTreeMap::new();
+    for n in g.keys() {
+        if let Some(cycle) = visit(n, &g, &mut state, &mut Vec::new()) {
+            panic!("import cycle: {}", cycle.join(" → "));
+        }
+    }
+    // the stages the docs name exist and depend downwards
+    assert!(g["volume"].contains("mesh") && g["volume"].contains("light"));
+    assert!(g["truth"].contains("predicates"));
+}
+
+#[test]
+fn code_imports_by_the_defining_module_not_the_crate_root() {
+    let mut bad = Vec::new();
+    for (top, rel, code) in library() {
+        if top == "lib" {
+            continue;
+        }
+        for line in &code {
+            let mut rest = line.as_str();
+            while let Some(i) = rest.find("crate::") {
+                let after = &rest[i + 7..];
+                if after.starts_with(|c: char| c.is_ascii_uppercase()) || after.starts_with('{') {
+                    bad.push(format!("src/{rel}: `{line}`"));
+                }
+                rest = after;
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "imports through lib.rs re-exports:\n{}",
+        bad.join("\n")
+    );
+}
+
+#[test]
+fn no_source_file_is_over_700_lines() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    sources(&src, &mut files);
+    let long: Vec<String> = files
+        .iter()
+        .filter_map(|p| {
+            let n = std::fs::read_to_string(p).unwrap().lines().count();
+            (n > 700).then(|| format!("{} ({n} lines)", p.display()))
+        })
+        .collect();
+    assert!(long.is_empty(), "split these by concern: {long:?}");
+    assert!(files.len() > 20, "the walk found the sources");
+}
