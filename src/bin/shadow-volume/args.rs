@@ -1,0 +1,239 @@
+//! What several commands share: parsing of option values (`--weld`,
+//! `--light`, `--precision`, `--scheme`, vectors, checked numbers, one of a
+//! few names), file writing, and the watertightness verdict that `volume`
+//! and `verify` both compute and print.
+
+use std::fmt::Display;
+use std::path::Path;
+use std::str::FromStr;
+
+use glam::{Vec3, Vec4};
+use lexopt::ValueExt;
+use serde_json::{json, Map, Value};
+use shadow_volume::verify::{check_closed, check_winding, WatertightReport, WindingReport};
+use shadow_volume::{Light, Precision, Scheme};
+
+use crate::Failure;
+
+/// The next option's value as a string.
+pub(crate) fn value(parser: &mut lexopt::Parser) -> Result<String, Failure> {
+    Ok(parser.value()?.string()?)
+}
+
+/// Whether stderr is a terminal, where progress lines go.
+pub(crate) fn on_terminal() -> bool {
+    std::io::IsTerminal::is_terminal(&std::io::stderr())
+}
+
+/// `s` as the value of `flag`, one of the `choices` by name; the error
+/// lists the names ("FLAG takes a, b or c, not 'S'").
+pub(crate) fn one_of<T: Copy>(s: &str, flag: &str, choices: &[(&str, T)]) -> Result<T, Failure> {
+    if let Some(&(_, v)) = choices.iter().find(|(name, _)| *name == s) {
+        return Ok(v);
+    }
+    let names: Vec<&str> = choices.iter().map(|(name, _)| *name).collect();
+    let list = match names.split_last() {
+        Some((last, [])) => last.to_string(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    };
+    Err(Failure::usage(format!("{flag} takes {list}, not '{s}'")))
+}
+
+/// `s` parsed as a `T` that passes `valid`; otherwise the usage error
+/// "WHAT, not 'S'".
+pub(crate) fn checked<T: FromStr>(
+    s: &str,
+    valid: impl Fn(&T) -> bool,
+    what: &str,
+) -> Result<T, Failure> {
+    s.parse::<T>()
+        .ok()
+        .filter(valid)
+        .ok_or_else(|| Failure::usage(format!("{what}, not '{s}'")))
+}
+
+/// How `inspect` welds vertices.
+pub(crate) enum WeldArg {
+    Exact,
+    Within(f32),
+}
+
+pub(crate) fn parse_weld(s: &str) -> Result<WeldArg, Failure> {
+    if s == "exact" {
+        return Ok(WeldArg::Exact);
+    }
+    checked(
+        s,
+        |d: &f32| d.is_finite() && *d >= 0.0,
+        "--weld takes 'exact' or a non-negative distance",
+    )
+    .map(WeldArg::Within)
+}
+
+/// Comma-separated numbers.
+fn numbers(s: &str) -> Result<Vec<f32>, std::num::ParseFloatError> {
+    s.split(',').map(|x| x.trim().parse::<f32>()).collect()
+}
+
+pub(crate) fn parse_light(s: &str) -> Result<Light, Failure> {
+    let v = numbers(s)
+        .map_err(|_| Failure::usage(format!("--light takes X,Y,Z,W numbers, not '{s}'")))?;
+    let [x, y, z, w] = v[..] else {
+        return Err(Failure::usage(format!(
+            "--light takes four numbers X,Y,Z,W, not '{s}'"
+        )));
+    };
+    Light::from_homogeneous(Vec4::new(x, y, z, w)).map_err(Failure::usage)
+}
+
+/// Three finite numbers X,Y,Z; `what` names the value in errors.
+pub(crate) fn parse_vec3(s: &str, what: &str) -> Result<Vec3, Failure> {
+    let v =
+        numbers(s).map_err(|_| Failure::usage(format!("{what} takes X,Y,Z numbers, not '{s}'")))?;
+    match v[..] {
+        [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => Ok(Vec3::new(x, y, z)),
+        _ => Err(Failure::usage(format!(
+            "{what} takes three finite numbers X,Y,Z, not '{s}'"
+        ))),
+    }
+}
+
+pub(crate) fn parse_precision(s: &str) -> Result<Precision, Failure> {
+    one_of(
+        s,
+        "--precision",
+        &[
+            ("fast", Precision::Fast),
+            ("f64", Precision::F64),
+            ("exact", Precision::Exact),
+        ],
+    )
+}
+
+pub(crate) fn parse_scheme(s: &str) -> Result<Scheme, Failure> {
+    one_of(
+        s,
+        "--scheme",
+        &[
+            ("auto", Scheme::Auto),
+            ("closed", Scheme::Closed),
+            ("robust", Scheme::Robust),
+        ],
+    )
+}
+
+/// An I/O or parse error about a file: "PATH: ERROR", exit code 1.
+pub(crate) fn file_failure(path: &Path, e: impl Display) -> Failure {
+    Failure::input(format!("{}: {e}", path.display()))
+}
+
+pub(crate) fn write_file(path: &Path, text: &str) -> Result<(), Failure> {
+    std::fs::write(path, text).map_err(|e| file_failure(path, e))
+}
+
+/// A path as a JSON string.
+pub(crate) fn path_json(path: &Path) -> Value {
+    json!(path.display().to_string())
+}
+
+/// A homogeneous light position as a JSON array `[x, y, z, w]`.
+pub(crate) fn vec4_json(v: Vec4) -> Value {
+    json!([v.x, v.y, v.z, v.w])
+}
+
+/// A homogeneous light position as text: `(x, y, z, w)`.
+pub(crate) fn vec4_text(v: Vec4) -> String {
+    format!("({}, {}, {}, {})", v.x, v.y, v.z, v.w)
+}
+
+/// Points for the geometric check: a jittered grid over the volume's
+/// finite part, grown by half its size, limited so that the check stays
+/// within a budget of ray/triangle tests.
+fn probe_points(positions: &[[f32; 4]], triangles: usize) -> Vec<Vec3> {
+    let finite: Vec<Vec3> = positions
+        .iter()
+        .filter(|p| p[3] != 0.0)
+        .map(|p| Vec3::new(p[0], p[1], p[2]) / p[3])
+        .collect();
+    let Some(&first) = finite.first() else {
+        return vec![Vec3::new(0.1, 0.2, 0.3)];
+    };
+    let (lo, hi) = finite
+        .iter()
+        .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+    let pad = (hi - lo) * 0.5 + Vec3::splat(1e-3);
+    let (lo, hi) = (lo - pad, hi + pad);
+    const BUDGET: usize = 4_000_000;
+    let n = (BUDGET / (3 * triangles.max(1))).clamp(2, 27);
+    let side = (n as f32).cbrt().ceil() as usize;
+    let mut pts = Vec::new();
+    for i in 0..side {
+        for j in 0..side {
+            for k in 0..side {
+                if pts.len() < n {
+                    let t = Vec3::new(
+                        (i as f32 + 0.37) / side as f32,
+                        (j as f32 + 0.61) / side as f32,
+                        (k as f32 + 0.53) / side as f32,
+                    );
+                    pts.push(lo + (hi - lo) * t);
+                }
+            }
+        }
+    }
+    pts
+}
+
+/// The verifier on a volume's buffers: the closedness check and the
+/// winding check at [`probe_points`] sized for `triangles`.
+pub(crate) fn check_volume(
+    positions: &[[f32; 4]],
+    indices: &[u32],
+    triangles: usize,
+) -> (WatertightReport, WindingReport) {
+    let closed = check_closed(positions, indices);
+    let winding = check_winding(positions, indices, &probe_points(positions, triangles), 3);
+    (closed, winding)
+}
+
+/// The verifier's verdict as JSON fields.
+pub(crate) fn verdict_json(
+    obj: &mut Map<String, Value>,
+    closed: &WatertightReport,
+    winding: &WindingReport,
+) {
+    let watertight = closed.is_watertight() && winding.is_consistent();
+    obj.insert("watertight".into(), json!(watertight));
+    obj.insert("defects".into(), json!(closed.defect_count));
+    obj.insert(
+        "first_defects".into(),
+        json!(closed
+            .defects
+            .iter()
+            .take(10)
+            .map(|d| format!("{d:?}"))
+            .collect::<Vec<_>>()),
+    );
+    obj.insert("winding_points".into(), json!(winding.points_checked));
+    obj.insert("winding_consistent".into(), json!(winding.is_consistent()));
+}
+
+/// The verifier's verdict as indented `name value` lines.
+pub(crate) fn print_verdict(closed: &WatertightReport, winding: &WindingReport) {
+    println!(
+        "  {:<22} {}",
+        "watertight",
+        closed.is_watertight() && winding.is_consistent()
+    );
+    println!("  {:<22} {}", "defects", closed.defect_count);
+    for d in closed.defects.iter().take(10) {
+        println!("    {d:?}");
+    }
+    println!(
+        "  {:<22} {} points, consistent: {}",
+        "winding check",
+        winding.points_checked,
+        winding.is_consistent()
+    );
+}

@@ -1,0 +1,68 @@
+//! `inspect MESH`: loads a mesh, welds its vertices (exactly or within a
+//! distance) and prints its topology report (closedness, boundaries,
+//! non-manifold edges and vertices, components, Euler characteristic).
+
+use std::path::PathBuf;
+
+use lexopt::prelude::*;
+use serde_json::{json, Map, Value};
+use shadow_volume::topology::TopologyValue;
+use shadow_volume::weld::{weld_exact, weld_within};
+use shadow_volume::{load, Adjacency, TopologyReport};
+
+use crate::args::{parse_weld, path_json, value, WeldArg};
+use crate::Failure;
+
+pub(crate) fn inspect(parser: &mut lexopt::Parser) -> Result<(), Failure> {
+    let mut path: Option<PathBuf> = None;
+    let mut weld = WeldArg::Exact;
+    let mut as_json = false;
+    while let Some(arg) = parser.next()? {
+        match arg {
+            Long("weld") => weld = parse_weld(&value(parser)?)?,
+            Long("json") => as_json = true,
+            Value(v) if path.is_none() => path = Some(v.into()),
+            other => return Err(other.unexpected().into()),
+        }
+    }
+    let path = path.ok_or_else(|| Failure::usage("inspect needs a MESH file"))?;
+    let scene = load::load_file(&path).map_err(Failure::input)?;
+    let mesh = &scene.mesh;
+    let w = match weld {
+        WeldArg::Exact => weld_exact(mesh.positions()),
+        WeldArg::Within(d) => weld_within(mesh.positions(), d).map_err(Failure::usage)?,
+    };
+    let report = TopologyReport::from_adjacency(&Adjacency::with_weld(mesh, w));
+    if as_json {
+        let mut obj = Map::new();
+        obj.insert("file".into(), path_json(&path));
+        for (name, value) in report.entries() {
+            obj.insert(name.into(), entry_json(value));
+        }
+        obj.insert("input_vertices".into(), json!(mesh.positions().len()));
+        obj.insert("primitives".into(), json!(scene.primitives));
+        obj.insert("skipped_primitives".into(), json!(scene.skipped_primitives));
+        println!("{}", Value::Object(obj));
+    } else {
+        println!("{}", path.display());
+        for (name, value) in report.entries() {
+            println!("  {name:<22} {value}");
+        }
+        println!("  {:<22} {}", "input_vertices", mesh.positions().len());
+        if scene.skipped_primitives > 0 {
+            println!(
+                "  {:<22} {} (points/lines)",
+                "skipped_primitives", scene.skipped_primitives
+            );
+        }
+    }
+    Ok(())
+}
+
+fn entry_json(value: TopologyValue) -> Value {
+    match value {
+        TopologyValue::Count(n) => json!(n),
+        TopologyValue::Signed(n) => json!(n),
+        TopologyValue::Bool(b) => json!(b),
+    }
+}

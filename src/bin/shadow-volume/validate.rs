@@ -1,0 +1,405 @@
+//! `validate [MESH ...]`: renders a scene (by default the built-in one) on
+//! the GPU with stencil shadow volumes and checks every pixel's stencil
+//! count against the CPU ground truth, per light; optionally soft shadows
+//! (`--soft`) and a shadow-map baseline (`--shadow-map`). Writes the images
+//! into `--out` and prints a table or (`--json`) one JSON object.
+//!
+//! The steps: [`parse`] the command line, build and patch the [`scene`],
+//! [`run`] the validation, then emit [`json`] or the [`table`].
+
+use std::path::PathBuf;
+
+use glam::Vec3;
+use lexopt::prelude::*;
+use serde_json::{json, Value};
+use shadow_volume::render::Renderer;
+use shadow_volume::select::Method;
+use shadow_volume::validate::{
+    default_scene, scene_for_mesh, Scene, SoftValidation, ValidateOptions, Validation,
+};
+use shadow_volume::{load, Light};
+
+use crate::args::{
+    checked, on_terminal, one_of, parse_light, parse_precision, parse_scheme, parse_vec3, value,
+    vec4_json, vec4_text,
+};
+use crate::Failure;
+
+/// The command line of `validate`.
+struct Opts {
+    meshes: Vec<PathBuf>,
+    lights: Vec<Light>,
+    /// Eye, target and vertical field of view (radians).
+    camera: Option<(Vec3, Vec3, f32)>,
+    size: Option<(u32, u32)>,
+    options: ValidateOptions,
+    out: PathBuf,
+    as_json: bool,
+    /// Soft shadows: the number of light samples.
+    soft: Option<usize>,
+    soft_radius: f32,
+}
+
+/// What a run produced: the hard-shadow validation, the soft one if asked
+/// for, and the images written.
+struct Outcome {
+    report: Validation,
+    soft: Option<SoftValidation>,
+    written: Vec<PathBuf>,
+}
+
+pub(crate) fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
+    let opts = parse(parser)?;
+    let scene = scene(&opts)?;
+    let outcome = run(&scene, &opts)?;
+    if opts.as_json {
+        println!("{}", json(&outcome));
+    } else {
+        print!("{}", table(&outcome.report, outcome.soft.as_ref()));
+        for p in &outcome.written {
+            println!("  wrote {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
+    let mut o = Opts {
+        meshes: Vec::new(),
+        lights: Vec::new(),
+        camera: None,
+        size: None,
+        options: ValidateOptions::DEFAULT,
+        out: PathBuf::from("out"),
+        as_json: false,
+        soft: None,
+        soft_radius: 0.4,
+    };
+    while let Some(arg) = parser.next()? {
+        match arg {
+            Long("light") => o.lights.push(parse_light(&value(parser)?)?),
+            Long("camera") => o.camera = Some(parse_camera(&value(parser)?)?),
+            Long("size") => o.size = Some(parse_size(&value(parser)?)?),
+            Long("method") => {
+                o.options.method = one_of(
+                    &value(parser)?,
+                    "--method",
+                    &[
+                        ("auto", None),
+                        ("zpass", Some(Method::ZPass)),
+                        ("zfail", Some(Method::ZFail)),
+                    ],
+                )?
+            }
+            Long("precision") => o.options.precision = parse_precision(&value(parser)?)?,
+            Long("scheme") => o.options.scheme = parse_scheme(&value(parser)?)?,
+            Long("soft") => {
+                o.soft = Some(checked(
+                    &value(parser)?,
+                    |n| (1..=4096).contains(n),
+                    "--soft takes a sample count 1..4096",
+                )?)
+            }
+            Long("soft-radius") => {
+                o.soft_radius = checked(
+                    &value(parser)?,
+                    |r: &f32| r.is_finite() && *r >= 0.0,
+                    "--soft-radius takes a distance >= 0",
+                )?
+            }
+            Long("shadow-map") => {
+                o.options.shadow_map = Some(checked(
+                    &value(parser)?,
+                    |n| (64..=8192).contains(n),
+                    "--shadow-map takes a map size 64..8192",
+                )?)
+            }
+            Long("out") => o.out = parser.value()?.into(),
+            Long("json") => o.as_json = true,
+            Value(v) => o.meshes.push(v.into()),
+            other => return Err(other.unexpected().into()),
+        }
+    }
+    Ok(o)
+}
+
+/// `EYE:TARGET:FOVY`, the field of view in degrees; returned in radians.
+fn parse_camera(v: &str) -> Result<(Vec3, Vec3, f32), Failure> {
+    let parts: Vec<&str> = v.split(':').collect();
+    let [eye, target, fov] = parts[..] else {
+        return Err(Failure::usage(format!(
+            "--camera takes EYE:TARGET:FOVY, not '{v}'"
+        )));
+    };
+    let fov: f32 = checked(
+        fov,
+        |f: &f32| *f > 0.0 && *f < 180.0,
+        "--camera FOVY is degrees in (0, 180)",
+    )?;
+    Ok((
+        parse_vec3(eye, "--camera EYE")?,
+        parse_vec3(target, "--camera TARGET")?,
+        fov.to_radians(),
+    ))
+}
+
+/// `WxH`, each in 1..=8192.
+fn parse_size(v: &str) -> Result<(u32, u32), Failure> {
+    v.split_once(['x', 'X'])
+        .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
+        .filter(|&(w, h)| (1..=8192).contains(&w) && (1..=8192).contains(&h))
+        .ok_or_else(|| Failure::usage(format!("--size takes WxH (1..8192), not '{v}'")))
+}
+
+/// The built-in scene, or one of the given meshes merged; then the
+/// command line's lights, camera and size.
+fn scene(o: &Opts) -> Result<Scene, Failure> {
+    let mut scene = if o.meshes.is_empty() {
+        default_scene()
+    } else {
+        load_meshes(&o.meshes)?
+    };
+    if !o.lights.is_empty() {
+        scene.lights = o.lights.clone();
+    }
+    if let Some((eye, target, fov)) = o.camera {
+        scene.eye = eye;
+        scene.target = target;
+        scene.fov_y = fov;
+    }
+    if let Some((w, h)) = o.size {
+        scene.width = w;
+        scene.height = h;
+    }
+    Ok(scene)
+}
+
+/// The meshes merged into one, in a scene named after them all.
+fn load_meshes(meshes: &[PathBuf]) -> Result<Scene, Failure> {
+    let mut merged = shadow_volume::Mesh::default();
+    for (i, p) in meshes.iter().enumerate() {
+        if on_terminal() {
+            eprint!("\rloading {}/{}: {}", i + 1, meshes.len(), p.display());
+        }
+        let scene = load::load_file(p).map_err(Failure::input)?;
+        merged.append(&scene.mesh).map_err(Failure::input)?;
+    }
+    let name = meshes
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(" + ");
+    Ok(scene_for_mesh(merged, &name))
+}
+
+/// Renders and validates the scene, then soft shadows if asked for; writes
+/// the images into `--out`.
+fn run(scene: &Scene, o: &Opts) -> Result<Outcome, Failure> {
+    let renderer = Renderer::new().map_err(Failure::input)?;
+    if on_terminal() {
+        eprintln!(
+            "\rvalidating {}x{} with {} light(s) on {}",
+            scene.width,
+            scene.height,
+            scene.lights.len(),
+            renderer.adapter().name
+        );
+    }
+    let report =
+        shadow_volume::validate::validate(&renderer, scene, &o.options).map_err(Failure::input)?;
+    let mut written = report.write_images(&o.out).map_err(Failure::input)?;
+    let soft = match o.soft {
+        Some(n) => {
+            let s = run_soft(&renderer, scene, o, n)?;
+            written.extend(s.write_images(&o.out).map_err(Failure::input)?);
+            Some(s)
+        }
+        None => None,
+    };
+    Ok(Outcome {
+        report,
+        soft,
+        written,
+    })
+}
+
+/// Soft shadows from `samples` light samples over a sphere of radius
+/// `--soft-radius`.
+fn run_soft(
+    renderer: &Renderer,
+    scene: &Scene,
+    o: &Opts,
+    samples: usize,
+) -> Result<SoftValidation, Failure> {
+    let radius = o.soft_radius;
+    if on_terminal() {
+        eprintln!("soft shadows: {samples} light samples over a sphere of radius {radius}");
+    }
+    shadow_volume::validate::validate_soft(renderer, scene, &o.options, samples, radius)
+        .map_err(Failure::input)
+}
+
+/// The whole outcome as one JSON object.
+fn json(outcome: &Outcome) -> Value {
+    let report = &outcome.report;
+    let a = &report.adapter;
+    let lights: Vec<Value> = report
+        .lights
+        .iter()
+        .map(|l| {
+            json!({
+                "light": vec4_json(l.light),
+                "method": l.method,
+                "pixels": l.pixels,
+                "shadowed_pixels": l.shadowed_pixels,
+                "count_mismatches": l.count_mismatches,
+                "shadow_mismatches": l.shadow_mismatches,
+                "boundary_pixels": l.boundary_pixels,
+                "count_mismatches_outside_band": l.count_mismatches_outside_band,
+                "shadow_mismatches_outside_band": l.shadow_mismatches_outside_band,
+                "casters": l.casters.iter().map(|c| json!({
+                    "name": c.name,
+                    "method": c.method.name(),
+                    "triangles": c.triangles,
+                    "triangles_saved": c.triangles_saved,
+                })).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let mut v = json!({
+        "adapter": a.to_string(),
+        "adapter_name": a.name,
+        "backend": a.backend,
+        "unclipped_depth": a.unclipped_depth,
+        "width": report.width,
+        "height": report.height,
+        "lights": lights,
+        "images": outcome.written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+    });
+    if let (Some(obj), Some(p)) = (v.as_object_mut(), report.shadow_map) {
+        let per_light: Vec<Value> = report
+            .lights
+            .iter()
+            .map(|l| {
+                json!({
+                    "light": vec4_json(l.light),
+                    "shadowed_pixels": l.shadowed_pixels,
+                    "shadow_mismatches": l.shadow_map_mismatches,
+                    "shadow_mismatches_outside_band": l.shadow_map_mismatches_outside_band,
+                })
+            })
+            .collect();
+        obj.insert(
+            "shadow_map".into(),
+            json!({
+                "size": p.size,
+                "bias": {
+                    "constant": p.constant,
+                    "slope_scale": p.slope_scale,
+                    "clamp": p.clamp,
+                },
+                "lights": per_light,
+            }),
+        );
+    }
+    if let (Some(obj), Some(s)) = (v.as_object_mut(), &outcome.soft) {
+        obj.insert(
+            "soft".into(),
+            json!({
+                "samples": s.samples,
+                "radius": s.radius,
+                "pixels": s.pixels,
+                "penumbra_pixels": s.penumbra_pixels,
+                "mean_error": s.mean_error,
+                "max_error": s.max_error,
+                "mean_error_outside_band": s.mean_error_outside_band,
+                "max_error_outside_band": s.max_error_outside_band,
+            }),
+        );
+    }
+    v
+}
+
+/// The human-readable result: adapter, image size, one row a light with
+/// one a caster below it, then the shadow-map and soft-shadow summaries;
+/// every line ends in a newline. Only library types go in, so that this
+/// can become a `Display` impl in the library ([`write_table`] is its
+/// `fmt`).
+fn table(report: &Validation, soft: Option<&SoftValidation>) -> String {
+    let mut t = String::new();
+    write_table(&mut t, report, soft).expect("writing into a String does not fail");
+    t
+}
+
+fn write_table(
+    f: &mut impl std::fmt::Write,
+    report: &Validation,
+    soft: Option<&SoftValidation>,
+) -> std::fmt::Result {
+    writeln!(f, "adapter: {}", report.adapter)?;
+    writeln!(f, "image: {}x{}", report.width, report.height)?;
+    writeln!(
+        f,
+        "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>10}",
+        "light", "method", "shadowed", "count_mis", "shadow_mis", "boundary", "outside"
+    )?;
+    for l in &report.lights {
+        writeln!(
+            f,
+            "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>4}/{:<5}",
+            vec4_text(l.light),
+            l.method,
+            l.shadowed_pixels,
+            l.count_mismatches,
+            l.shadow_mismatches,
+            l.boundary_pixels,
+            l.count_mismatches_outside_band,
+            l.shadow_mismatches_outside_band
+        )?;
+        for c in &l.casters {
+            writeln!(
+                f,
+                "      {:<24} {:>6} {:>8} triangles, {} saved",
+                c.name,
+                c.method.name(),
+                c.triangles,
+                c.triangles_saved
+            )?;
+        }
+    }
+    writeln!(
+        f,
+        "  (outside = count/shadow mismatches outside the boundary band)"
+    )?;
+    if let Some(p) = report.shadow_map {
+        writeln!(
+            f,
+            "shadow map {0}x{0} (bias constant {1}, slope scale {2}, clamp {3}):",
+            p.size, p.constant, p.slope_scale, p.clamp
+        )?;
+        for l in &report.lights {
+            writeln!(
+                f,
+                "  {}: shadowed {}, shadow-map mismatches {} ({} outside the band)",
+                vec4_text(l.light),
+                l.shadowed_pixels,
+                l.shadow_map_mismatches.unwrap_or(0),
+                l.shadow_map_mismatches_outside_band.unwrap_or(0)
+            )?;
+        }
+    }
+    if let Some(s) = soft {
+        writeln!(
+            f,
+            "soft shadows: {} samples, radius {}: {} penumbra pixels, lit-fraction error mean {:.5} max {:.3} (outside the band: mean {:.5}, max {:.3})",
+            s.samples,
+            s.radius,
+            s.penumbra_pixels,
+            s.mean_error,
+            s.max_error,
+            s.mean_error_outside_band,
+            s.max_error_outside_band
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,191 @@
+//! `volume [MESH]`: builds the stencil shadow volume of a mesh (by default
+//! the built-in torus) for one light, verifies it (closedness and winding),
+//! prints its statistics and optionally writes it as a homogeneous OBJ.
+
+use std::path::{Path, PathBuf};
+
+use lexopt::prelude::*;
+use serde_json::{json, Map, Value};
+use shadow_volume::verify::{WatertightReport, WindingReport};
+use shadow_volume::volume::Caps;
+use shadow_volume::{load, shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+
+use crate::args::{
+    check_volume, one_of, parse_light, parse_precision, parse_scheme, path_json, print_verdict,
+    value, vec4_json, vec4_text, verdict_json, write_file,
+};
+use crate::Failure;
+
+/// The command line of `volume`.
+struct Opts {
+    path: Option<PathBuf>,
+    light: Option<Light>,
+    options: VolumeOptions,
+    out: Option<PathBuf>,
+    as_json: bool,
+}
+
+/// What `volume` reports: the statistics of the build and the verdict.
+struct Built {
+    path: PathBuf,
+    light: Light,
+    stats: shadow_volume::volume::VolumeStats,
+    loops: usize,
+    mesh_closed: bool,
+    closed: WatertightReport,
+    winding: WindingReport,
+}
+
+pub(crate) fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
+    let opts = parse(parser)?;
+    let built = build(&opts)?;
+    if opts.as_json {
+        println!("{}", json(&built, opts.out.as_deref()));
+    } else {
+        print_text(&built, opts.out.as_deref());
+    }
+    Ok(())
+}
+
+fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
+    let mut opts = Opts {
+        path: None,
+        light: None,
+        options: VolumeOptions::DEFAULT,
+        out: None,
+        as_json: false,
+    };
+    while let Some(arg) = parser.next()? {
+        match arg {
+            Long("light") => opts.light = Some(parse_light(&value(parser)?)?),
+            Long("precision") => {
+                opts.options = opts
+                    .options
+                    .with_precision(parse_precision(&value(parser)?)?)
+            }
+            Long("scheme") => {
+                opts.options = opts.options.with_scheme(parse_scheme(&value(parser)?)?)
+            }
+            Long("caps") => {
+                // Without a camera there is nothing to decide from: a
+                // volume that is right for every view has caps.
+                let caps = one_of(
+                    &value(parser)?,
+                    "--caps",
+                    &[
+                        ("auto", Caps::Both),
+                        ("none", Caps::None),
+                        ("both", Caps::Both),
+                    ],
+                )?;
+                opts.options = opts.options.with_caps(caps);
+            }
+            Long("out") => opts.out = Some(parser.value()?.into()),
+            Long("json") => opts.as_json = true,
+            Value(v) if opts.path.is_none() => opts.path = Some(v.into()),
+            other => return Err(other.unexpected().into()),
+        }
+    }
+    Ok(opts)
+}
+
+/// Loads the mesh, builds and verifies its volume and writes it to
+/// `--out` if asked.
+fn build(opts: &Opts) -> Result<Built, Failure> {
+    // Without a mesh: the built-in torus (the same as data/torus.obj) and a
+    // point light above it.
+    let (path, mesh) = match &opts.path {
+        Some(p) => {
+            let scene = load::load_file(p).map_err(Failure::input)?;
+            (p.clone(), scene.mesh)
+        }
+        None => (
+            PathBuf::from("built-in torus"),
+            shapes::torus(glam::Vec3::ZERO, 2.0, 0.6, 48, 24),
+        ),
+    };
+    let light = match opts.light {
+        Some(l) => l,
+        None => Light::point(glam::Vec3::new(1.0, 2.0, 6.0)).map_err(Failure::usage)?,
+    };
+    let caster = Caster::new(&mesh);
+    let mut builder = VolumeBuilder::new();
+    let v = builder
+        .build_buffers(&caster, light, &opts.options)
+        .map_err(Failure::input)?;
+    let loops = shadow_volume::silhouette::silhouette_loops(builder.silhouette());
+    let (closed, winding) = check_volume(&v.positions, &v.indices, v.stats.triangles);
+    if let Some(out) = &opts.out {
+        let tris = v.triangles();
+        write_file(
+            out,
+            &shadow_volume::export::homogeneous_to_obj(&v.positions, &tris),
+        )?;
+    }
+    Ok(Built {
+        path,
+        light,
+        stats: v.stats,
+        loops: loops.len(),
+        mesh_closed: caster.report().closed,
+        closed,
+        winding,
+    })
+}
+
+fn json(b: &Built, out: Option<&Path>) -> Value {
+    let s = &b.stats;
+    let mut obj = Map::new();
+    obj.insert("file".into(), path_json(&b.path));
+    obj.insert("light".into(), vec4_json(b.light.homogeneous()));
+    obj.insert("faces".into(), json!(s.faces));
+    obj.insert("faces_lit".into(), json!(s.faces_lit));
+    obj.insert("silhouette_edges".into(), json!(s.silhouette_edges));
+    obj.insert("silhouette_loops".into(), json!(b.loops));
+    obj.insert("side_quads".into(), json!(s.side_quads));
+    obj.insert("side_triangles".into(), json!(s.side_triangles));
+    obj.insert("light_cap_triangles".into(), json!(s.light_cap_triangles));
+    obj.insert("dark_cap_triangles".into(), json!(s.dark_cap_triangles));
+    obj.insert("triangles".into(), json!(s.triangles));
+    obj.insert("vertices".into(), json!(s.vertices));
+    obj.insert("scheme".into(), json!(s.scheme.name()));
+    obj.insert("precision".into(), json!(s.precision.name()));
+    obj.insert("exact_fallbacks".into(), json!(s.exact_fallbacks));
+    obj.insert("mesh_closed".into(), json!(b.mesh_closed));
+    verdict_json(&mut obj, &b.closed, &b.winding);
+    if let Some(out) = out {
+        obj.insert("out".into(), path_json(out));
+    }
+    Value::Object(obj)
+}
+
+fn print_text(b: &Built, out: Option<&Path>) {
+    let s = &b.stats;
+    println!(
+        "{} lit by {}",
+        b.path.display(),
+        vec4_text(b.light.homogeneous())
+    );
+    let rows: [(&str, String); 13] = [
+        ("scheme", s.scheme.name().into()),
+        ("precision", s.precision.name().into()),
+        ("faces", s.faces.to_string()),
+        ("faces_lit", s.faces_lit.to_string()),
+        ("silhouette_edges", s.silhouette_edges.to_string()),
+        ("silhouette_loops", b.loops.to_string()),
+        ("side_quads", s.side_quads.to_string()),
+        ("light_cap_triangles", s.light_cap_triangles.to_string()),
+        ("dark_cap_triangles", s.dark_cap_triangles.to_string()),
+        ("triangles", s.triangles.to_string()),
+        ("vertices", s.vertices.to_string()),
+        ("exact_fallbacks", s.exact_fallbacks.to_string()),
+        ("mesh_closed", b.mesh_closed.to_string()),
+    ];
+    for (k, val) in rows {
+        println!("  {k:<22} {val}");
+    }
+    print_verdict(&b.closed, &b.winding);
+    if let Some(out) = out {
+        println!("  {:<22} {}", "written", out.display());
+    }
+}
