@@ -5,7 +5,7 @@
 //! into `--out` and prints a table or (`--json`) one JSON object.
 //!
 //! The steps: [`parse`] the command line, build and patch the [`scene`],
-//! [`run`] the validation, then emit [`json`] or the [`table`].
+//! [`run`] the validation, then emit [`json()`] or the [`table`].
 
 use std::path::PathBuf;
 
@@ -210,7 +210,12 @@ fn run(scene: &Scene, o: &Opts) -> Result<Outcome, Failure> {
     let mut written = report.write_images(&o.out).map_err(Failure::input)?;
     let soft = match o.soft {
         Some(n) => {
-            let s = run_soft(&renderer, scene, o, n)?;
+            let radius = o.soft_radius;
+            if on_terminal() {
+                eprintln!("soft shadows: {n} light samples over a sphere of radius {radius}");
+            }
+            let s = shadow_volume::validate::validate_soft(&renderer, scene, &o.options, n, radius)
+                .map_err(Failure::input)?;
             written.extend(s.write_images(&o.out).map_err(Failure::input)?);
             Some(s)
         }
@@ -221,22 +226,6 @@ fn run(scene: &Scene, o: &Opts) -> Result<Outcome, Failure> {
         soft,
         written,
     })
-}
-
-/// Soft shadows from `samples` light samples over a sphere of radius
-/// `--soft-radius`.
-fn run_soft(
-    renderer: &Renderer,
-    scene: &Scene,
-    o: &Opts,
-    samples: usize,
-) -> Result<SoftValidation, Failure> {
-    let radius = o.soft_radius;
-    if on_terminal() {
-        eprintln!("soft shadows: {samples} light samples over a sphere of radius {radius}");
-    }
-    shadow_volume::validate::validate_soft(renderer, scene, &o.options, samples, radius)
-        .map_err(Failure::input)
 }
 
 /// The whole outcome as one JSON object.
