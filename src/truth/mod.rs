@@ -491,6 +491,7 @@ impl GroundTruth {
     /// The closest front face along the ray through pixel coordinates
     /// `(sx, sy)` (from the top left, in pixels) and its distance; the
     /// primary BVH's view of the scene.
+    #[cfg(any(test, feature = "test-hooks"))]
     pub(crate) fn primary_hit(&self, sx: f64, sy: f64) -> (glam::Vec3, f64) {
         let d = self.view.ray(sx, sy);
         let hit = self

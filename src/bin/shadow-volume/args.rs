@@ -10,7 +10,7 @@ use std::str::FromStr;
 use glam::{Vec3, Vec4};
 use lexopt::ValueExt;
 use serde_json::{json, Map, Value};
-use shadow_volume::verify::{check_closed, check_winding, WatertightReport, WindingReport};
+use shadow_volume::watertight::{check_closed, check_winding, WatertightReport, WindingReport};
 use shadow_volume::{Light, Precision, Scheme};
 
 use crate::Failure;

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use lexopt::prelude::*;
-use shadow_volume::shapes;
+use shadow_volume::mesh::shapes;
 
 use crate::args::{file_failure, write_file};
 use crate::Failure;
@@ -21,7 +21,7 @@ pub(crate) fn generate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     std::fs::create_dir_all(&dir).map_err(|e| file_failure(&dir, e))?;
     for (name, mesh) in shapes::catalogue() {
         let file = dir.join(format!("{name}.obj"));
-        write_file(&file, &shadow_volume::export::mesh_to_obj(&mesh))?;
+        write_file(&file, &shadow_volume::io::export::mesh_to_obj(&mesh))?;
         println!("{}", file.display());
     }
     Ok(())

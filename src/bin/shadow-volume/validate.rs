@@ -13,15 +13,15 @@ use glam::Vec3;
 use lexopt::prelude::*;
 use serde_json::{json, Value};
 use shadow_volume::render::Renderer;
-use shadow_volume::select::Method;
 use shadow_volume::validate::{
     default_scene, scene_for_mesh, Scene, SoftValidation, ValidateOptions, Validation,
 };
+use shadow_volume::volume::Method;
 use shadow_volume::{load, Light};
 
 use crate::args::{
     checked, on_terminal, one_of, parse_light, parse_precision, parse_scheme, parse_vec3, value,
-    vec4_json, vec4_text,
+    vec4_json,
 };
 use crate::Failure;
 
@@ -55,7 +55,11 @@ pub(crate) fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     if opts.as_json {
         println!("{}", json(&outcome));
     } else {
-        print!("{}", table(&outcome.report, outcome.soft.as_ref()));
+        // the tables are the library's Display impls
+        print!("{}", outcome.report);
+        if let Some(soft) = &outcome.soft {
+            print!("{soft}");
+        }
         for p in &outcome.written {
             println!("  wrote {}", p.display());
         }
@@ -307,88 +311,4 @@ fn json(outcome: &Outcome) -> Value {
         );
     }
     v
-}
-
-/// The human-readable result: adapter, image size, one row a light with
-/// one a caster below it, then the shadow-map and soft-shadow summaries;
-/// every line ends in a newline. Only library types go in, so that this
-/// can become a `Display` impl in the library ([`write_table`] is its
-/// `fmt`).
-fn table(report: &Validation, soft: Option<&SoftValidation>) -> String {
-    let mut t = String::new();
-    write_table(&mut t, report, soft).expect("writing into a String does not fail");
-    t
-}
-
-fn write_table(
-    f: &mut impl std::fmt::Write,
-    report: &Validation,
-    soft: Option<&SoftValidation>,
-) -> std::fmt::Result {
-    writeln!(f, "adapter: {}", report.adapter)?;
-    writeln!(f, "image: {}x{}", report.width, report.height)?;
-    writeln!(
-        f,
-        "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>10}",
-        "light", "method", "shadowed", "count_mis", "shadow_mis", "boundary", "outside"
-    )?;
-    for l in &report.lights {
-        writeln!(
-            f,
-            "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>4}/{:<5}",
-            vec4_text(l.light),
-            l.method,
-            l.shadowed_pixels,
-            l.count_mismatches,
-            l.shadow_mismatches,
-            l.boundary_pixels,
-            l.count_mismatches_outside_band,
-            l.shadow_mismatches_outside_band
-        )?;
-        for c in &l.casters {
-            writeln!(
-                f,
-                "      {:<24} {:>6} {:>8} triangles, {} saved",
-                c.name,
-                c.method.name(),
-                c.triangles,
-                c.triangles_saved
-            )?;
-        }
-    }
-    writeln!(
-        f,
-        "  (outside = count/shadow mismatches outside the boundary band)"
-    )?;
-    if let Some(p) = report.shadow_map {
-        writeln!(
-            f,
-            "shadow map {0}x{0} (bias constant {1}, slope scale {2}, clamp {3}):",
-            p.size, p.constant, p.slope_scale, p.clamp
-        )?;
-        for l in &report.lights {
-            writeln!(
-                f,
-                "  {}: shadowed {}, shadow-map mismatches {} ({} outside the band)",
-                vec4_text(l.light),
-                l.shadowed_pixels,
-                l.shadow_map_mismatches.unwrap_or(0),
-                l.shadow_map_mismatches_outside_band.unwrap_or(0)
-            )?;
-        }
-    }
-    if let Some(s) = soft {
-        writeln!(
-            f,
-            "soft shadows: {} samples, radius {}: {} penumbra pixels, lit-fraction error mean {:.5} max {:.3} (outside the band: mean {:.5}, max {:.3})",
-            s.samples,
-            s.radius,
-            s.penumbra_pixels,
-            s.mean_error,
-            s.max_error,
-            s.mean_error_outside_band,
-            s.max_error_outside_band
-        )?;
-    }
-    Ok(())
 }

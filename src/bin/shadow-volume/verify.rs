@@ -22,8 +22,8 @@ pub(crate) fn verify(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     }
     let path = path.ok_or_else(|| Failure::usage("verify needs a VOLUME.obj file"))?;
     let text = std::fs::read_to_string(&path).map_err(|e| file_failure(&path, e))?;
-    let (positions, indices) =
-        shadow_volume::export::read_homogeneous_obj(&text).map_err(|e| file_failure(&path, e))?;
+    let (positions, indices) = shadow_volume::io::export::read_homogeneous_obj(&text)
+        .map_err(|e| file_failure(&path, e))?;
     let (closed, winding) = check_volume(&positions, &indices, indices.len() / 3);
     if as_json {
         let mut obj = Map::new();

@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 
 use lexopt::prelude::*;
 use serde_json::{json, Map, Value};
-use shadow_volume::verify::{WatertightReport, WindingReport};
+use shadow_volume::mesh::shapes;
 use shadow_volume::volume::Caps;
-use shadow_volume::{load, shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+use shadow_volume::watertight::{WatertightReport, WindingReport};
+use shadow_volume::{load, Caster, Light, VolumeBuilder, VolumeOptions};
 
 use crate::args::{
     check_volume, one_of, parse_light, parse_precision, parse_scheme, path_json, print_verdict,
@@ -113,13 +114,13 @@ fn build(opts: &Opts) -> Result<Built, Failure> {
     let v = builder
         .build_buffers(&caster, light, &opts.options)
         .map_err(Failure::input)?;
-    let loops = shadow_volume::silhouette::silhouette_loops(builder.silhouette());
+    let loops = shadow_volume::volume::silhouette::silhouette_loops(builder.silhouette());
     let (closed, winding) = check_volume(&v.positions, &v.indices, v.stats.triangles);
     if let Some(out) = &opts.out {
         let tris = v.triangles();
         write_file(
             out,
-            &shadow_volume::export::homogeneous_to_obj(&v.positions, &tris),
+            &shadow_volume::io::export::homogeneous_to_obj(&v.positions, &tris),
         )?;
     }
     Ok(Built {
