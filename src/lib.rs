@@ -10,7 +10,7 @@
 //! |---|---|---|
 //! | predicates | [`predicates`] | exact orientation tests on `f32` inputs; crossings with triangles at infinity |
 //! | mesh | [`mesh`] | validated [`Mesh`], welding, half-edge adjacency, topology report, procedural shapes |
-//! | light | [`light`] | point and directional lights, a face's [`Facing`](light::Facing) |
+//! | light | [`light`] | point and directional lights, a face's [`light::Facing`] |
 //! | volume | [`volume`] | per light: facing → silhouette → `w = 0` extrusion → caps → a sink; per view: none / z-pass / z-fail |
 //! | proof | [`watertight`] | the one watertightness checker (tests, fuzz targets, CLI) |
 //! | truth | [`truth`] | the CPU ground truth per pixel: BVH, watertight rays, counts, boundary band |

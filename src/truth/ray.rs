@@ -49,7 +49,7 @@ pub enum Cull {
 }
 
 /// A ray's closest hit: distance along the ray (in units of the direction's
-/// length), the triangle's index in the list given to [`Bvh::new`], and
+/// length), the triangle's index in the list given to [`Bvh::new`](super::Bvh::new), and
 /// barycentric coordinates: the point is `(1 − u − v)·a + u·b + v·c`.
 ///
 /// ```
@@ -61,7 +61,7 @@ pub enum Cull {
 pub struct Hit {
     /// Ray parameter of the hit: `origin + t·dir`.
     pub t: f32,
-    /// Index of the triangle in the slice given to [`Bvh::new`].
+    /// Index of the triangle in the slice given to [`Bvh::new`](super::Bvh::new).
     pub triangle: u32,
     /// Barycentric weight of the triangle's second vertex.
     pub u: f32,
@@ -259,7 +259,7 @@ fn keep_sign(rounded: f32, exact: f64) -> f32 {
     }
 }
 
-/// The watertight ray/triangle test on its own (what [`Bvh`] runs per
+/// The watertight ray/triangle test on its own (what [`Bvh`](super::Bvh) runs per
 /// triangle): the hit of `origin + t·dir` with triangle `(a, b, c)` for
 /// `t_min < t < t_max`, or `None`.
 ///

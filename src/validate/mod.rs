@@ -76,7 +76,7 @@ pub struct ValidateOptions {
     #[cfg(any(test, feature = "test-hooks"))]
     pub sabotage: bool,
     /// Also render the shadow-mapping baseline with square maps of this
-    /// size (default bias, see [`ShadowMapParams`]) and count its
+    /// size (default bias, see [`ShadowMapParams`](crate::render::ShadowMapParams)) and count its
     /// mismatches against the same shadow truth; `None`: not.
     pub shadow_map: Option<u32>,
 }
