@@ -4,7 +4,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-use super::RenderError;
+use super::error::RenderError;
 
 /// Heat-map colour of a stencil count of 0: black.
 ///

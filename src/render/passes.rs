@@ -4,7 +4,7 @@
 use std::ops::Range;
 
 use super::pipelines::Pipelines;
-use super::Method;
+use crate::select::Method;
 
 /// The frame's render targets.
 pub(super) struct Targets {

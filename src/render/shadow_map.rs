@@ -16,8 +16,16 @@
 //! centre, with the smallest square field of view (capped at
 //! [`MAX_FOV_DEGREES`]) that covers the bounds' corners. Surface points
 //! outside the map (outside the frustum, or behind the light) count as lit.
+//!
+//! The GPU side: `Renderer::shadow_map_resources` makes each light's
+//! depth map, biased depth pipeline and bind groups; the two passes
+//! themselves are `shadow_depth_pass` and `shadow_test_pass` in `passes.rs`.
 
 use glam::{Mat4, Vec3, Vec4};
+
+use super::device::Renderer;
+use super::frame::Frame;
+use super::pipelines::{Uniforms, SHADOW_DEPTH_FORMAT, UNIFORM_SIZE};
 
 /// The widest point-light frustum, for lights inside the scene's bounds.
 pub const MAX_FOV_DEGREES: f32 = 170.0;
@@ -145,5 +153,145 @@ pub fn light_view_proj(light: Vec4, min: Vec3, max: Vec3) -> Mat4 {
         };
         let fov = 2.0 * (tan * 1.01).min(max_tan).max(1e-3).atan();
         Mat4::perspective_rh(fov, 1.0, near, far) * view
+    }
+}
+
+/// One light's shadow-map baseline on the GPU.
+pub(super) struct ShadowMapResources {
+    pub depth_view: wgpu::TextureView,
+    pub pipeline: wgpu::RenderPipeline,
+    /// Group 0 with the light's view_proj (depth pass).
+    pub uniforms: wgpu::BindGroup,
+    /// Group 1 of the test pass.
+    pub test: wgpu::BindGroup,
+}
+
+/// The scene's bounding box, `-1..1` for an empty scene.
+fn scene_bounds(frame: &Frame<'_>) -> (Vec3, Vec3) {
+    if frame.scene_positions.is_empty() {
+        return (Vec3::splat(-1.0), Vec3::ONE);
+    }
+    let (mut min, mut max) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+    for p in frame.scene_positions {
+        let p = Vec3::from_array(*p);
+        min = min.min(p);
+        max = max.max(p);
+    }
+    (min, max)
+}
+
+impl Renderer {
+    /// Per light that asks for a shadow map: its depth map, biased depth
+    /// pipeline, light-space uniforms and the test pass's bind group.
+    pub(super) fn shadow_map_resources(
+        &self,
+        frame: &Frame<'_>,
+    ) -> Vec<Option<ShadowMapResources>> {
+        let (min, max) = scene_bounds(frame);
+        frame
+            .lights
+            .iter()
+            .map(|light| {
+                let params = light.shadow_map?;
+                Some(self.shadow_map_for(light.light, params, min, max))
+            })
+            .collect()
+    }
+
+    /// One light's resources, its map covering the box `min..max`.
+    fn shadow_map_for(
+        &self,
+        light: Vec4,
+        params: ShadowMapParams,
+        min: Vec3,
+        max: Vec3,
+    ) -> ShadowMapResources {
+        let device = &self.device;
+        let view_proj = light_view_proj(light, min, max);
+        let block = Uniforms {
+            view_proj: view_proj.to_cols_array_2d(),
+            eye: [0.0; 4],
+            ambient: [0.0; 4],
+            light: light.to_array(),
+            color: [0.0; 4],
+        };
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shadow map uniforms"),
+            size: UNIFORM_SIZE,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.queue
+            .write_buffer(&buffer, 0, bytemuck::bytes_of(&block));
+        let depth = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow map"),
+            size: wgpu::Extent3d {
+                width: params.size,
+                height: params.size,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: SHADOW_DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let depth_view = depth.create_view(&wgpu::TextureViewDescriptor::default());
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow map comparison"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Nearest,
+            min_filter: wgpu::FilterMode::Nearest,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let binding = wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+            buffer: &buffer,
+            offset: 0,
+            size: wgpu::BufferSize::new(UNIFORM_SIZE),
+        });
+        let uniforms = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow map light uniforms"),
+            layout: &self.pipelines.bind_group_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: binding.clone(),
+            }],
+        });
+        let test = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow map test"),
+            layout: &self.pipelines.shadow_bind_group_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: binding,
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&depth_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&sampler),
+                },
+            ],
+        });
+        let pipeline = self.pipelines.shadow_depth(
+            device,
+            wgpu::DepthBiasState {
+                constant: params.constant,
+                slope_scale: params.slope_scale,
+                clamp: params.clamp,
+            },
+        );
+        ShadowMapResources {
+            depth_view,
+            pipeline,
+            uniforms,
+            test,
+        }
     }
 }

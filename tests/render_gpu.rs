@@ -1,88 +1,34 @@
 //! The headless stencil renderer on a real rasteriser (lavapipe on CI):
 //! z-pass and z-fail counts, the eye-in-shadow failure of z-pass, broken
-//! volumes, directional lights, lighting, several lights, both readbacks.
+//! volumes, directional lights, lighting, several lights, both readbacks,
+//! the shadow-map baseline, and the frames `render` rejects.
 //!
-//! Without an adapter every GPU test fails with the renderer's message
-//! (which names `mesa-vulkan-drivers`) unless `SHADOW_VOLUME_SKIP_GPU=1`.
-//! `SHADOW_VOLUME_PNG_DIR=dir` writes the images there for inspection.
+//! Every test here needs a `Renderer`; the ones that need none are in
+//! `render_cpu.rs`. Without an adapter every test fails with the
+//! renderer's message (which names `mesa-vulkan-drivers`) unless
+//! `SHADOW_VOLUME_SKIP_GPU=1`. `SHADOW_VOLUME_PNG_DIR=dir` writes the images
+//! there for inspection.
 #![cfg(feature = "render")]
 
 use glam::{Mat4, Vec3, Vec4};
 use shadow_volume::render::{
     stencil_heatmap, write_png, BackendChoice, Frame, FrameLight, FrameOutput, Method, RenderError,
-    Renderer, RendererOptions, ShadowMapParams, StencilReadback, VolumeDraw, ALBEDO, HEAT_MANY,
-    HEAT_NEGATIVE, HEAT_ONE, HEAT_TWO, HEAT_ZERO,
+    Renderer, RendererOptions, ShadowMapParams, StencilReadback, VolumeDraw, ALBEDO,
 };
 use shadow_volume::volume::VolumeBuffers;
-use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
-
-const W: u32 = 256;
-const H: u32 = 192;
-const AMBIENT: [f32; 3] = [0.1, 0.1, 0.1];
+use shadow_volume::{Light, VolumeBuilder, VolumeOptions};
 
 mod common;
+use common::frames::{
+    for_each_invalid_frame, good_frame, inside_camera, outside_camera, scene, Scene, AMBIENT, H, W,
+};
 use common::renderer;
-
-/// Ground plane (z = 0, facing +z) and the cube caster above it.
-struct Scene {
-    caster: Caster,
-    positions: Vec<[f32; 3]>,
-    indices: Vec<u32>,
-}
-
-fn scene() -> Scene {
-    let caster = Caster::new(&shapes::cube(
-        Vec3::new(-0.5, -0.5, 1.0),
-        Vec3::new(0.5, 0.5, 2.0),
-    ));
-    let ground = shapes::grid(
-        Vec3::new(-4.0, -4.0, 0.0),
-        Vec3::new(8.0, 0.0, 0.0),
-        Vec3::new(0.0, 8.0, 0.0),
-        8,
-        8,
-    );
-    let mut positions: Vec<[f32; 3]> = ground.positions().iter().map(|p| p.to_array()).collect();
-    let mut indices: Vec<u32> = ground.triangles().iter().flatten().copied().collect();
-    // The caster's own welded geometry, so its light cap coincides exactly.
-    let base = positions.len() as u32;
-    positions.extend(caster.adjacency().positions().iter().map(|p| p.to_array()));
-    indices.extend(
-        caster
-            .adjacency()
-            .triangles()
-            .iter()
-            .flatten()
-            .map(|&i| i + base),
-    );
-    Scene {
-        caster,
-        positions,
-        indices,
-    }
-}
 
 fn volume(scene: &Scene, light: Light) -> VolumeBuffers {
     VolumeBuilder::new()
         .build_buffers(&scene.caster, light, &VolumeOptions::DEFAULT)
         .expect("the cube's volume builds")
         .buffers
-}
-
-fn camera(eye: Vec3, target: Vec3, fovy_degrees: f32) -> Mat4 {
-    Mat4::perspective_infinite_reverse_rh(fovy_degrees.to_radians(), W as f32 / H as f32, 0.1)
-        * Mat4::look_at_rh(eye, target, Vec3::Z)
-}
-
-/// A camera above, outside every shadow, seeing the cube and its shadow.
-fn outside_camera() -> Mat4 {
-    camera(Vec3::new(4.0, -5.0, 4.0), Vec3::new(0.0, 0.0, 0.5), 60.0)
-}
-
-/// The eye under the cube, above the ground, inside the shadow volume,
-/// looking sideways along the ground.
-fn inside_camera() -> Mat4 {
-    camera(Vec3::new(0.0, 0.0, 0.5), Vec3::new(4.0, 0.0, 0.0), 80.0)
 }
 
 /// The pixel that world point `p` projects to.
@@ -110,13 +56,9 @@ fn render(
     lights: &[FrameLight<'_>],
 ) -> FrameOutput {
     let frame = Frame {
-        width: W,
-        height: H,
         view_proj,
-        scene_positions: &scene.positions,
-        scene_indices: &scene.indices,
-        ambient: AMBIENT,
         lights,
+        ..good_frame(scene)
     };
     let out = renderer.render(&frame).expect("the frame renders");
     assert_eq!((out.width, out.height), (W, H));
@@ -145,6 +87,24 @@ fn stencil_of(
     let out = render(renderer, view_proj, scene, &lights);
     save(name, &out);
     out.stencil.into_iter().next().unwrap_or_default()
+}
+
+/// The stencil images of `vol` drawn with z-pass and with z-fail, saved as
+/// `{name}-zpass` and `{name}-zfail`.
+fn zpass_and_zfail(
+    renderer: &Renderer,
+    view_proj: Mat4,
+    scene: &Scene,
+    light: Light,
+    vol: &VolumeBuffers,
+    name: &str,
+) -> (Vec<u8>, Vec<u8>) {
+    let [zpass, zfail] = [Method::ZPass, Method::ZFail].map(|method| {
+        let draw = VolumeDraw::from_buffers(vol, method).unwrap();
+        let name = format!("{name}-{}", method.name());
+        stencil_of(renderer, view_proj, scene, light, draw, &name)
+    });
+    (zpass, zfail)
 }
 
 fn at(stencil: &[u8], (x, y): (u32, u32)) -> u8 {
@@ -201,22 +161,7 @@ fn zpass_and_zfail_agree_with_the_eye_outside() {
     let light = point_light(Vec3::new(0.0, 0.0, 6.0));
     let vol = volume(&scene, light);
     let cam = outside_camera();
-    let zpass = stencil_of(
-        r,
-        cam,
-        &scene,
-        light,
-        VolumeDraw::from_buffers(&vol, Method::ZPass).unwrap(),
-        "a-zpass",
-    );
-    let zfail = stencil_of(
-        r,
-        cam,
-        &scene,
-        light,
-        VolumeDraw::from_buffers(&vol, Method::ZFail).unwrap(),
-        "a-zfail",
-    );
+    let (zpass, zfail) = zpass_and_zfail(r, cam, &scene, light, &vol, "a");
     assert_eq!(
         differing(&zpass, &zfail),
         0,
@@ -256,22 +201,7 @@ fn zfail_survives_the_eye_in_shadow_and_zpass_does_not() {
     let light = point_light(Vec3::new(0.0, 0.0, 6.0));
     let vol = volume(&scene, light);
     let cam = inside_camera();
-    let zpass = stencil_of(
-        r,
-        cam,
-        &scene,
-        light,
-        VolumeDraw::from_buffers(&vol, Method::ZPass).unwrap(),
-        "b-zpass",
-    );
-    let zfail = stencil_of(
-        r,
-        cam,
-        &scene,
-        light,
-        VolumeDraw::from_buffers(&vol, Method::ZFail).unwrap(),
-        "b-zfail",
-    );
+    let (zpass, zfail) = zpass_and_zfail(r, cam, &scene, light, &vol, "b");
     let shadowed = pixel(cam, Vec3::new(0.6, 0.0, 0.0));
     let lit = pixel(cam, Vec3::new(3.0, 0.0, 0.0));
     assert_eq!(
@@ -348,22 +278,7 @@ fn a_directional_light_needs_no_dark_cap() {
     assert!(vol.dark_cap.is_empty(), "dark cap {:?}", vol.dark_cap);
     assert!(!vol.light_cap.is_empty());
     let cam = outside_camera();
-    let zpass = stencil_of(
-        r,
-        cam,
-        &scene,
-        light,
-        VolumeDraw::from_buffers(&vol, Method::ZPass).unwrap(),
-        "d-zpass",
-    );
-    let zfail = stencil_of(
-        r,
-        cam,
-        &scene,
-        light,
-        VolumeDraw::from_buffers(&vol, Method::ZFail).unwrap(),
-        "d-zfail",
-    );
+    let (zpass, zfail) = zpass_and_zfail(r, cam, &scene, light, &vol, "d");
     assert_eq!(differing(&zpass, &zfail), 0, "z-pass and z-fail disagree");
     // The cube's centre (0, 0, 1.5) projected along −towards onto z = 0.
     let shadow_centre = Vec3::new(0.0, 0.0, 1.5) - towards * 1.5;
@@ -523,7 +438,7 @@ fn colour_pass_readback_matches_the_copy() {
     let colour_pass = Renderer::with_options(
         RendererOptions::from_env()
             .expect("a valid SHADOW_VOLUME_BACKEND")
-            .with_stencil_readback(StencilReadback::ColourPass),
+            .with_stencil_readback(StencilReadback::ColorPass),
     )
     .expect("an adapter that works for the default renderer works for this one");
     assert_eq!(colour_pass.adapter().stencil_readback, "colour-pass");
@@ -604,92 +519,16 @@ fn gl_backend_matches_the_default_backend() {
 fn invalid_frames_are_errors() {
     let Some(r) = renderer() else { return };
     let scene = scene();
-    let good = Frame {
-        width: W,
-        height: H,
-        view_proj: outside_camera(),
-        scene_positions: &scene.positions,
-        scene_indices: &scene.indices,
-        ambient: AMBIENT,
-        lights: &[],
-    };
-    assert!(r.render(&good).is_ok());
-    let out_of_range = [0, 1, scene.positions.len() as u32];
-    let volume_positions = [[0.0, 0.0, 0.0, 1.0]; 3];
-    let volumes = [VolumeDraw {
-        positions: &volume_positions,
-        indices: &[0, 1, 3],
-        method: Method::ZFail,
-    }];
-    let bad_volume = [FrameLight {
-        light: Vec4::new(0.0, 0.0, 6.0, 1.0),
-        color: [1.0; 3],
-        volumes: &volumes,
-        shadow_map: None,
-    }];
-    let zero_light = [FrameLight {
-        light: Vec4::ZERO,
-        color: [1.0; 3],
-        volumes: &[],
-        shadow_map: None,
-    }];
-    for (what, frame) in [
-        ("zero width", Frame { width: 0, ..good }),
-        (
-            "too large",
-            Frame {
-                width: 1 << 20,
-                ..good
-            },
-        ),
-        (
-            "singular view_proj",
-            Frame {
-                view_proj: Mat4::ZERO,
-                ..good
-            },
-        ),
-        (
-            "NaN view_proj",
-            Frame {
-                view_proj: Mat4::from_cols_array(&[f32::NAN; 16]),
-                ..good
-            },
-        ),
-        (
-            "index out of range",
-            Frame {
-                scene_indices: &out_of_range,
-                ..good
-            },
-        ),
-        (
-            "not triangles",
-            Frame {
-                scene_indices: &scene.indices[..4],
-                ..good
-            },
-        ),
-        (
-            "volume index out of range",
-            Frame {
-                lights: &bad_volume,
-                ..good
-            },
-        ),
-        (
-            "zero light",
-            Frame {
-                lights: &zero_light,
-                ..good
-            },
-        ),
-    ] {
+    assert!(r.render(&good_frame(&scene)).is_ok());
+    let mut checked = 0;
+    for_each_invalid_frame(&scene, |what, _, frame| {
         match r.render(&frame) {
             Err(RenderError::InvalidFrame(message)) => println!("{what}: {message}"),
             other => panic!("{what}: expected InvalidFrame, got {other:?}"),
         }
-    }
+        checked += 1;
+    });
+    assert_eq!(checked, 8);
 }
 
 #[test]
@@ -713,79 +552,6 @@ fn an_empty_frame_is_black() {
         .expect("an empty frame renders");
     assert_eq!(out.stencil, vec![vec![0; 17 * 5]]);
     assert!(out.color.iter().all(|&c| c == [0, 0, 0, 255]));
-}
-
-#[test]
-fn heatmap_colours() {
-    let map = stencil_heatmap(&[0, 1, 2, 3, 127, 128, 255]);
-    assert_eq!(
-        map,
-        vec![
-            HEAT_ZERO,
-            HEAT_ONE,
-            HEAT_TWO,
-            HEAT_MANY,
-            HEAT_MANY,
-            HEAT_NEGATIVE,
-            HEAT_NEGATIVE
-        ]
-    );
-    let all = [HEAT_ZERO, HEAT_ONE, HEAT_TWO, HEAT_MANY, HEAT_NEGATIVE];
-    for (i, a) in all.iter().enumerate() {
-        assert_eq!(a[3], 255, "opaque");
-        for b in &all[i + 1..] {
-            assert_ne!(a, b, "distinct colours");
-        }
-    }
-    assert!(stencil_heatmap(&[]).is_empty());
-}
-
-#[test]
-fn png_round_trip_and_size_check() {
-    let dir = std::env::temp_dir().join(format!("shadow-volume-render-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("heat.png");
-    let pixels = stencil_heatmap(&[0, 1, 2, 255, 3, 0]);
-    write_png(&path, 3, 2, &pixels).expect("PNG written");
-
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    assert_eq!((info.width, info.height), (3, 2));
-    assert_eq!(info.color_type, png::ColorType::Rgba);
-    assert_eq!(
-        &buf[..info.buffer_size()],
-        bytemuck::cast_slice::<_, u8>(&pixels)
-    );
-
-    assert!(matches!(
-        write_png(&path, 4, 2, &pixels),
-        Err(RenderError::Image(_))
-    ));
-    assert!(matches!(
-        write_png(&path, 0, 0, &[]),
-        Err(RenderError::Image(_))
-    ));
-    assert!(matches!(
-        write_png(dir.join("no/such/dir.png"), 3, 2, &pixels),
-        Err(RenderError::Image(_))
-    ));
-    std::fs::remove_dir_all(&dir).unwrap();
-}
-
-#[test]
-fn backend_names_parse() {
-    assert_eq!(
-        BackendChoice::parse("vulkan").unwrap(),
-        BackendChoice::Vulkan
-    );
-    assert_eq!(BackendChoice::parse("GL").unwrap(), BackendChoice::Gl);
-    assert_eq!(BackendChoice::parse("auto").unwrap(), BackendChoice::Auto);
-    match BackendChoice::parse("dx12") {
-        Err(RenderError::Config(message)) => assert!(message.contains("SHADOW_VOLUME_BACKEND")),
-        other => panic!("{other:?}"),
-    }
 }
 
 /// The shadow-mapping baseline: the ground under the cube is shadowed, a

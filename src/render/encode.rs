@@ -1,0 +1,545 @@
+//! Encoding one frame: [`Renderer::render`] checks the frame, uploads its
+//! geometry and uniforms, records every pass (`passes.rs`) into one command
+//! encoder, submits it and reads the images back (`readback.rs`).
+
+use std::ops::Range;
+
+use glam::{Mat4, Vec4};
+
+use super::device::{ErrorScopes, Renderer, StencilReadback};
+use super::error::RenderError;
+use super::frame::{Frame, FrameOutput, ALBEDO};
+use super::passes::{self, GpuScene, GpuVolume, Targets, UniformSlot};
+use super::pipelines::{Pipelines, Uniforms, BITS_FORMAT, COLOR_FORMAT, UNIFORM_SIZE};
+use super::readback::ReadbackLayout;
+use super::shadow_map::ShadowMapResources;
+use crate::select::Method;
+
+impl Renderer {
+    /// Renders one frame and reads back one stencil image per light and
+    /// the lit image. Blocks until the GPU is done.
+    ///
+    /// The frame is checked here ([`Frame::validate`], then the adapter's
+    /// limits) before anything reaches the GPU; callers need not validate it
+    /// first.
+    ///
+    /// # Errors
+    ///
+    /// [`RenderError::InvalidFrame`] (see [`Frame::validate`], and images
+    /// or buffers beyond the adapter's limits), [`RenderError::Device`]
+    /// for errors wgpu reports or a lost device, [`RenderError::Readback`]
+    /// when mapping or waiting fails.
+    ///
+    /// ```no_run
+    /// use shadow_volume::render::{Frame, Renderer};
+    /// let renderer = Renderer::new()?;
+    /// let out = renderer.render(&Frame {
+    ///     width: 32,
+    ///     height: 32,
+    ///     view_proj: glam::Mat4::perspective_infinite_reverse_rh(1.0, 1.0, 0.1),
+    ///     scene_positions: &[],
+    ///     scene_indices: &[],
+    ///     ambient: [0.0; 3],
+    ///     lights: &[],
+    /// })?;
+    /// assert!(out.color.iter().all(|&c| c == [0, 0, 0, 255]));
+    /// # Ok::<(), shadow_volume::render::RenderError>(())
+    /// ```
+    pub fn render(&self, frame: &Frame<'_>) -> Result<FrameOutput, RenderError> {
+        frame.validate()?;
+        self.check_lost()?;
+        let plan = self.plan(frame)?;
+
+        let scopes = ErrorScopes::push(&self.device);
+        let buffers = self.upload(frame, &plan);
+        let bind_group = self.uniform_bind_group(&buffers.uniforms);
+        let targets = self.targets(
+            frame.width,
+            frame.height,
+            !frame.lights.is_empty(),
+            plan.with_maps.contains(&true),
+        );
+        let maps = self.shadow_map_resources(frame);
+        let encoding = FrameEncoding {
+            pipelines: &self.pipelines,
+            stencil_readback: self.readback,
+            targets: &targets,
+            scene: GpuScene {
+                vertices: &buffers.vertices,
+                indices: &buffers.indices,
+                index_range: plan.geometry.scene.clone(),
+            },
+            bind_group: &bind_group,
+            uniform_stride: self.uniform_stride,
+            readback: &buffers.readback,
+            layout: &plan.layout,
+        };
+
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("shadow-volume frame"),
+            });
+        encoding.depth_ambient(&mut encoder);
+        for (l, draws) in plan.geometry.volumes.iter().enumerate() {
+            encoding.light(&mut encoder, l, draws, maps[l].as_ref());
+        }
+        encoding.read_color(&mut encoder);
+        let submission = self.queue.submit([encoder.finish()]);
+
+        if let Some(e) = scopes.pop() {
+            return Err(RenderError::Device(e));
+        }
+        self.take_uncaptured()?;
+        let bytes = self.map_and_read(&buffers.readback, submission)?;
+        Ok(plan
+            .layout
+            .unpack(&bytes, frame.lights.len(), &plan.with_maps))
+    }
+
+    /// Checks a valid frame against the adapter's limits (image and
+    /// shadow-map sizes, buffer sizes) and lays out its geometry and
+    /// readback.
+    fn plan(&self, frame: &Frame<'_>) -> Result<FramePlan, RenderError> {
+        let (width, height) = (frame.width, frame.height);
+        if width > self.max_dimension || height > self.max_dimension {
+            return Err(RenderError::InvalidFrame(format!(
+                "the image is {width}×{height}; this adapter allows at most {0}×{0}",
+                self.max_dimension
+            )));
+        }
+        let geometry = Geometry::gather(frame)?;
+        let with_maps: Vec<bool> = frame
+            .lights
+            .iter()
+            .map(|l| l.shadow_map.is_some())
+            .collect();
+        for (l, light) in frame.lights.iter().enumerate() {
+            if let Some(map) = light.shadow_map {
+                if map.size > self.max_dimension {
+                    return Err(RenderError::InvalidFrame(format!(
+                        "light {l}'s shadow map is {0}²; this adapter allows at most {1}²",
+                        map.size, self.max_dimension
+                    )));
+                }
+            }
+        }
+        let layout = ReadbackLayout::new(width, height, frame.lights.len(), &with_maps)?;
+        let uniform_bytes = self.uniform_stride * (1 + frame.lights.len() as u64);
+        for (what, size) in [
+            ("vertex", geometry.vertices.len() as u64 * 16),
+            ("index", geometry.indices.len() as u64 * 4),
+            ("uniform", uniform_bytes),
+            ("readback", layout.total),
+        ] {
+            if size > self.max_buffer_size {
+                return Err(RenderError::InvalidFrame(format!(
+                    "the {what} buffer would take {size} bytes; this adapter allows {}",
+                    self.max_buffer_size
+                )));
+            }
+        }
+        if uniform_bytes > u64::from(u32::MAX) {
+            return Err(RenderError::InvalidFrame(format!(
+                "{} lights are too many for one frame",
+                frame.lights.len()
+            )));
+        }
+        Ok(FramePlan {
+            geometry,
+            layout,
+            with_maps,
+            uniform_bytes,
+        })
+    }
+
+    /// The frame's buffers, with its geometry and uniforms written.
+    fn upload(&self, frame: &Frame<'_>, plan: &FramePlan) -> FrameBuffers {
+        let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let geometry = &plan.geometry;
+        let copy_dst = wgpu::BufferUsages::COPY_DST;
+        let vertices = buffer(
+            "vertices",
+            geometry.vertices.len() as u64 * 16,
+            wgpu::BufferUsages::VERTEX | copy_dst,
+        );
+        let indices = buffer(
+            "indices",
+            geometry.indices.len() as u64 * 4,
+            wgpu::BufferUsages::INDEX | copy_dst,
+        );
+        let uniforms = buffer(
+            "uniforms",
+            plan.uniform_bytes,
+            wgpu::BufferUsages::UNIFORM | copy_dst,
+        );
+        let readback = buffer(
+            "readback",
+            plan.layout.total,
+            wgpu::BufferUsages::MAP_READ | copy_dst,
+        );
+        if !geometry.vertices.is_empty() {
+            self.queue
+                .write_buffer(&vertices, 0, bytemuck::cast_slice(&geometry.vertices));
+        }
+        if !geometry.indices.is_empty() {
+            self.queue
+                .write_buffer(&indices, 0, bytemuck::cast_slice(&geometry.indices));
+        }
+        self.queue
+            .write_buffer(&uniforms, 0, &self.uniform_bytes(frame));
+        FrameBuffers {
+            vertices,
+            indices,
+            uniforms,
+            readback,
+        }
+    }
+
+    /// Group 0 over the frame's uniform buffer, one block at a time (the
+    /// dynamic offset picks it).
+    fn uniform_bind_group(&self, uniforms: &wgpu::Buffer) -> wgpu::BindGroup {
+        self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("uniforms"),
+            layout: &self.pipelines.bind_group_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: uniforms,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(UNIFORM_SIZE),
+                }),
+            }],
+        })
+    }
+
+    /// The uniform blocks: entry 0 the scene's, entry `l + 1` light `l`'s.
+    fn uniform_bytes(&self, frame: &Frame<'_>) -> Vec<u8> {
+        let base = Uniforms {
+            view_proj: frame.view_proj.to_cols_array_2d(),
+            eye: eye_of(frame.view_proj).to_array(),
+            ambient: [frame.ambient[0], frame.ambient[1], frame.ambient[2], ALBEDO],
+            light: [0.0; 4],
+            color: [0.0; 4],
+        };
+        let stride = self.uniform_stride as usize;
+        let mut bytes = vec![0u8; stride * (1 + frame.lights.len())];
+        let blocks = std::iter::once(base).chain(frame.lights.iter().map(|l| Uniforms {
+            light: l.light.to_array(),
+            color: [l.color[0], l.color[1], l.color[2], 0.0],
+            ..base
+        }));
+        for (chunk, block) in bytes.chunks_exact_mut(stride).zip(blocks) {
+            chunk[..UNIFORM_SIZE as usize].copy_from_slice(bytemuck::bytes_of(&block));
+        }
+        bytes
+    }
+
+    /// The frame's render targets: colour, depth-stencil, and the R8
+    /// targets of the colour-pass readback and the shadow-map test where used.
+    fn targets(&self, width: u32, height: u32, lights: bool, shadow_maps: bool) -> Targets {
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label: &str, format, usage| {
+            self.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let copy_src = wgpu::TextureUsages::COPY_SRC;
+        let color = texture("colour", COLOR_FORMAT, attachment | copy_src);
+        let depth_usage = if self.readback == StencilReadback::Copy {
+            attachment | copy_src
+        } else {
+            attachment
+        };
+        let depth = texture("depth-stencil", self.depth_format, depth_usage);
+        let bits = (self.readback == StencilReadback::ColorPass && lights).then(|| {
+            let bits = texture("stencil bits", BITS_FORMAT, attachment | copy_src);
+            let view = bits.create_view(&wgpu::TextureViewDescriptor::default());
+            (bits, view)
+        });
+        let shadow = shadow_maps.then(|| {
+            let shadow = texture("shadow map test", BITS_FORMAT, attachment | copy_src);
+            let view = shadow.create_view(&wgpu::TextureViewDescriptor::default());
+            (shadow, view)
+        });
+        Targets {
+            shadow,
+            width,
+            height,
+            color_view: color.create_view(&wgpu::TextureViewDescriptor::default()),
+            color,
+            depth_view: depth.create_view(&wgpu::TextureViewDescriptor::default()),
+            depth,
+            bits,
+        }
+    }
+}
+
+/// A frame that passed every check: its geometry, where its images go in
+/// the readback buffer, which lights have shadow maps, and the size of its
+/// uniform buffer (at most `u32::MAX`).
+struct FramePlan {
+    geometry: Geometry,
+    layout: ReadbackLayout,
+    with_maps: Vec<bool>,
+    uniform_bytes: u64,
+}
+
+/// The frame's buffers on the GPU.
+struct FrameBuffers {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    uniforms: wgpu::Buffer,
+    readback: wgpu::Buffer,
+}
+
+/// What every pass of one frame shares; one method per step of the frame.
+struct FrameEncoding<'a> {
+    pipelines: &'a Pipelines,
+    stencil_readback: StencilReadback,
+    targets: &'a Targets,
+    scene: GpuScene<'a>,
+    bind_group: &'a wgpu::BindGroup,
+    uniform_stride: u64,
+    readback: &'a wgpu::Buffer,
+    layout: &'a ReadbackLayout,
+}
+
+impl<'a> FrameEncoding<'a> {
+    /// Uniform block `entry`: 0 the scene's, `l + 1` light `l`'s.
+    fn slot(&self, entry: usize) -> UniformSlot<'a> {
+        UniformSlot {
+            bind_group: self.bind_group,
+            // Fits: the uniform buffer's size ≤ u32::MAX was checked.
+            offset: (self.uniform_stride * entry as u64) as u32,
+        }
+    }
+
+    /// Step 1: depth and the ambient term.
+    fn depth_ambient(&self, encoder: &mut wgpu::CommandEncoder) {
+        passes::depth_ambient_pass(
+            encoder,
+            self.pipelines,
+            self.targets,
+            &self.scene,
+            self.slot(0),
+        );
+    }
+
+    /// Step 2, light `l`: count its volumes (`draws`, index ranges into the
+    /// frame's buffers), read the stencil back, add the light where the
+    /// stencil is 0, and render its shadow-map baseline where it has `map`.
+    fn light(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        l: usize,
+        draws: &[(Range<u32>, Method)],
+        map: Option<&ShadowMapResources>,
+    ) {
+        let uniforms = self.slot(l + 1);
+        self.count_volumes(encoder, draws, uniforms);
+        self.read_stencil(encoder, l);
+        passes::lighting_pass(encoder, self.pipelines, self.targets, &self.scene, uniforms);
+        if let Some(map) = map {
+            self.shadow_map(encoder, l, map, uniforms);
+        }
+    }
+
+    /// The stencil pass over one light's volumes.
+    fn count_volumes(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        draws: &[(Range<u32>, Method)],
+        uniforms: UniformSlot<'_>,
+    ) {
+        let volumes: Vec<GpuVolume<'_>> = draws
+            .iter()
+            .map(|(range, method)| GpuVolume {
+                vertices: self.scene.vertices,
+                indices: self.scene.indices,
+                index_range: range.clone(),
+                method: *method,
+            })
+            .collect();
+        passes::stencil_pass(encoder, self.pipelines, self.targets, &volumes, uniforms);
+    }
+
+    /// Light `l`'s stencil into its place in the readback buffer, by copy or
+    /// through the colour pass.
+    fn read_stencil(&self, encoder: &mut wgpu::CommandEncoder, l: usize) {
+        let offset = self.layout.stencil_offset(l);
+        match self.stencil_readback {
+            StencilReadback::ColorPass => passes::stencil_through_colour(
+                encoder,
+                self.pipelines,
+                self.targets,
+                self.readback,
+                offset,
+                self.layout.stencil_row,
+            ),
+            _ => passes::copy_stencil(
+                encoder,
+                self.targets,
+                self.readback,
+                offset,
+                self.layout.stencil_row,
+            ),
+        }
+    }
+
+    /// Light `l`'s shadow-map baseline: the depth pass from the light, then
+    /// the camera's test pass into its place in the readback buffer.
+    fn shadow_map(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        l: usize,
+        map: &ShadowMapResources,
+        uniforms: UniformSlot<'_>,
+    ) {
+        passes::shadow_depth_pass(
+            encoder,
+            &map.pipeline,
+            &map.depth_view,
+            &self.scene,
+            UniformSlot {
+                bind_group: &map.uniforms,
+                offset: 0,
+            },
+        );
+        passes::shadow_test_pass(
+            encoder,
+            self.pipelines,
+            self.targets,
+            &self.scene,
+            uniforms,
+            &map.test,
+            self.readback,
+            self.layout.shadow_map_offset(l),
+            self.layout.stencil_row,
+        );
+    }
+
+    /// Step 3: the lit image into the start of the readback buffer.
+    fn read_color(&self, encoder: &mut wgpu::CommandEncoder) {
+        passes::copy_color(
+            encoder,
+            self.targets,
+            self.readback,
+            0,
+            self.layout.color_row,
+        );
+    }
+}
+
+/// The eye as a homogeneous point (perspective: `(x, y, z, 1)`) or, for an
+/// orthographic camera, the direction towards the viewer (`w = 0`): the
+/// point whose clip coordinates are `(0, 0, c, 0)`.
+fn eye_of(view_proj: Mat4) -> Vec4 {
+    let e = view_proj.inverse() * Vec4::Z;
+    let scale = e.truncate().length().max(f32::MIN_POSITIVE);
+    if e.w.abs() > 1e-6 * scale {
+        return e / e.w;
+    }
+    // Towards the viewer, reverse-Z depth grows.
+    let d = e.truncate();
+    let d = if (view_proj * d.extend(0.0)).z < 0.0 {
+        -d
+    } else {
+        d
+    };
+    d.extend(0.0)
+}
+
+/// The frame's geometry in one vertex and one index buffer: the scene
+/// (w = 1) first, then every volume, its indices rebased.
+struct Geometry {
+    vertices: Vec<[f32; 4]>,
+    indices: Vec<u32>,
+    scene: Range<u32>,
+    /// Per light, per drawn volume: its index range and method.
+    volumes: Vec<Vec<(Range<u32>, Method)>>,
+}
+
+impl Geometry {
+    fn gather(frame: &Frame<'_>) -> Result<Self, RenderError> {
+        let too_big = || {
+            RenderError::InvalidFrame("the frame has more than 2³² − 1 vertices or indices".into())
+        };
+        let mut vertices: Vec<[f32; 4]> = frame
+            .scene_positions
+            .iter()
+            .map(|p| [p[0], p[1], p[2], 1.0])
+            .collect();
+        let mut indices = frame.scene_indices.to_vec();
+        let scene = 0..u32::try_from(indices.len()).map_err(|_| too_big())?;
+        let mut volumes = Vec::with_capacity(frame.lights.len());
+        for light in frame.lights {
+            let mut draws = Vec::new();
+            for volume in light.volumes {
+                if volume.method == Method::None || volume.indices.is_empty() {
+                    continue;
+                }
+                let base = u32::try_from(vertices.len()).map_err(|_| too_big())?;
+                // Every rebased index stays below this (validated in range).
+                u32::try_from(vertices.len() + volume.positions.len()).map_err(|_| too_big())?;
+                let start = u32::try_from(indices.len()).map_err(|_| too_big())?;
+                vertices.extend_from_slice(volume.positions);
+                indices.extend(volume.indices.iter().map(|&i| i + base));
+                let end = u32::try_from(indices.len()).map_err(|_| too_big())?;
+                draws.push((start..end, volume.method));
+            }
+            volumes.push(draws);
+        }
+        Ok(Self {
+            vertices,
+            indices,
+            scene,
+            volumes,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eye_of_a_perspective_camera() {
+        let eye = glam::Vec3::new(1.0, -2.0, 3.0);
+        let vp = Mat4::perspective_infinite_reverse_rh(1.0, 1.5, 0.1)
+            * Mat4::look_at_rh(eye, glam::Vec3::ZERO, glam::Vec3::Z);
+        let e = eye_of(vp);
+        assert!((e.truncate() - eye).length() < 1e-3, "{e}");
+        assert_eq!(e.w, 1.0);
+    }
+
+    #[test]
+    fn eye_of_an_orthographic_camera_points_at_the_viewer() {
+        let eye = glam::Vec3::new(0.0, 0.0, 5.0);
+        // Reverse-Z orthographic: near and far swapped.
+        let vp = Mat4::orthographic_rh(-1.0, 1.0, -1.0, 1.0, 100.0, 0.1)
+            * Mat4::look_at_rh(eye, glam::Vec3::ZERO, glam::Vec3::Y);
+        let e = eye_of(vp);
+        assert_eq!(e.w, 0.0);
+        assert!(e.truncate().normalize().dot(glam::Vec3::Z) > 0.999, "{e}");
+    }
+}

@@ -1,0 +1,38 @@
+//! [`RenderError`]: everything the renderer can fail with.
+
+/// Why the renderer could not start or could not render a frame.
+///
+/// ```
+/// use shadow_volume::render::RenderError;
+/// let e = RenderError::InvalidFrame("the image is 0×0".into());
+/// assert_eq!(e.to_string(), "invalid frame: the image is 0×0");
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RenderError {
+    /// No backend produced a usable adapter.
+    #[error("no GPU adapter found (tried {tried}); {hint}")]
+    NoAdapter {
+        /// What was tried, and why each failed.
+        tried: String,
+        /// What to install or set (names the Debian package
+        /// `mesa-vulkan-drivers`).
+        hint: String,
+    },
+    /// A renderer option or the `SHADOW_VOLUME_BACKEND` variable is not
+    /// usable.
+    #[error("renderer configuration: {0}")]
+    Config(String),
+    /// The device could not be created, reported an error, or was lost.
+    #[error("GPU device error: {0}")]
+    Device(String),
+    /// Mapping or waiting for a readback buffer failed.
+    #[error("readback failed: {0}")]
+    Readback(String),
+    /// The frame's data is inconsistent (sizes, indices, non-finite values).
+    #[error("invalid frame: {0}")]
+    InvalidFrame(String),
+    /// A PNG could not be written.
+    #[error("image output failed: {0}")]
+    Image(String),
+}
