@@ -1,10 +1,18 @@
 //! Shared by the GPU test files: the one renderer per test binary and the
 //! explicit opt-out for machines without an adapter.
+//!
+//! Also shared by the loader tests: [`gltf`] builds glTF/GLB documents and
+//! [`mesh`] checks loaded geometry. The renderer needs the `render` feature.
 
 #![allow(dead_code)]
 
+pub mod gltf;
+pub mod mesh;
+
+#[cfg(feature = "render")]
 use std::sync::OnceLock;
 
+#[cfg(feature = "render")]
 use shadow_volume::render::{RenderError, Renderer};
 
 /// `SHADOW_VOLUME_SKIP_GPU=1`: the user opts out of the GPU tests.
@@ -15,6 +23,7 @@ pub fn skip_gpu() -> bool {
 /// The shared renderer, or `None` (after a note) where there is none and
 /// `SHADOW_VOLUME_SKIP_GPU=1`; otherwise a missing adapter fails the test
 /// with the error, which names the package to install.
+#[cfg(feature = "render")]
 pub fn renderer() -> Option<&'static Renderer> {
     static RENDERER: OnceLock<Result<Renderer, RenderError>> = OnceLock::new();
     match RENDERER.get_or_init(|| {

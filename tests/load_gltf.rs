@@ -1,21 +1,29 @@
-//! OBJ and glTF loader tests on inputs built in the test itself (no files
-//! from outside the crate).
+//! glTF 2.0 and GLB loader tests on documents built in the test itself
+//! (no files from outside the crate; the builders are in
+//! `common/gltf.rs`): index types, strides, topology modes, node
+//! transforms and hierarchy limits, sparse and zero-filled accessors,
+//! buffers and the GLB container, `load_file` dispatch and one-line error
+//! messages, and the no-panic properties, which feed random and mutated
+//! bytes (of the glTF, GLB and OBJ bases) to both loaders.
 
 #![cfg(all(feature = "obj", feature = "gltf"))]
 
+mod common;
+
+use common::gltf::{
+    doc, f32_bytes, glb, indexed_quad, one_primitive, quad_under, valid_gltf, GLB_JSON,
+    POS_ACCESSOR, QUAD,
+};
+use common::mesh::normal;
 use glam::Vec3;
 use proptest::prelude::*;
 use shadow_volume::load::{
     load_file, load_gltf_from_slice, load_gltf_from_slice_with, load_obj_from_bytes, LoadError,
     LoadLimits, LoadedScene,
 };
-use shadow_volume::{Adjacency, Mesh, MeshError, TopologyReport};
+use shadow_volume::{Adjacency, MeshError, TopologyReport};
 
 // ---------------------------------------------------------------- helpers
-
-fn obj(text: &str) -> LoadedScene {
-    load_obj_from_bytes(text.as_bytes()).unwrap_or_else(|e| panic!("{e}\n{text}"))
-}
 
 fn gltf(json: &str) -> LoadedScene {
     load_gltf_from_slice(json.as_bytes(), None).unwrap_or_else(|e| panic!("{e}\n{json}"))
@@ -31,279 +39,7 @@ fn gltf_err(json: &str) -> LoadError {
     }
 }
 
-/// Unit normal direction (unnormalised) of triangle `t` of `mesh`.
-fn normal(mesh: &Mesh, t: usize) -> Vec3 {
-    let [a, b, c] = mesh.triangles()[t].map(|i| mesh.positions()[i as usize]);
-    (b - a).cross(c - a)
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const ABC: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for chunk in bytes.chunks(3) {
-        let n = chunk.len();
-        let v = u32::from(chunk[0]) << 16
-            | u32::from(*chunk.get(1).unwrap_or(&0)) << 8
-            | u32::from(*chunk.get(2).unwrap_or(&0));
-        for k in 0..4 {
-            if k <= n {
-                out.push(ABC[(v >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
-}
-
-fn f32_bytes(values: &[f32]) -> Vec<u8> {
-    values.iter().flat_map(|v| v.to_le_bytes()).collect()
-}
-
-/// A glTF document with one base64 buffer; `body` supplies the rest
-/// (bufferViews, accessors, meshes, nodes, scenes, ...).
-fn doc(buffer: &[u8], body: &str) -> String {
-    format!(
-        r#"{{"asset": {{"version": "2.0"}},
-            "buffers": [{{"byteLength": {}, "uri": "data:application/octet-stream;base64,{}"}}],
-            {body}}}"#,
-        buffer.len(),
-        base64(buffer)
-    )
-}
-
-/// Unit quad in the z = 0 plane, counter-clockwise seen from +z.
-const QUAD: [f32; 12] = [0., 0., 0., 1., 0., 0., 1., 1., 0., 0., 1., 0.];
-
-/// One mesh (one primitive using accessor 0 as POSITION, and accessor 1 as
-/// indices if `indexed`), one node, one scene.
-fn one_primitive(buffer: &[u8], views: &str, accessors: &str, primitive: &str) -> String {
-    doc(
-        buffer,
-        &format!(
-            r#""bufferViews": [{views}], "accessors": [{accessors}],
-               "meshes": [{{"primitives": [{primitive}]}}],
-               "nodes": [{{"mesh": 0}}], "scene": 0, "scenes": [{{"nodes": [0]}}]"#
-        ),
-    )
-}
-
-const POS_ACCESSOR: &str =
-    r#"{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"}"#;
-
-// ---------------------------------------------------------------- OBJ
-
-#[test]
-fn obj_quad_becomes_two_triangles() {
-    let s = obj("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");
-    assert_eq!(s.mesh.triangles(), &[[0, 1, 2], [0, 2, 3]]);
-    assert_eq!((s.primitives, s.skipped_primitives), (1, 0));
-    assert!(normal(&s.mesh, 0).z > 0.0 && normal(&s.mesh, 1).z > 0.0);
-}
-
-#[test]
-fn obj_pentagon_is_a_fan() {
-    let s = obj("v 0 0 0\nv 2 0 0\nv 3 1 0\nv 1 2 0\nv -1 1 0\nf 1 2 3 4 5\n");
-    assert_eq!(s.mesh.triangles(), &[[0, 1, 2], [0, 2, 3], [0, 3, 4]]);
-}
-
-#[test]
-fn obj_objects_are_merged_and_kept_apart() {
-    // Two objects share vertex 2 and 3 of the file.
-    let text = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 1 0\n\
-                o first\nf 1 2 3\ng second\nf 3 4 1\nf 2 5 3\n";
-    let s = obj(text);
-    assert_eq!(s.mesh.triangles().len(), 3);
-    // merged: the file's five vertices, shared across objects
-    assert_eq!(s.mesh.positions().len(), 5);
-    assert_eq!(s.objects.len(), 2);
-    assert_eq!(s.objects[0].name, "first");
-    assert_eq!(s.objects[0].mesh.triangles().len(), 1);
-    assert_eq!(s.objects[1].name, "second");
-    assert_eq!(s.objects[1].mesh.triangles().len(), 2);
-    // each object has its own compact vertex array
-    assert_eq!(s.objects[1].mesh.positions().len(), 5);
-    assert_eq!(s.objects[0].mesh.positions().len(), 3);
-    // merged and per-object meshes describe the same triangles
-    let merged: Vec<[Vec3; 3]> = s
-        .mesh
-        .triangles()
-        .iter()
-        .map(|t| t.map(|i| s.mesh.positions()[i as usize]))
-        .collect();
-    let split: Vec<[Vec3; 3]> = s
-        .objects
-        .iter()
-        .flat_map(|o| {
-            o.mesh
-                .triangles()
-                .iter()
-                .map(|t| t.map(|i| o.mesh.positions()[i as usize]))
-        })
-        .collect();
-    assert_eq!(merged, split);
-}
-
-#[test]
-fn obj_vertex_w_is_ignored() {
-    // tobj would divide by w (and reject w = 0); positions are x, y, z.
-    let s = obj("v 0 0 0 2\nv 4 0 0 0\nv 0 4 0 0.5\nf 1 2 3\n");
-    assert_eq!(
-        s.mesh.positions(),
-        &[
-            Vec3::ZERO,
-            Vec3::new(4.0, 0.0, 0.0),
-            Vec3::new(0.0, 4.0, 0.0)
-        ]
-    );
-}
-
-#[test]
-fn obj_vertex_colors_are_not_w() {
-    let s = obj("v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nf 1 2 3\n");
-    assert_eq!(s.mesh.positions()[1], Vec3::X);
-}
-
-#[test]
-fn obj_negative_indices_are_relative() {
-    let s = obj("v 0 0 0\nv 1 0 0\nv 1 1 0\nf -3 -2 -1\nv 0 1 0\nf 1 -2 -1\n");
-    let p = |t: usize| s.mesh.triangles()[t].map(|i| s.mesh.positions()[i as usize]);
-    assert_eq!(p(0), [Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0)]);
-    assert_eq!(p(1), [Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0), Vec3::Y]);
-}
-
-#[test]
-fn obj_slash_forms_and_texcoords() {
-    let s = obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2//1 3/1\n");
-    assert_eq!(s.mesh.triangles().len(), 1);
-}
-
-#[test]
-fn obj_points_and_lines_are_skipped_and_counted() {
-    let s = obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 9 9 9\nf 1 2 3\nl 1 4\nf 4\nf 2 4\n");
-    assert_eq!(s.mesh.triangles().len(), 1);
-    assert_eq!((s.primitives, s.skipped_primitives), (4, 3));
-    // the vertex used only by lines is dropped
-    assert_eq!(s.mesh.positions().len(), 3);
-}
-
-#[test]
-fn obj_materials_are_ignored() {
-    let s = obj("mtllib missing.mtl\nusemtl \nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n");
-    assert_eq!(s.mesh.triangles().len(), 1);
-    assert_eq!(s.objects.len(), 1);
-}
-
-#[test]
-fn obj_line_continuation_bom_crlf_and_latin1() {
-    let mut bytes = b"\xEF\xBB\xBFg caf\xE9\r\nv 0 0 0\r\nv 1 0 0\r\nv 1 1 0\r\nv 0 1 0\r\nf 1 2 \\\r\n 3 4\r\n"
-        .to_vec();
-    bytes.extend_from_slice(b"# no trailing newline");
-    let s = load_obj_from_bytes(&bytes).unwrap();
-    assert_eq!(s.mesh.triangles().len(), 2);
-    assert_eq!(s.objects[0].name, "caf\u{FFFD}");
-}
-
-#[test]
-fn obj_empty_input_is_an_empty_scene() {
-    let s = obj("");
-    assert!(s.mesh.triangles().is_empty() && s.objects.is_empty());
-    let s = obj("# only a comment\n");
-    assert_eq!(s.primitives, 0);
-}
-
-#[test]
-fn obj_garbage_is_an_error() {
-    for bad in [
-        &b"v 1 2 banana\n"[..],
-        b"v 0 0 0\nf 1 2 x\n",
-        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n",
-        b"f -4 -5 -6\n",
-        b"v 0 0 0\nf 0 0 0\n",
-        b"v 1 2\n",
-        b"\x00\x01\x02garbage",
-        b"\xFF\xFEv\x00 \x001\x00",
-        b"v 1 2 3 4 5\n",
-    ] {
-        let result = load_obj_from_bytes(bad);
-        assert!(result.is_err(), "{:?} loaded", String::from_utf8_lossy(bad));
-    }
-}
-
-#[test]
-fn obj_nan_position_names_the_object() {
-    let err = load_obj_from_bytes(b"o bad\nv 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n").unwrap_err();
-    match err {
-        LoadError::InvalidObject {
-            object: 0,
-            name,
-            source: MeshError::NonFiniteCoordinate { axis: 0, .. },
-        } => assert_eq!(name, "bad"),
-        other => panic!("{other:?}"),
-    }
-}
-
-/// Found by `cargo fuzz run load_obj`: tobj 4.0.5 computes `vt * 2 + 1`
-/// (src/lib.rs:1055) and `vn * 3 + 2` (src/lib.rs:1096) on relative
-/// texcoord/normal indices that went below zero, which overflows (a panic
-/// with overflow checks, a wrapped index without). The loader must turn
-/// that into an error.
-#[test]
-fn regression_tobj_texcoord_and_normal_index_overflow() {
-    for text in [
-        &b"v 0 0 0\nvt 0 0\nf 1/-9223372036854775807 1/1 1/1\n"[..],
-        b"v 0 0 0\nvn 0 0 1\nf 1//-9223372036854775807 1//1 1//1\n",
-    ] {
-        match load_obj_from_bytes(text) {
-            Err(LoadError::ParserPanicked(message)) => assert!(message.starts_with("tobj: ")),
-            Err(LoadError::Obj(_)) => {} // built without overflow checks
-            other => panic!("{other:?}"),
-        }
-    }
-}
-
-#[test]
-fn obj_huge_indices_are_errors_not_panics() {
-    for text in [
-        "v 0 0 0\nf 1 1 -9223372036854775808\n",
-        "v 0 0 0\nf 9223372036854775807 1 1\n",
-        "v 0 0 0\nf 99999999999999999999 1 1\n",
-    ] {
-        assert!(load_obj_from_bytes(text.as_bytes()).is_err(), "{text}");
-    }
-}
-
 // ---------------------------------------------------------------- glTF
-
-fn indexed_quad(component_type: u32) -> String {
-    let indices: [u32; 6] = [0, 1, 2, 0, 2, 3];
-    let (index_bytes, size): (Vec<u8>, usize) = match component_type {
-        5121 => (indices.iter().map(|&i| i as u8).collect(), 1),
-        5123 => (
-            indices
-                .iter()
-                .flat_map(|&i| (i as u16).to_le_bytes())
-                .collect(),
-            2,
-        ),
-        _ => (indices.iter().flat_map(|&i| i.to_le_bytes()).collect(), 4),
-    };
-    let mut buffer = f32_bytes(&QUAD);
-    buffer.extend_from_slice(&index_bytes);
-    one_primitive(
-        &buffer,
-        &format!(
-            r#"{{"buffer": 0, "byteLength": 48}},
-               {{"buffer": 0, "byteOffset": 48, "byteLength": {}}}"#,
-            6 * size
-        ),
-        &format!(
-            r#"{POS_ACCESSOR},
-               {{"bufferView": 1, "componentType": {component_type}, "count": 6, "type": "SCALAR"}}"#
-        ),
-        r#"{"attributes": {"POSITION": 0}, "indices": 1}"#,
-    )
-}
 
 #[test]
 fn gltf_indexed_u8_u16_u32() {
@@ -416,19 +152,6 @@ fn gltf_short_strip_and_fan_give_no_triangles() {
         );
         assert!(gltf(&json).mesh.triangles().is_empty());
     }
-}
-
-/// The quad mesh under nodes given as JSON.
-fn quad_under(nodes: &str, scenes: &str) -> String {
-    doc(
-        &f32_bytes(&QUAD),
-        &format!(
-            r#""bufferViews": [{{"buffer": 0, "byteLength": 48}}],
-               "accessors": [{POS_ACCESSOR}],
-               "meshes": [{{"name": "quad", "primitives": [{{"attributes": {{"POSITION": 0}}, "mode": 6}}]}}],
-               "nodes": {nodes}, {scenes}"#
-        ),
-    )
 }
 
 #[test]
@@ -803,38 +526,6 @@ fn gltf_zero_filled_and_sparse_accessors() {
     assert_eq!(gltf(plain_zeros).mesh.positions(), &[Vec3::ZERO; 3]);
 }
 
-fn glb(json: &str, bin: Option<&[u8]>) -> Vec<u8> {
-    let mut json = json.as_bytes().to_vec();
-    while !json.len().is_multiple_of(4) {
-        json.push(b' ');
-    }
-    let mut out = Vec::new();
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&0u32.to_le_bytes()); // length, patched below
-    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&json);
-    if let Some(bin) = bin {
-        let mut bin = bin.to_vec();
-        while bin.len() % 4 != 0 {
-            bin.push(0);
-        }
-        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&bin);
-    }
-    let len = out.len() as u32;
-    out[8..12].copy_from_slice(&len.to_le_bytes());
-    out
-}
-
-const GLB_JSON: &str = r#"{"asset": {"version": "2.0"}, "buffers": [{"byteLength": 48}],
-    "bufferViews": [{"buffer": 0, "byteLength": 48}],
-    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"}],
-    "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "mode": 6}]}],
-    "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]}"#;
-
 #[test]
 fn glb_with_bin_chunk() {
     let bytes = glb(GLB_JSON, Some(&f32_bytes(&QUAD)));
@@ -914,6 +605,8 @@ fn gltf_bad_json_and_versions() {
     }
 }
 
+// ---------------------------------------------------------------- load_file, both formats
+
 #[test]
 fn load_file_dispatches_by_extension() {
     assert!(matches!(
@@ -954,21 +647,6 @@ fn error_messages_are_one_line() {
 
 const VALID_OBJ: &str = "# cube corner\nmtllib x.mtl\no a\nv 0 0 0\nv 1 0 0\nv 1 1 0 1\nv 0 1 0\nvt 0 0\nvn 0 0 1\n\
                          usemtl m\nf 1/1/1 2/1/1 3/1/1 4/1/1\ng b\nf -1 -2 -3\nl 1 2\nf 1 2 3 4 1 2\n";
-
-fn valid_gltf() -> String {
-    let mut buffer = f32_bytes(&QUAD);
-    buffer.extend_from_slice(&[0, 1, 2, 0, 2, 3, 0, 0]);
-    doc(
-        &buffer,
-        &format!(
-            r#""bufferViews": [{{"buffer": 0, "byteLength": 48, "byteStride": 12}}, {{"buffer": 0, "byteOffset": 48, "byteLength": 6}}],
-               "accessors": [{POS_ACCESSOR}, {{"bufferView": 1, "byteOffset": 0, "componentType": 5121, "count": 6, "type": "SCALAR"}}],
-               "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1, "mode": 4}}, {{"attributes": {{"POSITION": 0}}, "mode": 5}}]}}],
-               "nodes": [{{"children": [1], "scale": [1, 2, 3]}}, {{"mesh": 0, "translation": [1, 2, 3]}}],
-               "scene": 0, "scenes": [{{"nodes": [0]}}]"#
-        ),
-    )
-}
 
 /// Loads `bytes` with every loader; each must return (Ok or Err), and an Ok
 /// scene must feed the rest of the pipeline without trouble.
@@ -1074,7 +752,8 @@ proptest! {
 
 #[test]
 fn the_valid_fuzz_bases_load() {
-    let s = obj(VALID_OBJ);
+    let s =
+        load_obj_from_bytes(VALID_OBJ.as_bytes()).unwrap_or_else(|e| panic!("{e}\n{VALID_OBJ}"));
     assert_eq!(s.objects.len(), 2);
     assert_eq!(s.mesh.triangles().len(), 2 + 1 + 4);
     assert_eq!(s.skipped_primitives, 1);

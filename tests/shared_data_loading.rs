@@ -1,6 +1,6 @@
 //! Loader checks over the public test meshes in `../shared/data/`.
 //!
-//! Run with `cargo test --release --test shared_loaders -- --ignored
+//! Run with `cargo test --release --test shared_data_loading -- --ignored
 //! --nocapture`. Every `.obj`/`.gltf`/`.glb` under the directory is loaded
 //! (no panic allowed, and no `catch_unwind` here: the loaders themselves
 //! must not panic), and triangle counts are compared with the "load check"
