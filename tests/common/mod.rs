@@ -1,11 +1,18 @@
-//! Shared by the test files: the one renderer per test binary, the
-//! explicit opt-out for machines without an adapter, and the render tests'
-//! scene, cameras and invalid frames ([`frames`]).
+//! Shared by the test files: the one renderer per test binary and the
+//! explicit opt-out for machines without an adapter, the render tests'
+//! scene, cameras and invalid frames (`frames`, feature `render`), the
+//! glTF/GLB document builders ([`gltf`]) and checks of loaded geometry
+//! ([`mesh`]).
 
 #![allow(dead_code)]
 
+pub mod gltf;
+pub mod mesh;
+
+#[cfg(feature = "render")]
 use std::sync::OnceLock;
 
+#[cfg(feature = "render")]
 use shadow_volume::render::{RenderError, Renderer};
 
 /// `SHADOW_VOLUME_SKIP_GPU=1`: the user opts out of the GPU tests.
@@ -16,6 +23,7 @@ pub fn skip_gpu() -> bool {
 /// The shared renderer, or `None` (after a note) where there is none and
 /// `SHADOW_VOLUME_SKIP_GPU=1`; otherwise a missing adapter fails the test
 /// with the error, which names the package to install.
+#[cfg(feature = "render")]
 pub fn renderer() -> Option<&'static Renderer> {
     static RENDERER: OnceLock<Result<Renderer, RenderError>> = OnceLock::new();
     match RENDERER.get_or_init(|| {
@@ -36,6 +44,7 @@ pub fn renderer() -> Option<&'static Renderer> {
 
 /// The render tests' fixtures (`render_gpu.rs`, `render_cpu.rs`): the
 /// ground-and-cube scene, its cameras, and frames with one thing wrong.
+#[cfg(feature = "render")]
 pub mod frames {
     use glam::{Mat4, Vec3, Vec4};
     use shadow_volume::render::{Frame, FrameLight, Method, VolumeDraw};
