@@ -16,7 +16,7 @@
 //! | truth | [`truth`] | the CPU ground truth per pixel: BVH, watertight rays, counts, boundary band |
 //! | render | `render` (feature `render`) | headless wgpu stencil renderer |
 //! | validate | `validate` (feature `render`) | GPU stencil vs CPU truth, per pixel; scenes, soft shadows, reports |
-//! | io | [`io`], `load` (features `obj`, `gltf`) | OBJ and glTF/GLB in (untrusted), OBJ out (`v x y z w`) |
+//! | io | [`io`]: `io::load` (features `obj`, `gltf`), `io::export` | OBJ and glTF/GLB in (untrusted), OBJ out (`v x y z w`) |
 //! | testing | `strategies` (feature `proptest`) | proptest strategies for meshes and lights |
 //!
 //! Import directions that never exist: `mesh` and `predicates` import
@@ -60,8 +60,6 @@
 
 pub mod io;
 pub mod light;
-#[cfg(any(feature = "obj", feature = "gltf"))]
-pub mod load;
 pub mod mesh;
 pub mod predicates;
 #[cfg(feature = "render")]
@@ -82,6 +80,9 @@ pub use volume::{Caster, Precision, Scheme, ShadowVolume, VolumeBuilder, VolumeO
 // so that code written against them still builds.
 #[doc(hidden)]
 pub use io::export;
+#[cfg(any(feature = "obj", feature = "gltf"))]
+#[doc(hidden)]
+pub use io::load;
 #[doc(hidden)]
 pub use mesh::{adjacency, shapes, topology, weld};
 #[doc(hidden)]

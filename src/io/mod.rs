@@ -3,3 +3,5 @@
 //! `v x y z w` for vertices at infinity.
 
 pub mod export;
+#[cfg(any(feature = "obj", feature = "gltf"))]
+pub mod load;

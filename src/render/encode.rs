@@ -13,7 +13,7 @@ use super::passes::{self, GpuScene, GpuVolume, Targets, UniformSlot};
 use super::pipelines::{Pipelines, Uniforms, BITS_FORMAT, COLOR_FORMAT, UNIFORM_SIZE};
 use super::readback::ReadbackLayout;
 use super::shadow_map::ShadowMapResources;
-use crate::select::Method;
+use crate::volume::method::Method;
 
 impl Renderer {
     /// Renders one frame and reads back one stencil image per light and

@@ -8,8 +8,8 @@ use glam::{Mat4, Vec4};
 
 use super::error::RenderError;
 use super::shadow_map::ShadowMapParams;
-use crate::select::Method;
-use crate::volume::VolumeBuffers;
+use crate::volume::method::Method;
+use crate::volume::sink::VolumeBuffers;
 
 /// The surface colour of everything in the scene (grey, linear): the
 /// ambient pass writes `ambient × ALBEDO`, each light adds
@@ -26,7 +26,7 @@ pub const ALBEDO: f32 = 0.8;
 /// ```
 /// use glam::Vec3;
 /// use shadow_volume::render::{Method, VolumeDraw};
-/// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+/// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
 /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let v = VolumeBuilder::new()
 ///     .build_buffers(&caster, Light::point(Vec3::new(0.5, 0.5, 3.0))?, &VolumeOptions::DEFAULT)?
@@ -62,7 +62,7 @@ impl<'a> VolumeDraw<'a> {
     /// ```
     /// use glam::Vec3;
     /// use shadow_volume::render::{Method, VolumeDraw};
-    /// use shadow_volume::{shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+    /// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
     /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
     /// let v = VolumeBuilder::new()
     ///     .build_buffers(&caster, Light::point(Vec3::new(0.5, 0.5, 3.0))?, &VolumeOptions::DEFAULT)?
@@ -72,22 +72,13 @@ impl<'a> VolumeDraw<'a> {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn from_buffers(buffers: &'a VolumeBuffers, method: Method) -> Result<Self, RenderError> {
-        let indices = match method {
-            Method::None => &[][..],
-            Method::ZFail => &buffers.indices[..],
-            Method::ZPass => {
-                let Range { start, end } = buffers.sides.clone();
-                buffers
-                    .indices
-                    .get(start as usize..end as usize)
-                    .ok_or_else(|| {
-                        RenderError::InvalidFrame(format!(
-                            "the side range {start}..{end} is outside the {} indices",
-                            buffers.indices.len()
-                        ))
-                    })?
-            }
-        };
+        let indices = method.drawn(buffers).ok_or_else(|| {
+            let Range { start, end } = buffers.sides.clone();
+            RenderError::InvalidFrame(format!(
+                "the side range {start}..{end} is outside the {} indices",
+                buffers.indices.len()
+            ))
+        })?;
         Ok(Self {
             positions: &buffers.positions,
             indices,

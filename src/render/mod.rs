@@ -48,7 +48,7 @@
 //! ```no_run
 //! use glam::{Mat4, Vec3};
 //! use shadow_volume::render::{Frame, FrameLight, Renderer, VolumeDraw};
-//! use shadow_volume::{select::Method, shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+//! use shadow_volume::{volume::method::Method, mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
 //!
 //! let caster = Caster::new(&shapes::cube(Vec3::new(-0.5, -0.5, 1.0), Vec3::new(0.5, 0.5, 2.0)));
 //! let light = Light::point(Vec3::new(0.0, 0.0, 6.0))?;
@@ -110,12 +110,12 @@ pub use self::image::{
 };
 /// How a volume is counted: [`Method::ZPass`], [`Method::ZFail`], or
 /// [`Method::None`] (drawn not at all). The selection module's enum, so
-/// [`crate::select::choose_method`] feeds the renderer directly.
+/// [`crate::volume::method::choose_method`] feeds the renderer directly.
 ///
 /// ```
 /// use shadow_volume::render::Method;
 /// assert_eq!(Method::ZFail.name(), "zfail");
 /// ```
-pub use crate::select::Method;
+pub use crate::volume::method::Method;
 
 pub use self::shadow_map::{light_view_proj, ShadowMapParams, MAX_FOV_DEGREES};

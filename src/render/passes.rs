@@ -4,7 +4,7 @@
 use std::ops::Range;
 
 use super::pipelines::Pipelines;
-use crate::select::Method;
+use crate::volume::method::Method;
 
 /// The frame's render targets.
 pub(super) struct Targets {

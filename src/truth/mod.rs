@@ -13,6 +13,7 @@
 //! | [`ray`] | the watertight ray/triangle test |
 //! | [`bvh`] | binned-SAH BVH, closest and any hit |
 //! | `count` | one volume triangle's crossing of a view ray, as the stencil counts it |
+//! | `pixel` | one sample: the visible surface, each light's count, the shadow truth |
 //! | `band` | the boundary band from pixel centres and corners |
 //!
 //! Two truths per pixel and light, both on the CPU, both independent of the
@@ -112,13 +113,12 @@ use glam::{DMat4, DVec3, DVec4, Mat4, Vec3};
 use crate::light::Light;
 use crate::mesh::weld::position_key;
 use crate::mesh::NO_INDEX;
-use crate::predicates::homogeneous::Crossing;
-use crate::predicates::orient_light;
 use crate::volume::method::Method;
 
 mod band;
 pub mod bvh;
 pub(crate) mod count;
+mod pixel;
 pub mod ray;
 #[cfg(test)]
 mod tests;
@@ -126,8 +126,7 @@ mod tests;
 pub use self::bvh::Bvh;
 pub use self::ray::{intersect_triangle, Cull, Hit, TriangleHit};
 
-use self::band::{F_DEGENERATE, F_SHADOW, F_SURFACE};
-use self::count::{tile_range, xyz, View, VolTri, RIM_DEPTH, TIE_PIXELS, TIE_RELATIVE, TILE};
+use self::count::{tile_range, xyz, View, VolTri, TILE};
 
 /// The camera as the ray caster sees it: the very view-projection matrix
 /// the GPU draws with (infinite reverse-Z), the eye, and the image size.
@@ -500,8 +499,18 @@ impl GroundTruth {
         (d, hit.map_or(f64::INFINITY, |h| f64::from(h.t)))
     }
 
-    /// The image size this truth was prepared for.
-    pub(crate) fn size(&self) -> (usize, usize) {
+    /// The image size this truth was prepared for, `(width, height)`.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::truth::{GroundTruth, TruthView};
+    /// let view = TruthView::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 1.0, 0.1, 16, 8);
+    /// let truth = GroundTruth::new(view, &[], &[], &[], &[], &[])?;
+    /// assert_eq!(truth.size(), (16, 8));
+    /// # Ok::<(), shadow_volume::truth::TruthError>(())
+    /// ```
+    #[must_use]
+    pub fn size(&self) -> (usize, usize) {
         (self.width, self.height)
     }
 
@@ -517,6 +526,7 @@ impl GroundTruth {
         zfail: bool,
         rays: &[(Vec3, f64)],
     ) -> usize {
+        use crate::predicates::homogeneous::Crossing;
         let eye4 = self.eye.extend(1.0).to_array();
         let Some(tri) = VolTri::new(a, b, c, eye4, self.steps, zfail) else {
             return 0;
@@ -543,146 +553,4 @@ fn tri_key(a: Vec3, b: Vec3, c: Vec3) -> [[u32; 3]; 3] {
     let mut k = [a, b, c].map(|p| position_key(p.to_array()));
     k.sort_unstable();
     k
-}
-
-impl GroundTruth {
-    /// Ray parameter of the near plane (clip z = w) along `d`.
-    fn t_near(&self, d: Vec3) -> f64 {
-        let r = self.near_row;
-        let e = self.eye.as_dvec3();
-        let at_eye = r.truncate().dot(e) + r.w;
-        let slope = r.truncate().dot(d.as_dvec3());
-        if slope == 0.0 {
-            0.0
-        } else {
-            (-at_eye / slope).max(0.0)
-        }
-    }
-
-    /// Evaluates one sample at pixel coordinates `(sx, sy)`: the hit object
-    /// and per light `(count, flags)`.
-    fn sample(&self, sx: f64, sy: f64, unclipped: bool, out: &mut [(i32, u8)]) -> u32 {
-        let d = self.view.ray(sx, sy);
-        let eye4 = self.eye.extend(1.0).to_array();
-        let t_near = self.t_near(d);
-        let t_min = if unclipped { 0.0 } else { t_near as f32 };
-        let hit = self
-            .primary
-            .closest_hit_culled(self.eye, d, t_min, f32::INFINITY, Cull::Back);
-        let (dx, dy) = self.steps;
-        let mut hit_grad = 0.0;
-        let (object, hit_tri, hit_t, point) = match hit {
-            Some(h) => {
-                let [a, b, c] = self.tri_positions[h.triangle as usize];
-                let (a64, b64, c64) = (a.as_dvec3(), b.as_dvec3(), c.as_dvec3());
-                let n = (b64 - a64).cross(c64 - a64);
-                let denom = n.dot(d.as_dvec3());
-                let t = if denom != 0.0 {
-                    n.dot(a64 - self.eye.as_dvec3()) / denom
-                } else {
-                    f64::from(h.t)
-                };
-                // t = n·(a − e) / n·d, so |∇t| = t |(n·dx, n·dy)| / |n·d|
-                hit_grad = (t * n.dot(dx).hypot(n.dot(dy)) / denom).abs();
-                let (u, v) = (f64::from(h.u), f64::from(h.v));
-                let p = a64 + (b64 - a64) * u + (c64 - a64) * v;
-                (
-                    self.tri_object[h.triangle as usize],
-                    h.triangle,
-                    t,
-                    Some(p.as_vec3()),
-                )
-            }
-            None => (NO_INDEX, NO_INDEX, f64::INFINITY, None),
-        };
-        let tx = ((sx / TILE as f64) as usize).min(self.tiles_x - 1);
-        let ty = ((sy / TILE as f64) as usize).min(self.tiles_y - 1);
-        let tile = ty * self.tiles_x + tx;
-        let key = |t: f64| if unclipped { t.max(t_near) } else { t };
-        let hit_key = key(hit_t);
-        for (light, slot) in self.lights.iter().zip(out.iter_mut()) {
-            let mut count = 0i32;
-            let mut flags = 0u8;
-            for &k in &light.bins[tile] {
-                let tri = &light.tris[k as usize];
-                if tri.rim.contains(&true) && hit_t.is_finite() && tri.near_rim(d.as_dvec3()) {
-                    // a tie only where the rim lies on the visible surface
-                    let lambda = tri.forms[0].dot(d.as_dvec3());
-                    let t = -tri.nx / lambda;
-                    if (t - hit_t).abs() <= RIM_DEPTH * hit_t {
-                        flags |= F_DEGENERATE;
-                    }
-                }
-                let (crossing, lambda) = tri.classify(d, eye4);
-                let s = match crossing {
-                    Crossing::Miss => continue,
-                    Crossing::Degenerate => {
-                        flags |= F_DEGENERATE;
-                        continue;
-                    }
-                    Crossing::Cross(s) => s,
-                };
-                let beyond = if hit_tri != NO_INDEX && tri.coincident == hit_tri {
-                    true
-                } else {
-                    let t = if tri.infinite || lambda == 0.0 {
-                        f64::INFINITY
-                    } else {
-                        -tri.nx / lambda
-                    };
-                    if !unclipped && t < t_near {
-                        // clipped away by the near plane
-                        continue;
-                    }
-                    if t.is_finite() && hit_t.is_finite() {
-                        // a depth tie: the order of crossing and surface
-                        // would flip within TIE_PIXELS of the centre
-                        let grad = (t * tri.grads[0] / lambda).abs();
-                        let slack = TIE_PIXELS * (grad + hit_grad) + TIE_RELATIVE * hit_t;
-                        if (t - hit_t).abs() <= slack {
-                            flags |= F_DEGENERATE;
-                        }
-                    }
-                    key(t) >= hit_key
-                };
-                if tri.zfail {
-                    if beyond {
-                        count += s;
-                    }
-                } else if !beyond {
-                    count -= s;
-                }
-            }
-            if let Some(p) = point {
-                flags |= F_SURFACE;
-                if self.shadowed(p, hit_tri, object, light.light) {
-                    flags |= F_SHADOW;
-                }
-            }
-            *slot = (count, flags);
-        }
-        object
-    }
-
-    /// The shadow truth at `p` on scene triangle `tri` of `object`.
-    fn shadowed(&self, p: Vec3, tri: u32, object: u32, light: Light) -> bool {
-        let l = light.homogeneous();
-        if self.casts.get(object as usize).copied().unwrap_or(false) {
-            let [a, b, c] = self.tri_positions[tri as usize];
-            if orient_light(a, b, c, l) < 0 {
-                return true; // attached shadow
-            }
-        }
-        let skip = self
-            .caster_index
-            .get(tri as usize)
-            .copied()
-            .filter(|&i| i != NO_INDEX);
-        if light.is_point() {
-            self.casters.any_hit(p, l.truncate() - p, 0.0, 1.0, skip)
-        } else {
-            self.casters
-                .any_hit(p, l.truncate(), 0.0, f32::INFINITY, skip)
-        }
-    }
 }

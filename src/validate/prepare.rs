@@ -5,6 +5,7 @@
 
 use crate::light::Light;
 use crate::mesh::Adjacency;
+use crate::render::VolumeDraw;
 use crate::truth::{DrawnVolume, GroundTruth, TruthError};
 use crate::volume::builder::{Caster, VolumeBuilder, VolumeOptions};
 use crate::volume::method::{choose_for_caster, CameraError, Method};
@@ -127,13 +128,11 @@ impl Prepared {
                         source,
                     })?
                     .buffers;
-                let drawn = method.drawn(&buffers).map(<[u32]>::len).ok_or_else(|| {
-                    ValidateError::InvalidScene(format!(
-                        "the side range {:?} is outside the {} indices",
-                        buffers.sides,
-                        buffers.indices.len()
-                    ))
-                })? / 3;
+                let drawn = VolumeDraw::from_buffers(&buffers, method)
+                    .map_err(|e| ValidateError::InvalidScene(e.to_string()))?
+                    .indices
+                    .len()
+                    / 3;
                 prepared.casters.push(CasterMethod {
                     name,
                     method,

@@ -8,7 +8,7 @@ use lexopt::prelude::*;
 use serde_json::{json, Map, Value};
 use shadow_volume::mesh::topology::TopologyValue;
 use shadow_volume::mesh::weld::{weld_exact, weld_within};
-use shadow_volume::{load, Adjacency, TopologyReport};
+use shadow_volume::{io::load, Adjacency, TopologyReport};
 
 use crate::args::{parse_weld, path_json, value, WeldArg};
 use crate::Failure;

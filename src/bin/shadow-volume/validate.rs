@@ -17,7 +17,7 @@ use shadow_volume::validate::{
     default_scene, scene_for_mesh, Scene, SoftValidation, ValidateOptions, Validation,
 };
 use shadow_volume::volume::Method;
-use shadow_volume::{load, Light};
+use shadow_volume::{io::load, Light};
 
 use crate::args::{
     checked, on_terminal, one_of, parse_light, parse_precision, parse_scheme, parse_vec3, value,

@@ -9,7 +9,7 @@ use serde_json::{json, Map, Value};
 use shadow_volume::mesh::shapes;
 use shadow_volume::volume::Caps;
 use shadow_volume::watertight::{WatertightReport, WindingReport};
-use shadow_volume::{load, Caster, Light, VolumeBuilder, VolumeOptions};
+use shadow_volume::{io::load, Caster, Light, VolumeBuilder, VolumeOptions};
 
 use crate::args::{
     check_volume, one_of, parse_light, parse_precision, parse_scheme, path_json, print_verdict,

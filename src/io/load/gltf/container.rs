@@ -5,7 +5,7 @@
 
 use ::gltf::json;
 
-use crate::load::{guard, LoadError};
+use crate::io::load::{guard, LoadError};
 
 /// Required extensions that change how geometry is stored and that this
 /// loader does not implement.

@@ -34,7 +34,7 @@
 //! across objects.
 //!
 //! ```
-//! use shadow_volume::load::{load_obj_from_bytes, LoadError};
+//! use shadow_volume::io::load::{load_obj_from_bytes, LoadError};
 //! let pentagon = b"v 0 0 0\nv 2 0 0\nv 3 1 0\nv 1 2 0\nv -1 1 0\nf 1 2 3 4 5\n";
 //! let scene = load_obj_from_bytes(pentagon)?;
 //! assert_eq!(scene.mesh.triangles(), &[[0, 1, 2], [0, 2, 3], [0, 3, 4]]);
@@ -48,12 +48,12 @@ use std::path::Path;
 use glam::Vec3;
 
 use super::{append, guard, read_file, LoadError, LoadLimits, LoadedObject, LoadedScene};
-use crate::Mesh;
+use crate::mesh::{Mesh, MeshError, NO_INDEX};
 
 /// Loads an OBJ file. Material libraries are not read.
 ///
 /// ```
-/// use shadow_volume::load::{load_obj, LoadError};
+/// use shadow_volume::io::load::{load_obj, LoadError};
 /// let path = std::env::temp_dir().join(format!("sv-obj-doc-{}.obj", std::process::id()));
 /// std::fs::write(&path, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
 /// assert_eq!(load_obj(&path)?.mesh.triangles().len(), 1);
@@ -67,7 +67,7 @@ pub fn load_obj(path: &Path) -> Result<LoadedScene, LoadError> {
 /// [`load_obj`] with explicit [`LoadLimits`].
 ///
 /// ```
-/// use shadow_volume::load::{load_obj_with, LoadError, LoadLimits};
+/// use shadow_volume::io::load::{load_obj_with, LoadError, LoadLimits};
 /// let err = load_obj_with("missing.obj".as_ref(), &LoadLimits::default()).unwrap_err();
 /// assert!(matches!(err, LoadError::Io { .. }));
 /// ```
@@ -78,7 +78,7 @@ pub fn load_obj_with(path: &Path, limits: &LoadLimits) -> Result<LoadedScene, Lo
 /// Loads OBJ text from memory. `mtllib`/`usemtl` statements are ignored.
 ///
 /// ```
-/// use shadow_volume::load::{load_obj_from_bytes, LoadError};
+/// use shadow_volume::io::load::{load_obj_from_bytes, LoadError};
 /// // two objects, a quad and a triangle, with a relative (negative) index
 /// let text = b"o quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n\
 ///              o tri\nv 0 0 1 1.0\nf -1 1 2\n";
@@ -96,7 +96,7 @@ pub fn load_obj_from_bytes(bytes: &[u8]) -> Result<LoadedScene, LoadError> {
 /// [`load_obj_from_bytes`] with explicit [`LoadLimits`].
 ///
 /// ```
-/// use shadow_volume::load::{load_obj_from_bytes_with, LoadError, LoadLimits};
+/// use shadow_volume::io::load::{load_obj_from_bytes_with, LoadError, LoadLimits};
 /// let limits = LoadLimits { max_vertices: 2, ..LoadLimits::default() };
 /// let err = load_obj_from_bytes_with(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", &limits);
 /// assert!(matches!(err, Err(LoadError::TooLarge { what: "vertex", .. })));
@@ -297,7 +297,7 @@ struct Counts {
 fn triangulate(
     mesh: &tobj::Mesh,
     limits: &LoadLimits,
-) -> Result<(Result<Mesh, crate::MeshError>, Counts), LoadError> {
+) -> Result<(Result<Mesh, MeshError>, Counts), LoadError> {
     let corrupt = |what: &str| LoadError::Obj(format!("tobj returned inconsistent data: {what}"));
     let indices = &mesh.indices;
     if !mesh.positions.len().is_multiple_of(3) {
@@ -360,7 +360,7 @@ fn triangulate(
 /// Drops vertices no triangle uses (those of skipped points and lines),
 /// keeping the order of the others.
 fn compact(positions: &mut Vec<Vec3>, triangles: &mut [[u32; 3]]) {
-    const UNUSED: u32 = u32::MAX;
+    const UNUSED: u32 = NO_INDEX;
     let mut remap = vec![UNUSED; positions.len()];
     for &i in triangles.iter().flatten() {
         if let Some(slot) = remap.get_mut(i as usize) {
@@ -378,7 +378,7 @@ fn compact(positions: &mut Vec<Vec3>, triangles: &mut [[u32; 3]]) {
     }
     for i in triangles.iter_mut().flatten() {
         // An out-of-range index stays out of range for Mesh::new to report.
-        *i = remap.get(*i as usize).copied().unwrap_or(u32::MAX);
+        *i = remap.get(*i as usize).copied().unwrap_or(NO_INDEX);
     }
     *positions = kept;
 }

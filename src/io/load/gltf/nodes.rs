@@ -8,7 +8,7 @@ use ::gltf::json;
 use glam::{DMat4, DQuat, DVec3, Vec3};
 
 use super::primitive::Decoder;
-use crate::load::{append, LoadError, LoadLimits, LoadedObject, LoadedScene};
+use crate::io::load::{append, LoadError, LoadLimits, LoadedObject, LoadedScene};
 use crate::mesh::Mesh;
 
 /// Instances every mesh of the scenes to load: the default `scene`, or

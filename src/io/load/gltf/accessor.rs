@@ -11,7 +11,7 @@ use json::accessor::{ComponentType, Type};
 use json::validation::Checked;
 
 use super::buffers::Buffers;
-use crate::load::LoadError;
+use crate::io::load::LoadError;
 
 /// A decode failure: either data of this primitive (attributed to it by the
 /// caller) or a file-level problem passed through.

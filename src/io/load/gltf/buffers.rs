@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use ::gltf::json;
 
-use crate::load::LoadError;
+use crate::io::load::LoadError;
 
 /// Lazily loaded buffer contents, each exactly `byteLength` long.
 pub(super) struct Buffers<'a> {

@@ -51,7 +51,7 @@
 //!   there is reported as that extension too.
 //!
 //! ```
-//! use shadow_volume::load::{load_gltf_from_slice, LoadError};
+//! use shadow_volume::io::load::{load_gltf_from_slice, LoadError};
 //! let json = r#"{
 //!   "asset": {"version": "2.0"},
 //!   "buffers": [{"byteLength": 36,
@@ -88,13 +88,13 @@ use self::accessor::AccessorReader;
 use self::buffers::Buffers;
 use self::container::{check_asset_and_extensions, compression_used, parse_json, split_glb};
 use self::primitive::Decoder;
-use crate::load::{read_file, LoadError, LoadLimits, LoadedScene};
+use crate::io::load::{read_file, LoadError, LoadLimits, LoadedScene};
 
 /// Loads a `.gltf` or `.glb` file; external buffers are read relative to
 /// its directory.
 ///
 /// ```
-/// use shadow_volume::load::{load_gltf, LoadError};
+/// use shadow_volume::io::load::{load_gltf, LoadError};
 /// let dir = std::env::temp_dir().join(format!("sv-gltf-doc-{}", std::process::id()));
 /// std::fs::create_dir_all(&dir).unwrap();
 /// // positions of one triangle in an external buffer file
@@ -118,7 +118,7 @@ pub fn load_gltf(path: &Path) -> Result<LoadedScene, LoadError> {
 /// [`load_gltf`] with explicit [`LoadLimits`].
 ///
 /// ```
-/// use shadow_volume::load::{load_gltf_with, LoadError, LoadLimits};
+/// use shadow_volume::io::load::{load_gltf_with, LoadError, LoadLimits};
 /// let err = load_gltf_with("missing.glb".as_ref(), &LoadLimits::default()).unwrap_err();
 /// assert!(matches!(err, LoadError::Io { .. }));
 /// ```
@@ -136,7 +136,7 @@ pub fn load_gltf_with(path: &Path, limits: &LoadLimits) -> Result<LoadedScene, L
 /// chunk still work).
 ///
 /// ```
-/// use shadow_volume::load::{load_gltf_from_slice, LoadError};
+/// use shadow_volume::io::load::{load_gltf_from_slice, LoadError};
 /// let draco = br#"{"asset": {"version": "2.0"},
 ///                  "extensionsUsed": ["KHR_draco_mesh_compression"],
 ///                  "extensionsRequired": ["KHR_draco_mesh_compression"]}"#;
@@ -160,7 +160,7 @@ pub fn load_gltf_from_slice(
 /// [`load_gltf_from_slice`] with explicit [`LoadLimits`].
 ///
 /// ```
-/// use shadow_volume::load::{load_gltf_from_slice_with, LoadError, LoadLimits};
+/// use shadow_volume::io::load::{load_gltf_from_slice_with, LoadError, LoadLimits};
 /// // a node that is its own child
 /// let cyclic = br#"{"asset": {"version": "2.0"}, "nodes": [{"children": [0]}],
 ///                   "scenes": [{"nodes": [0]}]}"#;

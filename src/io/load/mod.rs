@@ -25,7 +25,7 @@
 //!   out-of-range index comes back as an error naming the primitive or object.
 //!
 //! ```
-//! use shadow_volume::load::{load_obj_from_bytes, LoadError};
+//! use shadow_volume::io::load::{load_obj_from_bytes, LoadError};
 //! let scene = load_obj_from_bytes(b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n")?;
 //! assert_eq!(scene.mesh.triangles().len(), 2);
 //! # Ok::<(), LoadError>(())
@@ -33,7 +33,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::{Mesh, MeshError};
+use crate::mesh::{Mesh, MeshError};
 
 #[cfg(feature = "gltf")]
 pub mod gltf;
@@ -50,7 +50,7 @@ pub use self::obj::{load_obj, load_obj_from_bytes, load_obj_from_bytes_with, loa
 /// Every variant prints as one line that says what was wrong and where.
 ///
 /// ```
-/// use shadow_volume::load::LoadError;
+/// use shadow_volume::io::load::LoadError;
 /// let err = LoadError::UnsupportedExtension("KHR_draco_mesh_compression".into());
 /// assert_eq!(
 ///     err.to_string(),
@@ -147,7 +147,7 @@ pub enum LoadError {
 /// world space.
 ///
 /// ```
-/// use shadow_volume::load::{load_obj_from_bytes, LoadError};
+/// use shadow_volume::io::load::{load_obj_from_bytes, LoadError};
 /// let scene = load_obj_from_bytes(b"o tri\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")?;
 /// assert_eq!(scene.objects[0].name, "tri");
 /// assert_eq!(scene.objects[0].mesh.triangles().len(), 1);
@@ -165,7 +165,7 @@ pub struct LoadedObject {
 /// Everything a loader read from one file.
 ///
 /// ```
-/// use shadow_volume::load::{load_obj_from_bytes, LoadError};
+/// use shadow_volume::io::load::{load_obj_from_bytes, LoadError};
 /// let scene = load_obj_from_bytes(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nl 1 2\n")?;
 /// assert_eq!(scene.mesh.triangles().len(), 1);
 /// assert_eq!((scene.primitives, scene.skipped_primitives), (2, 1));
@@ -199,10 +199,10 @@ pub struct LoadedScene {
 /// (deep instancing, huge zero-filled accessors) cannot exhaust memory.
 ///
 /// ```
-/// use shadow_volume::load::{LoadError, LoadLimits};
+/// use shadow_volume::io::load::{LoadError, LoadLimits};
 /// let tiny = LoadLimits { max_triangles: 1, ..LoadLimits::default() };
 /// let quad = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
-/// let err = shadow_volume::load::load_obj_from_bytes_with(quad, &tiny).unwrap_err();
+/// let err = shadow_volume::io::load::load_obj_from_bytes_with(quad, &tiny).unwrap_err();
 /// assert!(matches!(err, LoadError::TooLarge { what: "triangle", .. }));
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -225,7 +225,7 @@ impl Default for LoadLimits {
     /// 2^20 instances.
     ///
     /// ```
-    /// # use shadow_volume::load::LoadLimits;
+    /// # use shadow_volume::io::load::LoadLimits;
     /// assert_eq!(LoadLimits::default().max_node_depth, 1024);
     /// ```
     fn default() -> Self {
@@ -263,7 +263,7 @@ impl LoadLimits {
 /// A glTF file's external buffers are read relative to its directory.
 ///
 /// ```
-/// use shadow_volume::load::{load_file, LoadError};
+/// use shadow_volume::io::load::{load_file, LoadError};
 /// let dir = std::env::temp_dir().join(format!("sv-load-doc-{}", std::process::id()));
 /// std::fs::create_dir_all(&dir).unwrap();
 /// let path = dir.join("TRI.OBJ");
@@ -280,7 +280,7 @@ pub fn load_file(path: &Path) -> Result<LoadedScene, LoadError> {
 /// [`load_file`] with explicit [`LoadLimits`].
 ///
 /// ```
-/// use shadow_volume::load::{load_file_with, LoadError, LoadLimits};
+/// use shadow_volume::io::load::{load_file_with, LoadError, LoadLimits};
 /// let err = load_file_with("no/such/file.glb".as_ref(), &LoadLimits::default()).unwrap_err();
 /// assert!(matches!(err, LoadError::Io { .. }));
 /// ```

@@ -9,7 +9,7 @@ use json::mesh::{Mode, Semantic};
 use json::validation::Checked;
 
 use super::accessor::{data, AccessorReader, Fault};
-use crate::load::{LoadError, LoadLimits};
+use crate::io::load::{LoadError, LoadLimits};
 use crate::mesh::{Mesh, MeshError};
 
 /// Decodes primitives, caching each (they are shared by every instance).
