@@ -14,11 +14,12 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use glam::Vec3;
-use shadow_volume::render::{Method, Renderer};
+use shadow_volume::render::Renderer;
 use shadow_volume::validate::{
     default_scene, scene_for_mesh, validate, Scene, ValidateOptions, Validation,
 };
-use shadow_volume::{shapes, verify, Caster, Light, Mesh, VolumeBuilder, VolumeOptions};
+use shadow_volume::volume::Method;
+use shadow_volume::{mesh::shapes, watertight, Caster, Light, Mesh, VolumeBuilder, VolumeOptions};
 
 const W: u32 = 320;
 const H: u32 = 240;
@@ -45,30 +46,8 @@ fn run(r: &Renderer, name: &str, scene: &Scene, options: &ValidateOptions) -> Va
         v.height,
         start.elapsed().as_secs_f64()
     );
-    for (i, l) in v.lights.iter().enumerate() {
-        println!(
-            "  light {i} {:?} [{}]: shadowed {}, count mismatches {} ({} outside the band), \
-             shadow mismatches {} ({} outside), band {} of {}",
-            l.light,
-            l.method,
-            l.shadowed_pixels,
-            l.count_mismatches,
-            l.count_mismatches_outside_band,
-            l.shadow_mismatches,
-            l.shadow_mismatches_outside_band,
-            l.boundary_pixels,
-            l.pixels
-        );
-        for c in &l.casters {
-            println!(
-                "    {}: {} ({} triangles, {} saved)",
-                c.name,
-                c.method.name(),
-                c.triangles,
-                c.triangles_saved
-            );
-        }
-    }
+    // the library's table, as the CLI prints it
+    print!("{v}");
     if let Some(dir) = std::env::var_os("SHADOW_VOLUME_PNG_DIR") {
         let dir = PathBuf::from(dir).join(name);
         v.write_images(&dir).expect("images written");
@@ -112,7 +91,7 @@ fn volumes_holding_the_eye(scene: &Scene, light: Light) -> Vec<String> {
             let v = builder
                 .build_buffers(&caster, light, &VolumeOptions::DEFAULT)
                 .expect("the volume builds");
-            let report = verify::check_winding(&v.positions, &v.indices, &[scene.eye], 4);
+            let report = watertight::check_winding(&v.positions, &v.indices, &[scene.eye], 4);
             assert!(report.is_consistent(), "{}: {report:?}", o.name);
             report.windings[0].is_some_and(|w| w != 0)
         })

@@ -1,7 +1,7 @@
 //! Shared by the fuzz targets.
 
-use shadow_volume::load::{LoadError, LoadLimits, LoadedScene};
-use shadow_volume::verify::check_closed;
+use shadow_volume::io::load::{LoadError, LoadLimits, LoadedScene};
+use shadow_volume::watertight::check_closed;
 use shadow_volume::{Adjacency, Caster, Light, TopologyReport, VolumeBuilder, VolumeOptions};
 
 /// Small limits, so that instancing or zero-filled accessors cannot make an

@@ -8,7 +8,7 @@ use libfuzzer_sys::fuzz_target;
 mod common;
 
 fuzz_target!(init: common::init(), |data: &[u8]| {
-    common::check(shadow_volume::load::load_gltf_from_slice_with(
+    common::check(shadow_volume::io::load::load_gltf_from_slice_with(
         data,
         None,
         &common::LIMITS,

@@ -7,5 +7,5 @@ use libfuzzer_sys::fuzz_target;
 mod common;
 
 fuzz_target!(init: common::init(), |data: &[u8]| {
-    common::check(shadow_volume::load::load_obj_from_bytes_with(data, &common::LIMITS));
+    common::check(shadow_volume::io::load::load_obj_from_bytes_with(data, &common::LIMITS));
 });

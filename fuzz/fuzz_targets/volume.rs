@@ -6,7 +6,7 @@
 
 use glam::{Vec3, Vec4};
 use libfuzzer_sys::fuzz_target;
-use shadow_volume::verify::check_closed;
+use shadow_volume::watertight::check_closed;
 use shadow_volume::{Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions};
 
 fuzz_target!(|data: &[u8]| {

@@ -16,7 +16,7 @@
 //!   `n·l + d·w` in `f32`. Goes wrong when the light is within about
 //!   `2⁻²⁴ · |n|·(|l| + |a|)` of a face's plane: on a tilted wall of 80k
 //!   triangles with the light 1e-6 off its plane it misclassifies hundreds
-//!   of faces (see `tests/facing.rs` and docs/accuracy.md).
+//!   of faces (see `tests/volume.rs` and docs/accuracy.md).
 //! - [`Precision::F64`]: the determinant from the vertices in `f64`. Wrong
 //!   only when the light is within about `2⁻⁵⁰` relative of the plane, or
 //!   for coordinates spanning more than ~29 binary orders of magnitude.
