@@ -7,6 +7,10 @@
 //! - [`closed_mesh`]: closed, consistently oriented procedural shapes
 //!   (tori, spheres, a cube) of random resolution;
 //! - [`any_shape`]: both, and open grids;
+//! - [`clustered_mesh`]: meshes of hundreds to thousands of faces, so a
+//!   caster has many face clusters, uniform and mixed;
+//! - [`pose`]: a new pose of a mesh's vertex array — smooth bends and
+//!   twists, noise, and vertices snapped together (faces collapse);
 //! - [`light`]: point lights near and far, directional lights, and point
 //!   lights within `1e-6` of the lattice's planes, where `f32` facing
 //!   goes wrong.
@@ -138,4 +142,79 @@ pub fn light() -> impl Strategy<Value = Light> {
             .prop_map(|(x, y, k, e)| Light::point(Vec3::new(x, y, k as f32 * 0.5 + e * 1e-6))),
     ]
     .prop_filter_map("valid light", |l| l.ok())
+}
+
+/// Meshes with many face clusters: tori and wavy tori of up to 64 × 32
+/// quads, icospheres of 320–5120 faces, open grids, and lattice soups of
+/// up to 600 triangles (open, non-manifold, degenerate faces).
+///
+/// ```
+/// use proptest::strategy::{Strategy, ValueTree};
+/// use proptest::test_runner::TestRunner;
+/// let mesh = shadow_volume::strategies::clustered_mesh()
+///     .new_tree(&mut TestRunner::deterministic()).unwrap().current();
+/// assert!(mesh.triangles().len() >= 100);
+/// ```
+pub fn clustered_mesh() -> impl Strategy<Value = Mesh> {
+    prop_oneof![
+        (8u32..64, 6u32..32, 0.2f32..0.9).prop_map(|(u, v, r)| shapes::torus(
+            Vec3::new(0.1, -0.2, 0.3),
+            1.5,
+            r,
+            u,
+            v
+        )),
+        (16u32..64, 8u32..32, 0.0f32..0.3, 1u32..8).prop_map(|(u, v, a, k)| {
+            shapes::wavy_torus(Vec3::new(-0.3, 0.2, 0.1), 1.6, 0.6, u, v, a, k)
+        }),
+        (2u32..5).prop_map(|s| shapes::icosphere(Vec3::new(0.3, 0.1, -0.2), 1.3, s)),
+        (8u32..30, 8u32..30).prop_map(|(x, y)| shapes::grid(
+            Vec3::new(-1.0, -1.0, 0.2),
+            Vec3::X * 0.1,
+            Vec3::Y * 0.1,
+            x,
+            y
+        )),
+        lattice_mesh(20..80, 100..600, Vec3::new(-2.0, -2.0, -0.5)),
+    ]
+}
+
+/// A new pose of `mesh`'s vertex array (one position per vertex): a bend
+/// and a twist of random strength, per-vertex noise up to `noise`, and —
+/// for a quarter of the poses — every vertex snapped to a grid of random
+/// pitch, which moves vertices that were apart onto one point and makes
+/// faces degenerate.
+///
+/// ```
+/// use proptest::strategy::{Strategy, ValueTree};
+/// use proptest::test_runner::TestRunner;
+/// let mesh = shadow_volume::mesh::shapes::cube(glam::Vec3::ZERO, glam::Vec3::ONE);
+/// let pose = shadow_volume::strategies::pose(&mesh, 0.1)
+///     .new_tree(&mut TestRunner::deterministic()).unwrap().current();
+/// assert_eq!(pose.len(), 8);
+/// ```
+pub fn pose(mesh: &Mesh, noise: f32) -> impl Strategy<Value = Vec<Vec3>> {
+    let base = mesh.positions().to_vec();
+    let n = base.len();
+    (
+        -0.5f32..0.5,
+        -0.8f32..0.8,
+        prop::collection::vec((-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0), n),
+        prop_oneof![3 => Just(0.0f32), 1 => 0.05f32..0.6],
+    )
+        .prop_map(move |(bend, twist, jitter, snap)| {
+            base.iter()
+                .zip(&jitter)
+                .map(|(p, j)| {
+                    let (s, c) = (twist * p.z).sin_cos();
+                    let q = Vec3::new(c * p.x - s * p.y, s * p.x + c * p.y, p.z + bend * p.x * p.x);
+                    let q = q + Vec3::new(j.0, j.1, j.2) * noise;
+                    if snap > 0.0 {
+                        (q / snap).round() * snap
+                    } else {
+                        q
+                    }
+                })
+                .collect()
+        })
 }

@@ -102,6 +102,23 @@ impl Adjacency {
     #[must_use]
     pub fn with_weld(mesh: &Mesh, weld: Weld) -> Self {
         let triangles = weld.apply(mesh.triangles());
+        Self::from_welded(weld, triangles)
+    }
+
+    /// Builds adjacency on triangles already written in welded ids (e.g.
+    /// [`Weld::apply`] of a mesh's triangles, in any face order). Ids the
+    /// weld does not cover make their faces degenerate.
+    ///
+    /// ```
+    /// use shadow_volume::{weld::weld_exact, Adjacency, Mesh};
+    /// let m = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
+    /// let weld = weld_exact(m.positions());
+    /// let tris = weld.apply(m.triangles());
+    /// assert_eq!(Adjacency::from_welded(weld, tris).edge_count(), 3);
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    #[must_use]
+    pub fn from_welded(weld: Weld, triangles: Vec<[u32; 3]>) -> Self {
         let nv = weld.positions.len();
         let nf = triangles.len();
         let pos = &weld.positions;
@@ -209,6 +226,24 @@ impl Adjacency {
     #[must_use]
     pub fn weld(&self) -> &Weld {
         &self.weld
+    }
+
+    /// Replaces the welded positions, keeping the topology (refit for a
+    /// new pose; the caller has checked the length and finiteness).
+    pub(crate) fn set_positions(&mut self, positions: &[glam::Vec3]) {
+        self.weld.positions.copy_from_slice(positions);
+    }
+
+    /// Replaces the welded positions from one position per *input* vertex
+    /// (through the weld's remap; of input vertices welded into one, the
+    /// first wins).
+    pub(crate) fn set_input_positions(&mut self, positions: &[glam::Vec3]) {
+        let welded = &mut self.weld.positions;
+        for (&w, p) in self.weld.remap.iter().zip(positions).rev() {
+            if let Some(slot) = welded.get_mut(w as usize) {
+                *slot = *p;
+            }
+        }
     }
 
     /// Welded vertex positions.

@@ -201,6 +201,45 @@ pub fn torus(center: Vec3, major: f32, minor: f32, nu: u32, nv: u32) -> Mesh {
     build(positions, triangles)
 }
 
+/// A torus whose tube radius ripples: `minor · (1 + amplitude · sin(waves·u)
+/// · sin(waves·v))` at the angles `u` around the axis and `v` around the
+/// tube — the same `nu × nv` grid of vertices as [`torus`], but with
+/// silhouettes everywhere (a stand-in for a detailed scanned surface).
+/// Closed, genus 1, χ = 0, for `amplitude < 1`.
+///
+/// ```
+/// use glam::Vec3;
+/// let t = shadow_volume::mesh::shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, 64, 32, 0.15, 8);
+/// assert_eq!(t.triangles().len(), 2 * 64 * 32);
+/// assert!(shadow_volume::TopologyReport::of(&t).closed);
+/// ```
+#[must_use]
+pub fn wavy_torus(
+    center: Vec3,
+    major: f32,
+    minor: f32,
+    nu: u32,
+    nv: u32,
+    amplitude: f32,
+    waves: u32,
+) -> Mesh {
+    let mesh = torus(Vec3::ZERO, major, minor, nu, nv);
+    let (nu, nv) = (nu.max(3), nv.max(3));
+    let k = waves as f32;
+    let mut positions = mesh.positions().to_vec();
+    for i in 0..nu {
+        let u = TAU * i as f32 / nu as f32;
+        for j in 0..nv {
+            let v = TAU * j as f32 / nv as f32;
+            let r = minor * (1.0 + amplitude * (k * u).sin() * (k * v).sin());
+            let ring = major + r * v.cos();
+            positions[(i * nv + j) as usize] =
+                center + Vec3::new(ring * u.cos(), ring * u.sin(), r * v.sin());
+        }
+    }
+    build(positions, mesh.triangles().to_vec())
+}
+
 /// A rectangular grid in the plane spanned by `u` and `v` from `origin`,
 /// with `nx × ny` quads (two triangles each), front face towards `u × v`.
 /// Open: one boundary loop, χ = 1.

@@ -7,12 +7,14 @@
 //! light cap, dark cap, so one index buffer can be drawn in part — sides
 //! only for z-pass.
 
+pub use crate::volume::caster::{Caster, PoseError};
 use crate::light::{Facing, Light};
-use crate::mesh::{Adjacency, Mesh, TopologyReport};
 use crate::volume::caps::emit_caps;
 use crate::volume::extrude::{emit_sides, VertexPairs};
-use crate::volume::facing::{compute_facing, FacePlanes, Precision};
-use crate::volume::silhouette::{find_silhouette, EdgeFaces, Scheme, SilhouetteEdge};
+use crate::volume::facing::{compute_facing, FacingKernel, Precision};
+use crate::volume::silhouette::{
+    find_silhouette, find_silhouette_clustered, Scheme, SilhouetteEdge,
+};
 use crate::volume::sink::{VolumeBuffers, VolumeError, VolumeSink};
 
 /// Which caps to build.
@@ -50,6 +52,28 @@ pub struct VolumeOptions {
     pub scheme: Scheme,
     /// Which caps to build (default: both).
     pub caps: Caps,
+    /// How faces are visited (default: by clusters).
+    pub scan: Scan,
+}
+
+/// How the facing and silhouette passes visit the mesh. Both give the same
+/// output, bit for bit; [`Scan::Clusters`] reads a fraction of the mesh
+/// where one test decides a whole cluster (see [`crate::volume::clusters`]).
+///
+/// ```
+/// use shadow_volume::{volume::Scan, VolumeOptions};
+/// assert_eq!(VolumeOptions::DEFAULT.scan, Scan::Clusters);
+/// assert_eq!(VolumeOptions::DEFAULT.with_scan(Scan::Full).scan, Scan::Full);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+#[non_exhaustive]
+pub enum Scan {
+    /// One test per cluster; faces and edges of uniform regions skipped
+    /// (`F64` precision always scans every face).
+    #[default]
+    Clusters,
+    /// Every face and every edge (the reference).
+    Full,
 }
 
 impl VolumeOptions {
@@ -62,6 +86,7 @@ impl VolumeOptions {
         precision: Precision::Exact,
         scheme: Scheme::Auto,
         caps: Caps::Both,
+        scan: Scan::Clusters,
     };
 
     /// Sets the precision.
@@ -85,6 +110,18 @@ impl VolumeOptions {
     #[must_use]
     pub const fn with_scheme(mut self, scheme: Scheme) -> Self {
         self.scheme = scheme;
+        self
+    }
+
+    /// Sets how faces are visited.
+    ///
+    /// ```
+    /// # use shadow_volume::{volume::Scan, VolumeOptions};
+    /// assert_eq!(VolumeOptions::DEFAULT.with_scan(Scan::Full).scan, Scan::Full);
+    /// ```
+    #[must_use]
+    pub const fn with_scan(mut self, scan: Scan) -> Self {
+        self.scan = scan;
         self
     }
 
@@ -140,142 +177,6 @@ pub struct VolumeStats {
     pub exact_fallbacks: usize,
 }
 
-/// A mesh prepared for volume building: adjacency, face planes, packed edge
-/// fans and topology report, all computed once.
-///
-/// ```
-/// use glam::Vec3;
-/// use shadow_volume::{mesh::shapes, Caster};
-/// let c = Caster::new(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 16, 8));
-/// assert!(c.report().closed);
-/// ```
-#[derive(Debug, Clone, Default)]
-pub struct Caster {
-    adjacency: Adjacency,
-    planes: FacePlanes,
-    fans: EdgeFaces,
-    report: TopologyReport,
-}
-
-impl Caster {
-    /// Welds exactly and prepares `mesh`.
-    ///
-    /// ```
-    /// # use shadow_volume::{Caster, Mesh};
-    /// assert_eq!(Caster::new(&Mesh::default()).adjacency().face_count(), 0);
-    /// ```
-    #[must_use]
-    pub fn new(mesh: &Mesh) -> Self {
-        Self::from_adjacency(Adjacency::new(mesh))
-    }
-
-    /// Prepares already built adjacency (e.g. after a tolerance weld).
-    ///
-    /// ```
-    /// # use shadow_volume::{Adjacency, Caster, Mesh};
-    /// let c = Caster::from_adjacency(Adjacency::new(&Mesh::default()));
-    /// assert!(c.report().closed);
-    /// ```
-    #[must_use]
-    pub fn from_adjacency(adjacency: Adjacency) -> Self {
-        let planes = FacePlanes::new(&adjacency);
-        let fans = EdgeFaces::new(&adjacency);
-        let report = TopologyReport::from_adjacency(&adjacency);
-        Self {
-            adjacency,
-            planes,
-            fans,
-            report,
-        }
-    }
-
-    /// The adjacency (welded positions and triangles).
-    ///
-    /// ```
-    /// # use shadow_volume::{Caster, Mesh};
-    /// assert_eq!(Caster::new(&Mesh::default()).adjacency().edge_count(), 0);
-    /// ```
-    #[must_use]
-    pub fn adjacency(&self) -> &Adjacency {
-        &self.adjacency
-    }
-
-    /// The topology report.
-    ///
-    /// ```
-    /// # use shadow_volume::{Caster, Mesh};
-    /// assert_eq!(Caster::new(&Mesh::default()).report().faces, 0);
-    /// ```
-    #[must_use]
-    pub fn report(&self) -> &TopologyReport {
-        &self.report
-    }
-
-    /// The precomputed face planes.
-    ///
-    /// ```
-    /// # use shadow_volume::{Caster, Mesh};
-    /// assert!(Caster::new(&Mesh::default()).planes().is_empty());
-    /// ```
-    #[must_use]
-    pub fn planes(&self) -> &FacePlanes {
-        &self.planes
-    }
-
-    /// The packed edge fans the silhouette pass reads.
-    ///
-    /// ```
-    /// # use shadow_volume::{Caster, Mesh};
-    /// assert_eq!(Caster::new(&Mesh::default()).edge_faces().edge_count(), 0);
-    /// ```
-    #[must_use]
-    pub fn edge_faces(&self) -> &EdgeFaces {
-        &self.fans
-    }
-
-    /// `scheme` with `Auto` resolved by the topology report.
-    ///
-    /// ```
-    /// use glam::Vec3;
-    /// use shadow_volume::{mesh::shapes, Caster, Scheme};
-    /// let open = Caster::new(&shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 2, 2));
-    /// assert_eq!(open.resolve(Scheme::Auto), Scheme::Robust);
-    /// ```
-    #[must_use]
-    pub fn resolve(&self, scheme: Scheme) -> Scheme {
-        match scheme {
-            Scheme::Auto if self.report.closed => Scheme::Closed,
-            Scheme::Auto => Scheme::Robust,
-            s => s,
-        }
-    }
-
-    /// Axis-aligned bounds of the welded vertices used by non-degenerate
-    /// faces, or `None` when there are none.
-    ///
-    /// ```
-    /// use glam::Vec3;
-    /// use shadow_volume::{mesh::shapes, Caster};
-    /// let c = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
-    /// assert_eq!(c.bounds(), Some((Vec3::ZERO, Vec3::ONE)));
-    /// ```
-    #[must_use]
-    pub fn bounds(&self) -> Option<(glam::Vec3, glam::Vec3)> {
-        let pos = self.adjacency.positions();
-        let mut it = self
-            .adjacency
-            .triangles()
-            .iter()
-            .enumerate()
-            .filter(|(f, _)| !self.adjacency.is_degenerate(*f))
-            .flat_map(|(_, t)| t.iter());
-        let first = pos[*it.next()? as usize];
-        Some(it.fold((first, first), |(lo, hi), &i| {
-            (lo.min(pos[i as usize]), hi.max(pos[i as usize]))
-        }))
-    }
-}
-
 /// Builds shadow volumes, keeping its scratch memory (facing values,
 /// silhouette list, vertex map) between lights and casters.
 ///
@@ -293,6 +194,7 @@ impl Caster {
 #[derive(Debug, Clone, Default)]
 pub struct VolumeBuilder {
     facing: Vec<Facing>,
+    cluster_state: Vec<Facing>,
     silhouette: Vec<SilhouetteEdge>,
     pairs: VertexPairs,
 }
@@ -348,20 +250,76 @@ impl VolumeBuilder {
         precision: Precision,
         scheme: Scheme,
     ) -> (usize, usize) {
-        let stats = compute_facing(
-            &caster.adjacency,
-            &caster.planes,
-            light,
-            precision,
-            &mut self.facing,
-        );
-        find_silhouette(
+        self.classify_with(caster, light, precision, scheme, Scan::Clusters)
+    }
+
+    /// [`VolumeBuilder::classify`] visiting the mesh as `scan` says (the
+    /// output is the same either way).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, volume::Scan, Caster, Light, Precision, Scheme, VolumeBuilder};
+    /// let caster = Caster::new(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 64, 32));
+    /// let light = Light::point(Vec3::new(3.0, 4.0, 9.0))?;
+    /// let (mut a, mut b) = (VolumeBuilder::new(), VolumeBuilder::new());
+    /// a.classify_with(&caster, light, Precision::Exact, Scheme::Closed, Scan::Clusters);
+    /// b.classify_with(&caster, light, Precision::Exact, Scheme::Closed, Scan::Full);
+    /// assert_eq!((a.facing(), a.silhouette()), (b.facing(), b.silhouette()));
+    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// ```
+    pub fn classify_with(
+        &mut self,
+        caster: &Caster,
+        light: Light,
+        precision: Precision,
+        scheme: Scheme,
+        scan: Scan,
+    ) -> (usize, usize) {
+        let scheme = caster.resolve(scheme);
+        let adj = &caster.adjacency;
+        let clustered = scan == Scan::Clusters
+            && precision != Precision::F64
+            && !caster.clusters.is_empty()
+            && caster.planes.len() == adj.face_count();
+        if !clustered {
+            let stats = compute_facing(adj, &caster.planes, light, precision, &mut self.facing);
+            find_silhouette(&caster.fans, &self.facing, scheme, &mut self.silhouette);
+            self.cluster_state.clear();
+            return (stats.lit, stats.exact_fallbacks);
+        }
+        let kernel = FacingKernel::new(adj, &caster.planes, light, precision);
+        let stats = caster
+            .clusters
+            .facing(&kernel, light, &mut self.cluster_state, &mut self.facing);
+        find_silhouette_clustered(
             &caster.fans,
             &self.facing,
-            caster.resolve(scheme),
+            &self.cluster_state,
+            scheme,
             &mut self.silhouette,
         );
         (stats.lit, stats.exact_fallbacks)
+    }
+
+    /// The state of each cluster in the last build: `Lit` or `Behind` where
+    /// one test decided every face of the cluster, `InPlane` where its faces
+    /// were tested one by one (empty after a full scan). Uniformly lit
+    /// clusters are contiguous face ranges ([`crate::volume::clusters::Clusters::faces`])
+    /// of the light cap an engine can draw straight from the caster's
+    /// triangles.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Caster, Facing, Light, VolumeBuilder, VolumeOptions};
+    /// let caster = Caster::new(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 64, 32));
+    /// let mut b = VolumeBuilder::new();
+    /// b.build_buffers(&caster, Light::point(Vec3::new(0.0, 0.0, 20.0))?, &VolumeOptions::DEFAULT)?;
+    /// assert!(b.cluster_states().contains(&Facing::Lit));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    #[must_use]
+    pub fn cluster_states(&self) -> &[Facing] {
+        &self.cluster_state
     }
 
     /// Builds the volume of `caster` for `light` into `sink`.
@@ -397,7 +355,8 @@ impl VolumeBuilder {
         sink: &mut S,
     ) -> Result<VolumeStats, VolumeError> {
         let scheme = caster.resolve(options.scheme);
-        let (faces_lit, exact_fallbacks) = self.classify(caster, light, options.precision, scheme);
+        let (faces_lit, exact_fallbacks) =
+            self.classify_with(caster, light, options.precision, scheme, options.scan);
         let robust = scheme == Scheme::Robust;
         let adj = &caster.adjacency;
         let positions = adj.positions();

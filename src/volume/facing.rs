@@ -29,7 +29,7 @@ use glam::Vec3;
 
 use crate::light::{Facing, Light};
 use crate::mesh::Adjacency;
-use crate::predicates::{orient_light_exact, EPS};
+use crate::predicates::{is_zero_area, orient_light_exact, EPS};
 
 /// How the facing determinant is evaluated. See the module docs for when
 /// each one goes wrong.
@@ -66,9 +66,15 @@ impl Precision {
     }
 }
 
-/// Per-face data for the facing test, precomputed once per mesh: `f32`
-/// planes `(n, d)` with `n = (b − a) × (c − a)` and `d = −n·a`, and for
-/// each plane a proven bound on its error against the exact values.
+/// Per-face data for the facing test, precomputed once per mesh (and again
+/// per pose, see [`FacePlanes::refit`]): `f32` planes `(n, d)` with
+/// `n = (b − a) × (c − a)` and `d = −n·a`, and for each plane a proven
+/// bound on its error against the exact values.
+///
+/// A face that is degenerate — in the adjacency (the bind pose's topology)
+/// or, after a refit, in the current pose (exactly zero area, e.g. two of
+/// its vertices moved onto each other) — gets a zero plane and faces every
+/// light with [`Facing::InPlane`] in every precision.
 ///
 /// ```
 /// use glam::Vec3;
@@ -86,6 +92,8 @@ pub struct FacePlanes {
     /// `[e_n, e_d]`: `|n − n_exact|_∞ ≤ e_n`, `|d − d_exact| ≤ e_d` (the
     /// `f64` second stage).
     bounds: Vec<[f32; 2]>,
+    /// Degenerate in the topology or in the current pose.
+    degenerate: Vec<bool>,
 }
 
 impl FacePlanes {
@@ -98,28 +106,46 @@ impl FacePlanes {
     /// ```
     #[must_use]
     pub fn new(adj: &Adjacency) -> Self {
-        let pos = adj.positions();
-        let mut planes = Vec::with_capacity(adj.face_count());
-        let mut bounds = Vec::with_capacity(adj.face_count());
-        let mut bounds32 = Vec::with_capacity(adj.face_count());
-        for (f, t) in adj.triangles().iter().enumerate() {
-            if adj.is_degenerate(f) {
-                planes.push([0.0; 4]);
-                bounds.push([0.0; 2]);
-                bounds32.push([0.0; 2]);
-                continue;
-            }
-            let (plane, bound) =
-                plane_with_bound(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
-            planes.push(plane);
-            bounds.push(bound);
-            bounds32.push(f32_stage_bound(plane, bound));
-        }
-        Self {
-            planes,
-            bounds32,
-            bounds,
-        }
+        let mut planes = Self::default();
+        planes.refit(adj);
+        planes
+    }
+
+    /// Recomputes every plane from the current positions of `adj`, reusing
+    /// the memory. Faces degenerate in `adj` stay degenerate; faces of zero
+    /// area in these positions (exact test) become degenerate too.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Adjacency, volume::facing::FacePlanes};
+    /// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// let mut planes = FacePlanes::default();
+    /// planes.refit(&adj);
+    /// assert_eq!(planes.planes(), FacePlanes::new(&adj).planes());
+    /// ```
+    pub fn refit(&mut self, adj: &Adjacency) {
+        self.resize(adj.face_count());
+        self.chunks_mut().fill(adj, 0);
+    }
+
+    /// Resizes every per-face array to `n` faces.
+    pub(crate) fn resize(&mut self, n: usize) {
+        self.planes.resize(n, [0.0; 4]);
+        self.bounds32.resize(n, [0.0; 2]);
+        self.bounds.resize(n, [0.0; 2]);
+        self.degenerate.resize(n, false);
+    }
+
+    /// Whether face `f` is degenerate (in the topology or in the current
+    /// pose); out-of-range faces read as degenerate.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh, volume::facing::FacePlanes};
+    /// assert!(FacePlanes::default().is_degenerate(0));
+    /// ```
+    #[must_use]
+    pub fn is_degenerate(&self, f: usize) -> bool {
+        self.degenerate.get(f).copied().unwrap_or(true)
     }
 
     /// Number of faces.
@@ -154,9 +180,90 @@ impl FacePlanes {
     pub fn planes(&self) -> &[[f32; 4]] {
         &self.planes
     }
+
+    /// The first stage's bounds `[E₁, E₂]` per face.
+    pub(crate) fn bounds32(&self) -> &[[f32; 2]] {
+        &self.bounds32
+    }
+
+    /// Mutable chunks of every per-face array (for filling in parallel).
+    pub(crate) fn chunks_mut(&mut self) -> FaceChunks<'_> {
+        FaceChunks {
+            planes: &mut self.planes,
+            bounds32: &mut self.bounds32,
+            bounds: &mut self.bounds,
+            degenerate: &mut self.degenerate,
+        }
+    }
 }
 
-fn plane_with_bound(a: Vec3, b: Vec3, c: Vec3) -> ([f32; 4], [f32; 2]) {
+/// The per-face arrays of a [`FacePlanes`] over a range of faces.
+pub(crate) struct FaceChunks<'a> {
+    pub(crate) planes: &'a mut [[f32; 4]],
+    pub(crate) bounds32: &'a mut [[f32; 2]],
+    pub(crate) bounds: &'a mut [[f32; 2]],
+    pub(crate) degenerate: &'a mut [bool],
+}
+
+impl FaceChunks<'_> {
+    /// Splits at face `mid` (relative to this chunk).
+    pub(crate) fn split_at(self, mid: usize) -> (Self, Self) {
+        let (p0, p1) = self.planes.split_at_mut(mid);
+        let (b0, b1) = self.bounds32.split_at_mut(mid);
+        let (c0, c1) = self.bounds.split_at_mut(mid);
+        let (d0, d1) = self.degenerate.split_at_mut(mid);
+        (
+            FaceChunks {
+                planes: p0,
+                bounds32: b0,
+                bounds: c0,
+                degenerate: d0,
+            },
+            FaceChunks {
+                planes: p1,
+                bounds32: b1,
+                bounds: c1,
+                degenerate: d1,
+            },
+        )
+    }
+
+    /// Fills the planes of faces `first..first + len` of `adj`.
+    pub(crate) fn fill(self, adj: &Adjacency, first: usize) {
+        let pos = adj.positions();
+        let tris = &adj.triangles()[first..first + self.planes.len()];
+        for (k, t) in tris.iter().enumerate() {
+            let f = first + k;
+            let computed = if adj.is_degenerate(f) {
+                None
+            } else {
+                let (a, b, c) = (pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
+                let (plane, bound, nonzero) = plane_with_bound(a, b, c);
+                // the exact test only where the rounded normal cannot
+                // exclude zero area (a new pose may collapse a face)
+                (nonzero || !is_zero_area(a, b, c)).then_some((plane, bound))
+            };
+            match computed {
+                Some((plane, bound)) => {
+                    self.planes[k] = plane;
+                    self.bounds[k] = bound;
+                    self.bounds32[k] = f32_stage_bound(plane, bound);
+                    self.degenerate[k] = false;
+                }
+                None => {
+                    self.planes[k] = [0.0; 4];
+                    self.bounds[k] = [0.0; 2];
+                    self.bounds32[k] = [0.0; 2];
+                    self.degenerate[k] = true;
+                }
+            }
+        }
+    }
+}
+
+/// The `f32` plane of `(a, b, c)`, its error bounds, and whether the
+/// rounded normal proves the area non-zero.
+fn plane_with_bound(a: Vec3, b: Vec3, c: Vec3) -> ([f32; 4], [f32; 2], bool) {
     let ad = a.as_dvec3();
     let e1 = b.as_dvec3() - ad;
     let e2 = c.as_dvec3() - ad;
@@ -177,6 +284,7 @@ fn plane_with_bound(a: Vec3, b: Vec3, c: Vec3) -> ([f32; 4], [f32; 2]) {
         5.0 * EPS * perm[1],
         5.0 * EPS * perm[2],
     ];
+    let nonzero = (0..3).any(|k| n[k].abs() > err_n[k]);
     let nf = [n[0] as f32, n[1] as f32, n[2] as f32];
     let mut e_n: f64 = 0.0;
     for k in 0..3 {
@@ -202,10 +310,10 @@ fn plane_with_bound(a: Vec3, b: Vec3, c: Vec3) -> ([f32; 4], [f32; 2]) {
     };
     let planes = [nf[0], nf[1], nf[2], df];
     if planes.iter().all(|v| v.is_finite()) {
-        (planes, [up(e_n), up(e_d)])
+        (planes, [up(e_n), up(e_d)], nonzero)
     } else {
         // Overflowing planes: the filter never decides, exact always runs.
-        ([0.0; 4], [f32::INFINITY; 2])
+        ([0.0; 4], [f32::INFINITY; 2], nonzero)
     }
 }
 
@@ -277,102 +385,158 @@ pub fn compute_facing(
 ) -> FacingStats {
     let nf = adj.face_count();
     facing.clear();
-    let l = light.homogeneous();
     let mut stats = FacingStats::default();
     if planes.len() != nf {
         facing.resize(nf, Facing::InPlane);
         return stats;
     }
-    match precision {
-        Precision::Fast => {
+    let kernel = FacingKernel::new(adj, planes, light, precision);
+    stats.exact_fallbacks = kernel.append(0..nf, facing);
+    stats.lit = count_lit(facing);
+    stats
+}
+
+/// Number of lit faces.
+pub(crate) fn count_lit(facing: &[Facing]) -> usize {
+    facing.iter().filter(|s| s.is_lit()).count()
+}
+
+/// The per-face facing test for one light, over any range of faces: the
+/// one implementation behind the full scan and the clusters' undecided
+/// ranges. `planes` must have one entry per face of `adj`.
+pub(crate) struct FacingKernel<'a> {
+    adj: &'a Adjacency,
+    planes: &'a FacePlanes,
+    precision: Precision,
+    l: glam::Vec4,
+    /// `|l|₁` in `f64`
+    l1: f64,
+    /// stage 1 constants, in `f32`: `|l|₁` rounded up
+    l1_32: f32,
+}
+
+/// An absolute term of the first stage for products that underflow into
+/// subnormals.
+pub(crate) const TINY32: f32 = 16.0 * f32::from_bits(1);
+
+impl<'a> FacingKernel<'a> {
+    pub(crate) fn new(
+        adj: &'a Adjacency,
+        planes: &'a FacePlanes,
+        light: Light,
+        precision: Precision,
+    ) -> Self {
+        let l = light.homogeneous();
+        Self {
+            adj,
+            planes,
+            precision,
+            l,
+            l1: l.x.abs() as f64 + l.y.abs() as f64 + l.z.abs() as f64,
+            l1_32: (l.x.abs() + l.y.abs() + l.z.abs()) * (1.0 + 1.0 / 1_048_576.0),
+        }
+    }
+
+    /// Appends the facing of faces `range` to `out`; returns the number of
+    /// exact fallbacks.
+    pub(crate) fn append(&self, range: std::ops::Range<usize>, out: &mut Vec<Facing>) -> usize {
+        let l = self.l;
+        if self.precision == Precision::Fast {
             // one pass, no pre-fill
-            facing.extend(
-                planes
-                    .planes
+            out.extend(
+                self.planes.planes[range]
                     .iter()
                     .map(|p| sign_f32(p[0] * l.x + p[1] * l.y + p[2] * l.z + p[3] * l.w)),
             );
+            return 0;
         }
-        Precision::F64 => {
-            facing.resize(nf, Facing::InPlane);
-            let pos = adj.positions();
-            let ld = l.as_dvec4();
-            for (f, t) in adj.triangles().iter().enumerate() {
-                if adj.is_degenerate(f) {
-                    continue;
-                }
-                let a = pos[t[0] as usize].as_dvec3();
-                let e1 = pos[t[1] as usize].as_dvec3() - a;
-                let e2 = pos[t[2] as usize].as_dvec3() - a;
-                let v = ld.truncate() - ld.w * a;
-                let d = e1.cross(e2).dot(v);
-                facing[f] = Facing::from_sign(d);
-            }
-        }
-        Precision::Exact => {
-            facing.resize(nf, Facing::InPlane);
-            let (lx, ly, lz, lw) = (l.x as f64, l.y as f64, l.z as f64, l.w as f64);
-            let l1 = lx.abs() + ly.abs() + lz.abs();
-            // stage 1 constants, in f32: |l|₁ rounded up, and an absolute
-            // term for products that underflow into subnormals
-            let l1_32 = (l.x.abs() + l.y.abs() + l.z.abs()) * (1.0 + 1.0 / 1_048_576.0);
-            let lw_32 = l.w.abs();
-            const TINY: f32 = 16.0 * f32::from_bits(1);
-            let pos = adj.positions();
-            let tris = adj.triangles();
-            for (f, ((p, e32), out)) in planes
-                .planes
-                .iter()
-                .zip(&planes.bounds32)
-                .zip(facing.iter_mut())
-                .enumerate()
-            {
-                // stage 1: f32 plane evaluation with its proven bound
-                let s32 = p[0] * l.x + p[1] * l.y + p[2] * l.z + p[3] * l.w;
-                let b32 = e32[0] * l1_32 + e32[1] * lw_32 + TINY;
-                if s32.abs() > b32 && s32.is_finite() {
-                    *out = if s32 > 0.0 {
-                        Facing::Lit
-                    } else {
-                        Facing::Behind
-                    };
-                    continue;
-                }
-                if adj.is_degenerate(f) {
-                    *out = Facing::InPlane;
-                    continue;
-                }
-                // stage 2: exact products in f64
-                let e = planes.bounds[f];
-                let t0 = p[0] as f64 * lx;
-                let t1 = p[1] as f64 * ly;
-                let t2 = p[2] as f64 * lz;
-                let t3 = p[3] as f64 * lw;
-                let s = t0 + t1 + t2 + t3;
-                let bound = (e[0] as f64 * l1
-                    + e[1] as f64 * lw
-                    + 4.0 * EPS * (t0.abs() + t1.abs() + t2.abs() + t3.abs()))
-                    * (1.0 + 1e-9);
-                *out = if s > bound {
-                    Facing::Lit
-                } else if -s > bound {
-                    Facing::Behind
-                } else {
-                    // stage 3: exact
-                    stats.exact_fallbacks += 1;
-                    let t = tris[f];
-                    Facing::from_sign(orient_light_exact(
-                        pos[t[0] as usize],
-                        pos[t[1] as usize],
-                        pos[t[2] as usize],
-                        l,
-                    ))
-                };
-            }
+        let start = out.len();
+        out.resize(start + range.len(), Facing::InPlane);
+        let out = &mut out[start..];
+        if self.precision == Precision::F64 {
+            self.f64_range(range, out);
+            0
+        } else {
+            self.exact_range(range, out)
         }
     }
-    stats.lit = facing.iter().filter(|s| s.is_lit()).count();
-    stats
+
+    fn f64_range(&self, range: std::ops::Range<usize>, out: &mut [Facing]) {
+        let pos = self.adj.positions();
+        let ld = self.l.as_dvec4();
+        let first = range.start;
+        for (k, t) in self.adj.triangles()[range].iter().enumerate() {
+            if self.planes.degenerate[first + k] {
+                continue;
+            }
+            let a = pos[t[0] as usize].as_dvec3();
+            let e1 = pos[t[1] as usize].as_dvec3() - a;
+            let e2 = pos[t[2] as usize].as_dvec3() - a;
+            let v = ld.truncate() - ld.w * a;
+            out[k] = Facing::from_sign(e1.cross(e2).dot(v));
+        }
+    }
+
+    fn exact_range(&self, range: std::ops::Range<usize>, out: &mut [Facing]) -> usize {
+        let l = self.l;
+        let planes = self.planes;
+        let (lx, ly, lz, lw) = (l.x as f64, l.y as f64, l.z as f64, l.w as f64);
+        let (l1, l1_32, lw_32) = (self.l1, self.l1_32, l.w.abs());
+        let pos = self.adj.positions();
+        let tris = self.adj.triangles();
+        let first = range.start;
+        let mut fallbacks = 0;
+        for (k, ((p, e32), out)) in planes.planes[range.clone()]
+            .iter()
+            .zip(&planes.bounds32[range])
+            .zip(out.iter_mut())
+            .enumerate()
+        {
+            let f = first + k;
+            // stage 1: f32 plane evaluation with its proven bound
+            let s32 = p[0] * l.x + p[1] * l.y + p[2] * l.z + p[3] * l.w;
+            let b32 = e32[0] * l1_32 + e32[1] * lw_32 + TINY32;
+            if s32.abs() > b32 && s32.is_finite() {
+                *out = if s32 > 0.0 {
+                    Facing::Lit
+                } else {
+                    Facing::Behind
+                };
+                continue;
+            }
+            if planes.degenerate[f] {
+                *out = Facing::InPlane;
+                continue;
+            }
+            // stage 2: exact products in f64
+            let e = planes.bounds[f];
+            let t0 = p[0] as f64 * lx;
+            let t1 = p[1] as f64 * ly;
+            let t2 = p[2] as f64 * lz;
+            let t3 = p[3] as f64 * lw;
+            let s = t0 + t1 + t2 + t3;
+            let bound = (e[0] as f64 * l1
+                + e[1] as f64 * lw
+                + 4.0 * EPS * (t0.abs() + t1.abs() + t2.abs() + t3.abs()))
+                * (1.0 + 1e-9);
+            *out = if s > bound {
+                Facing::Lit
+            } else if -s > bound {
+                Facing::Behind
+            } else {
+                // stage 3: exact
+                fallbacks += 1;
+                let t = tris[f];
+                Facing::from_sign(orient_light_exact(
+                    pos[t[0] as usize],
+                    pos[t[1] as usize],
+                    pos[t[2] as usize],
+                    l,
+                ))
+            };
+        }
+        fallbacks
+    }
 }
 
 #[inline]

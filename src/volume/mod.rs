@@ -6,7 +6,9 @@
 //! | [`silhouette`] | edge multiplicities under the closed / robust scheme, loops | Aldridge and Woods 2004; Stich, Wächter and Keller, GPU Gems 3 ch. 11 |
 //! | `extrude` | `w = 0` vertex pairs, side quads | Everitt and Kilgard 2002; Doom 3's shadow vertex pairs |
 //! | [`caps`] | light and dark caps, the cap rule | Everitt and Kilgard 2002; Stich et al. 2007 |
-//! | [`builder`] | [`Caster`] (per mesh, once) and [`VolumeBuilder`] (per light) | — |
+//! | [`caster`] | [`Caster`]: per mesh once, refitted per pose | Everitt and Kilgard 2002; Doom 3's skinned shadows |
+//! | [`clusters`] | face clusters decided by one test per light | Shirman and Abi-Ezzi 1993; Sander et al. 2000; meshoptimizer's cone culling |
+//! | [`builder`] | [`VolumeBuilder`] (per light) | — |
 //! | [`sink`] | where the triangles go: [`VolumeSink`], [`VolumeBuffers`] | lyon's `GeometryBuilder` |
 //! | [`method`] | per caster none / z-pass / z-fail for a view | McGuire et al. 2003; Doom 3 |
 //!
@@ -15,13 +17,18 @@
 
 pub mod builder;
 pub mod caps;
+pub mod caster;
+pub mod clusters;
 mod extrude;
 pub mod facing;
 pub mod method;
+#[cfg(feature = "parallel")]
+pub mod parallel;
 pub mod silhouette;
 pub mod sink;
 
-pub use self::builder::{Caps, Caster, ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
+pub use self::builder::{Caps, Scan, ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
+pub use self::caster::{Caster, PoseError};
 pub use self::facing::Precision;
 pub use self::method::{
     build_for_view, choose_for_caster, choose_method, Camera, CameraError, Method, ViewVolume,

@@ -112,6 +112,17 @@ pub struct EdgeFaces {
     offsets: Vec<u32>,
     entries: Vec<u32>,
     other_edge: Vec<u32>,
+    /// With clusters: the pairs grouped by the clusters `a ≤ b` of their
+    /// two faces, each group ending at `end` (empty without clusters).
+    ranges: Vec<PairRange>,
+}
+
+/// The pairs between (or, `a == b`, inside) two clusters.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct PairRange {
+    pub(crate) a: u32,
+    pub(crate) b: u32,
+    pub(crate) end: u32,
 }
 
 impl EdgeFaces {
@@ -151,6 +162,67 @@ impl EdgeFaces {
         out
     }
 
+    /// Packs the fans of `adj` with the two-face pairs grouped by the
+    /// clusters of their faces (`offsets[c]..offsets[c + 1]` are the faces
+    /// of cluster `c`): ordered by the smaller cluster, then the larger,
+    /// then edge id, so that the pairs inside one cluster, and those between
+    /// two, are contiguous ranges the clustered scan can skip.
+    pub(crate) fn with_clusters(adj: &Adjacency, offsets: &[u32]) -> Self {
+        let mut out = Self::new(adj);
+        let clusters = offsets.len().saturating_sub(1);
+        if clusters == 0 || out.pairs.is_empty() {
+            return out;
+        }
+        let of = crate::volume::clusters::face_clusters(offsets);
+        let cl = |f: u32| of.get(f as usize).copied().unwrap_or(0);
+        let key = |p: &[u32; 2]| {
+            let (x, y) = (cl(p[0]), cl(p[1]));
+            (x.min(y), x.max(y))
+        };
+        // two stable counting passes: by the larger cluster, then the smaller
+        let n = out.pairs.len();
+        let mut perm: Vec<u32> = (0..n as u32).collect();
+        let mut tmp = vec![0u32; n];
+        for pass in 0..2 {
+            let digit = |i: u32| {
+                let (a, b) = key(&out.pairs[i as usize]);
+                (if pass == 0 { b } else { a }) as usize
+            };
+            let mut count = vec![0u32; clusters + 1];
+            for &i in &perm {
+                count[digit(i) + 1] += 1;
+            }
+            for c in 0..clusters {
+                count[c + 1] += count[c];
+            }
+            for &i in &perm {
+                let d = digit(i);
+                tmp[count[d] as usize] = i;
+                count[d] += 1;
+            }
+            std::mem::swap(&mut perm, &mut tmp);
+        }
+        out.pairs = perm.iter().map(|&i| out.pairs[i as usize]).collect();
+        out.pair_edge = perm.iter().map(|&i| out.pair_edge[i as usize]).collect();
+        for (k, p) in out.pairs.iter().enumerate() {
+            let (a, b) = key(p);
+            match out.ranges.last_mut() {
+                Some(r) if r.a == a && r.b == b => r.end = k as u32 + 1,
+                _ => out.ranges.push(PairRange {
+                    a,
+                    b,
+                    end: k as u32 + 1,
+                }),
+            }
+        }
+        out
+    }
+
+    /// The cluster ranges of the pairs (empty without clusters).
+    pub(crate) fn ranges(&self) -> &[PairRange] {
+        &self.ranges
+    }
+
     /// Number of edges.
     ///
     /// ```
@@ -174,7 +246,8 @@ impl EdgeFaces {
     }
 
     /// `[forward, backward]` face ids of the consistently oriented two-face
-    /// edges.
+    /// edges (in edge order, or, in a [`crate::Caster`], grouped by the
+    /// clusters of their faces).
     ///
     /// ```
     /// # use shadow_volume::volume::silhouette::EdgeFaces;
@@ -228,11 +301,19 @@ fn contribution<const ROBUST: bool>(facing: &[Facing], x: u32) -> i32 {
     (v ^ flip) - flip // v or -v
 }
 
-fn scan<const ROBUST: bool>(fans: &EdgeFaces, facing: &[Facing], out: &mut Vec<SilhouetteEdge>) {
-    for (k, p) in fans.pairs.iter().enumerate() {
+/// The silhouette edges among the pairs `range`, in order.
+#[inline]
+fn scan_pairs<const ROBUST: bool>(
+    fans: &EdgeFaces,
+    facing: &[Facing],
+    range: std::ops::Range<usize>,
+    out: &mut Vec<SilhouetteEdge>,
+) {
+    let first = range.start;
+    for (k, p) in fans.pairs[range].iter().enumerate() {
         let m = value::<ROBUST>(facing, p[0]) - value::<ROBUST>(facing, p[1]);
         if m != 0 {
-            let e = fans.pair_edge[k];
+            let e = fans.pair_edge[first + k];
             out.push(SilhouetteEdge {
                 edge: e,
                 vertices: fans.edges[e as usize],
@@ -240,6 +321,14 @@ fn scan<const ROBUST: bool>(fans: &EdgeFaces, facing: &[Facing], out: &mut Vec<S
             });
         }
     }
+}
+
+/// The silhouette edges among the other (CSR) edges, in order.
+fn scan_others<const ROBUST: bool>(
+    fans: &EdgeFaces,
+    facing: &[Facing],
+    out: &mut Vec<SilhouetteEdge>,
+) {
     for (k, w) in fans.offsets.windows(2).enumerate() {
         let m: i32 = fans.entries[w[0] as usize..w[1] as usize]
             .iter()
@@ -256,10 +345,57 @@ fn scan<const ROBUST: bool>(fans: &EdgeFaces, facing: &[Facing], out: &mut Vec<S
     }
 }
 
+fn scan<const ROBUST: bool>(fans: &EdgeFaces, facing: &[Facing], out: &mut Vec<SilhouetteEdge>) {
+    scan_pairs::<ROBUST>(fans, facing, 0..fans.pairs.len(), out);
+    scan_others::<ROBUST>(fans, facing, out);
+}
+
+/// The clustered scan: pair ranges whose two clusters are uniform with
+/// the same facing are skipped — every pair there has `m = 0` under
+/// either scheme — and all others examined as in the full scan, so the
+/// output is the full scan's, edge for edge, in the same order.
+fn scan_clustered<const ROBUST: bool>(
+    fans: &EdgeFaces,
+    facing: &[Facing],
+    state: &[Facing],
+    out: &mut Vec<SilhouetteEdge>,
+) {
+    let st = |c: u32| state.get(c as usize).copied().unwrap_or(Facing::InPlane);
+    let mut start = 0;
+    for r in &fans.ranges {
+        let end = r.end as usize;
+        let (a, b) = (st(r.a), st(r.b));
+        if a == Facing::InPlane || a != b {
+            scan_pairs::<ROBUST>(fans, facing, start..end, out);
+        }
+        start = end;
+    }
+    scan_pairs::<ROBUST>(fans, facing, start..fans.pairs.len(), out);
+    scan_others::<ROBUST>(fans, facing, out);
+}
+
+/// [`find_silhouette`] reading the cluster states of
+/// [`crate::volume::clusters::Clusters`] (`InPlane` = mixed): the same
+/// output, skipping the pairs of uniform regions.
+pub(crate) fn find_silhouette_clustered(
+    fans: &EdgeFaces,
+    facing: &[Facing],
+    state: &[Facing],
+    scheme: Scheme,
+    out: &mut Vec<SilhouetteEdge>,
+) {
+    out.clear();
+    if scheme == Scheme::Robust {
+        scan_clustered::<true>(fans, facing, state, out);
+    } else {
+        scan_clustered::<false>(fans, facing, state, out);
+    }
+}
+
 /// Finds every edge with non-zero multiplicity under `scheme`
 /// (`Auto` is treated as `Closed`; resolve it first), writing them to `out`
-/// (cleared first): two-face edges first, then the others, each in edge
-/// order. `facing` holds one value per face from
+/// (cleared first): two-face edges first, in the order of
+/// [`EdgeFaces::pairs`], then the others in edge order. `facing` holds one value per face from
 /// [`crate::volume::facing::compute_facing`].
 ///
 /// ```

@@ -1,0 +1,336 @@
+//! The caster: a mesh prepared once for any number of lights and poses —
+//! weld, face clusters, adjacency, face planes, packed edge fans, topology
+//! report — and refitted per pose for animation.
+//!
+//! Refitting follows the usual split of skinned-mesh pipelines (Doom 3's
+//! `R_CreateShadowVolume` runs on skinned positions over precomputed
+//! silhouette edges; NVIDIA's "Fast, practical and robust shadows", Everitt
+//! and Kilgard 2002, keep the connectivity and re-project per frame): what
+//! depends only on connectivity — the weld's remap, the half-edges, the
+//! edge fans, the cluster ranges — is built once for the bind pose; what
+//! depends on positions — face planes with their error bounds, the bounds
+//! of the clusters' planes, the caster's bounds — is recomputed by
+//! [`Caster::set_positions`].
+
+use glam::Vec3;
+
+use crate::mesh::weld::{weld_exact, Weld};
+use crate::mesh::{Adjacency, Mesh, TopologyReport};
+use crate::volume::clusters::{cluster_order, Clusters};
+use crate::volume::facing::FacePlanes;
+use crate::volume::silhouette::{EdgeFaces, Scheme};
+
+/// Why a pose cannot be applied (see [`Caster::set_positions`]).
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{mesh::shapes, Caster, volume::PoseError};
+/// let mut c = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+/// assert_eq!(
+///     c.set_positions(&[Vec3::ZERO; 3]),
+///     Err(PoseError::WrongLength { expected: 8, found: 3 })
+/// );
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PoseError {
+    /// The pose has a different number of vertices than the bind pose.
+    #[error("the pose has {found} vertices, the caster's mesh {expected}")]
+    WrongLength {
+        /// Vertices the caster expects.
+        expected: usize,
+        /// Vertices given.
+        found: usize,
+    },
+    /// A coordinate of this vertex is NaN or infinite.
+    #[error("vertex {vertex} of the pose has a non-finite coordinate")]
+    NonFinite {
+        /// Index into the given positions.
+        vertex: usize,
+    },
+}
+
+/// A mesh prepared for volume building: adjacency, face planes, packed edge
+/// fans, face clusters and topology report, all computed once, and
+/// refitted per pose with [`Caster::set_positions`].
+///
+/// The caster stores its faces **in cluster order** (see
+/// [`crate::volume::clusters`]): face `i` of [`Caster::adjacency`] (and of
+/// [`crate::VolumeBuilder::facing`]) is input face
+/// [`Caster::face_order`]`[i]`.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{mesh::shapes, Caster};
+/// let c = Caster::new(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 16, 8));
+/// assert!(c.report().closed);
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct Caster {
+    pub(crate) adjacency: Adjacency,
+    pub(crate) planes: FacePlanes,
+    pub(crate) fans: EdgeFaces,
+    pub(crate) clusters: Clusters,
+    report: TopologyReport,
+    face_order: Vec<u32>,
+    bounds: Option<(Vec3, Vec3)>,
+}
+
+impl Caster {
+    /// Welds exactly and prepares `mesh`.
+    ///
+    /// ```
+    /// # use shadow_volume::{Caster, Mesh};
+    /// assert_eq!(Caster::new(&Mesh::default()).adjacency().face_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn new(mesh: &Mesh) -> Self {
+        let weld = weld_exact(mesh.positions());
+        let triangles = weld.apply(mesh.triangles());
+        Self::from_welded(weld, triangles)
+    }
+
+    /// Prepares already built adjacency (e.g. after a tolerance weld). Its
+    /// faces are put in cluster order, which rebuilds the half-edges.
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Caster, Mesh};
+    /// let c = Caster::from_adjacency(Adjacency::new(&Mesh::default()));
+    /// assert!(c.report().closed);
+    /// ```
+    #[must_use]
+    pub fn from_adjacency(adjacency: Adjacency) -> Self {
+        let triangles = adjacency.triangles().to_vec();
+        Self::from_welded(adjacency.weld().clone(), triangles)
+    }
+
+    fn from_welded(weld: Weld, triangles: Vec<[u32; 3]>) -> Self {
+        let (face_order, offsets) = cluster_order(&weld.positions, &triangles);
+        let ordered = face_order.iter().map(|&f| triangles[f as usize]).collect();
+        drop(triangles);
+        let adjacency = Adjacency::from_welded(weld, ordered);
+        let planes = FacePlanes::new(&adjacency);
+        let fans = EdgeFaces::with_clusters(&adjacency, &offsets);
+        let clusters = Clusters::new(offsets, &adjacency, &planes);
+        let report = TopologyReport::from_adjacency(&adjacency);
+        let mut caster = Self {
+            adjacency,
+            planes,
+            fans,
+            clusters,
+            report,
+            face_order,
+            bounds: None,
+        };
+        caster.bounds = caster.compute_bounds();
+        caster
+    }
+
+    /// Applies a new pose: `positions` has one entry per vertex of the mesh
+    /// the caster was built from (the same vertex array, e.g. skinned).
+    /// Keeps the topology of the bind pose — weld remap, half-edges, edge
+    /// fans, clusters — and recomputes what depends on positions: face
+    /// planes and their error bounds, the clusters' plane bounds and
+    /// [`Caster::bounds`]. Costs a fraction of [`Caster::new`] and
+    /// allocates nothing.
+    ///
+    /// Input vertices that the bind pose welded into one take the position
+    /// of the first of them. What a pose may do:
+    /// - A face whose area becomes exactly zero (its vertices collinear or
+    ///   coincident) faces every light with
+    ///   [`Facing::InPlane`](crate::Facing::InPlane) in every precision, and
+    ///   contributes nothing, as a degenerate face of the bind pose does.
+    /// - Vertices that were apart and now coincide stay distinct: the
+    ///   topology is the bind pose's (no re-weld), so edges between them
+    ///   remain edges. Volumes stay closed (each side quad and cap
+    ///   triangle still pairs up with its neighbours by vertex id).
+    /// - Faces degenerate in the bind pose stay out of the topology even if
+    ///   the pose gives them area (they are never lit).
+    ///
+    /// On error nothing changes.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, watertight, Caster, Light, VolumeBuilder, VolumeOptions};
+    /// let mesh = shapes::torus(Vec3::ZERO, 2.0, 0.5, 24, 12);
+    /// let mut caster = Caster::new(&mesh);
+    /// let bent: Vec<Vec3> = mesh.positions().iter().map(|p| *p + Vec3::Z * (0.2 * p.x * p.x)).collect();
+    /// caster.set_positions(&bent)?;
+    /// let v = VolumeBuilder::new().build_buffers(&caster, Light::point(Vec3::new(1.0, 2.0, 6.0))?, &VolumeOptions::DEFAULT)?;
+    /// assert!(watertight::check_closed(&v.positions, &v.indices).is_watertight());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn set_positions(&mut self, positions: &[Vec3]) -> Result<(), PoseError> {
+        let expected = self.adjacency.weld().remap.len();
+        check_pose(positions, expected)?;
+        self.adjacency.set_input_positions(positions);
+        self.refit();
+        Ok(())
+    }
+
+    /// [`Caster::set_positions`] with one position per *welded* vertex (in
+    /// the ids of [`Caster::adjacency`]).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Caster};
+    /// let mut c = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// let moved: Vec<Vec3> = c.adjacency().positions().iter().map(|p| *p * 2.0).collect();
+    /// c.set_welded_positions(&moved)?;
+    /// assert_eq!(c.bounds(), Some((Vec3::ZERO, Vec3::splat(2.0))));
+    /// # Ok::<(), shadow_volume::volume::PoseError>(())
+    /// ```
+    pub fn set_welded_positions(&mut self, positions: &[Vec3]) -> Result<(), PoseError> {
+        check_pose(positions, self.adjacency.vertex_count())?;
+        self.adjacency.set_positions(positions);
+        self.refit();
+        Ok(())
+    }
+
+    fn refit(&mut self) {
+        #[cfg(feature = "parallel")]
+        {
+            crate::volume::parallel::refit_planes(&self.adjacency, &mut self.planes);
+            self.clusters
+                .refit_parallel(&self.adjacency, &self.planes);
+        }
+        #[cfg(not(feature = "parallel"))]
+        {
+            self.planes.refit(&self.adjacency);
+            self.clusters.refit(&self.adjacency, &self.planes);
+        }
+        self.bounds = self.compute_bounds();
+    }
+
+    /// The adjacency (welded positions and triangles, faces in cluster
+    /// order).
+    ///
+    /// ```
+    /// # use shadow_volume::{Caster, Mesh};
+    /// assert_eq!(Caster::new(&Mesh::default()).adjacency().edge_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn adjacency(&self) -> &Adjacency {
+        &self.adjacency
+    }
+
+    /// The input face of each caster face: face `i` of
+    /// [`Caster::adjacency`] is face `face_order()[i]` of the mesh.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Caster};
+    /// let mesh = shapes::cube(Vec3::ZERO, Vec3::ONE);
+    /// let c = Caster::new(&mesh);
+    /// let mut order = c.face_order().to_vec();
+    /// order.sort();
+    /// assert_eq!(order, (0..12).collect::<Vec<u32>>());
+    /// ```
+    #[must_use]
+    pub fn face_order(&self) -> &[u32] {
+        &self.face_order
+    }
+
+    /// The face clusters.
+    ///
+    /// ```
+    /// # use shadow_volume::{Caster, Mesh};
+    /// assert!(Caster::new(&Mesh::default()).clusters().is_empty());
+    /// ```
+    #[must_use]
+    pub fn clusters(&self) -> &Clusters {
+        &self.clusters
+    }
+
+    /// The topology report.
+    ///
+    /// ```
+    /// # use shadow_volume::{Caster, Mesh};
+    /// assert_eq!(Caster::new(&Mesh::default()).report().faces, 0);
+    /// ```
+    #[must_use]
+    pub fn report(&self) -> &TopologyReport {
+        &self.report
+    }
+
+    /// The precomputed face planes (of the current pose).
+    ///
+    /// ```
+    /// # use shadow_volume::{Caster, Mesh};
+    /// assert!(Caster::new(&Mesh::default()).planes().is_empty());
+    /// ```
+    #[must_use]
+    pub fn planes(&self) -> &FacePlanes {
+        &self.planes
+    }
+
+    /// The packed edge fans the silhouette pass reads.
+    ///
+    /// ```
+    /// # use shadow_volume::{Caster, Mesh};
+    /// assert_eq!(Caster::new(&Mesh::default()).edge_faces().edge_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn edge_faces(&self) -> &EdgeFaces {
+        &self.fans
+    }
+
+    /// `scheme` with `Auto` resolved by the topology report.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Caster, Scheme};
+    /// let open = Caster::new(&shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 2, 2));
+    /// assert_eq!(open.resolve(Scheme::Auto), Scheme::Robust);
+    /// ```
+    #[must_use]
+    pub fn resolve(&self, scheme: Scheme) -> Scheme {
+        match scheme {
+            Scheme::Auto if self.report.closed => Scheme::Closed,
+            Scheme::Auto => Scheme::Robust,
+            s => s,
+        }
+    }
+
+    /// Axis-aligned bounds of the welded vertices used by non-degenerate
+    /// faces (of the current pose), or `None` when there are none.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Caster};
+    /// let c = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// assert_eq!(c.bounds(), Some((Vec3::ZERO, Vec3::ONE)));
+    /// ```
+    #[must_use]
+    pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
+        self.bounds
+    }
+
+    fn compute_bounds(&self) -> Option<(Vec3, Vec3)> {
+        let pos = self.adjacency.positions();
+        let mut it = self
+            .adjacency
+            .triangles()
+            .iter()
+            .enumerate()
+            .filter(|(f, _)| !self.planes.is_degenerate(*f))
+            .flat_map(|(_, t)| t.iter());
+        let first = pos[*it.next()? as usize];
+        Some(it.fold((first, first), |(lo, hi), &i| {
+            (lo.min(pos[i as usize]), hi.max(pos[i as usize]))
+        }))
+    }
+}
+
+fn check_pose(positions: &[Vec3], expected: usize) -> Result<(), PoseError> {
+    if positions.len() != expected {
+        return Err(PoseError::WrongLength {
+            expected,
+            found: positions.len(),
+        });
+    }
+    match positions.iter().position(|p| !p.is_finite()) {
+        Some(vertex) => Err(PoseError::NonFinite { vertex }),
+        None => Ok(()),
+    }
+}

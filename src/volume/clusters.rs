@@ -1,0 +1,446 @@
+//! Face clusters: decide whole groups of faces with one test per light.
+//!
+//! Follows the normal-cone idea of Shirman and Abi-Ezzi, "The cone of
+//! normals technique for fast processing of curved patches" (Eurographics
+//! 1993), Sander, Gu, Gortler, Hoppe and Snyder, "Silhouette clipping"
+//! (SIGGRAPH 2000, its hierarchy of anchored cones) and meshoptimizer's
+//! meshlet cone culling (`meshopt_computeMeshletBounds`): faces are grouped
+//! once per mesh into spatially coherent clusters, each with a conservative
+//! bound on its face planes, so one test per cluster and light decides
+//! "every face lit" or "every face behind" — and the faces of undecided
+//! clusters go through the per-face test.
+//!
+//! **Grouping.** Faces are sorted by the dominant axis and sign of their
+//! normal (six bins, as a cube map splits directions), then by the Morton
+//! code of their centroid on a 512³ grid over the mesh's bounds (a linear
+//! time radix sort), and cut into runs of at most [`CLUSTER_FACES`] faces
+//! that never cross a bin. The caster stores its faces in this order, so a
+//! cluster is a contiguous range of faces, and its two-face edges grouped
+//! by the pair of clusters they join (see
+//! [`crate::volume::silhouette::EdgeFaces`]).
+//!
+//! **The bound.** Instead of a cone of unit normals the bound is an
+//! interval box on the plane coefficients, anchored at the cluster's
+//! centre `p` (Sander et al.'s anchored cones, in box form, which keeps
+//! every step a proven floating-point bound): for each face `f` of the
+//! cluster, its `f32` normal `n_f` lies in `[n_lo, n_hi]` and
+//! `D_f = d_f + n_f·p` in `[D_lo, D_hi]`. For a light `(l, w)`, with
+//! `v = l − w·p`,
+//!
+//! ```text
+//! n_f·l + d_f·w = n_f·v + w·D_f  ≥  Σ_k min(n_lo,k·v_k, n_hi,k·v_k) + w·D_lo
+//! ```
+//!
+//! The exact determinant differs from the `f32` plane's value by at most
+//! the face's proven plane error `e_n·|l|₁ + e_d·|w|`
+//! ([`crate::volume::facing::FacePlanes`]). The cluster is declared lit
+//! only when the lower bound, computed in `f64`, exceeds its own rounding
+//! error (`8ε` of the sum of the magnitudes of its terms) **plus three times**
+//! the largest first-stage error of its faces: then the exact determinant
+//! of every face is positive, *and* the `f32` evaluation of `Fast` is too,
+//! *and* the `Exact` filter decides the face in its first stage. So a
+//! uniform cluster gets exactly the facing that the full scan computes
+//! face by face, in every precision the clusters serve (`Fast`, `Exact`;
+//! `F64` always scans every face). Clusters with a degenerate face (whose
+//! facing is always `InPlane`) or an overflowing plane are never uniform.
+
+use glam::{DVec3, Vec3, Vec4};
+
+use crate::light::{Facing, Light};
+use crate::mesh::Adjacency;
+use crate::predicates::EPS;
+use crate::volume::facing::{count_lit, FacePlanes, FacingKernel, FacingStats, TINY32};
+
+/// The most faces a cluster holds.
+///
+/// ```
+/// assert!(shadow_volume::volume::clusters::CLUSTER_FACES >= 32);
+/// ```
+pub const CLUSTER_FACES: usize = 128;
+
+/// The bound of one cluster's face planes.
+#[derive(Debug, Clone, Copy, Default)]
+struct Bound {
+    center: [f64; 3],
+    n_lo: [f64; 3],
+    n_hi: [f64; 3],
+    d_lo: f64,
+    d_hi: f64,
+    /// `3·max E₁` and `3·max E₂` over the faces (first-stage errors)
+    e_n: f64,
+    e_d: f64,
+    /// false: a degenerate or overflowing face, never uniform
+    valid: bool,
+}
+
+/// Clusters of a caster's faces: contiguous face ranges and the bound of
+/// each one's face planes (see the module docs).
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{mesh::shapes, Caster};
+/// let caster = Caster::new(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 64, 32));
+/// let clusters = caster.clusters();
+/// assert!(clusters.len() >= 4096 / 128);
+/// assert_eq!(clusters.faces(clusters.len() - 1).end, 4096);
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct Clusters {
+    offsets: Vec<u32>,
+    bounds: Vec<Bound>,
+}
+
+impl Clusters {
+    /// Clusters with the face ranges `offsets[c]..offsets[c + 1]` (faces
+    /// already in cluster order), bounds computed from `planes` and the
+    /// positions of `adj`.
+    pub(crate) fn new(offsets: Vec<u32>, adj: &Adjacency, planes: &FacePlanes) -> Self {
+        let mut c = Self {
+            bounds: vec![Bound::default(); offsets.len().saturating_sub(1)],
+            offsets,
+        };
+        c.refit(adj, planes);
+        c
+    }
+
+    /// Number of clusters.
+    ///
+    /// ```
+    /// assert_eq!(shadow_volume::volume::clusters::Clusters::default().len(), 0);
+    /// ```
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.bounds.len()
+    }
+
+    /// Whether there are no clusters.
+    ///
+    /// ```
+    /// assert!(shadow_volume::volume::clusters::Clusters::default().is_empty());
+    /// ```
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.bounds.is_empty()
+    }
+
+    /// The faces of cluster `c` (empty when out of range).
+    ///
+    /// ```
+    /// assert!(shadow_volume::volume::clusters::Clusters::default().faces(3).is_empty());
+    /// ```
+    #[must_use]
+    pub fn faces(&self, c: usize) -> std::ops::Range<usize> {
+        match (self.offsets.get(c), self.offsets.get(c + 1)) {
+            (Some(&s), Some(&e)) => s as usize..e as usize,
+            _ => 0..0,
+        }
+    }
+
+    /// The offsets: cluster `c` is `offsets()[c]..offsets()[c + 1]`.
+    pub(crate) fn offsets(&self) -> &[u32] {
+        &self.offsets
+    }
+
+    /// Recomputes every bound from `planes` and the positions of `adj`.
+    pub(crate) fn refit(&mut self, adj: &Adjacency, planes: &FacePlanes) {
+        let offsets = &self.offsets;
+        for (c, b) in self.bounds.iter_mut().enumerate() {
+            *b = bound_of(adj, planes, offsets[c] as usize..offsets[c + 1] as usize);
+        }
+    }
+
+    /// Mutable bounds with their face ranges, for refitting in parallel.
+    #[cfg(feature = "parallel")]
+    pub(crate) fn refit_parallel(&mut self, adj: &Adjacency, planes: &FacePlanes) {
+        use rayon::prelude::*;
+        let offsets = &self.offsets;
+        self.bounds
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(c, b)| {
+                *b = bound_of(adj, planes, offsets[c] as usize..offsets[c + 1] as usize);
+            });
+    }
+
+    /// What one test decides for cluster `c` and `light`: `Lit` or
+    /// `Behind` for every face of the cluster, or `InPlane` for "undecided"
+    /// (the faces go through the per-face test).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Caster, Facing, Light};
+    /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// let sun = Light::directional(Vec3::new(0.0, 0.0, 1.0))?;
+    /// let decided = (0..caster.clusters().len())
+    ///     .filter(|&c| caster.clusters().classify(c, sun) != Facing::InPlane)
+    ///     .count();
+    /// assert!(decided > 0);
+    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// ```
+    #[must_use]
+    pub fn classify(&self, c: usize, light: Light) -> Facing {
+        match self.bounds.get(c) {
+            Some(b) => LightTerms::new(light.homogeneous()).classify(b),
+            None => Facing::InPlane,
+        }
+    }
+
+    /// Classifies every cluster into `state` (one value per cluster, as
+    /// [`Clusters::classify`]) and computes the facing of every face into
+    /// `facing`: uniform clusters filled, undecided ones face by face.
+    pub(crate) fn facing(
+        &self,
+        kernel: &FacingKernel<'_>,
+        light: Light,
+        state: &mut Vec<Facing>,
+        facing: &mut Vec<Facing>,
+    ) -> FacingStats {
+        let terms = LightTerms::new(light.homogeneous());
+        state.clear();
+        state.extend(self.bounds.iter().map(|b| terms.classify(b)));
+        facing.clear();
+        let mut stats = FacingStats::default();
+        for (c, &s) in state.iter().enumerate() {
+            let range = self.offsets[c] as usize..self.offsets[c + 1] as usize;
+            if s == Facing::InPlane {
+                let start = facing.len();
+                stats.exact_fallbacks += kernel.append(range, facing);
+                stats.lit += count_lit(&facing[start..]);
+            } else {
+                if s == Facing::Lit {
+                    stats.lit += range.len();
+                }
+                facing.resize(facing.len() + range.len(), s);
+            }
+        }
+        stats
+    }
+}
+
+/// The light's terms of the cluster test.
+struct LightTerms {
+    l: [f64; 3],
+    w: f64,
+    /// `|l|₁`, rounded up past the rounding of `Exact`'s `f32` copy
+    l1: f64,
+}
+
+impl LightTerms {
+    fn new(l: Vec4) -> Self {
+        let l1 = (l.x.abs() as f64 + l.y.abs() as f64 + l.z.abs() as f64) * (1.0 + 1.0 / 524_288.0);
+        Self {
+            l: [l.x as f64, l.y as f64, l.z as f64],
+            w: l.w as f64,
+            l1,
+        }
+    }
+
+    #[inline]
+    fn classify(&self, b: &Bound) -> Facing {
+        if !b.valid {
+            return Facing::InPlane;
+        }
+        let (mut lo, mut hi, mut mag) = (0.0f64, 0.0f64, 0.0f64);
+        for k in 0..3 {
+            // w is 0 or 1: the product is exact, the difference rounded
+            let v = self.l[k] - self.w * b.center[k];
+            let (x, y) = (b.n_lo[k] * v, b.n_hi[k] * v);
+            lo += x.min(y);
+            hi += x.max(y);
+            mag += x.abs().max(y.abs());
+        }
+        lo += self.w * b.d_lo;
+        hi += self.w * b.d_hi;
+        mag += self.w * b.d_lo.abs().max(b.d_hi.abs());
+        // rounding of the test itself (each term twice rounded, three
+        // additions: < 6ε·mag), the faces' plane errors and the margin that
+        // makes every face's first stage decide (see the module docs)
+        let err = (8.0 * EPS * mag + b.e_n * self.l1 + b.e_d * self.w + 3.0 * TINY32 as f64)
+            * (1.0 + 1e-9);
+        if lo > err {
+            Facing::Lit
+        } else if -hi > err {
+            Facing::Behind
+        } else {
+            Facing::InPlane
+        }
+    }
+}
+
+/// The bound of faces `range`.
+fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>) -> Bound {
+    let pos = adj.positions();
+    let tris = &adj.triangles()[range.clone()];
+    let mut valid = !range.is_empty();
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for (k, t) in tris.iter().enumerate() {
+        if planes.is_degenerate(range.start + k) {
+            valid = false;
+        }
+        for &i in t {
+            let p = pos.get(i as usize).copied().unwrap_or(Vec3::ZERO);
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+    }
+    if !valid {
+        return Bound::default();
+    }
+    let center = (lo * 0.5 + hi * 0.5).as_dvec3();
+    let mut b = Bound {
+        center: center.to_array(),
+        n_lo: [f64::INFINITY; 3],
+        n_hi: [f64::NEG_INFINITY; 3],
+        d_lo: f64::INFINITY,
+        d_hi: f64::NEG_INFINITY,
+        e_n: 0.0,
+        e_d: 0.0,
+        valid: true,
+    };
+    let (pl, e32) = (&planes.planes()[range.clone()], &planes.bounds32()[range]);
+    for (p, e) in pl.iter().zip(e32) {
+        let n = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+        // products of two f32 are exact; four terms summed: < 3ε·abs
+        let terms = n * center;
+        let d = p[3] as f64 + terms.x + terms.y + terms.z;
+        let abs = (p[3] as f64).abs() + terms.abs().element_sum();
+        let slack = 6.0 * EPS * abs;
+        for k in 0..3 {
+            b.n_lo[k] = b.n_lo[k].min(n[k]);
+            b.n_hi[k] = b.n_hi[k].max(n[k]);
+        }
+        b.d_lo = b.d_lo.min(d - slack);
+        b.d_hi = b.d_hi.max(d + slack);
+        b.e_n = b.e_n.max(3.0 * e[0] as f64);
+        b.e_d = b.e_d.max(3.0 * e[1] as f64);
+    }
+    b.valid = b.e_n.is_finite() && b.e_d.is_finite() && b.d_lo.is_finite() && b.d_hi.is_finite();
+    b
+}
+
+/// Spreads the low 9 bits of `x` to every third bit.
+fn spread3(x: u32) -> u32 {
+    let mut x = x & 0x1ff;
+    x = (x | (x << 16)) & 0x0300_00ff;
+    x = (x | (x << 8)) & 0x0300_f00f;
+    x = (x | (x << 4)) & 0x030c_30c3;
+    x = (x | (x << 2)) & 0x0924_9249;
+    x
+}
+
+/// The cluster order of `triangles` (welded ids into `positions`):
+/// `(order, offsets)` where caster face `i` is input face `order[i]` and
+/// cluster `c` holds caster faces `offsets[c]..offsets[c + 1]`.
+pub(crate) fn cluster_order(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<u32>, Vec<u32>) {
+    let at = |i: u32| positions.get(i as usize).copied().unwrap_or(Vec3::ZERO);
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for p in positions {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let extent = (hi - lo).max_element();
+    let scale = if extent > 0.0 && extent.is_finite() {
+        511.0 / extent
+    } else {
+        0.0
+    };
+    let keys: Vec<u64> = triangles
+        .iter()
+        .enumerate()
+        .map(|(f, t)| {
+            let (a, b, c) = (at(t[0]), at(t[1]), at(t[2]));
+            let n = (b - a).cross(c - a);
+            let m = n.abs();
+            let axis = if m.x >= m.y && m.x >= m.z {
+                0
+            } else if m.y >= m.z {
+                1
+            } else {
+                2
+            };
+            let bin = 2 * axis as u32 + u32::from(n[axis] < 0.0);
+            // NaN and out-of-range quantise to the clamp (`as` saturates)
+            let q = |x: f32, o: f32| ((x - o) * scale).clamp(0.0, 511.0) as u32;
+            let centre = (a + b + c) / 3.0;
+            let morton = spread3(q(centre.x, lo.x))
+                | spread3(q(centre.y, lo.y)) << 1
+                | spread3(q(centre.z, lo.z)) << 2;
+            ((bin << 27 | morton) as u64) << 32 | f as u64
+        })
+        .collect();
+    let sorted = radix_sort_keys(keys);
+    let mut order = Vec::with_capacity(sorted.len());
+    let mut offsets = vec![0u32];
+    let mut bin = u64::MAX;
+    for (i, k) in sorted.iter().enumerate() {
+        let b = k >> 59;
+        let len = i as u32 - offsets[offsets.len() - 1];
+        if i > 0 && (b != bin || len as usize == CLUSTER_FACES) {
+            offsets.push(i as u32);
+        }
+        bin = b;
+        order.push(*k as u32);
+    }
+    if !order.is_empty() {
+        offsets.push(order.len() as u32);
+    }
+    (order, offsets)
+}
+
+/// Stable LSD radix sort of `(30-bit key << 32 | payload)` values by key:
+/// two counting passes of 15 bits.
+fn radix_sort_keys(mut keys: Vec<u64>) -> Vec<u64> {
+    let mut tmp = vec![0u64; keys.len()];
+    for shift in [32u32, 47] {
+        let digit = |k: u64| ((k >> shift) & 0x7fff) as usize;
+        let mut count = vec![0u32; 1 << 15];
+        for &k in &keys {
+            count[digit(k)] += 1;
+        }
+        let mut sum = 0;
+        for c in &mut count {
+            let n = *c;
+            *c = sum;
+            sum += n;
+        }
+        for &k in &keys {
+            let d = digit(k);
+            tmp[count[d] as usize] = k;
+            count[d] += 1;
+        }
+        std::mem::swap(&mut keys, &mut tmp);
+    }
+    keys
+}
+
+/// The cluster of each face, from cluster offsets.
+pub(crate) fn face_clusters(offsets: &[u32]) -> Vec<u32> {
+    let mut out = Vec::with_capacity(offsets.last().copied().unwrap_or(0) as usize);
+    for (c, w) in offsets.windows(2).enumerate() {
+        out.resize(w[1] as usize, c as u32);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn morton_spread_interleaves() {
+        assert_eq!(spread3(0b111), 0b1001001);
+        assert_eq!(spread3(0x1ff).count_ones(), 9);
+    }
+
+    #[test]
+    fn radix_sort_is_stable_and_sorted() {
+        let keys: Vec<u64> = (0..1000u64)
+            .map(|i| ((i * 7919) % 37) << 32 | i)
+            .collect();
+        let s = radix_sort_keys(keys.clone());
+        let mut expect = keys;
+        expect.sort();
+        assert_eq!(s, expect);
+    }
+}

@@ -1,0 +1,214 @@
+//! The clustered scan and refits give the full scan's output bit for bit,
+//! and refitted volumes stay watertight.
+
+use glam::Vec3;
+use proptest::prelude::*;
+use shadow_volume::predicates::is_zero_area;
+use shadow_volume::volume::{Caps, PoseError, Scan};
+use shadow_volume::{
+    mesh::shapes, strategies, watertight, Caster, Facing, Light, Mesh, Precision, Scheme,
+    VolumeBuilder, VolumeOptions,
+};
+
+const PRECISIONS: [Precision; 3] = [Precision::Fast, Precision::Exact, Precision::F64];
+
+/// Builds with both scans and every option; fails on the first difference.
+/// Returns how many clusters one test decided (over all lights).
+fn assert_scans_agree(caster: &Caster, lights: &[Light]) -> Result<usize, TestCaseError> {
+    let (mut a, mut b) = (VolumeBuilder::new(), VolumeBuilder::new());
+    let mut decided = 0;
+    for &light in lights {
+        for precision in PRECISIONS {
+            for scheme in [Scheme::Auto, Scheme::Robust, Scheme::Closed] {
+                for caps in [Caps::Both, Caps::None] {
+                    let o = VolumeOptions::DEFAULT
+                        .with_precision(precision)
+                        .with_scheme(scheme)
+                        .with_caps(caps);
+                    let clustered = a.build_buffers(caster, light, &o.with_scan(Scan::Clusters));
+                    let full = b.build_buffers(caster, light, &o.with_scan(Scan::Full));
+                    prop_assert_eq!(a.facing(), b.facing(), "facing, {:?} {:?}", light, o);
+                    prop_assert_eq!(a.silhouette(), b.silhouette(), "silhouette, {:?}", o);
+                    prop_assert_eq!(&clustered, &full, "buffers and stats, {:?} {:?}", light, o);
+                    decided += a
+                        .cluster_states()
+                        .iter()
+                        .filter(|&&s| s != Facing::InPlane)
+                        .count();
+                }
+            }
+        }
+    }
+    Ok(decided)
+}
+
+fn lights() -> impl Strategy<Value = Vec<Light>> {
+    prop::collection::vec(strategies::light(), 1..4)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn clustered_scan_is_the_full_scan(mesh in strategies::clustered_mesh(), lights in lights()) {
+        let caster = Caster::new(&mesh);
+        assert_scans_agree(&caster, &lights)?;
+    }
+
+    #[test]
+    fn clustered_scan_is_the_full_scan_on_small_soups(mesh in strategies::any_shape(), lights in lights()) {
+        assert_scans_agree(&Caster::new(&mesh), &lights)?;
+    }
+
+    #[test]
+    fn refitted_volumes_are_the_full_scan_and_watertight(
+        (mesh, pose) in strategies::clustered_mesh().prop_flat_map(|m| {
+            let p = strategies::pose(&m, 0.02);
+            (Just(m), p)
+        }),
+        lights in lights(),
+    ) {
+        let mut caster = Caster::new(&mesh);
+        caster.set_positions(&pose).unwrap();
+        assert_scans_agree(&caster, &lights)?;
+        // zero-area faces of the pose face every light InPlane
+        let adj = caster.adjacency();
+        let pos = adj.positions();
+        let mut b = VolumeBuilder::new();
+        for &light in &lights {
+            for precision in PRECISIONS {
+                let o = VolumeOptions::DEFAULT.with_precision(precision);
+                b.classify(&caster, light, precision, Scheme::Auto);
+                for (f, t) in adj.triangles().iter().enumerate() {
+                    if is_zero_area(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]) {
+                        prop_assert_eq!(b.facing()[f], Facing::InPlane, "face {}", f);
+                    }
+                }
+                if let Ok(v) = b.build_buffers(&caster, light, &o) {
+                    let report = watertight::check_closed(&v.positions, &v.indices);
+                    prop_assert!(report.is_watertight(), "{:?} {:?}: {:?}", light, o, report);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn refit_to_a_pose_is_a_fresh_caster_of_that_pose(
+        mesh in strategies::clustered_mesh(),
+        light in strategies::light(),
+    ) {
+        // a smooth, injective pose keeps the weld, so both casters have
+        // the same topology: the same volume as a set of triangles
+        let posed: Vec<Vec3> = mesh
+            .positions()
+            .iter()
+            .map(|p| Vec3::new(p.x * 1.25, p.y + 0.125 * p.x, p.z * 0.75 + 0.5))
+            .collect();
+        let mut refit = Caster::new(&mesh);
+        refit.set_positions(&posed).unwrap();
+        let fresh = Caster::new(&Mesh::new(posed, mesh.triangles().to_vec()).unwrap());
+        prop_assume!(fresh.adjacency().vertex_count() == refit.adjacency().vertex_count());
+        let o = VolumeOptions::DEFAULT;
+        let a = VolumeBuilder::new().build_buffers(&refit, light, &o);
+        let b = VolumeBuilder::new().build_buffers(&fresh, light, &o);
+        match (a, b) {
+            (Ok(a), Ok(b)) => {
+                prop_assert_eq!(canonical(&a.positions, &a.indices), canonical(&b.positions, &b.indices));
+                prop_assert_eq!(a.stats, b.stats);
+            }
+            (a, b) => prop_assert_eq!(a.is_err(), b.is_err()),
+        }
+    }
+}
+
+/// The volume as a sorted list of triangles of coordinates, each rotated
+/// to start at its smallest vertex (order- and numbering-free).
+fn canonical(positions: &[[f32; 4]], indices: &[u32]) -> Vec<[[u32; 4]; 3]> {
+    let key = |i: u32| positions[i as usize].map(f32::to_bits);
+    let mut t: Vec<[[u32; 4]; 3]> = indices
+        .chunks_exact(3)
+        .map(|c| {
+            let v = [key(c[0]), key(c[1]), key(c[2])];
+            let m = (0..3).min_by_key(|&k| v[k]).unwrap_or(0);
+            [v[m], v[(m + 1) % 3], v[(m + 2) % 3]]
+        })
+        .collect();
+    t.sort_unstable();
+    t
+}
+
+#[test]
+fn clusters_decide_most_of_a_large_torus() {
+    let caster = Caster::new(&shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, 128, 64, 0.1, 4));
+    let light = Light::point(Vec3::new(3.0, 4.0, 8.0)).unwrap();
+    let decided = assert_scans_agree(&caster, &[light]).unwrap();
+    // 3 precisions (F64 decides none) × 3 schemes × 2 caps
+    let per_build = decided / 12;
+    assert!(
+        per_build * 2 > caster.clusters().len(),
+        "{per_build} of {} clusters decided",
+        caster.clusters().len()
+    );
+}
+
+#[test]
+fn set_positions_rejects_bad_poses_and_changes_nothing() {
+    let mesh = shapes::torus(Vec3::ZERO, 2.0, 0.5, 16, 8);
+    let mut caster = Caster::new(&mesh);
+    let before = caster.planes().planes().to_vec();
+    assert_eq!(
+        caster.set_positions(&mesh.positions()[1..]),
+        Err(PoseError::WrongLength {
+            expected: 128,
+            found: 127
+        })
+    );
+    let mut bad = mesh.positions().to_vec();
+    bad[77].y = f32::NAN;
+    assert_eq!(
+        caster.set_positions(&bad),
+        Err(PoseError::NonFinite { vertex: 77 })
+    );
+    bad[77].y = f32::INFINITY;
+    assert_eq!(
+        caster.set_welded_positions(&bad),
+        Err(PoseError::NonFinite { vertex: 77 })
+    );
+    assert_eq!(caster.planes().planes(), &before[..]);
+    // the bind pose again: the same planes as at construction
+    caster.set_positions(mesh.positions()).unwrap();
+    assert_eq!(caster.planes().planes(), &before[..]);
+}
+
+#[test]
+fn a_pose_that_collapses_everything_casts_nothing() {
+    let mesh = shapes::icosphere(Vec3::ZERO, 1.0, 2);
+    let mut caster = Caster::new(&mesh);
+    caster
+        .set_positions(&vec![Vec3::ONE; mesh.positions().len()])
+        .unwrap();
+    assert_eq!(caster.bounds(), None);
+    let light = Light::point(Vec3::new(0.0, 0.0, 5.0)).unwrap();
+    for precision in PRECISIONS {
+        let v = VolumeBuilder::new()
+            .build_buffers(
+                &caster,
+                light,
+                &VolumeOptions::DEFAULT.with_precision(precision),
+            )
+            .unwrap();
+        assert_eq!(v.stats.triangles, 0, "{precision:?}");
+    }
+}
+
+#[test]
+fn face_order_maps_caster_faces_to_input_faces() {
+    let mesh = shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, 32, 16, 0.2, 3);
+    let caster = Caster::new(&mesh);
+    let adj = caster.adjacency();
+    let remap = &adj.weld().remap;
+    for (i, &f) in caster.face_order().iter().enumerate() {
+        let t = mesh.triangles()[f as usize].map(|v| remap[v as usize]);
+        assert_eq!(adj.triangles()[i], t);
+    }
+}
