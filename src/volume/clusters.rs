@@ -10,11 +10,12 @@
 //! "every face lit" or "every face behind" — and the faces of undecided
 //! clusters go through the per-face test.
 //!
-//! **Grouping.** Faces are sorted by the dominant axis and sign of their
-//! normal (six bins, as a cube map splits directions), then by the Morton
-//! code of their centroid on a 512³ grid over the mesh's bounds (a linear
-//! time radix sort), and cut into runs of at most [`CLUSTER_FACES`] faces
-//! that never cross a bin. The caster stores its faces in this order, so a
+//! **Grouping.** Faces are sorted by the Morton code of their centroid on a
+//! 512³ grid over the mesh's bounds, with the dominant axis and sign of
+//! their normal (six bins, as a cube map splits directions) inserted below
+//! a coarse octree level whose cells hold a few clusters' worth of faces (a
+//! linear-time radix sort), and cut into runs of at most [`CLUSTER_FACES`]
+//! faces that never cross a coarse cell or a bin. The caster stores its faces in this order, so a
 //! cluster is a contiguous range of faces, and its two-face edges grouped
 //! by the pair of clusters they join (see
 //! [`crate::volume::silhouette::EdgeFaces`]).
@@ -69,6 +70,8 @@ struct Bound {
     /// `3·max E₁` and `3·max E₂` over the faces (first-stage errors)
     e_n: f64,
     e_d: f64,
+    /// `3·max s·TINY` (the scaled underflow term of the first stage)
+    tiny: f64,
     /// false: a degenerate or overflowing face, never uniform
     valid: bool,
 }
@@ -256,8 +259,7 @@ impl LightTerms {
         // rounding of the test itself (each term twice rounded, three
         // additions: < 6ε·mag), the faces' plane errors and the margin that
         // makes every face's first stage decide (see the module docs)
-        let err = (8.0 * EPS * mag + b.e_n * self.l1 + b.e_d * self.w + 3.0 * TINY32 as f64)
-            * (1.0 + 1e-9);
+        let err = (8.0 * EPS * mag + b.e_n * self.l1 + b.e_d * self.w + b.tiny) * (1.0 + 1e-9);
         if lo > err {
             Facing::Lit
         } else if -hi > err {
@@ -296,6 +298,7 @@ fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>)
         d_hi: f64::NEG_INFINITY,
         e_n: 0.0,
         e_d: 0.0,
+        tiny: 0.0,
         valid: true,
     };
     let (pl, e32) = (&planes.planes()[range.clone()], &planes.bounds32()[range]);
@@ -305,17 +308,30 @@ fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>)
         let terms = n * center;
         let d = p[3] as f64 + terms.x + terms.y + terms.z;
         let abs = (p[3] as f64).abs() + terms.abs().element_sum();
-        let slack = 6.0 * EPS * abs;
+        // Each face's plane scaled by s > 0 (about 1 / |n|): the sign of
+        // s·det is det's, and unit normals make a tight box however the
+        // face areas vary. Scaled values are rounded once more (ε), and
+        // the box and interval widened by twice that.
+        let len = n.length();
+        let s = if len > 0.0 && len.is_finite() { 1.0 / len } else { 1.0 };
+        let slack = s * 6.0 * EPS * abs * (1.0 + 4.0 * EPS);
         for k in 0..3 {
-            b.n_lo[k] = b.n_lo[k].min(n[k]);
-            b.n_hi[k] = b.n_hi[k].max(n[k]);
+            let v = s * n[k];
+            b.n_lo[k] = b.n_lo[k].min(v - 2.0 * EPS * v.abs());
+            b.n_hi[k] = b.n_hi[k].max(v + 2.0 * EPS * v.abs());
         }
-        b.d_lo = b.d_lo.min(d - slack);
-        b.d_hi = b.d_hi.max(d + slack);
-        b.e_n = b.e_n.max(3.0 * e[0] as f64);
-        b.e_d = b.e_d.max(3.0 * e[1] as f64);
+        let sd = s * d;
+        b.d_lo = b.d_lo.min(sd - slack - 2.0 * EPS * sd.abs());
+        b.d_hi = b.d_hi.max(sd + slack + 2.0 * EPS * sd.abs());
+        b.e_n = b.e_n.max(3.0 * s * e[0] as f64 * (1.0 + 4.0 * EPS));
+        b.e_d = b.e_d.max(3.0 * s * e[1] as f64 * (1.0 + 4.0 * EPS));
+        b.tiny = b.tiny.max(3.0 * s * TINY32 as f64 * (1.0 + 4.0 * EPS));
     }
-    b.valid = b.e_n.is_finite() && b.e_d.is_finite() && b.d_lo.is_finite() && b.d_hi.is_finite();
+    b.valid = b.e_n.is_finite()
+        && b.e_d.is_finite()
+        && b.d_lo.is_finite()
+        && b.d_hi.is_finite()
+        && b.tiny.is_finite();
     b
 }
 
@@ -345,6 +361,13 @@ pub(crate) fn cluster_order(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<
     } else {
         0.0
     };
+    // Coarse cells holding a few clusters' worth of faces each (a surface
+    // meets about 4^level cells of an octree level), then the normal bin,
+    // then the fine Morton order: clusters never cross a cell or a bin.
+    let cells = (triangles.len() / (2 * CLUSTER_FACES)).max(1);
+    let level = ((cells as f64).log(4.0).round() as u32).clamp(1, 8);
+    let fine = 3 * (9 - level);
+    let fine_mask = (1u32 << fine) - 1;
     let keys: Vec<u64> = triangles
         .iter()
         .enumerate()
@@ -366,7 +389,8 @@ pub(crate) fn cluster_order(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<
             let morton = spread3(q(centre.x, lo.x))
                 | spread3(q(centre.y, lo.y)) << 1
                 | spread3(q(centre.z, lo.z)) << 2;
-            ((bin << 27 | morton) as u64) << 32 | f as u64
+            let key = (morton >> fine) << (fine + 3) | bin << fine | (morton & fine_mask);
+            (key as u64) << 32 | f as u64
         })
         .collect();
     let sorted = radix_sort_keys(keys);
@@ -374,7 +398,8 @@ pub(crate) fn cluster_order(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<
     let mut offsets = vec![0u32];
     let mut bin = u64::MAX;
     for (i, k) in sorted.iter().enumerate() {
-        let b = k >> 59;
+        // the cell and the bin
+        let b = k >> (32 + fine);
         let len = i as u32 - offsets[offsets.len() - 1];
         if i > 0 && (b != bin || len as usize == CLUSTER_FACES) {
             offsets.push(i as u32);

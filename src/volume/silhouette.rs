@@ -175,19 +175,21 @@ impl EdgeFaces {
         }
         let of = crate::volume::clusters::face_clusters(offsets);
         let cl = |f: u32| of.get(f as usize).copied().unwrap_or(0);
-        let key = |p: &[u32; 2]| {
-            let (x, y) = (cl(p[0]), cl(p[1]));
-            (x.min(y), x.max(y))
-        };
+        let keys: Vec<[u32; 2]> = out
+            .pairs
+            .iter()
+            .map(|p| {
+                let (x, y) = (cl(p[0]), cl(p[1]));
+                [x.min(y), x.max(y)]
+            })
+            .collect();
+        drop(of);
         // two stable counting passes: by the larger cluster, then the smaller
         let n = out.pairs.len();
         let mut perm: Vec<u32> = (0..n as u32).collect();
         let mut tmp = vec![0u32; n];
-        for pass in 0..2 {
-            let digit = |i: u32| {
-                let (a, b) = key(&out.pairs[i as usize]);
-                (if pass == 0 { b } else { a }) as usize
-            };
+        for pass in [1, 0] {
+            let digit = |i: u32| keys[i as usize][pass] as usize;
             let mut count = vec![0u32; clusters + 1];
             for &i in &perm {
                 count[digit(i) + 1] += 1;
@@ -204,8 +206,8 @@ impl EdgeFaces {
         }
         out.pairs = perm.iter().map(|&i| out.pairs[i as usize]).collect();
         out.pair_edge = perm.iter().map(|&i| out.pair_edge[i as usize]).collect();
-        for (k, p) in out.pairs.iter().enumerate() {
-            let (a, b) = key(p);
+        let keys: Vec<[u32; 2]> = perm.iter().map(|&i| keys[i as usize]).collect();
+        for (k, &[a, b]) in keys.iter().enumerate() {
             match out.ranges.last_mut() {
                 Some(r) if r.a == a && r.b == b => r.end = k as u32 + 1,
                 _ => out.ranges.push(PairRange {
