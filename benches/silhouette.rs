@@ -12,11 +12,19 @@
 //!   [`Caps::None`] into reused [`VolumeBuffers`]: facing, silhouette
 //!   multiplicities and side quads written as GPU-ready buffers.
 //!
-//! Inputs: a procedural torus of about 1M triangles and closed real meshes
-//! from `../shared/data` (skipped with a note when absent). Targets
-//! (issue 3): `exact` within 2× of `streaming_bound`, `exact` within 1.3× of
-//! `fast` on the real meshes. The table printed at the end is what
-//! `docs/performance.md` shows.
+//! - `*_clusters`: the same build with [`Scan::Clusters`] (the default):
+//!   one test per face cluster, per-face work only in undecided clusters,
+//!   edge ranges of uniform regions skipped — the same output bit for bit;
+//! - `exact_inside_full` / `exact_inside_clusters`: a point light at the
+//!   centre of the mesh's bounds, where few clusters are uniform;
+//! - `caster_new` and `refit` (`Caster::set_positions` with a bent pose).
+//!
+//! Inputs: wavy tori of about 1M and 4M triangles and real meshes from
+//! `../shared/data` (skipped with a note when absent). Targets (issue 9):
+//! clusters at most 0.3× the streaming bound on the grids and 0.6× on the
+//! 70k–130k real meshes; inside the bounds, the full scan plus at most 10%;
+//! `exact` within 1.1× of `fast`; refit ≥ 10× faster than `Caster::new`.
+//! The table printed at the end is what `docs/performance.md` shows.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -24,20 +32,24 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput};
 use glam::Vec3;
-use shadow_volume::volume::{Caps, VolumeBuffers};
+use shadow_volume::volume::{Caps, Scan, VolumeBuffers};
 use shadow_volume::{shapes, Caster, Light, Mesh, Precision, VolumeBuilder, VolumeOptions};
 
 const REAL: [(&str, &str); 3] = [
+    (
+        "beast",
+        "alecjacobson__common-3d-test-models/data/beast.obj",
+    ),
+    ("ogre", "alecjacobson__common-3d-test-models/data/ogre.obj"),
     ("bunny", "GeometryCollective__fieldgen/data/bunny.obj"),
-    ("dragon", "rohan-sawhney__correspondence/data/dragon.obj"),
-    ("bumpy_cube", "libigl__libigl-tutorial-data/bumpy-cube.obj"),
 ];
 
 fn inputs() -> Vec<(String, Mesh)> {
-    let mut v = vec![(
-        "torus_1m".to_string(),
-        shapes::torus(Vec3::ZERO, 2.0, 0.6, 1024, 512),
-    )];
+    let wavy = |nu, nv| shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, nu, nv, 0.1, 8);
+    let mut v = vec![
+        ("wavy_1m".to_string(), wavy(1024, 512)),
+        ("wavy_4m".to_string(), wavy(2048, 1024)),
+    ];
     let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data"));
     for (name, rel) in REAL {
         match shadow_volume::load::load_file(&dir.join(rel)) {
@@ -101,17 +113,27 @@ fn textbook(caster: &Caster, light: Vec3, out: &mut Vec<[u32; 4]>) -> usize {
     out.len()
 }
 
+/// A bent pose of `mesh` (every vertex moved).
+fn bent(mesh: &Mesh) -> Vec<Vec3> {
+    mesh.positions()
+        .iter()
+        .map(|p| *p + Vec3::new(0.0, 0.0, 0.05 * p.x * p.x))
+        .collect()
+}
+
 fn bench(c: &mut Criterion) {
     let mut results = Vec::new();
     for (name, mesh) in inputs() {
         let caster = Caster::new(&mesh);
         let light = light_for(&mesh);
+        let (lo, hi) = caster.bounds().unwrap_or((Vec3::ZERO, Vec3::ONE));
+        let inside = Light::point((lo + hi) * 0.5).unwrap();
         let mut g = c.benchmark_group(format!("silhouette/{name}"));
         g.throughput(Throughput::Elements(mesh.triangles().len() as u64));
         let big = mesh.triangles().len() > 200_000;
-        g.sample_size(if big { 10 } else { 30 });
-        g.measurement_time(Duration::from_secs(if big { 4 } else { 2 }));
-        g.warm_up_time(Duration::from_millis(500));
+        g.sample_size(10);
+        g.measurement_time(Duration::from_secs(if big { 3 } else { 1 }));
+        g.warm_up_time(Duration::from_millis(300));
         let mut bytes = Vec::new();
         g.bench_function("streaming_bound", |b| {
             b.iter(|| black_box(streaming_bound(&caster, &mut bytes)))
@@ -123,29 +145,55 @@ fn bench(c: &mut Criterion) {
         });
         let mut builder = VolumeBuilder::new();
         let mut out = VolumeBuffers::default();
-        for p in [Precision::Fast, Precision::F64, Precision::Exact] {
+        let cases = [
+            ("fast", Precision::Fast, Scan::Full, light),
+            ("exact", Precision::Exact, Scan::Full, light),
+            ("fast_clusters", Precision::Fast, Scan::Clusters, light),
+            ("exact_clusters", Precision::Exact, Scan::Clusters, light),
+            ("exact_inside_full", Precision::Exact, Scan::Full, inside),
+            (
+                "exact_inside_clusters",
+                Precision::Exact,
+                Scan::Clusters,
+                inside,
+            ),
+        ];
+        for (id, p, scan, l) in cases {
             let opts = VolumeOptions::DEFAULT
                 .with_precision(p)
+                .with_scan(scan)
                 .with_caps(Caps::None);
-            g.bench_function(p.name(), |b| {
+            g.bench_function(id, |b| {
                 b.iter(|| {
                     black_box(
                         builder
-                            .build(&caster, light, &opts, &mut out)
+                            .build(&caster, l, &opts, &mut out)
                             .map(|s| s.side_quads),
                     )
                 })
             });
         }
+        let pose = bent(&mesh);
+        let mut posed = caster.clone();
+        g.bench_function("refit", |b| {
+            b.iter(|| black_box(posed.set_positions(&pose)))
+        });
+        g.bench_function("caster_new", |b| {
+            b.iter_with_large_drop(|| Caster::new(black_box(&mesh)))
+        });
         g.finish();
-        results.push(name);
+        results.push((name, mesh.triangles().len()));
     }
     print_table(&results);
 }
 
 /// Reads criterion's estimates back and prints the ratio table.
-fn print_table(names: &[String]) {
+fn print_table(names: &[(String, usize)]) {
     let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/target/criterion"));
+    let root = std::env::var_os("CARGO_TARGET_DIR")
+        .map(|d| PathBuf::from(d).join("criterion"))
+        .filter(|d| d.exists())
+        .unwrap_or(root);
     let median = |group: &str, f: &str| -> Option<f64> {
         let p = root
             .join(format!("silhouette_{group}"))
@@ -154,23 +202,28 @@ fn print_table(names: &[String]) {
         let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).ok()?).ok()?;
         v["median"]["point_estimate"].as_f64()
     };
-    println!("\n| mesh | streaming bound | textbook | fast | f64 | exact | exact / bound | exact / fast |");
-    println!("|---|---|---|---|---|---|---|---|");
-    for n in names {
-        let ms = |f| median(n, f).map_or("-".into(), |t| format!("{:.3} ms", t / 1e6));
+    println!("\n| mesh | triangles | bound ns/tri | fast | exact | fast clusters | exact clusters | exact clusters / bound | exact / fast (full) | exact / fast (clusters) | inside: clusters / full | refit ns/tri | new ns/tri | new / refit |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for (n, tris) in names {
+        let per = |f| median(n, f).map_or("-".into(), |t| format!("{:.2}", t / *tris as f64));
         let ratio = |a, b| match (median(n, a), median(n, b)) {
             (Some(x), Some(y)) => format!("{:.2}", x / y),
             _ => "-".into(),
         };
         println!(
-            "| {n} | {} | {} | {} | {} | {} | {} | {} |",
-            ms("streaming_bound"),
-            ms("textbook"),
-            ms("fast"),
-            ms("f64"),
-            ms("exact"),
-            ratio("exact", "streaming_bound"),
-            ratio("exact", "fast")
+            "| {n} | {tris} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            per("streaming_bound"),
+            per("fast"),
+            per("exact"),
+            per("fast_clusters"),
+            per("exact_clusters"),
+            ratio("exact_clusters", "streaming_bound"),
+            ratio("exact", "fast"),
+            ratio("exact_clusters", "fast_clusters"),
+            ratio("exact_inside_clusters", "exact_inside_full"),
+            per("refit"),
+            per("caster_new"),
+            ratio("caster_new", "refit"),
         );
     }
 }

@@ -212,3 +212,42 @@ fn face_order_maps_caster_faces_to_input_faces() {
         assert_eq!(adj.triangles()[i], t);
     }
 }
+
+/// With `parallel`, a mesh above the threshold runs the per-light pass on
+/// all cores: the output is the single-threaded full scan's, bit for bit.
+#[cfg(feature = "parallel")]
+#[test]
+fn parallel_pass_and_many_lights_are_the_single_threaded_output() {
+    use shadow_volume::volume::parallel::{build_lights, PARALLEL_FACES};
+    let mesh = shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, 288, 240, 0.1, 6);
+    assert!(mesh.triangles().len() >= PARALLEL_FACES);
+    let mut caster = Caster::new(&mesh);
+    let lights: Vec<Light> = [
+        Light::point(Vec3::new(3.0, 4.0, 8.0)),
+        Light::point(Vec3::ZERO),
+        Light::directional(Vec3::new(0.2, -0.4, 1.0)),
+    ]
+    .into_iter()
+    .map(Result::unwrap)
+    .collect();
+    for pose in [false, true] {
+        if pose {
+            let bent: Vec<Vec3> = mesh
+                .positions()
+                .iter()
+                .map(|p| *p + Vec3::Z * 0.1 * p.x * p.x)
+                .collect();
+            caster.set_positions(&bent).unwrap();
+        }
+        assert_scans_agree(&caster, &lights).unwrap();
+        let many = build_lights(&caster, &lights, &VolumeOptions::DEFAULT);
+        for (l, v) in lights.iter().zip(many) {
+            let one = VolumeBuilder::new().build_buffers(
+                &caster,
+                *l,
+                &VolumeOptions::DEFAULT.with_scan(Scan::Full),
+            );
+            assert_eq!(v, one);
+        }
+    }
+}

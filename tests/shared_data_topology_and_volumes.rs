@@ -376,3 +376,57 @@ fn every_mesh_gets_a_watertight_volume_and_exact_facing_matches_orient3d() {
         meshes.len()
     );
 }
+
+#[test]
+#[ignore = "needs ../shared/data: run with cargo test --release -- --ignored"]
+fn every_mesh_clustered_scan_is_the_full_scan_in_the_bind_pose_and_a_bent_one() {
+    use shadow_volume::volume::{Caps, Scan};
+    let dir = data_dir();
+    let meshes = loadable_meshes(&dir, 400_000);
+    assert!(meshes.len() > 40, "only {} meshes loaded", meshes.len());
+    let (mut a, mut b) = (VolumeBuilder::new(), VolumeBuilder::new());
+    let (mut builds, mut decided) = (0usize, 0usize);
+    for (path, mesh) in &meshes {
+        let mut caster = Caster::new(mesh);
+        let (lo, hi) = mesh.bounds().unwrap();
+        let r = (hi - lo).length().max(1e-3);
+        let bent: Vec<Vec3> = mesh
+            .positions()
+            .iter()
+            .map(|p| *p + Vec3::new(0.0, 0.0, 0.3 * (p.x - lo.x) * (p.x - lo.x) / r))
+            .collect();
+        for pose in [None, Some(&bent)] {
+            if let Some(p) = pose {
+                caster.set_positions(p).unwrap();
+            }
+            for light in lights_for(mesh) {
+                for precision in [Precision::Fast, Precision::Exact] {
+                    for scheme in [Scheme::Auto, Scheme::Robust] {
+                        let o = VolumeOptions::DEFAULT
+                            .with_precision(precision)
+                            .with_scheme(scheme)
+                            .with_caps(Caps::Both);
+                        let x = a.build_buffers(&caster, light, &o.with_scan(Scan::Clusters));
+                        let y = b.build_buffers(&caster, light, &o.with_scan(Scan::Full));
+                        let at = format!(
+                            "{}: {light:?} {o:?} bent {}",
+                            path.display(),
+                            pose.is_some()
+                        );
+                        assert_eq!(a.facing(), b.facing(), "{at}");
+                        assert_eq!(a.silhouette(), b.silhouette(), "{at}");
+                        assert_eq!(x, y, "{at}");
+                        builds += 1;
+                        decided += a
+                            .cluster_states()
+                            .iter()
+                            .filter(|&&s| s != shadow_volume::Facing::InPlane)
+                            .count();
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("{builds} builds identical; {decided} cluster decisions");
+    assert!(decided > 0);
+}

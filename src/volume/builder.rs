@@ -7,9 +7,9 @@
 //! light cap, dark cap, so one index buffer can be drawn in part — sides
 //! only for z-pass.
 
-pub use crate::volume::caster::{Caster, PoseError};
 use crate::light::{Facing, Light};
 use crate::volume::caps::emit_caps;
+pub use crate::volume::caster::{Caster, PoseError};
 use crate::volume::extrude::{emit_sides, VertexPairs};
 use crate::volume::facing::{compute_facing, FacingKernel, Precision};
 use crate::volume::silhouette::{
@@ -288,9 +288,18 @@ impl VolumeBuilder {
             return (stats.lit, stats.exact_fallbacks);
         }
         let kernel = FacingKernel::new(adj, &caster.planes, light, precision);
-        let stats = caster
-            .clusters
-            .facing(&kernel, light, &mut self.cluster_state, &mut self.facing);
+        #[cfg(feature = "parallel")]
+        if adj.face_count() >= crate::volume::parallel::PARALLEL_FACES {
+            use crate::volume::parallel::{clustered_facing, clustered_silhouette};
+            let (state, facing) = (&mut self.cluster_state, &mut self.facing);
+            let stats = clustered_facing(&caster.clusters, &kernel, light, state, facing);
+            clustered_silhouette(&caster.fans, facing, state, scheme, &mut self.silhouette);
+            return (stats.lit, stats.exact_fallbacks);
+        }
+        let stats =
+            caster
+                .clusters
+                .facing(&kernel, light, &mut self.cluster_state, &mut self.facing);
         find_silhouette_clustered(
             &caster.fans,
             &self.facing,

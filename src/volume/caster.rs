@@ -109,9 +109,10 @@ impl Caster {
         let ordered = face_order.iter().map(|&f| triangles[f as usize]).collect();
         drop(triangles);
         let adjacency = Adjacency::from_welded(weld, ordered);
-        let planes = FacePlanes::new(&adjacency);
-        let fans = EdgeFaces::with_clusters(&adjacency, &offsets);
-        let clusters = Clusters::new(offsets, &adjacency, &planes);
+        let mut planes = FacePlanes::default();
+        let mut clusters = Clusters::with_offsets(offsets);
+        refit_planes_and_clusters(&adjacency, &mut planes, &mut clusters);
+        let fans = EdgeFaces::with_clusters(&adjacency, clusters.offsets());
         let report = TopologyReport::from_adjacency(&adjacency);
         let mut caster = Self {
             adjacency,
@@ -188,17 +189,7 @@ impl Caster {
     }
 
     fn refit(&mut self) {
-        #[cfg(feature = "parallel")]
-        {
-            crate::volume::parallel::refit_planes(&self.adjacency, &mut self.planes);
-            self.clusters
-                .refit_parallel(&self.adjacency, &self.planes);
-        }
-        #[cfg(not(feature = "parallel"))]
-        {
-            self.planes.refit(&self.adjacency);
-            self.clusters.refit(&self.adjacency, &self.planes);
-        }
+        refit_planes_and_clusters(&self.adjacency, &mut self.planes, &mut self.clusters);
         self.bounds = self.compute_bounds();
     }
 
@@ -319,6 +310,20 @@ impl Caster {
         Some(it.fold((first, first), |(lo, hi), &i| {
             (lo.min(pos[i as usize]), hi.max(pos[i as usize]))
         }))
+    }
+}
+
+/// Face planes, then the clusters' bounds (on all cores with `parallel`).
+fn refit_planes_and_clusters(adj: &Adjacency, planes: &mut FacePlanes, clusters: &mut Clusters) {
+    #[cfg(feature = "parallel")]
+    {
+        crate::volume::parallel::refit_planes(adj, planes);
+        clusters.refit_parallel(adj, planes);
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        planes.refit(adj);
+        clusters.refit(adj, planes);
     }
 }
 

@@ -95,15 +95,13 @@ pub struct Clusters {
 
 impl Clusters {
     /// Clusters with the face ranges `offsets[c]..offsets[c + 1]` (faces
-    /// already in cluster order), bounds computed from `planes` and the
-    /// positions of `adj`.
-    pub(crate) fn new(offsets: Vec<u32>, adj: &Adjacency, planes: &FacePlanes) -> Self {
-        let mut c = Self {
+    /// already in cluster order), bounds not yet computed (never uniform
+    /// until [`Clusters::refit`]).
+    pub(crate) fn with_offsets(offsets: Vec<u32>) -> Self {
+        Self {
             bounds: vec![Bound::default(); offsets.len().saturating_sub(1)],
             offsets,
-        };
-        c.refit(adj, planes);
-        c
+        }
     }
 
     /// Number of clusters.
@@ -145,6 +143,7 @@ impl Clusters {
     }
 
     /// Recomputes every bound from `planes` and the positions of `adj`.
+    #[cfg(not(feature = "parallel"))]
     pub(crate) fn refit(&mut self, adj: &Adjacency, planes: &FacePlanes) {
         let offsets = &self.offsets;
         for (c, b) in self.bounds.iter_mut().enumerate() {
@@ -152,7 +151,7 @@ impl Clusters {
         }
     }
 
-    /// Mutable bounds with their face ranges, for refitting in parallel.
+    /// [`Clusters::refit`] on all cores.
     #[cfg(feature = "parallel")]
     pub(crate) fn refit_parallel(&mut self, adj: &Adjacency, planes: &FacePlanes) {
         use rayon::prelude::*;
@@ -204,19 +203,30 @@ impl Clusters {
         state.extend(self.bounds.iter().map(|b| terms.classify(b)));
         facing.clear();
         let mut stats = FacingStats::default();
+        // runs of undecided clusters go through the per-face test in one call
+        let flush =
+            |run: std::ops::Range<usize>, facing: &mut Vec<Facing>, stats: &mut FacingStats| {
+                if run.start < run.end {
+                    let start = facing.len();
+                    stats.exact_fallbacks += kernel.append(run, facing);
+                    stats.lit += count_lit(&facing[start..]);
+                }
+            };
+        let mut run = 0..0;
         for (c, &s) in state.iter().enumerate() {
             let range = self.offsets[c] as usize..self.offsets[c + 1] as usize;
             if s == Facing::InPlane {
-                let start = facing.len();
-                stats.exact_fallbacks += kernel.append(range, facing);
-                stats.lit += count_lit(&facing[start..]);
-            } else {
-                if s == Facing::Lit {
-                    stats.lit += range.len();
-                }
-                facing.resize(facing.len() + range.len(), s);
+                run.end = range.end;
+                continue;
+            }
+            flush(run, facing, &mut stats);
+            run = range.end..range.end;
+            facing.resize(facing.len() + range.len(), s);
+            if s == Facing::Lit {
+                stats.lit += range.len();
             }
         }
+        flush(run, facing, &mut stats);
         stats
     }
 }
@@ -313,7 +323,11 @@ fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>)
         // face areas vary. Scaled values are rounded once more (ε), and
         // the box and interval widened by twice that.
         let len = n.length();
-        let s = if len > 0.0 && len.is_finite() { 1.0 / len } else { 1.0 };
+        let s = if len > 0.0 && len.is_finite() {
+            1.0 / len
+        } else {
+            1.0
+        };
         let slack = s * 6.0 * EPS * abs * (1.0 + 4.0 * EPS);
         for k in 0..3 {
             let v = s * n[k];
@@ -368,31 +382,39 @@ pub(crate) fn cluster_order(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<
     let level = ((cells as f64).log(4.0).round() as u32).clamp(1, 8);
     let fine = 3 * (9 - level);
     let fine_mask = (1u32 << fine) - 1;
-    let keys: Vec<u64> = triangles
-        .iter()
-        .enumerate()
-        .map(|(f, t)| {
-            let (a, b, c) = (at(t[0]), at(t[1]), at(t[2]));
-            let n = (b - a).cross(c - a);
-            let m = n.abs();
-            let axis = if m.x >= m.y && m.x >= m.z {
-                0
-            } else if m.y >= m.z {
-                1
-            } else {
-                2
-            };
-            let bin = 2 * axis as u32 + u32::from(n[axis] < 0.0);
-            // NaN and out-of-range quantise to the clamp (`as` saturates)
-            let q = |x: f32, o: f32| ((x - o) * scale).clamp(0.0, 511.0) as u32;
-            let centre = (a + b + c) / 3.0;
-            let morton = spread3(q(centre.x, lo.x))
-                | spread3(q(centre.y, lo.y)) << 1
-                | spread3(q(centre.z, lo.z)) << 2;
-            let key = (morton >> fine) << (fine + 3) | bin << fine | (morton & fine_mask);
-            (key as u64) << 32 | f as u64
-        })
-        .collect();
+    let key = |(f, t): (usize, &[u32; 3])| -> u64 {
+        let (a, b, c) = (at(t[0]), at(t[1]), at(t[2]));
+        let n = (b - a).cross(c - a);
+        let m = n.abs();
+        let axis = if m.x >= m.y && m.x >= m.z {
+            0
+        } else if m.y >= m.z {
+            1
+        } else {
+            2
+        };
+        let bin = 2 * axis as u32 + u32::from(n[axis] < 0.0);
+        // NaN and out-of-range quantise to the clamp (`as` saturates)
+        let q = |x: f32, o: f32| ((x - o) * scale).clamp(0.0, 511.0) as u32;
+        let centre = (a + b + c) / 3.0;
+        let morton = spread3(q(centre.x, lo.x))
+            | spread3(q(centre.y, lo.y)) << 1
+            | spread3(q(centre.z, lo.z)) << 2;
+        let k = (morton >> fine) << (fine + 3) | bin << fine | (morton & fine_mask);
+        (k as u64) << 32 | f as u64
+    };
+    #[cfg(feature = "parallel")]
+    let keys: Vec<u64> = {
+        use rayon::prelude::*;
+        triangles
+            .par_iter()
+            .enumerate()
+            .with_min_len(1 << 14)
+            .map(key)
+            .collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let keys: Vec<u64> = triangles.iter().enumerate().map(key).collect();
     let sorted = radix_sort_keys(keys);
     let mut order = Vec::with_capacity(sorted.len());
     let mut offsets = vec![0u32];
@@ -460,9 +482,7 @@ mod tests {
 
     #[test]
     fn radix_sort_is_stable_and_sorted() {
-        let keys: Vec<u64> = (0..1000u64)
-            .map(|i| ((i * 7919) % 37) << 32 | i)
-            .collect();
+        let keys: Vec<u64> = (0..1000u64).map(|i| ((i * 7919) % 37) << 32 | i).collect();
         let s = radix_sort_keys(keys.clone());
         let mut expect = keys;
         expect.sort();

@@ -207,6 +207,7 @@ pub(crate) struct FaceChunks<'a> {
 
 impl FaceChunks<'_> {
     /// Splits at face `mid` (relative to this chunk).
+    #[cfg(feature = "parallel")]
     pub(crate) fn split_at(self, mid: usize) -> (Self, Self) {
         let (p0, p1) = self.planes.split_at_mut(mid);
         let (b0, b1) = self.bounds32.split_at_mut(mid);
@@ -452,12 +453,25 @@ impl<'a> FacingKernel<'a> {
         }
         let start = out.len();
         out.resize(start + range.len(), Facing::InPlane);
-        let out = &mut out[start..];
-        if self.precision == Precision::F64 {
-            self.f64_range(range, out);
-            0
-        } else {
-            self.exact_range(range, out)
+        self.write(range, &mut out[start..])
+    }
+
+    /// Writes the facing of faces `range` into `out` (of the same length);
+    /// returns the number of exact fallbacks.
+    pub(crate) fn write(&self, range: std::ops::Range<usize>, out: &mut [Facing]) -> usize {
+        let l = self.l;
+        match self.precision {
+            Precision::Fast => {
+                for (o, p) in out.iter_mut().zip(&self.planes.planes[range]) {
+                    *o = sign_f32(p[0] * l.x + p[1] * l.y + p[2] * l.z + p[3] * l.w);
+                }
+                0
+            }
+            Precision::F64 => {
+                self.f64_range(range, out);
+                0
+            }
+            Precision::Exact => self.exact_range(range, out),
         }
     }
 

@@ -221,6 +221,7 @@ impl EdgeFaces {
     }
 
     /// The cluster ranges of the pairs (empty without clusters).
+    #[cfg(feature = "parallel")]
     pub(crate) fn ranges(&self) -> &[PairRange] {
         &self.ranges
     }
@@ -360,20 +361,65 @@ fn scan_clustered<const ROBUST: bool>(
     fans: &EdgeFaces,
     facing: &[Facing],
     state: &[Facing],
+    ranges: std::ops::Range<usize>,
     out: &mut Vec<SilhouetteEdge>,
 ) {
     let st = |c: u32| state.get(c as usize).copied().unwrap_or(Facing::InPlane);
-    let mut start = 0;
-    for r in &fans.ranges {
+    let mut start = match ranges.start.checked_sub(1) {
+        Some(r) => fans.ranges[r].end as usize,
+        None => 0,
+    };
+    // consecutive examined ranges are scanned in one run
+    let mut run = start..start;
+    for r in &fans.ranges[ranges] {
         let end = r.end as usize;
         let (a, b) = (st(r.a), st(r.b));
         if a == Facing::InPlane || a != b {
-            scan_pairs::<ROBUST>(fans, facing, start..end, out);
+            run.end = end;
+        } else {
+            scan_pairs::<ROBUST>(fans, facing, run, out);
+            run = end..end;
         }
         start = end;
     }
+    debug_assert!(run.end <= start);
+    scan_pairs::<ROBUST>(fans, facing, run, out);
+}
+
+/// The pairs after the last range and the other edges.
+fn scan_tail<const ROBUST: bool>(
+    fans: &EdgeFaces,
+    facing: &[Facing],
+    out: &mut Vec<SilhouetteEdge>,
+) {
+    let start = fans.ranges.last().map_or(0, |r| r.end as usize);
     scan_pairs::<ROBUST>(fans, facing, start..fans.pairs.len(), out);
     scan_others::<ROBUST>(fans, facing, out);
+}
+
+/// The clustered scan over the pair ranges `ranges` of `fans` only
+/// (appended to `out`), for splitting the scan into chunks; `tail` adds
+/// the pairs after the last range and the other edges.
+pub(crate) fn scan_clustered_part(
+    fans: &EdgeFaces,
+    facing: &[Facing],
+    state: &[Facing],
+    scheme: Scheme,
+    ranges: std::ops::Range<usize>,
+    tail: bool,
+    out: &mut Vec<SilhouetteEdge>,
+) {
+    if scheme == Scheme::Robust {
+        scan_clustered::<true>(fans, facing, state, ranges, out);
+        if tail {
+            scan_tail::<true>(fans, facing, out);
+        }
+    } else {
+        scan_clustered::<false>(fans, facing, state, ranges, out);
+        if tail {
+            scan_tail::<false>(fans, facing, out);
+        }
+    }
 }
 
 /// [`find_silhouette`] reading the cluster states of
@@ -387,11 +433,8 @@ pub(crate) fn find_silhouette_clustered(
     out: &mut Vec<SilhouetteEdge>,
 ) {
     out.clear();
-    if scheme == Scheme::Robust {
-        scan_clustered::<true>(fans, facing, state, out);
-    } else {
-        scan_clustered::<false>(fans, facing, state, out);
-    }
+    let all = 0..fans.ranges.len();
+    scan_clustered_part(fans, facing, state, scheme, all, true, out);
 }
 
 /// Finds every edge with non-zero multiplicity under `scheme`
