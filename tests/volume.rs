@@ -228,8 +228,18 @@ fn a_removed_side_quad_is_a_defect() {
         Light::point(Vec3::new(1.0, 0.0, 5.0)).unwrap(),
         Scheme::Closed,
     );
+    // the side quad of the silhouette edge nearest the light's side (+x):
+    // its hole lies where the sample rays pass
+    let sides = v.indices[..v.sides.end as usize].chunks_exact(6);
+    let x = |q: &[u32]| q.iter().map(|&i| v.positions[i as usize][0]).fold(f32::MIN, f32::max);
+    let k = (0..sides.len())
+        .max_by(|&a, &b| {
+            let q = |k: usize| &v.indices[6 * k..6 * k + 6];
+            x(q(a)).total_cmp(&x(q(b)))
+        })
+        .unwrap();
     let mut idx = v.indices.clone();
-    idx.drain(0..6);
+    idx.drain(6 * k..6 * k + 6);
     let r = check_closed(&v.positions, &idx);
     assert!(!r.is_watertight());
     assert!(r.defect_count >= 4, "{r:?}");
