@@ -251,3 +251,18 @@ fn parallel_pass_and_many_lights_are_the_single_threaded_output() {
         }
     }
 }
+
+#[test]
+fn huge_coordinates_where_f32_planes_overflow_agree_too() {
+    for scale in [1e12f32, 1e17, 1e18] {
+        let mesh = shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, 48, 24, 0.1, 3);
+        let big: Vec<Vec3> = mesh.positions().iter().map(|p| *p * scale).collect();
+        let mesh = Mesh::new(big, mesh.triangles().to_vec()).unwrap();
+        let lights = [
+            Light::point(Vec3::new(3.0, 4.0, 9.0) * scale).unwrap(),
+            Light::point(Vec3::new(3.0, 4.0, 9.0) * 1e20).unwrap(),
+            Light::directional(Vec3::new(1e30, 2e30, -3e30)).unwrap(),
+        ];
+        assert_scans_agree(&Caster::new(&mesh), &lights).unwrap();
+    }
+}

@@ -231,7 +231,11 @@ fn a_removed_side_quad_is_a_defect() {
     // the side quad of the silhouette edge nearest the light's side (+x):
     // its hole lies where the sample rays pass
     let sides = v.indices[..v.sides.end as usize].chunks_exact(6);
-    let x = |q: &[u32]| q.iter().map(|&i| v.positions[i as usize][0]).fold(f32::MIN, f32::max);
+    let x = |q: &[u32]| {
+        q.iter()
+            .map(|&i| v.positions[i as usize][0])
+            .fold(f32::MIN, f32::max)
+    };
     let k = (0..sides.len())
         .max_by(|&a, &b| {
             let q = |k: usize| &v.indices[6 * k..6 * k + 6];

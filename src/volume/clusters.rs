@@ -43,7 +43,9 @@
 //! uniform cluster gets exactly the facing that the full scan computes
 //! face by face, in every precision the clusters serve (`Fast`, `Exact`;
 //! `F64` always scans every face). Clusters with a degenerate face (whose
-//! facing is always `InPlane`) or an overflowing plane are never uniform.
+//! facing is always `InPlane`) or an overflowing plane are never uniform,
+//! nor are clusters for a light so far that an `f32` evaluation of one of
+//! their planes could overflow.
 
 use glam::{DVec3, Vec3, Vec4};
 
@@ -72,6 +74,10 @@ struct Bound {
     e_d: f64,
     /// `3·max s·TINY` (the scaled underflow term of the first stage)
     tiny: f64,
+    /// the largest `|n_k|` and `|d|` of the unscaled `f32` planes: the test
+    /// declines lights for which an `f32` evaluation could overflow
+    n_abs: f64,
+    d_abs: f64,
     /// false: a degenerate or overflowing face, never uniform
     valid: bool,
 }
@@ -251,7 +257,9 @@ impl LightTerms {
 
     #[inline]
     fn classify(&self, b: &Bound) -> Facing {
-        if !b.valid {
+        // no f32 product or partial sum of any face can overflow (an
+        // overflow could make `Fast`'s value NaN where the sign is clear)
+        if !b.valid || b.n_abs * self.l1 + b.d_abs * self.w > 1e37 {
             return Facing::InPlane;
         }
         let (mut lo, mut hi, mut mag) = (0.0f64, 0.0f64, 0.0f64);
@@ -309,11 +317,15 @@ fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>)
         e_n: 0.0,
         e_d: 0.0,
         tiny: 0.0,
+        n_abs: 0.0,
+        d_abs: 0.0,
         valid: true,
     };
     let (pl, e32) = (&planes.planes()[range.clone()], &planes.bounds32()[range]);
     for (p, e) in pl.iter().zip(e32) {
         let n = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+        b.n_abs = b.n_abs.max(n.abs().max_element());
+        b.d_abs = b.d_abs.max((p[3] as f64).abs());
         // products of two f32 are exact; four terms summed: < 3ε·abs
         let terms = n * center;
         let d = p[3] as f64 + terms.x + terms.y + terms.z;
