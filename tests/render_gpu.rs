@@ -246,6 +246,7 @@ fn a_missing_side_quad_changes_the_stencil() {
             positions: &vol.positions,
             indices,
             method,
+            reversed_light_cap: 0..0,
         };
         let name = method.name();
         let good = stencil_of(r, cam, &scene, light, draw(intact), &format!("c-{name}"));
@@ -448,7 +449,7 @@ fn colour_pass_readback_matches_the_copy() {
     // Two overlapping copies of the volume count 2 where one counts 1.
     let zfail = VolumeDraw::from_buffers(&vol, Method::ZFail).unwrap();
     let zpass = VolumeDraw::from_buffers(&vol, Method::ZPass).unwrap();
-    let draws = [zfail, zfail];
+    let draws = [zfail.clone(), zfail];
     for (cam, volumes, expect_max) in [
         (inside_camera(), &[zpass][..], 255u8),
         (outside_camera(), &draws[..], 2u8),
@@ -501,7 +502,7 @@ fn gl_backend_matches_the_default_backend() {
         (inside_camera(), Method::ZPass, "gl-b-zpass"),
     ] {
         let draw = VolumeDraw::from_buffers(&vol, method).unwrap();
-        let reference = stencil_of(r, cam, &scene, light, draw, &format!("{name}-ref"));
+        let reference = stencil_of(r, cam, &scene, light, draw.clone(), &format!("{name}-ref"));
         let on_gl = stencil_of(&gl, cam, &scene, light, draw, name);
         let changed = differing(&reference, &on_gl);
         // Two rasterisers may round a few edge pixels differently.

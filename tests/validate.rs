@@ -19,7 +19,9 @@ use shadow_volume::validate::{
     default_scene, scene_for_mesh, validate, Scene, ValidateOptions, Validation,
 };
 use shadow_volume::volume::Method;
-use shadow_volume::{mesh::shapes, watertight, Caster, Light, Mesh, VolumeBuilder, VolumeOptions};
+use shadow_volume::{
+    mesh::shapes, watertight, Caster, Light, Mesh, Scheme, VolumeBuilder, VolumeOptions,
+};
 
 const W: u32 = 320;
 const H: u32 = 240;
@@ -117,6 +119,40 @@ fn the_default_scene_validates_with_per_caster_methods() {
         ["torus"],
         "the default scene's eye should stand in the torus's shadow"
     );
+}
+
+/// Every scheme on the default scene, on whichever backend runs the
+/// tests (CI runs them on Vulkan and, with `SHADOW_VOLUME_BACKEND=gl`,
+/// on GL): the robust scheme's light caps of faces behind the light are
+/// drawn in their face's vertex order with the stencil faces swapped, so
+/// their depths equal the surface's on every rasteriser (entered as
+/// `(a, c, b)` they did not on llvmpipe/GL, nor in a dithered pattern on
+/// lavapipe where the eye stands in the torus's shadow).
+#[test]
+fn the_default_scene_validates_with_every_scheme() {
+    let Some(r) = renderer() else { return };
+    let scene = sized(default_scene(), 640, 480);
+    for scheme in [Scheme::Auto, Scheme::Closed, Scheme::Robust] {
+        let v = run(
+            r,
+            &format!("scheme-{}", scheme.name()),
+            &scene,
+            &ValidateOptions::DEFAULT.with_scheme(scheme),
+        );
+        assert_clean(&v, 0.03);
+        for l in &v.lights {
+            for c in &l.casters {
+                // the closed scheme only where it is right
+                let closed = c.name != "open cylinder";
+                let expected = match scheme {
+                    Scheme::Robust => Scheme::Robust,
+                    _ if closed => Scheme::Closed,
+                    _ => Scheme::Robust,
+                };
+                assert_eq!(c.scheme, expected, "{} under {scheme:?}", c.name);
+            }
+        }
+    }
 }
 
 #[test]

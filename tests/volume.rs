@@ -562,3 +562,73 @@ proptest! {
         }
     }
 }
+
+/// The light cap comes as-is faces first, then (robust scheme) the faces
+/// behind the light entered reversed, in `reversed_light_cap`; a batch
+/// stores those back in face order and flags them.
+#[test]
+fn reversed_light_cap_is_the_robust_schemes_faces_behind_the_light() {
+    use shadow_volume::light::Facing;
+    use shadow_volume::volume::{Method, VolumeBatch};
+    let tube = shapes::open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 16, 2);
+    let caster = Caster::new(&tube);
+    for light in [
+        Light::point(Vec3::new(3.0, 0.5, 4.0)).unwrap(),
+        Light::directional(Vec3::new(-0.4, 0.3, 1.0)).unwrap(),
+    ] {
+        let mut builder = VolumeBuilder::new();
+        let v = builder
+            .build_buffers(&caster, light, &VolumeOptions::DEFAULT)
+            .unwrap();
+        assert_eq!(v.stats.scheme, Scheme::Robust);
+        let behind = builder
+            .facing()
+            .iter()
+            .filter(|&&f| f == Facing::Behind)
+            .count();
+        assert!(behind > 0);
+        assert_eq!(v.stats.reversed_light_cap_triangles, behind);
+        let r = v.reversed_light_cap.clone();
+        assert_eq!(
+            r.end, v.light_cap.end,
+            "the reversed run ends the light cap"
+        );
+        assert_eq!((r.end - r.start) as usize, 3 * behind);
+        // each reversed triangle is a face behind the light, as (a, c, b)
+        let adj = caster.adjacency();
+        let faces: std::collections::HashSet<[[u32; 3]; 3]> = adj
+            .triangles()
+            .iter()
+            .zip(builder.facing())
+            .filter(|(_, &f)| f == Facing::Behind)
+            .map(|(t, _)| t.map(|i| adj.positions()[i as usize].to_array().map(f32::to_bits)))
+            .collect();
+        for t in v.indices[r.start as usize..r.end as usize].chunks_exact(3) {
+            let p = |i: u32| {
+                let q = v.positions[i as usize];
+                assert_eq!(q[3], 1.0);
+                [q[0], q[1], q[2]].map(f32::to_bits)
+            };
+            assert!(faces.contains(&[p(t[0]), p(t[2]), p(t[1])]), "{t:?}");
+        }
+        // still one closed surface
+        assert!(check_closed(&v.positions, &v.indices).is_watertight());
+        let mut batch = VolumeBatch::default();
+        batch.push_buffers(&v.buffers, Method::ZFail).unwrap();
+        let reversed: Vec<_> = batch.draws().filter(|d| d.reversed).collect();
+        assert_eq!(reversed.len(), 1);
+        for t in batch.indices[reversed[0].indices.start as usize..reversed[0].indices.end as usize]
+            .chunks_exact(3)
+        {
+            let p = |i: u32| {
+                let q = batch.positions[i as usize];
+                [q[0], q[1], q[2]].map(f32::to_bits)
+            };
+            assert!(faces.contains(&[p(t[0]), p(t[1]), p(t[2])]), "face order");
+        }
+        // z-pass draws the sides only: nothing reversed
+        let mut sides = VolumeBatch::default();
+        sides.push_buffers(&v.buffers, Method::ZPass).unwrap();
+        assert!(sides.draws().all(|d| !d.reversed));
+    }
+}

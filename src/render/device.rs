@@ -8,6 +8,7 @@ use std::time::Duration;
 
 use super::error::RenderError;
 use super::pipelines::{Pipelines, UNIFORM_SIZE};
+use super::stencil::{ShadowVolumePass, VolumePassConfig};
 
 /// The environment variable that forces a backend: `vulkan` or `gl`
 /// (`auto` or empty: Vulkan first, then GL).
@@ -289,6 +290,8 @@ pub struct Renderer {
     pub(super) depth_format: wgpu::TextureFormat,
     pub(super) readback: StencilReadback,
     pub(super) pipelines: Pipelines,
+    /// The stencil pass, as an engine embeds it.
+    pub(super) volume_pass: ShadowVolumePass,
     pub(super) uniform_stride: u64,
     pub(super) max_dimension: u32,
     pub(super) max_buffer_size: u64,
@@ -491,6 +494,14 @@ impl Renderer {
             unclipped_depth,
             readback == StencilReadback::ColorPass,
         );
+        let volume_pass = ShadowVolumePass::new(
+            &device,
+            &VolumePassConfig {
+                depth_stencil_format: depth_format,
+                sample_count: 1,
+                unclipped_depth,
+            },
+        )?;
         if let Some(e) = scopes.pop() {
             return Err(RenderError::Device(format!("creating the pipelines: {e}")));
         }
@@ -514,6 +525,7 @@ impl Renderer {
             depth_format,
             readback,
             pipelines,
+            volume_pass,
             uniform_stride,
             max_dimension: limits.max_texture_dimension_2d,
             max_buffer_size: limits.max_buffer_size,

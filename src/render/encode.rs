@@ -9,11 +9,12 @@ use glam::{Mat4, Vec4};
 use super::device::{ErrorScopes, Renderer, StencilReadback};
 use super::error::RenderError;
 use super::frame::{Frame, FrameOutput, ALBEDO};
-use super::passes::{self, GpuScene, GpuVolume, Targets, UniformSlot};
+use super::passes::{self, GpuScene, Targets, UniformSlot};
 use super::pipelines::{Pipelines, Uniforms, BITS_FORMAT, COLOR_FORMAT, UNIFORM_SIZE};
 use super::readback::ReadbackLayout;
 use super::shadow_map::ShadowMapResources;
-use crate::volume::method::Method;
+use super::stencil::{ShadowVolumePass, VolumeCamera};
+use crate::volume::batch::{BatchDraw, VolumeBatch};
 
 impl Renderer {
     /// Renders one frame and reads back one stencil image per light and
@@ -60,8 +61,13 @@ impl Renderer {
             plan.with_maps.contains(&true),
         );
         let maps = self.shadow_map_resources(frame);
+        // this frame's camera: concurrent frames must not share one
+        let camera = self.volume_pass.camera(&self.device);
+        camera.set_view_proj(&self.queue, frame.view_proj);
         let encoding = FrameEncoding {
             pipelines: &self.pipelines,
+            volume_pass: &self.volume_pass,
+            camera: &camera,
             stencil_readback: self.readback,
             targets: &targets,
             scene: GpuScene {
@@ -315,6 +321,8 @@ struct FrameBuffers {
 /// What every pass of one frame shares; one method per step of the frame.
 struct FrameEncoding<'a> {
     pipelines: &'a Pipelines,
+    volume_pass: &'a ShadowVolumePass,
+    camera: &'a VolumeCamera,
     stencil_readback: StencilReadback,
     targets: &'a Targets,
     scene: GpuScene<'a>,
@@ -352,11 +360,11 @@ impl<'a> FrameEncoding<'a> {
         &self,
         encoder: &mut wgpu::CommandEncoder,
         l: usize,
-        draws: &[(Range<u32>, Method)],
+        draws: &[BatchDraw],
         map: Option<&ShadowMapResources>,
     ) {
         let uniforms = self.slot(l + 1);
-        self.count_volumes(encoder, draws, uniforms);
+        self.count_volumes(encoder, draws);
         self.read_stencil(encoder, l);
         passes::lighting_pass(encoder, self.pipelines, self.targets, &self.scene, uniforms);
         if let Some(map) = map {
@@ -365,22 +373,15 @@ impl<'a> FrameEncoding<'a> {
     }
 
     /// The stencil pass over one light's volumes.
-    fn count_volumes(
-        &self,
-        encoder: &mut wgpu::CommandEncoder,
-        draws: &[(Range<u32>, Method)],
-        uniforms: UniformSlot<'_>,
-    ) {
-        let volumes: Vec<GpuVolume<'_>> = draws
-            .iter()
-            .map(|(range, method)| GpuVolume {
-                vertices: self.scene.vertices,
-                indices: self.scene.indices,
-                index_range: range.clone(),
-                method: *method,
-            })
-            .collect();
-        passes::stencil_pass(encoder, self.pipelines, self.targets, &volumes, uniforms);
+    fn count_volumes(&self, encoder: &mut wgpu::CommandEncoder, draws: &[BatchDraw]) {
+        self.volume_pass.record_buffers(
+            encoder,
+            &self.targets.depth_view,
+            self.camera,
+            self.scene.vertices,
+            self.scene.indices,
+            draws,
+        );
     }
 
     /// Light `l`'s stencil into its place in the readback buffer, by copy or
@@ -475,11 +476,13 @@ struct Geometry {
     vertices: Vec<[f32; 4]>,
     indices: Vec<u32>,
     scene: Range<u32>,
-    /// Per light, per drawn volume: its index range and method.
-    volumes: Vec<Vec<(Range<u32>, Method)>>,
+    /// Per light, its volumes' draws into `indices`.
+    volumes: Vec<Vec<BatchDraw>>,
 }
 
 impl Geometry {
+    /// The scene (w = 1) and then every light's volumes, batched in draw
+    /// order ([`VolumeBatch`]), in one vertex and one index buffer.
     fn gather(frame: &Frame<'_>) -> Result<Self, RenderError> {
         let too_big = || {
             RenderError::InvalidFrame("the frame has more than 2³² − 1 vertices or indices".into())
@@ -492,22 +495,34 @@ impl Geometry {
         let mut indices = frame.scene_indices.to_vec();
         let scene = 0..u32::try_from(indices.len()).map_err(|_| too_big())?;
         let mut volumes = Vec::with_capacity(frame.lights.len());
-        for light in frame.lights {
-            let mut draws = Vec::new();
-            for volume in light.volumes {
-                if volume.method == Method::None || volume.indices.is_empty() {
-                    continue;
-                }
-                let base = u32::try_from(vertices.len()).map_err(|_| too_big())?;
-                // Every rebased index stays below this (validated in range).
-                u32::try_from(vertices.len() + volume.positions.len()).map_err(|_| too_big())?;
-                let start = u32::try_from(indices.len()).map_err(|_| too_big())?;
-                vertices.extend_from_slice(volume.positions);
-                indices.extend(volume.indices.iter().map(|&i| i + base));
-                let end = u32::try_from(indices.len()).map_err(|_| too_big())?;
-                draws.push((start..end, volume.method));
+        let mut batch = VolumeBatch::default();
+        for (l, light) in frame.lights.iter().enumerate() {
+            batch.clear();
+            for (j, volume) in light.volumes.iter().enumerate() {
+                batch
+                    .push(
+                        volume.positions,
+                        volume.indices,
+                        volume.method,
+                        volume.reversed_light_cap.clone(),
+                    )
+                    .map_err(|e| RenderError::InvalidFrame(format!("light {l} volume {j}: {e}")))?;
             }
-            volumes.push(draws);
+            let base = u32::try_from(vertices.len()).map_err(|_| too_big())?;
+            let start = u32::try_from(indices.len()).map_err(|_| too_big())?;
+            u32::try_from(vertices.len() + batch.positions.len()).map_err(|_| too_big())?;
+            u32::try_from(indices.len() + batch.indices.len()).map_err(|_| too_big())?;
+            vertices.extend_from_slice(&batch.positions);
+            indices.extend(batch.indices.iter().map(|&i| i + base));
+            volumes.push(
+                batch
+                    .draws()
+                    .map(|d| BatchDraw {
+                        indices: d.indices.start + start..d.indices.end + start,
+                        ..d
+                    })
+                    .collect(),
+            );
         }
         Ok(Self {
             vertices,

@@ -21,7 +21,11 @@ use crate::volume::sink::VolumeBuffers;
 pub const ALBEDO: f32 = 0.8;
 
 /// One shadow volume to count: homogeneous positions (`w = 0` at
-/// infinity), a counter-clockwise (outward) triangle list, and the method.
+/// infinity), a counter-clockwise (outward) triangle list, the method,
+/// and which of the triangles are light-cap faces entered reversed
+/// ([`VolumeBuffers::reversed_light_cap`]; drawn in their face's vertex
+/// order with the stencil faces swapped, so their depths match the
+/// scene's on every rasteriser).
 ///
 /// ```
 /// use glam::Vec3;
@@ -36,11 +40,12 @@ pub const ALBEDO: f32 = 0.8;
 ///     positions: &v.positions,
 ///     indices: &v.indices[v.sides.start as usize..v.sides.end as usize],
 ///     method: Method::ZPass,
+///     reversed_light_cap: 0..0,
 /// };
 /// assert_eq!(draw, VolumeDraw::from_buffers(&v, Method::ZPass)?);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct VolumeDraw<'a> {
     /// Homogeneous positions; `w = 0` at infinity.
     pub positions: &'a [[f32; 4]],
@@ -48,6 +53,9 @@ pub struct VolumeDraw<'a> {
     pub indices: &'a [u32],
     /// How to count it; [`Method::None`] draws nothing.
     pub method: Method,
+    /// The index range (into `indices`) of light-cap triangles that are
+    /// faces behind the light entered reversed; `0..0` when none are.
+    pub reversed_light_cap: Range<u32>,
 }
 
 impl<'a> VolumeDraw<'a> {
@@ -79,10 +87,16 @@ impl<'a> VolumeDraw<'a> {
                 buffers.indices.len()
             ))
         })?;
+        let reversed_light_cap = if method == Method::ZFail {
+            buffers.reversed_light_cap.clone()
+        } else {
+            0..0
+        };
         Ok(Self {
             positions: &buffers.positions,
             indices,
             method,
+            reversed_light_cap,
         })
     }
 }
@@ -238,6 +252,17 @@ impl Frame<'_> {
                         volume.indices,
                         volume.positions.len(),
                     )?;
+                    let r = &volume.reversed_light_cap;
+                    if r.start > r.end
+                        || r.end as usize > volume.indices.len()
+                        || r.start % 3 != 0
+                        || r.end % 3 != 0
+                    {
+                        return bad(format!(
+                            "light {l} volume {j}: the reversed light-cap range {r:?} is not whole triangles inside its {} indices",
+                            volume.indices.len()
+                        ));
+                    }
                 }
             }
         }

@@ -99,6 +99,7 @@ mod passes;
 mod pipelines;
 mod readback;
 mod shadow_map;
+pub mod stencil;
 
 pub use self::device::{
     AdapterReport, BackendChoice, Renderer, RendererOptions, StencilReadback, BACKEND_ENV,
@@ -119,3 +120,8 @@ pub use self::image::{
 pub use crate::volume::method::Method;
 
 pub use self::shadow_map::{light_view_proj, ShadowMapParams, MAX_FOV_DEGREES};
+pub use self::stencil::{
+    unshadowed_depth_stencil, volume_depth_stencil, volume_stencil, volume_vertex_layout,
+    GpuVolumes, ShadowVolumePass, VolumeCamera, VolumePassConfig, CAMERA_UNIFORM_SIZE,
+    VOLUME_VERTEX_ENTRY, VOLUME_WGSL,
+};

@@ -4,7 +4,6 @@
 use std::ops::Range;
 
 use super::pipelines::Pipelines;
-use crate::volume::method::Method;
 
 /// The frame's render targets.
 pub(super) struct Targets {
@@ -25,17 +24,6 @@ pub(super) struct GpuScene<'a> {
     pub vertices: &'a wgpu::Buffer,
     pub indices: &'a wgpu::Buffer,
     pub index_range: Range<u32>,
-}
-
-/// One shadow volume on the GPU, wherever its geometry came from (uploaded
-/// from a [`super::VolumeDraw`] today; a compute pass could fill the same
-/// buffers): `vec4` positions, `u32` indices into them counting from 0,
-/// counter-clockwise outward.
-pub(super) struct GpuVolume<'a> {
-    pub vertices: &'a wgpu::Buffer,
-    pub indices: &'a wgpu::Buffer,
-    pub index_range: Range<u32>,
-    pub method: Method,
 }
 
 /// Where one uniform block sits: the bind group and its dynamic offset.
@@ -94,50 +82,8 @@ pub(super) fn depth_ambient_pass(
     draw_scene(&mut pass, scene);
 }
 
-/// Pass 2a: clear the stencil to 0 and count one light's volume
-/// boundaries with two-sided wrapping stencil ops — no colour, no depth
-/// writes, no culling. Knows nothing of where the volumes came from.
-pub(super) fn stencil_pass(
-    encoder: &mut wgpu::CommandEncoder,
-    pipelines: &Pipelines,
-    targets: &Targets,
-    volumes: &[GpuVolume<'_>],
-    uniforms: UniformSlot<'_>,
-) {
-    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("shadow volumes"),
-        color_attachments: &[],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &targets.depth_view,
-            depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Load,
-                store: wgpu::StoreOp::Store,
-            }),
-            stencil_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(0),
-                store: wgpu::StoreOp::Store,
-            }),
-        }),
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
-    pass.set_bind_group(0, uniforms.bind_group, &[uniforms.offset]);
-    for volume in volumes {
-        let pipeline = match volume.method {
-            Method::None => continue,
-            Method::ZPass => &pipelines.zpass,
-            Method::ZFail => &pipelines.zfail,
-        };
-        if volume.index_range.is_empty() {
-            continue;
-        }
-        pass.set_pipeline(pipeline);
-        pass.set_vertex_buffer(0, volume.vertices.slice(..));
-        pass.set_index_buffer(volume.indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(volume.index_range.clone(), 0, 0..1);
-    }
-}
+// Pass 2a, counting the volumes, is `ShadowVolumePass::record_buffers`
+// (`stencil.rs`), the public stencil pass engines use too.
 
 /// Pass 2b (copy): the stencil aspect straight into `buffer` at `offset`,
 /// rows padded to [`wgpu::COPY_BYTES_PER_ROW_ALIGNMENT`].

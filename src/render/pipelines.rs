@@ -42,42 +42,6 @@ const VERTEX_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayou
     attributes: &VERTEX_ATTRIBUTES,
 };
 
-/// Counts on depth pass: front faces +1, back faces −1.
-const ZPASS: StencilState = StencilState {
-    front: StencilFaceState {
-        compare: CompareFunction::Always,
-        fail_op: StencilOperation::Keep,
-        depth_fail_op: StencilOperation::Keep,
-        pass_op: StencilOperation::IncrementWrap,
-    },
-    back: StencilFaceState {
-        compare: CompareFunction::Always,
-        fail_op: StencilOperation::Keep,
-        depth_fail_op: StencilOperation::Keep,
-        pass_op: StencilOperation::DecrementWrap,
-    },
-    read_mask: 0xff,
-    write_mask: 0xff,
-};
-
-/// Carmack's reverse, counts on depth fail: back faces +1, front faces −1.
-const ZFAIL: StencilState = StencilState {
-    front: StencilFaceState {
-        compare: CompareFunction::Always,
-        fail_op: StencilOperation::Keep,
-        depth_fail_op: StencilOperation::DecrementWrap,
-        pass_op: StencilOperation::Keep,
-    },
-    back: StencilFaceState {
-        compare: CompareFunction::Always,
-        fail_op: StencilOperation::Keep,
-        depth_fail_op: StencilOperation::IncrementWrap,
-        pass_op: StencilOperation::Keep,
-    },
-    read_mask: 0xff,
-    write_mask: 0xff,
-};
-
 /// Passes where `(stencil & read_mask) == (reference & read_mask)`; writes nothing.
 const fn stencil_equal(read_mask: u32) -> StencilState {
     let face = StencilFaceState {
@@ -100,10 +64,6 @@ pub(super) struct Pipelines {
     pub bind_group_layout: wgpu::BindGroupLayout,
     /// Pass 1: depth (written, `Greater`) and ambient colour.
     pub scene: wgpu::RenderPipeline,
-    /// Pass 2a, z-pass volumes: no colour, no depth writes, no culling.
-    pub zpass: wgpu::RenderPipeline,
-    /// Pass 2a, z-fail volumes.
-    pub zfail: wgpu::RenderPipeline,
     /// Pass 2c: depth `Equal`, stencil `Equal` 0, additive.
     pub light: wgpu::RenderPipeline,
     /// Pass 2b on adapters without stencil copies: one per stencil bit.
@@ -268,22 +228,6 @@ impl Pipelines {
             ),
             Some(fragment("fs_ambient", &opaque)),
         );
-        let zpass = pipeline(
-            "volumes z-pass",
-            &layout,
-            vertex.clone(),
-            None,
-            depth(false, Some(CompareFunction::Greater), ZPASS),
-            None,
-        );
-        let zfail = pipeline(
-            "volumes z-fail",
-            &layout,
-            vertex.clone(),
-            None,
-            depth(false, Some(CompareFunction::Greater), ZFAIL),
-            None,
-        );
         let shadow_target = [Some(ColorTargetState {
             format: BITS_FORMAT,
             blend: None,
@@ -347,8 +291,6 @@ impl Pipelines {
         Self {
             bind_group_layout,
             scene,
-            zpass,
-            zfail,
             light,
             stencil_bits,
             shadow_bind_group_layout,

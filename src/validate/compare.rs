@@ -12,6 +12,7 @@ use crate::render::{
 };
 use crate::truth::{LightTruth, Shadow};
 use crate::volume::method::Method;
+use crate::volume::silhouette::Scheme;
 
 use super::prepare::Prepared;
 use super::{Scene, ValidateError, ValidateOptions};
@@ -19,8 +20,8 @@ use super::{Scene, ValidateError, ValidateOptions};
 /// One caster's volume for one light.
 ///
 /// ```
-/// use shadow_volume::{render::Method, validate::CasterMethod};
-/// let c = CasterMethod { name: "torus".into(), method: Method::ZPass, triangles: 96, triangles_saved: 1152 };
+/// use shadow_volume::{render::Method, validate::CasterMethod, Scheme};
+/// let c = CasterMethod { name: "torus".into(), method: Method::ZPass, scheme: Scheme::Closed, triangles: 96, triangles_saved: 1152 };
 /// assert_eq!(c.method.name(), "zpass");
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -29,6 +30,10 @@ pub struct CasterMethod {
     pub name: String,
     /// How its volume was counted.
     pub method: Method,
+    /// The scheme its volume was built with (`Auto` resolved; an open
+    /// caster asked for the closed scheme gets the robust one, the only
+    /// one right for it).
+    pub scheme: Scheme,
     /// Triangles drawn.
     pub triangles: usize,
     /// Triangles a full z-fail volume has beyond those drawn.
@@ -298,16 +303,7 @@ pub(super) fn run(
     let frame_lights: Vec<Vec<VolumeDraw<'_>>> = prepared
         .lights
         .iter()
-        .map(|l| {
-            l.volumes
-                .iter()
-                .map(|v| VolumeDraw {
-                    positions: &v.buffers.positions,
-                    indices: v.gpu_indices(),
-                    method: v.method,
-                })
-                .collect()
-        })
+        .map(|l| l.volumes.iter().map(|v| v.gpu_draw()).collect())
         .collect();
     let shadow_map_params = options.shadow_map.map(ShadowMapParams::with_size);
     let lights: Vec<FrameLight<'_>> = prepared

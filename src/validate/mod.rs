@@ -68,7 +68,9 @@ pub struct ValidateOptions {
     pub method: Option<Method>,
     /// How facing is evaluated.
     pub precision: Precision,
-    /// Which faces contribute.
+    /// Which faces contribute: `Auto` per caster, `Robust` for all,
+    /// `Closed` for the closed casters (open ones, for which the closed
+    /// scheme is wrong, get `Robust`; see [`CasterMethod::scheme`]).
     pub scheme: Scheme,
     /// Test hook (feature `test-hooks`): the GPU gets each light's first
     /// drawn volume with its largest (on screen) side quad removed, a

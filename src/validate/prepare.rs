@@ -9,6 +9,7 @@ use crate::render::VolumeDraw;
 use crate::truth::{DrawnVolume, GroundTruth, TruthError};
 use crate::volume::builder::{Caster, VolumeBuilder, VolumeOptions};
 use crate::volume::method::{choose_for_caster, CameraError, Method};
+use crate::volume::silhouette::Scheme;
 use crate::volume::sink::VolumeBuffers;
 
 use super::compare::CasterMethod;
@@ -29,9 +30,24 @@ impl PreparedVolume {
         self.method.drawn(&self.buffers).unwrap_or(&[])
     }
 
-    /// What the GPU draws.
-    pub(super) fn gpu_indices(&self) -> &[u32] {
-        self.gpu_indices.as_deref().unwrap_or_else(|| self.drawn())
+    /// What the GPU draws: the intact draw, or the cracked one (a side
+    /// quad removed before the caps, which moves the reversed light cap's
+    /// range back by as many indices).
+    pub(super) fn gpu_draw(&self) -> VolumeDraw<'_> {
+        let indices = self.gpu_indices.as_deref().unwrap_or_else(|| self.drawn());
+        let removed = (self.drawn().len() - indices.len()) as u32;
+        let reversed = if self.method == Method::ZFail {
+            let r = &self.buffers.reversed_light_cap;
+            r.start.saturating_sub(removed)..r.end.saturating_sub(removed)
+        } else {
+            0..0
+        };
+        VolumeDraw {
+            positions: &self.buffers.positions,
+            indices,
+            method: self.method,
+            reversed_light_cap: reversed,
+        }
     }
 }
 
@@ -117,11 +133,17 @@ impl Prepared {
             for (o, caster) in casters.iter().enumerate() {
                 let Some(caster) = caster else { continue };
                 let name = scene.objects[o].name.clone();
-                let method = options.method.unwrap_or_else(|| {
-                    choose_for_caster(caster, options.scheme, light, &camera, None)
-                });
+                // The closed scheme is right only for closed casters: asked
+                // for it, an open one gets the robust scheme (reported).
+                let scheme = match options.scheme {
+                    Scheme::Closed if !caster.report().closed => Scheme::Robust,
+                    s => caster.resolve(s),
+                };
+                let method = options
+                    .method
+                    .unwrap_or_else(|| choose_for_caster(caster, scheme, light, &camera, None));
                 let buffers = builder
-                    .build_buffers(caster, light, &volume_options)
+                    .build_buffers(caster, light, &volume_options.with_scheme(scheme))
                     .map_err(|source| ValidateError::Volume {
                         object: name.clone(),
                         light: l,
@@ -136,6 +158,7 @@ impl Prepared {
                 prepared.casters.push(CasterMethod {
                     name,
                     method,
+                    scheme,
                     triangles: drawn,
                     triangles_saved: buffers.indices.len() / 3 - drawn,
                 });

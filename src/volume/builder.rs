@@ -126,6 +126,9 @@ pub struct VolumeStats {
     pub side_triangles: usize,
     /// Light-cap triangles emitted.
     pub light_cap_triangles: usize,
+    /// Of those, faces behind the light entered reversed (robust scheme;
+    /// the last ones of the light cap).
+    pub reversed_light_cap_triangles: usize,
     /// Dark-cap triangles emitted.
     pub dark_cap_triangles: usize,
     /// All triangles emitted.
@@ -445,11 +448,11 @@ impl VolumeBuilder {
                     sink,
                 )?
             } else {
-                (0, 0)
+                (0, 0, 0)
             };
             Ok((side_quads, caps))
         });
-        let (side_quads, (light_cap, dark_cap)) = match emitted {
+        let (side_quads, (light_cap, dark_cap, reversed_light_cap)) = match emitted {
             Ok(v) => v,
             Err(e) => {
                 sink.abort();
@@ -469,6 +472,7 @@ impl VolumeBuilder {
             side_quads,
             side_triangles,
             light_cap_triangles: light_cap,
+            reversed_light_cap_triangles: reversed_light_cap,
             dark_cap_triangles: dark_cap,
             triangles: side_triangles + light_cap + dark_cap,
             vertices: self.pairs.emitted,

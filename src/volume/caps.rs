@@ -45,7 +45,15 @@ pub fn cap_winding(facing: Facing, robust: bool) -> Option<bool> {
 }
 
 /// Emits the light cap (and, for point lights, the dark cap) into `sink`;
-/// returns `(light_cap_triangles, dark_cap_triangles)`.
+/// returns `(light_cap_triangles, dark_cap_triangles,
+/// reversed_light_cap_triangles)`.
+///
+/// The light cap comes in two runs: the faces that keep their vertex
+/// order (lit faces), then — robust scheme only, announced by
+/// [`VolumeSink::begin_reversed_light_cap`] — the faces behind the light
+/// entered reversed, so a renderer can draw the second run in the face's
+/// own vertex order with the opposite front face. The dark cap follows in
+/// face order.
 pub(crate) fn emit_caps<S: VolumeSink>(
     triangles: &[[u32; 3]],
     facing: &[Facing],
@@ -54,15 +62,26 @@ pub(crate) fn emit_caps<S: VolumeSink>(
     pairs: &mut VertexPairs,
     directional: bool,
     sink: &mut S,
-) -> Result<(usize, usize), VolumeError> {
+) -> Result<(usize, usize, usize), VolumeError> {
     let mut light = 0;
-    for (t, &s) in triangles.iter().zip(facing) {
-        if let Some(flip) = cap_winding(s, robust) {
+    let mut reversed = 0;
+    for run in [false, true] {
+        if run {
+            if !robust {
+                break;
+            }
+            sink.begin_reversed_light_cap();
+        }
+        for (t, &s) in triangles.iter().zip(facing) {
+            if cap_winding(s, robust) != Some(run) {
+                continue;
+            }
             let (a, _) = pairs.pair(t[0], positions, sink)?;
             let (b, _) = pairs.pair(t[1], positions, sink)?;
             let (c, _) = pairs.pair(t[2], positions, sink)?;
-            if flip {
+            if run {
                 sink.add_triangle(Part::LightCap, a, c, b);
+                reversed += 1;
             } else {
                 sink.add_triangle(Part::LightCap, a, b, c);
             }
@@ -70,7 +89,7 @@ pub(crate) fn emit_caps<S: VolumeSink>(
         }
     }
     if directional {
-        return Ok((light, 0));
+        return Ok((light, 0, reversed));
     }
     let mut dark = 0;
     for (t, &s) in triangles.iter().zip(facing) {
@@ -86,5 +105,5 @@ pub(crate) fn emit_caps<S: VolumeSink>(
             dark += 1;
         }
     }
-    Ok((light, dark))
+    Ok((light, dark, reversed))
 }

@@ -8,11 +8,13 @@
 //! | [`caps`] | light and dark caps, the cap rule | Everitt and Kilgard 2002; Stich et al. 2007 |
 //! | [`builder`] | [`Caster`] (per mesh, once) and [`VolumeBuilder`] (per light) | — |
 //! | [`sink`] | where the triangles go: [`VolumeSink`], [`VolumeBuffers`] | lyon's `GeometryBuilder` |
+//! | [`batch`] | many casters' volumes in one buffer pair, in draw order | — |
 //! | [`method`] | per caster none / z-pass / z-fail for a view | McGuire et al. 2003; Doom 3 |
 //!
 //! Depends on [`crate::mesh`], [`crate::light`] and [`crate::predicates`],
 //! never on the verifier, the ground truth or the renderer that check it.
 
+pub mod batch;
 pub mod builder;
 pub mod caps;
 mod extrude;
@@ -21,6 +23,7 @@ pub mod method;
 pub mod silhouette;
 pub mod sink;
 
+pub use self::batch::{BatchDraw, BatchEntry, BatchError, VolumeBatch};
 pub use self::builder::{Caps, Caster, ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
 pub use self::facing::Precision;
 pub use self::method::{

@@ -62,6 +62,19 @@ pub trait VolumeSink {
     fn add_vertex(&mut self, position: [f32; 4]) -> u32;
     /// Adds a counter-clockwise (outward) triangle.
     fn add_triangle(&mut self, part: Part, a: u32, b: u32, c: u32);
+    /// Called at most once per build, inside the light cap: the light-cap
+    /// triangles that follow (until the dark cap) are faces *behind* the
+    /// light entered reversed — the robust scheme's flipped faces, emitted
+    /// as `(a, c, b)` for the face `(a, b, c)`. Those before it keep their
+    /// face's vertex order.
+    ///
+    /// A renderer whose light caps must get depths bit-identical to the
+    /// scene's (z-fail counts a cap on its own caster as behind the
+    /// surface) draws the reversed ones in the face's order `(a, b, c)`
+    /// with the opposite front face instead: rasterisers need not give a
+    /// triangle the same depths when its vertices come in another order
+    /// (llvmpipe does not). [`VolumeBuffers`] records the range.
+    fn begin_reversed_light_cap(&mut self) {}
     /// Called after the last triangle.
     fn end(&mut self) {}
     /// Called instead of `end` when the build fails; discard the output.
@@ -93,6 +106,11 @@ pub struct VolumeBuffers {
     pub sides: Range<u32>,
     /// Index range of the light cap.
     pub light_cap: Range<u32>,
+    /// The end of [`VolumeBuffers::light_cap`] that holds faces behind the
+    /// light entered reversed (robust scheme; see
+    /// [`VolumeSink::begin_reversed_light_cap`]); empty, at the light
+    /// cap's end, when there are none.
+    pub reversed_light_cap: Range<u32>,
     /// Index range of the dark cap.
     pub dark_cap: Range<u32>,
 }
@@ -111,6 +129,7 @@ impl VolumeBuffers {
         self.indices.clear();
         self.sides = 0..0;
         self.light_cap = 0..0;
+        self.reversed_light_cap = 0..0;
         self.dark_cap = 0..0;
     }
 
@@ -149,12 +168,22 @@ impl VolumeSink for VolumeBuffers {
             Part::DarkCap => self.dark_cap.end = end,
         }
     }
+    fn begin_reversed_light_cap(&mut self) {
+        // marks where the reversed triangles start; `end` closes the range
+        self.reversed_light_cap = self.indices.len() as u32..u32::MAX;
+    }
     fn end(&mut self) {
         let sides = self.sides.end;
         let light = self.light_cap.end.max(sides);
         let dark = self.dark_cap.end.max(light);
+        let reversed = if self.reversed_light_cap.end == u32::MAX {
+            self.reversed_light_cap.start.clamp(sides, light)
+        } else {
+            light
+        };
         self.sides = 0..sides;
         self.light_cap = sides..light;
+        self.reversed_light_cap = reversed..light;
         self.dark_cap = light..dark;
     }
     fn abort(&mut self) {
@@ -213,6 +242,9 @@ impl<S: VolumeSink> VolumeSink for InvertWinding<'_, S> {
     }
     fn add_triangle(&mut self, part: Part, a: u32, b: u32, c: u32) {
         self.0.add_triangle(part, a, c, b);
+    }
+    fn begin_reversed_light_cap(&mut self) {
+        self.0.begin_reversed_light_cap();
     }
     fn end(&mut self) {
         self.0.end();

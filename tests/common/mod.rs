@@ -138,6 +138,7 @@ pub mod frames {
             positions: &volume_positions,
             indices: &[0, 1, 3],
             method: Method::ZFail,
+            reversed_light_cap: 0..0,
         }];
         let bad_volume = [FrameLight {
             light: Vec4::new(0.0, 0.0, 6.0, 1.0),

@@ -255,6 +255,7 @@ fn json(outcome: &Outcome) -> Value {
                     "method": c.method.name(),
                     "triangles": c.triangles,
                     "triangles_saved": c.triangles_saved,
+                    "scheme": c.scheme.name(),
                 })).collect::<Vec<_>>(),
             })
         })

@@ -1,0 +1,616 @@
+//! Shadow volumes in an engine's own frame: the WGSL, the stencil and
+//! depth states, pipelines built for the engine's device, depth-stencil
+//! format and sample count, GPU buffers reused from frame to frame, and
+//! one call that records the stencil pass into the engine's command
+//! encoder against the engine's depth-stencil view.
+//!
+//! Follows Everitt and Kilgard, "Practical and Robust Stenciled Shadow
+//! Volumes for Hardware-Accelerated Rendering" (NVIDIA, 2002): two-sided
+//! stencil with wrapping increments, z-pass (count where the depth test
+//! passes: front +1, back −1) and z-fail (count where it fails: back +1,
+//! front −1), an infinite far plane (volumes extrude to `w = 0`), depth
+//! clamping where the adapter has it (`DEPTH_CLIP_CONTROL`, their
+//! `NV_depth_clamp`). Reverse-Z throughout: the engine clears depth to 0
+//! and draws its scene with `Greater`.
+//!
+//! The frame of an engine that uses it, per light:
+//!
+//! 1. its depth pre-pass (depth written, `Greater`; positions transformed
+//!    as [`VOLUME_WGSL`] says, so light caps match the scene bit for bit);
+//! 2. [`ShadowVolumePass::record`]: clears the stencil to 0 and counts the
+//!    light's volumes ([`GpuVolumes`], uploaded from a
+//!    [`VolumeBatch`](crate::volume::VolumeBatch));
+//! 3. its lighting for that light with [`unshadowed_depth_stencil`]
+//!    (depth `Equal`, stencil `Equal` 0): lit where the stencil is 0.
+//!
+//! The crate's own [`Renderer`](super::Renderer) draws its volumes through
+//! this module: there is one way to draw them.
+//!
+//! ```no_run
+//! # fn frame(device: &wgpu::Device, queue: &wgpu::Queue, depth: &wgpu::TextureView,
+//! #          encoder: &mut wgpu::CommandEncoder, batch: &shadow_volume::volume::VolumeBatch)
+//! # -> Result<(), shadow_volume::render::RenderError> {
+//! use shadow_volume::render::{GpuVolumes, ShadowVolumePass, VolumePassConfig};
+//! let config = VolumePassConfig::for_device(device, wgpu::TextureFormat::Depth24PlusStencil8, 1);
+//! let pass = ShadowVolumePass::new(device, &config)?; // once
+//! let camera = pass.camera(device); // once per view
+//! let mut volumes = GpuVolumes::new(device); // once per light; buffers grow, then are reused
+//! // per frame and light:
+//! camera.set_view_proj(queue, glam::Mat4::IDENTITY);
+//! volumes.upload(device, queue, batch)?;
+//! pass.record(encoder, depth, &camera, &volumes);
+//! # Ok(()) }
+//! ```
+
+use glam::Mat4;
+use wgpu::{
+    CompareFunction, DepthBiasState, DepthStencilState, FrontFace, StencilFaceState,
+    StencilOperation, StencilState, TextureFormat,
+};
+
+use super::error::RenderError;
+use crate::volume::batch::{BatchDraw, VolumeBatch};
+use crate::volume::method::Method;
+
+/// The WGSL that draws volumes: entry point [`VOLUME_VERTEX_ENTRY`],
+/// bind group 0 binding 0 the camera (one `mat4x4<f32>`, 64 bytes),
+/// vertex buffer 0 `vec4<f32>` positions (`w = 0` at infinity), the clip
+/// position `@invariant`. No fragment stage is needed (stencil only).
+///
+/// ```
+/// assert!(shadow_volume::render::VOLUME_WGSL.contains("@invariant"));
+/// ```
+pub const VOLUME_WGSL: &str = include_str!("volume.wgsl");
+
+/// The vertex entry point of [`VOLUME_WGSL`].
+///
+/// ```
+/// assert!(shadow_volume::render::VOLUME_WGSL.contains(shadow_volume::render::VOLUME_VERTEX_ENTRY));
+/// ```
+pub const VOLUME_VERTEX_ENTRY: &str = "vs_volume";
+
+/// Bytes of the camera uniform of [`VOLUME_WGSL`]: one column-major
+/// `mat4x4<f32>` (`glam::Mat4::to_cols_array`).
+///
+/// ```
+/// assert_eq!(shadow_volume::render::CAMERA_UNIFORM_SIZE, 64);
+/// ```
+pub const CAMERA_UNIFORM_SIZE: u64 = 64;
+
+const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 1] = [wgpu::VertexAttribute {
+    format: wgpu::VertexFormat::Float32x4,
+    offset: 0,
+    shader_location: 0,
+}];
+
+/// The vertex layout of volumes (and of a scene drawn with the same
+/// shader): one `vec4<f32>` position at location 0, 16 bytes a vertex.
+///
+/// ```
+/// assert_eq!(shadow_volume::render::volume_vertex_layout().array_stride, 16);
+/// ```
+#[must_use]
+pub fn volume_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
+    wgpu::VertexBufferLayout {
+        array_stride: 16,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &VERTEX_ATTRIBUTES,
+    }
+}
+
+const fn face(depth_fail_op: StencilOperation, pass_op: StencilOperation) -> StencilFaceState {
+    StencilFaceState {
+        compare: CompareFunction::Always,
+        fail_op: StencilOperation::Keep,
+        depth_fail_op,
+        pass_op,
+    }
+}
+
+/// The two-sided wrapping stencil state that counts volume boundaries:
+/// z-pass (front +1, back −1 where the depth test passes) or z-fail
+/// (back +1, front −1 where it fails). `reversed` swaps the faces, for
+/// triangles stored in the opposite winding of the volume they bound
+/// ([`BatchDraw::reversed`]); the pipelines keep counter-clockwise front
+/// faces. `None` for [`Method::None`], which draws nothing.
+///
+/// ```
+/// use shadow_volume::{render::volume_stencil, volume::Method};
+/// let zfail = volume_stencil(Method::ZFail, false).unwrap();
+/// assert_eq!(zfail.back.depth_fail_op, wgpu::StencilOperation::IncrementWrap);
+/// assert_eq!(volume_stencil(Method::ZFail, true).unwrap().front, zfail.back);
+/// assert!(volume_stencil(Method::None, false).is_none());
+/// ```
+#[must_use]
+pub fn volume_stencil(method: Method, reversed: bool) -> Option<StencilState> {
+    use StencilOperation::{DecrementWrap as Dec, IncrementWrap as Inc, Keep};
+    let (front, back) = match method {
+        Method::None => return None,
+        Method::ZPass => (face(Keep, Inc), face(Keep, Dec)),
+        Method::ZFail => (face(Dec, Keep), face(Inc, Keep)),
+    };
+    let (front, back) = if reversed {
+        (back, front)
+    } else {
+        (front, back)
+    };
+    Some(StencilState {
+        front,
+        back,
+        read_mask: 0xff,
+        write_mask: 0xff,
+    })
+}
+
+/// The depth-stencil state of a volume draw: depth tested with `Greater`
+/// (reverse-Z), not written, and [`volume_stencil`]. `None` for
+/// [`Method::None`].
+///
+/// ```
+/// use shadow_volume::{render::volume_depth_stencil, volume::Method};
+/// let s = volume_depth_stencil(wgpu::TextureFormat::Depth32FloatStencil8, Method::ZPass, false).unwrap();
+/// assert_eq!(s.depth_write_enabled, Some(false));
+/// assert_eq!(s.depth_compare, Some(wgpu::CompareFunction::Greater));
+/// ```
+#[must_use]
+pub fn volume_depth_stencil(
+    format: TextureFormat,
+    method: Method,
+    reversed: bool,
+) -> Option<DepthStencilState> {
+    Some(DepthStencilState {
+        format,
+        depth_write_enabled: Some(false),
+        depth_compare: Some(CompareFunction::Greater),
+        stencil: volume_stencil(method, reversed)?,
+        bias: DepthBiasState::default(),
+    })
+}
+
+/// The depth-stencil state of a lighting pass that adds a light where
+/// the stencil is 0 (set the stencil reference to 0): the scene redrawn
+/// at `Equal` depth, nothing written. Draw the scene with the same vertex
+/// transform as its depth pre-pass.
+///
+/// ```
+/// let s = shadow_volume::render::unshadowed_depth_stencil(wgpu::TextureFormat::Depth24PlusStencil8);
+/// assert_eq!(s.stencil.front.compare, wgpu::CompareFunction::Equal);
+/// assert_eq!(s.stencil.write_mask, 0);
+/// ```
+#[must_use]
+pub fn unshadowed_depth_stencil(format: TextureFormat) -> DepthStencilState {
+    let face = StencilFaceState {
+        compare: CompareFunction::Equal,
+        fail_op: StencilOperation::Keep,
+        depth_fail_op: StencilOperation::Keep,
+        pass_op: StencilOperation::Keep,
+    };
+    DepthStencilState {
+        format,
+        depth_write_enabled: Some(false),
+        depth_compare: Some(CompareFunction::Equal),
+        stencil: StencilState {
+            front: face,
+            back: face,
+            read_mask: 0xff,
+            write_mask: 0,
+        },
+        bias: DepthBiasState::default(),
+    }
+}
+
+/// What the volume pipelines are built for: the engine's depth-stencil
+/// format and sample count, and whether to clamp depth instead of
+/// clipping at the near plane (needs `Features::DEPTH_CLIP_CONTROL`).
+///
+/// ```
+/// use shadow_volume::render::VolumePassConfig;
+/// let c = VolumePassConfig { depth_stencil_format: wgpu::TextureFormat::Depth24PlusStencil8, sample_count: 4, unclipped_depth: false };
+/// assert_eq!(c.sample_count, 4);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct VolumePassConfig {
+    /// A format with a stencil aspect (e.g. `Depth24PlusStencil8`,
+    /// `Depth32FloatStencil8`).
+    pub depth_stencil_format: TextureFormat,
+    /// The depth-stencil target's sample count (1 without MSAA).
+    pub sample_count: u32,
+    /// Clamp depth instead of clipping (`unclipped_depth`).
+    pub unclipped_depth: bool,
+}
+
+impl VolumePassConfig {
+    /// For `device`: depth clamping where its features allow it.
+    ///
+    /// ```no_run
+    /// # fn f(device: &wgpu::Device) {
+    /// let c = shadow_volume::render::VolumePassConfig::for_device(device, wgpu::TextureFormat::Depth24PlusStencil8, 1);
+    /// # }
+    /// ```
+    #[must_use]
+    pub fn for_device(
+        device: &wgpu::Device,
+        depth_stencil_format: TextureFormat,
+        sample_count: u32,
+    ) -> Self {
+        Self {
+            depth_stencil_format,
+            sample_count,
+            unclipped_depth: device
+                .features()
+                .contains(wgpu::Features::DEPTH_CLIP_CONTROL),
+        }
+    }
+}
+
+/// The stencil pass of shadow volumes for one device and depth-stencil
+/// format: four pipelines (z-pass, z-fail, each also with the faces
+/// swapped for reversed triangles) and the camera uniform.
+///
+/// See the [module docs](self) for an example.
+#[derive(Debug)]
+pub struct ShadowVolumePass {
+    camera_layout: wgpu::BindGroupLayout,
+    /// `[z-pass, z-fail, z-pass reversed, z-fail reversed]`.
+    pipelines: [wgpu::RenderPipeline; 4],
+    config: VolumePassConfig,
+}
+
+impl ShadowVolumePass {
+    /// Builds the pipelines for `config`.
+    ///
+    /// # Errors
+    ///
+    /// [`RenderError::InvalidFrame`] when the format has no stencil
+    /// aspect or the sample count is 0.
+    ///
+    /// See the [module docs](self) for an example.
+    pub fn new(device: &wgpu::Device, config: &VolumePassConfig) -> Result<Self, RenderError> {
+        if !config.depth_stencil_format.has_stencil_aspect() {
+            return Err(RenderError::InvalidFrame(format!(
+                "{:?} has no stencil aspect; shadow volumes count in the stencil buffer",
+                config.depth_stencil_format
+            )));
+        }
+        if config.sample_count == 0 {
+            return Err(RenderError::InvalidFrame("the sample count is 0".into()));
+        }
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("shadow volumes"),
+            source: wgpu::ShaderSource::Wgsl(VOLUME_WGSL.into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shadow volume camera"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: std::num::NonZeroU64::new(CAMERA_UNIFORM_SIZE),
+                },
+                count: None,
+            }],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow volume layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = |method: Method, reversed: bool| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("shadow volumes"),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some(VOLUME_VERTEX_ENTRY),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[Some(volume_vertex_layout())],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    strip_index_format: None,
+                    front_face: FrontFace::Ccw,
+                    cull_mode: None,
+                    unclipped_depth: config.unclipped_depth,
+                    polygon_mode: wgpu::PolygonMode::Fill,
+                    conservative: false,
+                },
+                depth_stencil: volume_depth_stencil(config.depth_stencil_format, method, reversed),
+                multisample: wgpu::MultisampleState {
+                    count: config.sample_count,
+                    ..wgpu::MultisampleState::default()
+                },
+                fragment: None,
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let pipelines = [
+            pipeline(Method::ZPass, false),
+            pipeline(Method::ZFail, false),
+            pipeline(Method::ZPass, true),
+            pipeline(Method::ZFail, true),
+        ];
+        Ok(Self {
+            camera_layout: layout,
+            pipelines,
+            config: *config,
+        })
+    }
+
+    /// What the pipelines were built for.
+    ///
+    /// See the [module docs](self) for an example.
+    #[must_use]
+    pub fn config(&self) -> &VolumePassConfig {
+        &self.config
+    }
+
+    /// A camera uniform for this pass (one per view, or per frame in
+    /// flight: a frame reads the matrix written before its submission).
+    ///
+    /// See the [module docs](self) for an example.
+    #[must_use]
+    pub fn camera(&self, device: &wgpu::Device) -> VolumeCamera {
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shadow volume camera"),
+            size: CAMERA_UNIFORM_SIZE,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow volume camera"),
+            layout: &self.camera_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: buffer.as_entire_binding(),
+            }],
+        });
+        VolumeCamera { buffer, bind_group }
+    }
+
+    /// Records a render pass over `depth_stencil` (depth loaded and kept,
+    /// the stencil cleared to 0 and kept) that counts `volumes`.
+    ///
+    /// See the [module docs](self) for an example.
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        depth_stencil: &wgpu::TextureView,
+        camera: &VolumeCamera,
+        volumes: &GpuVolumes,
+    ) {
+        self.record_buffers(
+            encoder,
+            depth_stencil,
+            camera,
+            &volumes.vertices,
+            &volumes.indices,
+            &volumes.draws,
+        );
+    }
+
+    /// [`ShadowVolumePass::record`] from buffers the caller owns: `vec4`
+    /// `vertices`, `u32` `indices`, and the draws into them.
+    ///
+    /// See the [module docs](self) for an example.
+    pub fn record_buffers(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        depth_stencil: &wgpu::TextureView,
+        camera: &VolumeCamera,
+        vertices: &wgpu::Buffer,
+        indices: &wgpu::Buffer,
+        draws: &[BatchDraw],
+    ) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shadow volumes"),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth_stencil,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(0),
+                    store: wgpu::StoreOp::Store,
+                }),
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        self.draw(&mut pass, camera, vertices, indices, draws);
+    }
+
+    /// Draws volumes into a render pass the caller has begun (with this
+    /// config's depth-stencil attachment and no colour target): binds the
+    /// camera at group 0, `vertices` (`vec4<f32>`) and `indices` (`u32`),
+    /// and issues one draw per range with its stencil state.
+    ///
+    /// See the [module docs](self) for an example.
+    pub fn draw(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        camera: &VolumeCamera,
+        vertices: &wgpu::Buffer,
+        indices: &wgpu::Buffer,
+        draws: &[BatchDraw],
+    ) {
+        if draws.iter().all(|d| d.indices.is_empty()) {
+            return;
+        }
+        pass.set_bind_group(0, &camera.bind_group, &[]);
+        pass.set_vertex_buffer(0, vertices.slice(..));
+        pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+        for d in draws {
+            let k = match d.method {
+                Method::None => continue,
+                Method::ZPass => 0,
+                Method::ZFail => 1,
+            } + if d.reversed { 2 } else { 0 };
+            if d.indices.is_empty() {
+                continue;
+            }
+            pass.set_pipeline(&self.pipelines[k]);
+            pass.draw_indexed(d.indices.clone(), 0, 0..1);
+        }
+    }
+}
+
+/// The camera of [`ShadowVolumePass`]: a 64-byte uniform buffer and its
+/// bind group (group 0).
+///
+/// See the [module docs](crate::render::stencil) for an example.
+#[derive(Debug)]
+pub struct VolumeCamera {
+    buffer: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+impl VolumeCamera {
+    /// Writes `projection × view` (infinite reverse-Z) for the next
+    /// submission: the same matrix the scene's depth is drawn with.
+    ///
+    /// See the [module docs](crate::render::stencil) for an example.
+    pub fn set_view_proj(&self, queue: &wgpu::Queue, view_proj: Mat4) {
+        queue.write_buffer(
+            &self.buffer,
+            0,
+            bytemuck::cast_slice(&view_proj.to_cols_array()),
+        );
+    }
+}
+
+/// One light's volumes on the GPU: a vertex and an index buffer that grow
+/// (to the next power of two) when a batch does not fit and are reused
+/// otherwise, and the batch's draws.
+///
+/// See the [module docs](self) for an example.
+#[derive(Debug)]
+pub struct GpuVolumes {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    draws: Vec<BatchDraw>,
+    allocations: usize,
+}
+
+/// Smallest buffer, in bytes.
+const MIN_BUFFER: u64 = 4096;
+
+fn buffer(device: &wgpu::Device, what: &str, size: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(what),
+        size,
+        usage: usage | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+impl GpuVolumes {
+    /// Empty buffers of a small initial size.
+    ///
+    /// See the [module docs](self) for an example.
+    #[must_use]
+    pub fn new(device: &wgpu::Device) -> Self {
+        Self {
+            vertices: buffer(
+                device,
+                "shadow volume vertices",
+                MIN_BUFFER,
+                wgpu::BufferUsages::VERTEX,
+            ),
+            indices: buffer(
+                device,
+                "shadow volume indices",
+                MIN_BUFFER,
+                wgpu::BufferUsages::INDEX,
+            ),
+            draws: Vec::new(),
+            allocations: 2,
+        }
+    }
+
+    /// Uploads `batch`, replacing what was there; the buffers grow only
+    /// when it does not fit.
+    ///
+    /// # Errors
+    ///
+    /// [`RenderError::InvalidFrame`] when a buffer would exceed the
+    /// device's `max_buffer_size`.
+    ///
+    /// See the [module docs](self) for an example.
+    pub fn upload(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        batch: &VolumeBatch,
+    ) -> Result<(), RenderError> {
+        let max = device.limits().max_buffer_size;
+        let vertex_bytes = batch.positions.len() as u64 * 16;
+        let index_bytes =
+            (batch.indices.len() as u64 * 4).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
+        for (what, bytes) in [("vertex", vertex_bytes), ("index", index_bytes)] {
+            if bytes > max {
+                return Err(RenderError::InvalidFrame(format!(
+                    "the volume {what} buffer would take {bytes} bytes; this device allows {max}"
+                )));
+            }
+        }
+        let grow = |current: &wgpu::Buffer, bytes: u64| {
+            (bytes > current.size()).then(|| {
+                bytes
+                    .next_power_of_two()
+                    .clamp(MIN_BUFFER, max.max(MIN_BUFFER))
+            })
+        };
+        if let Some(size) = grow(&self.vertices, vertex_bytes) {
+            self.vertices = buffer(
+                device,
+                "shadow volume vertices",
+                size,
+                wgpu::BufferUsages::VERTEX,
+            );
+            self.allocations += 1;
+        }
+        if let Some(size) = grow(&self.indices, index_bytes) {
+            self.indices = buffer(
+                device,
+                "shadow volume indices",
+                size,
+                wgpu::BufferUsages::INDEX,
+            );
+            self.allocations += 1;
+        }
+        if vertex_bytes > 0 {
+            queue.write_buffer(&self.vertices, 0, bytemuck::cast_slice(&batch.positions));
+        }
+        if !batch.indices.is_empty() {
+            let mut bytes: Vec<u8> = bytemuck::cast_slice(&batch.indices).to_vec();
+            bytes.resize(index_bytes as usize, 0);
+            queue.write_buffer(&self.indices, 0, &bytes);
+        }
+        self.draws.clear();
+        self.draws.extend(batch.draws());
+        Ok(())
+    }
+
+    /// The draws of the last upload.
+    ///
+    /// See the [module docs](self) for an example.
+    #[must_use]
+    pub fn draws(&self) -> &[BatchDraw] {
+        &self.draws
+    }
+
+    /// Buffers created so far (2 at [`GpuVolumes::new`]); stays put while
+    /// batches fit.
+    ///
+    /// See the [module docs](self) for an example.
+    #[must_use]
+    pub fn allocations(&self) -> usize {
+        self.allocations
+    }
+}

@@ -1,0 +1,399 @@
+//! Many casters' volumes in one vertex and one index buffer, ready to
+//! draw: a sink that appends instead of clearing, with one entry per
+//! volume (its method and index ranges), so an engine uploads once per
+//! light and frame and issues one draw per range.
+//!
+//! The indices are in *draw order*: the light-cap triangles of faces
+//! behind the light (robust scheme), which the builder emits reversed as
+//! `(a, c, b)`, are stored back in their face's order `(a, b, c)` and
+//! flagged, to be drawn with the opposite front face — the same triangle
+//! for the stencil count, and depths bit-identical with the face in the
+//! scene on every rasteriser (see
+//! [`VolumeSink::begin_reversed_light_cap`]). The batch is therefore a
+//! list of draws, not an oriented surface: verify [`VolumeBuffers`], draw
+//! batches.
+
+use std::ops::Range;
+
+use crate::light::Light;
+use crate::volume::builder::{Caster, VolumeBuilder, VolumeOptions, VolumeStats};
+use crate::volume::method::Method;
+use crate::volume::sink::{Part, VolumeBuffers, VolumeError, VolumeSink};
+
+/// One index range of a batch, drawn with one stencil state.
+///
+/// See [`VolumeBatch`] for an example.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct BatchDraw {
+    /// Index range into [`VolumeBatch::indices`].
+    pub indices: Range<u32>,
+    /// How it is counted (never [`Method::None`]).
+    pub method: Method,
+    /// The triangles are stored in their face's order but bound the volume
+    /// the other way round: draw them with the opposite front face (the
+    /// two-sided stencil operations swapped).
+    pub reversed: bool,
+}
+
+/// One volume of a batch.
+///
+/// See [`VolumeBatch`] for an example.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct BatchEntry {
+    /// How the volume is counted.
+    pub method: Method,
+    /// Its vertices in [`VolumeBatch::positions`].
+    pub vertices: Range<u32>,
+    /// Its drawn indices in [`VolumeBatch::indices`].
+    pub indices: Range<u32>,
+    /// The part of `indices` that is reversed (see [`BatchDraw::reversed`]);
+    /// empty at `indices.end` when none is.
+    pub reversed: Range<u32>,
+}
+
+impl BatchEntry {
+    /// The entry's draws: up to two ranges, as-is then reversed (the
+    /// reversed light cap is the light cap's end, and the dark cap — drawn
+    /// as is — follows it, so a third range may come last). Empty ranges
+    /// are left out.
+    ///
+    /// ```
+    /// use shadow_volume::volume::{BatchEntry, Method};
+    /// let e = BatchEntry { method: Method::ZFail, vertices: 0..8, indices: 0..30, reversed: 12..18 };
+    /// let draws: Vec<_> = e.draws().map(|d| (d.indices, d.reversed)).collect();
+    /// assert_eq!(draws, [(0..12, false), (12..18, true), (18..30, false)]);
+    /// ```
+    pub fn draws(&self) -> impl Iterator<Item = BatchDraw> + '_ {
+        let r = self
+            .reversed
+            .start
+            .clamp(self.indices.start, self.indices.end)
+            ..self
+                .reversed
+                .end
+                .clamp(self.indices.start, self.indices.end);
+        [
+            (self.indices.start..r.start, false),
+            (r.clone(), true),
+            (r.end..self.indices.end, false),
+        ]
+        .into_iter()
+        .filter(|(range, _)| !range.is_empty())
+        .map(move |(indices, reversed)| BatchDraw {
+            indices,
+            method: self.method,
+            reversed,
+        })
+    }
+}
+
+/// Why a volume cannot join a batch.
+///
+/// ```
+/// use shadow_volume::volume::{BatchError, Method, VolumeBatch, VolumeBuffers};
+/// let mut bad = VolumeBuffers::default();
+/// bad.indices = vec![0, 1, 2];
+/// bad.sides = 0..3;
+/// let e = VolumeBatch::default().push_buffers(&bad, Method::ZFail).unwrap_err();
+/// assert_eq!(e, BatchError::IndexOutOfRange { index: 0, vertices: 0 });
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum BatchError {
+    /// The volume could not be built.
+    #[error(transparent)]
+    Volume(#[from] VolumeError),
+    /// A triangle refers to a vertex the buffers do not have.
+    #[error("index {index} is beyond the volume's {vertices} vertices")]
+    IndexOutOfRange {
+        /// The index.
+        index: u32,
+        /// The buffers' vertex count.
+        vertices: usize,
+    },
+    /// The buffers' part ranges do not lie inside their indices.
+    #[error("the part ranges do not lie inside the {indices} indices")]
+    BadRanges {
+        /// The buffers' index count.
+        indices: usize,
+    },
+    /// The batch would exceed what `u32` indices address.
+    #[error("the batch would hold more than 2³² − 1 vertices or indices")]
+    TooLarge,
+}
+
+/// Volumes of many casters (for one light) in one vertex and one index
+/// buffer, in draw order, with one [`BatchEntry`] per volume. Reused from
+/// frame to frame: [`VolumeBatch::clear`] keeps the memory.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+/// use shadow_volume::volume::{Method, VolumeBatch};
+/// let cube = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+/// let ball = Caster::new(&shapes::icosphere(Vec3::new(3.0, 0.0, 0.5), 0.5, 1));
+/// let light = Light::point(Vec3::new(1.0, 1.0, 6.0))?;
+/// let (mut builder, mut batch) = (VolumeBuilder::new(), VolumeBatch::default());
+/// batch.build(&mut builder, &cube, light, Method::ZFail, &VolumeOptions::DEFAULT)?;
+/// batch.build(&mut builder, &ball, light, Method::ZPass, &VolumeOptions::DEFAULT)?;
+/// assert_eq!(batch.entries.len(), 2);
+/// // the second volume's indices point at its own vertices
+/// let second = &batch.entries[1];
+/// let idx = &batch.indices[second.indices.start as usize..second.indices.end as usize];
+/// assert!(idx.iter().all(|i| second.vertices.contains(i)));
+/// assert_eq!(batch.draws().count(), 2);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct VolumeBatch {
+    /// Homogeneous positions of every volume; `w = 0` at infinity.
+    pub positions: Vec<[f32; 4]>,
+    /// Every volume's drawn triangles, in draw order.
+    pub indices: Vec<u32>,
+    /// One entry per volume, in the order they were added.
+    pub entries: Vec<BatchEntry>,
+}
+
+impl VolumeBatch {
+    /// Empties the batch, keeping its memory.
+    ///
+    /// ```
+    /// let mut b = shadow_volume::volume::VolumeBatch::default();
+    /// b.clear();
+    /// assert!(b.entries.is_empty());
+    /// ```
+    pub fn clear(&mut self) {
+        self.positions.clear();
+        self.indices.clear();
+        self.entries.clear();
+    }
+
+    /// Every entry's draws, in order.
+    ///
+    /// See [`VolumeBatch`] for an example.
+    pub fn draws(&self) -> impl Iterator<Item = BatchDraw> + '_ {
+        self.entries.iter().flat_map(BatchEntry::draws)
+    }
+
+    /// Builds `caster`'s volume for `light` straight into the batch, with
+    /// only the parts `method` draws ([`Method::caps`]); nothing for
+    /// [`Method::None`]. On error the batch is as it was.
+    ///
+    /// # Errors
+    ///
+    /// [`BatchError::Volume`] as [`VolumeBuilder::build`];
+    /// [`BatchError::TooLarge`] past `u32` indices.
+    ///
+    /// See [`VolumeBatch`] for an example.
+    pub fn build(
+        &mut self,
+        builder: &mut VolumeBuilder,
+        caster: &Caster,
+        light: Light,
+        method: Method,
+        options: &VolumeOptions,
+    ) -> Result<Option<VolumeStats>, BatchError> {
+        if method == Method::None {
+            return Ok(None);
+        }
+        let mut sink = Appender::new(self, method);
+        let stats = builder.build(caster, light, &options.with_caps(method.caps()), &mut sink);
+        let failed = sink.failed;
+        match stats {
+            Ok(s) if !failed => Ok(Some(s)),
+            Ok(_) => Err(BatchError::TooLarge),
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// Appends what `method` draws of already built buffers
+    /// ([`Method::drawn`]), rebased onto the batch's vertices, the
+    /// reversed light cap restored to face order.
+    ///
+    /// # Errors
+    ///
+    /// [`BatchError::BadRanges`], [`BatchError::IndexOutOfRange`],
+    /// [`BatchError::TooLarge`]; the batch is unchanged.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Caster, Light, Scheme, VolumeBuilder, VolumeOptions};
+    /// use shadow_volume::volume::{Method, VolumeBatch};
+    /// let tube = Caster::new(&shapes::open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 12, 1));
+    /// let light = Light::point(Vec3::new(3.0, 0.5, 4.0))?;
+    /// let v = VolumeBuilder::new().build_buffers(&tube, light, &VolumeOptions::DEFAULT)?;
+    /// assert_eq!(v.stats.scheme, Scheme::Robust);
+    /// let mut batch = VolumeBatch::default();
+    /// batch.push_buffers(&v.buffers, Method::ZFail)?;
+    /// let reversed: u32 = batch.draws().filter(|d| d.reversed).map(|d| d.indices.len() as u32).sum();
+    /// assert_eq!(reversed as usize, 3 * v.stats.reversed_light_cap_triangles);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn push_buffers(
+        &mut self,
+        buffers: &VolumeBuffers,
+        method: Method,
+    ) -> Result<(), BatchError> {
+        let bad = || BatchError::BadRanges {
+            indices: buffers.indices.len(),
+        };
+        let drawn = method.drawn(buffers).ok_or_else(bad)?;
+        let reversed = if method.caps() == crate::volume::builder::Caps::Both {
+            buffers.reversed_light_cap.clone()
+        } else {
+            0..0
+        };
+        self.push(&buffers.positions, drawn, method, reversed)
+    }
+
+    /// Appends one volume given as positions, drawn indices (counter-
+    /// clockwise outward, as the builder emits them) and the range (into
+    /// `indices`, whole triangles) of reversed light-cap triangles, which
+    /// are restored to face order. Nothing for [`Method::None`] or no
+    /// indices.
+    ///
+    /// # Errors
+    ///
+    /// [`BatchError::IndexOutOfRange`], [`BatchError::BadRanges`],
+    /// [`BatchError::TooLarge`]; the batch is unchanged.
+    ///
+    /// ```
+    /// use shadow_volume::volume::{Method, VolumeBatch};
+    /// let p = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0]];
+    /// let mut batch = VolumeBatch::default();
+    /// batch.push(&p, &[0, 2, 1], Method::ZFail, 0..3)?;
+    /// assert_eq!(batch.indices, [0, 1, 2]); // face order, drawn reversed
+    /// assert!(batch.draws().all(|d| d.reversed));
+    /// # Ok::<(), shadow_volume::volume::BatchError>(())
+    /// ```
+    pub fn push(
+        &mut self,
+        positions: &[[f32; 4]],
+        indices: &[u32],
+        method: Method,
+        reversed: Range<u32>,
+    ) -> Result<(), BatchError> {
+        if method == Method::None || indices.is_empty() {
+            return Ok(());
+        }
+        if !indices.len().is_multiple_of(3)
+            || reversed.start > reversed.end
+            || reversed.end as usize > indices.len()
+            || !reversed.start.is_multiple_of(3)
+            || !reversed.end.is_multiple_of(3)
+        {
+            return Err(BatchError::BadRanges {
+                indices: indices.len(),
+            });
+        }
+        if let Some(&index) = indices.iter().find(|&&i| i as usize >= positions.len()) {
+            return Err(BatchError::IndexOutOfRange {
+                index,
+                vertices: positions.len(),
+            });
+        }
+        let too_large = |n: usize| u32::try_from(n).map_err(|_| BatchError::TooLarge);
+        let base = too_large(self.positions.len())?;
+        let vertex_end = too_large(self.positions.len() + positions.len())?;
+        let start = too_large(self.indices.len())?;
+        let end = too_large(self.indices.len() + indices.len())?;
+        self.positions.extend_from_slice(positions);
+        self.indices.extend(indices.iter().map(|&i| i + base));
+        let r = (start + reversed.start)..(start + reversed.end);
+        restore_face_order(&mut self.indices[r.start as usize..r.end as usize]);
+        self.entries.push(BatchEntry {
+            method,
+            vertices: base..vertex_end,
+            indices: start..end,
+            reversed: r,
+        });
+        Ok(())
+    }
+}
+
+/// `(a, c, b)` back to `(a, b, c)`, triangle by triangle.
+fn restore_face_order(indices: &mut [u32]) {
+    for t in indices.chunks_exact_mut(3) {
+        t.swap(1, 2);
+    }
+}
+
+/// The sink [`VolumeBatch::build`] writes through: appends, records the
+/// entry at the end, truncates back on abort.
+struct Appender<'a> {
+    batch: &'a mut VolumeBatch,
+    method: Method,
+    vertex_start: usize,
+    index_start: usize,
+    reversed_start: Option<usize>,
+    /// Where the dark cap starts (the reversed run's end).
+    reversed_end: Option<usize>,
+    failed: bool,
+}
+
+impl<'a> Appender<'a> {
+    fn new(batch: &'a mut VolumeBatch, method: Method) -> Self {
+        let (vertex_start, index_start) = (batch.positions.len(), batch.indices.len());
+        Self {
+            batch,
+            method,
+            vertex_start,
+            index_start,
+            reversed_start: None,
+            reversed_end: None,
+            failed: false,
+        }
+    }
+}
+
+impl VolumeSink for Appender<'_> {
+    fn begin(&mut self, max_vertices: usize, max_triangles: usize) {
+        self.batch.positions.reserve(max_vertices.min(1 << 24));
+        self.batch.indices.reserve((3 * max_triangles).min(1 << 26));
+    }
+    fn add_vertex(&mut self, position: [f32; 4]) -> u32 {
+        self.batch.positions.push(position);
+        let id = self.batch.positions.len() - 1;
+        self.failed |= id >= u32::MAX as usize;
+        id as u32
+    }
+    fn add_triangle(&mut self, part: Part, a: u32, b: u32, c: u32) {
+        if part == Part::DarkCap && self.reversed_end.is_none() {
+            self.reversed_end = Some(self.batch.indices.len());
+        }
+        if part == Part::LightCap && self.reversed_start.is_some() {
+            self.batch.indices.extend_from_slice(&[a, c, b]); // face order
+        } else {
+            self.batch.indices.extend_from_slice(&[a, b, c]);
+        }
+    }
+    fn begin_reversed_light_cap(&mut self) {
+        self.reversed_start = Some(self.batch.indices.len());
+    }
+    fn end(&mut self) {
+        let n = self.batch.indices.len();
+        self.failed |= n > u32::MAX as usize || self.batch.positions.len() > u32::MAX as usize;
+        if self.failed {
+            self.abort();
+            return;
+        }
+        if n == self.index_start {
+            return; // nothing drawn: no entry
+        }
+        // the reversed run ends where the dark cap starts
+        let reversed = match self.reversed_start {
+            Some(s) => s as u32..self.reversed_end.unwrap_or(n) as u32,
+            None => n as u32..n as u32,
+        };
+        self.batch.entries.push(BatchEntry {
+            method: self.method,
+            vertices: self.vertex_start as u32..self.batch.positions.len() as u32,
+            indices: self.index_start as u32..n as u32,
+            reversed,
+        });
+    }
+    fn abort(&mut self) {
+        self.batch.positions.truncate(self.vertex_start);
+        self.batch.indices.truncate(self.index_start);
+    }
+}
