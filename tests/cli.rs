@@ -317,3 +317,127 @@ fn validate_json_contract_on_the_default_scene() {
     let bad = bin().args(["validate", "--size", "0x5"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn validate_fails_loudly_on_mismatches_and_says_what_it_checked() {
+    if std::env::var_os("SHADOW_VOLUME_SKIP_GPU").is_some_and(|v| v == "1") {
+        eprintln!("note: SHADOW_VOLUME_SKIP_GPU=1, skipping the GPU validation");
+        return;
+    }
+    let out = tmp("validate-loud");
+    let dir = out.to_str().unwrap();
+    // a clean run: schema 2, passed everywhere, no defects; no driver
+    // noise on stderr even without XDG_RUNTIME_DIR
+    let clean = bin()
+        .args(["validate", "--size", "160x120", "--out", dir, "--json"])
+        .env_remove("XDG_RUNTIME_DIR")
+        .output()
+        .unwrap();
+    assert!(clean.status.success());
+    let stderr = String::from_utf8_lossy(&clean.stderr);
+    assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{stderr}");
+    let v: serde_json::Value = serde_json::from_slice(&clean.stdout).unwrap();
+    assert_eq!(v["schema"], 2);
+    assert_eq!(v["passed"], true);
+    for l in v["lights"].as_array().unwrap() {
+        assert_eq!(l["passed"], true);
+        assert_eq!(l["first_defects"].as_array().map(Vec::len), Some(0));
+        assert!(l["casters"][0]["scheme"].is_string());
+    }
+    // forced z-pass with the eye in the torus's shadow: exit 1, one line
+    let zpass = [
+        "validate", "--size", "160x120", "--method", "zpass", "--out", dir,
+    ];
+    let bad = bin().args(zpass).arg("--json").output().unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    let last = stderr.lines().last().unwrap_or_default();
+    assert!(
+        last.starts_with("shadow-volume: validation failed: light 0 has"),
+        "{stderr}"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&bad.stdout).unwrap();
+    assert_eq!(v["passed"], false);
+    let first = &v["lights"][0]["first_defects"][0];
+    assert!(first["pixel"][0].as_u64().is_some_and(|x| x < 160));
+    assert!(first["pixel"][1].as_u64().is_some_and(|y| y < 120));
+    assert_eq!(first["kind"], "shadow");
+    assert!(first["expected"].as_u64().is_some() && first["got"].as_u64().is_some());
+    // ...unless asked to accept them
+    let ok = bin()
+        .args(zpass)
+        .args(["--allow-mismatch", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(ok.status.success());
+    assert!(
+        ok.stderr.is_empty(),
+        "--quiet: {}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+}
+
+#[test]
+fn every_command_answers_help_and_the_tool_its_version() {
+    for (cmd, flag) in [
+        ("inspect", "--weld"),
+        ("volume", "--caps"),
+        ("verify", "VOLUME.obj"),
+        ("validate", "--shadow-map"),
+        ("generate", "DIR"),
+    ] {
+        for help in ["--help", "-h"] {
+            let out = bin().args([cmd, help]).output().unwrap();
+            assert!(out.status.success(), "{cmd} {help}");
+            let text = String::from_utf8_lossy(&out.stdout);
+            assert!(
+                text.starts_with(&format!("usage: shadow-volume {cmd}")),
+                "{text}"
+            );
+            assert!(text.contains(flag), "{cmd}: {text}");
+        }
+    }
+    let usage = bin().output().unwrap();
+    let text = String::from_utf8_lossy(&usage.stdout);
+    for flag in [
+        "--shadow-map",
+        "--soft-radius",
+        "--allow-mismatch",
+        "--quiet",
+        "--version",
+    ] {
+        assert!(text.contains(flag), "the usage lists {flag}: {text}");
+    }
+    let v = bin().arg("--version").output().unwrap();
+    assert!(v.status.success());
+    assert_eq!(
+        String::from_utf8_lossy(&v.stdout).trim(),
+        format!("shadow-volume {}", env!("CARGO_PKG_VERSION"))
+    );
+}
+
+#[test]
+fn verify_reports_defects_as_objects() {
+    // a tetrahedron with a face missing, at infinity-free w = 1
+    let path = tmp("open-tet.obj");
+    std::fs::write(
+        &path,
+        "v 0 0 0 1\nv 1 0 0 1\nv 0 1 0 1\nv 0 0 1 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\n",
+    )
+    .unwrap();
+    let out = bin()
+        .args(["verify", path.to_str().unwrap(), "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["watertight"], false);
+    let first = &v["first_defects"][0];
+    assert!(
+        first["kind"]
+            .as_str()
+            .is_some_and(|k| k.starts_with("unmatched_edge")),
+        "{v}"
+    );
+    assert!(first["from"].as_u64().is_some() && first["to"].as_u64().is_some());
+}

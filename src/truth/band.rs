@@ -3,6 +3,8 @@
 //! four corners (see the [module docs](super) for the four rules), and the
 //! per-pixel truths assembled from those samples.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use crate::mesh::NO_INDEX;
 
 use super::{GroundTruth, LightTruth, Shadow};
@@ -29,10 +31,31 @@ impl Grid {
     }
 }
 
+/// Rows of samples done, reported as they finish.
+struct Counter<'a> {
+    done: AtomicUsize,
+    total: usize,
+    progress: &'a (dyn Fn(usize, usize) + Sync),
+}
+
+impl Counter<'_> {
+    fn add_one(&self) {
+        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        (self.progress)(done, self.total);
+    }
+}
+
 impl GroundTruth {
     /// Samples `rows × cols` points at `(x + offset, y + offset)`, the rows
     /// shared among threads.
-    fn grid(&self, cols: usize, rows: usize, offset: f64, unclipped: bool) -> Grid {
+    fn grid(
+        &self,
+        cols: usize,
+        rows: usize,
+        offset: f64,
+        unclipped: bool,
+        rows_done: &Counter<'_>,
+    ) -> Grid {
         let nl = self.lights.len();
         let mut object = vec![NO_INDEX; cols * rows];
         let mut count = vec![0i32; cols * rows * nl];
@@ -66,6 +89,9 @@ impl GroundTruth {
                                 *cs = c;
                                 *fs = f;
                             }
+                        }
+                        if x + 1 == cols {
+                            rows_done.add_one();
                         }
                     }
                 });
@@ -101,9 +127,40 @@ impl GroundTruth {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn compute(&self, unclipped: bool) -> Vec<LightTruth> {
+        self.compute_with_progress(unclipped, &|_, _| {})
+    }
+
+    /// [`GroundTruth::compute`], calling `progress(rows_done, rows)` (from
+    /// the worker threads) as rows of samples are done — pixel centres
+    /// and corners, `2·height + 1` rows in all.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use std::sync::atomic::{AtomicUsize, Ordering};
+    /// use shadow_volume::truth::{GroundTruth, TruthView};
+    /// let view = TruthView::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 1.0, 0.1, 8, 4);
+    /// let truth = GroundTruth::new(view, &[], &[], &[], &[], &[])?;
+    /// let last = AtomicUsize::new(0);
+    /// truth.compute_with_progress(true, &|done, total| {
+    ///     assert_eq!(total, 9);
+    ///     last.fetch_max(done, Ordering::Relaxed);
+    /// });
+    /// assert_eq!(last.into_inner(), 9);
+    /// # Ok::<(), shadow_volume::truth::TruthError>(())
+    /// ```
+    pub fn compute_with_progress(
+        &self,
+        unclipped: bool,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Vec<LightTruth> {
         let (w, h) = (self.width, self.height);
-        let centres = self.grid(w, h, 0.5, unclipped);
-        let corners = self.grid(w + 1, h + 1, 0.0, unclipped);
+        let rows_done = Counter {
+            done: AtomicUsize::new(0),
+            total: 2 * h + 1,
+            progress,
+        };
+        let centres = self.grid(w, h, 0.5, unclipped, &rows_done);
+        let corners = self.grid(w + 1, h + 1, 0.0, unclipped, &rows_done);
         (0..self.lights.len())
             .map(|l| {
                 let mut t = LightTruth {

@@ -57,6 +57,7 @@ pub struct CasterMethod {
 ///     shadow_mismatches_outside_band: 0,
 ///     shadow_map_mismatches: None,
 ///     shadow_map_mismatches_outside_band: None,
+///     first_mismatches: vec![],
 /// };
 /// assert!(l.is_clean());
 /// ```
@@ -90,6 +91,74 @@ pub struct LightValidation {
     pub shadow_map_mismatches: Option<usize>,
     /// [`LightValidation::shadow_map_mismatches`] outside the band.
     pub shadow_map_mismatches_outside_band: Option<usize>,
+    /// The first [`FIRST_MISMATCHES`] mismatched pixels outside the band,
+    /// top row first: where to look.
+    pub first_mismatches: Vec<PixelMismatch>,
+}
+
+/// How many mismatched pixels [`LightValidation::first_mismatches`]
+/// keeps.
+///
+/// ```
+/// assert_eq!(shadow_volume::validate::FIRST_MISMATCHES, 16);
+/// ```
+pub const FIRST_MISMATCHES: usize = 16;
+
+/// What disagrees at a pixel.
+///
+/// ```
+/// assert_eq!(shadow_volume::validate::MismatchKind::Both.name(), "both");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum MismatchKind {
+    /// The stencil is not the expected count (mod 256), but says
+    /// "shadowed" exactly where the truth does.
+    Count,
+    /// The count is right (the GPU counts what the model says), the
+    /// shadow is not: the volumes model the wrong thing (z-pass through a
+    /// near plane in shadow).
+    Shadow,
+    /// Both.
+    Both,
+}
+
+impl MismatchKind {
+    /// `count`, `shadow` or `both` (the JSON name).
+    ///
+    /// ```
+    /// assert_eq!(shadow_volume::validate::MismatchKind::Count.name(), "count");
+    /// ```
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Count => "count",
+            Self::Shadow => "shadow",
+            Self::Both => "both",
+        }
+    }
+}
+
+/// One mismatched pixel.
+///
+/// ```
+/// use shadow_volume::validate::{MismatchKind, PixelMismatch};
+/// let m = PixelMismatch { x: 3, y: 4, expected: 1, got: 0, shadowed: Some(true), kind: MismatchKind::Both };
+/// assert_eq!((m.x, m.y), (3, 4));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct PixelMismatch {
+    /// Column, from the left.
+    pub x: u32,
+    /// Row, from the top.
+    pub y: u32,
+    /// The expected stencil (the CPU count mod 256).
+    pub expected: u8,
+    /// The stencil read back.
+    pub got: u8,
+    /// The shadow truth (`None`: no surface at this pixel).
+    pub shadowed: Option<bool>,
+    /// What disagrees.
+    pub kind: MismatchKind,
 }
 
 impl LightValidation {
@@ -110,6 +179,7 @@ impl LightValidation {
     ///     shadow_mismatches_outside_band: 0,
     ///     shadow_map_mismatches: Some(40),
     ///     shadow_map_mismatches_outside_band: Some(30),
+    ///     first_mismatches: vec![],
     /// };
     /// assert!(l.is_clean());
     /// l.shadow_mismatches_outside_band = 1;
@@ -288,7 +358,79 @@ pub fn validate(
     scene: &Scene,
     options: &ValidateOptions,
 ) -> Result<Validation, ValidateError> {
-    run(renderer, scene, options, None).map(|(v, _)| v)
+    validate_with_progress(renderer, scene, options, &|_| {})
+}
+
+/// A stage of a validation, for [`Progress`] reports.
+///
+/// ```
+/// assert_eq!(shadow_volume::validate::Stage::Truth.name(), "CPU truth");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Stage {
+    /// Building the volumes, per light.
+    Volumes,
+    /// The GPU frame (one step).
+    Render,
+    /// The CPU ground truth, per row of samples.
+    Truth,
+    /// Comparing the stencils with the truth, per light.
+    Compare,
+}
+
+impl Stage {
+    /// A short name for a progress line.
+    ///
+    /// ```
+    /// assert_eq!(shadow_volume::validate::Stage::Volumes.name(), "volumes");
+    /// ```
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Volumes => "volumes",
+            Self::Render => "GPU frame",
+            Self::Truth => "CPU truth",
+            Self::Compare => "comparing",
+        }
+    }
+}
+
+/// How far a validation has come: `done` of `total` steps of `stage`.
+///
+/// See [`validate_with_progress`] for an example.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Progress {
+    /// The stage.
+    pub stage: Stage,
+    /// Steps done.
+    pub done: usize,
+    /// Steps in the stage.
+    pub total: usize,
+}
+
+/// [`validate`], reporting [`Progress`] as it goes (possibly from worker
+/// threads, hence `Sync`).
+///
+/// # Errors
+///
+/// As [`validate`].
+///
+/// ```no_run
+/// use shadow_volume::render::Renderer;
+/// use shadow_volume::validate::{default_scene, validate_with_progress, ValidateOptions};
+/// let v = validate_with_progress(&Renderer::new()?, &default_scene(), &ValidateOptions::DEFAULT, &|p| {
+///     eprint!("\r{} {}/{}", p.stage.name(), p.done, p.total);
+/// })?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn validate_with_progress(
+    renderer: &Renderer,
+    scene: &Scene,
+    options: &ValidateOptions,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<Validation, ValidateError> {
+    run(renderer, scene, options, None, progress).map(|(v, _)| v)
 }
 
 /// [`validate`], also returning the per-light truths; `colors` overrides
@@ -298,8 +440,12 @@ pub(super) fn run(
     scene: &Scene,
     options: &ValidateOptions,
     colors: Option<&[[f32; 3]]>,
+    progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<(Validation, Vec<LightTruth>), ValidateError> {
-    let prepared = Prepared::new(scene, options)?;
+    let report = |stage, done, total| progress(Progress { stage, done, total });
+    let prepared = Prepared::new(scene, options, &|done, total| {
+        report(Stage::Volumes, done, total)
+    })?;
     let frame_lights: Vec<Vec<VolumeDraw<'_>>> = prepared
         .lights
         .iter()
@@ -330,17 +476,24 @@ pub(super) fn run(
         lights: &lights,
     };
     // the renderer checks the frame before it touches the GPU
+    report(Stage::Render, 0, 1);
     let out = renderer.render(&frame).map_err(|e| match e {
         RenderError::InvalidFrame(m) => ValidateError::InvalidScene(m),
         e => ValidateError::Render(e),
     })?;
-    let truth = prepared.truth.compute(renderer.adapter().unclipped_depth);
+    report(Stage::Render, 1, 1);
+    let truth = prepared
+        .truth
+        .compute_with_progress(renderer.adapter().unclipped_depth, &|done, total| {
+            report(Stage::Truth, done, total)
+        });
     let (width, height) = prepared.truth.size();
     let n = width * height;
     let mut results = Vec::with_capacity(prepared.lights.len());
     let mut maps = Vec::with_capacity(prepared.lights.len());
     let mut shadow_map_maps = Vec::new();
     for (l, (light, t)) in prepared.lights.iter().zip(&truth).enumerate() {
+        report(Stage::Compare, l, prepared.lights.len());
         let stencil = out.stencil.get(l).map_or(&[][..], |s| &s[..]);
         let mut r = LightValidation {
             light: light.light.homogeneous(),
@@ -355,6 +508,7 @@ pub(super) fn run(
             shadow_mismatches_outside_band: 0,
             shadow_map_mismatches: None,
             shadow_map_mismatches_outside_band: None,
+            first_mismatches: Vec::new(),
         };
         let mut map = Vec::with_capacity(n);
         for i in 0..n {
@@ -371,12 +525,32 @@ pub(super) fn run(
             r.boundary_pixels += usize::from(band);
             r.count_mismatches_outside_band += usize::from(count_bad && !band);
             r.shadow_mismatches_outside_band += usize::from(shadow_bad && !band);
-            let colour = match (count_bad, shadow_bad) {
-                (true, true) => Some(BOTH_MISMATCH_COLOR),
-                (true, false) => Some(COUNT_MISMATCH_COLOR),
-                (false, true) => Some(SHADOW_MISMATCH_COLOR),
+            let kind = match (count_bad, shadow_bad) {
+                (true, true) => Some(MismatchKind::Both),
+                (true, false) => Some(MismatchKind::Count),
+                (false, true) => Some(MismatchKind::Shadow),
                 (false, false) => None,
             };
+            if let Some(kind) = kind.filter(|_| !band) {
+                if r.first_mismatches.len() < FIRST_MISMATCHES {
+                    r.first_mismatches.push(PixelMismatch {
+                        x: (i % width) as u32,
+                        y: (i / width) as u32,
+                        expected: t.expected[i].rem_euclid(256) as u8,
+                        got: gpu.unwrap_or(0),
+                        shadowed: match t.shadow[i] {
+                            Shadow::NoSurface => None,
+                            s => Some(s == Shadow::Shadowed),
+                        },
+                        kind,
+                    });
+                }
+            }
+            let colour = kind.map(|k| match k {
+                MismatchKind::Both => BOTH_MISMATCH_COLOR,
+                MismatchKind::Count => COUNT_MISMATCH_COLOR,
+                MismatchKind::Shadow => SHADOW_MISMATCH_COLOR,
+            });
             let base = out.color.get(i).copied().unwrap_or([0, 0, 0, 255]);
             map.push(match (colour, band) {
                 (Some(c), false) => c,

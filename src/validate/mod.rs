@@ -46,12 +46,13 @@ pub mod soft;
 
 #[allow(deprecated)]
 pub use self::compare::{
-    validate, CasterMethod, LightValidation, Validation, BAND_COLOR, BAND_COLOUR,
-    BOTH_MISMATCH_COLOR, BOTH_MISMATCH_COLOUR, COUNT_MISMATCH_COLOR, COUNT_MISMATCH_COLOUR,
+    validate, validate_with_progress, CasterMethod, LightValidation, MismatchKind, PixelMismatch,
+    Progress, Stage, Validation, BAND_COLOR, BAND_COLOUR, BOTH_MISMATCH_COLOR,
+    BOTH_MISMATCH_COLOUR, COUNT_MISMATCH_COLOR, COUNT_MISMATCH_COLOUR, FIRST_MISMATCHES,
     SHADOW_MISMATCH_COLOR, SHADOW_MISMATCH_COLOUR,
 };
 pub use self::scene::{default_scene, scene_for_mesh, Scene, SceneObject};
-pub use self::soft::{validate_soft, SoftValidation};
+pub use self::soft::{validate_soft, validate_soft_with_progress, SoftValidation};
 
 /// How [`validate`] builds and draws the volumes.
 ///
@@ -217,7 +218,7 @@ mod tests {
         options: &ValidateOptions,
         unclipped: bool,
     ) -> (usize, usize, usize) {
-        let p = Prepared::new(scene, options).unwrap();
+        let p = Prepared::new(scene, options, &|_, _| {}).unwrap();
         let truth = p.truth.compute(unclipped);
         let mut bad = 0;
         let mut band = 0;

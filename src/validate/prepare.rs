@@ -86,7 +86,12 @@ fn truth_error(e: TruthError) -> ValidateError {
 }
 
 impl Prepared {
-    pub(super) fn new(scene: &Scene, options: &ValidateOptions) -> Result<Self, ValidateError> {
+    /// `progress(lights_done, lights)` as each light's volumes are built.
+    pub(super) fn new(
+        scene: &Scene,
+        options: &ValidateOptions,
+        progress: &dyn Fn(usize, usize),
+    ) -> Result<Self, ValidateError> {
         let view = scene.truth_view();
         view.check().map_err(truth_error)?;
         let camera = scene.camera()?;
@@ -125,6 +130,7 @@ impl Prepared {
             .with_scheme(options.scheme);
         let mut lights = Vec::with_capacity(scene.lights.len());
         for (l, &light) in scene.lights.iter().enumerate() {
+            progress(l, scene.lights.len());
             let mut prepared = PreparedLight {
                 light,
                 casters: Vec::new(),

@@ -11,6 +11,7 @@ use crate::light::Light;
 use crate::render::{write_png, Renderer};
 use crate::truth::Shadow;
 
+use super::compare::Progress;
 use super::compare::{run, LIGHT_COLORS};
 use super::{Scene, ValidateError, ValidateOptions, Validation};
 
@@ -67,6 +68,33 @@ pub fn validate_soft(
     samples: usize,
     radius: f32,
 ) -> Result<SoftValidation, ValidateError> {
+    validate_soft_with_progress(renderer, scene, options, samples, radius, &|_| {})
+}
+
+/// [`validate_soft`], reporting [`Progress`] (the light samples are the
+/// lights of one frame: [`Stage::Volumes`](super::Stage::Volumes) counts samples).
+///
+/// # Errors
+///
+/// As [`validate_soft`].
+///
+/// ```no_run
+/// use shadow_volume::render::Renderer;
+/// use shadow_volume::validate::{default_scene, validate_soft_with_progress, ValidateOptions};
+/// let r = Renderer::new()?;
+/// let soft = validate_soft_with_progress(&r, &default_scene(), &ValidateOptions::DEFAULT, 8, 0.3, &|p| {
+///     eprintln!("{} {}/{}", p.stage.name(), p.done, p.total);
+/// })?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn validate_soft_with_progress(
+    renderer: &Renderer,
+    scene: &Scene,
+    options: &ValidateOptions,
+    samples: usize,
+    radius: f32,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<SoftValidation, ValidateError> {
     let centre = scene
         .lights
         .iter()
@@ -91,7 +119,7 @@ pub fn validate_soft(
         .collect::<Result<_, _>>()?;
     let share = 1.0 / samples as f32;
     let colours = vec![LIGHT_COLORS[0].map(|c| c * 1.6 * share); samples];
-    let (hard, truths) = run(renderer, &soft, options, Some(&colours))?;
+    let (hard, truths) = run(renderer, &soft, options, Some(&colours), progress)?;
     let n = (soft.width * soft.height) as usize;
     let mut result = SoftValidation {
         samples,

@@ -10,7 +10,9 @@ use std::str::FromStr;
 use glam::{Vec3, Vec4};
 use lexopt::ValueExt;
 use serde_json::{json, Map, Value};
-use shadow_volume::watertight::{check_closed, check_winding, WatertightReport, WindingReport};
+use shadow_volume::watertight::{
+    check_closed, check_winding, Defect, WatertightReport, WindingReport,
+};
 use shadow_volume::{Light, Precision, Scheme};
 
 use crate::Failure;
@@ -212,11 +214,44 @@ pub(crate) fn verdict_json(
             .defects
             .iter()
             .take(10)
-            .map(|d| format!("{d:?}"))
+            .map(defect_json)
             .collect::<Vec<_>>()),
     );
     obj.insert("winding_points".into(), json!(winding.points_checked));
     obj.insert("winding_consistent".into(), json!(winding.is_consistent()));
+}
+
+/// One defect as a JSON object: its `kind` and the indices it carries.
+fn defect_json(d: &Defect) -> Value {
+    match *d {
+        Defect::IndexOutOfRange { triangle, index } => {
+            json!({"kind": "index_out_of_range", "triangle": triangle, "index": index})
+        }
+        Defect::InvalidVertex { vertex } => json!({"kind": "invalid_vertex", "vertex": vertex}),
+        Defect::DegenerateTriangle { triangle } => {
+            json!({"kind": "degenerate_triangle", "triangle": triangle})
+        }
+        Defect::UnmatchedEdge {
+            from,
+            to,
+            forward,
+            backward,
+            triangle,
+        } => json!({"kind": "unmatched_edge", "from": from, "to": to, "forward": forward,
+                    "backward": backward, "triangle": triangle}),
+        Defect::UnmatchedEdgeByPosition {
+            from,
+            to,
+            forward,
+            backward,
+            triangle,
+        } => json!({"kind": "unmatched_edge_by_position", "from": from, "to": to,
+                    "forward": forward, "backward": backward, "triangle": triangle}),
+        Defect::TJunction { from, to, vertex } => {
+            json!({"kind": "t_junction", "from": from, "to": to, "vertex": vertex})
+        }
+        _ => json!({"kind": "other", "description": format!("{d:?}")}),
+    }
 }
 
 /// The verifier's verdict as indented `name value` lines.

@@ -24,19 +24,57 @@ use lexopt::prelude::*;
 mod args;
 mod generate;
 mod inspect;
+mod progress;
 mod validate;
 mod verify;
 mod volume;
 
-const USAGE: &str = "usage:
-  shadow-volume inspect MESH [--weld exact|DISTANCE] [--json]
-  shadow-volume volume [MESH] [--light X,Y,Z,W] [--precision fast|f64|exact]
+/// Each command's usage, as `COMMAND --help` prints it.
+const COMMANDS: [(&str, &str); 5] = [
+    (
+        "inspect",
+        "shadow-volume inspect MESH [--weld exact|DISTANCE] [--json]
+    the topology report of a mesh (OBJ, glTF, GLB)",
+    ),
+    (
+        "volume",
+        "shadow-volume volume [MESH] [--light X,Y,Z,W] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
-  shadow-volume verify VOLUME.obj [--json]
-  shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
+    builds and verifies a shadow volume (the built-in torus without MESH)",
+    ),
+    (
+        "verify",
+        "shadow-volume verify VOLUME.obj [--json]
+    re-verifies a volume from its OBJ file; exit code 1 if it is not watertight",
+    ),
+    (
+        "validate",
+        "shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
       [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
-      [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--out DIR] [--json]
-  shadow-volume generate DIR";
+      [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--shadow-map SIZE]
+      [--out DIR] [--json] [--allow-mismatch] [--quiet]
+    renders on the GPU and checks every pixel's stencil against the CPU truth;
+    exit code 1 when a light has mismatches outside the boundary band
+    (--allow-mismatch: report them and exit 0); progress on stderr unless --quiet",
+    ),
+    (
+        "generate",
+        "shadow-volume generate DIR
+    writes the procedural meshes of data/ into DIR",
+    ),
+];
+
+/// The top-level usage: every command's.
+fn usage() -> String {
+    let mut u = String::from("usage:\n");
+    for (_, text) in COMMANDS {
+        u.push_str("  ");
+        u.push_str(&text.replace('\n', "\n  "));
+        u.push('\n');
+    }
+    u.push_str("  shadow-volume --version\n  shadow-volume COMMAND --help");
+    u
+}
 
 /// A failure with its exit code.
 pub(crate) struct Failure {
@@ -68,6 +106,7 @@ impl From<lexopt::Error> for Failure {
 }
 
 fn main() -> ExitCode {
+    quiet_wsi_warnings();
     // A panic is a bug; still, the user gets one line, not a backtrace.
     std::panic::set_hook(Box::new(|info| {
         eprintln!("shadow-volume: internal error: {info}");
@@ -82,12 +121,52 @@ fn main() -> ExitCode {
     }
 }
 
+/// Mesa's window-system code prints "error: XDG_RUNTIME_DIR is invalid or
+/// not set in the environment." when the variable is missing, although a
+/// headless renderer needs no window system: point it at a private
+/// directory (created with mode 0700) before any thread starts.
+fn quiet_wsi_warnings() {
+    let valid = std::env::var_os("XDG_RUNTIME_DIR")
+        .map(std::path::PathBuf::from)
+        .is_some_and(|p| p.is_absolute() && p.is_dir());
+    if valid {
+        return;
+    }
+    let user = std::env::var("USER").unwrap_or_else(|_| "user".into());
+    let dir = std::env::temp_dir().join(format!("shadow-volume-runtime-{user}"));
+    let mut builder = std::fs::DirBuilder::new();
+    builder.recursive(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::DirBuilderExt;
+        builder.mode(0o700);
+    }
+    if builder.create(&dir).is_ok() {
+        // single-threaded here: nothing else reads the environment yet
+        std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    }
+}
+
 fn run() -> Result<(), Failure> {
-    let mut parser = lexopt::Parser::from_env();
+    let args: Vec<std::ffi::OsString> = std::env::args_os().skip(1).collect();
+    // `COMMAND --help` / `-h` anywhere after the command: its usage
+    if let Some(cmd) = args.first().and_then(|a| a.to_str()) {
+        if let Some((_, text)) = COMMANDS.iter().find(|(name, _)| *name == cmd) {
+            if args[1..].iter().any(|a| a == "--help" || a == "-h") {
+                println!("usage: {text}");
+                return Ok(());
+            }
+        }
+    }
+    let mut parser = lexopt::Parser::from_args(args);
     let command = match parser.next()? {
         Some(Value(cmd)) => cmd.string()?,
         Some(Long("help") | Short('h')) | None => {
-            println!("{USAGE}");
+            println!("{}", usage());
+            return Ok(());
+        }
+        Some(Long("version") | Short('V')) => {
+            println!("shadow-volume {}", env!("CARGO_PKG_VERSION"));
             return Ok(());
         }
         Some(other) => return Err(other.unexpected().into()),
@@ -99,7 +178,7 @@ fn run() -> Result<(), Failure> {
         "validate" => validate::validate(&mut parser),
         "generate" => generate::generate(&mut parser),
         "help" => {
-            println!("{USAGE}");
+            println!("{}", usage());
             Ok(())
         }
         other => Err(Failure::usage(format!("unknown command '{other}'"))),

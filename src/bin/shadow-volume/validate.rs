@@ -23,7 +23,12 @@ use crate::args::{
     checked, on_terminal, one_of, parse_light, parse_precision, parse_scheme, parse_vec3, value,
     vec4_json,
 };
+use crate::progress::Reporter;
 use crate::Failure;
+
+/// The version of the JSON layout: 2 added `schema`, `passed` (overall
+/// and per light), `first_defects` per light and `scheme` per caster.
+const JSON_SCHEMA: u32 = 2;
 
 /// The command line of `validate`.
 struct Opts {
@@ -38,6 +43,10 @@ struct Opts {
     /// Soft shadows: the number of light samples.
     soft: Option<usize>,
     soft_radius: f32,
+    /// Report mismatches but exit 0 (demonstrations such as forced z-pass).
+    allow_mismatch: bool,
+    /// No progress on stderr.
+    quiet: bool,
 }
 
 /// What a run produced: the hard-shadow validation, the soft one if asked
@@ -64,7 +73,32 @@ pub(crate) fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
             println!("  wrote {}", p.display());
         }
     }
-    Ok(())
+    match failure(&outcome) {
+        Some(why) if !opts.allow_mismatch => Err(Failure::input(format!(
+            "validation failed: {why} (the mismatch maps are in {}; --allow-mismatch to accept)",
+            opts.out.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// Whether a light has mismatches outside the band: the lights that do,
+/// in one line.
+fn failure(outcome: &Outcome) -> Option<String> {
+    let bad: Vec<String> = outcome
+        .report
+        .lights
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| !l.is_clean())
+        .map(|(i, l)| {
+            format!(
+                "light {i} has {} count and {} shadow mismatches outside the boundary band",
+                l.count_mismatches_outside_band, l.shadow_mismatches_outside_band
+            )
+        })
+        .collect();
+    (!bad.is_empty()).then(|| bad.join("; "))
 }
 
 fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
@@ -78,6 +112,8 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
         as_json: false,
         soft: None,
         soft_radius: 0.4,
+        allow_mismatch: false,
+        quiet: false,
     };
     while let Some(arg) = parser.next()? {
         match arg {
@@ -120,6 +156,8 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
             }
             Long("out") => o.out = parser.value()?.into(),
             Long("json") => o.as_json = true,
+            Long("allow-mismatch") => o.allow_mismatch = true,
+            Long("quiet") | Short('q') => o.quiet = true,
             Value(v) => o.meshes.push(v.into()),
             other => return Err(other.unexpected().into()),
         }
@@ -200,26 +238,38 @@ fn load_meshes(meshes: &[PathBuf]) -> Result<Scene, Failure> {
 /// the images into `--out`.
 fn run(scene: &Scene, o: &Opts) -> Result<Outcome, Failure> {
     let renderer = Renderer::new().map_err(Failure::input)?;
-    if on_terminal() {
-        eprintln!(
-            "\rvalidating {}x{} with {} light(s) on {}",
-            scene.width,
-            scene.height,
-            scene.lights.len(),
-            renderer.adapter().name
-        );
-    }
+    let progress = Reporter::new("validating", o.quiet);
+    progress.note(&format!(
+        "validating {}x{} with {} light(s) on {}",
+        scene.width,
+        scene.height,
+        scene.lights.len(),
+        renderer.adapter().name
+    ));
     let report =
-        shadow_volume::validate::validate(&renderer, scene, &o.options).map_err(Failure::input)?;
+        shadow_volume::validate::validate_with_progress(&renderer, scene, &o.options, &|p| {
+            progress.report(p)
+        })
+        .map_err(Failure::input)?;
+    progress.finish();
     let mut written = report.write_images(&o.out).map_err(Failure::input)?;
     let soft = match o.soft {
         Some(n) => {
             let radius = o.soft_radius;
-            if on_terminal() {
-                eprintln!("soft shadows: {n} light samples over a sphere of radius {radius}");
-            }
-            let s = shadow_volume::validate::validate_soft(&renderer, scene, &o.options, n, radius)
-                .map_err(Failure::input)?;
+            let progress = Reporter::new("soft shadows", o.quiet);
+            progress.note(&format!(
+                "soft shadows: {n} light samples over a sphere of radius {radius}"
+            ));
+            let s = shadow_volume::validate::validate_soft_with_progress(
+                &renderer,
+                scene,
+                &o.options,
+                n,
+                radius,
+                &|p| progress.report(p),
+            )
+            .map_err(Failure::input)?;
+            progress.finish();
             written.extend(s.write_images(&o.out).map_err(Failure::input)?);
             Some(s)
         }
@@ -250,6 +300,14 @@ fn json(outcome: &Outcome) -> Value {
                 "boundary_pixels": l.boundary_pixels,
                 "count_mismatches_outside_band": l.count_mismatches_outside_band,
                 "shadow_mismatches_outside_band": l.shadow_mismatches_outside_band,
+                "passed": l.is_clean(),
+                "first_defects": l.first_mismatches.iter().map(|m| json!({
+                    "pixel": [m.x, m.y],
+                    "expected": m.expected,
+                    "got": m.got,
+                    "shadowed": m.shadowed,
+                    "kind": m.kind.name(),
+                })).collect::<Vec<_>>(),
                 "casters": l.casters.iter().map(|c| json!({
                     "name": c.name,
                     "method": c.method.name(),
@@ -261,6 +319,8 @@ fn json(outcome: &Outcome) -> Value {
         })
         .collect();
     let mut v = json!({
+        "schema": JSON_SCHEMA,
+        "passed": report.is_clean(),
         "adapter": a.to_string(),
         "adapter_name": a.name,
         "backend": a.backend,
