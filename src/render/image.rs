@@ -27,25 +27,27 @@ pub const HEAT_ONE: [u8; 4] = [0, 90, 255, 255];
 /// assert_eq!(stencil_heatmap(&[2]), vec![HEAT_TWO]);
 /// ```
 pub const HEAT_TWO: [u8; 4] = [255, 200, 0, 255];
-/// Heat-map colour of counts 3 to 127: red.
+/// Heat-map colour of counts 3 to 127: orange.
 ///
 /// ```
 /// use shadow_volume::render::{stencil_heatmap, HEAT_MANY};
 /// assert_eq!(stencil_heatmap(&[3, 127]), vec![HEAT_MANY; 2]);
 /// ```
-pub const HEAT_MANY: [u8; 4] = [255, 40, 40, 255];
+pub const HEAT_MANY: [u8; 4] = [255, 140, 0, 255];
 /// Heat-map colour of negative counts (128 to 255 read as `i8`), which a
-/// correct volume never produces: magenta.
+/// correct volume never produces: green (magenta is "both mismatches"
+/// in the mismatch maps; each colour means one thing in every map, see
+/// `validate::color_key`).
 ///
 /// ```
 /// use shadow_volume::render::{stencil_heatmap, HEAT_NEGATIVE};
 /// assert_eq!(stencil_heatmap(&[128, 255]), vec![HEAT_NEGATIVE; 2]);
 /// ```
-pub const HEAT_NEGATIVE: [u8; 4] = [255, 0, 255, 255];
+pub const HEAT_NEGATIVE: [u8; 4] = [40, 200, 60, 255];
 
 /// False colours for a stencil image: 0 black ([`HEAT_ZERO`]), 1 blue,
-/// 2 yellow, 3 and more red, negative counts (values ≥ 128 as `i8`)
-/// magenta ([`HEAT_NEGATIVE`]).
+/// 2 yellow, 3 and more orange, negative counts (values ≥ 128 as `i8`)
+/// green ([`HEAT_NEGATIVE`]).
 ///
 /// ```
 /// use shadow_volume::render::{stencil_heatmap, HEAT_NEGATIVE, HEAT_ONE, HEAT_ZERO};

@@ -240,12 +240,12 @@ pub const BAND_COLOR: [u8; 4] = [70, 70, 70, 255];
 /// assert_eq!(shadow_volume::validate::COUNT_MISMATCH_COLOR[0], 255);
 /// ```
 pub const COUNT_MISMATCH_COLOR: [u8; 4] = [255, 30, 30, 255];
-/// Mismatch-map colour of a shadow mismatch: light blue.
+/// Mismatch-map colour of a shadow mismatch: cyan.
 ///
 /// ```
-/// assert_eq!(shadow_volume::validate::SHADOW_MISMATCH_COLOR[2], 255);
+/// assert_eq!(shadow_volume::validate::SHADOW_MISMATCH_COLOR, [0, 230, 230, 255]);
 /// ```
-pub const SHADOW_MISMATCH_COLOR: [u8; 4] = [40, 190, 255, 255];
+pub const SHADOW_MISMATCH_COLOR: [u8; 4] = [0, 230, 230, 255];
 /// Mismatch-map colour of a pixel with both mismatches: magenta.
 ///
 /// ```
@@ -283,7 +283,9 @@ impl Validation {
         self.lights.iter().all(LightValidation::is_clean)
     }
 
-    /// Writes `lit.png`, and per light `i` `stencil_light{i}.png` (a
+    /// Writes `lit.png`, `key.png` (what every colour means,
+    /// [`color_key`](super::color_key)), and per light `i`
+    /// `stencil_light{i}.png` (a
     /// [`stencil_heatmap`]) and `mismatch_light{i}.png` (and with a shadow
     /// map `shadowmap_light{i}.png`, its mismatch map) into `dir`
     /// (created if missing); returns the paths written.
@@ -298,20 +300,23 @@ impl Validation {
     /// use shadow_volume::validate::{default_scene, validate, ValidateOptions};
     /// let v = validate(&Renderer::new()?, &default_scene(), &ValidateOptions::DEFAULT)?;
     /// let files = v.write_images("out".as_ref())?;
-    /// assert_eq!(files.len(), 1 + 2 * v.lights.len());
+    /// assert_eq!(files.len(), 2 + 2 * v.lights.len());
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn write_images(&self, dir: &Path) -> Result<Vec<PathBuf>, ValidateError> {
         std::fs::create_dir_all(dir)
             .map_err(|e| ValidateError::Io(format!("creating {}: {e}", dir.display())))?;
         let mut written = Vec::new();
-        let mut write = |name: String, rgba: &[[u8; 4]]| -> Result<(), ValidateError> {
+        let (kw, kh, key) = super::color_key();
+        let mut write_sized = |name: String, w: u32, h: u32, rgba: &[[u8; 4]]| {
             let path = dir.join(name);
-            write_png(&path, self.width, self.height, rgba)
-                .map_err(|e| ValidateError::Io(e.to_string()))?;
+            write_png(&path, w, h, rgba).map_err(|e| ValidateError::Io(e.to_string()))?;
             written.push(path);
-            Ok(())
+            Ok::<(), ValidateError>(())
         };
+        write_sized("key.png".into(), kw, kh, &key)?;
+        let mut write =
+            |name: String, rgba: &[[u8; 4]]| write_sized(name, self.width, self.height, rgba);
         write("lit.png".into(), &self.color)?;
         for (i, stencil) in self.stencils.iter().enumerate() {
             write(format!("stencil_light{i}.png"), &stencil_heatmap(stencil))?;

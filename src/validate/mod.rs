@@ -39,6 +39,7 @@ use crate::volume::silhouette::Scheme;
 use crate::volume::sink::VolumeError;
 
 pub mod compare;
+mod key;
 mod prepare;
 mod report;
 pub mod scene;
@@ -51,6 +52,7 @@ pub use self::compare::{
     BOTH_MISMATCH_COLOUR, COUNT_MISMATCH_COLOR, COUNT_MISMATCH_COLOUR, FIRST_MISMATCHES,
     SHADOW_MISMATCH_COLOR, SHADOW_MISMATCH_COLOUR,
 };
+pub use self::key::color_key;
 pub use self::scene::{default_scene, scene_for_mesh, Scene, SceneObject};
 pub use self::soft::{validate_soft, validate_soft_with_progress, SoftValidation};
 
