@@ -19,7 +19,7 @@
 //!    as [`VOLUME_WGSL`] says, so light caps match the scene bit for bit);
 //! 2. [`ShadowVolumePass::record`]: clears the stencil to 0 and counts the
 //!    light's volumes ([`GpuVolumes`], uploaded from a
-//!    [`VolumeBatch`](crate::volume::VolumeBatch));
+//!    [`VolumeBatch`]);
 //! 3. its lighting for that light with [`unshadowed_depth_stencil`]
 //!    (depth `Equal`, stencil `Equal` 0): lit where the stencil is 0.
 //!
