@@ -632,3 +632,56 @@ fn reversed_light_cap_is_the_robust_schemes_faces_behind_the_light() {
         assert!(sides.draws().all(|d| !d.reversed));
     }
 }
+
+/// Building straight into a batch gives exactly what pushing the built
+/// buffers gives, for every method; bad input leaves the batch as it was.
+#[test]
+fn a_batch_built_in_place_equals_one_pushed_from_buffers() {
+    use shadow_volume::volume::{BatchError, Method, VolumeBatch};
+    let casters = [
+        Caster::new(&shapes::torus(Vec3::ZERO, 1.5, 0.5, 24, 12)),
+        Caster::new(&shapes::open_cylinder(
+            Vec3::new(3.0, 0.0, 0.0),
+            0.7,
+            0.0,
+            2.0,
+            16,
+            2,
+        )),
+    ];
+    let light = Light::point(Vec3::new(0.5, -1.0, 5.0)).unwrap();
+    for method in [Method::ZPass, Method::ZFail, Method::None] {
+        let (mut built, mut pushed) = (VolumeBatch::default(), VolumeBatch::default());
+        let mut builder = VolumeBuilder::new();
+        for c in &casters {
+            built
+                .build(&mut builder, c, light, method, &VolumeOptions::DEFAULT)
+                .unwrap();
+            let v = builder
+                .build_buffers(c, light, &VolumeOptions::DEFAULT.with_caps(method.caps()))
+                .unwrap();
+            pushed.push_buffers(&v.buffers, method).unwrap();
+        }
+        assert_eq!(built, pushed, "{method:?}");
+        assert_eq!(
+            built.entries.len(),
+            if method == Method::None { 0 } else { 2 }
+        );
+    }
+    let mut batch = VolumeBatch::default();
+    let p = [[0.0, 0.0, 0.0, 1.0]; 3];
+    batch.push(&p, &[0, 1, 2], Method::ZFail, 0..0).unwrap();
+    let before = batch.clone();
+    assert!(matches!(
+        batch.push(&p, &[0, 1, 3], Method::ZFail, 0..0),
+        Err(BatchError::IndexOutOfRange {
+            index: 3,
+            vertices: 3
+        })
+    ));
+    assert!(matches!(
+        batch.push(&p, &[0, 1, 2], Method::ZFail, 1..2),
+        Err(BatchError::BadRanges { .. })
+    ));
+    assert_eq!(batch, before);
+}

@@ -299,7 +299,11 @@ impl VolumeBatch {
         let end = too_large(self.indices.len() + indices.len())?;
         self.positions.extend_from_slice(positions);
         self.indices.extend(indices.iter().map(|&i| i + base));
-        let r = (start + reversed.start)..(start + reversed.end);
+        let r = if reversed.is_empty() {
+            end..end // "empty at indices.end"
+        } else {
+            (start + reversed.start)..(start + reversed.end)
+        };
         restore_face_order(&mut self.indices[r.start as usize..r.end as usize]);
         self.entries.push(BatchEntry {
             method,
