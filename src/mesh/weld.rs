@@ -268,9 +268,18 @@ impl ExactTable {
 /// position in lexicographic (x, y, z) order, so permuting the input permutes
 /// the ids but never changes which positions merge or where they go. Chains
 /// mean a long run of closely spaced vertices collapses into one; choose the
-/// distance below the mesh's smallest feature. Candidates are found by
-/// hashing into a grid of cells `distance` wide and scanning the 27
-/// neighbouring cells. `distance == 0` is exact welding.
+/// distance below the mesh's smallest feature. `distance == 0` is exact
+/// welding.
+///
+/// Near-linear time on any input: points are sorted into a grid of cells
+/// slightly narrower than `distance / √3`, so all points of one cell are
+/// within `distance` of each other and join without a single comparison
+/// (100,000 points in one cell cost nothing extra); only pairs of
+/// neighbouring cells (the 124 within two cells) that are not yet joined
+/// are compared, pruned by bounding boxes and stopped at the first pair
+/// within `distance`. Cell coordinates are `f64` values, never saturated
+/// integers, so huge coordinates with a tiny distance (`1e30`, `1e-30`)
+/// still get one cell per distinct position.
 ///
 /// ```
 /// use glam::Vec3;
@@ -290,47 +299,8 @@ pub fn weld_within(positions: &[Vec3], distance: f32) -> Result<Weld, WeldError>
         return Ok(exact);
     }
     let pts = &exact.positions;
-    let d = distance as f64;
-    let d2 = d * d;
-    let cell = |p: Vec3| -> [i64; 3] {
-        // `as` saturates, so huge coordinates or tiny distances share edge
-        // cells: slower, never wrong, because the distance test is exact.
-        [
-            (p.x as f64 / d).floor() as i64,
-            (p.y as f64 / d).floor() as i64,
-            (p.z as f64 / d).floor() as i64,
-        ]
-    };
-    let mut order: Vec<([i64; 3], u32)> = pts
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| (cell(p), i as u32))
-        .collect();
-    order.sort_unstable();
     let mut uf = UnionFind::new(pts.len());
-    for &(c, i) in &order {
-        let p = pts[i as usize].as_dvec3();
-        for dx in -1i64..=1 {
-            for dy in -1i64..=1 {
-                for dz in -1i64..=1 {
-                    let key = [
-                        c[0].saturating_add(dx),
-                        c[1].saturating_add(dy),
-                        c[2].saturating_add(dz),
-                    ];
-                    let start = order.partition_point(|e| e.0 < key);
-                    for &(k, j) in &order[start..] {
-                        if k != key {
-                            break;
-                        }
-                        if j > i && p.distance_squared(pts[j as usize].as_dvec3()) <= d2 {
-                            uf.union(i, j);
-                        }
-                    }
-                }
-            }
-        }
-    }
+    union_within(pts, distance as f64, &mut uf);
     // Representative position: lexicographically smallest member.
     let n = pts.len();
     let mut best: Vec<u32> = (0..n as u32).collect();
@@ -355,6 +325,123 @@ pub fn weld_within(positions: &[Vec3], distance: f32) -> Result<Weld, WeldError>
         remap,
         positions: out,
     })
+}
+
+/// Cell width as a fraction of the weld distance: a little less than
+/// `1/√3`, so two points in one cell are always within the distance (the
+/// diagonal is `√3` widths), with a margin far above `f64` rounding.
+const CELL_FRACTION: f64 = 1.0 / 1.732_06;
+
+/// A cell coordinate as a sortable integer: the `f64` floor of
+/// `coordinate / width` in IEEE total order. Never saturates: two distinct
+/// `f32` coordinates whose quotients exceed 2^53 differ by far more than one
+/// cell, so they get distinct keys.
+fn cell_key(q: f64) -> u64 {
+    let b = q.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | (1 << 63)
+    }
+}
+
+/// Joins in `uf` every pair of `pts` within `d` (see [`weld_within`]).
+fn union_within(pts: &[Vec3], d: f64, uf: &mut UnionFind) {
+    let width = d * CELL_FRACTION;
+    let floor = |v: f32| (v as f64 / width).floor();
+    let cell = |p: Vec3| [floor(p.x), floor(p.y), floor(p.z)];
+    let key = |c: [f64; 3]| c.map(cell_key);
+    let mut order: Vec<([u64; 3], u32)> = pts
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| (key(cell(p)), i as u32))
+        .collect();
+    order.sort_unstable();
+    // Distinct cells: their key, one member's cell coordinates, and their
+    // range in `order`. All members of a cell join its first member.
+    let mut cells: Vec<([u64; 3], [f64; 3], usize, usize)> = Vec::new();
+    for (k, &(ck, i)) in order.iter().enumerate() {
+        match cells.last_mut() {
+            Some(last) if last.0 == ck => {
+                last.3 = k + 1;
+                uf.union(order[last.2].1, i);
+            }
+            _ => cells.push((ck, cell(pts[i as usize]), k, k + 1)),
+        }
+    }
+    let d2 = d * d;
+    let mut scratch = (Vec::new(), Vec::new());
+    for (c, &(_, at, lo, hi)) in cells.iter().enumerate() {
+        // Neighbour coordinates per axis, deduplicated (at huge
+        // magnitudes `x ± 1` rounds back to `x`).
+        let near = |x: f64| {
+            let mut v: Vec<f64> = (-2..=2).map(|o| x + f64::from(o)).collect();
+            v.dedup();
+            v
+        };
+        for &nx in &near(at[0]) {
+            for &ny in &near(at[1]) {
+                let from = key([nx, ny, at[2] - 2.0]);
+                let to = key([nx, ny, at[2] + 2.0]);
+                let first = cells.partition_point(|e| e.0 < from).max(c + 1);
+                for &(nk, _, nlo, nhi) in &cells[first.min(cells.len())..] {
+                    if nk > to {
+                        break;
+                    }
+                    let (a, b) = (order[lo].1, order[nlo].1);
+                    if uf.find(a) == uf.find(b) {
+                        continue;
+                    }
+                    scratch.0.clear();
+                    scratch.0.extend(order[lo..hi].iter().map(|e| e.1));
+                    scratch.1.clear();
+                    scratch.1.extend(order[nlo..nhi].iter().map(|e| e.1));
+                    if any_within(pts, &mut scratch.0, &mut scratch.1, d2) {
+                        uf.union(a, b);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Whether some point of `a` is within `sqrt(d2)` of some point of `b`:
+/// bounding boxes prune, the larger set is split at its median along its
+/// longest side, and the search stops at the first pair found.
+fn any_within(pts: &[Vec3], a: &mut [u32], b: &mut [u32], d2: f64) -> bool {
+    let bounds = |s: &[u32]| {
+        s.iter().fold(
+            (glam::DVec3::splat(f64::INFINITY), glam::DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &i| {
+                let p = pts[i as usize].as_dvec3();
+                (lo.min(p), hi.max(p))
+            },
+        )
+    };
+    if a.len() * b.len() <= 64 {
+        return a.iter().any(|&i| {
+            let p = pts[i as usize].as_dvec3();
+            b.iter()
+                .any(|&j| p.distance_squared(pts[j as usize].as_dvec3()) <= d2)
+        });
+    }
+    let ((alo, ahi), (blo, bhi)) = (bounds(a), bounds(b));
+    let gap = (alo - bhi).max(blo - ahi).max(glam::DVec3::ZERO);
+    if gap.length_squared() > d2 {
+        return false;
+    }
+    let (big, small, lo, hi) = if a.len() >= b.len() {
+        (a, b, alo, ahi)
+    } else {
+        (b, a, blo, bhi)
+    };
+    let axis = (hi - lo).max_position();
+    let mid = big.len() / 2;
+    big.select_nth_unstable_by(mid, |&i, &j| {
+        pts[i as usize][axis].total_cmp(&pts[j as usize][axis])
+    });
+    let (left, right) = big.split_at_mut(mid);
+    any_within(pts, left, small, d2) || any_within(pts, right, small, d2)
 }
 
 fn lex_less(a: Vec3, b: Vec3) -> bool {
@@ -431,6 +518,63 @@ mod tests {
         let p = [Vec3::splat(3e38), Vec3::splat(-3e38), Vec3::splat(3e38)];
         let w = weld_within(&p, 1e-30).unwrap();
         assert_eq!(w.remap, vec![0, 1, 0]);
+    }
+
+    /// The grid weld against the definition (components of the
+    /// within-distance graph, all pairs compared) on clustered random
+    /// points, at distances around the cell width.
+    #[test]
+    fn matches_brute_force() {
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for round in 0..40 {
+            let n = 20 + round * 5;
+            let scale = [0.5, 1.0, 3.0, 10.0][round % 4];
+            let pts: Vec<Vec3> = (0..n)
+                .map(|_| Vec3::new(next(), next(), next()) * scale)
+                .collect();
+            for d in [0.05f32, 0.1, 0.3, 0.7] {
+                let w = weld_within(&pts, d).unwrap();
+                let mut uf = UnionFind::new(n);
+                for i in 0..n {
+                    for j in i + 1..n {
+                        if pts[i].as_dvec3().distance_squared(pts[j].as_dvec3())
+                            <= (d as f64) * (d as f64)
+                        {
+                            uf.union(i as u32, j as u32);
+                        }
+                    }
+                }
+                for i in 0..n {
+                    for j in 0..n {
+                        assert_eq!(
+                            w.remap[i] == w.remap[j],
+                            uf.find(i as u32) == uf.find(j as u32),
+                            "round {round} d {d}: {i} {j}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn huge_coordinates_keep_distinct_cells() {
+        // 1e30 apart by one f32 step each: nothing within 1e-30.
+        let mut x = 1e30f32;
+        let p: Vec<Vec3> = (0..1000)
+            .map(|_| {
+                x = f32::from_bits(x.to_bits() + 1);
+                Vec3::new(x, 1e30, -1e30)
+            })
+            .collect();
+        let w = weld_within(&p, 1e-30).unwrap();
+        assert_eq!(w.positions.len(), 1000);
     }
 
     #[test]

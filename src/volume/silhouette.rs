@@ -334,6 +334,9 @@ pub fn silhouette_loops(edges: &[SilhouetteEdge]) -> Vec<SilhouetteLoop> {
     }
     directed.sort_unstable();
     let mut used = vec![false; directed.len()];
+    // `cursor[g]`, for the first index `g` of each group of edges leaving
+    // one vertex: no unused edge of the group lies before it.
+    let mut cursor: Vec<usize> = (0..directed.len()).collect();
     let mut in_deg = std::collections::HashMap::<u32, i64>::new();
     for &(a, b) in &directed {
         *in_deg.entry(b).or_default() += 1;
@@ -363,11 +366,19 @@ pub fn silhouette_loops(edges: &[SilhouetteEdge]) -> Vec<SilhouetteLoop> {
                 break;
             }
             chain.push(to);
+            // The first unused edge out of `to`: each group's cursor only
+            // moves forward, so every edge is skipped at most once and the
+            // whole tracing is O(E log E), even with thousands of edges at
+            // one vertex.
             let lo = directed.partition_point(|&(a, _)| a < to);
-            match (lo..directed.len())
-                .take_while(|&i| directed[i].0 == to)
-                .find(|&i| !used[i])
-            {
+            let mut i = cursor.get(lo).copied().unwrap_or(lo).max(lo);
+            while i < directed.len() && directed[i].0 == to && used[i] {
+                i += 1;
+            }
+            if let Some(c) = cursor.get_mut(lo) {
+                *c = i;
+            }
+            match (i < directed.len() && directed[i].0 == to).then_some(i) {
                 Some(next) => cur = next,
                 None => {
                     loops.push(SilhouetteLoop {
