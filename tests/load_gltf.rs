@@ -656,6 +656,8 @@ fn load_everything(bytes: &[u8]) {
         max_triangles: 1 << 16,
         max_node_depth: 64,
         max_instances: 1 << 12,
+        max_file_bytes: 1 << 24,
+        max_zero_filled: 1 << 16,
     };
     let results = [
         shadow_volume::load::load_obj_from_bytes_with(bytes, &limits),

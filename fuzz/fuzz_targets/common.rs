@@ -11,6 +11,8 @@ pub const LIMITS: LoadLimits = LoadLimits {
     max_triangles: 1 << 20,
     max_node_depth: 256,
     max_instances: 1 << 16,
+    max_file_bytes: 1 << 24,
+    max_zero_filled: 1 << 16,
 };
 
 /// libFuzzer's panic hook aborts on every panic, even one the loader

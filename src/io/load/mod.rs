@@ -138,6 +138,35 @@ pub enum LoadError {
     /// The text names the parser (`tobj` or `gltf`) and gives its message.
     #[error("parser panicked on this input (treated as malformed): {0}")]
     ParserPanicked(String),
+    /// The path is not a regular file (a directory, a FIFO, a device such as
+    /// `/dev/zero`, or a symlink to one): reading it could block forever or
+    /// never end, so it is refused before it is opened for reading.
+    #[error("cannot read {}: not a regular file ({kind})", path.display())]
+    NotAFile {
+        /// The path as given.
+        path: PathBuf,
+        /// What it is instead: `"directory"`, `"FIFO"`, `"device"`, ….
+        kind: &'static str,
+    },
+    /// The file is larger than [`LoadLimits::max_file_bytes`] (checked
+    /// before reading, and again while reading, for a file that grows).
+    #[error("cannot read {}: larger than the limit of {limit} bytes", path.display())]
+    FileTooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The limit in bytes.
+        limit: u64,
+    },
+    /// A glTF buffer URI points outside the folder of the file that names
+    /// it (`..`, an absolute path, or a symlink leading out). The message
+    /// repeats the URI as written and names nothing outside the folder.
+    #[error("glTF buffer {buffer}: URI {uri:?} leads outside the file's folder; refused")]
+    OutsideFolder {
+        /// Index of the buffer in the glTF `buffers` array.
+        buffer: usize,
+        /// The URI as written in the file.
+        uri: String,
+    },
     /// The file extension is not `.obj`, `.gltf` or `.glb`.
     #[error("unknown mesh format for {}: expected .obj, .gltf or .glb", .0.display())]
     UnknownFormat(PathBuf),
@@ -218,11 +247,19 @@ pub struct LoadLimits {
     /// work of walking many scenes over large node trees, or many nodes
     /// over meshes with many (even empty) primitives.
     pub max_instances: usize,
+    /// Largest file read, in bytes (default 2^32): the model itself and
+    /// each external glTF buffer.
+    pub max_file_bytes: u64,
+    /// Most elements, over all accessors of a glTF file together, of
+    /// accessors without a buffer view (default 2^20). Their data is zeros
+    /// (plus sparse substitutions) that the file does not contain, so
+    /// without this bound a few hundred bytes could ask for gigabytes.
+    pub max_zero_filled: usize,
 }
 
 impl Default for LoadLimits {
     /// 2^26 vertices, 2^26 triangles (about 800 MB each), depth 1024,
-    /// 2^20 instances.
+    /// 2^20 instances, files up to 4 GiB, 2^20 zero-filled elements.
     ///
     /// ```
     /// # use shadow_volume::io::load::LoadLimits;
@@ -234,6 +271,8 @@ impl Default for LoadLimits {
             max_triangles: 1 << 26,
             max_node_depth: 1024,
             max_instances: 1 << 20,
+            max_file_bytes: 1 << 32,
+            max_zero_filled: 1 << 20,
         }
     }
 }
@@ -298,12 +337,100 @@ pub fn load_file_with(path: &Path, limits: &LoadLimits) -> Result<LoadedScene, L
     }
 }
 
-/// Reads a whole file, mapping the error to [`LoadError::Io`].
-pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
-    std::fs::read(path).map_err(|source| LoadError::Io {
+/// Reads a whole regular file of at most `max_bytes` bytes.
+///
+/// Anything else is refused before it is opened for reading — a FIFO
+/// would block, `/dev/zero` or `/dev/urandom` would never end — whether
+/// named directly or through a symlink ([`LoadError::NotAFile`]). The size
+/// is checked from the metadata first and again while reading, so a file
+/// that grows meanwhile stops at the limit ([`LoadError::FileTooLarge`]).
+///
+/// ```
+/// use shadow_volume::io::load::{read_regular_file, LoadError};
+/// # #[cfg(unix)] {
+/// assert!(matches!(read_regular_file("/dev/zero".as_ref(), 1 << 20), Err(LoadError::NotAFile { .. })));
+/// # }
+/// let path = std::env::temp_dir().join(format!("sv-read-doc-{}", std::process::id()));
+/// std::fs::write(&path, b"12345").unwrap();
+/// assert!(matches!(read_regular_file(&path, 4), Err(LoadError::FileTooLarge { limit: 4, .. })));
+/// assert_eq!(read_regular_file(&path, 5)?, b"12345");
+/// # std::fs::remove_file(&path).ok();
+/// # Ok::<(), LoadError>(())
+/// ```
+pub fn read_regular_file(path: &Path, max_bytes: u64) -> Result<Vec<u8>, LoadError> {
+    use std::io::Read;
+    let io = |source| LoadError::Io {
         path: path.to_path_buf(),
         source,
-    })
+    };
+    let not_a_file = |meta: &std::fs::Metadata| LoadError::NotAFile {
+        path: path.to_path_buf(),
+        kind: file_kind(meta),
+    };
+    let too_large = || LoadError::FileTooLarge {
+        path: path.to_path_buf(),
+        limit: max_bytes,
+    };
+    // Follows symlinks: a link to a FIFO is refused like the FIFO.
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(not_a_file(&meta));
+    }
+    if meta.len() > max_bytes {
+        return Err(too_large());
+    }
+    let file = open_no_block(path).map_err(io)?;
+    // The path may have been replaced between the two looks: check the
+    // opened file itself.
+    let meta = file.metadata().map_err(io)?;
+    if !meta.is_file() {
+        return Err(not_a_file(&meta));
+    }
+    let mut out = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut out)
+        .map_err(io)?;
+    if out.len() as u64 > max_bytes {
+        return Err(too_large());
+    }
+    Ok(out)
+}
+
+/// Opens for reading without blocking on a FIFO (`O_NONBLOCK` on Unix; a
+/// regular file ignores the flag).
+fn open_no_block(path: &Path) -> std::io::Result<std::fs::File> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(all(target_os = "linux", any(target_arch = "x86_64", target_arch = "aarch64")))]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        const O_NONBLOCK: i32 = 0o4000;
+        options.custom_flags(O_NONBLOCK);
+    }
+    options.open(path)
+}
+
+/// A word for what a non-regular file is.
+fn file_kind(meta: &std::fs::Metadata) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = meta.file_type();
+        if t.is_fifo() {
+            return "FIFO";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "device";
+        }
+        if t.is_socket() {
+            return "socket";
+        }
+    }
+    if meta.is_dir() {
+        "directory"
+    } else {
+        "not a regular file"
+    }
 }
 
 /// Runs a third-party parser, turning a panic into

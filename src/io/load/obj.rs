@@ -47,7 +47,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::{append, guard, read_file, LoadError, LoadLimits, LoadedObject, LoadedScene};
+use super::{append, guard, read_regular_file, LoadError, LoadLimits, LoadedObject, LoadedScene};
 use crate::mesh::{Mesh, MeshError, NO_INDEX};
 
 /// Loads an OBJ file. Material libraries are not read.
@@ -72,7 +72,7 @@ pub fn load_obj(path: &Path) -> Result<LoadedScene, LoadError> {
 /// assert!(matches!(err, LoadError::Io { .. }));
 /// ```
 pub fn load_obj_with(path: &Path, limits: &LoadLimits) -> Result<LoadedScene, LoadError> {
-    load_obj_from_bytes_with(&read_file(path)?, limits)
+    load_obj_from_bytes_with(&read_regular_file(path, limits.max_file_bytes)?, limits)
 }
 
 /// Loads OBJ text from memory. `mtllib`/`usemtl` statements are ignored.

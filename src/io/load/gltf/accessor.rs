@@ -48,6 +48,10 @@ pub(super) struct AccessorReader<'a> {
     /// A used compression extension: an accessor without data is then
     /// reported as that extension rather than read as zeros.
     compression_used: Option<String>,
+    /// [`LoadLimits::max_zero_filled`](crate::io::load::LoadLimits) and
+    /// what is left of it.
+    zero_limit: usize,
+    zero_left: usize,
 }
 
 impl<'a> AccessorReader<'a> {
@@ -55,11 +59,14 @@ impl<'a> AccessorReader<'a> {
         root: &'a json::Root,
         buffers: Buffers<'a>,
         compression_used: Option<String>,
+        zero_limit: usize,
     ) -> Self {
         Self {
             root,
             buffers,
             compression_used,
+            zero_limit,
+            zero_left: zero_limit,
         }
     }
 }
@@ -199,6 +206,15 @@ impl AccessorReader<'_> {
                         limit: max_count,
                     }));
                 }
+                // Zeros the file does not contain: bounded over the whole
+                // file, not per accessor.
+                if count > self.zero_left {
+                    return Err(Fault::Load(LoadError::TooLarge {
+                        what: "zero-filled (no bufferView) element",
+                        limit: self.zero_limit,
+                    }));
+                }
+                self.zero_left -= count;
                 match count.checked_mul(elem) {
                     Some(size) => vec![0; size],
                     None => return data(format!("count {count} is too large")),

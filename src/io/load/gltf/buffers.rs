@@ -3,7 +3,7 @@
 //! bytes and loaded only when an accessor needs it.
 
 use std::borrow::Cow;
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
 use ::gltf::json;
 
@@ -14,6 +14,7 @@ pub(super) struct Buffers<'a> {
     root: &'a json::Root,
     bin: Option<&'a [u8]>,
     base_dir: Option<&'a Path>,
+    max_file_bytes: u64,
     loaded: Vec<Option<Cow<'a, [u8]>>>,
 }
 
@@ -24,11 +25,13 @@ impl<'a> Buffers<'a> {
         root: &'a json::Root,
         bin: Option<&'a [u8]>,
         base_dir: Option<&'a Path>,
+        max_file_bytes: u64,
     ) -> Self {
         Self {
             root,
             bin,
             base_dir,
+            max_file_bytes,
             loaded: (0..root.buffers.len()).map(|_| None).collect(),
         }
     }
@@ -92,7 +95,8 @@ impl<'a> Buffers<'a> {
                         "refers to external file {uri:?}, but no base directory was given"
                     )));
                 };
-                Cow::Owned(read_external(base, uri, declared).map_err(|e| match e {
+                let limit = self.max_file_bytes;
+                Cow::Owned(read_external(base, uri, index, declared, limit).map_err(|e| match e {
                     External::Load(e) => e,
                     External::Bad(m) => err(m),
                 })?)
@@ -113,9 +117,18 @@ enum External {
     Bad(String),
 }
 
-/// Reads a relative-URI buffer file, refusing absolute paths, URI schemes,
-/// non-files, and files whose size is not `declared`.
-fn read_external(base: &Path, uri: &str, declared: usize) -> Result<Vec<u8>, External> {
+/// Reads a relative-URI buffer file inside `base` (the glTF file's
+/// folder), refusing URI schemes, absolute paths, `..` that climbs out
+/// (also percent-encoded), symlinks whose target lies outside, non-files,
+/// and files whose size is not `declared`. Refusals name only the URI as
+/// written, never a path or size outside the folder.
+fn read_external(
+    base: &Path,
+    uri: &str,
+    buffer: usize,
+    declared: usize,
+    limit: u64,
+) -> Result<Vec<u8>, External> {
     if let Some((scheme, _)) = uri.split_once(':') {
         let looks_like_scheme = scheme
             .chars()
@@ -126,36 +139,70 @@ fn read_external(base: &Path, uri: &str, declared: usize) -> Result<Vec<u8>, Ext
             )));
         }
     }
+    let outside = || {
+        External::Load(LoadError::OutsideFolder {
+            buffer,
+            uri: uri.to_owned(),
+        })
+    };
     let decoded = String::from_utf8(percent_decode(uri))
         .map_err(|_| External::Bad(format!("URI {uri:?} is not UTF-8 after percent-decoding")))?;
-    let relative = Path::new(&decoded);
-    if relative.has_root() || relative.is_absolute() {
-        return Err(External::Bad(format!(
-            "URI {uri:?} is an absolute path; only relative paths are allowed"
-        )));
+    if decoded.contains('\0') {
+        return Err(External::Bad(format!("URI {uri:?} contains a NUL byte")));
     }
-    let path: PathBuf = base.join(relative);
+    // Lexically first: no root, no prefix, no `..` above the folder.
+    let mut relative = PathBuf::new();
+    for part in Path::new(&decoded).components() {
+        match part {
+            Component::Normal(p) => relative.push(p),
+            Component::CurDir => {}
+            Component::ParentDir => {
+                if !relative.pop() {
+                    return Err(outside());
+                }
+            }
+            Component::RootDir | Component::Prefix(_) => return Err(outside()),
+        }
+    }
+    // Then through symlinks: the real file must lie in the real folder.
+    let path: PathBuf = base.join(&relative);
     let io = |source| {
         External::Load(LoadError::Io {
             path: path.clone(),
             source,
         })
     };
-    let meta = std::fs::metadata(&path).map_err(io)?;
-    if !meta.is_file() {
-        return Err(External::Bad(format!(
-            "{} is not a regular file",
-            path.display()
-        )));
+    let real_base = std::fs::canonicalize(base).map_err(io)?;
+    let real = std::fs::canonicalize(&path).map_err(io)?;
+    if !real.starts_with(&real_base) {
+        return Err(outside());
     }
-    if meta.len() != declared as u64 {
+    let meta = std::fs::metadata(&real).map_err(io)?;
+    if meta.is_file() && meta.len() != declared as u64 {
         return Err(External::Bad(format!(
             "byteLength is {declared} but {} has {} bytes",
             path.display(),
             meta.len()
         )));
     }
-    std::fs::read(&path).map_err(io)
+    crate::io::load::read_regular_file(&real, limit.min(declared as u64)).map_err(|e| {
+        External::Load(match e {
+            // Name the path as the URI gave it, not the resolved one.
+            LoadError::NotAFile { kind, .. } => LoadError::NotAFile {
+                path: path.clone(),
+                kind,
+            },
+            LoadError::FileTooLarge { limit, .. } => LoadError::FileTooLarge {
+                path: path.clone(),
+                limit,
+            },
+            LoadError::Io { source, .. } => LoadError::Io {
+                path: path.clone(),
+                source,
+            },
+            other => other,
+        })
+    })
 }
 
 /// Decodes the part of a `data:` URI after the scheme (RFC 2397).

@@ -88,7 +88,7 @@ use self::accessor::AccessorReader;
 use self::buffers::Buffers;
 use self::container::{check_asset_and_extensions, compression_used, parse_json, split_glb};
 use self::primitive::Decoder;
-use crate::io::load::{read_file, LoadError, LoadLimits, LoadedScene};
+use crate::io::load::{read_regular_file, LoadError, LoadLimits, LoadedScene};
 
 /// Loads a `.gltf` or `.glb` file; external buffers are read relative to
 /// its directory.
@@ -123,7 +123,7 @@ pub fn load_gltf(path: &Path) -> Result<LoadedScene, LoadError> {
 /// assert!(matches!(err, LoadError::Io { .. }));
 /// ```
 pub fn load_gltf_with(path: &Path, limits: &LoadLimits) -> Result<LoadedScene, LoadError> {
-    let bytes = read_file(path)?;
+    let bytes = read_regular_file(path, limits.max_file_bytes)?;
     let base_dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
@@ -181,8 +181,9 @@ pub fn load_gltf_from_slice_with(
     check_asset_and_extensions(&root)?;
     let accessors = AccessorReader::new(
         &root,
-        Buffers::new(&root, bin, base_dir),
+        Buffers::new(&root, bin, base_dir, limits.max_file_bytes),
         compression_used(&root),
+        limits.max_zero_filled,
     );
     let mut decoder = Decoder::new(&root, accessors, limits);
     nodes::instance_scenes(&root, &mut decoder, limits)

@@ -20,6 +20,11 @@ pub(super) struct Decoder<'a> {
     pub(super) limits: &'a LoadLimits,
     /// Per mesh, per primitive: `None` once skipped (points, lines).
     cache: Vec<Option<Vec<Option<Mesh>>>>,
+    /// Vertices and triangles of every primitive decoded so far (each mesh
+    /// once): checked against the limits, with the next primitive's counts,
+    /// before that primitive's triangles are allocated.
+    vertices: usize,
+    triangles: usize,
 }
 
 impl<'a> Decoder<'a> {
@@ -33,6 +38,8 @@ impl<'a> Decoder<'a> {
             accessors,
             limits,
             cache: vec![None; root.meshes.len()],
+            vertices: 0,
+            triangles: 0,
         }
     }
 }
@@ -109,7 +116,13 @@ impl Decoder<'_> {
             Mode::Triangles => indices.len() / 3,
             _ => indices.len().saturating_sub(2),
         };
-        self.limits.check(positions.len(), triangle_count)?;
+        // Everything read so far is sized by bytes present in the file (or
+        // by the file-wide zero-fill budget); the triangles are sized by
+        // counts, checked first against the limits for the whole file.
+        self.limits.check(
+            self.vertices.saturating_add(positions.len()),
+            self.triangles.saturating_add(triangle_count),
+        )?;
         let mut triangles = Vec::with_capacity(triangle_count);
         match mode {
             Mode::Triangles => {
@@ -137,6 +150,8 @@ impl Decoder<'_> {
                 }
             }
         }
+        self.vertices = self.vertices.saturating_add(positions.len());
+        self.triangles = self.triangles.saturating_add(triangles.len());
         Mesh::new(positions, triangles)
             .map(Some)
             .map_err(|e| Fault::Load(LoadError::InvalidMesh(e)))
