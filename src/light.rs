@@ -43,6 +43,10 @@ pub enum LightError {
     /// `w < 0`: a point behind the projective plane at infinity.
     #[error("light {0} has w < 0; use w > 0 for a point light or w = 0 for a direction")]
     NegativeW(Vec4),
+    /// A finite point light whose position `xyz / w` overflows `f32` (`w`
+    /// tiny against the coordinates).
+    #[error("light {0}: xyz / w overflows f32 (w is too small for these coordinates); scale x, y, z down or w up, or use w = 0 for a direction")]
+    Overflow(Vec4),
     /// A directional light with a zero direction.
     #[error("directional light has a zero direction")]
     ZeroDirection,
@@ -100,7 +104,7 @@ impl Light {
         }
         let p = v.truncate() / v.w;
         if !p.is_finite() {
-            return Err(LightError::NonFinite(v));
+            return Err(LightError::Overflow(v));
         }
         Ok(Self { v: p.extend(1.0) })
     }

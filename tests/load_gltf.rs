@@ -291,9 +291,14 @@ fn gltf_used_draco_without_fallback_is_unsupported() {
         "accessors": [{"componentType": 5126, "count": 3, "type": "VEC3"}],
         "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
         "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]}"#;
+    // Reported as used, not required, naming the accessor (issue 11).
+    let err = gltf_err(json);
     assert!(
-        matches!(gltf_err(json), LoadError::UnsupportedExtension(n) if n == "KHR_draco_mesh_compression")
+        matches!(&err, LoadError::CompressedAccessor { accessor: 0, extension } if extension == "KHR_draco_mesh_compression"),
+        "{err:?}"
     );
+    let text = err.to_string();
+    assert!(text.contains("extensionsUsed") && !text.contains("required"), "{text}");
 }
 
 #[test]

@@ -103,7 +103,12 @@ pub fn read_homogeneous_obj(text: &str) -> Result<(Vec<[f32; 4]>, Vec<u32>), Obj
     let mut positions = Vec::new();
     let mut indices = Vec::new();
     let mut face_lines = Vec::new();
-    for (n, line) in text.lines().enumerate() {
+    // A UTF-8 byte order mark is not part of the first line; lines end in
+    // `\n`, `\r\n` or a lone `\r`.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let lines = crate::io::load::text_lines(text.as_bytes())
+        .map(|l| std::str::from_utf8(l).unwrap_or_default());
+    for (n, line) in lines.enumerate() {
         let line_no = n + 1;
         let mut it = line.split_whitespace();
         match it.next() {

@@ -174,8 +174,18 @@ impl Camera {
         if !(z_near > 0.0 && z_near.is_finite()) {
             return Err(CameraError::InvalidPerspective("z_near must be positive"));
         }
+        if !eye.is_finite() || !target.is_finite() {
+            return Err(CameraError::InvalidPerspective(
+                "eye and target must be finite",
+            ));
+        }
         let forward = target - eye;
-        if !forward.is_finite() || forward.length_squared() == 0.0 || !eye.is_finite() {
+        if !forward.is_finite() || !forward.length_squared().is_finite() {
+            return Err(CameraError::InvalidPerspective(
+                "target − eye overflows f32: eye and target are too far apart",
+            ));
+        }
+        if forward.length_squared() == 0.0 {
             return Err(CameraError::InvalidPerspective(
                 "eye and target must differ",
             ));

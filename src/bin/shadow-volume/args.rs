@@ -128,6 +128,18 @@ pub(crate) fn file_failure(path: &Path, e: impl Display) -> Failure {
     Failure::input(format!("{}: {e}", path.display()))
 }
 
+/// Loads a mesh file; the error names the file once (the I/O errors of
+/// the loader already start with it).
+pub(crate) fn load_mesh(path: &Path) -> Result<shadow_volume::io::load::LoadedScene, Failure> {
+    use shadow_volume::io::load::{load_file, LoadError};
+    load_file(path).map_err(|e| match e {
+        LoadError::Io { .. } | LoadError::NotAFile { .. } | LoadError::FileTooLarge { .. } => {
+            Failure::input(e)
+        }
+        other => file_failure(path, other),
+    })
+}
+
 pub(crate) fn write_file(path: &Path, text: &str) -> Result<(), Failure> {
     std::fs::write(path, text).map_err(|e| file_failure(path, e))
 }

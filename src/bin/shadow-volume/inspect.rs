@@ -8,7 +8,7 @@ use lexopt::prelude::*;
 use serde_json::{json, Map, Value};
 use shadow_volume::mesh::topology::TopologyValue;
 use shadow_volume::mesh::weld::{weld_exact, weld_within};
-use shadow_volume::{io::load, Adjacency, TopologyReport};
+use shadow_volume::{Adjacency, TopologyReport};
 
 use crate::args::{parse_weld, path_json, value, WeldArg};
 use crate::Failure;
@@ -26,7 +26,7 @@ pub(crate) fn inspect(parser: &mut lexopt::Parser) -> Result<(), Failure> {
         }
     }
     let path = path.ok_or_else(|| Failure::usage("inspect needs a MESH file"))?;
-    let scene = load::load_file(&path).map_err(Failure::input)?;
+    let scene = crate::args::load_mesh(&path)?;
     let mesh = &scene.mesh;
     let w = match weld {
         WeldArg::Exact => weld_exact(mesh.positions()),

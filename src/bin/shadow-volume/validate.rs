@@ -17,7 +17,7 @@ use shadow_volume::validate::{
     default_scene, scene_for_mesh, Scene, SoftValidation, ValidateOptions, Validation,
 };
 use shadow_volume::volume::Method;
-use shadow_volume::{io::load, Light};
+use shadow_volume::Light;
 
 use crate::args::{
     checked, on_terminal, one_of, parse_light, parse_precision, parse_scheme, parse_vec3, value,
@@ -185,7 +185,7 @@ fn load_meshes(meshes: &[PathBuf]) -> Result<Scene, Failure> {
         if on_terminal() {
             eprint!("\rloading {}/{}: {}", i + 1, meshes.len(), p.display());
         }
-        let scene = load::load_file(p).map_err(Failure::input)?;
+        let scene = crate::args::load_mesh(p)?;
         merged.append(&scene.mesh).map_err(Failure::input)?;
     }
     let name = meshes

@@ -21,7 +21,16 @@ pub(crate) fn verify(parser: &mut lexopt::Parser) -> Result<(), Failure> {
         }
     }
     let path = path.ok_or_else(|| Failure::usage("verify needs a VOLUME.obj file"))?;
-    let text = std::fs::read_to_string(&path).map_err(|e| file_failure(&path, e))?;
+    // Only a regular file, of at most the loaders' default size limit: a
+    // FIFO or /dev/zero is refused before it is read.
+    let max = shadow_volume::io::load::LoadLimits::default().max_file_bytes;
+    let bytes = shadow_volume::io::load::read_regular_file(&path, max).map_err(Failure::input)?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        file_failure(
+            &path,
+            format!("not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()),
+        )
+    })?;
     let (positions, indices) = shadow_volume::io::export::read_homogeneous_obj(&text)
         .map_err(|e| file_failure(&path, e))?;
     let (closed, winding) = check_volume(&positions, &indices, indices.len() / 3);

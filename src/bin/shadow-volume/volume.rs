@@ -9,7 +9,7 @@ use serde_json::{json, Map, Value};
 use shadow_volume::mesh::shapes;
 use shadow_volume::volume::Caps;
 use shadow_volume::watertight::{WatertightReport, WindingReport};
-use shadow_volume::{io::load, Caster, Light, VolumeBuilder, VolumeOptions};
+use shadow_volume::{Caster, Light, VolumeBuilder, VolumeOptions};
 
 use crate::args::{
     check_volume, one_of, parse_light, parse_precision, parse_scheme, path_json, print_verdict,
@@ -97,7 +97,7 @@ fn build(opts: &Opts) -> Result<Built, Failure> {
     // point light above it.
     let (path, mesh) = match &opts.path {
         Some(p) => {
-            let scene = load::load_file(p).map_err(Failure::input)?;
+            let scene = crate::args::load_mesh(p)?;
             (p.clone(), scene.mesh)
         }
         None => (

@@ -78,6 +78,16 @@ pub enum LoadError {
     /// (Draco or meshopt compression, mesh quantization, ...).
     #[error("glTF: required extension {0} is not supported")]
     UnsupportedExtension(String),
+    /// A glTF accessor has no data of its own because it is stored with a
+    /// compression extension that the file lists in `extensionsUsed` (not
+    /// `extensionsRequired`) and this loader does not implement.
+    #[error("glTF accessor {accessor}: no bufferView; its data is stored with {extension} (listed in extensionsUsed), which is not supported")]
+    CompressedAccessor {
+        /// Index of the accessor in the glTF `accessors` array.
+        accessor: usize,
+        /// The extension, e.g. `KHR_draco_mesh_compression`.
+        extension: String,
+    },
     /// A glTF primitive's data could not be decoded (bad accessor, bad mode,
     /// wrong component type, data out of bounds, ...).
     #[error("glTF mesh {mesh} primitive {primitive}: {reason}")]
@@ -431,6 +441,27 @@ fn file_kind(meta: &std::fs::Metadata) -> &'static str {
     } else {
         "not a regular file"
     }
+}
+
+/// The lines of a text, ended by `\n`, `\r\n` or a lone `\r` (classic Mac
+/// OS files), without their terminators; a final terminator is followed
+/// by one empty line, as `split` gives.
+pub(crate) fn text_lines(bytes: &[u8]) -> impl Iterator<Item = &[u8]> {
+    let mut rest = Some(bytes);
+    std::iter::from_fn(move || {
+        let r = rest?;
+        match r.iter().position(|&b| b == b'\n' || b == b'\r') {
+            Some(i) => {
+                let crlf = r[i] == b'\r' && r.get(i + 1) == Some(&b'\n');
+                rest = r.get(i + 1 + usize::from(crlf)..);
+                Some(&r[..i])
+            }
+            None => {
+                rest = None;
+                Some(r)
+            }
+        }
+    })
 }
 
 /// Runs a third-party parser, turning a panic into

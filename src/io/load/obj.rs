@@ -47,7 +47,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::{append, guard, read_regular_file, LoadError, LoadLimits, LoadedObject, LoadedScene};
+use super::{append, guard, read_regular_file, text_lines, LoadError, LoadLimits, LoadedObject, LoadedScene};
 use crate::mesh::{Mesh, MeshError, NO_INDEX};
 
 /// Loads an OBJ file. Material libraries are not read.
@@ -178,11 +178,10 @@ fn prepare(bytes: &[u8]) -> Result<Prepared, LoadError> {
     };
     let mut pending: Vec<u8> = Vec::new();
     let mut first_line = 1;
-    for (number, raw) in bytes.split(|&b| b == b'\n').enumerate() {
-        // Line continuation: a line ending in `\` (before any `\r`) is joined
-        // with the next one.
-        let trimmed = raw.strip_suffix(b"\r").unwrap_or(raw);
-        if let Some(head) = trimmed.strip_suffix(b"\\") {
+    for (number, raw) in text_lines(bytes).enumerate() {
+        // Line continuation: a line ending in `\` is joined with the next
+        // one.
+        if let Some(head) = raw.strip_suffix(b"\\") {
             if pending.is_empty() {
                 first_line = number + 1;
             }
@@ -197,10 +196,10 @@ fn prepare(bytes: &[u8]) -> Result<Prepared, LoadError> {
             pending.extend_from_slice(raw);
             Cow::Owned(std::mem::take(&mut pending))
         };
-        prepare_line(&decode_line(&joined, first_line)?, &mut out);
+        prepare_line(&decode_line(&joined, first_line)?, first_line, &mut out)?;
     }
     if !pending.is_empty() {
-        prepare_line(&decode_line(&pending, first_line)?, &mut out);
+        prepare_line(&decode_line(&pending, first_line)?, first_line, &mut out)?;
     }
     Ok(out)
 }
@@ -227,25 +226,42 @@ fn decode_line(line: &[u8], number: usize) -> Result<Cow<'_, str>, LoadError> {
     }
 }
 
-fn prepare_line(line: &str, out: &mut Prepared) {
+/// Adds one line to both texts; `v` lines are checked here, so that a bad
+/// one is reported with its line number and what is wrong (tobj would say
+/// "position parse error" or, for five numbers, "color parse error").
+fn prepare_line(line: &str, number: usize, out: &mut Prepared) -> Result<(), LoadError> {
     let mut words = line.split_whitespace();
     let keep_in_merged = match words.next() {
-        Some("mtllib" | "usemtl") => return,
+        Some("mtllib" | "usemtl") => return Ok(()),
         Some("l" | "p") => {
             // Polylines and point sets: tobj would read `l a b c` as a
             // polygon and ignores `p`; both are skipped and counted here.
             out.skipped_elements += 1;
-            return;
+            return Ok(());
         }
         Some("o" | "g") => false,
         Some("v") => {
             let rest: Vec<&str> = words.collect();
-            if rest.len() == 4 && rest[3].parse::<f32>().is_ok() {
-                // `v x y z w`: keep x y z, drop the rational weight.
-                let line = format!("v {} {} {}", rest[0], rest[1], rest[2]);
-                push_line(&mut out.with_objects, &line);
-                push_line(&mut out.merged, &line);
-                return;
+            if let Some(bad) = rest.iter().find(|w| w.parse::<f32>().is_err()) {
+                return Err(LoadError::Obj(format!(
+                    "line {number}: vertex coordinate {bad:?} is not a number"
+                )));
+            }
+            match rest.len() {
+                3 | 6 | 7 => {}
+                4 => {
+                    // `v x y z w`: keep x y z, drop the rational weight.
+                    let line = format!("v {} {} {}", rest[0], rest[1], rest[2]);
+                    push_line(&mut out.with_objects, &line);
+                    push_line(&mut out.merged, &line);
+                    return Ok(());
+                }
+                n => {
+                    return Err(LoadError::Obj(format!(
+                        "line {number}: a vertex has {n} numbers; expected 3 (x y z), \
+                         4 (x y z w) or 6 (x y z r g b)"
+                    )))
+                }
             }
             true
         }
@@ -255,6 +271,7 @@ fn prepare_line(line: &str, out: &mut Prepared) {
     if keep_in_merged {
         push_line(&mut out.merged, line);
     }
+    Ok(())
 }
 
 fn push_line(out: &mut Vec<u8>, line: &str) {

@@ -197,7 +197,10 @@ impl AccessorReader<'_> {
             None => {
                 if acc.sparse.is_none() {
                     if let Some(ext) = &self.compression_used {
-                        return Err(Fault::Load(LoadError::UnsupportedExtension(ext.clone())));
+                        return Err(Fault::Load(LoadError::CompressedAccessor {
+                            accessor: index,
+                            extension: ext.clone(),
+                        }));
                     }
                 }
                 if count > max_count {

@@ -78,18 +78,32 @@ pub(super) fn split_glb(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), LoadErro
     const JSON: u32 = 0x4E4F_534A;
     const BIN: u32 = 0x004E_4942;
     let mut json = None;
-    let mut bin = None;
+    let mut bin: Option<&[u8]> = None;
     let mut chunk_no = 0usize;
     while !body.is_empty() {
+        let at = length - body.len();
+        // After the BIN chunk, bytes that do not form a chunk are most often
+        // the BIN chunk's own data beyond a length field that is too short.
+        let hint = match (chunk_no, bin) {
+            (2.., Some(b)) => format!(
+                " (it follows the BIN chunk, whose length field says {} bytes: if that is \
+                 too short, the rest of its data is being read as this chunk's header)",
+                b.len()
+            ),
+            _ => String::new(),
+        };
         let (Some(chunk_len), Some(chunk_type)) = (word(body, 0), word(body, 4)) else {
-            return Err(err(format!("chunk {chunk_no} header is truncated")));
+            return Err(err(format!(
+                "chunk {chunk_no} header at byte {at} is truncated ({} bytes){hint}",
+                body.len()
+            )));
         };
         let Some(data) = 8usize
             .checked_add(chunk_len as usize)
             .and_then(|end| body.get(8..end))
         else {
             return Err(err(format!(
-                "chunk {chunk_no} claims {chunk_len} bytes but only {} remain",
+                "chunk {chunk_no} at byte {at} claims {chunk_len} bytes but only {} remain{hint}",
                 body.len().saturating_sub(8)
             )));
         };
