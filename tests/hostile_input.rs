@@ -275,3 +275,17 @@ fn short_glb_bin_chunk_is_named() {
     let err = load_gltf_from_slice(&bytes, None).unwrap_err().to_string();
     assert!(err.contains("follows the BIN chunk") && err.contains("40 bytes"), "{err}");
 }
+
+#[test]
+fn soft_shadows_beyond_the_limit_are_refused_up_front() {
+    // Main would need tens of GB; the limit is checked before any sample
+    // is built (under a 4 GiB address-space limit, which also bounds the
+    // renderer's own mappings).
+    let out = cli(&["validate", "--soft", "4096", "--size", "640x480"], None);
+    let e = stderr(&out);
+    assert_ne!(out.status.code(), Some(0), "{e}");
+    if e.contains("adapter") || e.contains("renderer") {
+        return; // no GPU and no software rasteriser here
+    }
+    assert!(e.contains("sample-pixels") && e.contains("limit"), "{e}");
+}

@@ -1,13 +1,21 @@
 #![no_main]
 //! Bytes -> a small mesh on a coarse grid (so vertices coincide and edges
 //! are shared, as meshoptimizer's fuzzers do) and a light -> shadow volumes
-//! in every scheme and precision -> the watertightness verifier. Any defect
+//! in every scheme and precision -> the watertightness verifier (closedness
+//! and the winding check). Any defect
 //! is a crash.
 
 use glam::{Vec3, Vec4};
 use libfuzzer_sys::fuzz_target;
-use shadow_volume::watertight::check_closed;
+use shadow_volume::watertight::{check_closed, check_winding};
 use shadow_volume::{Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions};
+
+/// Off the half-unit grid the vertices lie on, so rays rarely graze edges.
+const PROBES: [Vec3; 3] = [
+    Vec3::new(0.13, 0.27, 0.31),
+    Vec3::new(-1.21, 0.77, -0.43),
+    Vec3::new(1.61, -1.37, 1.93),
+];
 
 fuzz_target!(|data: &[u8]| {
     if data.len() < 6 {
@@ -40,6 +48,10 @@ fuzz_target!(|data: &[u8]| {
             if let Ok(v) = builder.build_buffers(&caster, light, &opts) {
                 let r = check_closed(&v.positions, &v.indices);
                 assert!(r.is_watertight(), "{scheme:?} {precision:?}: {:?}", r.defects);
+                // Geometric closedness too: the winding number at a few
+                // points must not depend on the ray direction.
+                let w = check_winding(&v.positions, &v.indices, &PROBES, 3);
+                assert!(w.is_consistent(), "{scheme:?} {precision:?}: {:?}", w.disagreements);
             }
         }
     }

@@ -14,6 +14,13 @@ use crate::truth::Shadow;
 use super::compare::{run, LIGHT_COLORS};
 use super::{Scene, ValidateError, ValidateOptions, Validation};
 
+/// Most `samples × width × height` that [`validate_soft`] accepts: 2^25,
+/// for example 1024 samples at 160×120 or 109 at 640×480. The per-sample
+/// state (volume, truth, stencil) is kept for all samples at once, about
+/// 85 bytes per sample and pixel, so larger requests are refused before
+/// anything is allocated.
+pub const MAX_SAMPLE_PIXELS: u64 = 1 << 25;
+
 /// Soft shadows by accumulation: what [`validate_soft`] measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SoftValidation {
@@ -76,6 +83,16 @@ pub fn validate_soft(
     if samples == 0 || samples > 4096 || !(radius.is_finite() && radius >= 0.0) {
         return Err(ValidateError::InvalidScene(format!(
             "soft shadows need 1..=4096 samples and a finite radius >= 0, not {samples} and {radius}"
+        )));
+    }
+    // Checked before anything is built: every sample's volume, truth and
+    // stencil plane are held at once (about 85 bytes per sample and pixel).
+    let sample_pixels = (samples as u64).saturating_mul(u64::from(scene.width) * u64::from(scene.height));
+    if sample_pixels > MAX_SAMPLE_PIXELS {
+        return Err(ValidateError::InvalidScene(format!(
+            "soft shadows: {samples} samples at {}x{} are {sample_pixels} sample-pixels, more than \
+             the limit of {MAX_SAMPLE_PIXELS} (about 2.8 GB); use fewer samples or a smaller --size",
+            scene.width, scene.height
         )));
     }
     let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
