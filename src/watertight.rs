@@ -24,7 +24,6 @@
 //!    `w = 0` need no special far plane; a ray that touches an edge or a
 //!    vertex is reported as inconclusive rather than guessed.
 
-use std::collections::HashMap;
 
 use glam::Vec3;
 
@@ -191,18 +190,28 @@ pub fn check_closed(positions: &[[f32; 4]], indices: &[u32]) -> WatertightReport
             report.push(Defect::InvalidVertex { vertex: v as u32 });
         }
     }
-    // Vertex ids by position: the smallest index with the same bits.
-    let mut by_pos: HashMap<[u32; 4], u32> = HashMap::with_capacity(nv);
-    let mut pos_id = Vec::with_capacity(nv);
-    for (v, p) in positions.iter().enumerate() {
-        let id = *by_pos.entry(position_key(*p)).or_insert(v as u32);
-        if id != v as u32 {
-            report.shared_positions += 1;
+    // Vertex ids by position: the smallest index with the same bits (a
+    // sort, not a hash map: linear memory, no hashing of 16-byte keys).
+    let mut by_pos: Vec<([u32; 4], u32)> = positions
+        .iter()
+        .enumerate()
+        .map(|(v, p)| (position_key(*p), v as u32))
+        .collect();
+    by_pos.sort_unstable();
+    let mut pos_id = vec![0u32; nv];
+    for run in by_pos.chunk_by(|a, b| a.0 == b.0) {
+        let first = run[0].1;
+        report.shared_positions += run.len() - 1;
+        for &(_, v) in run {
+            pos_id[v as usize] = first;
         }
-        pos_id.push(id);
     }
-    let mut by_index: HashMap<(u32, u32), (u32, usize)> = HashMap::with_capacity(indices.len());
-    let mut by_position: HashMap<(u32, u32), (u32, usize)> = HashMap::with_capacity(indices.len());
+    drop(by_pos);
+    // Directed edges `(from << 32 | to, triangle)`, by index and by
+    // position, matched below by sorting.
+    let mut by_index: Vec<(u64, u32)> = Vec::with_capacity(indices.len());
+    let mut by_position: Vec<(u64, u32)> = Vec::with_capacity(indices.len());
+    let edge = |x: u32, y: u32| (u64::from(x) << 32) | u64::from(y);
     for (t, tri) in indices.chunks_exact(3).enumerate() {
         if let Some(&bad) = tri.iter().find(|&&i| i as usize >= nv) {
             report.push(Defect::IndexOutOfRange {
@@ -239,46 +248,59 @@ pub fn check_closed(positions: &[[f32; 4]], indices: &[u32]) -> WatertightReport
             report.zero_area_triangles.push(t);
         }
         for (x, y) in [(a, b), (b, c), (c, a)] {
-            by_index.entry((x, y)).or_insert((0, t)).0 += 1;
-            by_position
-                .entry((pos_id[x as usize], pos_id[y as usize]))
-                .or_insert((0, t))
-                .0 += 1;
+            by_index.push((edge(x, y), t as u32));
+            by_position.push((edge(pos_id[x as usize], pos_id[y as usize]), t as u32));
         }
     }
-    report.directed_edges = by_index.len();
     let mut unmatched = Vec::new();
-    let mut sorted: Vec<_> = by_index.iter().collect();
-    sorted.sort_unstable();
-    for (&(from, to), &(forward, triangle)) in sorted {
-        let backward = by_index.get(&(to, from)).map_or(0, |e| e.0);
-        if forward != backward {
-            report.push(Defect::UnmatchedEdge {
-                from,
-                to,
-                forward,
-                backward,
-                triangle,
-            });
-            unmatched.push((from, to));
-        }
-    }
-    let mut sorted: Vec<_> = by_position.iter().collect();
-    sorted.sort_unstable();
-    for (&(from, to), &(forward, triangle)) in sorted {
-        let backward = by_position.get(&(to, from)).map_or(0, |e| e.0);
-        if forward != backward {
-            report.push(Defect::UnmatchedEdgeByPosition {
-                from,
-                to,
-                forward,
-                backward,
-                triangle,
-            });
-        }
-    }
+    by_index.sort_unstable();
+    report.directed_edges = for_each_unmatched(&by_index, |from, to, forward, backward, triangle| {
+        report.push(Defect::UnmatchedEdge {
+            from,
+            to,
+            forward,
+            backward,
+            triangle,
+        });
+        unmatched.push((from, to));
+    });
+    drop(by_index);
+    by_position.sort_unstable();
+    for_each_unmatched(&by_position, |from, to, forward, backward, triangle| {
+        report.push(Defect::UnmatchedEdgeByPosition {
+            from,
+            to,
+            forward,
+            backward,
+            triangle,
+        });
+    });
+    drop(by_position);
     find_t_junctions(positions, &unmatched, &mut report);
     report
+}
+
+/// Calls `f(from, to, forward, backward, first_triangle)`, in `(from, to)`
+/// order, for every directed edge of the sorted `(from << 32 | to,
+/// triangle)` list whose count differs from its reverse's; returns the
+/// number of distinct directed edges. Linear after the sort (the reverse
+/// is found by binary search).
+fn for_each_unmatched(sorted: &[(u64, u32)], mut f: impl FnMut(u32, u32, u32, u32, usize)) -> usize {
+    let mut distinct = 0;
+    for run in sorted.chunk_by(|a, b| a.0 == b.0) {
+        distinct += 1;
+        let key = run[0].0;
+        let (from, to) = ((key >> 32) as u32, key as u32);
+        let reverse = (u64::from(to) << 32) | u64::from(from);
+        let lo = sorted.partition_point(|e| e.0 < reverse);
+        let backward = sorted[lo..].iter().take_while(|e| e.0 == reverse).count();
+        let forward = run.len();
+        if forward != backward {
+            // The run is sorted by triangle too: its first is the smallest.
+            f(from, to, forward as u32, backward as u32, run[0].1 as usize);
+        }
+    }
+    distinct
 }
 
 /// Looks for vertices of unmatched edges strictly inside other unmatched
