@@ -291,9 +291,14 @@ fn gltf_used_draco_without_fallback_is_unsupported() {
         "accessors": [{"componentType": 5126, "count": 3, "type": "VEC3"}],
         "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
         "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]}"#;
+    // Reported as used, not required, naming the accessor (issue 11).
+    let err = gltf_err(json);
     assert!(
-        matches!(gltf_err(json), LoadError::UnsupportedExtension(n) if n == "KHR_draco_mesh_compression")
+        matches!(&err, LoadError::CompressedAccessor { accessor: 0, extension } if extension == "KHR_draco_mesh_compression"),
+        "{err:?}"
     );
+    let text = err.to_string();
+    assert!(text.contains("extensionsUsed") && !text.contains("required"), "{text}");
 }
 
 #[test]
@@ -656,6 +661,8 @@ fn load_everything(bytes: &[u8]) {
         max_triangles: 1 << 16,
         max_node_depth: 64,
         max_instances: 1 << 12,
+        max_file_bytes: 1 << 24,
+        max_zero_filled: 1 << 16,
     };
     let results = [
         shadow_volume::load::load_obj_from_bytes_with(bytes, &limits),
