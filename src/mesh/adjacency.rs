@@ -21,6 +21,15 @@
 //! Degenerate faces (a repeated welded vertex, or exactly zero area by the
 //! exact test in [`crate::predicates::is_zero_area`]) are excluded: their
 //! half-edges have no edge and no twin.
+//!
+//! So are *duplicate* faces: a face on the same three welded vertices as an
+//! earlier face, in either winding, is the same surface, so it counts once
+//! — the first copy stays, the later ones are excluded like degenerate
+//! faces ([`Adjacency::is_degenerate`] is true for them, and
+//! [`Adjacency::is_duplicate`] tells them apart). A face drawn twice casts
+//! one shadow, and a closed mesh with a repeated face is still closed.
+//! Found by a counting sort of the faces by their smallest vertex and a
+//! small sort of each bucket: linear time, like the edges.
 
 use crate::mesh::weld::{weld_exact, Weld};
 use crate::mesh::{Mesh, NO_INDEX};
@@ -66,6 +75,8 @@ pub struct Adjacency {
     triangles: Vec<[u32; 3]>,
     degenerate: Vec<bool>,
     degenerate_count: usize,
+    duplicate: Vec<bool>,
+    duplicate_count: usize,
     twin: Vec<u32>,
     edge_of: Vec<u32>,
     edges: Vec<[u32; 2]>,
@@ -118,6 +129,9 @@ impl Adjacency {
                 degenerate_count += 1;
             }
         }
+
+        let duplicate = mark_duplicates(&triangles, &mut degenerate, nv);
+        let duplicate_count = duplicate.iter().filter(|&&d| d).count();
 
         // Counting sort of half-edges by their smaller endpoint.
         let mut offsets = vec![0u32; nv + 1];
@@ -191,6 +205,8 @@ impl Adjacency {
             triangles,
             degenerate,
             degenerate_count,
+            duplicate,
+            duplicate_count,
             twin,
             edge_of,
             edges,
@@ -255,8 +271,9 @@ impl Adjacency {
         self.triangles.len()
     }
 
-    /// Whether face `f` is degenerate (repeated welded vertex or zero area).
-    /// Out-of-range faces read as degenerate.
+    /// Whether face `f` is excluded from the edges: degenerate (repeated
+    /// welded vertex or zero area) or a duplicate of an earlier face (see
+    /// [`Adjacency::is_duplicate`]). Out-of-range faces read as degenerate.
     ///
     /// ```
     /// # use shadow_volume::{Adjacency, Mesh};
@@ -267,7 +284,8 @@ impl Adjacency {
         self.degenerate.get(f).copied().unwrap_or(true)
     }
 
-    /// Per-face degenerate flags.
+    /// Per-face exclusion flags (degenerate or duplicate, as
+    /// [`Adjacency::is_degenerate`]).
     ///
     /// ```
     /// # use shadow_volume::{Adjacency, Mesh};
@@ -278,7 +296,7 @@ impl Adjacency {
         &self.degenerate
     }
 
-    /// Number of degenerate faces.
+    /// Number of degenerate faces (duplicates not included).
     ///
     /// ```
     /// # use shadow_volume::{Adjacency, Mesh};
@@ -287,6 +305,37 @@ impl Adjacency {
     #[must_use]
     pub fn degenerate_count(&self) -> usize {
         self.degenerate_count
+    }
+
+    /// Whether face `f` repeats an earlier non-degenerate face on the same
+    /// three welded vertices (in either winding): excluded, as one surface
+    /// counts once.
+    ///
+    /// ```
+    /// use shadow_volume::{Adjacency, Mesh};
+    /// let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    /// let twice = Mesh::from_slices(&p, &[0, 1, 2, 1, 0, 2])?;
+    /// let adj = Adjacency::new(&twice);
+    /// assert!(!adj.is_duplicate(0) && adj.is_duplicate(1));
+    /// assert!(adj.is_degenerate(1), "excluded from the edges");
+    /// assert_eq!((adj.duplicate_count(), adj.degenerate_count()), (1, 0));
+    /// assert_eq!(adj.edge_fan(0).len(), 1, "a boundary edge, not a fan of two");
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    #[must_use]
+    pub fn is_duplicate(&self, f: usize) -> bool {
+        self.duplicate.get(f).copied().unwrap_or(false)
+    }
+
+    /// Number of duplicate faces (see [`Adjacency::is_duplicate`]).
+    ///
+    /// ```
+    /// # use shadow_volume::{Adjacency, Mesh};
+    /// assert_eq!(Adjacency::new(&Mesh::default()).duplicate_count(), 0);
+    /// ```
+    #[must_use]
+    pub fn duplicate_count(&self) -> usize {
+        self.duplicate_count
     }
 
     /// Number of undirected edges of non-degenerate faces.
@@ -469,6 +518,54 @@ impl Adjacency {
         let i = h as usize % 3;
         Some((t[i], t[(i + 1) % 3]))
     }
+}
+
+/// Marks every non-degenerate face whose welded vertex set equals an
+/// earlier face's as a duplicate (and excluded in `degenerate`); returns
+/// the duplicate flags. Counting sort by the smallest vertex, then a sort
+/// of each bucket by `(middle, largest, face)`: the first copy is kept.
+fn mark_duplicates(triangles: &[[u32; 3]], excluded: &mut [bool], nv: usize) -> Vec<bool> {
+    let nf = triangles.len();
+    let mut duplicate = vec![false; nf];
+    let sorted = |t: &[u32; 3]| {
+        let mut s = *t;
+        s.sort_unstable();
+        s
+    };
+    let mut offsets = vec![0u32; nv + 1];
+    for (f, t) in triangles.iter().enumerate() {
+        if !excluded[f] {
+            offsets[sorted(t)[0] as usize + 1] += 1;
+        }
+    }
+    for v in 0..nv {
+        offsets[v + 1] += offsets[v];
+    }
+    let mut cursor = offsets.clone();
+    // (middle << 32 | largest, face)
+    let mut bucket = vec![(0u64, 0u32); offsets[nv] as usize];
+    for (f, t) in triangles.iter().enumerate() {
+        if !excluded[f] {
+            let s = sorted(t);
+            let slot = &mut cursor[s[0] as usize];
+            bucket[*slot as usize] = (((s[1] as u64) << 32) | s[2] as u64, f as u32);
+            *slot += 1;
+        }
+    }
+    for lo in 0..nv {
+        let b = &mut bucket[offsets[lo] as usize..offsets[lo + 1] as usize];
+        if b.len() < 2 {
+            continue;
+        }
+        b.sort_unstable();
+        for k in 1..b.len() {
+            if b[k].0 == b[k - 1].0 {
+                duplicate[b[k].1 as usize] = true;
+                excluded[b[k].1 as usize] = true;
+            }
+        }
+    }
+    duplicate
 }
 
 fn insertion_sort(v: &mut [u64]) {

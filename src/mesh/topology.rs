@@ -5,13 +5,16 @@
 //! Definitions follow libigl's `is_edge_manifold` / `is_vertex_manifold`
 //! and CGAL's `is_closed`, made exact below.
 
+use crate::mesh::orientation::{Orientation, SignedVolume};
 use crate::mesh::weld::UnionFind;
 use crate::mesh::{Adjacency, Mesh};
 
 /// Topology of a mesh after exact welding.
 ///
-/// Degenerate faces (a repeated welded vertex, or exactly zero area) are
-/// excluded from every count except `faces` and `degenerate_faces`.
+/// Degenerate faces (a repeated welded vertex, or exactly zero area) and
+/// duplicate faces (the same three welded vertices as an earlier face, in
+/// either winding: one surface, counted once) are excluded from every count
+/// except `faces`, `degenerate_faces` and `duplicate_faces`.
 ///
 /// - `vertices`: welded vertices referenced by a non-degenerate face.
 /// - `faces`: all triangles after triangulation, degenerate ones included.
@@ -27,9 +30,16 @@ use crate::mesh::{Adjacency, Mesh};
 ///   set connected through edges at that vertex.
 /// - `components`: sets of faces connected through shared edges (any shared
 ///   edge, manifold or not).
-/// - `euler_characteristic`: `vertices − edges + (faces − degenerate_faces)`.
+/// - `euler_characteristic`: `vertices − edges + (faces − degenerate_faces
+///   − duplicate_faces)`.
+/// - `duplicate_faces`: faces on the same welded vertices as an earlier one.
 /// - `closed`: `boundary_edges`, `nonmanifold_edges`,
 ///   `orientation_conflicts` and `nonmanifold_vertices` are all zero.
+/// - `inverted_components`: closed components with a negative signed volume
+///   (turned inside out, or the wall of a cavity);
+///   [`TopologyReport::components`] says which.
+/// - `flat_components`: closed components whose signed volume is zero or
+///   too close to zero to call (see [`crate::mesh::orientation`]).
 ///
 /// ```
 /// use shadow_volume::{Mesh, TopologyReport};
@@ -68,6 +78,13 @@ pub struct TopologyReport {
     pub components: usize,
     /// `vertices − edges + non-degenerate faces`.
     pub euler_characteristic: i64,
+    /// Faces on the same three welded vertices as an earlier face (either
+    /// winding), excluded as one surface counts once.
+    pub duplicate_faces: usize,
+    /// Closed components with a negative signed volume.
+    pub inverted_components: usize,
+    /// Closed components whose signed volume has no certain sign.
+    pub flat_components: usize,
     /// No boundary, non-manifold or conflicting edge and no non-manifold
     /// vertex.
     pub closed: bool,
@@ -98,102 +115,49 @@ impl TopologyReport {
     /// ```
     #[must_use]
     pub fn from_adjacency(adj: &Adjacency) -> Self {
-        let nv = adj.vertex_count();
-        let nf = adj.face_count();
-        let tris = adj.triangles();
-        let mut referenced = vec![false; nv];
-        for (f, t) in tris.iter().enumerate() {
-            if !adj.is_degenerate(f) {
-                for &v in t {
-                    referenced[v as usize] = true;
-                }
-            }
-        }
-        let vertices = referenced.iter().filter(|&&r| r).count();
+        analyse(adj).0
+    }
 
-        let mut boundary_edges = 0;
-        let mut nonmanifold_edges = 0;
-        let mut orientation_conflicts = 0;
-        let mut faces_uf = UnionFind::new(nf);
-        let mut boundary_uf = UnionFind::new(nv);
-        let mut on_boundary = vec![false; nv];
-        // One set per face corner; corners of one vertex are joined through
-        // the edges at that vertex.
-        let mut corner_uf = UnionFind::new(3 * nf);
-        for (e, &[u, v]) in adj.edges().iter().enumerate() {
-            let fan = adj.edge_fan(e);
-            match fan.len() {
-                1 => {
-                    boundary_edges += 1;
-                    boundary_uf.union(u, v);
-                    on_boundary[u as usize] = true;
-                    on_boundary[v as usize] = true;
-                }
-                2 => {
-                    let same = adj.endpoints(fan[0]) == adj.endpoints(fan[1]);
-                    if same {
-                        orientation_conflicts += 1;
-                    }
-                }
-                _ => nonmanifold_edges += 1,
-            }
-            let h0 = fan[0];
-            let (c0u, c0v) = corners_of(adj, h0, u);
-            for &h in &fan[1..] {
-                faces_uf.union(Adjacency::face(h0), Adjacency::face(h));
-                let (cu, cv) = corners_of(adj, h, u);
-                corner_uf.union(c0u, cu);
-                corner_uf.union(c0v, cv);
-            }
-        }
+    /// Closed, and every component faces out: the precondition of the
+    /// closed shadow-volume scheme.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Mesh, TopologyReport};
+    /// let cube = shapes::cube(Vec3::ZERO, Vec3::ONE);
+    /// assert!(TopologyReport::of(&cube).closed_outward());
+    /// let flipped: Vec<[u32; 3]> = cube.triangles().iter().map(|t| [t[0], t[2], t[1]]).collect();
+    /// let inside_out = Mesh::from_triangles(cube.positions(), &flipped)?;
+    /// let r = TopologyReport::of(&inside_out);
+    /// assert!(r.closed && !r.closed_outward());
+    /// assert_eq!(r.inverted_components, 1);
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    #[must_use]
+    pub fn closed_outward(&self) -> bool {
+        self.closed && self.inverted_components == 0 && self.flat_components == 0
+    }
 
-        let mut components = 0;
-        for f in 0..nf {
-            if !adj.is_degenerate(f) && faces_uf.find(f as u32) == f as u32 {
-                components += 1;
-            }
-        }
-        let mut boundary_loops = 0;
-        for (v, &b) in on_boundary.iter().enumerate() {
-            if b && boundary_uf.find(v as u32) == v as u32 {
-                boundary_loops += 1;
-            }
-        }
-        // Count the corner sets per vertex: a set's root is one of its
-        // corners, so counting roots per vertex counts the sets.
-        let mut sets_at = vec![0u32; nv];
-        for (f, t) in tris.iter().enumerate() {
-            if adj.is_degenerate(f) {
-                continue;
-            }
-            for (i, &v) in t.iter().enumerate() {
-                let c = (3 * f + i) as u32;
-                if corner_uf.find(c) == c {
-                    sets_at[v as usize] += 1;
-                }
-            }
-        }
-        let nonmanifold_vertices = sets_at.iter().filter(|&&n| n > 1).count();
-        let edges = adj.edge_count();
-        let good_faces = nf - adj.degenerate_count();
-        let closed = boundary_edges == 0
-            && nonmanifold_edges == 0
-            && orientation_conflicts == 0
-            && nonmanifold_vertices == 0;
-        Self {
-            vertices,
-            faces: nf,
-            degenerate_faces: adj.degenerate_count(),
-            edges,
-            boundary_edges,
-            nonmanifold_edges,
-            orientation_conflicts,
-            boundary_loops,
-            nonmanifold_vertices,
-            components,
-            euler_characteristic: vertices as i64 - edges as i64 + good_faces as i64,
-            closed,
-        }
+    /// Each edge-connected component with its orientation, ordered by
+    /// first face; the indices a user needs to find an inverted one.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::mesh::orientation::Orientation;
+    /// use shadow_volume::{mesh::shapes, Adjacency, Mesh, TopologyReport};
+    /// let mut two = shapes::cube(Vec3::ZERO, Vec3::ONE);
+    /// let far = shapes::cube(Vec3::splat(3.0), Vec3::splat(4.0));
+    /// let flipped: Vec<[u32; 3]> = far.triangles().iter().map(|t| [t[0], t[2], t[1]]).collect();
+    /// two.append(&Mesh::from_triangles(far.positions(), &flipped)?)?;
+    /// let c = TopologyReport::components(&Adjacency::new(&two));
+    /// assert_eq!(c.len(), 2);
+    /// assert_eq!((c[0].orientation, c[1].orientation), (Orientation::Outward, Orientation::Inward));
+    /// assert_eq!((c[1].first_face, c[1].faces), (12, 12));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    #[must_use]
+    pub fn components(adj: &Adjacency) -> Vec<ComponentReport> {
+        analyse(adj).1
     }
 
     /// The report as `(name, value)` pairs in a fixed order; the names are
@@ -203,10 +167,10 @@ impl TopologyReport {
     /// use shadow_volume::{Mesh, TopologyReport};
     /// let r = TopologyReport::of(&Mesh::default());
     /// assert_eq!(r.entries()[0].0, "vertices");
-    /// assert_eq!(r.entries().len(), 12);
+    /// assert_eq!(r.entries().len(), 15);
     /// ```
     #[must_use]
-    pub fn entries(&self) -> [(&'static str, TopologyValue); 12] {
+    pub fn entries(&self) -> [(&'static str, TopologyValue); 15] {
         use TopologyValue::{Bool, Count, Signed};
         [
             ("vertices", Count(self.vertices)),
@@ -221,8 +185,175 @@ impl TopologyReport {
             ("components", Count(self.components)),
             ("euler_characteristic", Signed(self.euler_characteristic)),
             ("closed", Bool(self.closed)),
+            ("duplicate_faces", Count(self.duplicate_faces)),
+            ("inverted_components", Count(self.inverted_components)),
+            ("flat_components", Count(self.flat_components)),
         ]
     }
+}
+
+/// One edge-connected component of a mesh (see
+/// [`TopologyReport::components`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct ComponentReport {
+    /// The smallest face index in the component.
+    pub first_face: usize,
+    /// Its faces (degenerate and duplicate ones excluded).
+    pub faces: usize,
+    /// No boundary, non-manifold or conflicting edge, no non-manifold
+    /// vertex.
+    pub closed: bool,
+    /// Its signed volume's sign where closed, else [`Orientation::Open`].
+    pub orientation: Orientation,
+}
+
+/// The report and the components, in one linear pass.
+fn analyse(adj: &Adjacency) -> (TopologyReport, Vec<ComponentReport>) {
+    let nv = adj.vertex_count();
+    let nf = adj.face_count();
+    let tris = adj.triangles();
+    let mut referenced = vec![false; nv];
+    for (f, t) in tris.iter().enumerate() {
+        if !adj.is_degenerate(f) {
+            for &v in t {
+                referenced[v as usize] = true;
+            }
+        }
+    }
+    let vertices = referenced.iter().filter(|&&r| r).count();
+
+    let mut boundary_edges = 0;
+    let mut nonmanifold_edges = 0;
+    let mut orientation_conflicts = 0;
+    let mut faces_uf = UnionFind::new(nf);
+    let mut boundary_uf = UnionFind::new(nv);
+    let mut on_boundary = vec![false; nv];
+    // One set per face corner; corners of one vertex are joined through
+    // the edges at that vertex.
+    let mut corner_uf = UnionFind::new(3 * nf);
+    // A face on a defect: its component is not closed.
+    let mut open_face = vec![false; nf];
+    for (e, &[u, v]) in adj.edges().iter().enumerate() {
+        let fan = adj.edge_fan(e);
+        let manifold = fan.len() == 2 && adj.endpoints(fan[0]) != adj.endpoints(fan[1]);
+        if !manifold {
+            open_face[Adjacency::face(fan[0]) as usize] = true;
+        }
+        match fan.len() {
+            1 => {
+                boundary_edges += 1;
+                boundary_uf.union(u, v);
+                on_boundary[u as usize] = true;
+                on_boundary[v as usize] = true;
+            }
+            2 => {
+                let same = adj.endpoints(fan[0]) == adj.endpoints(fan[1]);
+                if same {
+                    orientation_conflicts += 1;
+                }
+            }
+            _ => nonmanifold_edges += 1,
+        }
+        let h0 = fan[0];
+        let (c0u, c0v) = corners_of(adj, h0, u);
+        for &h in &fan[1..] {
+            faces_uf.union(Adjacency::face(h0), Adjacency::face(h));
+            let (cu, cv) = corners_of(adj, h, u);
+            corner_uf.union(c0u, cu);
+            corner_uf.union(c0v, cv);
+        }
+    }
+
+    let mut boundary_loops = 0;
+    for (v, &b) in on_boundary.iter().enumerate() {
+        if b && boundary_uf.find(v as u32) == v as u32 {
+            boundary_loops += 1;
+        }
+    }
+    // Count the corner sets per vertex: a set's root is one of its
+    // corners, so counting roots per vertex counts the sets.
+    let mut sets_at = vec![0u32; nv];
+    let mut face_at = vec![0u32; nv];
+    for (f, t) in tris.iter().enumerate() {
+        if adj.is_degenerate(f) {
+            continue;
+        }
+        for (i, &v) in t.iter().enumerate() {
+            let c = (3 * f + i) as u32;
+            face_at[v as usize] = f as u32;
+            if corner_uf.find(c) == c {
+                sets_at[v as usize] += 1;
+            }
+        }
+    }
+    let mut nonmanifold_vertices = 0;
+    for (v, &n) in sets_at.iter().enumerate() {
+        if n > 1 {
+            nonmanifold_vertices += 1;
+            open_face[face_at[v] as usize] = true;
+        }
+    }
+    let edges = adj.edge_count();
+    let good_faces = nf - adj.degenerate_count() - adj.duplicate_count();
+    let closed = boundary_edges == 0
+        && nonmanifold_edges == 0
+        && orientation_conflicts == 0
+        && nonmanifold_vertices == 0;
+    // Per component: its faces, an open mark, the signed volume.
+    let mut slot = vec![u32::MAX; nf];
+    let mut comps: Vec<(ComponentReport, SignedVolume)> = Vec::new();
+    let pos = adj.positions();
+    for (f, t) in tris.iter().enumerate() {
+        if adj.is_degenerate(f) {
+            continue;
+        }
+        let root = faces_uf.find(f as u32) as usize;
+        if slot[root] == u32::MAX {
+            slot[root] = comps.len() as u32;
+            comps.push((
+                ComponentReport {
+                    first_face: f,
+                    faces: 0,
+                    closed: true,
+                    orientation: Orientation::Open,
+                },
+                SignedVolume::new(pos[t[0] as usize]),
+            ));
+        }
+        let (c, v) = &mut comps[slot[root] as usize];
+        c.faces += 1;
+        c.closed &= !open_face[f];
+        v.add(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
+    }
+    let components: Vec<ComponentReport> = comps
+        .into_iter()
+        .map(|(mut c, v)| {
+            if c.closed {
+                c.orientation = v.orientation();
+            }
+            c
+        })
+        .collect();
+    let count = |o: Orientation| components.iter().filter(|c| c.orientation == o).count();
+    let report = TopologyReport {
+        vertices,
+        faces: nf,
+        degenerate_faces: adj.degenerate_count(),
+        edges,
+        boundary_edges,
+        nonmanifold_edges,
+        orientation_conflicts,
+        boundary_loops,
+        nonmanifold_vertices,
+        components: components.len(),
+        euler_characteristic: vertices as i64 - edges as i64 + good_faces as i64,
+        duplicate_faces: adj.duplicate_count(),
+        inverted_components: count(Orientation::Inward),
+        flat_components: count(Orientation::Flat),
+        closed,
+    };
+    (report, components)
 }
 
 /// A value in [`TopologyReport::entries`].

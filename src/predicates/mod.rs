@@ -17,4 +17,7 @@ pub mod orient;
 
 pub use self::homogeneous::{at_infinity, collinear, segment_crossing, Crossing};
 pub(crate) use self::orient::EPS;
-pub use self::orient::{det3_sign, det4_sign, is_zero_area, orient_light, orient_light_exact};
+pub use self::orient::{
+    coplanar_point_in_triangle, det3_sign, det4_sign, is_zero_area, orient_light,
+    orient_light_exact,
+};

@@ -255,6 +255,47 @@ pub fn is_zero_area(a: Vec3, b: Vec3, c: Vec3) -> bool {
     true
 }
 
+/// Exact sign of the `k`-th component of `(b − a) × (c − a)`: the signed
+/// area of the triangle projected along axis `k`, times two.
+fn projected_area_sign(a: Vec3, b: Vec3, c: Vec3, k: usize) -> i32 {
+    let mut t = [0.0f64; 6];
+    for (n, &(p, q, r, s)) in normal_terms(a, b, c, k).iter().enumerate() {
+        // products of two f32 are exact in f64
+        t[2 * n] = p as f64 * q as f64;
+        t[2 * n + 1] = -(r as f64 * s as f64);
+    }
+    exact_sum_sign(&t)
+}
+
+/// Whether `p`, which the caller knows lies in the plane of the triangle
+/// `(a, b, c)` (e.g. [`orient_light`] returned 0), lies in the closed
+/// triangle: inside, on an edge or on a vertex. Exact: the triangle is
+/// projected along an axis its normal is not perpendicular to, and the
+/// three projected orientations are exact sums of products of two `f32`.
+/// A zero-area triangle contains nothing.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::predicates::coplanar_point_in_triangle;
+/// let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
+/// assert!(coplanar_point_in_triangle(a, b, c, Vec3::new(0.25, 0.25, 0.0)));
+/// assert!(coplanar_point_in_triangle(a, b, c, Vec3::X), "a vertex");
+/// assert!(coplanar_point_in_triangle(a, b, c, Vec3::new(0.5, 0.5, 0.0)), "an edge");
+/// assert!(!coplanar_point_in_triangle(a, b, c, Vec3::new(0.6, 0.5, 0.0)));
+/// ```
+#[must_use]
+pub fn coplanar_point_in_triangle(a: Vec3, b: Vec3, c: Vec3, p: Vec3) -> bool {
+    let Some((k, s)) = (0..3)
+        .map(|k| (k, projected_area_sign(a, b, c, k)))
+        .find(|&(_, s)| s != 0)
+    else {
+        return false;
+    };
+    [(a, b), (b, c), (c, a)]
+        .iter()
+        .all(|&(u, v)| projected_area_sign(u, v, p, k) * s >= 0)
+}
+
 /// Sign (-1, 0, 1) of `det(b − a, c − a, l − w·a)` for a homogeneous light
 /// `(l, w)` with `w` equal to 0 or 1, evaluated exactly.
 ///

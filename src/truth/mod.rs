@@ -400,14 +400,25 @@ impl GroundTruth {
             .map(|t| t.map(|i| positions[i as usize]))
             .collect();
         let primary = Bvh::new(&positions, &triangles);
+        // A face repeated on the same three vertices (either winding) is
+        // one surface, as the volume stage counts it (`Adjacency`'s
+        // duplicates): one caster triangle, which a point on any copy skips.
         let mut caster_index = vec![NO_INDEX; triangles.len()];
         let mut caster_tris = Vec::new();
+        let mut first_copy: HashMap<[u32; 3], u32> = HashMap::new();
         for (i, t) in triangles.iter().enumerate() {
             if casts_shadow[triangle_object[i] as usize] {
-                caster_index[i] = caster_tris.len() as u32;
-                caster_tris.push(*t);
+                let mut key = *t;
+                key.sort_unstable();
+                let next = caster_tris.len() as u32;
+                let index = *first_copy.entry(key).or_insert(next);
+                if index == next {
+                    caster_tris.push(*t);
+                }
+                caster_index[i] = index;
             }
         }
+        drop(first_copy);
         let casters = Bvh::new(&positions, &caster_tris);
         let mut by_key: HashMap<[[u32; 3]; 3], u32> = HashMap::with_capacity(triangles.len());
         for (i, p) in tri_positions.iter().enumerate() {

@@ -124,8 +124,17 @@ impl GroundTruth {
             }
             if let Some(p) = point {
                 flags |= F_SURFACE;
-                if self.shadowed(p, hit_tri, object, light.light) {
-                    flags |= F_SHADOW;
+                let [a, b, c] = self.tri_positions[hit_tri as usize];
+                if light.light.is_point() && orient_light(a, b, c, light.light.homogeneous()) == 0 {
+                    // the light lies in the visible face's plane: it grazes
+                    // the surface, which receives no light either way, and
+                    // the shadow is a tie the boundary band holds
+                    flags |= F_DEGENERATE;
+                }
+                match self.shadowed(p, hit_tri, object, light.light) {
+                    Some(true) => flags |= F_SHADOW,
+                    Some(false) => {}
+                    None => flags |= F_DEGENERATE,
                 }
             }
             *slot = (count, flags);
@@ -133,13 +142,17 @@ impl GroundTruth {
         object
     }
 
-    /// The shadow truth at `p` on scene triangle `tri` of `object`.
-    fn shadowed(&self, p: Vec3, tri: u32, object: u32, light: Light) -> bool {
+    /// The shadow truth at `p` on scene triangle `tri` of `object`: `None`
+    /// when the only occluder lies within a relative [`LIGHT_TIE`] of a
+    /// point light — a light on (or at rounding distance from) a caster's
+    /// surface, where the segment grazes that surface at its end, a tie
+    /// the boundary band holds.
+    fn shadowed(&self, p: Vec3, tri: u32, object: u32, light: Light) -> Option<bool> {
         let l = light.homogeneous();
         if self.casts.get(object as usize).copied().unwrap_or(false) {
             let [a, b, c] = self.tri_positions[tri as usize];
             if orient_light(a, b, c, l) < 0 {
-                return true; // attached shadow
+                return Some(true); // attached shadow
             }
         }
         let skip = self
@@ -148,10 +161,24 @@ impl GroundTruth {
             .copied()
             .filter(|&i| i != NO_INDEX);
         if light.is_point() {
-            self.casters.any_hit(p, l.truncate() - p, 0.0, 1.0, skip)
+            let d = l.truncate() - p;
+            let end = 1.0 - LIGHT_TIE;
+            if self.casters.any_hit(p, d, 0.0, end, skip) {
+                Some(true)
+            } else if self.casters.any_hit(p, d, end, 1.0, skip) {
+                None
+            } else {
+                Some(false)
+            }
         } else {
-            self.casters
-                .any_hit(p, l.truncate(), 0.0, f32::INFINITY, skip)
+            Some(
+                self.casters
+                    .any_hit(p, l.truncate(), 0.0, f32::INFINITY, skip),
+            )
         }
     }
 }
+
+/// Occluders this close to a point light (as a fraction of the segment)
+/// are ties, not shadows: 2⁻²⁰, a few `f32` ulps of the light's distance.
+const LIGHT_TIE: f32 = 1.0 / (1u32 << 20) as f32;

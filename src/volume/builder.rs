@@ -9,6 +9,7 @@
 
 use crate::light::{Facing, Light};
 use crate::mesh::{Adjacency, Mesh, TopologyReport};
+use crate::predicates::coplanar_point_in_triangle;
 use crate::volume::caps::emit_caps;
 use crate::volume::extrude::{emit_sides, VertexPairs};
 use crate::volume::facing::{compute_facing, FacePlanes, Precision};
@@ -138,6 +139,11 @@ pub struct VolumeStats {
     pub precision: Precision,
     /// Faces the exact filter could not decide (0 unless `Exact`).
     pub exact_fallbacks: usize,
+    /// The point light lies exactly on the caster's surface (on a vertex,
+    /// an edge or inside a face): the closed scheme would build an empty
+    /// volume, so `Auto` resolved to `Robust` (see
+    /// [`VolumeBuilder::light_on_surface`]).
+    pub light_on_surface: bool,
 }
 
 /// A mesh prepared for volume building: adjacency, face planes, packed edge
@@ -233,18 +239,29 @@ impl Caster {
         &self.fans
     }
 
-    /// `scheme` with `Auto` resolved by the topology report.
+    /// `scheme` with `Auto` resolved by the topology report: `Closed` for a
+    /// closed mesh whose every component faces out
+    /// ([`TopologyReport::closed_outward`]), else `Robust` — an open or
+    /// non-manifold mesh, one turned inside out, a cavity wall, a
+    /// zero-volume pillow. Per light, [`VolumeBuilder::build`] also turns
+    /// `Auto` to `Robust` when a point light lies on the surface.
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::{mesh::shapes, Caster, Scheme};
+    /// use shadow_volume::{mesh::shapes, Caster, Mesh, Scheme};
     /// let open = Caster::new(&shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 2, 2));
     /// assert_eq!(open.resolve(Scheme::Auto), Scheme::Robust);
+    /// let cube = shapes::cube(Vec3::ZERO, Vec3::ONE);
+    /// assert_eq!(Caster::new(&cube).resolve(Scheme::Auto), Scheme::Closed);
+    /// let flipped: Vec<[u32; 3]> = cube.triangles().iter().map(|t| [t[0], t[2], t[1]]).collect();
+    /// let inside_out = Caster::new(&Mesh::from_triangles(cube.positions(), &flipped)?);
+    /// assert_eq!(inside_out.resolve(Scheme::Auto), Scheme::Robust);
+    /// # Ok::<(), shadow_volume::MeshError>(())
     /// ```
     #[must_use]
     pub fn resolve(&self, scheme: Scheme) -> Scheme {
         match scheme {
-            Scheme::Auto if self.report.closed => Scheme::Closed,
+            Scheme::Auto if self.report.closed_outward() => Scheme::Closed,
             Scheme::Auto => Scheme::Robust,
             s => s,
         }
@@ -295,6 +312,8 @@ pub struct VolumeBuilder {
     facing: Vec<Facing>,
     silhouette: Vec<SilhouetteEdge>,
     pairs: VertexPairs,
+    scheme: Scheme,
+    light_on_surface: bool,
 }
 
 impl VolumeBuilder {
@@ -328,9 +347,56 @@ impl VolumeBuilder {
         &self.silhouette
     }
 
+    /// The scheme of the last [`VolumeBuilder::classify`] (or build), `Auto`
+    /// resolved for its caster and light.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Caster, Light, Precision, Scheme, VolumeBuilder};
+    /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// let mut b = VolumeBuilder::new();
+    /// b.classify(&caster, Light::point(Vec3::splat(3.0))?, Precision::Exact, Scheme::Auto);
+    /// assert_eq!(b.scheme(), Scheme::Closed);
+    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// ```
+    #[must_use]
+    pub fn scheme(&self) -> Scheme {
+        self.scheme
+    }
+
+    /// Whether the point light of the last [`VolumeBuilder::classify`] lies
+    /// exactly on the caster's surface: in the closed triangle of a face
+    /// whose plane contains it (on a vertex, an edge, or inside). Half the
+    /// directions from such a light enter the solid at once, so no face of
+    /// a closed mesh is lit and the closed scheme's volume would be empty;
+    /// `Scheme::Auto` then resolves to `Robust`, which counts every face
+    /// crossed and is right. Decided exactly, on the faces the facing pass
+    /// found in the light's plane.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Caster, Light, Precision, Scheme, VolumeBuilder};
+    /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// let mut b = VolumeBuilder::new();
+    /// // on the top face, and on a corner
+    /// for at in [Vec3::new(0.5, 0.5, 1.0), Vec3::ONE] {
+    ///     b.classify(&caster, Light::point(at)?, Precision::Exact, Scheme::Auto);
+    ///     assert!(b.light_on_surface());
+    ///     assert_eq!(b.scheme(), Scheme::Robust);
+    ///     assert!(!b.silhouette().is_empty());
+    /// }
+    /// b.classify(&caster, Light::point(Vec3::new(0.5, 0.5, 1.5))?, Precision::Exact, Scheme::Auto);
+    /// assert!(!b.light_on_surface());
+    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// ```
+    #[must_use]
+    pub fn light_on_surface(&self) -> bool {
+        self.light_on_surface
+    }
+
     /// Computes facing and silhouette only (no output): the first two
     /// stages of [`VolumeBuilder::build`]. Returns `(faces_lit,
-    /// exact_fallbacks)`.
+    /// exact_fallbacks)`; [`VolumeBuilder::scheme`] tells the scheme used.
     ///
     /// ```
     /// use glam::Vec3;
@@ -355,10 +421,15 @@ impl VolumeBuilder {
             precision,
             &mut self.facing,
         );
+        self.light_on_surface = light.is_point() && touches(caster, &self.facing, light);
+        self.scheme = match caster.resolve(scheme) {
+            Scheme::Closed if scheme == Scheme::Auto && self.light_on_surface => Scheme::Robust,
+            s => s,
+        };
         find_silhouette(
             &caster.fans,
             &self.facing,
-            caster.resolve(scheme),
+            self.scheme,
             &mut self.silhouette,
         );
         (stats.lit, stats.exact_fallbacks)
@@ -396,8 +467,9 @@ impl VolumeBuilder {
         options: &VolumeOptions,
         sink: &mut S,
     ) -> Result<VolumeStats, VolumeError> {
-        let scheme = caster.resolve(options.scheme);
-        let (faces_lit, exact_fallbacks) = self.classify(caster, light, options.precision, scheme);
+        let (faces_lit, exact_fallbacks) =
+            self.classify(caster, light, options.precision, options.scheme);
+        let scheme = self.scheme;
         let robust = scheme == Scheme::Robust;
         let adj = &caster.adjacency;
         let positions = adj.positions();
@@ -475,6 +547,7 @@ impl VolumeBuilder {
             scheme,
             precision: options.precision,
             exact_fallbacks,
+            light_on_surface: self.light_on_surface,
         })
     }
 
@@ -504,6 +577,20 @@ impl VolumeBuilder {
             }
         }
     }
+}
+
+/// Whether the point `light` lies in the closed triangle of a face whose
+/// plane contains it (the faces `facing` marks in-plane).
+fn touches(caster: &Caster, facing: &[Facing], light: Light) -> bool {
+    let adj = &caster.adjacency;
+    let (pos, l) = (adj.positions(), light.homogeneous().truncate());
+    facing.iter().enumerate().any(|(f, &s)| {
+        s == Facing::InPlane && !adj.is_degenerate(f) && {
+            let t = adj.triangles()[f];
+            let [a, b, c] = t.map(|i| pos[i as usize]);
+            coplanar_point_in_triangle(a, b, c, l)
+        }
+    })
 }
 
 /// A built volume: its buffers and stats.

@@ -30,7 +30,9 @@ use crate::mesh::Adjacency;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
 #[non_exhaustive]
 pub enum Scheme {
-    /// `Closed` where the topology report says closed, `Robust` otherwise.
+    /// `Closed` where the topology report says closed and every component
+    /// faces out (`TopologyReport::closed_outward`) and the point light is
+    /// not on the surface, `Robust` otherwise.
     #[default]
     Auto,
     /// Lit faces only: correct for closed, consistently oriented meshes

@@ -7,7 +7,7 @@ use std::fmt::Display;
 use std::path::Path;
 use std::str::FromStr;
 
-use glam::{Vec3, Vec4};
+use glam::{DVec3, Vec3, Vec4};
 use lexopt::ValueExt;
 use serde_json::{json, Map, Value};
 use shadow_volume::watertight::{check_closed, check_winding, WatertightReport, WindingReport};
@@ -149,12 +149,14 @@ pub(crate) fn vec4_text(v: Vec4) -> String {
 
 /// Points for the geometric check: a jittered grid over the volume's
 /// finite part, grown by half its size, limited so that the check stays
-/// within a budget of ray/triangle tests.
+/// within a budget of ray/triangle tests. The box is computed in `f64` and
+/// clamped to the finite `f32` range, so coordinates near `f32::MAX` never
+/// turn a probe into an infinity (which no ray could decide).
 fn probe_points(positions: &[[f32; 4]], triangles: usize) -> Vec<Vec3> {
-    let finite: Vec<Vec3> = positions
+    let finite: Vec<DVec3> = positions
         .iter()
         .filter(|p| p[3] != 0.0)
-        .map(|p| Vec3::new(p[0], p[1], p[2]) / p[3])
+        .map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into()) / f64::from(p[3]))
         .collect();
     let Some(&first) = finite.first() else {
         return vec![Vec3::new(0.1, 0.2, 0.3)];
@@ -162,22 +164,24 @@ fn probe_points(positions: &[[f32; 4]], triangles: usize) -> Vec<Vec3> {
     let (lo, hi) = finite
         .iter()
         .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
-    let pad = (hi - lo) * 0.5 + Vec3::splat(1e-3);
-    let (lo, hi) = (lo - pad, hi + pad);
+    let pad = (hi - lo) * 0.5 + DVec3::splat(1e-3);
+    let max = DVec3::splat(f64::from(f32::MAX));
+    let (lo, hi) = ((lo - pad).clamp(-max, max), (hi + pad).clamp(-max, max));
     const BUDGET: usize = 4_000_000;
     let n = (BUDGET / (3 * triangles.max(1))).clamp(2, 27);
-    let side = (n as f32).cbrt().ceil() as usize;
+    let side = (n as f64).cbrt().ceil() as usize;
     let mut pts = Vec::new();
     for i in 0..side {
         for j in 0..side {
             for k in 0..side {
                 if pts.len() < n {
-                    let t = Vec3::new(
-                        (i as f32 + 0.37) / side as f32,
-                        (j as f32 + 0.61) / side as f32,
-                        (k as f32 + 0.53) / side as f32,
+                    let t = DVec3::new(
+                        (i as f64 + 0.37) / side as f64,
+                        (j as f64 + 0.61) / side as f64,
+                        (k as f64 + 0.53) / side as f64,
                     );
-                    pts.push(lo + (hi - lo) * t);
+                    // lo + (hi − lo)·t, finite in f64, inside the f32 range
+                    pts.push((lo + (hi - lo) * t).clamp(-max, max).as_vec3());
                 }
             }
         }
