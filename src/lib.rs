@@ -10,6 +10,7 @@
 //! |---|---|---|
 //! | predicates | [`predicates`] | exact orientation tests on `f32` inputs; crossings with triangles at infinity |
 //! | mesh | [`mesh`] | validated [`Mesh`], welding, half-edge adjacency, topology report, procedural shapes |
+//! | repair | [`repair`] (hole filling: feature `repair`) | opt-in: weld, drop degenerate and duplicate faces, orient, fill holes, turn outward — every change counted |
 //! | light | [`light`] | point and directional lights, a face's [`light::Facing`] |
 //! | volume | [`volume`] | per light: facing → silhouette → `w = 0` extrusion → caps → a sink; per view: none / z-pass / z-fail |
 //! | proof | [`watertight`] | the one watertightness checker (tests, fuzz targets, CLI) |
@@ -64,6 +65,7 @@ pub mod mesh;
 pub mod predicates;
 #[cfg(feature = "render")]
 pub mod render;
+pub mod repair;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 pub mod truth;

@@ -231,11 +231,12 @@ proptest! {
     #[test]
     fn euler_and_edge_counts_are_consistent(m in strategies::any_shape()) {
         let r = report(&m);
-        let good = (r.faces - r.degenerate_faces) as i64;
+        let good = (r.faces - r.degenerate_faces - r.duplicate_faces) as i64;
         prop_assert_eq!(r.euler_characteristic, r.vertices as i64 - r.edges as i64 + good);
         prop_assert!(r.boundary_edges + r.nonmanifold_edges <= r.edges);
         prop_assert!(r.boundary_loops <= r.boundary_edges);
-        prop_assert!(r.components <= r.faces - r.degenerate_faces);
+        prop_assert!(r.components <= r.faces - r.degenerate_faces - r.duplicate_faces);
+        prop_assert!(r.inverted_components + r.flat_components <= r.components);
     }
 
     #[test]

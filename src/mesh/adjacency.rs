@@ -23,11 +23,15 @@
 //! half-edges have no edge and no twin.
 //!
 //! So are *duplicate* faces: a face on the same three welded vertices as an
-//! earlier face, in either winding, is the same surface, so it counts once
-//! — the first copy stays, the later ones are excluded like degenerate
-//! faces ([`Adjacency::is_degenerate`] is true for them, and
-//! [`Adjacency::is_duplicate`] tells them apart). A face drawn twice casts
-//! one shadow, and a closed mesh with a repeated face is still closed.
+//! earlier face, in the same winding (up to rotation), is the same surface,
+//! so it counts once — the first copy stays, the later ones are excluded
+//! like degenerate faces ([`Adjacency::is_degenerate`] is true for them,
+//! and [`Adjacency::is_duplicate`] tells them apart). A face drawn twice
+//! casts one shadow, and a closed mesh with a repeated face is still
+//! closed. A copy in the opposite winding is kept: with it the face is
+//! two-sided, a different surface (its edges become non-manifold, and the
+//! robust scheme serves it); keeping it makes the result independent of
+//! the face order.
 //! Found by a counting sort of the faces by their smallest vertex and a
 //! small sort of each bucket: linear time, like the edges.
 
@@ -308,18 +312,19 @@ impl Adjacency {
     }
 
     /// Whether face `f` repeats an earlier non-degenerate face on the same
-    /// three welded vertices (in either winding): excluded, as one surface
-    /// counts once.
+    /// three welded vertices in the same winding (up to rotation):
+    /// excluded, as one surface counts once.
     ///
     /// ```
     /// use shadow_volume::{Adjacency, Mesh};
     /// let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
-    /// let twice = Mesh::from_slices(&p, &[0, 1, 2, 1, 0, 2])?;
+    /// let twice = Mesh::from_slices(&p, &[0, 1, 2, 1, 2, 0, 1, 0, 2])?;
     /// let adj = Adjacency::new(&twice);
     /// assert!(!adj.is_duplicate(0) && adj.is_duplicate(1));
+    /// assert!(!adj.is_duplicate(2), "the reverse copy makes it two-sided");
     /// assert!(adj.is_degenerate(1), "excluded from the edges");
     /// assert_eq!((adj.duplicate_count(), adj.degenerate_count()), (1, 0));
-    /// assert_eq!(adj.edge_fan(0).len(), 1, "a boundary edge, not a fan of two");
+    /// assert_eq!(adj.edge_fan(0).len(), 2, "the front and the back, not three");
     /// # Ok::<(), shadow_volume::MeshError>(())
     /// ```
     #[must_use]
@@ -520,17 +525,18 @@ impl Adjacency {
     }
 }
 
-/// Marks every non-degenerate face whose welded vertex set equals an
-/// earlier face's as a duplicate (and excluded in `degenerate`); returns
-/// the duplicate flags. Counting sort by the smallest vertex, then a sort
-/// of each bucket by `(middle, largest, face)`: the first copy is kept.
+/// Marks every non-degenerate face that repeats an earlier face's welded
+/// vertices in the same cyclic order as a duplicate (and excluded in
+/// `excluded`); returns the duplicate flags. Counting sort by the smallest
+/// vertex, then a sort of each bucket by the two vertices after it (in the
+/// face's order) and the face: the first copy is kept.
 fn mark_duplicates(triangles: &[[u32; 3]], excluded: &mut [bool], nv: usize) -> Vec<bool> {
     let nf = triangles.len();
     let mut duplicate = vec![false; nf];
+    // rotated so that the smallest vertex comes first, winding kept
     let sorted = |t: &[u32; 3]| {
-        let mut s = *t;
-        s.sort_unstable();
-        s
+        let m = (0..3).min_by_key(|&i| t[i]).unwrap_or(0);
+        [t[m], t[(m + 1) % 3], t[(m + 2) % 3]]
     };
     let mut offsets = vec![0u32; nv + 1];
     for (f, t) in triangles.iter().enumerate() {
@@ -542,7 +548,7 @@ fn mark_duplicates(triangles: &[[u32; 3]], excluded: &mut [bool], nv: usize) -> 
         offsets[v + 1] += offsets[v];
     }
     let mut cursor = offsets.clone();
-    // (middle << 32 | largest, face)
+    // (second << 32 | third, face)
     let mut bucket = vec![(0u64, 0u32); offsets[nv] as usize];
     for (f, t) in triangles.iter().enumerate() {
         if !excluded[f] {

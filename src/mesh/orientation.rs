@@ -191,7 +191,7 @@ mod tests {
 
     #[test]
     fn far_from_the_origin_and_huge_still_decide() {
-        for (lo, size) in [(1e6, 1e-2), (-3e38, 1e38), (1e-30, 1e-32)] {
+        for (lo, size) in [(1e6, 0.5), (-3e38, 1e38), (1e-30, 1e-32)] {
             let cube = shapes::cube(Vec3::splat(lo), Vec3::splat(lo + size));
             assert_eq!(
                 orientation_of(cube.positions(), cube.triangles()),

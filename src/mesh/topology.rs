@@ -201,8 +201,8 @@ pub struct ComponentReport {
     pub first_face: usize,
     /// Its faces (degenerate and duplicate ones excluded).
     pub faces: usize,
-    /// No boundary, non-manifold or conflicting edge, no non-manifold
-    /// vertex.
+    /// No boundary, non-manifold or conflicting edge (a vertex where it
+    /// touches itself or another component does not open it).
     pub closed: bool,
     /// Its signed volume's sign where closed, else [`Orientation::Open`].
     pub orientation: Orientation,
@@ -274,26 +274,18 @@ fn analyse(adj: &Adjacency) -> (TopologyReport, Vec<ComponentReport>) {
     // Count the corner sets per vertex: a set's root is one of its
     // corners, so counting roots per vertex counts the sets.
     let mut sets_at = vec![0u32; nv];
-    let mut face_at = vec![0u32; nv];
     for (f, t) in tris.iter().enumerate() {
         if adj.is_degenerate(f) {
             continue;
         }
         for (i, &v) in t.iter().enumerate() {
             let c = (3 * f + i) as u32;
-            face_at[v as usize] = f as u32;
             if corner_uf.find(c) == c {
                 sets_at[v as usize] += 1;
             }
         }
     }
-    let mut nonmanifold_vertices = 0;
-    for (v, &n) in sets_at.iter().enumerate() {
-        if n > 1 {
-            nonmanifold_vertices += 1;
-            open_face[face_at[v] as usize] = true;
-        }
-    }
+    let nonmanifold_vertices = sets_at.iter().filter(|&&n| n > 1).count();
     let edges = adj.edge_count();
     let good_faces = nf - adj.degenerate_count() - adj.duplicate_count();
     let closed = boundary_edges == 0

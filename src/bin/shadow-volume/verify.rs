@@ -24,6 +24,16 @@ pub(crate) fn verify(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     let text = std::fs::read_to_string(&path).map_err(|e| file_failure(&path, e))?;
     let (positions, indices) = shadow_volume::io::export::read_homogeneous_obj(&text)
         .map_err(|e| file_failure(&path, e))?;
+    if indices.is_empty() {
+        // an empty file, any README, a glTF renamed .obj: nothing to verify
+        return Err(file_failure(
+            &path,
+            format!(
+                "no triangles ({} vertices): not a volume written by 'shadow-volume volume --out'",
+                positions.len()
+            ),
+        ));
+    }
     let (closed, winding) = check_volume(&positions, &indices, indices.len() / 3);
     if as_json {
         let mut obj = Map::new();

@@ -1,0 +1,232 @@
+//! Boundary loops and hole filling: each loop is projected onto its
+//! best-fit plane (Newell's normal, which also gives the loop's winding)
+//! and triangulated with spade's constrained Delaunay triangulation
+//! (feature `repair`); the triangles inside the loop, found by the parity
+//! of constraint edges crossed from the outer face, close the hole. Loops
+//! that are not simple in projection — two vertices on one point, a
+//! vertex on another edge, crossing edges — are left open, as are loops
+//! through a vertex with several boundary edges.
+
+use glam::{DVec3, Vec3};
+
+use crate::mesh::Adjacency;
+
+/// The holes of a mesh: its boundary loops as vertex cycles, oriented so
+/// that a patch wound like the loop matches the faces around it.
+///
+/// See [`boundary_loops`] for an example.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct Loops {
+    /// Each loop's welded vertices, in order.
+    pub loops: Vec<Vec<u32>>,
+    /// Loops through a vertex with more than one boundary edge leaving it
+    /// (not traced, so not fillable).
+    pub ambiguous: usize,
+}
+
+impl Loops {
+    /// Number of traced loops.
+    ///
+    /// ```
+    /// assert_eq!(shadow_volume::repair::holes::Loops::default().len(), 0);
+    /// ```
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.loops.len()
+    }
+
+    /// No traced loop.
+    ///
+    /// ```
+    /// assert!(shadow_volume::repair::holes::Loops::default().is_empty());
+    /// ```
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.loops.is_empty()
+    }
+}
+
+/// The boundary loops of `adj`: each boundary half-edge `a → b` gives the
+/// loop edge `b → a`. Linear time.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{mesh::shapes, Adjacency};
+/// use shadow_volume::repair::holes::boundary_loops;
+/// let tube = shapes::open_cylinder(Vec3::ZERO, 1.0, 2.0, 12);
+/// let l = boundary_loops(&Adjacency::new(&tube));
+/// assert_eq!(l.len(), 2);
+/// assert_eq!(l.loops[0].len(), 12);
+/// ```
+#[must_use]
+pub fn boundary_loops(adj: &Adjacency) -> Loops {
+    let nv = adj.vertex_count();
+    // loop edge b → a, indexed by b; NO: none, MANY: several
+    const NONE: u32 = u32::MAX;
+    const MANY: u32 = u32::MAX - 1;
+    let mut next = vec![NONE; nv];
+    let mut starts = Vec::new();
+    for e in 0..adj.edge_count() {
+        let fan = adj.edge_fan(e);
+        if fan.len() != 1 {
+            continue;
+        }
+        let Some((a, b)) = adj.endpoints(fan[0]) else {
+            continue;
+        };
+        let slot = &mut next[b as usize];
+        *slot = if *slot == NONE { a } else { MANY };
+        starts.push(b);
+    }
+    let mut out = Loops::default();
+    let mut used = vec![false; nv];
+    for &s in &starts {
+        if used[s as usize] || next[s as usize] == MANY {
+            continue;
+        }
+        let mut cycle = vec![s];
+        used[s as usize] = true;
+        let mut v = next[s as usize];
+        let mut ok = true;
+        while v != s {
+            if v == NONE || v == MANY || used[v as usize] {
+                ok = false;
+                break;
+            }
+            used[v as usize] = true;
+            cycle.push(v);
+            v = next[v as usize];
+        }
+        if ok {
+            out.loops.push(cycle);
+        } else {
+            out.ambiguous += 1;
+        }
+    }
+    // loops through a vertex with several boundary edges: count one per
+    // such vertex (not traced)
+    out.ambiguous += next.iter().filter(|&&n| n == MANY).count();
+    out
+}
+
+/// Fills every simple loop of `loops` by appending triangles to
+/// `triangles`; returns `(holes filled, triangles added)`.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{mesh::shapes, Adjacency, Mesh, TopologyReport};
+/// use shadow_volume::repair::holes::{boundary_loops, fill_holes};
+/// let tube = shapes::open_cylinder(Vec3::ZERO, 1.0, 2.0, 12);
+/// let loops = boundary_loops(&Adjacency::new(&tube));
+/// let mut t = tube.triangles().to_vec();
+/// assert_eq!(fill_holes(tube.positions(), &loops, &mut t), (2, 20));
+/// let closed = Mesh::from_triangles(tube.positions(), &t)?;
+/// assert!(TopologyReport::of(&closed).closed_outward());
+/// # Ok::<(), shadow_volume::MeshError>(())
+/// ```
+#[cfg(feature = "repair")]
+pub fn fill_holes(
+    positions: &[Vec3],
+    loops: &Loops,
+    triangles: &mut Vec<[u32; 3]>,
+) -> (usize, usize) {
+    let (mut holes, mut added) = (0, 0);
+    for cycle in &loops.loops {
+        if let Some(patch) = triangulate(positions, cycle) {
+            holes += 1;
+            added += patch.len();
+            triangles.extend(patch);
+        }
+    }
+    (holes, added)
+}
+
+/// The triangles that close `cycle`, wound like it, or `None` when it is
+/// not simple in projection onto its best-fit plane.
+#[cfg(feature = "repair")]
+fn triangulate(positions: &[Vec3], cycle: &[u32]) -> Option<Vec<[u32; 3]>> {
+    use spade::handles::FixedVertexHandle;
+    use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
+
+    let k = cycle.len();
+    if k < 3 {
+        return None;
+    }
+    let p: Vec<DVec3> = cycle
+        .iter()
+        .map(|&v| positions[v as usize].as_dvec3())
+        .collect();
+    if k == 3 {
+        return (!crate::predicates::is_zero_area(
+            positions[cycle[0] as usize],
+            positions[cycle[1] as usize],
+            positions[cycle[2] as usize],
+        ))
+        .then(|| vec![[cycle[0], cycle[1], cycle[2]]]);
+    }
+    let centre = p.iter().sum::<DVec3>() / k as f64;
+    // Newell's normal: the loop winds counter-clockwise about it
+    let mut n = DVec3::ZERO;
+    for i in 0..k {
+        let (a, b) = (p[i] - centre, p[(i + 1) % k] - centre);
+        n += a.cross(b);
+    }
+    let n = n.try_normalize()?;
+    let u = n.any_orthonormal_vector();
+    let w = n.cross(u);
+    let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
+    let mut handles: Vec<FixedVertexHandle> = Vec::with_capacity(k);
+    let mut owner = std::collections::HashMap::with_capacity(k);
+    for (i, q) in p.iter().enumerate() {
+        let d = *q - centre;
+        let h = cdt.insert(Point2::new(d.dot(u), d.dot(w))).ok()?;
+        if owner.insert(h, cycle[i]).is_some() {
+            return None; // two loop vertices on one point
+        }
+        handles.push(h);
+    }
+    for i in 0..k {
+        let (a, b) = (handles[i], handles[(i + 1) % k]);
+        let added = cdt.try_add_constraint(a, b);
+        if added.len() != 1 {
+            return None; // crossing, or a vertex on the edge
+        }
+    }
+    // parity flood fill from the outer face across the edges
+    let faces = cdt.num_all_faces();
+    let mut inside: Vec<Option<bool>> = vec![None; faces];
+    let outer = cdt.outer_face().fix().index();
+    inside[outer] = Some(false);
+    let mut stack = vec![outer];
+    let mut across: Vec<Vec<(usize, bool)>> = vec![Vec::new(); faces];
+    for e in cdt.directed_edges() {
+        let constraint = cdt.is_constraint_edge(e.as_undirected().fix());
+        across[e.face().fix().index()].push((e.rev().face().fix().index(), constraint));
+    }
+    while let Some(f) = stack.pop() {
+        let here = inside[f].unwrap_or(false);
+        for &(g, c) in &across[f] {
+            if inside[g].is_none() {
+                inside[g] = Some(here ^ c);
+                stack.push(g);
+            }
+        }
+    }
+    let mut patch = Vec::new();
+    for face in cdt.inner_faces() {
+        if inside[face.fix().index()] == Some(true) {
+            let [a, b, c] = face.vertices().map(|v| owner[&v.fix()]);
+            let t = [a, b, c];
+            if crate::predicates::is_zero_area(
+                positions[a as usize],
+                positions[b as usize],
+                positions[c as usize],
+            ) {
+                return None;
+            }
+            patch.push(t);
+        }
+    }
+    (patch.len() == k - 2).then_some(patch)
+}
