@@ -11,7 +11,8 @@ use glam::{DVec3, Vec3, Vec4};
 use lexopt::ValueExt;
 use serde_json::{json, Map, Value};
 use shadow_volume::watertight::{check_closed, check_winding, WatertightReport, WindingReport};
-use shadow_volume::{Light, Precision, Scheme};
+use shadow_volume::repair::{repair, RepairOptions, RepairReport};
+use shadow_volume::{Light, Mesh, Precision, Scheme, TopologyReport};
 
 use crate::Failure;
 
@@ -71,6 +72,15 @@ pub(crate) fn parse_weld(s: &str) -> Result<WeldArg, Failure> {
     .map(WeldArg::Within)
 }
 
+/// `--weld DISTANCE` of `--repair`: a finite distance ≥ 0.
+pub(crate) fn parse_weld_distance(s: &str) -> Result<f32, Failure> {
+    checked(
+        s,
+        |d: &f32| d.is_finite() && *d >= 0.0,
+        "--weld takes a non-negative distance",
+    )
+}
+
 /// Comma-separated numbers.
 fn numbers(s: &str) -> Result<Vec<f32>, std::num::ParseFloatError> {
     s.split(',').map(|x| x.trim().parse::<f32>()).collect()
@@ -126,6 +136,78 @@ pub(crate) fn parse_scheme(s: &str) -> Result<Scheme, Failure> {
 /// An I/O or parse error about a file: "PATH: ERROR", exit code 1.
 pub(crate) fn file_failure(path: &Path, e: impl Display) -> Failure {
     Failure::input(format!("{}: {e}", path.display()))
+}
+
+/// Refuses to write `out` when it is the input file itself (the same
+/// path after resolving links, or the same file by device and inode).
+pub(crate) fn refuse_overwriting(input: &Path, out: &Path) -> Result<(), Failure> {
+    let same = match (std::fs::canonicalize(input), std::fs::canonicalize(out)) {
+        (Ok(a), Ok(b)) => a == b || same_inode(&a, &b),
+        _ => false,
+    };
+    if same {
+        return Err(Failure::usage(format!(
+            "--out {} is the input file: refusing to overwrite it",
+            out.display()
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(unix)]
+fn same_inode(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_inode(_: &Path, _: &Path) -> bool {
+    false
+}
+
+/// An input mesh must have a triangle that casts (not degenerate, not a
+/// duplicate): an empty OBJ, a README, a glTF renamed `.obj` load as no
+/// triangles, and nothing about them is "watertight".
+pub(crate) fn require_triangles(path: &Path, mesh: &Mesh) -> Result<(), Failure> {
+    let r = TopologyReport::of(mesh);
+    if r.faces > r.degenerate_faces + r.duplicate_faces {
+        return Ok(());
+    }
+    Err(file_failure(
+        path,
+        format!(
+            "no triangles to cast a shadow ({} vertices, {} faces, {} degenerate): \
+             not a mesh, or not in the format its extension names",
+            mesh.positions().len(),
+            r.faces,
+            r.degenerate_faces
+        ),
+    ))
+}
+
+/// `--repair`: the repaired mesh and its report as JSON (every change per
+/// kind, then the result's closedness).
+pub(crate) fn repair_mesh(mesh: &Mesh, weld: f32) -> Result<(Mesh, Value), Failure> {
+    let options = RepairOptions::DEFAULT.with_weld_distance(weld);
+    let (fixed, report) = repair(mesh, &options).map_err(Failure::usage)?;
+    Ok((fixed, repair_json(&report)))
+}
+
+/// A [`RepairReport`] as one JSON object.
+pub(crate) fn repair_json(report: &RepairReport) -> Value {
+    let mut obj = Map::new();
+    for (name, n) in report.entries() {
+        obj.insert(name.into(), json!(n));
+    }
+    obj.insert("closed".into(), json!(report.topology.closed));
+    obj.insert(
+        "closed_outward".into(),
+        json!(report.topology.closed_outward()),
+    );
+    Value::Object(obj)
 }
 
 pub(crate) fn write_file(path: &Path, text: &str) -> Result<(), Failure> {

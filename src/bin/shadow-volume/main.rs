@@ -4,10 +4,13 @@
 //! shadow-volume inspect MESH [--weld exact|DISTANCE] [--json]
 //! shadow-volume volume [MESH] [--light X,Y,Z,W] [--precision fast|f64|exact]
 //!     [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
+//!     [--repair [--weld DISTANCE]]
 //! shadow-volume verify VOLUME.obj [--json]
 //! shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
 //!     [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
 //!     [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--out DIR] [--json]
+//!     [--repair [--weld DISTANCE]]
+//! shadow-volume repair MESH --out FIXED.obj [--weld DISTANCE] [--json]
 //! shadow-volume generate DIR
 //! ```
 //!
@@ -24,6 +27,7 @@ use lexopt::prelude::*;
 mod args;
 mod generate;
 mod inspect;
+mod repair;
 mod validate;
 mod verify;
 mod volume;
@@ -32,10 +36,13 @@ const USAGE: &str = "usage:
   shadow-volume inspect MESH [--weld exact|DISTANCE] [--json]
   shadow-volume volume [MESH] [--light X,Y,Z,W] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
+      [--repair [--weld DISTANCE]]
   shadow-volume verify VOLUME.obj [--json]
   shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
       [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--out DIR] [--json]
+      [--repair [--weld DISTANCE]]
+  shadow-volume repair MESH --out FIXED.obj [--weld DISTANCE] [--json]
   shadow-volume generate DIR";
 
 /// A failure with its exit code.
@@ -97,6 +104,7 @@ fn run() -> Result<(), Failure> {
         "volume" => volume::volume(&mut parser),
         "verify" => verify::verify(&mut parser),
         "validate" => validate::validate(&mut parser),
+        "repair" => repair::repair(&mut parser),
         "generate" => generate::generate(&mut parser),
         "help" => {
             println!("{USAGE}");

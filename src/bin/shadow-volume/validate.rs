@@ -20,8 +20,8 @@ use shadow_volume::volume::Method;
 use shadow_volume::{io::load, Light};
 
 use crate::args::{
-    checked, on_terminal, one_of, parse_light, parse_precision, parse_scheme, parse_vec3, value,
-    vec4_json,
+    checked, on_terminal, one_of, parse_light, parse_precision, parse_scheme, parse_vec3,
+    parse_weld_distance, repair_mesh, require_triangles, value, vec4_json,
 };
 use crate::Failure;
 
@@ -38,6 +38,9 @@ struct Opts {
     /// Soft shadows: the number of light samples.
     soft: Option<usize>,
     soft_radius: f32,
+    /// `--repair [--weld D]`: repair each mesh first.
+    repair: Option<f32>,
+    weld: f32,
 }
 
 /// What a run produced: the hard-shadow validation, the soft one if asked
@@ -52,6 +55,7 @@ pub(crate) fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     let opts = parse(parser)?;
     let scene = scene(&opts)?;
     let outcome = run(&scene, &opts)?;
+    let clean = outcome.report.is_clean();
     if opts.as_json {
         println!("{}", json(&outcome));
     } else {
@@ -64,7 +68,13 @@ pub(crate) fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
             println!("  wrote {}", p.display());
         }
     }
-    Ok(())
+    if clean {
+        Ok(())
+    } else {
+        Err(Failure::input(
+            "validation found stencil or shadow mismatches outside the boundary band",
+        ))
+    }
 }
 
 fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
@@ -78,6 +88,8 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
         as_json: false,
         soft: None,
         soft_radius: 0.4,
+        repair: None,
+        weld: 0.0,
     };
     while let Some(arg) = parser.next()? {
         match arg {
@@ -120,9 +132,16 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
             }
             Long("out") => o.out = parser.value()?.into(),
             Long("json") => o.as_json = true,
+            Long("repair") => o.repair = Some(0.0),
+            Long("weld") => o.weld = parse_weld_distance(&value(parser)?)?,
             Value(v) => o.meshes.push(v.into()),
             other => return Err(other.unexpected().into()),
         }
+    }
+    match &mut o.repair {
+        Some(r) => *r = o.weld,
+        None if o.weld != 0.0 => return Err(Failure::usage("--weld needs --repair")),
+        None => {}
     }
     Ok(o)
 }
@@ -161,7 +180,7 @@ fn scene(o: &Opts) -> Result<Scene, Failure> {
     let mut scene = if o.meshes.is_empty() {
         default_scene()
     } else {
-        load_meshes(&o.meshes)?
+        load_meshes(&o.meshes, o.repair)?
     };
     if !o.lights.is_empty() {
         scene.lights = o.lights.clone();
@@ -179,14 +198,19 @@ fn scene(o: &Opts) -> Result<Scene, Failure> {
 }
 
 /// The meshes merged into one, in a scene named after them all.
-fn load_meshes(meshes: &[PathBuf]) -> Result<Scene, Failure> {
+fn load_meshes(meshes: &[PathBuf], repair: Option<f32>) -> Result<Scene, Failure> {
     let mut merged = shadow_volume::Mesh::default();
     for (i, p) in meshes.iter().enumerate() {
         if on_terminal() {
             eprint!("\rloading {}/{}: {}", i + 1, meshes.len(), p.display());
         }
         let scene = load::load_file(p).map_err(Failure::input)?;
-        merged.append(&scene.mesh).map_err(Failure::input)?;
+        require_triangles(p, &scene.mesh)?;
+        let mesh = match repair {
+            Some(weld) => repair_mesh(&scene.mesh, weld)?.0,
+            None => scene.mesh,
+        };
+        merged.append(&mesh).map_err(Failure::input)?;
     }
     let name = meshes
         .iter()

@@ -9,11 +9,12 @@ use serde_json::{json, Map, Value};
 use shadow_volume::mesh::shapes;
 use shadow_volume::volume::Caps;
 use shadow_volume::watertight::{WatertightReport, WindingReport};
-use shadow_volume::{io::load, Caster, Light, VolumeBuilder, VolumeOptions};
+use shadow_volume::{io::load, Caster, Light, Scheme, TopologyReport, VolumeBuilder, VolumeOptions};
 
 use crate::args::{
-    check_volume, one_of, parse_light, parse_precision, parse_scheme, path_json, print_verdict,
-    value, vec4_json, vec4_text, verdict_json, write_file,
+    check_volume, one_of, parse_light, parse_precision, parse_scheme, parse_weld_distance,
+    path_json, print_verdict, refuse_overwriting, repair_mesh, require_triangles, value,
+    vec4_json, vec4_text, verdict_json, write_file,
 };
 use crate::Failure;
 
@@ -24,6 +25,8 @@ struct Opts {
     options: VolumeOptions,
     out: Option<PathBuf>,
     as_json: bool,
+    /// `--repair [--weld D]`: repair the mesh first.
+    repair: Option<f32>,
 }
 
 /// What `volume` reports: the statistics of the build and the verdict.
@@ -35,6 +38,8 @@ struct Built {
     mesh_closed: bool,
     closed: WatertightReport,
     winding: WindingReport,
+    topology: TopologyReport,
+    repair: Option<Value>,
 }
 
 pub(crate) fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
@@ -45,7 +50,15 @@ pub(crate) fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     } else {
         print_text(&built, opts.out.as_deref());
     }
-    Ok(())
+    if built.closed.is_watertight() && built.winding.is_consistent() {
+        Ok(())
+    } else {
+        Err(Failure::input(format!(
+            "{}: the volume is not watertight ({} defects)",
+            built.path.display(),
+            built.closed.defect_count
+        )))
+    }
 }
 
 fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
@@ -55,7 +68,9 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
         options: VolumeOptions::DEFAULT,
         out: None,
         as_json: false,
+        repair: None,
     };
+    let mut weld = 0.0;
     while let Some(arg) = parser.next()? {
         match arg {
             Long("light") => opts.light = Some(parse_light(&value(parser)?)?),
@@ -83,9 +98,19 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
             }
             Long("out") => opts.out = Some(parser.value()?.into()),
             Long("json") => opts.as_json = true,
+            Long("repair") => opts.repair = Some(0.0),
+            Long("weld") => weld = parse_weld_distance(&value(parser)?)?,
             Value(v) if opts.path.is_none() => opts.path = Some(v.into()),
             other => return Err(other.unexpected().into()),
         }
+    }
+    if let Some(r) = &mut opts.repair {
+        *r = weld;
+    } else if weld != 0.0 {
+        return Err(Failure::usage("--weld needs --repair"));
+    }
+    if let (Some(input), Some(out)) = (&opts.path, &opts.out) {
+        refuse_overwriting(input, out)?;
     }
     Ok(opts)
 }
@@ -98,6 +123,7 @@ fn build(opts: &Opts) -> Result<Built, Failure> {
     let (path, mesh) = match &opts.path {
         Some(p) => {
             let scene = load::load_file(p).map_err(Failure::input)?;
+            require_triangles(p, &scene.mesh)?;
             (p.clone(), scene.mesh)
         }
         None => (
@@ -108,6 +134,13 @@ fn build(opts: &Opts) -> Result<Built, Failure> {
     let light = match opts.light {
         Some(l) => l,
         None => Light::point(glam::Vec3::new(1.0, 2.0, 6.0)).map_err(Failure::usage)?,
+    };
+    let (mesh, repair) = match opts.repair {
+        Some(weld) => {
+            let (fixed, report) = repair_mesh(&mesh, weld)?;
+            (fixed, Some(report))
+        }
+        None => (mesh, None),
     };
     let caster = Caster::new(&mesh);
     let mut builder = VolumeBuilder::new();
@@ -131,6 +164,8 @@ fn build(opts: &Opts) -> Result<Built, Failure> {
         mesh_closed: caster.report().closed,
         closed,
         winding,
+        topology: *caster.report(),
+        repair,
     })
 }
 
@@ -153,11 +188,38 @@ fn json(b: &Built, out: Option<&Path>) -> Value {
     obj.insert("precision".into(), json!(s.precision.name()));
     obj.insert("exact_fallbacks".into(), json!(s.exact_fallbacks));
     obj.insert("mesh_closed".into(), json!(b.mesh_closed));
+    obj.insert("scheme_reason".into(), json!(scheme_reason(b)));
+    obj.insert("light_on_surface".into(), json!(s.light_on_surface));
+    obj.insert(
+        "inverted_components".into(),
+        json!(b.topology.inverted_components),
+    );
+    obj.insert("flat_components".into(), json!(b.topology.flat_components));
+    obj.insert("duplicate_faces".into(), json!(b.topology.duplicate_faces));
+    if let Some(r) = &b.repair {
+        obj.insert("repair".into(), r.clone());
+    }
     verdict_json(&mut obj, &b.closed, &b.winding);
     if let Some(out) = out {
         obj.insert("out".into(), path_json(out));
     }
     Value::Object(obj)
+}
+
+/// Why the scheme is what it is, in a few words (`Auto` resolved).
+fn scheme_reason(b: &Built) -> &'static str {
+    let t = &b.topology;
+    if b.stats.light_on_surface && b.stats.scheme == Scheme::Robust && t.closed_outward() {
+        "light on the surface"
+    } else if !t.closed {
+        "open or non-manifold mesh"
+    } else if t.inverted_components > 0 {
+        "inverted component"
+    } else if t.flat_components > 0 {
+        "zero-volume component"
+    } else {
+        "closed, outward mesh"
+    }
 }
 
 fn print_text(b: &Built, out: Option<&Path>) {
@@ -167,8 +229,10 @@ fn print_text(b: &Built, out: Option<&Path>) {
         b.path.display(),
         vec4_text(b.light.homogeneous())
     );
-    let rows: [(&str, String); 13] = [
+    let rows: [(&str, String); 15] = [
         ("scheme", s.scheme.name().into()),
+        ("scheme_reason", scheme_reason(b).into()),
+        ("light_on_surface", s.light_on_surface.to_string()),
         ("precision", s.precision.name().into()),
         ("faces", s.faces.to_string()),
         ("faces_lit", s.faces_lit.to_string()),
@@ -184,6 +248,11 @@ fn print_text(b: &Built, out: Option<&Path>) {
     ];
     for (k, val) in rows {
         println!("  {k:<22} {val}");
+    }
+    if let Some(r) = b.repair.as_ref().and_then(Value::as_object) {
+        for (k, v) in r {
+            println!("  repair {k:<15} {v}");
+        }
     }
     print_verdict(&b.closed, &b.winding);
     if let Some(out) = out {
