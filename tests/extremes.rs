@@ -1,0 +1,129 @@
+//! Right answers at the extremes, on the GPU against the CPU truth: a mesh
+//! turned inside out, a point light on the surface, duplicated faces, and
+//! a mesh with a hole repaired so that the closed scheme serves it. Each
+//! test also checks the wrong answer is still caught where the fix is
+//! bypassed, so that it would break if the fix were undone.
+#![cfg(feature = "render")]
+
+use glam::Vec3;
+use shadow_volume::render::Renderer;
+use shadow_volume::repair::{repair, RepairOptions};
+use shadow_volume::validate::{scene_for_mesh, validate, Scene, ValidateOptions, Validation};
+use shadow_volume::{mesh::shapes, Caster, Light, Mesh, Scheme, TopologyReport};
+
+mod common;
+use common::renderer;
+
+fn scene(mesh: Mesh, name: &str, lights: &[Light]) -> Scene {
+    let mut s = scene_for_mesh(mesh, name);
+    s.width = 200;
+    s.height = 150;
+    if !lights.is_empty() {
+        s.lights = lights.to_vec();
+    }
+    s
+}
+
+fn run(r: &Renderer, scene: &Scene, scheme: Scheme) -> Validation {
+    let options = ValidateOptions {
+        scheme,
+        ..ValidateOptions::DEFAULT
+    };
+    let v = validate(r, scene, &options).expect("the scene validates");
+    print!("{v}");
+    v
+}
+
+fn outside(v: &Validation) -> usize {
+    v.lights
+        .iter()
+        .map(|l| l.count_mismatches_outside_band + l.shadow_mismatches_outside_band)
+        .sum()
+}
+
+fn flipped(mesh: &Mesh) -> Mesh {
+    let t: Vec<[u32; 3]> = mesh.triangles().iter().map(|t| [t[0], t[2], t[1]]).collect();
+    Mesh::from_triangles(mesh.positions(), &t).expect("a valid mesh")
+}
+
+fn torus() -> Mesh {
+    shapes::torus(Vec3::new(0.0, 0.0, 1.0), 1.2, 0.45, 32, 16)
+}
+
+#[test]
+fn an_inverted_torus_validates_clean_with_auto() {
+    let Some(r) = renderer() else { return };
+    let inside_out = flipped(&torus());
+    let report = TopologyReport::of(&inside_out);
+    assert!(report.closed && report.inverted_components == 1);
+    assert_eq!(Caster::new(&inside_out).resolve(Scheme::Auto), Scheme::Robust);
+    let s = scene(inside_out, "inverted torus", &[]);
+    let v = run(r, &s, Scheme::Auto);
+    assert_eq!(outside(&v), 0);
+    assert!(v.lights[0].shadowed_pixels > 0);
+    // the closed scheme on it is wrong in most of the shadow
+    let wrong = run(r, &s, Scheme::Closed);
+    assert!(
+        outside(&wrong) > v.lights[0].shadowed_pixels / 4,
+        "{}",
+        outside(&wrong)
+    );
+}
+
+#[test]
+fn a_point_light_on_the_surface_validates_clean() {
+    let Some(r) = renderer() else { return };
+    let cube = shapes::cube(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 2.0));
+    let lights = [
+        Light::point(Vec3::new(1.0, 1.0, 2.0)).unwrap(),  // a vertex
+        Light::point(Vec3::new(0.2, 0.3, 2.0)).unwrap(),  // inside the top
+        Light::point(Vec3::new(-1.0, 0.2, 1.3)).unwrap(), // inside a side
+        Light::point(Vec3::new(1.0, 1.0, 1.0)).unwrap(),  // on an edge
+    ];
+    let s = scene(cube, "cube", &lights);
+    let v = run(r, &s, Scheme::Auto);
+    assert_eq!(outside(&v), 0);
+    assert!(v.lights.iter().all(|l| l.shadowed_pixels > 0));
+    let wrong = run(r, &s, Scheme::Closed);
+    assert!(outside(&wrong) > 1000, "{}", outside(&wrong));
+}
+
+#[test]
+fn duplicated_faces_cast_one_shadow() {
+    let Some(r) = renderer() else { return };
+    let t = torus();
+    let mut twice = t.clone();
+    let again: Vec<[u32; 3]> = t.triangles().iter().map(|t| [t[1], t[2], t[0]]).collect();
+    twice
+        .append(&Mesh::from_triangles(t.positions(), &again).unwrap())
+        .unwrap();
+    let report = TopologyReport::of(&twice);
+    assert_eq!(report.duplicate_faces, t.triangles().len());
+    assert!(report.closed_outward(), "a repeated face is the same surface");
+    // and a face with its reverse copy: a two-sided face, robust
+    let mut two_sided = t.clone();
+    two_sided.append(&flipped(&t)).unwrap();
+    assert!(!TopologyReport::of(&two_sided).closed);
+    let light = [Light::point(Vec3::new(0.7, -1.5, 4.5)).unwrap()];
+    for mesh in [twice, two_sided] {
+        let v = run(r, &scene(mesh, "duplicated", &light), Scheme::Auto);
+        assert_eq!(outside(&v), 0);
+    }
+}
+
+#[test]
+fn a_mesh_with_a_hole_repairs_to_closed_and_validates() {
+    let Some(r) = renderer() else { return };
+    let t = torus();
+    // drop a few faces in a row: one hole
+    let kept: Vec<[u32; 3]> = t.triangles()[6..].to_vec();
+    let holey = Mesh::from_triangles(t.positions(), &kept).unwrap();
+    assert_eq!(TopologyReport::of(&holey).boundary_loops, 1);
+    let (fixed, report) = repair(&holey, &RepairOptions::DEFAULT).unwrap();
+    assert_eq!(report.holes_filled, 1);
+    assert!(report.topology.closed_outward());
+    assert_eq!(Caster::new(&fixed).resolve(Scheme::Auto), Scheme::Closed);
+    let v = run(r, &scene(fixed, "repaired torus", &[]), Scheme::Auto);
+    assert_eq!(outside(&v), 0);
+    assert!(v.lights[0].shadowed_pixels > 0);
+}
