@@ -317,3 +317,161 @@ fn validate_json_contract_on_the_default_scene() {
     let bad = bin().args(["validate", "--size", "0x5"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
 }
+
+/// Writes an OBJ of `positions` and 0-based `triangles`.
+fn write_obj(name: &str, positions: &[[f64; 3]], triangles: &[[usize; 3]]) -> String {
+    let mut text = String::new();
+    for p in positions {
+        text += &format!("v {:e} {:e} {:e}\n", p[0], p[1], p[2]);
+    }
+    for t in triangles {
+        text += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    let path = tmp(name);
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+const CUBE_V: [[f64; 3]; 8] = [
+    [0., 0., 0.],
+    [1., 0., 0.],
+    [1., 1., 0.],
+    [0., 1., 0.],
+    [0., 0., 1.],
+    [1., 0., 1.],
+    [1., 1., 1.],
+    [0., 1., 1.],
+];
+const CUBE_F: [[usize; 3]; 12] = [
+    [0, 2, 1],
+    [0, 3, 2],
+    [4, 5, 6],
+    [4, 6, 7],
+    [0, 1, 5],
+    [0, 5, 4],
+    [1, 2, 6],
+    [1, 6, 5],
+    [2, 3, 7],
+    [2, 7, 6],
+    [3, 0, 4],
+    [3, 4, 7],
+];
+
+#[test]
+fn coordinates_near_the_f32_limit_verify_watertight() {
+    for s in [8.5e37, 2e38, 3e38] {
+        let big: Vec<[f64; 3]> = CUBE_V
+            .iter()
+            .map(|p| p.map(|c| (2.0 * c - 1.0) * s))
+            .collect();
+        let mesh = write_obj(&format!("big{s:e}.obj"), &big, &CUBE_F);
+        let vol = tmp(&format!("big{s:e}.vol.obj"));
+        let v = json_of(&[
+            "volume",
+            &mesh,
+            "--light",
+            "0.3,0.2,1,0",
+            "--out",
+            vol.to_str().unwrap(),
+            "--json",
+        ]);
+        assert_eq!(v["watertight"], true, "{s}");
+        let checked = json_of(&["verify", vol.to_str().unwrap(), "--json"]);
+        assert_eq!(checked["watertight"], true, "{s}: {checked}");
+        assert_eq!(checked["winding_consistent"], true, "{s}");
+        assert!(checked["winding_points"].as_u64().unwrap() > 1);
+    }
+}
+
+fn fails(args: &[&str], code: i32, needle: &str) {
+    let o = bin().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains(needle), "{args:?}: {err}");
+}
+
+#[test]
+fn inputs_without_triangles_are_errors() {
+    let readme = tmp("README.obj");
+    std::fs::copy(format!("{}/README.md", env!("CARGO_MANIFEST_DIR")), &readme).unwrap();
+    let gltf = tmp("scene.obj");
+    std::fs::write(&gltf, r#"{"asset":{"version":"2.0"},"meshes":[]}"#).unwrap();
+    for f in [&readme, &gltf] {
+        let f = f.to_str().unwrap();
+        fails(&["volume", f], 1, "no triangles");
+        fails(&["verify", f], 1, "no triangles");
+        fails(&["repair", f, "--out", "/dev/null"], 1, "no triangles");
+    }
+}
+
+#[test]
+fn volume_refuses_to_overwrite_its_input() {
+    let mesh = write_obj("self.obj", &CUBE_V, &CUBE_F);
+    let before = std::fs::read(&mesh).unwrap();
+    fails(&["volume", &mesh, "--out", &mesh], 2, "is the input file");
+    let dotted = format!("{}/./self.obj", tmp("").display());
+    fails(&["volume", &mesh, "--out", &dotted], 2, "is the input file");
+    assert_eq!(std::fs::read(&mesh).unwrap(), before, "untouched");
+}
+
+#[test]
+fn an_inverted_mesh_gets_the_robust_scheme_and_repair_turns_it_out() {
+    let flipped: Vec<[usize; 3]> = CUBE_F.iter().map(|t| [t[0], t[2], t[1]]).collect();
+    let mesh = write_obj("inverted.obj", &CUBE_V, &flipped);
+    let v = json_of(&["volume", &mesh, "--json"]);
+    assert_eq!(v["scheme"], "robust");
+    assert_eq!(v["scheme_reason"], "inverted component");
+    assert_eq!(v["inverted_components"], 1);
+    let i = json_of(&["inspect", &mesh, "--json"]);
+    assert_eq!(i["inverted_components"], 1);
+    assert_eq!(i["closed"], true);
+    let r = json_of(&["volume", &mesh, "--repair", "--json"]);
+    assert_eq!(r["scheme"], "closed");
+    assert_eq!(r["repair"]["components_turned_outward"], 1);
+    assert_eq!(r["watertight"], true);
+}
+
+#[test]
+fn a_light_on_the_surface_gets_the_robust_scheme() {
+    let mesh = write_obj("cube.obj", &CUBE_V, &CUBE_F);
+    for light in ["1,1,1,1", "0.5,0.5,1,1", "0,0.3,0.6,1"] {
+        let v = json_of(&["volume", &mesh, "--light", light, "--json"]);
+        assert_eq!(v["light_on_surface"], true, "{light}");
+        assert_eq!(v["scheme"], "robust", "{light}");
+        assert_eq!(v["scheme_reason"], "light on the surface");
+        assert!(v["triangles"].as_u64().unwrap() > 0, "not empty");
+        assert_eq!(v["watertight"], true);
+    }
+    let v = json_of(&["volume", &mesh, "--light", "0.5,0.5,1.5,1", "--json"]);
+    assert_eq!(
+        (v["light_on_surface"].clone(), v["scheme"].clone()),
+        (false.into(), "closed".into())
+    );
+}
+
+#[test]
+fn repair_fills_a_hole_and_reports_every_change() {
+    // the cube with its last face missing, one face flipped, a duplicate
+    // and a degenerate face
+    let mut faces = CUBE_F[..11].to_vec();
+    faces[0] = [faces[0][0], faces[0][2], faces[0][1]];
+    faces.push(CUBE_F[3]);
+    faces.push([0, 0, 1]);
+    let mesh = write_obj("broken.obj", &CUBE_V, &faces);
+    let out = tmp("fixed.obj");
+    let v = json_of(&["repair", &mesh, "--out", out.to_str().unwrap(), "--json"]);
+    let r = &v["repair"];
+    assert_eq!(r["faces_flipped"], 1, "{v}");
+    assert_eq!(r["holes_filled"], 1);
+    assert_eq!(r["triangles_added"], 1);
+    assert_eq!(r["duplicate_faces_removed"], 1);
+    assert_eq!(r["degenerate_faces_removed"], 1);
+    assert_eq!(r["closed_outward"], true);
+    let vol = json_of(&["volume", out.to_str().unwrap(), "--json"]);
+    assert_eq!(
+        (vol["scheme"].clone(), vol["watertight"].clone()),
+        ("closed".into(), true.into())
+    );
+    fails(&["repair", &mesh], 2, "--out");
+}

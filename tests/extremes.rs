@@ -42,7 +42,11 @@ fn outside(v: &Validation) -> usize {
 }
 
 fn flipped(mesh: &Mesh) -> Mesh {
-    let t: Vec<[u32; 3]> = mesh.triangles().iter().map(|t| [t[0], t[2], t[1]]).collect();
+    let t: Vec<[u32; 3]> = mesh
+        .triangles()
+        .iter()
+        .map(|t| [t[0], t[2], t[1]])
+        .collect();
     Mesh::from_triangles(mesh.positions(), &t).expect("a valid mesh")
 }
 
@@ -56,7 +60,10 @@ fn an_inverted_torus_validates_clean_with_auto() {
     let inside_out = flipped(&torus());
     let report = TopologyReport::of(&inside_out);
     assert!(report.closed && report.inverted_components == 1);
-    assert_eq!(Caster::new(&inside_out).resolve(Scheme::Auto), Scheme::Robust);
+    assert_eq!(
+        Caster::new(&inside_out).resolve(Scheme::Auto),
+        Scheme::Robust
+    );
     let s = scene(inside_out, "inverted torus", &[]);
     let v = run(r, &s, Scheme::Auto);
     assert_eq!(outside(&v), 0);
@@ -75,10 +82,10 @@ fn a_point_light_on_the_surface_validates_clean() {
     let Some(r) = renderer() else { return };
     let cube = shapes::cube(Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 1.0, 2.0));
     let lights = [
-        Light::point(Vec3::new(1.0, 1.0, 2.0)).unwrap(),  // a vertex
-        Light::point(Vec3::new(0.2, 0.3, 2.0)).unwrap(),  // inside the top
+        Light::point(Vec3::new(1.0, 1.0, 2.0)).unwrap(), // a vertex
+        Light::point(Vec3::new(0.2, 0.3, 2.0)).unwrap(), // inside the top
         Light::point(Vec3::new(-1.0, 0.2, 1.3)).unwrap(), // inside a side
-        Light::point(Vec3::new(1.0, 1.0, 1.0)).unwrap(),  // on an edge
+        Light::point(Vec3::new(1.0, 1.0, 1.0)).unwrap(), // on an edge
     ];
     let s = scene(cube, "cube", &lights);
     let v = run(r, &s, Scheme::Auto);
@@ -99,7 +106,10 @@ fn duplicated_faces_cast_one_shadow() {
         .unwrap();
     let report = TopologyReport::of(&twice);
     assert_eq!(report.duplicate_faces, t.triangles().len());
-    assert!(report.closed_outward(), "a repeated face is the same surface");
+    assert!(
+        report.closed_outward(),
+        "a repeated face is the same surface"
+    );
     // and a face with its reverse copy: a two-sided face, robust
     let mut two_sided = t.clone();
     two_sided.append(&flipped(&t)).unwrap();

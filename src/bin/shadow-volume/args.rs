@@ -10,8 +10,8 @@ use std::str::FromStr;
 use glam::{DVec3, Vec3, Vec4};
 use lexopt::ValueExt;
 use serde_json::{json, Map, Value};
-use shadow_volume::watertight::{check_closed, check_winding, WatertightReport, WindingReport};
 use shadow_volume::repair::{repair, RepairOptions, RepairReport};
+use shadow_volume::watertight::{check_closed, check_winding, WatertightReport, WindingReport};
 use shadow_volume::{Light, Mesh, Precision, Scheme, TopologyReport};
 
 use crate::Failure;

@@ -9,12 +9,14 @@ use serde_json::{json, Map, Value};
 use shadow_volume::mesh::shapes;
 use shadow_volume::volume::Caps;
 use shadow_volume::watertight::{WatertightReport, WindingReport};
-use shadow_volume::{io::load, Caster, Light, Scheme, TopologyReport, VolumeBuilder, VolumeOptions};
+use shadow_volume::{
+    io::load, Caster, Light, Scheme, TopologyReport, VolumeBuilder, VolumeOptions,
+};
 
 use crate::args::{
     check_volume, one_of, parse_light, parse_precision, parse_scheme, parse_weld_distance,
-    path_json, print_verdict, refuse_overwriting, repair_mesh, require_triangles, value,
-    vec4_json, vec4_text, verdict_json, write_file,
+    path_json, print_verdict, refuse_overwriting, repair_mesh, require_triangles, value, vec4_json,
+    vec4_text, verdict_json, write_file,
 };
 use crate::Failure;
 
@@ -50,7 +52,9 @@ pub(crate) fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     } else {
         print_text(&built, opts.out.as_deref());
     }
-    if built.closed.is_watertight() && built.winding.is_consistent() {
+    // sides only (`--caps none`, for z-pass) are open by design
+    let capped = opts.options.caps == Caps::Both;
+    if !capped || (built.closed.is_watertight() && built.winding.is_consistent()) {
         Ok(())
     } else {
         Err(Failure::input(format!(
