@@ -111,7 +111,7 @@ pub fn boundary_loops(adj: &Adjacency) -> Loops {
 }
 
 /// Fills every simple loop of `loops` by appending triangles to
-/// `triangles`; returns `(holes filled, triangles added)`.
+/// `triangles`; returns the range of `triangles` each filled hole added.
 ///
 /// ```
 /// use glam::Vec3;
@@ -120,7 +120,9 @@ pub fn boundary_loops(adj: &Adjacency) -> Loops {
 /// let tube = shapes::open_cylinder(Vec3::ZERO, 1.0, 2.0, 12);
 /// let loops = boundary_loops(&Adjacency::new(&tube));
 /// let mut t = tube.triangles().to_vec();
-/// assert_eq!(fill_holes(tube.positions(), &loops, &mut t), (2, 20));
+/// let added = fill_holes(tube.positions(), &loops, &mut t);
+/// assert_eq!(added.len(), 2);
+/// assert_eq!(added.iter().map(|r| r.len()).sum::<usize>(), 20);
 /// let closed = Mesh::from_triangles(tube.positions(), &t)?;
 /// assert!(TopologyReport::of(&closed).closed_outward());
 /// # Ok::<(), shadow_volume::MeshError>(())
@@ -130,16 +132,16 @@ pub fn fill_holes(
     positions: &[Vec3],
     loops: &Loops,
     triangles: &mut Vec<[u32; 3]>,
-) -> (usize, usize) {
-    let (mut holes, mut added) = (0, 0);
+) -> Vec<std::ops::Range<usize>> {
+    let mut added = Vec::new();
     for cycle in &loops.loops {
         if let Some(patch) = triangulate(positions, cycle) {
-            holes += 1;
-            added += patch.len();
+            let start = triangles.len();
             triangles.extend(patch);
+            added.push(start..triangles.len());
         }
     }
-    (holes, added)
+    added
 }
 
 /// The triangles that close `cycle`, wound like it, or `None` when it is

@@ -237,14 +237,32 @@ pub fn repair(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairRepor
 
     let adj = adjacency(&positions, &triangles)?;
     let loops = holes::boundary_loops(&adj);
-    if options.fill_holes {
-        let filled = fill(&positions, &loops, &mut triangles);
-        report.holes_filled = filled.0;
-        report.triangles_added = filled.1;
-        report.holes_left_open = loops.len() - filled.0 + loops.ambiguous;
+    let patches = if options.fill_holes {
+        fill(&positions, &loops, &mut triangles)
     } else {
-        report.holes_left_open = loops.len() + loops.ambiguous;
+        Vec::new()
+    };
+    let adj = adjacency(&positions, &triangles)?;
+    let (component, orientation) = orientations(&adj);
+    // A patch that closes a component into zero volume (an open sheet's
+    // own outline: a pillow of two coincident layers) is no repair.
+    let flat =
+        |r: &std::ops::Range<usize>| orientation[component[r.start] as usize] == Orientation::Flat;
+    let kept: Vec<_> = patches.iter().filter(|r| !flat(r)).cloned().collect();
+    if kept.len() != patches.len() {
+        let mut keep = vec![true; triangles.len()];
+        for r in patches.iter().filter(|r| flat(r)) {
+            keep[r.clone()].iter_mut().for_each(|k| *k = false);
+        }
+        let mut f = 0;
+        triangles.retain(|_| {
+            f += 1;
+            keep[f - 1]
+        });
     }
+    report.holes_filled = kept.len();
+    report.triangles_added = kept.iter().map(|r| r.len()).sum();
+    report.holes_left_open = loops.len() - kept.len() + loops.ambiguous;
 
     let adj = adjacency(&positions, &triangles)?;
     report.components_turned_outward = turn_outward(&adj, &mut triangles);
@@ -255,15 +273,17 @@ pub fn repair(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairRepor
     Ok((repaired, report))
 }
 
+type Patches = Vec<std::ops::Range<usize>>;
+
 #[cfg(feature = "repair")]
-fn fill(positions: &[Vec3], loops: &holes::Loops, triangles: &mut Vec<[u32; 3]>) -> (usize, usize) {
+fn fill(positions: &[Vec3], loops: &holes::Loops, triangles: &mut Vec<[u32; 3]>) -> Patches {
     holes::fill_holes(positions, loops, triangles)
 }
 
 /// Without spade no hole is filled.
 #[cfg(not(feature = "repair"))]
-fn fill(_: &[Vec3], _: &holes::Loops, _: &mut Vec<[u32; 3]>) -> (usize, usize) {
-    (0, 0)
+fn fill(_: &[Vec3], _: &holes::Loops, _: &mut Vec<[u32; 3]>) -> Patches {
+    Vec::new()
 }
 
 /// Adjacency of already welded triangles (the exact weld is then the
@@ -302,10 +322,12 @@ fn remove_duplicates(triangles: &mut Vec<[u32; 3]>) -> usize {
     before - triangles.len()
 }
 
-/// Flips every closed component with a certainly negative signed volume;
-/// returns how many.
-fn turn_outward(adj: &Adjacency, triangles: &mut [[u32; 3]]) -> usize {
-    let nf = triangles.len();
+/// Each face's component (connected through any shared edge) and each
+/// component's orientation ([`Orientation::Open`] unless every edge of it
+/// has two faces traversing it in opposite directions), indexed by the
+/// component's root face.
+fn orientations(adj: &Adjacency) -> (Vec<u32>, Vec<Orientation>) {
+    let nf = adj.face_count();
     let mut uf = UnionFind::new(nf);
     let mut open = vec![false; nf];
     for e in 0..adj.edge_count() {
@@ -320,23 +342,38 @@ fn turn_outward(adj: &Adjacency, triangles: &mut [[u32; 3]]) -> usize {
     let pos = adj.positions();
     let mut volume: Vec<Option<(SignedVolume, bool)>> = vec![None; nf];
     let tris = adj.triangles();
-    for f in 0..nf {
-        let root = uf.find(f as u32) as usize;
-        let t = tris[f];
-        let (v, closed) = volume[root].get_or_insert((SignedVolume::new(pos[t[0] as usize]), true));
+    let mut component = Vec::with_capacity(nf);
+    for (f, t) in tris.iter().enumerate() {
+        let root = uf.find(f as u32);
+        component.push(root);
+        let (v, closed) =
+            volume[root as usize].get_or_insert((SignedVolume::new(pos[t[0] as usize]), true));
         v.add(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
         *closed &= !open[f];
     }
-    let inward: Vec<bool> = volume
+    let orientation = volume
         .iter()
-        .map(|v| matches!(v, Some((v, true)) if v.orientation() == Orientation::Inward))
+        .map(|v| match v {
+            Some((v, true)) => v.orientation(),
+            _ => Orientation::Open,
+        })
         .collect();
+    (component, orientation)
+}
+
+/// Flips every closed component with a certainly negative signed volume;
+/// returns how many.
+fn turn_outward(adj: &Adjacency, triangles: &mut [[u32; 3]]) -> usize {
+    let (component, orientation) = orientations(adj);
     for (f, t) in triangles.iter_mut().enumerate() {
-        if inward[uf.find(f as u32) as usize] {
+        if orientation[component[f] as usize] == Orientation::Inward {
             t.swap(1, 2);
         }
     }
-    inward.iter().filter(|&&i| i).count()
+    orientation
+        .iter()
+        .filter(|&&o| o == Orientation::Inward)
+        .count()
 }
 
 /// Drops unreferenced positions and renumbers.

@@ -558,10 +558,14 @@ impl GroundTruth {
     }
 }
 
-/// A triangle's key for the coincident-cap lookup: its three
-/// [`position_key`]s, sorted.
+/// A triangle's key for the coincident-cap lookup: its first vertex's
+/// [`position_key`], then the other two sorted. A cap is its caster
+/// triangle drawn again from the same first vertex (as is, or flipped as
+/// `(a, c, b)`), which a rasteriser interpolates to the same depths; the
+/// same triangle started at another vertex (the flipped cap of a
+/// two-sided face's back, say) is not bit-identical in depth, so it is a
+/// depth tie for the band, not a certain "beyond".
 fn tri_key(a: Vec3, b: Vec3, c: Vec3) -> [[u32; 3]; 3] {
-    let mut k = [a, b, c].map(|p| position_key(p.to_array()));
-    k.sort_unstable();
-    k
+    let [ka, kb, kc] = [a, b, c].map(|p| position_key(p.to_array()));
+    [ka, kb.min(kc), kb.max(kc)]
 }

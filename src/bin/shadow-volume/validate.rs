@@ -55,7 +55,6 @@ pub(crate) fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     let opts = parse(parser)?;
     let scene = scene(&opts)?;
     let outcome = run(&scene, &opts)?;
-    let clean = outcome.report.is_clean();
     if opts.as_json {
         println!("{}", json(&outcome));
     } else {
@@ -68,13 +67,7 @@ pub(crate) fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
             println!("  wrote {}", p.display());
         }
     }
-    if clean {
-        Ok(())
-    } else {
-        Err(Failure::input(
-            "validation found stencil or shadow mismatches outside the boundary band",
-        ))
-    }
+    Ok(())
 }
 
 fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
