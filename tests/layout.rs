@@ -97,7 +97,7 @@ fn graph() -> BTreeMap<String, BTreeSet<String>> {
 
 #[test]
 fn forbidden_import_directions_do_not_exist() {
-    let forbidden: [(&str, &[&str]); 5] = [
+    let forbidden: [(&str, &[&str]); 6] = [
         (
             "mesh",
             &[
@@ -128,6 +128,19 @@ fn forbidden_import_directions_do_not_exist() {
         (
             "volume",
             &["watertight", "truth", "render", "validate", "io", "load"],
+        ),
+        (
+            "repair",
+            &[
+                "volume",
+                "render",
+                "io",
+                "load",
+                "truth",
+                "validate",
+                "watertight",
+                "light",
+            ],
         ),
         ("render", &["validate", "truth"]),
         ("truth", &["render", "validate"]),
