@@ -95,22 +95,22 @@ fn graph() -> BTreeMap<String, BTreeSet<String>> {
     g
 }
 
+/// What the per-mesh stages (`mesh`, `repair`) never import.
+const PER_MESH_NEVER: &[&str] = &[
+    "volume",
+    "render",
+    "io",
+    "load",
+    "truth",
+    "validate",
+    "watertight",
+    "light",
+];
+
 #[test]
 fn forbidden_import_directions_do_not_exist() {
     let forbidden: [(&str, &[&str]); 6] = [
-        (
-            "mesh",
-            &[
-                "volume",
-                "render",
-                "io",
-                "load",
-                "truth",
-                "validate",
-                "watertight",
-                "light",
-            ],
-        ),
+        ("mesh", PER_MESH_NEVER),
         (
             "predicates",
             &[
@@ -129,19 +129,8 @@ fn forbidden_import_directions_do_not_exist() {
             "volume",
             &["watertight", "truth", "render", "validate", "io", "load"],
         ),
-        (
-            "repair",
-            &[
-                "volume",
-                "render",
-                "io",
-                "load",
-                "truth",
-                "validate",
-                "watertight",
-                "light",
-            ],
-        ),
+        // repair is a per-mesh stage too: it imports mesh and predicates
+        ("repair", PER_MESH_NEVER),
         ("render", &["validate", "truth"]),
         ("truth", &["render", "validate"]),
     ];

@@ -7,6 +7,7 @@
 //! vertex on another edge, crossing edges — are left open, as are loops
 //! through a vertex with several boundary edges.
 
+#[cfg(feature = "repair")]
 use glam::{DVec3, Vec3};
 
 use crate::mesh::Adjacency;
