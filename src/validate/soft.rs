@@ -115,7 +115,8 @@ pub fn validate_soft_with_progress(
     }
     // Checked before anything is built: every sample's volume, truth and
     // stencil plane are held at once (about 85 bytes per sample and pixel).
-    let sample_pixels = (samples as u64).saturating_mul(u64::from(scene.width) * u64::from(scene.height));
+    let sample_pixels =
+        (samples as u64).saturating_mul(u64::from(scene.width) * u64::from(scene.height));
     if sample_pixels > MAX_SAMPLE_PIXELS {
         return Err(ValidateError::InvalidScene(format!(
             "soft shadows: {samples} samples at {}x{} are {sample_pixels} sample-pixels, more than \

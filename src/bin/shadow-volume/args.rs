@@ -7,13 +7,14 @@ use std::fmt::Display;
 use std::path::Path;
 use std::str::FromStr;
 
-use glam::{Vec3, Vec4};
+use glam::{DVec3, Vec3, Vec4};
 use lexopt::ValueExt;
 use serde_json::{json, Map, Value};
+use shadow_volume::repair::{repair, RepairOptions, RepairReport};
 use shadow_volume::watertight::{
     check_closed, check_winding, Defect, WatertightReport, WindingReport,
 };
-use shadow_volume::{Light, Precision, Scheme};
+use shadow_volume::{Light, Mesh, Precision, Scheme, TopologyReport};
 
 use crate::Failure;
 
@@ -71,6 +72,15 @@ pub(crate) fn parse_weld(s: &str) -> Result<WeldArg, Failure> {
         "--weld takes 'exact' or a non-negative distance",
     )
     .map(WeldArg::Within)
+}
+
+/// `--weld DISTANCE` of `--repair`: a finite distance ≥ 0.
+pub(crate) fn parse_weld_distance(s: &str) -> Result<f32, Failure> {
+    checked(
+        s,
+        |d: &f32| d.is_finite() && *d >= 0.0,
+        "--weld takes a non-negative distance",
+    )
 }
 
 /// Comma-separated numbers.
@@ -142,6 +152,78 @@ pub(crate) fn load_mesh(path: &Path) -> Result<shadow_volume::io::load::LoadedSc
     })
 }
 
+/// Refuses to write `out` when it is the input file itself (the same
+/// path after resolving links, or the same file by device and inode).
+pub(crate) fn refuse_overwriting(input: &Path, out: &Path) -> Result<(), Failure> {
+    let same = match (std::fs::canonicalize(input), std::fs::canonicalize(out)) {
+        (Ok(a), Ok(b)) => a == b || same_inode(&a, &b),
+        _ => false,
+    };
+    if same {
+        return Err(Failure::usage(format!(
+            "--out {} is the input file: refusing to overwrite it",
+            out.display()
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(unix)]
+fn same_inode(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_inode(_: &Path, _: &Path) -> bool {
+    false
+}
+
+/// An input mesh must have a triangle that casts (not degenerate, not a
+/// duplicate): an empty OBJ, a README, a glTF renamed `.obj` load as no
+/// triangles, and nothing about them is "watertight".
+pub(crate) fn require_triangles(path: &Path, mesh: &Mesh) -> Result<(), Failure> {
+    let r = TopologyReport::of(mesh);
+    if r.faces > r.degenerate_faces + r.duplicate_faces {
+        return Ok(());
+    }
+    Err(file_failure(
+        path,
+        format!(
+            "no triangles to cast a shadow ({} vertices, {} faces, {} degenerate): \
+             not a mesh, or not in the format its extension names",
+            mesh.positions().len(),
+            r.faces,
+            r.degenerate_faces
+        ),
+    ))
+}
+
+/// `--repair`: the repaired mesh and its report as JSON (every change per
+/// kind, then the result's closedness).
+pub(crate) fn repair_mesh(mesh: &Mesh, weld: f32) -> Result<(Mesh, Value), Failure> {
+    let options = RepairOptions::DEFAULT.with_weld_distance(weld);
+    let (fixed, report) = repair(mesh, &options).map_err(Failure::usage)?;
+    Ok((fixed, repair_json(&report)))
+}
+
+/// A [`RepairReport`] as one JSON object.
+pub(crate) fn repair_json(report: &RepairReport) -> Value {
+    let mut obj = Map::new();
+    for (name, n) in report.entries() {
+        obj.insert(name.into(), json!(n));
+    }
+    obj.insert("closed".into(), json!(report.topology.closed));
+    obj.insert(
+        "closed_outward".into(),
+        json!(report.topology.closed_outward()),
+    );
+    Value::Object(obj)
+}
+
 pub(crate) fn write_file(path: &Path, text: &str) -> Result<(), Failure> {
     std::fs::write(path, text).map_err(|e| file_failure(path, e))
 }
@@ -163,12 +245,14 @@ pub(crate) fn vec4_text(v: Vec4) -> String {
 
 /// Points for the geometric check: a jittered grid over the volume's
 /// finite part, grown by half its size, limited so that the check stays
-/// within a budget of ray/triangle tests.
+/// within a budget of ray/triangle tests. The box is computed in `f64` and
+/// clamped to the finite `f32` range, so coordinates near `f32::MAX` never
+/// turn a probe into an infinity (which no ray could decide).
 fn probe_points(positions: &[[f32; 4]], triangles: usize) -> Vec<Vec3> {
-    let finite: Vec<Vec3> = positions
+    let finite: Vec<DVec3> = positions
         .iter()
         .filter(|p| p[3] != 0.0)
-        .map(|p| Vec3::new(p[0], p[1], p[2]) / p[3])
+        .map(|p| DVec3::new(p[0].into(), p[1].into(), p[2].into()) / f64::from(p[3]))
         .collect();
     let Some(&first) = finite.first() else {
         return vec![Vec3::new(0.1, 0.2, 0.3)];
@@ -176,22 +260,24 @@ fn probe_points(positions: &[[f32; 4]], triangles: usize) -> Vec<Vec3> {
     let (lo, hi) = finite
         .iter()
         .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
-    let pad = (hi - lo) * 0.5 + Vec3::splat(1e-3);
-    let (lo, hi) = (lo - pad, hi + pad);
+    let pad = (hi - lo) * 0.5 + DVec3::splat(1e-3);
+    let max = DVec3::splat(f64::from(f32::MAX));
+    let (lo, hi) = ((lo - pad).clamp(-max, max), (hi + pad).clamp(-max, max));
     const BUDGET: usize = 4_000_000;
     let n = (BUDGET / (3 * triangles.max(1))).clamp(2, 27);
-    let side = (n as f32).cbrt().ceil() as usize;
+    let side = (n as f64).cbrt().ceil() as usize;
     let mut pts = Vec::new();
     for i in 0..side {
         for j in 0..side {
             for k in 0..side {
                 if pts.len() < n {
-                    let t = Vec3::new(
-                        (i as f32 + 0.37) / side as f32,
-                        (j as f32 + 0.61) / side as f32,
-                        (k as f32 + 0.53) / side as f32,
+                    let t = DVec3::new(
+                        (i as f64 + 0.37) / side as f64,
+                        (j as f64 + 0.61) / side as f64,
+                        (k as f64 + 0.53) / side as f64,
                     );
-                    pts.push(lo + (hi - lo) * t);
+                    // lo + (hi − lo)·t, finite in f64, inside the f32 range
+                    pts.push((lo + (hi - lo) * t).clamp(-max, max).as_vec3());
                 }
             }
         }

@@ -4,10 +4,13 @@
 //! shadow-volume inspect MESH [--weld exact|DISTANCE] [--json]
 //! shadow-volume volume [MESH] [--light X,Y,Z,W] [--precision fast|f64|exact]
 //!     [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
+//!     [--repair [--weld DISTANCE]]
 //! shadow-volume verify VOLUME.obj [--json]
 //! shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
 //!     [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
 //!     [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--out DIR] [--json]
+//!     [--repair [--weld DISTANCE]]
+//! shadow-volume repair MESH --out FIXED.obj [--weld DISTANCE] [--json]
 //! shadow-volume generate DIR
 //! ```
 //!
@@ -25,12 +28,13 @@ mod args;
 mod generate;
 mod inspect;
 mod progress;
+mod repair;
 mod validate;
 mod verify;
 mod volume;
 
 /// Each command's usage, as `COMMAND --help` prints it.
-const COMMANDS: [(&str, &str); 5] = [
+const COMMANDS: [(&str, &str); 6] = [
     (
         "inspect",
         "shadow-volume inspect MESH [--weld exact|DISTANCE] [--json]
@@ -40,6 +44,7 @@ const COMMANDS: [(&str, &str); 5] = [
         "volume",
         "shadow-volume volume [MESH] [--light X,Y,Z,W] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
+      [--repair [--weld DISTANCE]]
     builds and verifies a shadow volume (the built-in torus without MESH)",
     ),
     (
@@ -52,10 +57,15 @@ const COMMANDS: [(&str, &str); 5] = [
         "shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
       [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--shadow-map SIZE]
-      [--out DIR] [--json] [--allow-mismatch] [--quiet]
+      [--out DIR] [--json] [--allow-mismatch] [--quiet] [--repair [--weld DISTANCE]]
     renders on the GPU and checks every pixel's stencil against the CPU truth;
     exit code 1 when a light has mismatches outside the boundary band
     (--allow-mismatch: report them and exit 0); progress on stderr unless --quiet",
+    ),
+    (
+        "repair",
+        "shadow-volume repair MESH --out FIXED.obj [--weld DISTANCE] [--json]
+    welds, drops degenerate and duplicate faces, orients, fills holes; reports every change",
     ),
     (
         "generate",
@@ -176,6 +186,7 @@ fn run() -> Result<(), Failure> {
         "volume" => volume::volume(&mut parser),
         "verify" => verify::verify(&mut parser),
         "validate" => validate::validate(&mut parser),
+        "repair" => repair::repair(&mut parser),
         "generate" => generate::generate(&mut parser),
         "help" => {
             println!("{}", usage());

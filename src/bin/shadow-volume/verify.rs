@@ -28,11 +28,24 @@ pub(crate) fn verify(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     let text = String::from_utf8(bytes).map_err(|e| {
         file_failure(
             &path,
-            format!("not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()),
+            format!(
+                "not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ),
         )
     })?;
     let (positions, indices) = shadow_volume::io::export::read_homogeneous_obj(&text)
         .map_err(|e| file_failure(&path, e))?;
+    if indices.is_empty() {
+        // an empty file, any README, a glTF renamed .obj: nothing to verify
+        return Err(file_failure(
+            &path,
+            format!(
+                "no triangles ({} vertices): not a volume written by 'shadow-volume volume --out'",
+                positions.len()
+            ),
+        ));
+    }
     let (closed, winding) = check_volume(&positions, &indices, indices.len() / 3);
     if as_json {
         let mut obj = Map::new();
