@@ -141,21 +141,24 @@ impl Prepared {
                 let name = scene.objects[o].name.clone();
                 // The closed scheme is right only for closed casters: asked
                 // for it, an open one gets the robust scheme (reported).
-                let scheme = match options.scheme {
+                // `Auto` goes to the builder, which also looks at the light
+                // (on the surface: robust).
+                let requested = match options.scheme {
                     Scheme::Closed if !caster.report().closed => Scheme::Robust,
-                    s => caster.resolve(s),
+                    s => s,
                 };
-                let method = options
-                    .method
-                    .unwrap_or_else(|| choose_for_caster(caster, scheme, light, &camera, None));
-                let buffers = builder
-                    .build_buffers(caster, light, &volume_options.with_scheme(scheme))
+                let built = builder
+                    .build_buffers(caster, light, &volume_options.with_scheme(requested))
                     .map_err(|source| ValidateError::Volume {
                         object: name.clone(),
                         light: l,
                         source,
-                    })?
-                    .buffers;
+                    })?;
+                let scheme = built.stats.scheme;
+                let buffers = built.buffers;
+                let method = options
+                    .method
+                    .unwrap_or_else(|| choose_for_caster(caster, scheme, light, &camera, None));
                 let drawn = VolumeDraw::from_buffers(&buffers, method)
                     .map_err(|e| ValidateError::InvalidScene(e.to_string()))?
                     .indices
