@@ -425,6 +425,10 @@ fn an_inverted_mesh_gets_the_robust_scheme_and_repair_turns_it_out() {
     assert_eq!(v["inverted_components"], 1);
     let i = json_of(&["inspect", &mesh, "--json"]);
     assert_eq!(i["inverted_components"], 1);
+    assert_eq!(
+        i["inverted"],
+        serde_json::json!([{"first_face": 0, "faces": 12}])
+    );
     assert_eq!(i["closed"], true);
     let r = json_of(&["volume", &mesh, "--repair", "--json"]);
     assert_eq!(r["scheme"], "closed");

@@ -55,7 +55,7 @@ impl Loops {
 /// use glam::Vec3;
 /// use shadow_volume::{mesh::shapes, Adjacency};
 /// use shadow_volume::repair::holes::boundary_loops;
-/// let tube = shapes::open_cylinder(Vec3::ZERO, 1.0, 2.0, 12);
+/// let tube = shapes::open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 12, 1);
 /// let l = boundary_loops(&Adjacency::new(&tube));
 /// assert_eq!(l.len(), 2);
 /// assert_eq!(l.loops[0].len(), 12);
@@ -111,14 +111,26 @@ pub fn boundary_loops(adj: &Adjacency) -> Loops {
     out
 }
 
-/// Fills every simple loop of `loops` by appending triangles to
+/// Loops longer than this are left open (counted as such): a constrained
+/// triangulation is `k log k` for ordinary outlines, but constraint
+/// insertion can walk many edges on pathological ones, and a hole that
+/// large is no longer a hole worth closing for a shadow.
+///
+/// ```
+/// assert_eq!(shadow_volume::repair::holes::MAX_HOLE_EDGES, 100_000);
+/// ```
+#[cfg(feature = "repair")]
+pub const MAX_HOLE_EDGES: usize = 100_000;
+
+/// Fills every simple loop of `loops` (of at most [`MAX_HOLE_EDGES`]
+/// edges) by appending triangles to
 /// `triangles`; returns the range of `triangles` each filled hole added.
 ///
 /// ```
 /// use glam::Vec3;
 /// use shadow_volume::{mesh::shapes, Adjacency, Mesh, TopologyReport};
 /// use shadow_volume::repair::holes::{boundary_loops, fill_holes};
-/// let tube = shapes::open_cylinder(Vec3::ZERO, 1.0, 2.0, 12);
+/// let tube = shapes::open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 12, 1);
 /// let loops = boundary_loops(&Adjacency::new(&tube));
 /// let mut t = tube.triangles().to_vec();
 /// let added = fill_holes(tube.positions(), &loops, &mut t);
@@ -136,6 +148,9 @@ pub fn fill_holes(
 ) -> Vec<std::ops::Range<usize>> {
     let mut added = Vec::new();
     for cycle in &loops.loops {
+        if cycle.len() > MAX_HOLE_EDGES {
+            continue; // left open: see MAX_HOLE_EDGES
+        }
         if let Some(patch) = triangulate(positions, cycle) {
             let start = triangles.len();
             triangles.extend(patch);

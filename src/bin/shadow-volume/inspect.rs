@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use lexopt::prelude::*;
 use serde_json::{json, Map, Value};
+use shadow_volume::mesh::orientation::Orientation;
 use shadow_volume::mesh::topology::TopologyValue;
 use shadow_volume::mesh::weld::{weld_exact, weld_within};
 use shadow_volume::{io::load, Adjacency, TopologyReport};
@@ -32,7 +33,22 @@ pub(crate) fn inspect(parser: &mut lexopt::Parser) -> Result<(), Failure> {
         WeldArg::Exact => weld_exact(mesh.positions()),
         WeldArg::Within(d) => weld_within(mesh.positions(), d).map_err(Failure::usage)?,
     };
-    let report = TopologyReport::from_adjacency(&Adjacency::with_weld(mesh, w));
+    let adjacency = Adjacency::with_weld(mesh, w);
+    let report = TopologyReport::from_adjacency(&adjacency);
+    // which components face in (or have no certain volume), by first face
+    let listed = |o: Orientation| -> Vec<Value> {
+        TopologyReport::components(&adjacency)
+            .iter()
+            .filter(|c| c.orientation == o)
+            .take(100)
+            .map(|c| json!({"first_face": c.first_face, "faces": c.faces}))
+            .collect()
+    };
+    let (inverted, flat) = if report.inverted_components + report.flat_components > 0 {
+        (listed(Orientation::Inward), listed(Orientation::Flat))
+    } else {
+        (Vec::new(), Vec::new())
+    };
     if as_json {
         let mut obj = Map::new();
         obj.insert("file".into(), path_json(&path));
@@ -42,6 +58,8 @@ pub(crate) fn inspect(parser: &mut lexopt::Parser) -> Result<(), Failure> {
         obj.insert("input_vertices".into(), json!(mesh.positions().len()));
         obj.insert("primitives".into(), json!(scene.primitives));
         obj.insert("skipped_primitives".into(), json!(scene.skipped_primitives));
+        obj.insert("inverted".into(), json!(inverted));
+        obj.insert("flat".into(), json!(flat));
         println!("{}", Value::Object(obj));
     } else {
         println!("{}", path.display());
@@ -49,6 +67,14 @@ pub(crate) fn inspect(parser: &mut lexopt::Parser) -> Result<(), Failure> {
             println!("  {name:<22} {value}");
         }
         println!("  {:<22} {}", "input_vertices", mesh.positions().len());
+        for (what, list) in [("inverted", &inverted), ("flat", &flat)] {
+            for c in list {
+                println!(
+                    "  {what} component: first face {}, {} faces",
+                    c["first_face"], c["faces"]
+                );
+            }
+        }
         if scene.skipped_primitives > 0 {
             println!(
                 "  {:<22} {} (points/lines)",
