@@ -174,7 +174,16 @@ fn topology_agrees_with_the_independent_facts() {
         // no_indices_3storybuilding.glb: welding bit-identical positions and
         // counting edges with 3+ faces in a separate Python script gives 24
         // vertices, 78 edges, 26 non-manifold edges — as we do, not 12.
-        const KNOWN: &[(&str, &str)] = &[("no_indices_3storybuilding.glb", "nonmanifold_edges")];
+        // quad.obj (3 of 5 faces repeat another) and regr_3429812.obj (2 of
+        // 4): a face repeated in the same winding is one surface here,
+        // counted once (`duplicate_faces`); SOURCES.md counts every copy,
+        // so its edges come out non-manifold or "flipped".
+        const KNOWN: &[(&str, &str)] = &[
+            ("no_indices_3storybuilding.glb", "nonmanifold_edges"),
+            ("Twinklebear__tobj/obj/quad.obj", "nonmanifold_edges"),
+            ("Twinklebear__tobj/obj/quad.obj", "orientation_conflicts"),
+            ("OBJ/regr_3429812.obj", "orientation_conflicts"),
+        ];
         let mut check = |what: &str, ours: i64, theirs: Option<&i64>| {
             let known = KNOWN
                 .iter()
