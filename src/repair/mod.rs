@@ -157,7 +157,7 @@ impl RepairReport {
     /// ```
     #[must_use]
     pub fn changed(&self) -> bool {
-        self.entries()[..8].iter().any(|&(_, n)| n > 0)
+        self.entries()[..7].iter().any(|&(_, n)| n > 0)
     }
 
     /// The change counts as `(name, count)` pairs (the CLI's JSON keys).
