@@ -317,3 +317,289 @@ fn validate_json_contract_on_the_default_scene() {
     let bad = bin().args(["validate", "--size", "0x5"]).output().unwrap();
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn validate_fails_loudly_on_mismatches_and_says_what_it_checked() {
+    if std::env::var_os("SHADOW_VOLUME_SKIP_GPU").is_some_and(|v| v == "1") {
+        eprintln!("note: SHADOW_VOLUME_SKIP_GPU=1, skipping the GPU validation");
+        return;
+    }
+    let out = tmp("validate-loud");
+    let dir = out.to_str().unwrap();
+    // a clean run: schema 2, passed everywhere, no defects; no driver
+    // noise on stderr even without XDG_RUNTIME_DIR
+    let clean = bin()
+        .args(["validate", "--size", "160x120", "--out", dir, "--json"])
+        .env_remove("XDG_RUNTIME_DIR")
+        .output()
+        .unwrap();
+    assert!(clean.status.success());
+    let stderr = String::from_utf8_lossy(&clean.stderr);
+    assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{stderr}");
+    let v: serde_json::Value = serde_json::from_slice(&clean.stdout).unwrap();
+    assert_eq!(v["schema"], 2);
+    assert_eq!(v["passed"], true);
+    for l in v["lights"].as_array().unwrap() {
+        assert_eq!(l["passed"], true);
+        assert_eq!(l["first_defects"].as_array().map(Vec::len), Some(0));
+        assert!(l["casters"][0]["scheme"].is_string());
+    }
+    // forced z-pass with the eye in the torus's shadow: exit 1, one line
+    let zpass = [
+        "validate", "--size", "160x120", "--method", "zpass", "--out", dir,
+    ];
+    let bad = bin().args(zpass).arg("--json").output().unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    let last = stderr.lines().last().unwrap_or_default();
+    assert!(
+        last.starts_with("shadow-volume: validation failed: light 0 has"),
+        "{stderr}"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&bad.stdout).unwrap();
+    assert_eq!(v["passed"], false);
+    let first = &v["lights"][0]["first_defects"][0];
+    assert!(first["pixel"][0].as_u64().is_some_and(|x| x < 160));
+    assert!(first["pixel"][1].as_u64().is_some_and(|y| y < 120));
+    assert_eq!(first["kind"], "shadow");
+    assert!(first["expected"].as_u64().is_some() && first["got"].as_u64().is_some());
+    // ...unless asked to accept them
+    let ok = bin()
+        .args(zpass)
+        .args(["--allow-mismatch", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(ok.status.success());
+    assert!(
+        ok.stderr.is_empty(),
+        "--quiet: {}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+}
+
+#[test]
+fn every_command_answers_help_and_the_tool_its_version() {
+    for (cmd, flag) in [
+        ("inspect", "--weld"),
+        ("volume", "--caps"),
+        ("verify", "VOLUME.obj"),
+        ("validate", "--shadow-map"),
+        ("generate", "DIR"),
+    ] {
+        for help in ["--help", "-h"] {
+            let out = bin().args([cmd, help]).output().unwrap();
+            assert!(out.status.success(), "{cmd} {help}");
+            let text = String::from_utf8_lossy(&out.stdout);
+            assert!(
+                text.starts_with(&format!("usage: shadow-volume {cmd}")),
+                "{text}"
+            );
+            assert!(text.contains(flag), "{cmd}: {text}");
+        }
+    }
+    let usage = bin().output().unwrap();
+    let text = String::from_utf8_lossy(&usage.stdout);
+    for flag in [
+        "--shadow-map",
+        "--soft-radius",
+        "--allow-mismatch",
+        "--quiet",
+        "--version",
+    ] {
+        assert!(text.contains(flag), "the usage lists {flag}: {text}");
+    }
+    let v = bin().arg("--version").output().unwrap();
+    assert!(v.status.success());
+    assert_eq!(
+        String::from_utf8_lossy(&v.stdout).trim(),
+        format!("shadow-volume {}", env!("CARGO_PKG_VERSION"))
+    );
+}
+
+/// Writes an OBJ of `positions` and 0-based `triangles`.
+fn write_obj(name: &str, positions: &[[f64; 3]], triangles: &[[usize; 3]]) -> String {
+    let mut text = String::new();
+    for p in positions {
+        text += &format!("v {:e} {:e} {:e}\n", p[0], p[1], p[2]);
+    }
+    for t in triangles {
+        text += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    let path = tmp(name);
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+const CUBE_V: [[f64; 3]; 8] = [
+    [0., 0., 0.],
+    [1., 0., 0.],
+    [1., 1., 0.],
+    [0., 1., 0.],
+    [0., 0., 1.],
+    [1., 0., 1.],
+    [1., 1., 1.],
+    [0., 1., 1.],
+];
+const CUBE_F: [[usize; 3]; 12] = [
+    [0, 2, 1],
+    [0, 3, 2],
+    [4, 5, 6],
+    [4, 6, 7],
+    [0, 1, 5],
+    [0, 5, 4],
+    [1, 2, 6],
+    [1, 6, 5],
+    [2, 3, 7],
+    [2, 7, 6],
+    [3, 0, 4],
+    [3, 4, 7],
+];
+
+#[test]
+fn coordinates_near_the_f32_limit_verify_watertight() {
+    for s in [8.5e37, 2e38, 3e38] {
+        let big: Vec<[f64; 3]> = CUBE_V
+            .iter()
+            .map(|p| p.map(|c| (2.0 * c - 1.0) * s))
+            .collect();
+        let mesh = write_obj(&format!("big{s:e}.obj"), &big, &CUBE_F);
+        let vol = tmp(&format!("big{s:e}.vol.obj"));
+        let v = json_of(&[
+            "volume",
+            &mesh,
+            "--light",
+            "0.3,0.2,1,0",
+            "--out",
+            vol.to_str().unwrap(),
+            "--json",
+        ]);
+        assert_eq!(v["watertight"], true, "{s}");
+        let checked = json_of(&["verify", vol.to_str().unwrap(), "--json"]);
+        assert_eq!(checked["watertight"], true, "{s}: {checked}");
+        assert_eq!(checked["winding_consistent"], true, "{s}");
+        assert!(checked["winding_points"].as_u64().unwrap() > 1);
+    }
+}
+
+fn fails(args: &[&str], code: i32, needle: &str) {
+    let o = bin().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains(needle), "{args:?}: {err}");
+}
+
+#[test]
+fn inputs_without_triangles_are_errors() {
+    let readme = tmp("README.obj");
+    std::fs::copy(format!("{}/README.md", env!("CARGO_MANIFEST_DIR")), &readme).unwrap();
+    let gltf = tmp("scene.obj");
+    std::fs::write(&gltf, r#"{"asset":{"version":"2.0"},"meshes":[]}"#).unwrap();
+    for f in [&readme, &gltf] {
+        let f = f.to_str().unwrap();
+        fails(&["volume", f], 1, "no triangles");
+        fails(&["verify", f], 1, "no triangles");
+        fails(&["repair", f, "--out", "/dev/null"], 1, "no triangles");
+    }
+}
+
+#[test]
+fn volume_refuses_to_overwrite_its_input() {
+    let mesh = write_obj("self.obj", &CUBE_V, &CUBE_F);
+    let before = std::fs::read(&mesh).unwrap();
+    fails(&["volume", &mesh, "--out", &mesh], 2, "is the input file");
+    let dotted = format!("{}/./self.obj", tmp("").display());
+    fails(&["volume", &mesh, "--out", &dotted], 2, "is the input file");
+    assert_eq!(std::fs::read(&mesh).unwrap(), before, "untouched");
+}
+
+#[test]
+fn an_inverted_mesh_gets_the_robust_scheme_and_repair_turns_it_out() {
+    let flipped: Vec<[usize; 3]> = CUBE_F.iter().map(|t| [t[0], t[2], t[1]]).collect();
+    let mesh = write_obj("inverted.obj", &CUBE_V, &flipped);
+    let v = json_of(&["volume", &mesh, "--json"]);
+    assert_eq!(v["scheme"], "robust");
+    assert_eq!(v["scheme_reason"], "inverted component");
+    assert_eq!(v["inverted_components"], 1);
+    let i = json_of(&["inspect", &mesh, "--json"]);
+    assert_eq!(i["inverted_components"], 1);
+    assert_eq!(
+        i["inverted"],
+        serde_json::json!([{"first_face": 0, "faces": 12}])
+    );
+    assert_eq!(i["closed"], true);
+    let r = json_of(&["volume", &mesh, "--repair", "--json"]);
+    assert_eq!(r["scheme"], "closed");
+    assert_eq!(r["repair"]["components_turned_outward"], 1);
+    assert_eq!(r["watertight"], true);
+}
+
+#[test]
+fn a_light_on_the_surface_gets_the_robust_scheme() {
+    let mesh = write_obj("cube.obj", &CUBE_V, &CUBE_F);
+    for light in ["1,1,1,1", "0.5,0.5,1,1", "0,0.3,0.6,1"] {
+        let v = json_of(&["volume", &mesh, "--light", light, "--json"]);
+        assert_eq!(v["light_on_surface"], true, "{light}");
+        assert_eq!(v["scheme"], "robust", "{light}");
+        assert_eq!(v["scheme_reason"], "light on the surface");
+        assert!(v["triangles"].as_u64().unwrap() > 0, "not empty");
+        assert_eq!(v["watertight"], true);
+    }
+    let v = json_of(&["volume", &mesh, "--light", "0.5,0.5,1.5,1", "--json"]);
+    assert_eq!(
+        (v["light_on_surface"].clone(), v["scheme"].clone()),
+        (false.into(), "closed".into())
+    );
+}
+
+#[test]
+fn verify_reports_defects_as_objects() {
+    // a tetrahedron with a face missing, at infinity-free w = 1
+    let path = tmp("open-tet.obj");
+    std::fs::write(
+        &path,
+        "v 0 0 0 1\nv 1 0 0 1\nv 0 1 0 1\nv 0 0 1 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\n",
+    )
+    .unwrap();
+    let out = bin()
+        .args(["verify", path.to_str().unwrap(), "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["watertight"], false);
+    let first = &v["first_defects"][0];
+    assert!(
+        first["kind"]
+            .as_str()
+            .is_some_and(|k| k.starts_with("unmatched_edge")),
+        "{v}"
+    );
+    assert!(first["from"].as_u64().is_some() && first["to"].as_u64().is_some());
+}
+
+#[test]
+fn repair_fills_a_hole_and_reports_every_change() {
+    // the cube with its last face missing, one face flipped, a duplicate
+    // and a degenerate face
+    let mut faces = CUBE_F[..11].to_vec();
+    faces[0] = [faces[0][0], faces[0][2], faces[0][1]];
+    faces.push(CUBE_F[3]);
+    faces.push([0, 0, 1]);
+    let mesh = write_obj("broken.obj", &CUBE_V, &faces);
+    let out = tmp("fixed.obj");
+    let v = json_of(&["repair", &mesh, "--out", out.to_str().unwrap(), "--json"]);
+    let r = &v["repair"];
+    assert_eq!(r["faces_flipped"], 1, "{v}");
+    assert_eq!(r["holes_filled"], 1);
+    assert_eq!(r["triangles_added"], 1);
+    assert_eq!(r["duplicate_faces_removed"], 1);
+    assert_eq!(r["degenerate_faces_removed"], 1);
+    assert_eq!(r["closed_outward"], true);
+    let vol = json_of(&["volume", out.to_str().unwrap(), "--json"]);
+    assert_eq!(
+        (vol["scheme"].clone(), vol["watertight"].clone()),
+        ("closed".into(), true.into())
+    );
+    fails(&["repair", &mesh], 2, "--out");
+}

@@ -400,14 +400,25 @@ impl GroundTruth {
             .map(|t| t.map(|i| positions[i as usize]))
             .collect();
         let primary = Bvh::new(&positions, &triangles);
+        // A face repeated on the same three vertices (either winding) is
+        // one surface, as the volume stage counts it (`Adjacency`'s
+        // duplicates): one caster triangle, which a point on any copy skips.
         let mut caster_index = vec![NO_INDEX; triangles.len()];
         let mut caster_tris = Vec::new();
+        let mut first_copy: HashMap<[u32; 3], u32> = HashMap::new();
         for (i, t) in triangles.iter().enumerate() {
             if casts_shadow[triangle_object[i] as usize] {
-                caster_index[i] = caster_tris.len() as u32;
-                caster_tris.push(*t);
+                let mut key = *t;
+                key.sort_unstable();
+                let next = caster_tris.len() as u32;
+                let index = *first_copy.entry(key).or_insert(next);
+                if index == next {
+                    caster_tris.push(*t);
+                }
+                caster_index[i] = index;
             }
         }
+        drop(first_copy);
         let casters = Bvh::new(&positions, &caster_tris);
         let mut by_key: HashMap<[[u32; 3]; 3], u32> = HashMap::with_capacity(triangles.len());
         for (i, p) in tri_positions.iter().enumerate() {
@@ -547,10 +558,14 @@ impl GroundTruth {
     }
 }
 
-/// A triangle's key for the coincident-cap lookup: its three
-/// [`position_key`]s, sorted.
+/// A triangle's key for the coincident-cap lookup: its first vertex's
+/// [`position_key`], then the other two sorted. A cap is its caster
+/// triangle drawn again from the same first vertex (as is, or flipped as
+/// `(a, c, b)`), which a rasteriser interpolates to the same depths; the
+/// same triangle started at another vertex (the flipped cap of a
+/// two-sided face's back, say) is not bit-identical in depth, so it is a
+/// depth tie for the band, not a certain "beyond".
 fn tri_key(a: Vec3, b: Vec3, c: Vec3) -> [[u32; 3]; 3] {
-    let mut k = [a, b, c].map(|p| position_key(p.to_array()));
-    k.sort_unstable();
-    k
+    let [ka, kb, kc] = [a, b, c].map(|p| position_key(p.to_array()));
+    [ka, kb.min(kc), kb.max(kc)]
 }

@@ -12,6 +12,7 @@ use crate::render::{
 };
 use crate::truth::{LightTruth, Shadow};
 use crate::volume::method::Method;
+use crate::volume::silhouette::Scheme;
 
 use super::prepare::Prepared;
 use super::{Scene, ValidateError, ValidateOptions};
@@ -19,8 +20,8 @@ use super::{Scene, ValidateError, ValidateOptions};
 /// One caster's volume for one light.
 ///
 /// ```
-/// use shadow_volume::{render::Method, validate::CasterMethod};
-/// let c = CasterMethod { name: "torus".into(), method: Method::ZPass, triangles: 96, triangles_saved: 1152 };
+/// use shadow_volume::{render::Method, validate::CasterMethod, Scheme};
+/// let c = CasterMethod { name: "torus".into(), method: Method::ZPass, scheme: Scheme::Closed, triangles: 96, triangles_saved: 1152 };
 /// assert_eq!(c.method.name(), "zpass");
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -29,6 +30,10 @@ pub struct CasterMethod {
     pub name: String,
     /// How its volume was counted.
     pub method: Method,
+    /// The scheme its volume was built with (`Auto` resolved; an open
+    /// caster asked for the closed scheme gets the robust one, the only
+    /// one right for it).
+    pub scheme: Scheme,
     /// Triangles drawn.
     pub triangles: usize,
     /// Triangles a full z-fail volume has beyond those drawn.
@@ -52,6 +57,7 @@ pub struct CasterMethod {
 ///     shadow_mismatches_outside_band: 0,
 ///     shadow_map_mismatches: None,
 ///     shadow_map_mismatches_outside_band: None,
+///     first_mismatches: vec![],
 /// };
 /// assert!(l.is_clean());
 /// ```
@@ -85,6 +91,74 @@ pub struct LightValidation {
     pub shadow_map_mismatches: Option<usize>,
     /// [`LightValidation::shadow_map_mismatches`] outside the band.
     pub shadow_map_mismatches_outside_band: Option<usize>,
+    /// The first [`FIRST_MISMATCHES`] mismatched pixels outside the band,
+    /// top row first: where to look.
+    pub first_mismatches: Vec<PixelMismatch>,
+}
+
+/// How many mismatched pixels [`LightValidation::first_mismatches`]
+/// keeps.
+///
+/// ```
+/// assert_eq!(shadow_volume::validate::FIRST_MISMATCHES, 16);
+/// ```
+pub const FIRST_MISMATCHES: usize = 16;
+
+/// What disagrees at a pixel.
+///
+/// ```
+/// assert_eq!(shadow_volume::validate::MismatchKind::Both.name(), "both");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum MismatchKind {
+    /// The stencil is not the expected count (mod 256), but says
+    /// "shadowed" exactly where the truth does.
+    Count,
+    /// The count is right (the GPU counts what the model says), the
+    /// shadow is not: the volumes model the wrong thing (z-pass through a
+    /// near plane in shadow).
+    Shadow,
+    /// Both.
+    Both,
+}
+
+impl MismatchKind {
+    /// `count`, `shadow` or `both` (the JSON name).
+    ///
+    /// ```
+    /// assert_eq!(shadow_volume::validate::MismatchKind::Count.name(), "count");
+    /// ```
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Count => "count",
+            Self::Shadow => "shadow",
+            Self::Both => "both",
+        }
+    }
+}
+
+/// One mismatched pixel.
+///
+/// ```
+/// use shadow_volume::validate::{MismatchKind, PixelMismatch};
+/// let m = PixelMismatch { x: 3, y: 4, expected: 1, got: 0, shadowed: Some(true), kind: MismatchKind::Both };
+/// assert_eq!((m.x, m.y), (3, 4));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct PixelMismatch {
+    /// Column, from the left.
+    pub x: u32,
+    /// Row, from the top.
+    pub y: u32,
+    /// The expected stencil (the CPU count mod 256).
+    pub expected: u8,
+    /// The stencil read back.
+    pub got: u8,
+    /// The shadow truth (`None`: no surface at this pixel).
+    pub shadowed: Option<bool>,
+    /// What disagrees.
+    pub kind: MismatchKind,
 }
 
 impl LightValidation {
@@ -105,6 +179,7 @@ impl LightValidation {
     ///     shadow_mismatches_outside_band: 0,
     ///     shadow_map_mismatches: Some(40),
     ///     shadow_map_mismatches_outside_band: Some(30),
+    ///     first_mismatches: vec![],
     /// };
     /// assert!(l.is_clean());
     /// l.shadow_mismatches_outside_band = 1;
@@ -165,12 +240,12 @@ pub const BAND_COLOR: [u8; 4] = [70, 70, 70, 255];
 /// assert_eq!(shadow_volume::validate::COUNT_MISMATCH_COLOR[0], 255);
 /// ```
 pub const COUNT_MISMATCH_COLOR: [u8; 4] = [255, 30, 30, 255];
-/// Mismatch-map colour of a shadow mismatch: light blue.
+/// Mismatch-map colour of a shadow mismatch: cyan.
 ///
 /// ```
-/// assert_eq!(shadow_volume::validate::SHADOW_MISMATCH_COLOR[2], 255);
+/// assert_eq!(shadow_volume::validate::SHADOW_MISMATCH_COLOR, [0, 230, 230, 255]);
 /// ```
-pub const SHADOW_MISMATCH_COLOR: [u8; 4] = [40, 190, 255, 255];
+pub const SHADOW_MISMATCH_COLOR: [u8; 4] = [0, 230, 230, 255];
 /// Mismatch-map colour of a pixel with both mismatches: magenta.
 ///
 /// ```
@@ -208,7 +283,9 @@ impl Validation {
         self.lights.iter().all(LightValidation::is_clean)
     }
 
-    /// Writes `lit.png`, and per light `i` `stencil_light{i}.png` (a
+    /// Writes `lit.png`, `key.png` (what every colour means,
+    /// [`color_key`](super::color_key)), and per light `i`
+    /// `stencil_light{i}.png` (a
     /// [`stencil_heatmap`]) and `mismatch_light{i}.png` (and with a shadow
     /// map `shadowmap_light{i}.png`, its mismatch map) into `dir`
     /// (created if missing); returns the paths written.
@@ -223,20 +300,23 @@ impl Validation {
     /// use shadow_volume::validate::{default_scene, validate, ValidateOptions};
     /// let v = validate(&Renderer::new()?, &default_scene(), &ValidateOptions::DEFAULT)?;
     /// let files = v.write_images("out".as_ref())?;
-    /// assert_eq!(files.len(), 1 + 2 * v.lights.len());
+    /// assert_eq!(files.len(), 2 + 2 * v.lights.len());
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn write_images(&self, dir: &Path) -> Result<Vec<PathBuf>, ValidateError> {
         std::fs::create_dir_all(dir)
             .map_err(|e| ValidateError::Io(format!("creating {}: {e}", dir.display())))?;
         let mut written = Vec::new();
-        let mut write = |name: String, rgba: &[[u8; 4]]| -> Result<(), ValidateError> {
+        let (kw, kh, key) = super::color_key();
+        let mut write_sized = |name: String, w: u32, h: u32, rgba: &[[u8; 4]]| {
             let path = dir.join(name);
-            write_png(&path, self.width, self.height, rgba)
-                .map_err(|e| ValidateError::Io(e.to_string()))?;
+            write_png(&path, w, h, rgba).map_err(|e| ValidateError::Io(e.to_string()))?;
             written.push(path);
-            Ok(())
+            Ok::<(), ValidateError>(())
         };
+        write_sized("key.png".into(), kw, kh, &key)?;
+        let mut write =
+            |name: String, rgba: &[[u8; 4]]| write_sized(name, self.width, self.height, rgba);
         write("lit.png".into(), &self.color)?;
         for (i, stencil) in self.stencils.iter().enumerate() {
             write(format!("stencil_light{i}.png"), &stencil_heatmap(stencil))?;
@@ -283,7 +363,79 @@ pub fn validate(
     scene: &Scene,
     options: &ValidateOptions,
 ) -> Result<Validation, ValidateError> {
-    run(renderer, scene, options, None).map(|(v, _)| v)
+    validate_with_progress(renderer, scene, options, &|_| {})
+}
+
+/// A stage of a validation, for [`Progress`] reports.
+///
+/// ```
+/// assert_eq!(shadow_volume::validate::Stage::Truth.name(), "CPU truth");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Stage {
+    /// Building the volumes, per light.
+    Volumes,
+    /// The GPU frame (one step).
+    Render,
+    /// The CPU ground truth, per row of samples.
+    Truth,
+    /// Comparing the stencils with the truth, per light.
+    Compare,
+}
+
+impl Stage {
+    /// A short name for a progress line.
+    ///
+    /// ```
+    /// assert_eq!(shadow_volume::validate::Stage::Volumes.name(), "volumes");
+    /// ```
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Volumes => "volumes",
+            Self::Render => "GPU frame",
+            Self::Truth => "CPU truth",
+            Self::Compare => "comparing",
+        }
+    }
+}
+
+/// How far a validation has come: `done` of `total` steps of `stage`.
+///
+/// See [`validate_with_progress`] for an example.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Progress {
+    /// The stage.
+    pub stage: Stage,
+    /// Steps done.
+    pub done: usize,
+    /// Steps in the stage.
+    pub total: usize,
+}
+
+/// [`validate`], reporting [`Progress`] as it goes (possibly from worker
+/// threads, hence `Sync`).
+///
+/// # Errors
+///
+/// As [`validate`].
+///
+/// ```no_run
+/// use shadow_volume::render::Renderer;
+/// use shadow_volume::validate::{default_scene, validate_with_progress, ValidateOptions};
+/// let v = validate_with_progress(&Renderer::new()?, &default_scene(), &ValidateOptions::DEFAULT, &|p| {
+///     eprint!("\r{} {}/{}", p.stage.name(), p.done, p.total);
+/// })?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn validate_with_progress(
+    renderer: &Renderer,
+    scene: &Scene,
+    options: &ValidateOptions,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<Validation, ValidateError> {
+    run(renderer, scene, options, None, progress).map(|(v, _)| v)
 }
 
 /// [`validate`], also returning the per-light truths; `colors` overrides
@@ -293,21 +445,16 @@ pub(super) fn run(
     scene: &Scene,
     options: &ValidateOptions,
     colors: Option<&[[f32; 3]]>,
+    progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<(Validation, Vec<LightTruth>), ValidateError> {
-    let prepared = Prepared::new(scene, options)?;
+    let report = |stage, done, total| progress(Progress { stage, done, total });
+    let prepared = Prepared::new(scene, options, &|done, total| {
+        report(Stage::Volumes, done, total)
+    })?;
     let frame_lights: Vec<Vec<VolumeDraw<'_>>> = prepared
         .lights
         .iter()
-        .map(|l| {
-            l.volumes
-                .iter()
-                .map(|v| VolumeDraw {
-                    positions: &v.buffers.positions,
-                    indices: v.gpu_indices(),
-                    method: v.method,
-                })
-                .collect()
-        })
+        .map(|l| l.volumes.iter().map(|v| v.gpu_draw()).collect())
         .collect();
     let shadow_map_params = options.shadow_map.map(ShadowMapParams::with_size);
     let lights: Vec<FrameLight<'_>> = prepared
@@ -334,17 +481,24 @@ pub(super) fn run(
         lights: &lights,
     };
     // the renderer checks the frame before it touches the GPU
+    report(Stage::Render, 0, 1);
     let out = renderer.render(&frame).map_err(|e| match e {
         RenderError::InvalidFrame(m) => ValidateError::InvalidScene(m),
         e => ValidateError::Render(e),
     })?;
-    let truth = prepared.truth.compute(renderer.adapter().unclipped_depth);
+    report(Stage::Render, 1, 1);
+    let truth = prepared
+        .truth
+        .compute_with_progress(renderer.adapter().unclipped_depth, &|done, total| {
+            report(Stage::Truth, done, total)
+        });
     let (width, height) = prepared.truth.size();
     let n = width * height;
     let mut results = Vec::with_capacity(prepared.lights.len());
     let mut maps = Vec::with_capacity(prepared.lights.len());
     let mut shadow_map_maps = Vec::new();
     for (l, (light, t)) in prepared.lights.iter().zip(&truth).enumerate() {
+        report(Stage::Compare, l, prepared.lights.len());
         let stencil = out.stencil.get(l).map_or(&[][..], |s| &s[..]);
         let mut r = LightValidation {
             light: light.light.homogeneous(),
@@ -359,6 +513,7 @@ pub(super) fn run(
             shadow_mismatches_outside_band: 0,
             shadow_map_mismatches: None,
             shadow_map_mismatches_outside_band: None,
+            first_mismatches: Vec::new(),
         };
         let mut map = Vec::with_capacity(n);
         for i in 0..n {
@@ -375,12 +530,32 @@ pub(super) fn run(
             r.boundary_pixels += usize::from(band);
             r.count_mismatches_outside_band += usize::from(count_bad && !band);
             r.shadow_mismatches_outside_band += usize::from(shadow_bad && !band);
-            let colour = match (count_bad, shadow_bad) {
-                (true, true) => Some(BOTH_MISMATCH_COLOR),
-                (true, false) => Some(COUNT_MISMATCH_COLOR),
-                (false, true) => Some(SHADOW_MISMATCH_COLOR),
+            let kind = match (count_bad, shadow_bad) {
+                (true, true) => Some(MismatchKind::Both),
+                (true, false) => Some(MismatchKind::Count),
+                (false, true) => Some(MismatchKind::Shadow),
                 (false, false) => None,
             };
+            if let Some(kind) = kind.filter(|_| !band) {
+                if r.first_mismatches.len() < FIRST_MISMATCHES {
+                    r.first_mismatches.push(PixelMismatch {
+                        x: (i % width) as u32,
+                        y: (i / width) as u32,
+                        expected: t.expected[i].rem_euclid(256) as u8,
+                        got: gpu.unwrap_or(0),
+                        shadowed: match t.shadow[i] {
+                            Shadow::NoSurface => None,
+                            s => Some(s == Shadow::Shadowed),
+                        },
+                        kind,
+                    });
+                }
+            }
+            let colour = kind.map(|k| match k {
+                MismatchKind::Both => BOTH_MISMATCH_COLOR,
+                MismatchKind::Count => COUNT_MISMATCH_COLOR,
+                MismatchKind::Shadow => SHADOW_MISMATCH_COLOR,
+            });
             let base = out.color.get(i).copied().unwrap_or([0, 0, 0, 255]);
             map.push(match (colour, band) {
                 (Some(c), false) => c,

@@ -39,6 +39,7 @@ use crate::volume::silhouette::Scheme;
 use crate::volume::sink::VolumeError;
 
 pub mod compare;
+mod key;
 mod prepare;
 mod report;
 pub mod scene;
@@ -46,12 +47,14 @@ pub mod soft;
 
 #[allow(deprecated)]
 pub use self::compare::{
-    validate, CasterMethod, LightValidation, Validation, BAND_COLOR, BAND_COLOUR,
-    BOTH_MISMATCH_COLOR, BOTH_MISMATCH_COLOUR, COUNT_MISMATCH_COLOR, COUNT_MISMATCH_COLOUR,
+    validate, validate_with_progress, CasterMethod, LightValidation, MismatchKind, PixelMismatch,
+    Progress, Stage, Validation, BAND_COLOR, BAND_COLOUR, BOTH_MISMATCH_COLOR,
+    BOTH_MISMATCH_COLOUR, COUNT_MISMATCH_COLOR, COUNT_MISMATCH_COLOUR, FIRST_MISMATCHES,
     SHADOW_MISMATCH_COLOR, SHADOW_MISMATCH_COLOUR,
 };
+pub use self::key::color_key;
 pub use self::scene::{default_scene, scene_for_mesh, Scene, SceneObject};
-pub use self::soft::{validate_soft, SoftValidation};
+pub use self::soft::{validate_soft, validate_soft_with_progress, SoftValidation};
 
 /// How [`validate`] builds and draws the volumes.
 ///
@@ -68,7 +71,9 @@ pub struct ValidateOptions {
     pub method: Option<Method>,
     /// How facing is evaluated.
     pub precision: Precision,
-    /// Which faces contribute.
+    /// Which faces contribute: `Auto` per caster, `Robust` for all,
+    /// `Closed` for the closed casters (open ones, for which the closed
+    /// scheme is wrong, get `Robust`; see [`CasterMethod::scheme`]).
     pub scheme: Scheme,
     /// Test hook (feature `test-hooks`): the GPU gets each light's first
     /// drawn volume with its largest (on screen) side quad removed, a
@@ -215,7 +220,7 @@ mod tests {
         options: &ValidateOptions,
         unclipped: bool,
     ) -> (usize, usize, usize) {
-        let p = Prepared::new(scene, options).unwrap();
+        let p = Prepared::new(scene, options, &|_, _| {}).unwrap();
         let truth = p.truth.compute(unclipped);
         let mut bad = 0;
         let mut band = 0;

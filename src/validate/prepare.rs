@@ -9,6 +9,7 @@ use crate::render::VolumeDraw;
 use crate::truth::{DrawnVolume, GroundTruth, TruthError};
 use crate::volume::builder::{Caster, VolumeBuilder, VolumeOptions};
 use crate::volume::method::{choose_for_caster, CameraError, Method};
+use crate::volume::silhouette::Scheme;
 use crate::volume::sink::VolumeBuffers;
 
 use super::compare::CasterMethod;
@@ -29,9 +30,24 @@ impl PreparedVolume {
         self.method.drawn(&self.buffers).unwrap_or(&[])
     }
 
-    /// What the GPU draws.
-    pub(super) fn gpu_indices(&self) -> &[u32] {
-        self.gpu_indices.as_deref().unwrap_or_else(|| self.drawn())
+    /// What the GPU draws: the intact draw, or the cracked one (a side
+    /// quad removed before the caps, which moves the reversed light cap's
+    /// range back by as many indices).
+    pub(super) fn gpu_draw(&self) -> VolumeDraw<'_> {
+        let indices = self.gpu_indices.as_deref().unwrap_or_else(|| self.drawn());
+        let removed = (self.drawn().len() - indices.len()) as u32;
+        let reversed = if self.method == Method::ZFail {
+            let r = &self.buffers.reversed_light_cap;
+            r.start.saturating_sub(removed)..r.end.saturating_sub(removed)
+        } else {
+            0..0
+        };
+        VolumeDraw {
+            positions: &self.buffers.positions,
+            indices,
+            method: self.method,
+            reversed_light_cap: reversed,
+        }
     }
 }
 
@@ -70,7 +86,12 @@ fn truth_error(e: TruthError) -> ValidateError {
 }
 
 impl Prepared {
-    pub(super) fn new(scene: &Scene, options: &ValidateOptions) -> Result<Self, ValidateError> {
+    /// `progress(lights_done, lights)` as each light's volumes are built.
+    pub(super) fn new(
+        scene: &Scene,
+        options: &ValidateOptions,
+        progress: &dyn Fn(usize, usize),
+    ) -> Result<Self, ValidateError> {
         let view = scene.truth_view();
         view.check().map_err(truth_error)?;
         let camera = scene.camera()?;
@@ -109,6 +130,7 @@ impl Prepared {
             .with_scheme(options.scheme);
         let mut lights = Vec::with_capacity(scene.lights.len());
         for (l, &light) in scene.lights.iter().enumerate() {
+            progress(l, scene.lights.len());
             let mut prepared = PreparedLight {
                 light,
                 casters: Vec::new(),
@@ -117,17 +139,26 @@ impl Prepared {
             for (o, caster) in casters.iter().enumerate() {
                 let Some(caster) = caster else { continue };
                 let name = scene.objects[o].name.clone();
-                let method = options.method.unwrap_or_else(|| {
-                    choose_for_caster(caster, options.scheme, light, &camera, None)
-                });
-                let buffers = builder
-                    .build_buffers(caster, light, &volume_options)
+                // The closed scheme is right only for closed casters: asked
+                // for it, an open one gets the robust scheme (reported).
+                // `Auto` goes to the builder, which also looks at the light
+                // (on the surface: robust).
+                let requested = match options.scheme {
+                    Scheme::Closed if !caster.report().closed => Scheme::Robust,
+                    s => s,
+                };
+                let built = builder
+                    .build_buffers(caster, light, &volume_options.with_scheme(requested))
                     .map_err(|source| ValidateError::Volume {
                         object: name.clone(),
                         light: l,
                         source,
-                    })?
-                    .buffers;
+                    })?;
+                let scheme = built.stats.scheme;
+                let buffers = built.buffers;
+                let method = options
+                    .method
+                    .unwrap_or_else(|| choose_for_caster(caster, scheme, light, &camera, None));
                 let drawn = VolumeDraw::from_buffers(&buffers, method)
                     .map_err(|e| ValidateError::InvalidScene(e.to_string()))?
                     .indices
@@ -136,6 +167,7 @@ impl Prepared {
                 prepared.casters.push(CasterMethod {
                     name,
                     method,
+                    scheme,
                     triangles: drawn,
                     triangles_saved: buffers.indices.len() / 3 - drawn,
                 });

@@ -11,8 +11,16 @@ use crate::light::Light;
 use crate::render::{write_png, Renderer};
 use crate::truth::Shadow;
 
+use super::compare::Progress;
 use super::compare::{run, LIGHT_COLORS};
 use super::{Scene, ValidateError, ValidateOptions, Validation};
+
+/// Most `samples × width × height` that [`validate_soft`] accepts: 2^25,
+/// for example 1024 samples at 160×120 or 109 at 640×480. The per-sample
+/// state (volume, truth, stencil) is kept for all samples at once, about
+/// 85 bytes per sample and pixel, so larger requests are refused before
+/// anything is allocated.
+pub const MAX_SAMPLE_PIXELS: u64 = 1 << 25;
 
 /// Soft shadows by accumulation: what [`validate_soft`] measured.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,6 +75,33 @@ pub fn validate_soft(
     samples: usize,
     radius: f32,
 ) -> Result<SoftValidation, ValidateError> {
+    validate_soft_with_progress(renderer, scene, options, samples, radius, &|_| {})
+}
+
+/// [`validate_soft`], reporting [`Progress`] (the light samples are the
+/// lights of one frame: [`Stage::Volumes`](super::Stage::Volumes) counts samples).
+///
+/// # Errors
+///
+/// As [`validate_soft`].
+///
+/// ```no_run
+/// use shadow_volume::render::Renderer;
+/// use shadow_volume::validate::{default_scene, validate_soft_with_progress, ValidateOptions};
+/// let r = Renderer::new()?;
+/// let soft = validate_soft_with_progress(&r, &default_scene(), &ValidateOptions::DEFAULT, 8, 0.3, &|p| {
+///     eprintln!("{} {}/{}", p.stage.name(), p.done, p.total);
+/// })?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn validate_soft_with_progress(
+    renderer: &Renderer,
+    scene: &Scene,
+    options: &ValidateOptions,
+    samples: usize,
+    radius: f32,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<SoftValidation, ValidateError> {
     let centre = scene
         .lights
         .iter()
@@ -76,6 +111,17 @@ pub fn validate_soft(
     if samples == 0 || samples > 4096 || !(radius.is_finite() && radius >= 0.0) {
         return Err(ValidateError::InvalidScene(format!(
             "soft shadows need 1..=4096 samples and a finite radius >= 0, not {samples} and {radius}"
+        )));
+    }
+    // Checked before anything is built: every sample's volume, truth and
+    // stencil plane are held at once (about 85 bytes per sample and pixel).
+    let sample_pixels =
+        (samples as u64).saturating_mul(u64::from(scene.width) * u64::from(scene.height));
+    if sample_pixels > MAX_SAMPLE_PIXELS {
+        return Err(ValidateError::InvalidScene(format!(
+            "soft shadows: {samples} samples at {}x{} are {sample_pixels} sample-pixels, more than \
+             the limit of {MAX_SAMPLE_PIXELS} (about 2.8 GB); use fewer samples or a smaller --size",
+            scene.width, scene.height
         )));
     }
     let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
@@ -91,7 +137,7 @@ pub fn validate_soft(
         .collect::<Result<_, _>>()?;
     let share = 1.0 / samples as f32;
     let colours = vec![LIGHT_COLORS[0].map(|c| c * 1.6 * share); samples];
-    let (hard, truths) = run(renderer, &soft, options, Some(&colours))?;
+    let (hard, truths) = run(renderer, &soft, options, Some(&colours), progress)?;
     let n = (soft.width * soft.height) as usize;
     let mut result = SoftValidation {
         samples,

@@ -8,6 +8,7 @@
 //! only for z-pass.
 
 use crate::light::{Facing, Light};
+use crate::predicates::coplanar_point_in_triangle;
 use crate::volume::caps::emit_caps;
 pub use crate::volume::caster::{Caster, PoseError};
 use crate::volume::extrude::{emit_sides, VertexPairs};
@@ -163,6 +164,9 @@ pub struct VolumeStats {
     pub side_triangles: usize,
     /// Light-cap triangles emitted.
     pub light_cap_triangles: usize,
+    /// Of those, faces behind the light entered reversed (robust scheme;
+    /// the last ones of the light cap).
+    pub reversed_light_cap_triangles: usize,
     /// Dark-cap triangles emitted.
     pub dark_cap_triangles: usize,
     /// All triangles emitted.
@@ -175,6 +179,11 @@ pub struct VolumeStats {
     pub precision: Precision,
     /// Faces the exact filter could not decide (0 unless `Exact`).
     pub exact_fallbacks: usize,
+    /// The point light lies exactly on the caster's surface (on a vertex,
+    /// an edge or inside a face): the closed scheme would build an empty
+    /// volume, so `Auto` resolved to `Robust` (see
+    /// [`VolumeBuilder::light_on_surface`]).
+    pub light_on_surface: bool,
 }
 
 /// Builds shadow volumes, keeping its scratch memory (facing values,
@@ -197,6 +206,8 @@ pub struct VolumeBuilder {
     cluster_state: Vec<Facing>,
     silhouette: Vec<SilhouetteEdge>,
     pairs: VertexPairs,
+    scheme: Scheme,
+    light_on_surface: bool,
 }
 
 impl VolumeBuilder {
@@ -230,9 +241,56 @@ impl VolumeBuilder {
         &self.silhouette
     }
 
+    /// The scheme of the last [`VolumeBuilder::classify`] (or build), `Auto`
+    /// resolved for its caster and light.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Caster, Light, Precision, Scheme, VolumeBuilder};
+    /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// let mut b = VolumeBuilder::new();
+    /// b.classify(&caster, Light::point(Vec3::splat(3.0))?, Precision::Exact, Scheme::Auto);
+    /// assert_eq!(b.scheme(), Scheme::Closed);
+    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// ```
+    #[must_use]
+    pub fn scheme(&self) -> Scheme {
+        self.scheme
+    }
+
+    /// Whether the point light of the last [`VolumeBuilder::classify`] lies
+    /// exactly on the caster's surface: in the closed triangle of a face
+    /// whose plane contains it (on a vertex, an edge, or inside). Half the
+    /// directions from such a light enter the solid at once, so no face of
+    /// a closed mesh is lit and the closed scheme's volume would be empty;
+    /// `Scheme::Auto` then resolves to `Robust`, which counts every face
+    /// crossed and is right. Decided exactly, on the faces the facing pass
+    /// found in the light's plane.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Caster, Light, Precision, Scheme, VolumeBuilder};
+    /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// let mut b = VolumeBuilder::new();
+    /// // on the top face, and on a corner
+    /// for at in [Vec3::new(0.5, 0.5, 1.0), Vec3::ONE] {
+    ///     b.classify(&caster, Light::point(at)?, Precision::Exact, Scheme::Auto);
+    ///     assert!(b.light_on_surface());
+    ///     assert_eq!(b.scheme(), Scheme::Robust);
+    ///     assert!(!b.silhouette().is_empty());
+    /// }
+    /// b.classify(&caster, Light::point(Vec3::new(0.5, 0.5, 1.5))?, Precision::Exact, Scheme::Auto);
+    /// assert!(!b.light_on_surface());
+    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// ```
+    #[must_use]
+    pub fn light_on_surface(&self) -> bool {
+        self.light_on_surface
+    }
+
     /// Computes facing and silhouette only (no output): the first two
     /// stages of [`VolumeBuilder::build`]. Returns `(faces_lit,
-    /// exact_fallbacks)`.
+    /// exact_fallbacks)`; [`VolumeBuilder::scheme`] tells the scheme used.
     ///
     /// ```
     /// use glam::Vec3;
@@ -275,36 +333,57 @@ impl VolumeBuilder {
         scheme: Scheme,
         scan: Scan,
     ) -> (usize, usize) {
-        let scheme = caster.resolve(scheme);
         let adj = &caster.adjacency;
         let clustered = scan == Scan::Clusters
             && precision != Precision::F64
             && !caster.clusters.is_empty()
             && caster.planes.len() == adj.face_count();
-        if !clustered {
-            let stats = compute_facing(adj, &caster.planes, light, precision, &mut self.facing);
-            find_silhouette(&caster.fans, &self.facing, scheme, &mut self.silhouette);
-            self.cluster_state.clear();
-            return (stats.lit, stats.exact_fallbacks);
-        }
-        let kernel = FacingKernel::new(adj, &caster.planes, light, precision);
-        #[cfg(feature = "parallel")]
-        if adj.face_count() >= crate::volume::parallel::PARALLEL_FACES {
-            use crate::volume::parallel::{clustered_facing, clustered_silhouette};
-            let (state, facing) = (&mut self.cluster_state, &mut self.facing);
-            let stats = clustered_facing(&caster.clusters, &kernel, light, state, facing);
-            clustered_silhouette(&caster.fans, facing, state, scheme, &mut self.silhouette);
-            return (stats.lit, stats.exact_fallbacks);
-        }
-        let stats =
+        let stats = if clustered {
+            let kernel = FacingKernel::new(adj, &caster.planes, light, precision);
+            #[cfg(feature = "parallel")]
+            if adj.face_count() >= crate::volume::parallel::PARALLEL_FACES {
+                let (state, facing) = (&mut self.cluster_state, &mut self.facing);
+                crate::volume::parallel::clustered_facing(&caster.clusters, &kernel, light, state, facing)
+            } else {
+                caster
+                    .clusters
+                    .facing(&kernel, light, &mut self.cluster_state, &mut self.facing)
+            }
+            #[cfg(not(feature = "parallel"))]
             caster
                 .clusters
-                .facing(&kernel, light, &mut self.cluster_state, &mut self.facing);
+                .facing(&kernel, light, &mut self.cluster_state, &mut self.facing)
+        } else {
+            self.cluster_state.clear();
+            compute_facing(adj, &caster.planes, light, precision, &mut self.facing)
+        };
+        // a point light on the surface lights no face of a closed mesh:
+        // `Auto` takes the robust scheme there (decided on the facing)
+        self.light_on_surface = light.is_point() && touches(caster, &self.facing, light);
+        self.scheme = match caster.resolve(scheme) {
+            Scheme::Closed if scheme == Scheme::Auto && self.light_on_surface => Scheme::Robust,
+            s => s,
+        };
+        if !clustered {
+            find_silhouette(&caster.fans, &self.facing, self.scheme, &mut self.silhouette);
+            return (stats.lit, stats.exact_fallbacks);
+        }
+        #[cfg(feature = "parallel")]
+        if adj.face_count() >= crate::volume::parallel::PARALLEL_FACES {
+            crate::volume::parallel::clustered_silhouette(
+                &caster.fans,
+                &self.facing,
+                &self.cluster_state,
+                self.scheme,
+                &mut self.silhouette,
+            );
+            return (stats.lit, stats.exact_fallbacks);
+        }
         find_silhouette_clustered(
             &caster.fans,
             &self.facing,
             &self.cluster_state,
-            scheme,
+            self.scheme,
             &mut self.silhouette,
         );
         (stats.lit, stats.exact_fallbacks)
@@ -363,9 +442,9 @@ impl VolumeBuilder {
         options: &VolumeOptions,
         sink: &mut S,
     ) -> Result<VolumeStats, VolumeError> {
-        let scheme = caster.resolve(options.scheme);
         let (faces_lit, exact_fallbacks) =
-            self.classify_with(caster, light, options.precision, scheme, options.scan);
+            self.classify_with(caster, light, options.precision, options.scheme, options.scan);
+        let scheme = self.scheme;
         let robust = scheme == Scheme::Robust;
         let adj = &caster.adjacency;
         let positions = adj.positions();
@@ -413,11 +492,11 @@ impl VolumeBuilder {
                     sink,
                 )?
             } else {
-                (0, 0)
+                (0, 0, 0)
             };
             Ok((side_quads, caps))
         });
-        let (side_quads, (light_cap, dark_cap)) = match emitted {
+        let (side_quads, (light_cap, dark_cap, reversed_light_cap)) = match emitted {
             Ok(v) => v,
             Err(e) => {
                 sink.abort();
@@ -437,12 +516,14 @@ impl VolumeBuilder {
             side_quads,
             side_triangles,
             light_cap_triangles: light_cap,
+            reversed_light_cap_triangles: reversed_light_cap,
             dark_cap_triangles: dark_cap,
             triangles: side_triangles + light_cap + dark_cap,
             vertices: self.pairs.emitted,
             scheme,
             precision: options.precision,
             exact_fallbacks,
+            light_on_surface: self.light_on_surface,
         })
     }
 
@@ -472,6 +553,20 @@ impl VolumeBuilder {
             }
         }
     }
+}
+
+/// Whether the point `light` lies in the closed triangle of a face whose
+/// plane contains it (the faces `facing` marks in-plane).
+fn touches(caster: &Caster, facing: &[Facing], light: Light) -> bool {
+    let adj = &caster.adjacency;
+    let (pos, l) = (adj.positions(), light.homogeneous().truncate());
+    facing.iter().enumerate().any(|(f, &s)| {
+        s == Facing::InPlane && !adj.is_degenerate(f) && {
+            let t = adj.triangles()[f];
+            let [a, b, c] = t.map(|i| pos[i as usize]);
+            coplanar_point_in_triangle(a, b, c, l)
+        }
+    })
 }
 
 /// A built volume: its buffers and stats.

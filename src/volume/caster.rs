@@ -266,18 +266,30 @@ impl Caster {
         &self.fans
     }
 
-    /// `scheme` with `Auto` resolved by the topology report.
+    /// `scheme` with `Auto` resolved by the topology report: `Closed` for a
+    /// closed mesh whose every component faces out
+    /// ([`TopologyReport::closed_outward`], decided on the bind pose),
+    /// else `Robust` — an open or non-manifold mesh, one turned inside
+    /// out, a cavity wall, a zero-volume pillow. Per light,
+    /// [`VolumeBuilder::build`](crate::volume::VolumeBuilder::build) also
+    /// turns `Auto` to `Robust` when a point light lies on the surface.
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::{mesh::shapes, Caster, Scheme};
+    /// use shadow_volume::{mesh::shapes, Caster, Mesh, Scheme};
     /// let open = Caster::new(&shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 2, 2));
     /// assert_eq!(open.resolve(Scheme::Auto), Scheme::Robust);
+    /// let cube = shapes::cube(Vec3::ZERO, Vec3::ONE);
+    /// assert_eq!(Caster::new(&cube).resolve(Scheme::Auto), Scheme::Closed);
+    /// let flipped: Vec<[u32; 3]> = cube.triangles().iter().map(|t| [t[0], t[2], t[1]]).collect();
+    /// let inside_out = Caster::new(&Mesh::from_triangles(cube.positions(), &flipped)?);
+    /// assert_eq!(inside_out.resolve(Scheme::Auto), Scheme::Robust);
+    /// # Ok::<(), shadow_volume::MeshError>(())
     /// ```
     #[must_use]
     pub fn resolve(&self, scheme: Scheme) -> Scheme {
         match scheme {
-            Scheme::Auto if self.report.closed => Scheme::Closed,
+            Scheme::Auto if self.report.closed_outward() => Scheme::Closed,
             Scheme::Auto => Scheme::Robust,
             s => s,
         }

@@ -10,11 +10,13 @@
 //! | [`clusters`] | face clusters decided by one test per light | Shirman and Abi-Ezzi 1993; Sander et al. 2000; meshoptimizer's cone culling |
 //! | [`builder`] | [`VolumeBuilder`] (per light) | — |
 //! | [`sink`] | where the triangles go: [`VolumeSink`], [`VolumeBuffers`] | lyon's `GeometryBuilder` |
+//! | [`batch`] | many casters' volumes in one buffer pair, in draw order | — |
 //! | [`method`] | per caster none / z-pass / z-fail for a view | McGuire et al. 2003; Doom 3 |
 //!
 //! Depends on [`crate::mesh`], [`crate::light`] and [`crate::predicates`],
 //! never on the verifier, the ground truth or the renderer that check it.
 
+pub mod batch;
 pub mod builder;
 pub mod caps;
 pub mod caster;
@@ -27,6 +29,7 @@ pub mod parallel;
 pub mod silhouette;
 pub mod sink;
 
+pub use self::batch::{BatchDraw, BatchEntry, BatchError, VolumeBatch};
 pub use self::builder::{Caps, Scan, ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
 pub use self::caster::{Caster, PoseError};
 pub use self::facing::Precision;
