@@ -106,7 +106,7 @@ pub fn read_homogeneous_obj(text: &str) -> Result<(Vec<[f32; 4]>, Vec<u32>), Obj
     // A UTF-8 byte order mark is not part of the first line; lines end in
     // `\n`, `\r\n` or a lone `\r`.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let lines = crate::io::load::text_lines(text.as_bytes())
+    let lines = crate::io::text::text_lines(text.as_bytes())
         .map(|l| std::str::from_utf8(l).unwrap_or_default());
     for (n, line) in lines.enumerate() {
         let line_no = n + 1;

@@ -5,3 +5,4 @@
 pub mod export;
 #[cfg(any(feature = "obj", feature = "gltf"))]
 pub mod load;
+mod text;
