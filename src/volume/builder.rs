@@ -343,7 +343,13 @@ impl VolumeBuilder {
             #[cfg(feature = "parallel")]
             if adj.face_count() >= crate::volume::parallel::PARALLEL_FACES {
                 let (state, facing) = (&mut self.cluster_state, &mut self.facing);
-                crate::volume::parallel::clustered_facing(&caster.clusters, &kernel, light, state, facing)
+                crate::volume::parallel::clustered_facing(
+                    &caster.clusters,
+                    &kernel,
+                    light,
+                    state,
+                    facing,
+                )
             } else {
                 caster
                     .clusters
@@ -365,7 +371,12 @@ impl VolumeBuilder {
             s => s,
         };
         if !clustered {
-            find_silhouette(&caster.fans, &self.facing, self.scheme, &mut self.silhouette);
+            find_silhouette(
+                &caster.fans,
+                &self.facing,
+                self.scheme,
+                &mut self.silhouette,
+            );
             return (stats.lit, stats.exact_fallbacks);
         }
         #[cfg(feature = "parallel")]
@@ -442,8 +453,13 @@ impl VolumeBuilder {
         options: &VolumeOptions,
         sink: &mut S,
     ) -> Result<VolumeStats, VolumeError> {
-        let (faces_lit, exact_fallbacks) =
-            self.classify_with(caster, light, options.precision, options.scheme, options.scan);
+        let (faces_lit, exact_fallbacks) = self.classify_with(
+            caster,
+            light,
+            options.precision,
+            options.scheme,
+            options.scan,
+        );
         let scheme = self.scheme;
         let robust = scheme == Scheme::Robust;
         let adj = &caster.adjacency;
