@@ -139,14 +139,15 @@ impl GroundTruth {
     /// use std::sync::atomic::{AtomicUsize, Ordering};
     /// use shadow_volume::truth::{GroundTruth, TruthView};
     /// let view = TruthView::look_at(Vec3::Z, Vec3::ZERO, Vec3::Y, 1.0, 0.1, 8, 4);
-    /// let truth = GroundTruth::new(view, &[], &[], &[], &[], &[])?;
+    /// let light = shadow_volume::Light::directional(Vec3::Z)?;
+    /// let truth = GroundTruth::new(view, &[], &[], &[], &[], &[(light, vec![])])?;
     /// let last = AtomicUsize::new(0);
     /// truth.compute_with_progress(true, &|done, total| {
     ///     assert_eq!(total, 9);
     ///     last.fetch_max(done, Ordering::Relaxed);
     /// });
     /// assert_eq!(last.into_inner(), 9);
-    /// # Ok::<(), shadow_volume::truth::TruthError>(())
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn compute_with_progress(
         &self,
@@ -154,6 +155,10 @@ impl GroundTruth {
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Vec<LightTruth> {
         let (w, h) = (self.width, self.height);
+        if self.lights.is_empty() {
+            progress(2 * h + 1, 2 * h + 1);
+            return Vec::new();
+        }
         let rows_done = Counter {
             done: AtomicUsize::new(0),
             total: 2 * h + 1,
