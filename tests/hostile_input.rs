@@ -278,14 +278,13 @@ fn short_glb_bin_chunk_is_named() {
 
 #[test]
 fn soft_shadows_beyond_the_limit_are_refused_up_front() {
-    // Main would need tens of GB; the limit is checked before any sample
-    // is built (under a 4 GiB address-space limit, which also bounds the
-    // renderer's own mappings).
-    let out = cli(&["validate", "--soft", "4096", "--size", "640x480"], None);
+    // Samples are batched to a fixed memory budget, so only an image too
+    // large for one sample is refused, before anything is built.
+    let out = cli(&["validate", "--soft", "4096", "--size", "4000x4000"], None);
     let e = stderr(&out);
     assert_ne!(out.status.code(), Some(0), "{e}");
     if e.contains("adapter") || e.contains("renderer") {
         return; // no GPU and no software rasteriser here
     }
-    assert!(e.contains("sample-pixels") && e.contains("limit"), "{e}");
+    assert!(e.contains("too large") && e.contains("memory budget"), "{e}");
 }

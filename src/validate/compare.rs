@@ -253,7 +253,7 @@ impl Validation {
 
 /// Light colours of the lit image (the first light is the key light).
 pub(super) const LIGHT_COLORS: [[f32; 3]; 2] = [[0.62, 0.58, 0.5], [0.3, 0.32, 0.38]];
-const AMBIENT: [f32; 3] = [0.12, 0.12, 0.13];
+pub(super) const AMBIENT: [f32; 3] = [0.12, 0.12, 0.13];
 
 /// Renders `scene` (every light in one [`Renderer::render`] call) and
 /// compares each light's stencil with the CPU's expected count and shadow
@@ -283,7 +283,7 @@ pub fn validate(
     scene: &Scene,
     options: &ValidateOptions,
 ) -> Result<Validation, ValidateError> {
-    run(renderer, scene, options, None).map(|(v, _)| v)
+    run(renderer, scene, options, None, AMBIENT).map(|(v, _)| v)
 }
 
 /// [`validate`], also returning the per-light truths; `colors` overrides
@@ -293,6 +293,7 @@ pub(super) fn run(
     scene: &Scene,
     options: &ValidateOptions,
     colors: Option<&[[f32; 3]]>,
+    ambient: [f32; 3],
 ) -> Result<(Validation, Vec<LightTruth>), ValidateError> {
     let prepared = Prepared::new(scene, options)?;
     let frame_lights: Vec<Vec<VolumeDraw<'_>>> = prepared
@@ -330,7 +331,7 @@ pub(super) fn run(
         view_proj: prepared.view_proj,
         scene_positions: &prepared.scene_positions,
         scene_indices: &prepared.scene_indices,
-        ambient: AMBIENT,
+        ambient,
         lights: &lights,
     };
     // the renderer checks the frame before it touches the GPU

@@ -11,15 +11,45 @@ use crate::light::Light;
 use crate::render::{write_png, Renderer};
 use crate::truth::Shadow;
 
-use super::compare::{run, LIGHT_COLORS};
+use super::compare::{run, AMBIENT, LIGHT_COLORS};
 use super::{Scene, ValidateError, ValidateOptions, Validation};
 
-/// Most `samples × width × height` that [`validate_soft`] accepts: 2^25,
-/// for example 1024 samples at 160×120 or 109 at 640×480. The per-sample
-/// state (volume, truth, stencil) is kept for all samples at once, about
-/// 85 bytes per sample and pixel, so larger requests are refused before
-/// anything is allocated.
-pub const MAX_SAMPLE_PIXELS: u64 = 1 << 25;
+/// Memory [`validate_soft`] may use for per-sample state at once: 128 MiB.
+///
+/// Samples are rendered and compared in batches whose per-sample state
+/// (truth, stencil and mismatch images, about [`BYTES_PER_SAMPLE_PIXEL`]
+/// bytes per pixel) fits this budget; between batches only per-pixel
+/// running counts (lit on the GPU, lit on the CPU, in a band) and the
+/// accumulated colour are kept, so memory does not grow with the number of
+/// samples. An image too large for even one sample in the budget (more than
+/// about 1.6 million pixels) is refused before anything is built.
+pub const SOFT_MEMORY_BUDGET: usize = 128 << 20;
+
+/// Per-sample, per-pixel state of one batch, as measured (about 1.6 MB per
+/// sample at 160×120).
+pub const BYTES_PER_SAMPLE_PIXEL: usize = 85;
+
+/// How many samples [`validate_soft`] renders and compares at once at
+/// `width × height`, or the error for an image too large for one sample in
+/// [`SOFT_MEMORY_BUDGET`] (check this before any other work).
+///
+/// ```
+/// use shadow_volume::validate::soft::soft_batch;
+/// assert!(soft_batch(160, 120)? >= 80);
+/// assert!(soft_batch(4000, 4000).is_err());
+/// # Ok::<(), shadow_volume::validate::ValidateError>(())
+/// ```
+pub fn soft_batch(width: u32, height: u32) -> Result<usize, ValidateError> {
+    let n = (width as usize).saturating_mul(height as usize);
+    match SOFT_MEMORY_BUDGET / n.saturating_mul(BYTES_PER_SAMPLE_PIXEL).max(1) {
+        0 => Err(ValidateError::InvalidScene(format!(
+            "soft shadows: {width}x{height} is too large; at most {} pixels fit the memory \
+             budget of {SOFT_MEMORY_BUDGET} bytes for one sample",
+            SOFT_MEMORY_BUDGET / BYTES_PER_SAMPLE_PIXEL
+        ))),
+        batch => Ok(batch),
+    }
+}
 
 /// Soft shadows by accumulation: what [`validate_soft`] measured.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,7 +74,10 @@ pub struct SoftValidation {
     pub color: Vec<[u8; 4]>,
     /// Per-pixel error as grey levels (white = 1).
     pub error_map: Vec<[u8; 4]>,
-    /// The hard-shadow validation of every sample.
+    /// The hard-shadow validation of every sample: one entry of `lights`
+    /// per sample, `color` the accumulated image; the per-sample stencil
+    /// and mismatch images are not kept (memory is independent of the
+    /// sample count).
     pub hard: Validation,
 }
 
@@ -85,19 +118,10 @@ pub fn validate_soft(
             "soft shadows need 1..=4096 samples and a finite radius >= 0, not {samples} and {radius}"
         )));
     }
-    // Checked before anything is built: every sample's volume, truth and
-    // stencil plane are held at once (about 85 bytes per sample and pixel).
-    let sample_pixels = (samples as u64).saturating_mul(u64::from(scene.width) * u64::from(scene.height));
-    if sample_pixels > MAX_SAMPLE_PIXELS {
-        return Err(ValidateError::InvalidScene(format!(
-            "soft shadows: {samples} samples at {}x{} are {sample_pixels} sample-pixels, more than \
-             the limit of {MAX_SAMPLE_PIXELS} (about 2.8 GB); use fewer samples or a smaller --size",
-            scene.width, scene.height
-        )));
-    }
+    let n = (scene.width as usize).saturating_mul(scene.height as usize);
+    let batch = soft_batch(scene.width, scene.height)?;
     let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
-    let mut soft = scene.clone();
-    soft.lights = (0..samples)
+    let sample_lights = (0..samples)
         .map(|k| {
             let z = 1.0 - 2.0 * (k as f32 + 0.5) / samples as f32;
             let r = (1.0 - z * z).max(0.0).sqrt();
@@ -105,11 +129,55 @@ pub fn validate_soft(
             let p = centre + radius * Vec3::new(r * phi.cos(), r * phi.sin(), z);
             Light::point(p).map_err(|e| ValidateError::InvalidScene(e.to_string()))
         })
-        .collect::<Result<_, _>>()?;
+        .collect::<Result<Vec<_>, _>>()?;
     let share = 1.0 / samples as f32;
-    let colours = vec![LIGHT_COLORS[0].map(|c| c * 1.6 * share); samples];
-    let (hard, truths) = run(renderer, &soft, options, Some(&colours))?;
-    let n = (soft.width * soft.height) as usize;
+    let colour = LIGHT_COLORS[0].map(|c| c * 1.6 * share);
+    // Per-pixel running counts over all batches.
+    let mut gpu_lit = vec![0u32; n];
+    let mut cpu_lit = vec![0u32; n];
+    let mut band = vec![false; n];
+    let mut surface = vec![false; n];
+    let mut colour_sum = vec![[0f32; 4]; n];
+    let mut hard: Option<Validation> = None;
+    for (b, lights) in sample_lights.chunks(batch).enumerate() {
+        let mut sub = scene.clone();
+        sub.lights = lights.to_vec();
+        // The ambient term once, in the first batch; light adds linearly.
+        let ambient = if b == 0 { AMBIENT } else { [0.0; 3] };
+        let (mut v, truths) = run(renderer, &sub, options, Some(&vec![colour; lights.len()]), ambient)?;
+        for i in 0..n.min(v.color.len()) {
+            if b == 0 {
+                surface[i] = truths
+                    .first()
+                    .is_some_and(|t| t.shadow.get(i) != Some(&Shadow::NoSurface));
+            }
+            for (l, t) in truths.iter().enumerate() {
+                let s = v.stencils.get(l).and_then(|s| s.get(i)).copied().unwrap_or(1);
+                gpu_lit[i] += u32::from(s == 0);
+                cpu_lit[i] += u32::from(t.shadow.get(i) == Some(&Shadow::Lit));
+                band[i] |= t.band.get(i).copied().unwrap_or(true);
+            }
+            for (sum, &c) in colour_sum[i].iter_mut().zip(&v.color[i]) {
+                *sum += f32::from(c);
+            }
+        }
+        // Keep the per-light results, not the per-sample images.
+        v.stencils = Vec::new();
+        v.mismatch_maps = Vec::new();
+        v.shadow_map_maps = Vec::new();
+        match &mut hard {
+            None => hard = Some(v),
+            Some(h) => h.lights.append(&mut v.lights),
+        }
+    }
+    let Some(mut hard) = hard else {
+        return Err(ValidateError::InvalidScene("soft shadows need samples".into()));
+    };
+    hard.color = colour_sum
+        .iter()
+        .map(|c| [c[0], c[1], c[2]].map(|v| v.min(255.0) as u8))
+        .map(|[r, g, b]| [r, g, b, 255])
+        .collect();
     let mut result = SoftValidation {
         samples,
         radius,
@@ -121,34 +189,16 @@ pub fn validate_soft(
         max_error_outside_band: 0.0,
         color: hard.color.clone(),
         error_map: vec![[0, 0, 0, 255]; n],
-        hard: hard.clone(),
+        hard,
     };
     let (mut sum, mut sum_out, mut count_out) = (0.0, 0.0, 0usize);
-    for i in 0..n {
-        if truths
-            .first()
-            .is_none_or(|t| t.shadow.get(i) == Some(&Shadow::NoSurface))
-        {
-            continue;
-        }
-        let (mut gpu_lit, mut cpu_lit, mut band) = (0usize, 0usize, false);
-        for (l, t) in truths.iter().enumerate() {
-            let s = hard
-                .stencils
-                .get(l)
-                .and_then(|s| s.get(i))
-                .copied()
-                .unwrap_or(1);
-            gpu_lit += usize::from(s == 0);
-            cpu_lit += usize::from(t.shadow.get(i) == Some(&Shadow::Lit));
-            band |= t.band.get(i).copied().unwrap_or(true);
-        }
-        let e = (gpu_lit as f64 - cpu_lit as f64).abs() / samples as f64;
+    for i in (0..n).filter(|&i| surface[i]) {
+        let e = (f64::from(gpu_lit[i]) - f64::from(cpu_lit[i])).abs() / samples as f64;
         result.pixels += 1;
-        result.penumbra_pixels += usize::from(cpu_lit > 0 && cpu_lit < samples);
+        result.penumbra_pixels += usize::from(cpu_lit[i] > 0 && (cpu_lit[i] as usize) < samples);
         sum += e;
         result.max_error = result.max_error.max(e);
-        if !band {
+        if !band[i] {
             sum_out += e;
             count_out += 1;
             result.max_error_outside_band = result.max_error_outside_band.max(e);

@@ -199,6 +199,11 @@ fn load_meshes(meshes: &[PathBuf]) -> Result<Scene, Failure> {
 /// Renders and validates the scene, then soft shadows if asked for; writes
 /// the images into `--out`.
 fn run(scene: &Scene, o: &Opts) -> Result<Outcome, Failure> {
+    if o.soft.is_some() {
+        // Refused before the hard-shadow pass, not after it.
+        shadow_volume::validate::soft::soft_batch(scene.width, scene.height)
+            .map_err(Failure::input)?;
+    }
     let renderer = Renderer::new().map_err(Failure::input)?;
     if on_terminal() {
         eprintln!(
