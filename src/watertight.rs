@@ -24,7 +24,6 @@
 //!    `w = 0` need no special far plane; a ray that touches an edge or a
 //!    vertex is reported as inconclusive rather than guessed.
 
-
 use glam::Vec3;
 
 use crate::mesh::weld::position_key;
@@ -254,16 +253,17 @@ pub fn check_closed(positions: &[[f32; 4]], indices: &[u32]) -> WatertightReport
     }
     let mut unmatched = Vec::new();
     by_index.sort_unstable();
-    report.directed_edges = for_each_unmatched(&by_index, |from, to, forward, backward, triangle| {
-        report.push(Defect::UnmatchedEdge {
-            from,
-            to,
-            forward,
-            backward,
-            triangle,
+    report.directed_edges =
+        for_each_unmatched(&by_index, |from, to, forward, backward, triangle| {
+            report.push(Defect::UnmatchedEdge {
+                from,
+                to,
+                forward,
+                backward,
+                triangle,
+            });
+            unmatched.push((from, to));
         });
-        unmatched.push((from, to));
-    });
     drop(by_index);
     by_position.sort_unstable();
     for_each_unmatched(&by_position, |from, to, forward, backward, triangle| {
@@ -285,7 +285,10 @@ pub fn check_closed(positions: &[[f32; 4]], indices: &[u32]) -> WatertightReport
 /// triangle)` list whose count differs from its reverse's; returns the
 /// number of distinct directed edges. Linear after the sort (the reverse
 /// is found by binary search).
-fn for_each_unmatched(sorted: &[(u64, u32)], mut f: impl FnMut(u32, u32, u32, u32, usize)) -> usize {
+fn for_each_unmatched(
+    sorted: &[(u64, u32)],
+    mut f: impl FnMut(u32, u32, u32, u32, usize),
+) -> usize {
     let mut distinct = 0;
     for run in sorted.chunk_by(|a, b| a.0 == b.0) {
         distinct += 1;

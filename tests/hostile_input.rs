@@ -62,7 +62,11 @@ fn stderr(o: &Output) -> String {
 fn fifos_devices_and_links_to_them_are_refused_without_reading() {
     let dir = scratch("special");
     let fifo = dir.join("pipe.obj");
-    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
     let links: Vec<PathBuf> = ["/dev/zero", "/dev/urandom"]
         .iter()
         .enumerate()
@@ -78,18 +82,36 @@ fn fifos_devices_and_links_to_them_are_refused_without_reading() {
     paths.extend(links);
     for p in &paths {
         let err = load_file(p).unwrap_err();
-        assert!(matches!(err, LoadError::NotAFile { .. } | LoadError::UnknownFormat(_)), "{err}");
+        assert!(
+            matches!(
+                err,
+                LoadError::NotAFile { .. } | LoadError::UnknownFormat(_)
+            ),
+            "{err}"
+        );
     }
     for p in paths.iter().chain([&PathBuf::from("/dev/zero")]) {
         for command in ["inspect", "volume", "verify"] {
             let out = cli(&[command, p.to_str().unwrap()], None);
-            assert_eq!(out.status.code(), Some(1), "{command} {p:?}: {}", stderr(&out));
+            assert_eq!(
+                out.status.code(),
+                Some(1),
+                "{command} {p:?}: {}",
+                stderr(&out)
+            );
             let e = stderr(&out);
-            assert!(e.lines().count() == 1 && !e.contains("internal error"), "{e}");
+            assert!(
+                e.lines().count() == 1 && !e.contains("internal error"),
+                "{e}"
+            );
         }
     }
     let out = cli(&["verify", fifo.to_str().unwrap()], None);
-    assert!(stderr(&out).contains("not a regular file (FIFO)"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("not a regular file (FIFO)"),
+        "{}",
+        stderr(&out)
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -149,12 +171,30 @@ fn gltf_buffers_never_leave_the_folder() {
         let path = dir.join("x.gltf");
         std::fs::write(&path, quad_with_uri(uri)).unwrap();
         let err = load_file(&path).unwrap_err();
-        assert!(matches!(err, LoadError::OutsideFolder { buffer: 0, .. }), "{uri}: {err}");
+        assert!(
+            matches!(err, LoadError::OutsideFolder { buffer: 0, .. }),
+            "{uri}: {err}"
+        );
         let text = err.to_string();
         // Nothing about the file outside: not its resolved path, not its size.
-        assert!(!text.contains(&root.display().to_string()) || uri.contains(&root.display().to_string()), "{text}");
-        assert!(!text.contains("48 bytes") && !text.contains("passwd\" has"), "{text}");
-        let out = cli(&["volume", path.to_str().unwrap(), "--out", root.join("v.obj").to_str().unwrap()], None);
+        assert!(
+            !text.contains(&root.display().to_string())
+                || uri.contains(&root.display().to_string()),
+            "{text}"
+        );
+        assert!(
+            !text.contains("48 bytes") && !text.contains("passwd\" has"),
+            "{text}"
+        );
+        let out = cli(
+            &[
+                "volume",
+                path.to_str().unwrap(),
+                "--out",
+                root.join("v.obj").to_str().unwrap(),
+            ],
+            None,
+        );
         assert_eq!(out.status.code(), Some(1), "{uri}");
         assert!(!root.join("v.obj").exists());
     }
@@ -195,7 +235,11 @@ fn counts_in_a_file_never_allocate_beyond_the_limits() {
     for command in ["inspect", "volume"] {
         let out = cli(&[command, path.to_str().unwrap()], Some(1 << 20));
         assert_eq!(out.status.code(), Some(1), "{command}: {}", stderr(&out));
-        assert!(stderr(&out).contains("count would exceed the limit"), "{}", stderr(&out));
+        assert!(
+            stderr(&out).contains("count would exceed the limit"),
+            "{}",
+            stderr(&out)
+        );
     }
     // Zero-filled positions too: bounded over the whole file.
     let many = r#"{"asset": {"version": "2.0"},
@@ -203,7 +247,10 @@ fn counts_in_a_file_never_allocate_beyond_the_limits() {
         "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}, {"attributes": {"POSITION": 0}}]}],
         "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]}"#;
     let err = load_gltf_from_slice(many.as_bytes(), None).unwrap_err();
-    assert!(matches!(err, LoadError::TooLarge { what, .. } if what.contains("zero-filled")), "{err}");
+    assert!(
+        matches!(err, LoadError::TooLarge { what, .. } if what.contains("zero-filled")),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -218,21 +265,30 @@ fn obj_errors_give_the_line_and_the_cause() {
         "OBJ: line 3: a vertex has 5 numbers; expected 3 (x y z), 4 (x y z w) or 6 (x y z r g b)"
     );
     let err = load_obj_from_bytes(b"v 0 0 0\r\nv 1 zero 0\r\n").unwrap_err();
-    assert_eq!(err.to_string(), "OBJ: line 2: vertex coordinate \"zero\" is not a number");
+    assert_eq!(
+        err.to_string(),
+        "OBJ: line 2: vertex coordinate \"zero\" is not a number"
+    );
     // The CLI names the file.
     let dir = scratch("obj-msg");
     let p = dir.join("five.obj");
     std::fs::write(&p, "v 1 2 3 4 5\n").unwrap();
     let out = cli(&["inspect", p.to_str().unwrap()], None);
     let e = stderr(&out);
-    assert!(e.contains("five.obj: OBJ: line 1: a vertex has 5 numbers"), "{e}");
+    assert!(
+        e.contains("five.obj: OBJ: line 1: a vertex has 5 numbers"),
+        "{e}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn volume_files_with_bom_or_cr_verify() {
     let dir = scratch("verify-text");
-    let out = cli(&["volume", "--out", dir.join("t.obj").to_str().unwrap()], None);
+    let out = cli(
+        &["volume", "--out", dir.join("t.obj").to_str().unwrap()],
+        None,
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     let text = std::fs::read_to_string(dir.join("t.obj")).unwrap();
     for (name, variant) in [
@@ -249,11 +305,15 @@ fn volume_files_with_bom_or_cr_verify() {
 
 #[test]
 fn light_and_camera_overflow_are_named() {
-    let err = shadow_volume::Light::from_homogeneous(glam::Vec4::new(1e30, 0.0, 0.0, 1e-30))
-        .unwrap_err();
+    let err =
+        shadow_volume::Light::from_homogeneous(glam::Vec4::new(1e30, 0.0, 0.0, 1e-30)).unwrap_err();
     assert!(err.to_string().contains("overflows"), "{err}");
     let out = cli(&["volume", "--light", "1e30,0,0,1e-30"], None);
-    assert!(stderr(&out).contains("xyz / w overflows"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("xyz / w overflows"),
+        "{}",
+        stderr(&out)
+    );
     let cam = shadow_volume::volume::method::Camera::look_at(
         glam::Vec3::splat(-3e38),
         glam::Vec3::splat(3e38),
@@ -263,7 +323,10 @@ fn light_and_camera_overflow_are_named() {
         0.1,
     );
     let err = cam.unwrap_err().to_string();
-    assert!(err.contains("overflows") && !err.contains("must differ"), "{err}");
+    assert!(
+        err.contains("overflows") && !err.contains("must differ"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -273,7 +336,10 @@ fn short_glb_bin_chunk_is_named() {
     let at = bytes.len() - 48 - 8;
     bytes[at..at + 4].copy_from_slice(&40u32.to_le_bytes());
     let err = load_gltf_from_slice(&bytes, None).unwrap_err().to_string();
-    assert!(err.contains("follows the BIN chunk") && err.contains("40 bytes"), "{err}");
+    assert!(
+        err.contains("follows the BIN chunk") && err.contains("40 bytes"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -286,5 +352,18 @@ fn soft_shadows_beyond_the_limit_are_refused_up_front() {
     if e.contains("adapter") || e.contains("renderer") {
         return; // no GPU and no software rasteriser here
     }
-    assert!(e.contains("too large") && e.contains("memory budget"), "{e}");
+    assert!(
+        e.contains("too large") && e.contains("memory budget"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_missing_forward_reference_names_its_line() {
+    use shadow_volume::io::export::{read_homogeneous_obj, ObjReadError};
+    let text = "v 0 0 0\r  f 1 2 3\rv 1 0 0\rv 0 1 0\r\tf 1 2 9\r";
+    assert_eq!(
+        read_homogeneous_obj(text),
+        Err(ObjReadError::BadFace { line: 5 })
+    );
 }

@@ -298,7 +298,10 @@ fn gltf_used_draco_without_fallback_is_unsupported() {
         "{err:?}"
     );
     let text = err.to_string();
-    assert!(text.contains("extensionsUsed") && !text.contains("required"), "{text}");
+    assert!(
+        text.contains("extensionsUsed") && !text.contains("required"),
+        "{text}"
+    );
 }
 
 #[test]

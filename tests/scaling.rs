@@ -72,7 +72,9 @@ fn weld_of_one_dense_cell_is_linear() {
     let pts: Vec<Vec3> = (0..200_001)
         .map(|_| Vec3::new(next(), next(), next()))
         .collect();
-    let w = timed("weld 200k points in one cell", || weld_within(&pts, 10.0).unwrap());
+    let w = timed("weld 200k points in one cell", || {
+        weld_within(&pts, 10.0).unwrap()
+    });
     assert_eq!(w.positions.len(), 1);
 }
 
@@ -88,7 +90,9 @@ fn weld_of_huge_coordinates_is_linear() {
             Vec3::new(x, 1e30, 1e30)
         })
         .collect();
-    let w = timed("weld 200k points near 1e30", || weld_within(&pts, 1e-30).unwrap());
+    let w = timed("weld 200k points near 1e30", || {
+        weld_within(&pts, 1e-30).unwrap()
+    });
     assert_eq!(w.positions.len(), pts.len());
 }
 

@@ -102,7 +102,6 @@ pub enum ObjReadError {
 pub fn read_homogeneous_obj(text: &str) -> Result<(Vec<[f32; 4]>, Vec<u32>), ObjReadError> {
     let mut positions = Vec::new();
     let mut indices = Vec::new();
-    let mut face_lines = Vec::new();
     // A UTF-8 byte order mark is not part of the first line; lines end in
     // `\n`, `\r\n` or a lone `\r`.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -143,16 +142,22 @@ pub fn read_homogeneous_obj(text: &str) -> Result<(Vec<[f32; 4]>, Vec<u32>), Obj
                         return Err(ObjReadError::BadFace { line: line_no });
                     }
                     indices.push(idx as u32);
-                    face_lines.push(line_no);
                 }
             }
             _ => {}
         }
     }
     if let Some(k) = indices.iter().position(|&i| i as usize >= positions.len()) {
-        return Err(ObjReadError::BadFace {
-            line: face_lines[k],
-        });
+        // A forward reference that never came: find the line of face k / 3
+        // again rather than keeping a line number per index.
+        let line = crate::io::load::text_lines(text.as_bytes())
+            .enumerate()
+            .filter(|(_, l)| {
+                l.trim_ascii_start().split(u8::is_ascii_whitespace).next() == Some(b"f")
+            })
+            .nth(k / 3)
+            .map_or(0, |(n, _)| n + 1);
+        return Err(ObjReadError::BadFace { line });
     }
     Ok((positions, indices))
 }

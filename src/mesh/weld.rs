@@ -411,7 +411,10 @@ fn union_within(pts: &[Vec3], d: f64, uf: &mut UnionFind) {
 fn any_within(pts: &[Vec3], a: &mut [u32], b: &mut [u32], d2: f64) -> bool {
     let bounds = |s: &[u32]| {
         s.iter().fold(
-            (glam::DVec3::splat(f64::INFINITY), glam::DVec3::splat(f64::NEG_INFINITY)),
+            (
+                glam::DVec3::splat(f64::INFINITY),
+                glam::DVec3::splat(f64::NEG_INFINITY),
+            ),
             |(lo, hi), &i| {
                 let p = pts[i as usize].as_dvec3();
                 (lo.min(p), hi.max(p))

@@ -144,7 +144,13 @@ pub fn validate_soft(
         sub.lights = lights.to_vec();
         // The ambient term once, in the first batch; light adds linearly.
         let ambient = if b == 0 { AMBIENT } else { [0.0; 3] };
-        let (mut v, truths) = run(renderer, &sub, options, Some(&vec![colour; lights.len()]), ambient)?;
+        let (mut v, truths) = run(
+            renderer,
+            &sub,
+            options,
+            Some(&vec![colour; lights.len()]),
+            ambient,
+        )?;
         for i in 0..n.min(v.color.len()) {
             if b == 0 {
                 surface[i] = truths
@@ -152,7 +158,12 @@ pub fn validate_soft(
                     .is_some_and(|t| t.shadow.get(i) != Some(&Shadow::NoSurface));
             }
             for (l, t) in truths.iter().enumerate() {
-                let s = v.stencils.get(l).and_then(|s| s.get(i)).copied().unwrap_or(1);
+                let s = v
+                    .stencils
+                    .get(l)
+                    .and_then(|s| s.get(i))
+                    .copied()
+                    .unwrap_or(1);
                 gpu_lit[i] += u32::from(s == 0);
                 cpu_lit[i] += u32::from(t.shadow.get(i) == Some(&Shadow::Lit));
                 band[i] |= t.band.get(i).copied().unwrap_or(true);
@@ -171,7 +182,9 @@ pub fn validate_soft(
         }
     }
     let Some(mut hard) = hard else {
-        return Err(ValidateError::InvalidScene("soft shadows need samples".into()));
+        return Err(ValidateError::InvalidScene(
+            "soft shadows need samples".into(),
+        ));
     };
     hard.color = colour_sum
         .iter()

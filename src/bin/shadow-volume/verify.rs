@@ -28,7 +28,10 @@ pub(crate) fn verify(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     let text = String::from_utf8(bytes).map_err(|e| {
         file_failure(
             &path,
-            format!("not UTF-8 text (invalid byte at offset {})", e.utf8_error().valid_up_to()),
+            format!(
+                "not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ),
         )
     })?;
     let (positions, indices) = shadow_volume::io::export::read_homogeneous_obj(&text)

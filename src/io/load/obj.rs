@@ -47,7 +47,9 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::{append, guard, read_regular_file, text_lines, LoadError, LoadLimits, LoadedObject, LoadedScene};
+use super::{
+    append, guard, read_regular_file, text_lines, LoadError, LoadLimits, LoadedObject, LoadedScene,
+};
 use crate::mesh::{Mesh, MeshError, NO_INDEX};
 
 /// Loads an OBJ file. Material libraries are not read.

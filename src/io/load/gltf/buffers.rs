@@ -96,10 +96,12 @@ impl<'a> Buffers<'a> {
                     )));
                 };
                 let limit = self.max_file_bytes;
-                Cow::Owned(read_external(base, uri, index, declared, limit).map_err(|e| match e {
-                    External::Load(e) => e,
-                    External::Bad(m) => err(m),
-                })?)
+                Cow::Owned(read_external(base, uri, index, declared, limit).map_err(
+                    |e| match e {
+                        External::Load(e) => e,
+                        External::Bad(m) => err(m),
+                    },
+                )?)
             }
         };
         if data.len() != declared {
