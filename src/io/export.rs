@@ -105,8 +105,7 @@ pub fn read_homogeneous_obj(text: &str) -> Result<(Vec<[f32; 4]>, Vec<u32>), Obj
     // A UTF-8 byte order mark is not part of the first line; lines end in
     // `\n`, `\r\n` or a lone `\r`.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let lines = crate::io::load::text_lines(text.as_bytes())
-        .map(|l| std::str::from_utf8(l).unwrap_or_default());
+    let lines = text_lines(text.as_bytes()).map(|l| std::str::from_utf8(l).unwrap_or_default());
     for (n, line) in lines.enumerate() {
         let line_no = n + 1;
         let mut it = line.split_whitespace();
@@ -150,7 +149,7 @@ pub fn read_homogeneous_obj(text: &str) -> Result<(Vec<[f32; 4]>, Vec<u32>), Obj
     if let Some(k) = indices.iter().position(|&i| i as usize >= positions.len()) {
         // A forward reference that never came: find the line of face k / 3
         // again rather than keeping a line number per index.
-        let line = crate::io::load::text_lines(text.as_bytes())
+        let line = text_lines(text.as_bytes())
             .enumerate()
             .filter(|(_, l)| {
                 l.trim_ascii_start().split(u8::is_ascii_whitespace).next() == Some(b"f")
@@ -160,4 +159,25 @@ pub fn read_homogeneous_obj(text: &str) -> Result<(Vec<[f32; 4]>, Vec<u32>), Obj
         return Err(ObjReadError::BadFace { line });
     }
     Ok((positions, indices))
+}
+
+/// The lines of a text, ended by `\n`, `\r\n` or a lone `\r` (classic Mac
+/// OS files), without their terminators; a final terminator is followed
+/// by one empty line, as `split` gives.
+pub(crate) fn text_lines(bytes: &[u8]) -> impl Iterator<Item = &[u8]> {
+    let mut rest = Some(bytes);
+    std::iter::from_fn(move || {
+        let r = rest?;
+        match r.iter().position(|&b| b == b'\n' || b == b'\r') {
+            Some(i) => {
+                let crlf = r[i] == b'\r' && r.get(i + 1) == Some(&b'\n');
+                rest = r.get(i + 1 + usize::from(crlf)..);
+                Some(&r[..i])
+            }
+            None => {
+                rest = None;
+                Some(r)
+            }
+        }
+    })
 }

@@ -47,9 +47,8 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::{
-    append, guard, read_regular_file, text_lines, LoadError, LoadLimits, LoadedObject, LoadedScene,
-};
+use super::{append, guard, read_regular_file, LoadError, LoadLimits, LoadedObject, LoadedScene};
+use crate::io::export::text_lines;
 use crate::mesh::{Mesh, MeshError, NO_INDEX};
 
 /// Loads an OBJ file. Material libraries are not read.
