@@ -333,7 +333,7 @@ impl Validation {
 
 /// Light colours of the lit image (the first light is the key light).
 pub(super) const LIGHT_COLORS: [[f32; 3]; 2] = [[0.62, 0.58, 0.5], [0.3, 0.32, 0.38]];
-const AMBIENT: [f32; 3] = [0.12, 0.12, 0.13];
+pub(super) const AMBIENT: [f32; 3] = [0.12, 0.12, 0.13];
 
 /// Renders `scene` (every light in one [`Renderer::render`] call) and
 /// compares each light's stencil with the CPU's expected count and shadow
@@ -435,7 +435,7 @@ pub fn validate_with_progress(
     options: &ValidateOptions,
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<Validation, ValidateError> {
-    run(renderer, scene, options, None, progress).map(|(v, _)| v)
+    run(renderer, scene, options, None, AMBIENT, progress).map(|(v, _)| v)
 }
 
 /// [`validate`], also returning the per-light truths; `colors` overrides
@@ -445,6 +445,7 @@ pub(super) fn run(
     scene: &Scene,
     options: &ValidateOptions,
     colors: Option<&[[f32; 3]]>,
+    ambient: [f32; 3],
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<(Validation, Vec<LightTruth>), ValidateError> {
     let report = |stage, done, total| progress(Progress { stage, done, total });
@@ -477,7 +478,7 @@ pub(super) fn run(
         view_proj: prepared.view_proj,
         scene_positions: &prepared.scene_positions,
         scene_indices: &prepared.scene_indices,
-        ambient: AMBIENT,
+        ambient,
         lights: &lights,
     };
     // the renderer checks the frame before it touches the GPU
