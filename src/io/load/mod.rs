@@ -396,7 +396,8 @@ pub fn read_regular_file(path: &Path, max_bytes: u64) -> Result<Vec<u8>, LoadErr
     if !meta.is_file() {
         return Err(not_a_file(&meta));
     }
-    let mut out = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
+    let expected = meta.len().min(max_bytes);
+    let mut out = Vec::with_capacity(usize::try_from(expected).unwrap_or(0));
     file.take(max_bytes.saturating_add(1))
         .read_to_end(&mut out)
         .map_err(io)?;
