@@ -179,12 +179,19 @@ pub fn icosphere(center: Vec3, radius: f32, subdivisions: u32) -> Mesh {
 /// ```
 #[must_use]
 pub fn torus(center: Vec3, major: f32, minor: f32, nu: u32, nv: u32) -> Mesh {
+    torus_with(center, major, nu, nv, |_, _| minor)
+}
+
+/// The `nu × nv` torus grid around `center` whose tube radius at the
+/// angles `u` (around the axis) and `v` (around the tube) is `tube(u, v)`.
+fn torus_with(center: Vec3, major: f32, nu: u32, nv: u32, tube: impl Fn(f32, f32) -> f32) -> Mesh {
     let (nu, nv) = (nu.max(3), nv.max(3));
     let mut positions = Vec::with_capacity((nu * nv) as usize);
     for i in 0..nu {
         let u = TAU * i as f32 / nu as f32;
         for j in 0..nv {
             let v = TAU * j as f32 / nv as f32;
+            let minor = tube(u, v);
             let r = major + minor * v.cos();
             positions.push(center + Vec3::new(r * u.cos(), r * u.sin(), minor * v.sin()));
         }
@@ -223,21 +230,10 @@ pub fn wavy_torus(
     amplitude: f32,
     waves: u32,
 ) -> Mesh {
-    let mesh = torus(Vec3::ZERO, major, minor, nu, nv);
-    let (nu, nv) = (nu.max(3), nv.max(3));
     let k = waves as f32;
-    let mut positions = mesh.positions().to_vec();
-    for i in 0..nu {
-        let u = TAU * i as f32 / nu as f32;
-        for j in 0..nv {
-            let v = TAU * j as f32 / nv as f32;
-            let r = minor * (1.0 + amplitude * (k * u).sin() * (k * v).sin());
-            let ring = major + r * v.cos();
-            positions[(i * nv + j) as usize] =
-                center + Vec3::new(ring * u.cos(), ring * u.sin(), r * v.sin());
-        }
-    }
-    build(positions, mesh.triangles().to_vec())
+    torus_with(center, major, nu, nv, |u, v| {
+        minor * (1.0 + amplitude * (k * u).sin() * (k * v).sin())
+    })
 }
 
 /// A rectangular grid in the plane spanned by `u` and `v` from `origin`,
