@@ -80,6 +80,7 @@
 //!
 //! | file | what |
 //! |---|---|
+//! | [`stencil`] | the stencil pass as an engine embeds it: [`VOLUME_WGSL`], the states, [`ShadowVolumePass`], [`GpuVolumes`] — the crate's renderer draws its volumes through it too |
 //! | `device.rs` | [`Renderer`] creation, [`BackendChoice`], [`RendererOptions`], [`AdapterReport`], error scopes |
 //! | `error.rs` | [`RenderError`] |
 //! | `frame.rs` | the frame API: [`Frame`], [`FrameLight`], [`VolumeDraw`], [`FrameOutput`] |
