@@ -111,8 +111,10 @@ pub fn validate_soft(
     validate_soft_with_progress(renderer, scene, options, samples, radius, &|_| {})
 }
 
-/// [`validate_soft`], reporting [`Progress`] (the light samples are the
-/// lights of one frame: [`Stage::Volumes`](super::Stage::Volumes) counts samples).
+/// [`validate_soft`], reporting [`Progress`]: the light samples are
+/// rendered in batches (see [`SOFT_MEMORY_BUDGET`]), each a frame whose
+/// lights are samples, so every stage runs once per batch and
+/// [`Stage::Volumes`](super::Stage::Volumes) counts the batch's samples.
 ///
 /// # Errors
 ///
