@@ -87,11 +87,7 @@ impl<'a> VolumeDraw<'a> {
                 buffers.indices.len()
             ))
         })?;
-        let reversed_light_cap = if method == Method::ZFail {
-            buffers.reversed_light_cap.clone()
-        } else {
-            0..0
-        };
+        let reversed_light_cap = method.drawn_reversed(buffers);
         Ok(Self {
             positions: &buffers.positions,
             indices,

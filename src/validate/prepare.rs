@@ -36,12 +36,8 @@ impl PreparedVolume {
     pub(super) fn gpu_draw(&self) -> VolumeDraw<'_> {
         let indices = self.gpu_indices.as_deref().unwrap_or_else(|| self.drawn());
         let removed = (self.drawn().len() - indices.len()) as u32;
-        let reversed = if self.method == Method::ZFail {
-            let r = &self.buffers.reversed_light_cap;
-            r.start.saturating_sub(removed)..r.end.saturating_sub(removed)
-        } else {
-            0..0
-        };
+        let r = self.method.drawn_reversed(&self.buffers);
+        let reversed = r.start.saturating_sub(removed)..r.end.saturating_sub(removed);
         VolumeDraw {
             positions: &self.buffers.positions,
             indices,

@@ -238,12 +238,12 @@ impl VolumeBatch {
             indices: buffers.indices.len(),
         };
         let drawn = method.drawn(buffers).ok_or_else(bad)?;
-        let reversed = if method.caps() == crate::volume::builder::Caps::Both {
-            buffers.reversed_light_cap.clone()
-        } else {
-            0..0
-        };
-        self.push(&buffers.positions, drawn, method, reversed)
+        self.push(
+            &buffers.positions,
+            drawn,
+            method,
+            method.drawn_reversed(buffers),
+        )
     }
 
     /// Appends one volume given as positions, drawn indices (counter-

@@ -108,6 +108,30 @@ impl Method {
                 .get(buffers.sides.start as usize..buffers.sides.end as usize),
         }
     }
+
+    /// The range, in the indices [`Method::drawn`] returns, of light-cap
+    /// faces entered reversed ([`VolumeBuffers::reversed_light_cap`]):
+    /// only a method that draws the caps draws them; `0..0` otherwise.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+    /// use shadow_volume::volume::Method;
+    /// let tube = Caster::new(&shapes::open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 12, 1));
+    /// let v = VolumeBuilder::new()
+    ///     .build_buffers(&tube, Light::point(Vec3::new(3.0, 0.5, 4.0))?, &VolumeOptions::DEFAULT)?;
+    /// assert_eq!(Method::ZFail.drawn_reversed(&v.buffers), v.reversed_light_cap);
+    /// assert_eq!(Method::ZPass.drawn_reversed(&v.buffers), 0..0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    #[must_use]
+    pub fn drawn_reversed(self, buffers: &VolumeBuffers) -> std::ops::Range<u32> {
+        if self.caps() == Caps::Both {
+            buffers.reversed_light_cap.clone()
+        } else {
+            0..0
+        }
+    }
 }
 
 /// Why a camera is not usable.

@@ -14,6 +14,8 @@
 
 use std::ops::Range;
 
+use crate::mesh::NO_INDEX;
+
 /// Which part of the volume a triangle belongs to.
 ///
 /// ```
@@ -170,13 +172,13 @@ impl VolumeSink for VolumeBuffers {
     }
     fn begin_reversed_light_cap(&mut self) {
         // marks where the reversed triangles start; `end` closes the range
-        self.reversed_light_cap = self.indices.len() as u32..u32::MAX;
+        self.reversed_light_cap = self.indices.len() as u32..NO_INDEX;
     }
     fn end(&mut self) {
         let sides = self.sides.end;
         let light = self.light_cap.end.max(sides);
         let dark = self.dark_cap.end.max(light);
-        let reversed = if self.reversed_light_cap.end == u32::MAX {
+        let reversed = if self.reversed_light_cap.end == NO_INDEX {
             self.reversed_light_cap.start.clamp(sides, light)
         } else {
             light
