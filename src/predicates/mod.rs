@@ -17,6 +17,28 @@ pub mod orient;
 
 pub use self::homogeneous::{at_infinity, collinear, segment_crossing, Crossing};
 pub(crate) use self::orient::EPS;
+
+/// `a.min(b)` as one instruction (`minsd`) for the error-bound
+/// arithmetic of the filters: on finite inputs it is `f64::min`; a NaN
+/// (which those inputs never give) leaves a bound that decides nothing.
+#[inline(always)]
+pub(crate) fn fmin(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+/// `a.max(b)` as one instruction (`maxsd`); see [`fmin`].
+#[inline(always)]
+pub(crate) fn fmax(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
 pub use self::orient::{
     coplanar_point_in_triangle, det3_sign, det4_sign, is_zero_area, orient_light,
     orient_light_exact,

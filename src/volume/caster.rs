@@ -310,18 +310,24 @@ impl Caster {
     }
 
     fn compute_bounds(&self) -> Option<(Vec3, Vec3)> {
+        if let Some(b) = self.clusters.face_box(self.adjacency.face_count()) {
+            return b;
+        }
         let pos = self.adjacency.positions();
-        let mut it = self
-            .adjacency
-            .triangles()
-            .iter()
-            .enumerate()
-            .filter(|(f, _)| !self.planes.is_degenerate(*f))
-            .flat_map(|(_, t)| t.iter());
-        let first = pos[*it.next()? as usize];
-        Some(it.fold((first, first), |(lo, hi), &i| {
-            (lo.min(pos[i as usize]), hi.max(pos[i as usize]))
-        }))
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        let mut any = false;
+        for (f, t) in self.adjacency.triangles().iter().enumerate() {
+            if self.planes.is_degenerate(f) {
+                continue;
+            }
+            any = true;
+            for &i in t {
+                let p = pos[i as usize];
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        any.then_some((lo, hi))
     }
 }
 
@@ -333,10 +339,7 @@ fn refit_planes_and_clusters(adj: &Adjacency, planes: &mut FacePlanes, clusters:
         clusters.refit_parallel(adj, planes);
     }
     #[cfg(not(feature = "parallel"))]
-    {
-        planes.refit(adj);
-        clusters.refit(adj, planes);
-    }
+    clusters.refit_with_planes(adj, planes);
 }
 
 fn check_pose(positions: &[Vec3], expected: usize) -> Result<(), PoseError> {

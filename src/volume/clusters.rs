@@ -47,11 +47,11 @@
 //! nor are clusters for a light so far that an `f32` evaluation of one of
 //! their planes could overflow.
 
-use glam::{DVec3, Vec3, Vec4};
+use glam::{DVec3, Vec3, Vec3A, Vec4};
 
 use crate::light::{Facing, Light};
 use crate::mesh::Adjacency;
-use crate::predicates::EPS;
+use crate::predicates::{fmax, fmin, EPS};
 use crate::volume::facing::{count_lit, FacePlanes, FacingKernel, FacingStats, TINY32};
 
 /// The most faces a cluster holds.
@@ -80,6 +80,9 @@ struct Bound {
     d_abs: f64,
     /// false: a degenerate or overflowing face, never uniform
     valid: bool,
+    /// The box of the vertices of the cluster's non-degenerate faces
+    /// (`None`: all degenerate), for [`Clusters::face_box`].
+    faces_box: Option<(Vec3, Vec3)>,
 }
 
 /// Clusters of a caster's faces: contiguous face ranges and the bound of
@@ -143,6 +146,31 @@ impl Clusters {
         }
     }
 
+    /// Whether the clusters' ranges are exactly the faces `0..face_count`.
+    fn covers(&self, face_count: usize) -> bool {
+        self.offsets.first().is_some_and(|&s| s == 0)
+            && self
+                .offsets
+                .last()
+                .is_some_and(|&e| e as usize == face_count)
+    }
+
+    /// The box of the vertices of every non-degenerate face, from the
+    /// clusters' bounds (computed with them), or `None` when the clusters
+    /// do not cover the `face_count` faces (the caller computes it itself).
+    /// `Some(None)`: every face is degenerate.
+    pub(crate) fn face_box(&self, face_count: usize) -> Option<Option<(Vec3, Vec3)>> {
+        if !self.covers(face_count) {
+            return None;
+        }
+        Some(
+            self.bounds
+                .iter()
+                .filter_map(|b| b.faces_box)
+                .reduce(|(lo, hi), (l, h)| (lo.min(l), hi.max(h))),
+        )
+    }
+
     /// The offsets: cluster `c` is `offsets()[c]..offsets()[c + 1]`.
     pub(crate) fn offsets(&self) -> &[u32] {
         &self.offsets
@@ -154,6 +182,28 @@ impl Clusters {
         let offsets = &self.offsets;
         for (c, b) in self.bounds.iter_mut().enumerate() {
             *b = bound_of(adj, planes, offsets[c] as usize..offsets[c + 1] as usize);
+        }
+    }
+
+    /// The planes of every face, then each cluster's bound, one cluster at
+    /// a time, so the cluster's triangles, positions and fresh planes are
+    /// still in cache when its bound reads them (one pass over the mesh
+    /// instead of two). Falls back to the two passes when the clusters do
+    /// not cover the faces.
+    #[cfg(not(feature = "parallel"))]
+    pub(crate) fn refit_with_planes(&mut self, adj: &Adjacency, planes: &mut FacePlanes) {
+        let nf = adj.face_count();
+        if !self.covers(nf) {
+            planes.refit(adj);
+            self.refit(adj, planes);
+            return;
+        }
+        planes.resize(nf);
+        let offsets = &self.offsets;
+        for (c, b) in self.bounds.iter_mut().enumerate() {
+            let range = offsets[c] as usize..offsets[c + 1] as usize;
+            planes.fill_range(adj, range.clone());
+            *b = bound_of(adj, planes, range);
         }
     }
 
@@ -293,19 +343,24 @@ fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>)
     let pos = adj.positions();
     let tris = &adj.triangles()[range.clone()];
     let mut valid = !range.is_empty();
-    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    // Vec3A: SIMD min/max (positions are finite: poses are checked)
+    let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
     for (k, t) in tris.iter().enumerate() {
         if planes.is_degenerate(range.start + k) {
             valid = false;
         }
         for &i in t {
-            let p = pos.get(i as usize).copied().unwrap_or(Vec3::ZERO);
+            let p = Vec3A::from(pos.get(i as usize).copied().unwrap_or(Vec3::ZERO));
             lo = lo.min(p);
             hi = hi.max(p);
         }
     }
+    let (lo, hi) = (Vec3::from(lo), Vec3::from(hi));
     if !valid {
-        return Bound::default();
+        return Bound {
+            faces_box: faces_box(pos, tris, planes, range.start),
+            ..Bound::default()
+        };
     }
     let center = (lo * 0.5 + hi * 0.5).as_dvec3();
     let mut b = Bound {
@@ -320,12 +375,13 @@ fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>)
         n_abs: 0.0,
         d_abs: 0.0,
         valid: true,
+        faces_box: Some((lo, hi)),
     };
     let (pl, e32) = (&planes.planes()[range.clone()], &planes.bounds32()[range]);
     for (p, e) in pl.iter().zip(e32) {
         let n = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
-        b.n_abs = b.n_abs.max(n.abs().max_element());
-        b.d_abs = b.d_abs.max((p[3] as f64).abs());
+        b.n_abs = fmax(b.n_abs, n.abs().max_element());
+        b.d_abs = fmax(b.d_abs, (p[3] as f64).abs());
         // products of two f32 are exact; four terms summed: < 3ε·abs
         let terms = n * center;
         let d = p[3] as f64 + terms.x + terms.y + terms.z;
@@ -343,15 +399,15 @@ fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>)
         let slack = s * 6.0 * EPS * abs * (1.0 + 4.0 * EPS);
         for k in 0..3 {
             let v = s * n[k];
-            b.n_lo[k] = b.n_lo[k].min(v - 2.0 * EPS * v.abs());
-            b.n_hi[k] = b.n_hi[k].max(v + 2.0 * EPS * v.abs());
+            b.n_lo[k] = fmin(b.n_lo[k], v - 2.0 * EPS * v.abs());
+            b.n_hi[k] = fmax(b.n_hi[k], v + 2.0 * EPS * v.abs());
         }
         let sd = s * d;
-        b.d_lo = b.d_lo.min(sd - slack - 2.0 * EPS * sd.abs());
-        b.d_hi = b.d_hi.max(sd + slack + 2.0 * EPS * sd.abs());
-        b.e_n = b.e_n.max(3.0 * s * e[0] as f64 * (1.0 + 4.0 * EPS));
-        b.e_d = b.e_d.max(3.0 * s * e[1] as f64 * (1.0 + 4.0 * EPS));
-        b.tiny = b.tiny.max(3.0 * s * TINY32 as f64 * (1.0 + 4.0 * EPS));
+        b.d_lo = fmin(b.d_lo, sd - slack - 2.0 * EPS * sd.abs());
+        b.d_hi = fmax(b.d_hi, sd + slack + 2.0 * EPS * sd.abs());
+        b.e_n = fmax(b.e_n, 3.0 * s * e[0] as f64 * (1.0 + 4.0 * EPS));
+        b.e_d = fmax(b.e_d, 3.0 * s * e[1] as f64 * (1.0 + 4.0 * EPS));
+        b.tiny = fmax(b.tiny, 3.0 * s * TINY32 as f64 * (1.0 + 4.0 * EPS));
     }
     b.valid = b.e_n.is_finite()
         && b.e_d.is_finite()
@@ -359,6 +415,30 @@ fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>)
         && b.d_hi.is_finite()
         && b.tiny.is_finite();
     b
+}
+
+/// The box of the vertices of the non-degenerate faces `tris` (the first
+/// being face `first`).
+fn faces_box(
+    pos: &[Vec3],
+    tris: &[[u32; 3]],
+    planes: &FacePlanes,
+    first: usize,
+) -> Option<(Vec3, Vec3)> {
+    let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
+    let mut any = false;
+    for (k, t) in tris.iter().enumerate() {
+        if planes.is_degenerate(first + k) {
+            continue;
+        }
+        any = true;
+        for &i in t {
+            let p = Vec3A::from(pos.get(i as usize).copied().unwrap_or(Vec3::ZERO));
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+    }
+    any.then(|| (Vec3::from(lo), Vec3::from(hi)))
 }
 
 /// Spreads the low 9 bits of `x` to every third bit.

@@ -29,7 +29,7 @@ use glam::Vec3;
 
 use crate::light::{Facing, Light};
 use crate::mesh::Adjacency;
-use crate::predicates::{is_zero_area, orient_light_exact, EPS};
+use crate::predicates::{fmax, is_zero_area, orient_light_exact, EPS};
 
 /// How the facing determinant is evaluated. See the module docs for when
 /// each one goes wrong.
@@ -126,6 +126,19 @@ impl FacePlanes {
     pub fn refit(&mut self, adj: &Adjacency) {
         self.resize(adj.face_count());
         self.chunks_mut().fill(adj, 0);
+    }
+
+    /// Recomputes the planes of faces `range` only (the arrays already
+    /// sized to the face count of `adj`).
+    #[cfg(not(feature = "parallel"))]
+    pub(crate) fn fill_range(&mut self, adj: &Adjacency, range: std::ops::Range<usize>) {
+        FaceChunks {
+            planes: &mut self.planes[range.clone()],
+            bounds32: &mut self.bounds32[range.clone()],
+            bounds: &mut self.bounds[range.clone()],
+            degenerate: &mut self.degenerate[range.clone()],
+        }
+        .fill(adj, range.start);
     }
 
     /// Resizes every per-face array to `n` faces.
@@ -289,7 +302,7 @@ fn plane_with_bound(a: Vec3, b: Vec3, c: Vec3) -> ([f32; 4], [f32; 2], bool) {
     let nf = [n[0] as f32, n[1] as f32, n[2] as f32];
     let mut e_n: f64 = 0.0;
     for k in 0..3 {
-        e_n = e_n.max(err_n[k] + (nf[k] as f64 - n[k]).abs());
+        e_n = fmax(e_n, err_n[k] + (nf[k] as f64 - n[k]).abs());
     }
     let na = [n[0] * ad.x, n[1] * ad.y, n[2] * ad.z];
     let d = -(na[0] + na[1] + na[2]);
@@ -325,7 +338,10 @@ const EPS32: f64 = 1.0 / 16_777_216.0;
 /// of a four-term `f32` dot product (`γ₄ ≤ 4.01 u`), inflated for the
 /// rounding of the bound's own evaluation.
 fn f32_stage_bound(plane: [f32; 4], bound: [f32; 2]) -> [f32; 2] {
-    let n_max = plane[0].abs().max(plane[1].abs()).max(plane[2].abs()) as f64;
+    let n_max = fmax(
+        fmax(plane[0].abs() as f64, plane[1].abs() as f64),
+        plane[2].abs() as f64,
+    );
     let e1 = (bound[0] as f64 + 4.01 * EPS32 * n_max) * (1.0 + 1e-5);
     let e2 = (bound[1] as f64 + 4.01 * EPS32 * plane[3].abs() as f64) * (1.0 + 1e-5);
     let up = |x: f64| {
