@@ -699,3 +699,56 @@ fn a_batch_built_in_place_equals_one_pushed_from_buffers() {
     ));
     assert_eq!(batch, before);
 }
+
+fn small_vec3() -> impl Strategy<Value = Vec3> {
+    (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    /// `Exact` is the sign of the determinant face by face (checked against
+    /// the `robust` crate), whatever the mix of face sizes inside one block
+    /// of the filter (64 faces share a block bound) and however close the
+    /// light is to a face's plane — in the full scan and by clusters.
+    #[test]
+    fn exact_facing_is_the_exact_sign_in_mixed_blocks(
+        soup in prop::collection::vec((small_vec3(), small_vec3(), small_vec3(), -4i32..4), 65..260),
+        pick in 0usize..1000,
+        (s, t) in (-1.5f32..1.5, -1.5f32..1.5),
+        off in prop::sample::select(vec![0.0f32, 1e-7, -1e-7, 1e-4, 0.3]),
+    ) {
+        let mut positions = Vec::new();
+        for (i, (a, b, c, e)) in soup.iter().enumerate() {
+            let scale = 10f32.powi(*e);
+            let o = Vec3::new(i as f32 * 0.37, (i % 7) as f32, (i % 3) as f32 * 2.0);
+            positions.extend([o + *a * scale, o + *b * scale, o + *c * scale]);
+        }
+        let triangles: Vec<[u32; 3]> = (0..soup.len() as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+        let mesh = Mesh::from_triangles(&positions, &triangles).unwrap();
+        let f = pick % soup.len();
+        let (a, b, c) = (positions[3 * f], positions[3 * f + 1], positions[3 * f + 2]);
+        let n = (b - a).cross(c - a).normalize_or_zero();
+        let Ok(light) = Light::point(a + (b - a) * s + (c - a) * t + n * off) else {
+            return Ok(());
+        };
+        let caster = Caster::new(&mesh);
+        let adj = caster.adjacency();
+        let pos = adj.positions();
+        let truth: Vec<Facing> = adj
+            .triangles()
+            .iter()
+            .map(|t| Facing::from_sign(robust_lit(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize], light.homogeneous())))
+            .collect();
+        let mut facing = Vec::new();
+        compute_facing(adj, caster.planes(), light, Precision::Exact, &mut facing);
+        for (k, (got, want)) in facing.iter().zip(&truth).enumerate() {
+            // degenerate faces are InPlane by definition (their determinant is 0)
+            prop_assert_eq!(got, want, "face {}", k);
+        }
+        let mut b = VolumeBuilder::new();
+        for scan in [shadow_volume::volume::Scan::Full, shadow_volume::volume::Scan::Clusters] {
+            b.classify_with(&caster, light, Precision::Exact, Scheme::Robust, scan);
+            prop_assert_eq!(b.facing(), &truth[..]);
+        }
+    }
+}

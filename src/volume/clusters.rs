@@ -205,6 +205,7 @@ impl Clusters {
             planes.fill_range(adj, range.clone());
             *b = bound_of(adj, planes, range);
         }
+        planes.update_blocks();
     }
 
     /// [`Clusters::refit`] on all cores.

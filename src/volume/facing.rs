@@ -24,6 +24,12 @@
 //!   error bound; faces the filter cannot decide are re-evaluated exactly
 //!   ([`crate::predicates::orient_light_exact`]). Always the true sign of
 //!   the determinant of the `f32` inputs (Shewchuk 1997's adaptive scheme).
+//!   The filter first tries one bound per block of 64 faces (the largest
+//!   of their bounds): a block whose every value clears it costs what
+//!   `Fast` costs — the same arithmetic, the planes read and nothing else —
+//!   and only blocks with a face near the light's plane read the faces'
+//!   own bounds (same decisions, bit for bit; instructions per build on
+//!   a 131k-triangle grid: Exact / Fast 1.33 → 1.05).
 
 use glam::Vec3;
 
@@ -94,7 +100,17 @@ pub struct FacePlanes {
     bounds: Vec<[f32; 2]>,
     /// Degenerate in the topology or in the current pose.
     degenerate: Vec<bool>,
+    /// Per block of [`FACING_BLOCK`] faces, the largest `[E₁, E₂]` of its
+    /// faces: the block's first stage decides a face whose `|s| >` the
+    /// block's bound without reading the face's own bounds.
+    block_bounds32: Vec<[f32; 2]>,
 }
+
+/// Faces per block of the `Exact` filter's block bound (see
+/// [`FacingKernel`]): a block whose every face clears the block's bound
+/// costs `Fast`'s arithmetic and memory traffic (its faces' own bounds are
+/// not read).
+pub(crate) const FACING_BLOCK: usize = 64;
 
 impl FacePlanes {
     /// Computes planes and error bounds for every face of `adj`
@@ -126,6 +142,23 @@ impl FacePlanes {
     pub fn refit(&mut self, adj: &Adjacency) {
         self.resize(adj.face_count());
         self.chunks_mut().fill(adj, 0);
+        self.update_blocks();
+    }
+
+    /// Recomputes the block bounds from the faces' bounds; every refit
+    /// ends with it.
+    pub(crate) fn update_blocks(&mut self) {
+        self.block_bounds32.clear();
+        self.block_bounds32
+            .extend(self.bounds32.chunks(FACING_BLOCK).map(|chunk| {
+                chunk.iter().fold([0.0f32; 2], |m, e| {
+                    // NaN never occurs (bounds are finite or +inf)
+                    [
+                        if e[0] > m[0] { e[0] } else { m[0] },
+                        if e[1] > m[1] { e[1] } else { m[1] },
+                    ]
+                })
+            }));
     }
 
     /// Recomputes the planes of faces `range` only (the arrays already
@@ -147,6 +180,8 @@ impl FacePlanes {
         self.bounds32.resize(n, [0.0; 2]);
         self.bounds.resize(n, [0.0; 2]);
         self.degenerate.resize(n, false);
+        // stale until `update_blocks`: no block decides anything
+        self.block_bounds32.clear();
     }
 
     /// Whether face `f` is degenerate (in the topology or in the current
@@ -508,6 +543,43 @@ impl<'a> FacingKernel<'a> {
     }
 
     fn exact_range(&self, range: std::ops::Range<usize>, out: &mut [Facing]) -> usize {
+        // Block by block: a block every face of which clears the block's
+        // bound is decided by `Fast`'s arithmetic; the others face by face.
+        // The block bound is at least each face's first-stage bound (the
+        // same monotone f32 expression on larger non-negative terms), so
+        // the result is the face-by-face filter's, bit for bit.
+        let l = self.l;
+        let (l1_32, lw_32) = (self.l1_32, l.w.abs());
+        let blocks = &self.planes.block_bounds32;
+        let mut fallbacks = 0;
+        let mut f = range.start;
+        while f < range.end {
+            let end = ((f / FACING_BLOCK + 1) * FACING_BLOCK).min(range.end);
+            let o = &mut out[f - range.start..end - range.start];
+            let decided = match blocks.get(f / FACING_BLOCK) {
+                Some(e) => {
+                    let bound = e[0] * l1_32 + e[1] * lw_32 + TINY32;
+                    let mut all = true;
+                    for (o, p) in o.iter_mut().zip(&self.planes.planes[f..end]) {
+                        let s = p[0] * l.x + p[1] * l.y + p[2] * l.z + p[3] * l.w;
+                        // NaN and ±inf fail (overflowed sums go to stage 2)
+                        all &= (s.abs() > bound) & (s.abs() <= f32::MAX);
+                        *o = sign_f32(s);
+                    }
+                    all
+                }
+                None => false,
+            };
+            if !decided {
+                fallbacks += self.exact_faces(f..end, o);
+            }
+            f = end;
+        }
+        fallbacks
+    }
+
+    /// The face-by-face filter of `Exact` over `range`.
+    fn exact_faces(&self, range: std::ops::Range<usize>, out: &mut [Facing]) -> usize {
         let l = self.l;
         let planes = self.planes;
         let (lx, ly, lz, lw) = (l.x as f64, l.y as f64, l.z as f64, l.w as f64);

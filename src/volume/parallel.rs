@@ -32,6 +32,7 @@ pub(crate) fn refit_planes(adj: &Adjacency, planes: &mut FacePlanes) {
     let n = adj.face_count();
     planes.resize(n);
     fill(planes.chunks_mut(), adj, 0);
+    planes.update_blocks();
 }
 
 fn fill(chunk: FaceChunks<'_>, adj: &Adjacency, first: usize) {
