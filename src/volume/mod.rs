@@ -7,6 +7,7 @@
 //! | `extrude` | `w = 0` vertex pairs, side quads | Everitt and Kilgard 2002; Doom 3's shadow vertex pairs |
 //! | [`caps`] | light and dark caps, the cap rule | Everitt and Kilgard 2002; Stich et al. 2007 |
 //! | [`caster`] | [`Caster`]: per mesh once, refitted per pose | Everitt and Kilgard 2002; Doom 3's skinned shadows |
+//! | [`edge_mesh`] | the static edge-quad mesh a vertex shader extrudes for any light; its CPU emulation | McGuire and Hughes 2004; Brabec and Seidel 2003; Everitt and Kilgard 2002; Stich et al. 2007 |
 //! | [`clusters`] | face clusters decided by one test per light | Shirman and Abi-Ezzi 1993; Sander et al. 2000; meshoptimizer's cone culling |
 //! | [`builder`] | [`VolumeBuilder`] (per light) | — |
 //! | [`sink`] | where the triangles go: [`VolumeSink`], [`VolumeBuffers`] | lyon's `GeometryBuilder` |
@@ -21,6 +22,7 @@ pub mod builder;
 pub mod caps;
 pub mod caster;
 pub mod clusters;
+pub mod edge_mesh;
 mod extrude;
 pub mod facing;
 pub mod method;
@@ -32,6 +34,7 @@ pub mod sink;
 pub use self::batch::{BatchDraw, BatchEntry, BatchError, VolumeBatch};
 pub use self::builder::{Caps, Scan, ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
 pub use self::caster::{Caster, PoseError};
+pub use self::edge_mesh::{EdgeMesh, EdgeMeshError, EdgeMeshVertex};
 pub use self::facing::Precision;
 pub use self::method::{
     build_for_view, choose_for_caster, choose_method, Camera, CameraError, Method, ViewVolume,
