@@ -603,3 +603,72 @@ fn repair_fills_a_hole_and_reports_every_change() {
     );
     fails(&["repair", &mesh], 2, "--out");
 }
+
+#[test]
+fn volume_gpu_mesh_reports_and_writes_the_static_edge_mesh() {
+    let out = tmp("torus_gpu_mesh.obj");
+    let plain = json_of(&["volume", &data("torus.obj"), "--light", "1,2,6,1", "--json"]);
+    let v = json_of(&[
+        "volume",
+        &data("torus.obj"),
+        "--light",
+        "1,2,6,1",
+        "--gpu-mesh",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    // the shipped keys are unchanged
+    for (key, value) in plain.as_object().unwrap() {
+        assert_eq!(&v[key.as_str()], value, "{key}");
+    }
+    let faces = v["faces"].as_u64().unwrap();
+    let edges = json_of(&["inspect", &data("torus.obj"), "--json"])["edges"]
+        .as_u64()
+        .unwrap();
+    assert_eq!(v["gpu_scheme"], "closed");
+    // a closed mesh: a quad for every edge, 3F vertices, 4F triangles
+    assert_eq!(v["gpu_side_quads"].as_u64(), Some(edges));
+    assert_eq!(v["gpu_vertices"].as_u64(), Some(3 * faces));
+    assert_eq!(v["gpu_triangles"].as_u64(), Some(4 * faces));
+    assert_eq!(v["gpu_far_cap_triangles"], 0);
+    assert_eq!(
+        v["gpu_bytes"].as_u64(),
+        Some(3 * faces * 32 + 12 * faces * 4)
+    );
+    assert_eq!(v["gpu_watertight"], true);
+    // the file is the static mesh: finite positions, every triangle
+    let text = std::fs::read_to_string(&out).unwrap();
+    let vs = text.lines().filter(|l| l.starts_with("v ")).count() as u64;
+    let fs = text.lines().filter(|l| l.starts_with("f ")).count() as u64;
+    assert_eq!((vs, fs), (3 * faces, 4 * faces));
+    assert!(text
+        .lines()
+        .filter(|l| l.starts_with("v "))
+        .all(|l| l.ends_with(" 1.0")));
+
+    // an open mesh: robust by default, two quads per edge
+    let open = json_of(&["volume", &data("open_cylinder.obj"), "--gpu-mesh", "--json"]);
+    assert_eq!(open["gpu_scheme"], "robust");
+    let e = json_of(&["inspect", &data("open_cylinder.obj"), "--json"])["edges"]
+        .as_u64()
+        .unwrap();
+    assert_eq!(open["gpu_side_quads"].as_u64(), Some(2 * e));
+    assert_eq!(open["gpu_watertight"], true);
+
+    // text output names the keys
+    let o = bin()
+        .args(["volume", &data("cube.obj"), "--gpu-mesh"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    for key in [
+        "gpu_vertices",
+        "gpu_triangles",
+        "gpu_side_quads",
+        "gpu_scheme",
+    ] {
+        assert!(text.contains(key), "{key}: {text}");
+    }
+}

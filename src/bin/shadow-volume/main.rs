@@ -44,8 +44,10 @@ const COMMANDS: [(&str, &str); 6] = [
         "volume",
         "shadow-volume volume [MESH] [--light X,Y,Z,W] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
-      [--repair [--weld DISTANCE]]
-    builds and verifies a shadow volume (the built-in torus without MESH)",
+      [--repair [--weld DISTANCE]] [--gpu-mesh]
+    builds and verifies a shadow volume (the built-in torus without MESH);
+    --gpu-mesh: also the static edge-quad mesh for shader extrusion (gpu_* keys),
+    its emulated extrusion checked; --out then writes that mesh",
     ),
     (
         "verify",

@@ -1,12 +1,16 @@
 //! `volume [MESH]`: builds the stencil shadow volume of a mesh (by default
 //! the built-in torus) for one light, verifies it (closedness and winding),
-//! prints its statistics and optionally writes it as a homogeneous OBJ.
+//! prints its statistics and optionally writes it as a homogeneous OBJ;
+//! with `--gpu-mesh`, also builds the static edge-quad mesh a vertex shader
+//! extrudes (`volume::edge_mesh`), checks its emulated extrusion for the
+//! light, reports its sizes and writes it to `--out` instead.
 
 use std::path::{Path, PathBuf};
 
 use lexopt::prelude::*;
 use serde_json::{json, Map, Value};
 use shadow_volume::mesh::shapes;
+use shadow_volume::volume::edge_mesh::{emulate, EdgeMesh};
 use shadow_volume::volume::Caps;
 use shadow_volume::watertight::{WatertightReport, WindingReport};
 use shadow_volume::{Caster, Light, Scheme, TopologyReport, VolumeBuilder, VolumeOptions};
@@ -27,6 +31,20 @@ struct Opts {
     as_json: bool,
     /// `--repair [--weld D]`: repair the mesh first.
     repair: Option<f32>,
+    /// `--gpu-mesh`: build the static edge-quad mesh; `--out` writes it.
+    gpu_mesh: bool,
+}
+
+/// What `--gpu-mesh` reports: the static mesh's sizes and whether its
+/// emulated extrusion for the light is watertight.
+struct GpuMesh {
+    scheme: Scheme,
+    vertices: usize,
+    triangles: usize,
+    side_quads: usize,
+    far_cap_triangles: usize,
+    bytes: usize,
+    watertight: bool,
 }
 
 /// What `volume` reports: the statistics of the build and the verdict.
@@ -40,6 +58,7 @@ struct Built {
     winding: WindingReport,
     topology: TopologyReport,
     repair: Option<Value>,
+    gpu: Option<GpuMesh>,
 }
 
 pub(crate) fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
@@ -52,6 +71,13 @@ pub(crate) fn volume(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     }
     // sides only (`--caps none`, for z-pass) are open by design
     let capped = opts.options.caps == Caps::Both;
+    if let Some(g) = built.gpu.as_ref().filter(|g| !g.watertight) {
+        return Err(Failure::input(format!(
+            "{}: the emulated GPU volume ({} edge mesh) is not watertight",
+            built.path.display(),
+            g.scheme.name()
+        )));
+    }
     if !capped || (built.closed.is_watertight() && built.winding.is_consistent()) {
         Ok(())
     } else {
@@ -71,6 +97,7 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
         out: None,
         as_json: false,
         repair: None,
+        gpu_mesh: false,
     };
     let mut weld = 0.0;
     while let Some(arg) = parser.next()? {
@@ -100,6 +127,7 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
             }
             Long("out") => opts.out = Some(parser.value()?.into()),
             Long("json") => opts.as_json = true,
+            Long("gpu-mesh") => opts.gpu_mesh = true,
             Long("repair") => opts.repair = Some(0.0),
             Long("weld") => weld = parse_weld_distance(&value(parser)?)?,
             Value(v) if opts.path.is_none() => opts.path = Some(v.into()),
@@ -151,7 +179,12 @@ fn build(opts: &Opts) -> Result<Built, Failure> {
         .map_err(Failure::input)?;
     let loops = shadow_volume::volume::silhouette::silhouette_loops(builder.silhouette());
     let (closed, winding) = check_volume(&v.positions, &v.indices, v.stats.triangles);
-    if let Some(out) = &opts.out {
+    let gpu = if opts.gpu_mesh {
+        Some(gpu_mesh(&caster, light, opts)?)
+    } else {
+        None
+    };
+    if let (Some(out), false) = (&opts.out, opts.gpu_mesh) {
         let tris = v.triangles();
         write_file(
             out,
@@ -168,7 +201,58 @@ fn build(opts: &Opts) -> Result<Built, Failure> {
         winding,
         topology: *caster.report(),
         repair,
+        gpu,
     })
+}
+
+/// `--gpu-mesh`: the static edge-quad mesh under the requested scheme
+/// (`auto` resolved by the topology), its emulated extrusion for `light`
+/// checked, and the mesh's positions written to `--out` (`w = 1`; its
+/// quads have zero area until a shader extrudes them).
+fn gpu_mesh(caster: &Caster, light: Light, opts: &Opts) -> Result<GpuMesh, Failure> {
+    let mesh = EdgeMesh::new(caster, opts.options.scheme).map_err(Failure::input)?;
+    let extruded = emulate(&mesh, light).buffers();
+    let watertight =
+        shadow_volume::watertight::check_closed(&extruded.positions, &extruded.indices)
+            .is_watertight();
+    if let Some(out) = &opts.out {
+        let positions: Vec<[f32; 4]> = mesh
+            .vertices
+            .iter()
+            .map(|v| [v.position[0], v.position[1], v.position[2], 1.0])
+            .collect();
+        let tris: Vec<[u32; 3]> = mesh
+            .indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect();
+        write_file(
+            out,
+            &shadow_volume::io::export::homogeneous_to_obj(&positions, &tris),
+        )?;
+    }
+    Ok(GpuMesh {
+        scheme: mesh.scheme,
+        vertices: mesh.vertex_count(),
+        triangles: mesh.triangle_count(),
+        side_quads: mesh.side_quads(),
+        far_cap_triangles: mesh.far_cap_triangles(),
+        bytes: mesh.byte_size(),
+        watertight,
+    })
+}
+
+/// The `--gpu-mesh` report as `(key, value)` pairs, for JSON and text.
+fn gpu_rows(g: &GpuMesh) -> [(&'static str, Value); 7] {
+    [
+        ("gpu_scheme", json!(g.scheme.name())),
+        ("gpu_vertices", json!(g.vertices)),
+        ("gpu_triangles", json!(g.triangles)),
+        ("gpu_side_quads", json!(g.side_quads)),
+        ("gpu_far_cap_triangles", json!(g.far_cap_triangles)),
+        ("gpu_bytes", json!(g.bytes)),
+        ("gpu_watertight", json!(g.watertight)),
+    ]
 }
 
 fn json(b: &Built, out: Option<&Path>) -> Value {
@@ -200,6 +284,11 @@ fn json(b: &Built, out: Option<&Path>) -> Value {
     obj.insert("duplicate_faces".into(), json!(b.topology.duplicate_faces));
     if let Some(r) = &b.repair {
         obj.insert("repair".into(), r.clone());
+    }
+    if let Some(g) = &b.gpu {
+        for (k, v) in gpu_rows(g) {
+            obj.insert(k.into(), v);
+        }
     }
     verdict_json(&mut obj, &b.closed, &b.winding);
     if let Some(out) = out {
@@ -250,6 +339,12 @@ fn print_text(b: &Built, out: Option<&Path>) {
     ];
     for (k, val) in rows {
         println!("  {k:<22} {val}");
+    }
+    if let Some(g) = &b.gpu {
+        for (k, val) in gpu_rows(g) {
+            let val = val.as_str().map_or_else(|| val.to_string(), str::to_string);
+            println!("  {k:<22} {val}");
+        }
     }
     if let Some(r) = b.repair.as_ref().and_then(Value::as_object) {
         for (k, v) in r {
