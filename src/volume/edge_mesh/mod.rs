@@ -91,11 +91,20 @@
 //! triangles. Leftover faces add one always-extruded vertex per welded
 //! vertex they touch and one quad per leftover incidence (two robust); the
 //! closed scheme's far cap adds `F` triangles and an always-extruded
-//! vertex per welded vertex. In bytes, closed: `96F` (vertices) `+ 48F`
-//! (indices) `= 144F`, against `12V + 12F ≈ 18F` for the indexed mesh
-//! (`V ≈ F/2`): 8× — McGuire and Hughes report about 9× for their edge
-//! mesh at 16-bit indices, with a larger vertex (two normals per vertex);
-//! ours carries one plane and shares vertices between quads and caps.
+//! vertex per welded vertex. In bytes, closed scheme: `3F · 32 = 96F`
+//! (vertices) `+ 12F · 4 = 48F` (`u32` indices) `= 144F`, against
+//! `12V + 12F ≈ 18F` for the indexed mesh (`V ≈ F/2`, `u32` indices): 8×;
+//! with 16-bit indices on both sides (edge meshes under 65,536 vertices,
+//! `F < 21,846`) `120F` against `12F`: 10×. McGuire and Hughes report about
+//! 9× the original mesh for their edge mesh at 16-bit indices; this one
+//! carries one plane per vertex and lets the quads share the faces'
+//! vertices, so its `4F` triangles are the Euler estimate exactly and its
+//! size is within that factor's range. The robust scheme doubles it.
+//!
+//! Faces are in the caster's order (cluster order, [`Caster::face_order`]
+//! maps them to input faces): the `i`-th triangle of `caps` is caster face
+//! `i` among the faces kept, so a renderer's per-face data lines up with
+//! [`Caster::adjacency`].
 //!
 //! ```
 //! use glam::Vec3;
