@@ -272,10 +272,42 @@ impl TriangleSet {
         }
     }
 
+    /// Adds the triangles `indices` (three per triangle, over `positions`;
+    /// a trailing partial triangle and out-of-range indices are skipped),
+    /// each read `(a, c, b)` when `reversed` — for buffers that store
+    /// reversed light-cap faces in their face's order, as
+    /// [`crate::volume::VolumeBatch`] does.
+    ///
+    /// ```
+    /// use shadow_volume::volume::edge_mesh::TriangleSet;
+    /// let p = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0]];
+    /// let mut s = TriangleSet::new();
+    /// s.add_triangles(&p, &[0, 1, 2], false);
+    /// s.add_triangles(&p, &[0, 1, 2], true);
+    /// assert!(s.is_empty());
+    /// ```
+    pub fn add_triangles(&mut self, positions: &[[f32; 4]], indices: &[u32], reversed: bool) {
+        for t in indices.chunks_exact(3) {
+            let t = if reversed {
+                [t[0], t[2], t[1]]
+            } else {
+                [t[0], t[1], t[2]]
+            };
+            if let (Some(&a), Some(&b), Some(&c)) = (
+                positions.get(t[0] as usize),
+                positions.get(t[1] as usize),
+                positions.get(t[2] as usize),
+            ) {
+                self.add_polygon(&[a, b, c]);
+            }
+        }
+    }
+
     /// The parts `parts` of a CPU-built volume (or of buffers laid out the
     /// same way): side quads as the builder emits them — two triangles a
     /// quad for a point light, one for a directional light — and caps as
-    /// triangles.
+    /// triangles, the reversed light cap already in `(a, c, b)` order as
+    /// [`VolumeBuffers`] holds it.
     ///
     /// See [`Emulation::triangle_set`] for an example.
     #[must_use]
