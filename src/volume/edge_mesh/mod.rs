@@ -272,7 +272,8 @@ fn split_fan(adj: &Adjacency, e: usize, pairs: &mut Vec<[u32; 2]>, rest: &mut Ve
     rest.extend(f.skip(ng).chain(g.skip(nf)).copied());
 }
 
-/// Builds the mesh into `out` (sized by the counting pass).
+/// The vertex maps of one build: where each face's copies and each welded
+/// vertex's always-extruded copy are.
 struct Build<'a> {
     adj: &'a Adjacency,
     robust: bool,
