@@ -295,6 +295,8 @@ pub struct Renderer {
     pub(super) uniform_stride: u64,
     pub(super) max_dimension: u32,
     pub(super) max_buffer_size: u64,
+    /// The adapter's downlevel flags (compute shaders, indirect draws).
+    pub(super) downlevel: wgpu::DownlevelFlags,
     sink: Arc<Mutex<ErrorSink>>,
 }
 
@@ -529,6 +531,7 @@ impl Renderer {
             uniform_stride,
             max_dimension: limits.max_texture_dimension_2d,
             max_buffer_size: limits.max_buffer_size,
+            downlevel: adapter.get_downlevel_capabilities().flags,
             sink,
         })
     }

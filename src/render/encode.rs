@@ -9,6 +9,7 @@ use glam::{Mat4, Vec4};
 use super::device::{ErrorScopes, Renderer, StencilReadback};
 use super::error::RenderError;
 use super::frame::{Frame, FrameOutput, ALBEDO};
+use super::gpu_frame::GpuFrame;
 use super::passes::{self, GpuScene, Targets, UniformSlot};
 use super::pipelines::{Pipelines, Uniforms, BITS_FORMAT, COLOR_FORMAT, UNIFORM_SIZE};
 use super::readback::ReadbackLayout;
@@ -49,6 +50,16 @@ impl Renderer {
     pub fn render(&self, frame: &Frame<'_>) -> Result<FrameOutput, RenderError> {
         frame.validate()?;
         self.check_lost()?;
+        self.render_with(frame, None)
+    }
+
+    /// [`Renderer::render`] of a validated frame, with its GPU-built
+    /// volumes where `gpu` has them.
+    pub(super) fn render_with(
+        &self,
+        frame: &Frame<'_>,
+        gpu: Option<&GpuFrame>,
+    ) -> Result<FrameOutput, RenderError> {
         let plan = self.plan(frame)?;
 
         let scopes = ErrorScopes::push(&self.device);
@@ -79,6 +90,8 @@ impl Renderer {
             uniform_stride: self.uniform_stride,
             readback: &buffers.readback,
             layout: &plan.layout,
+            gpu,
+            queue: &self.queue,
         };
 
         let mut encoder = self
@@ -330,6 +343,9 @@ struct FrameEncoding<'a> {
     uniform_stride: u64,
     readback: &'a wgpu::Buffer,
     layout: &'a ReadbackLayout,
+    /// The frame's GPU-built volumes, where it has them.
+    gpu: Option<&'a GpuFrame>,
+    queue: &'a wgpu::Queue,
 }
 
 impl<'a> FrameEncoding<'a> {
@@ -364,7 +380,7 @@ impl<'a> FrameEncoding<'a> {
         map: Option<&ShadowMapResources>,
     ) {
         let uniforms = self.slot(l + 1);
-        self.count_volumes(encoder, draws);
+        self.count_volumes(encoder, l, draws);
         self.read_stencil(encoder, l);
         passes::lighting_pass(encoder, self.pipelines, self.targets, &self.scene, uniforms);
         if let Some(map) = map {
@@ -372,16 +388,23 @@ impl<'a> FrameEncoding<'a> {
         }
     }
 
-    /// The stencil pass over one light's volumes.
-    fn count_volumes(&self, encoder: &mut wgpu::CommandEncoder, draws: &[BatchDraw]) {
-        self.volume_pass.record_buffers(
-            encoder,
-            &self.targets.depth_view,
+    /// The stencil pass over light `l`'s volumes: its compute dispatches
+    /// first, then one pass for the CPU-built and the GPU-built volumes.
+    fn count_volumes(&self, encoder: &mut wgpu::CommandEncoder, l: usize, draws: &[BatchDraw]) {
+        if let Some(gpu) = self.gpu {
+            gpu.record_compute(encoder, self.queue, l);
+        }
+        let mut pass = self.volume_pass.begin(encoder, &self.targets.depth_view);
+        self.volume_pass.draw(
+            &mut pass,
             self.camera,
             self.scene.vertices,
             self.scene.indices,
             draws,
         );
+        if let Some(gpu) = self.gpu {
+            gpu.draw(&mut pass, self.volume_pass, self.camera, l);
+        }
     }
 
     /// Light `l`'s stencil into its place in the readback buffer, by copy or

@@ -32,6 +32,21 @@ pub enum RenderError {
     /// The frame's data is inconsistent (sizes, indices, non-finite values).
     #[error("invalid frame: {0}")]
     InvalidFrame(String),
+    /// The adapter lacks what a path needs (the compute path: compute
+    /// shaders, indirect draws, storage buffers).
+    #[error("unsupported on this adapter: {0}")]
+    Unsupported(String),
+    /// A compute-built volume did not fit its output buffer: nothing was
+    /// drawn (see `render::ComputeCapacity`).
+    #[error("the compute output's {part} asked for {requested} triangles; it holds {capacity}")]
+    ComputeOverflow {
+        /// Which region: `sides`, `light cap`, `reversed light cap`, `dark cap`.
+        part: &'static str,
+        /// Triangles asked for.
+        requested: u32,
+        /// Triangles it holds.
+        capacity: u32,
+    },
     /// A PNG could not be written.
     #[error("image output failed: {0}")]
     Image(String),

@@ -81,6 +81,9 @@
 //! | file | what |
 //! |---|---|
 //! | [`stencil`] | the stencil pass as an engine embeds it: [`VOLUME_WGSL`], the states, [`ShadowVolumePass`], [`GpuVolumes`] — the crate's renderer draws its volumes through it too |
+//! | `gpu_volume.rs` | vertex-shader extrusion of a static edge mesh: [`EXTRUDE_WGSL`], [`EdgeMeshPass`], [`GpuEdgeMesh`], [`VolumeLight`] |
+//! | `compute.rs`, `compute_volumes.rs` | the compute path: [`COMPUTE_WGSL`], [`ComputeVolumePass`], [`ComputeCaster`], [`ComputeVolumes`], [`ComputeCapacity`] |
+//! | `gpu_frame.rs` | [`Renderer::render_gpu`]: a frame whose volumes are built on the GPU ([`GpuVolumeDraw`], [`VolumePath`]) |
 //! | `device.rs` | [`Renderer`] creation, [`BackendChoice`], [`RendererOptions`], [`AdapterReport`], error scopes |
 //! | `error.rs` | [`RenderError`] |
 //! | `frame.rs` | the frame API: [`Frame`], [`FrameLight`], [`VolumeDraw`], [`FrameOutput`] |
@@ -91,10 +94,14 @@
 //! | `shadow_map.rs` | the shadow-mapping baseline ([`ShadowMapParams`]) |
 //! | `image.rs` | PNG output and the stencil heat map ([`write_png`], [`stencil_heatmap`]) |
 
+mod compute;
+mod compute_volumes;
 mod device;
 mod encode;
 mod error;
 mod frame;
+mod gpu_frame;
+mod gpu_volume;
 mod image;
 mod passes;
 mod pipelines;
@@ -102,11 +109,20 @@ mod readback;
 mod shadow_map;
 pub mod stencil;
 
+pub use self::compute::{
+    ComputeCapacity, ComputeCaster, ComputeCounts, ComputeVolumePass, ComputeVolumes,
+    COMPUTE_COUNTERS_SIZE, COMPUTE_PARAMS_SIZE, COMPUTE_WGSL,
+};
 pub use self::device::{
     AdapterReport, BackendChoice, Renderer, RendererOptions, StencilReadback, BACKEND_ENV,
 };
 pub use self::error::RenderError;
 pub use self::frame::{Frame, FrameLight, FrameOutput, VolumeDraw, ALBEDO};
+pub use self::gpu_frame::{GpuFrameVolumes, GpuVolumeDraw, VolumePath};
+pub use self::gpu_volume::{
+    edge_mesh_vertex_layout, EdgeMeshPass, GpuEdgeMesh, VolumeLight, EXTRUDE_VERTEX_ENTRY,
+    EXTRUDE_WGSL, LIGHT_UNIFORM_SIZE,
+};
 pub use self::image::{
     stencil_heatmap, write_png, HEAT_MANY, HEAT_NEGATIVE, HEAT_ONE, HEAT_TWO, HEAT_ZERO,
 };

@@ -339,6 +339,22 @@ impl ShadowVolumePass {
         })
     }
 
+    /// The pipeline of `method` (faces swapped where `reversed`); `None`
+    /// for [`Method::None`].
+    pub(super) fn pipeline(&self, method: Method, reversed: bool) -> Option<&wgpu::RenderPipeline> {
+        let k = match method {
+            Method::None => return None,
+            Method::ZPass => 0,
+            Method::ZFail => 1,
+        } + if reversed { 2 } else { 0 };
+        self.pipelines.get(k)
+    }
+
+    /// The camera's bind group layout (group 0 of every volume pipeline).
+    pub(super) fn camera_layout(&self) -> &wgpu::BindGroupLayout {
+        &self.camera_layout
+    }
+
     /// What the pipelines were built for.
     ///
     /// See the [module docs](self) for an example.
@@ -404,7 +420,22 @@ impl ShadowVolumePass {
         indices: &wgpu::Buffer,
         draws: &[BatchDraw],
     ) {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        let mut pass = self.begin(encoder, depth_stencil);
+        self.draw(&mut pass, camera, vertices, indices, draws);
+    }
+
+    /// Begins the render pass of [`ShadowVolumePass::record`] over
+    /// `depth_stencil` (depth loaded and kept, the stencil cleared to 0 and
+    /// kept), for draws of the caller's own ([`ShadowVolumePass::draw`],
+    /// [`super::EdgeMeshPass::draw`], [`super::ComputeVolumes::draw`]).
+    ///
+    /// See the [module docs](self) for an example.
+    pub fn begin<'e>(
+        &self,
+        encoder: &'e mut wgpu::CommandEncoder,
+        depth_stencil: &wgpu::TextureView,
+    ) -> wgpu::RenderPass<'e> {
+        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("shadow volumes"),
             color_attachments: &[],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
@@ -421,8 +452,7 @@ impl ShadowVolumePass {
             timestamp_writes: None,
             occlusion_query_set: None,
             multiview_mask: None,
-        });
-        self.draw(&mut pass, camera, vertices, indices, draws);
+        })
     }
 
     /// Draws volumes into a render pass the caller has begun (with this
@@ -471,6 +501,11 @@ pub struct VolumeCamera {
 }
 
 impl VolumeCamera {
+    /// The bind group (group 0).
+    pub(super) fn bind_group(&self) -> &wgpu::BindGroup {
+        &self.bind_group
+    }
+
     /// Writes `projection × view` (infinite reverse-Z) for the next
     /// submission: the same matrix the scene's depth is drawn with.
     ///

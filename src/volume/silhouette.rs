@@ -285,6 +285,32 @@ impl EdgeFaces {
     pub fn entries(&self) -> &[u32] {
         &self.entries
     }
+
+    /// The adjacency edge id of each pair in [`EdgeFaces::pairs`] (its
+    /// endpoints are `edges()[id]`).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Adjacency, volume::silhouette::EdgeFaces};
+    /// let fans = EdgeFaces::new(&Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE)));
+    /// assert_eq!(fans.pair_edges().len(), fans.pairs().len());
+    /// ```
+    #[must_use]
+    pub fn pair_edges(&self) -> &[u32] {
+        &self.pair_edge
+    }
+
+    /// The adjacency edge id of each other (CSR) edge, one per window of
+    /// [`EdgeFaces::offsets`].
+    ///
+    /// ```
+    /// # use shadow_volume::volume::silhouette::EdgeFaces;
+    /// assert!(EdgeFaces::default().other_edges().is_empty());
+    /// ```
+    #[must_use]
+    pub fn other_edges(&self) -> &[u32] {
+        &self.other_edge
+    }
 }
 
 /// A face's weight: its facing value (robust) or whether it is lit (closed).

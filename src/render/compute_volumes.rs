@@ -1,0 +1,310 @@
+//! The output of the compute path for one light: [`ComputeVolumes`], its
+//! indirect draws, and reading it back for tests and statistics.
+
+use std::collections::HashMap;
+use std::sync::mpsc;
+
+use super::compute::{
+    ComputeCapacity, ComputeCaster, ComputeCounts, ComputeVolumePass, COMPUTE_COUNTERS_SIZE,
+    COMPUTE_PARAMS_SIZE,
+};
+use super::device::{GPU_TIMEOUT, MAX_EXTRA_POLLS};
+use super::error::RenderError;
+use super::stencil::{ShadowVolumePass, VolumeCamera};
+use crate::volume::method::Method;
+use crate::volume::sink::VolumeBuffers;
+
+/// One light's compute output: the parameters, the counters (four
+/// `DrawIndirectArgs` first) and the output vertex buffer of
+/// [`ComputeCapacity`] triangles, bound to one [`ComputeCaster`]. Reused
+/// from frame to frame; one per light whose volume is in flight at once.
+///
+/// See the [module docs](super::compute) for an example.
+#[derive(Debug)]
+pub struct ComputeVolumes {
+    pub(super) params: wgpu::Buffer,
+    pub(super) counters: wgpu::Buffer,
+    vertices: wgpu::Buffer,
+    pub(super) bind_group: wgpu::BindGroup,
+    pub(super) capacity: ComputeCapacity,
+}
+
+impl ComputeVolumes {
+    /// Output buffers of `capacity` for `caster`.
+    ///
+    /// # Errors
+    ///
+    /// [`RenderError::InvalidFrame`] when the output would exceed the
+    /// device's buffer or storage-binding size, or `u32` vertices.
+    ///
+    /// See the [module docs](super::compute) for an example.
+    pub fn new(
+        device: &wgpu::Device,
+        pass: &ComputeVolumePass,
+        caster: &ComputeCaster,
+        capacity: ComputeCapacity,
+    ) -> Result<Self, RenderError> {
+        let bytes = capacity.bytes().max(16);
+        let limits = device.limits();
+        let max = limits
+            .max_buffer_size
+            .min(u64::from(limits.max_storage_buffer_binding_size));
+        if bytes > max || bytes / 16 > u64::from(u32::MAX) {
+            return Err(RenderError::InvalidFrame(format!(
+                "the compute output of {capacity:?} would take {bytes} bytes; this device allows {max}"
+            )));
+        }
+        let usage = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+        let buffer = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let params = buffer(
+            "compute parameters",
+            COMPUTE_PARAMS_SIZE,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        let counters = buffer(
+            "compute counters",
+            COMPUTE_COUNTERS_SIZE,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT | usage,
+        );
+        let vertices = buffer(
+            "compute volume vertices",
+            bytes,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::VERTEX | usage,
+        );
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow volume compute"),
+            layout: &pass.layout,
+            entries: &[
+                (0, &params),
+                (1, &caster.words),
+                (2, &caster.facing),
+                (3, &vertices),
+                (4, &counters),
+            ]
+            .map(|(binding, b)| wgpu::BindGroupEntry {
+                binding,
+                resource: b.as_entire_binding(),
+            }),
+        });
+        Ok(Self {
+            params,
+            counters,
+            vertices,
+            bind_group,
+            capacity,
+        })
+    }
+
+    /// What the output holds.
+    ///
+    /// See the [module docs](super::compute) for an example.
+    #[must_use]
+    pub fn capacity(&self) -> &ComputeCapacity {
+        &self.capacity
+    }
+
+    /// The output vertices (`vec4<f32>`, [`super::volume_vertex_layout`]),
+    /// for an engine's own pipelines.
+    ///
+    /// See the [module docs](super::compute) for an example.
+    #[must_use]
+    pub fn vertex_buffer(&self) -> &wgpu::Buffer {
+        &self.vertices
+    }
+
+    /// The counters: `DrawIndirectArgs` of the sides at offset 0, the light
+    /// cap at 16, the reversed light cap (opposite front face) at 32, the
+    /// dark cap at 48, for `draw_indirect` on [`Self::vertex_buffer`].
+    ///
+    /// See the [module docs](super::compute) for an example.
+    #[must_use]
+    pub fn indirect_buffer(&self) -> &wgpu::Buffer {
+        &self.counters
+    }
+
+    /// Draws the last recorded light's volume into a render pass begun with
+    /// `volume_pass`'s depth-stencil attachment: the sides for z-pass;
+    /// sides, light cap, reversed light cap (the faces swapped, as
+    /// `BatchDraw::reversed`) and dark cap for z-fail; nothing for
+    /// [`Method::None`]. Record the dispatch
+    /// ([`ComputeVolumePass::record`]) earlier in the same encoder.
+    ///
+    /// See the [module docs](super::compute) for an example.
+    pub fn draw(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        volume_pass: &ShadowVolumePass,
+        camera: &VolumeCamera,
+        method: Method,
+    ) {
+        let regions: &[(u64, bool)] = match method {
+            Method::None => return,
+            Method::ZPass => &[(0, false)],
+            Method::ZFail => &[(0, false), (16, false), (32, true), (48, false)],
+        };
+        pass.set_bind_group(0, camera.bind_group(), &[]);
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        for &(offset, reversed) in regions {
+            if let Some(p) = volume_pass.pipeline(method, reversed) {
+                pass.set_pipeline(p);
+                pass.draw_indirect(&self.counters, offset);
+            }
+        }
+    }
+
+    /// Reads the counters of the last submitted dispatch (blocks).
+    ///
+    /// # Errors
+    ///
+    /// [`RenderError::Readback`] when mapping or waiting fails.
+    ///
+    /// ```no_run
+    /// # fn f(device: &wgpu::Device, queue: &wgpu::Queue, v: &shadow_volume::render::ComputeVolumes)
+    /// # -> Result<(), shadow_volume::render::RenderError> {
+    /// let counts = v.read_counts(device, queue)?;
+    /// counts.check(v.capacity())?; // overflow is an error, not a wrong volume
+    /// # Ok(()) }
+    /// ```
+    pub fn read_counts(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<ComputeCounts, RenderError> {
+        let bytes = read_buffer(device, queue, &self.counters, 0, COMPUTE_COUNTERS_SIZE)?;
+        let w: &[u32] = bytemuck::cast_slice(&bytes);
+        let status = w[20];
+        Ok(ComputeCounts {
+            side_triangles: w[16] / 3,
+            light_cap_triangles: w[17] / 3,
+            reversed_light_cap_triangles: w[18] / 3,
+            dark_cap_triangles: w[19] / 3,
+            overflow: status & 1 != 0,
+            light_at_vertex: status & 2 != 0,
+        })
+    }
+
+    /// Reads the last submitted light's volume back as the CPU builder
+    /// would have written it: vertices welded by their bits, sides, light
+    /// cap (the reversed run entered `(a, c, b)`, as
+    /// [`VolumeBuffers::reversed_light_cap`] says), dark cap. For tests and
+    /// tools (blocks; copies the whole output).
+    ///
+    /// # Errors
+    ///
+    /// [`RenderError::Readback`]; [`ComputeCounts::check`]'s errors.
+    ///
+    /// ```no_run
+    /// # fn f(device: &wgpu::Device, queue: &wgpu::Queue, v: &shadow_volume::render::ComputeVolumes)
+    /// # -> Result<(), Box<dyn std::error::Error>> {
+    /// let volume = v.read_volume(device, queue)?;
+    /// assert!(shadow_volume::watertight::check_closed(&volume.positions, &volume.indices).is_watertight());
+    /// # Ok(()) }
+    /// ```
+    pub fn read_volume(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<VolumeBuffers, RenderError> {
+        let counts = self.read_counts(device, queue)?;
+        counts.check(&self.capacity)?;
+        let bytes = read_buffer(device, queue, &self.vertices, 0, self.vertices.size())?;
+        let all: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+        let caps = [
+            self.capacity.side_triangles,
+            self.capacity.light_cap_triangles,
+            self.capacity.reversed_light_cap_triangles,
+            self.capacity.dark_cap_triangles,
+        ];
+        let used = [
+            counts.side_triangles,
+            counts.light_cap_triangles,
+            counts.reversed_light_cap_triangles,
+            counts.dark_cap_triangles,
+        ];
+        let mut out = VolumeBuffers::default();
+        let mut ids: HashMap<[u32; 4], u32> = HashMap::new();
+        let mut base = 0usize;
+        let mut starts = [0u32; 5];
+        for k in 0..4 {
+            starts[k] = out.indices.len() as u32;
+            let region = &all[base..base + 3 * used[k] as usize];
+            for t in region.chunks_exact(3) {
+                let tri = if k == 2 { [t[0], t[2], t[1]] } else { [t[0], t[1], t[2]] };
+                for p in tri {
+                    let key = p.map(f32::to_bits);
+                    let next = out.positions.len() as u32;
+                    let id = *ids.entry(key).or_insert(next);
+                    if id == next {
+                        out.positions.push(p);
+                    }
+                    out.indices.push(id);
+                }
+            }
+            base += 3 * caps[k] as usize;
+        }
+        starts[4] = out.indices.len() as u32;
+        out.sides = starts[0]..starts[1];
+        out.light_cap = starts[1]..starts[3];
+        out.reversed_light_cap = starts[2]..starts[3];
+        out.dark_cap = starts[3]..starts[4];
+        Ok(out)
+    }
+}
+
+/// Copies `size` bytes of `buffer` from `offset` into a mapped buffer and
+/// returns them (blocks).
+pub(super) fn read_buffer(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    buffer: &wgpu::Buffer,
+    offset: u64,
+    size: u64,
+) -> Result<Vec<u8>, RenderError> {
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("compute readback"),
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("compute readback"),
+    });
+    encoder.copy_buffer_to_buffer(buffer, offset, &staging, 0, size);
+    let submission = queue.submit([encoder.finish()]);
+    let (sender, receiver) = mpsc::channel();
+    staging.map_async(wgpu::MapMode::Read, .., move |r| {
+        let _ = sender.send(r);
+    });
+    let mut submission = Some(submission);
+    for _ in 0..MAX_EXTRA_POLLS {
+        device
+            .poll(wgpu::PollType::Wait {
+                submission_index: submission.take(),
+                timeout: Some(GPU_TIMEOUT),
+            })
+            .map_err(|e| RenderError::Readback(format!("waiting for the GPU: {e}")))?;
+        match receiver.try_recv() {
+            Ok(r) => {
+                r.map_err(|e| RenderError::Readback(format!("mapping: {e}")))?;
+                let bytes = staging
+                    .get_mapped_range(..)
+                    .map_err(|e| RenderError::Readback(format!("reading: {e}")))?
+                    .to_vec();
+                staging.unmap();
+                return Ok(bytes);
+            }
+            Err(mpsc::TryRecvError::Empty) => std::thread::yield_now(),
+            Err(mpsc::TryRecvError::Disconnected) => break,
+        }
+    }
+    Err(RenderError::Readback(
+        "the compute readback was never mapped".into(),
+    ))
+}
