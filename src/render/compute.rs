@@ -15,7 +15,7 @@
 //! on the CPU ([`crate::volume::silhouette`]), with the same `f32` facing
 //! formula (`Precision::Fast`), the same quad orientation and diagonal
 //! ([`crate::volume::extrude`]) and the same caps
-//! ([`crate::volume::caps`]): read back ([`ComputeVolumes::read_volume`])
+//! ([`crate::volume::caps`]): read back ([`ComputeVolumes::read_volume`], a [`crate::volume::sink::VolumeBuffers`])
 //! the triangles are those of the CPU build with `Fast` facing, in another
 //! order.
 //!
@@ -70,7 +70,6 @@ use crate::light::Light;
 use crate::volume::caster::Caster;
 use crate::volume::method::Method;
 use crate::volume::silhouette::Scheme;
-use crate::volume::sink::VolumeBuffers;
 
 /// The compute shaders: entry points `cs_facing`, `cs_edges`, `cs_caps`
 /// (64 threads a group) and `cs_finish` (one thread); group 0 as the
@@ -102,9 +101,9 @@ pub const COMPUTE_PARAMS_SIZE: u64 = 96;
 pub const COMPUTE_COUNTERS_SIZE: u64 = 96;
 
 /// Status bit: a region asked for more than its capacity.
-const STATUS_OVERFLOW: u32 = 1;
+pub(super) const STATUS_OVERFLOW: u32 = 1;
 /// Status bit: a point light coincides with a vertex it extrudes.
-const STATUS_LIGHT_AT_VERTEX: u32 = 2;
+pub(super) const STATUS_LIGHT_AT_VERTEX: u32 = 2;
 /// Threads per workgroup of the per-face and per-edge passes.
 const GROUP: u32 = 64;
 

@@ -6,7 +6,7 @@ use std::sync::mpsc;
 
 use super::compute::{
     ComputeCapacity, ComputeCaster, ComputeCounts, ComputeVolumePass, COMPUTE_COUNTERS_SIZE,
-    COMPUTE_PARAMS_SIZE,
+    COMPUTE_PARAMS_SIZE, STATUS_LIGHT_AT_VERTEX, STATUS_OVERFLOW,
 };
 use super::device::{GPU_TIMEOUT, MAX_EXTRA_POLLS};
 use super::error::RenderError;
@@ -185,8 +185,8 @@ impl ComputeVolumes {
             light_cap_triangles: w[17] / 3,
             reversed_light_cap_triangles: w[18] / 3,
             dark_cap_triangles: w[19] / 3,
-            overflow: status & 1 != 0,
-            light_at_vertex: status & 2 != 0,
+            overflow: status & STATUS_OVERFLOW != 0,
+            light_at_vertex: status & STATUS_LIGHT_AT_VERTEX != 0,
         })
     }
 

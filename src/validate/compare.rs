@@ -8,7 +8,7 @@ use glam::Vec4;
 
 use crate::render::{
     stencil_heatmap, write_png, AdapterReport, Frame, FrameLight, RenderError, Renderer,
-    ShadowMapParams, VolumeDraw,
+    GpuFrameVolumes, ShadowMapParams, VolumeDraw, VolumePath,
 };
 use crate::truth::{LightTruth, Shadow};
 use crate::volume::method::Method;
@@ -226,6 +226,8 @@ pub struct Validation {
     /// mismatch map (as [`Validation::mismatch_maps`], mismatches in
     /// [`SHADOW_MISMATCH_COLOR`]); empty without.
     pub shadow_map_maps: Vec<Vec<[u8; 4]>>,
+    /// Where the drawn volumes were built ([`ValidateOptions::path`](super::ValidateOptions::path)).
+    pub path: VolumePath,
 }
 
 /// Mismatch-map colour of the boundary band: dim grey.
@@ -452,11 +454,18 @@ pub(super) fn run(
     let prepared = Prepared::new(scene, options, &|done, total| {
         report(Stage::Volumes, done, total)
     })?;
+    // the CPU path draws the built volumes; the GPU paths build their own
+    let cpu = options.path == VolumePath::Cpu;
     let frame_lights: Vec<Vec<VolumeDraw<'_>>> = prepared
         .lights
         .iter()
-        .map(|l| l.volumes.iter().map(|v| v.gpu_draw()).collect())
+        .map(|l| match cpu {
+            true => l.volumes.iter().map(|v| v.gpu_draw()).collect(),
+            false => Vec::new(),
+        })
         .collect();
+    let meshes = prepared.edge_meshes(options.path, &|o| scene.objects[o].name.clone())?;
+    let gpu_draws = prepared.gpu_draws(options.path, &meshes);
     let shadow_map_params = options.shadow_map.map(ShadowMapParams::with_size);
     let lights: Vec<FrameLight<'_>> = prepared
         .lights
@@ -483,7 +492,11 @@ pub(super) fn run(
     };
     // the renderer checks the frame before it touches the GPU
     report(Stage::Render, 0, 1);
-    let out = renderer.render(&frame).map_err(|e| match e {
+    let out = match cpu {
+        true => renderer.render(&frame),
+        false => renderer.render_gpu(&frame, &GpuFrameVolumes { lights: &gpu_draws }),
+    };
+    let out = out.map_err(|e| match e {
         RenderError::InvalidFrame(m) => ValidateError::InvalidScene(m),
         e => ValidateError::Render(e),
     })?;
@@ -604,6 +617,7 @@ pub(super) fn run(
         mismatch_maps: maps,
         shadow_map: shadow_map_params,
         shadow_map_maps,
+        path: options.path,
     };
     Ok((validation, truth))
 }

@@ -32,7 +32,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::render::RenderError;
+use crate::render::{RenderError, VolumePath};
 use crate::volume::facing::Precision;
 use crate::volume::method::{CameraError, Method};
 use crate::volume::silhouette::Scheme;
@@ -84,6 +84,12 @@ pub struct ValidateOptions {
     /// size (default bias, see [`ShadowMapParams`](crate::render::ShadowMapParams)) and count its
     /// mismatches against the same shadow truth; `None`: not.
     pub shadow_map: Option<u32>,
+    /// Where the drawn volumes are built: the CPU builder (default), the
+    /// vertex shader from each caster's static edge mesh, or the compute
+    /// path. The truth always counts the CPU build (with
+    /// [`ValidateOptions::precision`]; use `Fast` to compare the same
+    /// facing as the GPU's). The `sabotage` hook cracks CPU volumes only.
+    pub path: VolumePath,
 }
 
 impl ValidateOptions {
@@ -101,6 +107,7 @@ impl ValidateOptions {
         #[cfg(any(test, feature = "test-hooks"))]
         sabotage: false,
         shadow_map: None,
+        path: VolumePath::Cpu,
     };
 
     /// Sets (or with `None` clears) the forced method.
@@ -149,6 +156,19 @@ impl ValidateOptions {
     #[must_use]
     pub const fn with_shadow_map(mut self, size: Option<u32>) -> Self {
         self.shadow_map = size;
+        self
+    }
+
+    /// Sets where the drawn volumes are built.
+    ///
+    /// ```
+    /// use shadow_volume::{render::VolumePath, validate::ValidateOptions};
+    /// assert_eq!(ValidateOptions::DEFAULT.with_path(VolumePath::Compute).path, VolumePath::Compute);
+    /// assert_eq!(ValidateOptions::DEFAULT.path, VolumePath::Cpu);
+    /// ```
+    #[must_use]
+    pub const fn with_path(mut self, path: VolumePath) -> Self {
+        self.path = path;
         self
     }
 

@@ -3,11 +3,14 @@
 //! light with its method, and the [`GroundTruth`] over exactly those
 //! triangles.
 
+use std::collections::HashMap;
+
 use crate::light::Light;
 use crate::mesh::Adjacency;
-use crate::render::VolumeDraw;
+use crate::render::{GpuVolumeDraw, VolumeDraw, VolumePath};
 use crate::truth::{DrawnVolume, GroundTruth, TruthError};
 use crate::volume::builder::{Caster, VolumeBuilder, VolumeOptions};
+use crate::volume::edge_mesh::EdgeMesh;
 use crate::volume::method::{choose_for_caster, CameraError, Method};
 use crate::volume::silhouette::Scheme;
 use crate::volume::sink::VolumeBuffers;
@@ -19,6 +22,10 @@ use super::{Scene, ValidateError, ValidateOptions};
 pub(super) struct PreparedVolume {
     pub(super) buffers: VolumeBuffers,
     pub(super) method: Method,
+    /// The caster's object index (into [`Prepared::casters`]).
+    pub(super) object: usize,
+    /// The scheme it was built with (resolved).
+    pub(super) scheme: Scheme,
     /// What the GPU draws instead of the intact volume (a test hook's
     /// crack); `None`: the intact draw.
     gpu_indices: Option<Vec<u32>>,
@@ -72,6 +79,8 @@ pub(super) struct Prepared {
     pub(super) scene_indices: Vec<u32>,
     pub(super) lights: Vec<PreparedLight>,
     pub(super) truth: GroundTruth,
+    /// Per scene object, its caster (`None`: a receiver only).
+    pub(super) casters: Vec<Option<Caster>>,
 }
 
 fn truth_error(e: TruthError) -> ValidateError {
@@ -171,6 +180,8 @@ impl Prepared {
                     prepared.volumes.push(PreparedVolume {
                         buffers,
                         method,
+                        object: o,
+                        scheme,
                         gpu_indices: None,
                     });
                 }
@@ -214,7 +225,73 @@ impl Prepared {
             scene_indices,
             lights,
             truth,
+            casters,
         })
+    }
+}
+
+/// The static edge meshes of the `gpu` path: one per caster and scheme
+/// drawn.
+pub(super) type EdgeMeshes = HashMap<(usize, Scheme), EdgeMesh>;
+
+impl Prepared {
+    /// The edge meshes [`Prepared::gpu_draws`] needs for `path` (none but
+    /// for [`VolumePath::Gpu`]).
+    pub(super) fn edge_meshes(
+        &self,
+        path: VolumePath,
+        names: &dyn Fn(usize) -> String,
+    ) -> Result<EdgeMeshes, ValidateError> {
+        let mut out = EdgeMeshes::new();
+        if path != VolumePath::Gpu {
+            return Ok(out);
+        }
+        for v in self.lights.iter().flat_map(|l| &l.volumes) {
+            let key = (v.object, v.scheme);
+            if out.contains_key(&key) {
+                continue;
+            }
+            let Some(Some(caster)) = self.casters.get(v.object) else {
+                continue;
+            };
+            let mesh = EdgeMesh::new(caster, v.scheme).map_err(|e| {
+                ValidateError::InvalidScene(format!("the edge mesh of {:?}: {e}", names(v.object)))
+            })?;
+            out.insert(key, mesh);
+        }
+        Ok(out)
+    }
+
+    /// Per light, the volumes `path` builds on the GPU (none for
+    /// [`VolumePath::Cpu`]), with each volume's method and scheme.
+    pub(super) fn gpu_draws<'a>(
+        &'a self,
+        path: VolumePath,
+        meshes: &'a EdgeMeshes,
+    ) -> Vec<Vec<GpuVolumeDraw<'a>>> {
+        self.lights
+            .iter()
+            .map(|l| {
+                l.volumes
+                    .iter()
+                    .filter_map(|v| {
+                        let caster = self.casters.get(v.object)?.as_ref()?;
+                        match path {
+                            VolumePath::Gpu => Some(GpuVolumeDraw::EdgeMesh {
+                                mesh: meshes.get(&(v.object, v.scheme))?,
+                                method: v.method,
+                            }),
+                            VolumePath::Compute => Some(GpuVolumeDraw::Compute {
+                                caster,
+                                scheme: v.scheme,
+                                method: v.method,
+                            }),
+                            _ => None,
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
     }
 }
 

@@ -20,6 +20,9 @@ impl fmt::Display for Validation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "adapter: {}", self.adapter)?;
         writeln!(f, "image: {}x{}", self.width, self.height)?;
+        if self.path != crate::render::VolumePath::Cpu {
+            writeln!(f, "volumes built by: {}", self.path.name())?;
+        }
         writeln!(
             f,
             "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>10}",

@@ -9,7 +9,7 @@
 //! shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
 //!     [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
 //!     [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--out DIR] [--json]
-//!     [--repair [--weld DISTANCE]]
+//!     [--repair [--weld DISTANCE]] [--path cpu|gpu|compute]
 //! shadow-volume repair MESH --out FIXED.obj [--weld DISTANCE] [--json]
 //! shadow-volume generate DIR
 //! ```
@@ -58,9 +58,12 @@ const COMMANDS: [(&str, &str); 6] = [
       [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--shadow-map SIZE]
       [--out DIR] [--json] [--allow-mismatch] [--quiet] [--repair [--weld DISTANCE]]
+      [--path cpu|gpu|compute]
     renders on the GPU and checks every pixel's stencil against the CPU truth;
     exit code 1 when a light has mismatches outside the boundary band
-    (--allow-mismatch: report them and exit 0); progress on stderr unless --quiet",
+    (--allow-mismatch: report them and exit 0); progress on stderr unless --quiet;
+    --path: volumes built by the CPU (default), the vertex shader from a static
+    edge mesh (gpu), or compute shaders (compute; use --precision fast to match)",
     ),
     (
         "repair",

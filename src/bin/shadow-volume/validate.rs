@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use glam::Vec3;
 use lexopt::prelude::*;
 use serde_json::{json, Value};
-use shadow_volume::render::Renderer;
+use shadow_volume::render::{Renderer, VolumePath};
 use shadow_volume::validate::{
     default_scene, scene_for_mesh, Scene, SoftValidation, ValidateOptions, Validation,
 };
@@ -138,6 +138,17 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
             }
             Long("precision") => o.options.precision = parse_precision(&value(parser)?)?,
             Long("scheme") => o.options.scheme = parse_scheme(&value(parser)?)?,
+            Long("path") => {
+                o.options.path = one_of(
+                    &value(parser)?,
+                    "--path",
+                    &[
+                        ("cpu", VolumePath::Cpu),
+                        ("gpu", VolumePath::Gpu),
+                        ("compute", VolumePath::Compute),
+                    ],
+                )?
+            }
             Long("soft") => {
                 o.soft = Some(checked(
                     &value(parser)?,
@@ -347,6 +358,7 @@ fn json(outcome: &Outcome) -> Value {
         "adapter_name": a.name,
         "backend": a.backend,
         "unclipped_depth": a.unclipped_depth,
+        "path": report.path.name(),
         "width": report.width,
         "height": report.height,
         "lights": lights,
