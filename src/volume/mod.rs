@@ -21,7 +21,6 @@ pub mod builder;
 pub mod caps;
 pub mod caster;
 pub mod clusters;
-pub mod edge_mesh;
 mod extrude;
 pub mod facing;
 pub mod method;
