@@ -27,8 +27,11 @@ for backend in ${BACKENDS:-vulkan gl}; do
     export SHADOW_VOLUME_BACKEND=$backend
     echo "=== backend $backend"
     "$bin" validate --size 64x48 --quiet --out "$out/$backend-probe" | head -1
-    cargo test --release -q --test render_gpu --test validate --test engine_example -- --include-ignored
+    cargo test --release -q --test render_gpu --test validate --test engine_example --test gpu_paths -- --include-ignored
     "$bin" validate --quiet --out "$out/$backend-default"
+    for path in gpu compute; do
+        "$bin" validate --quiet --precision fast --path "$path" --out "$out/$backend-$path"
+    done
     "$bin" validate --quiet --scheme robust --out "$out/$backend-robust"
     for m in "${meshes[@]}"; do
         name=$(basename "$m" .obj)

@@ -1,0 +1,185 @@
+//! The three volume paths per light on the same meshes, on the adapter at
+//! hand (printed first; lavapipe on CI machines), each iteration one
+//! light's volume counted into a 512 × 512 depth-stencil target, submitted
+//! and waited for:
+//!
+//! - `cpu`: [`VolumeBuilder`] (`Fast` facing, z-fail: sides and caps)
+//!   into a [`VolumeBatch`], uploaded ([`GpuVolumes::upload`]) and drawn;
+//! - `gpu`: the static edge mesh, uploaded once, extruded by the vertex
+//!   shader ([`EdgeMeshPass`]): only the light uniform is written;
+//! - `compute`: the caster uploaded once, facing + edges + caps
+//!   dispatched, drawn with indirect draws ([`ComputeVolumes`]).
+//!
+//! Run: `cargo bench --bench gpu_paths -- --warm-up-time 1 --measurement-time 3`
+//! (figures in docs/performance.md, "GPU-built volumes"). Real meshes come
+//! from `../shared/data` (skipped with a note when absent).
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use criterion::Criterion;
+use glam::{Mat4, Vec3};
+use shadow_volume::render::{
+    ComputeCapacity, ComputeCaster, ComputeVolumePass, ComputeVolumes, EdgeMeshPass, GpuEdgeMesh,
+    GpuVolumes, Method, Renderer,
+};
+use shadow_volume::volume::edge_mesh::EdgeMesh;
+use shadow_volume::volume::VolumeBatch;
+use shadow_volume::{
+    shapes, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
+};
+
+const SIZE: u32 = 512;
+
+fn inputs() -> Vec<(String, Mesh)> {
+    let mut v = vec![(
+        "wavy_torus_32k".to_string(),
+        shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, 128, 128, 0.1, 8),
+    )];
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data"));
+    for (name, rel) in [("bunny", "GeometryCollective__fieldgen/data/bunny.obj")] {
+        match shadow_volume::load::load_file(&dir.join(rel)) {
+            Ok(s) => v.push((name.to_string(), s.mesh)),
+            Err(e) => eprintln!("note: skipping {name} ({e})"),
+        }
+    }
+    v
+}
+
+fn wait(r: &Renderer, submission: wgpu::SubmissionIndex) {
+    r.device()
+        .poll(wgpu::PollType::Wait {
+            submission_index: Some(submission),
+            timeout: Some(Duration::from_secs(60)),
+        })
+        .expect("the GPU finishes");
+}
+
+fn bench(c: &mut Criterion) {
+    let r = match Renderer::new() {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("note: no renderer, nothing to measure: {e}");
+            return;
+        }
+    };
+    println!("adapter: {}", r.adapter());
+    let (device, queue) = (r.device(), r.queue());
+    let stencil = r.volume_pass();
+    let depth = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("bench depth"),
+        size: wgpu::Extent3d {
+            width: SIZE,
+            height: SIZE,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: stencil.config().depth_stencil_format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    let depth = depth.create_view(&Default::default());
+    let extrude = EdgeMeshPass::new(device, stencil);
+    let compute = ComputeVolumePass::new(device, r.downlevel_flags()).ok();
+    let camera = stencil.camera(device);
+    let options = VolumeOptions::DEFAULT.with_precision(Precision::Fast);
+    let mut group = c.benchmark_group("gpu_paths");
+    group.sample_size(10);
+    for (name, mesh) in inputs() {
+        let caster = Caster::new(&mesh);
+        let (lo, hi) = caster.bounds().expect("a non-empty mesh");
+        let (centre, radius) = ((lo + hi) * 0.5, (hi - lo).length() * 0.5);
+        let light = Light::point(centre + Vec3::new(0.8, -0.5, 2.0) * radius).expect("a light");
+        camera.set_view_proj(
+            queue,
+            Mat4::perspective_infinite_reverse_rh(0.9, 1.0, 0.01 * radius)
+                * Mat4::look_at_rh(centre + Vec3::new(2.0, -3.0, 2.0) * radius, centre, Vec3::Z),
+        );
+        println!(
+            "{name}: {} triangles, scheme {}",
+            caster.adjacency().face_count(),
+            caster.resolve(Scheme::Auto).name()
+        );
+
+        let mut builder = VolumeBuilder::new();
+        let mut batch = VolumeBatch::default();
+        let mut volumes = GpuVolumes::new(device);
+        group.bench_function(format!("{name}/cpu"), |b| {
+            b.iter(|| {
+                batch.clear();
+                batch
+                    .build(&mut builder, &caster, light, Method::ZFail, &options)
+                    .expect("the volume builds");
+                volumes.upload(device, queue, &batch).expect("uploads");
+                let mut encoder = device.create_command_encoder(&Default::default());
+                stencil.record(&mut encoder, &depth, &camera, &volumes);
+                wait(&r, queue.submit([encoder.finish()]));
+            })
+        });
+
+        let edge_mesh = EdgeMesh::new(&caster, Scheme::Auto).expect("the edge mesh builds");
+        let gpu_mesh = GpuEdgeMesh::new(device, queue, &edge_mesh).expect("uploads");
+        let gpu_light = extrude.light(device);
+        println!(
+            "{name}: edge mesh {} vertices, {} triangles",
+            edge_mesh.vertex_count(),
+            edge_mesh.triangle_count()
+        );
+        group.bench_function(format!("{name}/gpu"), |b| {
+            b.iter(|| {
+                gpu_light.set(queue, light);
+                let mut encoder = device.create_command_encoder(&Default::default());
+                {
+                    let mut pass = stencil.begin(&mut encoder, &depth);
+                    extrude.draw(&mut pass, &camera, &gpu_light, &gpu_mesh, Method::ZFail);
+                }
+                wait(&r, queue.submit([encoder.finish()]));
+            })
+        });
+
+        let Some(compute) = &compute else {
+            eprintln!("note: no compute path on {}", r.adapter());
+            continue;
+        };
+        let gpu_caster = ComputeCaster::new(device, queue, &caster).expect("uploads");
+        let capacity = ComputeCapacity::worst_case(caster.adjacency().face_count());
+        let out = ComputeVolumes::new(device, compute, &gpu_caster, capacity).expect("fits");
+        group.bench_function(format!("{name}/compute"), |b| {
+            b.iter(|| {
+                let mut encoder = device.create_command_encoder(&Default::default());
+                compute.record(
+                    &mut encoder,
+                    queue,
+                    &gpu_caster,
+                    &out,
+                    light,
+                    Scheme::Auto,
+                    Method::ZFail,
+                );
+                {
+                    let mut pass = stencil.begin(&mut encoder, &depth);
+                    out.draw(&mut pass, stencil, &camera, Method::ZFail);
+                }
+                wait(&r, queue.submit([encoder.finish()]));
+            })
+        });
+        let counts = out.read_counts(device, queue).expect("reads back");
+        counts.check(&capacity).expect("no overflow");
+        println!(
+            "{name}: compute emitted {} side, {} + {} light-cap, {} dark-cap triangles",
+            counts.side_triangles,
+            counts.light_cap_triangles,
+            counts.reversed_light_cap_triangles,
+            counts.dark_cap_triangles
+        );
+    }
+    group.finish();
+}
+
+fn main() {
+    let mut c = Criterion::default().configure_from_args();
+    bench(&mut c);
+    c.final_summary();
+}
