@@ -25,9 +25,7 @@ use shadow_volume::render::{
 };
 use shadow_volume::volume::edge_mesh::EdgeMesh;
 use shadow_volume::volume::VolumeBatch;
-use shadow_volume::{
-    shapes, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
-};
+use shadow_volume::{shapes, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions};
 
 const SIZE: u32 = 512;
 

@@ -21,8 +21,7 @@ use shadow_volume::validate::{default_scene, scene_for_mesh, validate, Scene, Va
 use shadow_volume::volume::edge_mesh::TriangleSet;
 use shadow_volume::volume::{Part, VolumeBuffers};
 use shadow_volume::{
-    mesh::shapes, watertight, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder,
-    VolumeOptions,
+    mesh::shapes, watertight, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
 };
 
 mod common;
@@ -218,7 +217,10 @@ fn read_indirect(r: &Renderer, volumes: &ComputeVolumes) -> Vec<[u32; 4]> {
         .poll(wgpu::PollType::wait_indefinitely())
         .unwrap();
     let words: Vec<u32> = bytemuck::cast_slice(&staging.get_mapped_range(..).unwrap()).to_vec();
-    words.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect()
+    words
+        .chunks_exact(4)
+        .map(|c| [c[0], c[1], c[2], c[3]])
+        .collect()
 }
 
 #[test]
@@ -309,14 +311,29 @@ fn shared_meshes_validate_on_every_path_with_equal_stencils() {
     let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
     for (name, path) in [
         ("bunny", "GeometryCollective__fieldgen/data/bunny.obj"),
-        ("cat head", "nmwsharp__geometry-central/test/assets/cat_head.obj"),
+        (
+            "cat head",
+            "nmwsharp__geometry-central/test/assets/cat_head.obj",
+        ),
         ("face", "libigl__libigl-tutorial-data/face.obj"),
     ] {
         let loaded = shadow_volume::load::load_file(&data.join(path))
             .unwrap_or_else(|e| panic!("{path}: {e}"));
         let (positions, triangles) = loaded.mesh.into_parts();
-        let z_up = positions.iter().map(|p| Vec3::new(p.x, -p.z, p.y)).collect();
+        let z_up = positions
+            .iter()
+            .map(|p| Vec3::new(p.x, -p.z, p.y))
+            .collect();
         let mesh = Mesh::new(z_up, triangles).unwrap();
-        three_paths_agree(r, name, &small(scene_for_mesh(mesh, name)));
+        let (lo, hi) = mesh.bounds().expect("a non-empty mesh");
+        let (c, radius) = ((lo + hi) * 0.5, (hi - lo).length() * 0.5);
+        let mut scene = small(scene_for_mesh(mesh, name));
+        scene
+            .lights
+            .push(Light::point(c + Vec3::new(-2.5, -0.8, 1.2) * radius).unwrap());
+        scene
+            .lights
+            .push(Light::directional(Vec3::new(0.5, 0.3, 1.0)).unwrap());
+        three_paths_agree(r, name, &scene);
     }
 }

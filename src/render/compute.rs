@@ -215,7 +215,11 @@ impl ComputeCounts {
     /// See [`ComputeCounts`] for an example.
     pub fn check(&self, capacity: &ComputeCapacity) -> Result<(), RenderError> {
         const NAMES: [&str; 4] = ["sides", "light cap", "reversed light cap", "dark cap"];
-        let over = self.regions().into_iter().zip(capacity.regions()).zip(NAMES);
+        let over = self
+            .regions()
+            .into_iter()
+            .zip(capacity.regions())
+            .zip(NAMES);
         for ((requested, capacity), part) in over {
             if requested > capacity {
                 return Err(RenderError::ComputeOverflow {
@@ -403,7 +407,7 @@ fn check_size(device: &wgpu::Device, what: &str, bytes: u64) -> Result<(), Rende
     let limits = device.limits();
     let max = limits
         .max_buffer_size
-        .min(u64::from(limits.max_storage_buffer_binding_size));
+        .min(limits.max_storage_buffer_binding_size);
     if bytes > max {
         return Err(RenderError::InvalidFrame(format!(
             "the compute {what} buffer would take {bytes} bytes; this device allows {max}"
@@ -436,8 +440,12 @@ impl ComputeVolumePass {
     /// (e.g. some GLES drivers).
     ///
     /// See the [module docs](self) for an example.
-    pub fn new(device: &wgpu::Device, downlevel: wgpu::DownlevelFlags) -> Result<Self, RenderError> {
-        let needs = wgpu::DownlevelFlags::COMPUTE_SHADERS | wgpu::DownlevelFlags::INDIRECT_EXECUTION;
+    pub fn new(
+        device: &wgpu::Device,
+        downlevel: wgpu::DownlevelFlags,
+    ) -> Result<Self, RenderError> {
+        let needs =
+            wgpu::DownlevelFlags::COMPUTE_SHADERS | wgpu::DownlevelFlags::INDIRECT_EXECUTION;
         let limits = device.limits();
         if !downlevel.contains(needs) {
             return Err(RenderError::Unsupported(format!(

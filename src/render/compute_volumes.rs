@@ -48,7 +48,7 @@ impl ComputeVolumes {
         let limits = device.limits();
         let max = limits
             .max_buffer_size
-            .min(u64::from(limits.max_storage_buffer_binding_size));
+            .min(limits.max_storage_buffer_binding_size);
         if bytes > max || bytes / 16 > u64::from(u32::MAX) {
             return Err(RenderError::InvalidFrame(format!(
                 "the compute output of {capacity:?} would take {bytes} bytes; this device allows {max}"
@@ -236,7 +236,11 @@ impl ComputeVolumes {
             starts[k] = out.indices.len() as u32;
             let region = &all[base..base + 3 * used[k] as usize];
             for t in region.chunks_exact(3) {
-                let tri = if k == 2 { [t[0], t[2], t[1]] } else { [t[0], t[1], t[2]] };
+                let tri = if k == 2 {
+                    [t[0], t[2], t[1]]
+                } else {
+                    [t[0], t[1], t[2]]
+                };
                 for p in tri {
                     let key = p.map(f32::to_bits);
                     let next = out.positions.len() as u32;

@@ -128,7 +128,11 @@ pub(super) struct GpuFrame {
 }
 
 impl GpuFrame {
-    fn new(renderer: &Renderer, frame: &Frame<'_>, gpu: &GpuFrameVolumes<'_>) -> Result<Self, RenderError> {
+    fn new(
+        renderer: &Renderer,
+        frame: &Frame<'_>,
+        gpu: &GpuFrameVolumes<'_>,
+    ) -> Result<Self, RenderError> {
         let (device, queue) = (&renderer.device, &renderer.queue);
         let mut out = Self {
             extrude: None,
@@ -150,8 +154,14 @@ impl GpuFrame {
             let mut prepared = Vec::new();
             for draw in gpu.lights.get(l).map_or(&[][..], |d| &d[..]) {
                 match *draw {
-                    GpuVolumeDraw::EdgeMesh { method: Method::None, .. }
-                    | GpuVolumeDraw::Compute { method: Method::None, .. } => {}
+                    GpuVolumeDraw::EdgeMesh {
+                        method: Method::None,
+                        ..
+                    }
+                    | GpuVolumeDraw::Compute {
+                        method: Method::None,
+                        ..
+                    } => {}
                     GpuVolumeDraw::EdgeMesh { mesh, method } => {
                         if out.extrude.is_none() {
                             out.extrude = Some(EdgeMeshPass::new(device, &renderer.volume_pass));
@@ -164,9 +174,10 @@ impl GpuFrame {
                                 out.meshes.len() - 1
                             }
                         };
-                        let extrude = out.extrude.as_ref().ok_or_else(|| {
-                            RenderError::Device("no extrusion pipelines".into())
-                        })?;
+                        let extrude = out
+                            .extrude
+                            .as_ref()
+                            .ok_or_else(|| RenderError::Device("no extrusion pipelines".into()))?;
                         let gpu_light = extrude.light(device);
                         gpu_light.set(queue, light);
                         prepared.push(Prepared::EdgeMesh {
@@ -191,11 +202,13 @@ impl GpuFrame {
                                 out.casters.len() - 1
                             }
                         };
-                        let pass = out.compute.as_ref().ok_or_else(|| {
-                            RenderError::Device("no compute pipelines".into())
-                        })?;
+                        let pass = out
+                            .compute
+                            .as_ref()
+                            .ok_or_else(|| RenderError::Device("no compute pipelines".into()))?;
                         let capacity = ComputeCapacity::worst_case(caster.adjacency().face_count());
-                        let volumes = ComputeVolumes::new(device, pass, &out.casters[id], capacity)?;
+                        let volumes =
+                            ComputeVolumes::new(device, pass, &out.casters[id], capacity)?;
                         prepared.push(Prepared::Compute {
                             caster: id,
                             volumes,
@@ -212,7 +225,12 @@ impl GpuFrame {
     }
 
     /// Light `l`'s compute dispatches, before its stencil pass.
-    pub(super) fn record_compute(&self, encoder: &mut wgpu::CommandEncoder, queue: &wgpu::Queue, l: usize) {
+    pub(super) fn record_compute(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        queue: &wgpu::Queue,
+        l: usize,
+    ) {
         let Some(pass) = &self.compute else { return };
         for p in self.lights.get(l).into_iter().flatten() {
             if let Prepared::Compute {
@@ -223,7 +241,15 @@ impl GpuFrame {
                 method,
             } = p
             {
-                pass.record(encoder, queue, &self.casters[*caster], volumes, *light, *scheme, *method);
+                pass.record(
+                    encoder,
+                    queue,
+                    &self.casters[*caster],
+                    volumes,
+                    *light,
+                    *scheme,
+                    *method,
+                );
             }
         }
     }

@@ -363,7 +363,11 @@ impl GpuEdgeMesh {
                 mapped_at_creation: false,
             })
         };
-        let vertices = buffer("edge mesh vertices", vertex_bytes, wgpu::BufferUsages::VERTEX);
+        let vertices = buffer(
+            "edge mesh vertices",
+            vertex_bytes,
+            wgpu::BufferUsages::VERTEX,
+        );
         let indices = buffer("edge mesh indices", index_bytes, wgpu::BufferUsages::INDEX);
         if !mesh.vertices.is_empty() {
             queue.write_buffer(&vertices, 0, bytemuck::cast_slice(&mesh.vertices));

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use glam::Vec4;
 
 use crate::render::{
-    stencil_heatmap, write_png, AdapterReport, Frame, FrameLight, RenderError, Renderer,
-    GpuFrameVolumes, ShadowMapParams, VolumeDraw, VolumePath,
+    stencil_heatmap, write_png, AdapterReport, Frame, FrameLight, GpuFrameVolumes, RenderError,
+    Renderer, ShadowMapParams, VolumeDraw, VolumePath,
 };
 use crate::truth::{LightTruth, Shadow};
 use crate::volume::method::Method;
