@@ -3,7 +3,8 @@
 //! light's volume counted into a 512 × 512 depth-stencil target, submitted
 //! and waited for:
 //!
-//! - `cpu`: [`VolumeBuilder`] (`Fast` facing, z-fail: sides and caps)
+//! - `cpu`: [`VolumeBuilder`] (`Fast` facing; z-fail: sides and caps,
+//!   z-pass: sides)
 //!   into a [`VolumeBatch`], uploaded ([`GpuVolumes::upload`]) and drawn;
 //! - `gpu`: the static edge mesh, uploaded once, extruded by the vertex
 //!   shader ([`EdgeMeshPass`]): only the light uniform is written;
@@ -21,7 +22,7 @@ use criterion::Criterion;
 use glam::{Mat4, Vec3};
 use shadow_volume::render::{
     ComputeCapacity, ComputeCaster, ComputeVolumePass, ComputeVolumes, EdgeMeshPass, GpuEdgeMesh,
-    GpuVolumes, Method, Renderer,
+    GpuVolumes, Method, Renderer, ShadowVolumePass, VolumeCamera, VolumeLight,
 };
 use shadow_volume::volume::edge_mesh::EdgeMesh;
 use shadow_volume::volume::VolumeBatch;
@@ -82,7 +83,6 @@ fn bench(c: &mut Criterion) {
     let extrude = EdgeMeshPass::new(device, stencil);
     let compute = ComputeVolumePass::new(device, r.downlevel_flags()).ok();
     let camera = stencil.camera(device);
-    let options = VolumeOptions::DEFAULT.with_precision(Precision::Fast);
     let mut group = c.benchmark_group("gpu_paths");
     group.sample_size(10);
     for (name, mesh) in inputs() {
@@ -101,22 +101,6 @@ fn bench(c: &mut Criterion) {
             caster.resolve(Scheme::Auto).name()
         );
 
-        let mut builder = VolumeBuilder::new();
-        let mut batch = VolumeBatch::default();
-        let mut volumes = GpuVolumes::new(device);
-        group.bench_function(format!("{name}/cpu"), |b| {
-            b.iter(|| {
-                batch.clear();
-                batch
-                    .build(&mut builder, &caster, light, Method::ZFail, &options)
-                    .expect("the volume builds");
-                volumes.upload(device, queue, &batch).expect("uploads");
-                let mut encoder = device.create_command_encoder(&Default::default());
-                stencil.record(&mut encoder, &depth, &camera, &volumes);
-                wait(&r, queue.submit([encoder.finish()]));
-            })
-        });
-
         let edge_mesh = EdgeMesh::new(&caster, Scheme::Auto).expect("the edge mesh builds");
         let gpu_mesh = GpuEdgeMesh::new(device, queue, &edge_mesh).expect("uploads");
         let gpu_light = extrude.light(device);
@@ -125,55 +109,127 @@ fn bench(c: &mut Criterion) {
             edge_mesh.vertex_count(),
             edge_mesh.triangle_count()
         );
-        group.bench_function(format!("{name}/gpu"), |b| {
-            b.iter(|| {
-                gpu_light.set(queue, light);
-                let mut encoder = device.create_command_encoder(&Default::default());
-                {
-                    let mut pass = stencil.begin(&mut encoder, &depth);
-                    extrude.draw(&mut pass, &camera, &gpu_light, &gpu_mesh, Method::ZFail);
-                }
-                wait(&r, queue.submit([encoder.finish()]));
-            })
-        });
-
-        let Some(compute) = &compute else {
-            eprintln!("note: no compute path on {}", r.adapter());
-            continue;
-        };
         let gpu_caster = ComputeCaster::new(device, queue, &caster).expect("uploads");
         let capacity = ComputeCapacity::worst_case(caster.adjacency().face_count());
-        let out = ComputeVolumes::new(device, compute, &gpu_caster, capacity).expect("fits");
-        group.bench_function(format!("{name}/compute"), |b| {
-            b.iter(|| {
-                let mut encoder = device.create_command_encoder(&Default::default());
-                compute.record(
-                    &mut encoder,
-                    queue,
-                    &gpu_caster,
-                    &out,
-                    light,
-                    Scheme::Auto,
-                    Method::ZFail,
+        let out = compute
+            .as_ref()
+            .map(|c| ComputeVolumes::new(device, c, &gpu_caster, capacity).expect("fits"));
+        for method in [Method::ZFail, Method::ZPass] {
+            let m = method.name();
+            paths(
+                &r,
+                &mut group,
+                &name,
+                method,
+                &caster,
+                light,
+                &Gpu {
+                    stencil,
+                    depth: &depth,
+                    camera: &camera,
+                    extrude: &extrude,
+                    gpu_mesh: &gpu_mesh,
+                    gpu_light: &gpu_light,
+                    compute: compute
+                        .as_ref()
+                        .zip(out.as_ref())
+                        .map(|(c, o)| (c, &gpu_caster, o)),
+                },
+            );
+            if let Some(out) = &out {
+                let counts = out.read_counts(device, queue).expect("reads back");
+                counts.check(&capacity).expect("no overflow");
+                println!(
+                    "{name} {m}: compute emitted {} side, {} + {} light-cap, {} dark-cap triangles",
+                    counts.side_triangles,
+                    counts.light_cap_triangles,
+                    counts.reversed_light_cap_triangles,
+                    counts.dark_cap_triangles
                 );
-                {
-                    let mut pass = stencil.begin(&mut encoder, &depth);
-                    out.draw(&mut pass, stencil, &camera, Method::ZFail);
-                }
-                wait(&r, queue.submit([encoder.finish()]));
-            })
-        });
-        let counts = out.read_counts(device, queue).expect("reads back");
-        counts.check(&capacity).expect("no overflow");
-        println!(
-            "{name}: compute emitted {} side, {} + {} light-cap, {} dark-cap triangles",
-            counts.side_triangles,
-            counts.light_cap_triangles,
-            counts.reversed_light_cap_triangles,
-            counts.dark_cap_triangles
-        );
+            }
+        }
     }
     group.finish();
+}
+
+/// What the GPU paths draw with.
+struct Gpu<'a> {
+    stencil: &'a ShadowVolumePass,
+    depth: &'a wgpu::TextureView,
+    camera: &'a VolumeCamera,
+    extrude: &'a EdgeMeshPass,
+    gpu_mesh: &'a GpuEdgeMesh,
+    gpu_light: &'a VolumeLight,
+    compute: Option<(&'a ComputeVolumePass, &'a ComputeCaster, &'a ComputeVolumes)>,
+}
+
+/// The three paths for one mesh, light and method.
+#[allow(clippy::too_many_arguments)]
+fn paths(
+    r: &Renderer,
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    method: Method,
+    caster: &Caster,
+    light: Light,
+    g: &Gpu<'_>,
+) {
+    let (device, queue) = (r.device(), r.queue());
+    let (stencil, depth, camera) = (g.stencil, g.depth, g.camera);
+    let options = VolumeOptions::DEFAULT.with_precision(Precision::Fast);
+    let m = method.name();
+    {
+        let mut builder = VolumeBuilder::new();
+        let mut batch = VolumeBatch::default();
+        let mut volumes = GpuVolumes::new(device);
+        group.bench_function(format!("{name}/{m}/cpu"), |b| {
+            b.iter(|| {
+                batch.clear();
+                batch
+                    .build(&mut builder, caster, light, method, &options)
+                    .expect("the volume builds");
+                volumes.upload(device, queue, &batch).expect("uploads");
+                let mut encoder = device.create_command_encoder(&Default::default());
+                stencil.record(&mut encoder, depth, camera, &volumes);
+                wait(r, queue.submit([encoder.finish()]));
+            })
+        });
+    }
+    group.bench_function(format!("{name}/{m}/gpu"), |b| {
+        b.iter(|| {
+            g.gpu_light.set(queue, light);
+            let mut encoder = device.create_command_encoder(&Default::default());
+            {
+                let mut pass = stencil.begin(&mut encoder, depth);
+                g.extrude
+                    .draw(&mut pass, camera, g.gpu_light, g.gpu_mesh, method);
+            }
+            wait(r, queue.submit([encoder.finish()]));
+        })
+    });
+    let Some((compute, gpu_caster, out)) = g.compute else {
+        eprintln!("note: no compute path on {}", r.adapter());
+        return;
+    };
+    group.bench_function(format!("{name}/{m}/compute"), |b| {
+        b.iter(|| {
+            let mut encoder = device.create_command_encoder(&Default::default());
+            compute.record(
+                &mut encoder,
+                queue,
+                gpu_caster,
+                out,
+                light,
+                Scheme::Auto,
+                method,
+            );
+            {
+                let mut pass = stencil.begin(&mut encoder, depth);
+                out.draw(&mut pass, stencil, camera, method);
+            }
+            wait(r, queue.submit([encoder.finish()]));
+        })
+    });
 }
 
 fn main() {
