@@ -14,7 +14,7 @@
 //! and Woods (2004) and Stich, Wächter and Keller (GPU Gems 3 ch. 11), as
 //! on the CPU ([`crate::volume::silhouette`]), with the same `f32` facing
 //! formula (`Precision::Fast`), the same quad orientation and diagonal
-//! ([`crate::volume::extrude`]) and the same caps
+//! (`volume::extrude`) and the same caps
 //! ([`crate::volume::caps`]): read back ([`ComputeVolumes::read_volume`], a [`crate::volume::sink::VolumeBuffers`])
 //! the triangles are those of the CPU build with `Fast` facing, in another
 //! order.

@@ -81,8 +81,8 @@
 //! | file | what |
 //! |---|---|
 //! | [`stencil`] | the stencil pass as an engine embeds it: [`VOLUME_WGSL`], the states, [`ShadowVolumePass`], [`GpuVolumes`] — the crate's renderer draws its volumes through it too |
-//! | `gpu_volume.rs` | vertex-shader extrusion of a static edge mesh: [`EXTRUDE_WGSL`], [`EdgeMeshPass`], [`GpuEdgeMesh`], [`VolumeLight`] |
-//! | `compute.rs`, `compute_volumes.rs` | the compute path: [`COMPUTE_WGSL`], [`ComputeVolumePass`], [`ComputeCaster`], [`ComputeVolumes`], [`ComputeCapacity`] |
+//! | [`gpu_volume`] | vertex-shader extrusion of a static edge mesh: [`EXTRUDE_WGSL`], [`EdgeMeshPass`], [`GpuEdgeMesh`], [`VolumeLight`] |
+//! | [`compute`] (and `compute_volumes.rs`) | the compute path: [`COMPUTE_WGSL`], [`ComputeVolumePass`], [`ComputeCaster`], [`ComputeVolumes`], [`ComputeCapacity`] |
 //! | `gpu_frame.rs` | [`Renderer::render_gpu`]: a frame whose volumes are built on the GPU ([`GpuVolumeDraw`], [`VolumePath`]) |
 //! | `device.rs` | [`Renderer`] creation, [`BackendChoice`], [`RendererOptions`], [`AdapterReport`], error scopes |
 //! | `error.rs` | [`RenderError`] |
@@ -94,14 +94,14 @@
 //! | `shadow_map.rs` | the shadow-mapping baseline ([`ShadowMapParams`]) |
 //! | `image.rs` | PNG output and the stencil heat map ([`write_png`], [`stencil_heatmap`]) |
 
-mod compute;
+pub mod compute;
 mod compute_volumes;
 mod device;
 mod encode;
 mod error;
 mod frame;
 mod gpu_frame;
-mod gpu_volume;
+pub mod gpu_volume;
 mod image;
 mod passes;
 mod pipelines;
