@@ -214,15 +214,17 @@ fn paths(
     group.bench_function(format!("{name}/{m}/compute"), |b| {
         b.iter(|| {
             let mut encoder = device.create_command_encoder(&Default::default());
-            compute.record(
-                &mut encoder,
-                queue,
-                gpu_caster,
-                out,
-                light,
-                Scheme::Auto,
-                method,
-            );
+            compute
+                .record(
+                    &mut encoder,
+                    queue,
+                    gpu_caster,
+                    out,
+                    light,
+                    Scheme::Auto,
+                    method,
+                )
+                .expect("the volumes are this caster's");
             {
                 let mut pass = stencil.begin(&mut encoder, depth);
                 out.draw(&mut pass, stencil, camera, method);

@@ -108,7 +108,7 @@ fn compute(
     method: Method,
 ) -> Result<VolumeBuffers, RenderError> {
     let mut encoder = r.device().create_command_encoder(&Default::default());
-    pass.record(&mut encoder, r.queue(), gpu, volumes, light, scheme, method);
+    pass.record(&mut encoder, r.queue(), gpu, volumes, light, scheme, method)?;
     r.queue().submit([encoder.finish()]);
     volumes.read_volume(r.device(), r.queue())
 }
@@ -199,6 +199,19 @@ fn compute_overflow_is_reported_and_draws_nothing() {
     // the indirect draws were zeroed: nothing drawn rather than a part
     let args = read_indirect(r, &volumes);
     assert!(args.iter().all(|a| a[0] == 0), "{args:?}");
+    // output buffers bound to another caster's upload are refused
+    let other = ComputeCaster::new(r.device(), r.queue(), &caster).unwrap();
+    let e = compute(
+        r,
+        &pass,
+        &other,
+        &volumes,
+        light,
+        Scheme::Auto,
+        Method::ZFail,
+    )
+    .unwrap_err();
+    assert!(matches!(e, RenderError::InvalidFrame(_)), "{e}");
 }
 
 /// The four `DrawIndirectArgs` of `volumes`.

@@ -45,7 +45,7 @@
 //! let volumes = ComputeVolumes::new(device, &compute, &gpu_caster, capacity)?; // once per light
 //! // per frame and light:
 //! let mut encoder = device.create_command_encoder(&Default::default());
-//! compute.record(&mut encoder, queue, &gpu_caster, &volumes, light, Scheme::Auto, Method::ZFail);
+//! compute.record(&mut encoder, queue, &gpu_caster, &volumes, light, Scheme::Auto, Method::ZFail)?;
 //! {
 //!     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
 //!         label: None,
@@ -272,7 +272,12 @@ pub struct ComputeCaster {
     others: u32,
     vertices: usize,
     resolved: Scheme,
+    /// Tells this upload apart from every other (see [`ComputeVolumes`]).
+    pub(super) id: u64,
 }
+
+/// The next [`ComputeCaster`] id.
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 fn push_f32(out: &mut Vec<u32>, v: &[f32]) {
     out.extend(v.iter().map(|x| x.to_bits()));
@@ -355,6 +360,7 @@ impl ComputeCaster {
             others: fans.other_edges().len() as u32,
             vertices: adj.positions().len(),
             resolved: caster.resolve(Scheme::Auto),
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         })
     }
 
@@ -522,6 +528,11 @@ impl ComputeVolumePass {
     /// for a point light on the surface — pass `Robust` for that.
     /// [`Method::None`] records nothing.
     ///
+    /// # Errors
+    ///
+    /// [`RenderError::InvalidFrame`] when `volumes` were made for another
+    /// caster upload (nothing is recorded).
+    ///
     /// See the [module docs](self) for an example.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
@@ -533,9 +544,14 @@ impl ComputeVolumePass {
         light: Light,
         scheme: Scheme,
         method: Method,
-    ) {
+    ) -> Result<(), RenderError> {
+        if volumes.caster != caster.id {
+            return Err(RenderError::InvalidFrame(
+                "these ComputeVolumes were made for another ComputeCaster".into(),
+            ));
+        }
         if method == Method::None {
-            return;
+            return Ok(());
         }
         let scheme = match scheme {
             Scheme::Auto => caster.resolved,
@@ -568,6 +584,7 @@ impl ComputeVolumePass {
         }
         pass.set_pipeline(&self.finish);
         pass.dispatch_workgroups(1, 1, 1);
+        Ok(())
     }
 }
 

@@ -27,6 +27,8 @@ pub struct ComputeVolumes {
     vertices: wgpu::Buffer,
     pub(super) bind_group: wgpu::BindGroup,
     pub(super) capacity: ComputeCapacity,
+    /// The [`ComputeCaster`] it is bound to.
+    pub(super) caster: u64,
 }
 
 impl ComputeVolumes {
@@ -99,6 +101,7 @@ impl ComputeVolumes {
             vertices,
             bind_group,
             capacity,
+            caster: caster.id,
         })
     }
 
