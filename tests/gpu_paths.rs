@@ -350,3 +350,43 @@ fn shared_meshes_validate_on_every_path_with_equal_stencils() {
         three_paths_agree(r, name, &scene);
     }
 }
+
+/// `validate --path`: the JSON names the path, the help lists it, a bad
+/// path is a usage error.
+#[cfg(feature = "cli")]
+#[test]
+fn the_cli_selects_the_path_and_reports_it() {
+    let Some(r) = renderer() else { return };
+    let bin = || std::process::Command::new(env!("CARGO_BIN_EXE_shadow-volume"));
+    let dir = std::env::temp_dir().join(format!("shadow-volume-paths-{}", std::process::id()));
+    for path in ["cpu", "gpu", "compute"] {
+        if path == "compute" && !r.supports_compute() {
+            continue;
+        }
+        let out = bin()
+            .args([
+                "validate",
+                "--size",
+                "160x120",
+                "--precision",
+                "fast",
+                "--path",
+                path,
+            ])
+            .args(["--quiet", "--json", "--out"])
+            .arg(dir.join(path))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{path}: {err}");
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["path"], path);
+        assert_eq!(v["passed"], true, "{path}");
+        assert_eq!(v["lights"].as_array().map(Vec::len), Some(2));
+    }
+    let default = bin().args(["validate", "--help"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&default.stdout).contains("--path cpu|gpu|compute"));
+    let bad = bin().args(["validate", "--path", "fpga"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--path takes cpu, gpu or compute"));
+}
