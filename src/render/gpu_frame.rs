@@ -241,7 +241,8 @@ impl GpuFrame {
                 method,
             } = p
             {
-                pass.record(
+                // bound to their own caster upload (GpuFrame::new): cannot fail
+                let _ = pass.record(
                     encoder,
                     queue,
                     &self.casters[*caster],
