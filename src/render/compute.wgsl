@@ -154,22 +154,11 @@ fn emit_sides(u: u32, v: u32, m: i32) {
     let qi = infinite(q);
     for (var k = 0u; k < n; k++) {
         let o = at + k * per;
-        if directional() {
-            out_vertices[o] = pf;
-            out_vertices[o + 1u] = qf;
-            out_vertices[o + 2u] = qi;
-        } else if p < q {
-            out_vertices[o] = pf;
-            out_vertices[o + 1u] = qf;
-            out_vertices[o + 2u] = qi;
+        out_vertices[o] = pf;
+        out_vertices[o + 1u] = qf;
+        out_vertices[o + 2u] = qi;
+        if !directional() {
             out_vertices[o + 3u] = pf;
-            out_vertices[o + 4u] = qi;
-            out_vertices[o + 5u] = pi;
-        } else {
-            out_vertices[o] = pf;
-            out_vertices[o + 1u] = qf;
-            out_vertices[o + 2u] = pi;
-            out_vertices[o + 3u] = qf;
             out_vertices[o + 4u] = qi;
             out_vertices[o + 5u] = pi;
         }

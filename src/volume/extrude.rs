@@ -10,10 +10,16 @@
 //! vertex extrudes to the same point `(−l, 0)`: one shared vertex, and each
 //! side quad collapses to a triangle.
 //!
-//! Side quads are split along a deterministic diagonal — from the endpoint
-//! with the smaller welded id to the other endpoint's infinite copy — so
-//! coincident quads always split the same way (Doom 3's dmap: "a perfect
-//! shadow volume will have every edge exactly matched with an opposite").
+//! A side quad running `p → q` at the mesh is split along one diagonal,
+//! from `p` to `q`'s infinite copy: `(p, q, q∞)` and `(p, q∞, p∞)`. It is
+//! the diagonal the static edge mesh's fixed triangulation gives for every
+//! light ([`crate::volume::edge_mesh`]), so the CPU builder, the
+//! vertex-shader extrusion and the compute path split every side alike and
+//! rasterise the same pixels with the same depths. The copies of one
+//! edge's quad are identical; every quad's outline (its four edges) is the
+//! same whatever the diagonal, so edges still match exactly (Doom 3's
+//! dmap: "a perfect shadow volume will have every edge exactly matched
+//! with an opposite").
 
 use glam::{Vec3, Vec4};
 
@@ -129,14 +135,9 @@ pub(crate) fn emit_sides<S: VolumeSink>(
         let (pf, pi) = pairs.pair(p, positions, sink)?;
         let (qf, qi) = pairs.pair(q, positions, sink)?;
         for _ in 0..e.multiplicity.unsigned_abs() {
-            if directional {
-                sink.add_triangle(Part::Sides, pf, qf, qi);
-            } else if p < q {
-                sink.add_triangle(Part::Sides, pf, qf, qi);
+            sink.add_triangle(Part::Sides, pf, qf, qi);
+            if !directional {
                 sink.add_triangle(Part::Sides, pf, qi, pi);
-            } else {
-                sink.add_triangle(Part::Sides, pf, qf, pi);
-                sink.add_triangle(Part::Sides, qf, qi, pi);
             }
             quads += 1;
         }
