@@ -27,10 +27,14 @@ pub struct Row {
 /// Reads the table: a header naming the columns (any order), then one row
 /// per line; no quoting (the fields hold no commas).
 pub fn read(path: &Path) -> Result<Vec<Row>, Error> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-    let header: Vec<&str> = lines.next().ok_or("empty CSV")?.split(',').map(str::trim).collect();
+    let header: Vec<&str> = lines
+        .next()
+        .ok_or("empty CSV")?
+        .split(',')
+        .map(str::trim)
+        .collect();
     let col = |name: &str| {
         header
             .iter()
@@ -62,7 +66,11 @@ pub fn read(path: &Path) -> Result<Vec<Row>, Error> {
             setting: get(2).into(),
             ms_per_frame: num(3)?,
             mismatched_pixels: num(4)?,
-            lit_fraction_error: if get(5).is_empty() { None } else { Some(num(5)?) },
+            lit_fraction_error: if get(5).is_empty() {
+                None
+            } else {
+                Some(num(5)?)
+            },
             pixels: num(6)?,
             adapter: get(7).into(),
         });
@@ -98,7 +106,10 @@ fn panel(
     let (title, xdesc) = if soft {
         ("soft shadows", "mean lit-fraction error (0 drawn at 1e-5)")
     } else {
-        ("hard shadows", "mismatched pixels outside the band (0 drawn at 0.5)")
+        (
+            "hard shadows",
+            "mismatched pixels outside the band (0 drawn at 0.5)",
+        )
     };
     let mut chart: Chart<'_, '_> = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 22))
@@ -110,6 +121,8 @@ fn panel(
         .configure_mesh()
         .x_desc(xdesc)
         .y_desc("ms per frame")
+        .x_labels(8)
+        .y_labels(8)
         .x_label_formatter(&sci)
         .y_label_formatter(&sci)
         .label_style(("sans-serif", 15))
@@ -159,10 +172,20 @@ pub fn draw(csv: &Path, out: &Path) -> Result<(), Error> {
     let scenes = uniq(|r| &r.scene);
     let techniques = uniq(|r| &r.technique);
     let adapters = uniq(|r| &r.adapter);
-    let hard: Vec<&Row> = rows.iter().filter(|r| r.lit_fraction_error.is_none()).collect();
-    let soft: Vec<&Row> = rows.iter().filter(|r| r.lit_fraction_error.is_some()).collect();
+    let hard: Vec<&Row> = rows
+        .iter()
+        .filter(|r| r.lit_fraction_error.is_none())
+        .collect();
+    let soft: Vec<&Row> = rows
+        .iter()
+        .filter(|r| r.lit_fraction_error.is_some())
+        .collect();
     let pixels = rows.iter().map(|r| r.pixels).fold(0f64, f64::max);
-    let settings = rows.iter().map(|r| r.setting.as_str()).collect::<BTreeSet<_>>().len();
+    let settings = rows
+        .iter()
+        .map(|r| r.setting.as_str())
+        .collect::<BTreeSet<_>>()
+        .len();
     eprintln!(
         "{} rows ({} hard, {} soft), {} scenes, {} techniques, {settings} settings",
         rows.len(),

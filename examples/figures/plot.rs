@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use plotters::prelude::*;
-use plotters::style::{register_font, FontStyle};
+use plotters::style::FontStyle;
 
 use super::Error;
 
@@ -13,7 +13,7 @@ pub const SIZE: (u32, u32) = (1100, 700);
 
 /// Registers the embedded Ubuntu Light as "sans-serif".
 pub fn register_font() -> Result<(), Error> {
-    register_font(
+    plotters::style::register_font(
         "sans-serif",
         FontStyle::Normal,
         epaint_default_fonts::UBUNTU_LIGHT,
@@ -73,20 +73,23 @@ pub fn log_range(v: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
     lo / 2.0..hi * 2.0
 }
 
-/// Axis labels in `1e3` style for a log axis.
+/// Axis labels for a log axis: plain numbers from 1e-3 to 1e5 (three
+/// significant digits), `2e-5` style beyond.
 pub fn sci(v: &f64) -> String {
-    if *v == 0.0 {
+    let a = v.abs();
+    if a == 0.0 {
         return "0".into();
     }
-    let e = v.abs().log10().round() as i32;
-    if (v / 10f64.powi(e) - 1.0).abs() < 1e-6 {
-        if (-2..=3).contains(&e) {
-            format!("{v}")
+    if (1e-3..1e5).contains(&a) {
+        let digits = (2 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
         } else {
-            format!("1e{e}")
+            s
         }
     } else {
-        format!("{v:.1e}")
+        format!("{v:.0e}")
     }
 }
 
@@ -96,8 +99,8 @@ pub type Chart<'a, 'b> =
 
 /// Draws `pts` as markers of shape `shape` (circle, triangle, square,
 /// cross) and, with a label, a legend entry with the same marker.
-pub fn points(
-    chart: &mut Chart<'_, '_>,
+pub fn points<'a>(
+    chart: &mut Chart<'a, 'a>,
     pts: &[(f64, f64)],
     shape: usize,
     style: ShapeStyle,
@@ -122,8 +125,8 @@ pub fn points(
 }
 
 /// Draws `pts` as a line with markers, labelled in the legend.
-pub fn line(
-    chart: &mut Chart<'_, '_>,
+pub fn line<'a>(
+    chart: &mut Chart<'a, 'a>,
     pts: &[(f64, f64)],
     shape: usize,
     colour: RGBColor,
@@ -134,7 +137,7 @@ pub fn line(
 }
 
 /// The legend box, top right unless `pos` says otherwise.
-pub fn legend(chart: &mut Chart<'_, '_>, pos: SeriesLabelPosition) -> Result<(), Error> {
+pub fn legend<'a>(chart: &mut Chart<'a, 'a>, pos: SeriesLabelPosition) -> Result<(), Error> {
     chart
         .configure_series_labels()
         .position(pos)

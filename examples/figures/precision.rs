@@ -120,6 +120,8 @@ pub fn draw(rows: &[Row], out: &Path) -> Result<(), Error> {
             .configure_mesh()
             .x_desc("distance of the (f32) light from the wall's plane (0 drawn at 1e-9)")
             .y_desc("faces wrong (0 drawn at 0.5)")
+            .x_labels(8)
+            .y_labels(8)
             .x_label_formatter(&sci)
             .y_label_formatter(&sci)
             .label_style(("sans-serif", 15))
@@ -129,12 +131,24 @@ pub fn draw(rows: &[Row], out: &Path) -> Result<(), Error> {
         for (k, o) in ORIGINS.iter().enumerate() {
             let mut pts: Vec<&Row> = rows.iter().filter(|r| r.origin == *o).collect();
             pts.sort_by(|a, b| a.distance.total_cmp(&b.distance));
-            let fast: Vec<(f64, f64)> = pts.iter().map(|r| (x(r.distance), y(r.fast_wrong))).collect();
-            let f64s: Vec<(f64, f64)> = pts.iter().map(|r| (x(r.distance), y(r.f64_wrong))).collect();
+            let fast: Vec<(f64, f64)> = pts
+                .iter()
+                .map(|r| (x(r.distance), y(r.fast_wrong)))
+                .collect();
+            let f64s: Vec<(f64, f64)> = pts
+                .iter()
+                .map(|r| (x(r.distance), y(r.f64_wrong)))
+                .collect();
             let c = plot::colour(k);
             let name = format!("({}, {}, {})", o[0], o[1], o[2]);
             plot::line(&mut chart, &fast, 0, c, &format!("Fast, wall at {name}"))?;
-            plot::points(&mut chart, &f64s, 3, c.stroke_width(2), Some(&format!("F64, wall at {name}")))?;
+            plot::points(
+                &mut chart,
+                &f64s,
+                3,
+                c.stroke_width(2),
+                Some(&format!("F64, wall at {name}")),
+            )?;
         }
         plot::legend(&mut chart, SeriesLabelPosition::UpperRight)
     })

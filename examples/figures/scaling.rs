@@ -79,15 +79,21 @@ pub fn measure(max: usize) -> Vec<Row> {
                 runs,
             });
         };
-        push(WHAT[0], median_time(|| {
-            black_box(Adjacency::new(black_box(&soup)));
-        }));
+        push(
+            WHAT[0],
+            median_time(|| {
+                black_box(Adjacency::new(black_box(&soup)));
+            }),
+        );
         let bytes: &[u8] = bytemuck::cast_slice(soup.positions());
         let adapter = meshopt::VertexDataAdapter::new(bytes, std::mem::size_of::<Vec3>(), 0)
             .expect("tightly packed positions");
-        push(WHAT[1], median_time(|| {
-            black_box(meshopt::generate_adjacency_indices(&indices, &adapter));
-        }));
+        push(
+            WHAT[1],
+            median_time(|| {
+                black_box(meshopt::generate_adjacency_indices(&indices, &adapter));
+            }),
+        );
         let pv: Vec<parry3d::math::Vector> = soup
             .positions()
             .iter()
@@ -106,18 +112,24 @@ pub fn measure(max: usize) -> Vec<Row> {
         }
         push(WHAT[2], (total / runs as f64, runs));
         drop(base);
-        push(WHAT[3], median_time(|| {
-            black_box(Caster::new(black_box(&soup)));
-        }));
+        push(
+            WHAT[3],
+            median_time(|| {
+                black_box(Caster::new(black_box(&soup)));
+            }),
+        );
         let caster = Caster::new(&soup);
         let mut builder = VolumeBuilder::new();
         let light = Light::point(Vec3::new(1.0, 2.0, 6.0)).expect("a light");
-        push(WHAT[4], median_time(|| {
-            let v = builder
-                .build_buffers(&caster, light, &VolumeOptions::DEFAULT)
-                .expect("the volume builds");
-            black_box(v);
-        }));
+        push(
+            WHAT[4],
+            median_time(|| {
+                let v = builder
+                    .build_buffers(&caster, light, &VolumeOptions::DEFAULT)
+                    .expect("the volume builds");
+                black_box(v);
+            }),
+        );
         n *= 2;
     }
     rows
@@ -160,6 +172,8 @@ pub fn draw(rows: &[Row], out: &Path) -> Result<(), Error> {
             .configure_mesh()
             .x_desc("triangles")
             .y_desc("ns per triangle (median)")
+            .x_labels(8)
+            .y_labels(8)
             .x_label_formatter(&sci)
             .y_label_formatter(&sci)
             .label_style(("sans-serif", 15))

@@ -57,6 +57,10 @@ pub struct Case {
     pub param: String,
     /// The scene validated.
     pub scene: Scene,
+    /// Why the renderer is known to disagree with the CPU truth here
+    /// although every facing value and every volume is right (recorded,
+    /// not asserted); `None`: `Exact` must be clean on the GPU.
+    pub known: Option<&'static str>,
 }
 
 /// What one precision made of one case.
@@ -109,7 +113,45 @@ fn directional() -> Light {
 }
 
 fn case(axis: &'static str, param: String, scene: Scene) -> Case {
-    Case { axis, param, scene }
+    Case {
+        axis,
+        param,
+        scene,
+        known: None,
+    }
+}
+
+/// Why world-space scenes far from the origin disagree on the GPU.
+pub const FAR_FROM_ORIGIN: &str = "f32 view transform far from the origin";
+/// Why a light within an ulp of a large face disagrees on the GPU.
+pub const GRAZING: &str = "light 1 ulp above a face: sides within 1e-7 rad of it";
+/// Why a near plane 3e6 times closer than the scene disagrees on the GPU.
+pub const TINY_NEAR: &str = "scene depth below 1e-6 (far/near > 1e6)";
+
+/// The same scene in camera-relative coordinates: everything moved by
+/// `−eye` (for nearby `f32` values an exact subtraction), the eye at the
+/// origin — what an engine does for large worlds.
+pub fn camera_relative(scene: &Scene) -> Scene {
+    let e = scene.eye;
+    let mut s = scene.clone();
+    for o in &mut s.objects {
+        o.mesh = scaled(&o.mesh, 1.0, -e);
+    }
+    s.lights = scene
+        .lights
+        .iter()
+        .map(|l| {
+            let h = l.homogeneous();
+            if h.w == 0.0 {
+                *l
+            } else {
+                Light::point(h.truncate() - e).expect("a light")
+            }
+        })
+        .collect();
+    s.eye = Vec3::ZERO;
+    s.target = scene.target - e;
+    s
 }
 
 /// Coordinate scale 1e-4 … 1e7: the scene of [`pair`] scaled about the
@@ -117,12 +159,17 @@ fn case(axis: &'static str, param: String, scene: Scene) -> Case {
 fn scale_cases(size: Size) -> Vec<Case> {
     let scales: &[f32] = match size {
         Size::Ci => &[1e-4, 1.0, 1e4, 1e7],
-        Size::Full => &[1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7],
+        Size::Full => &[
+            1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7,
+        ],
     };
     scales
         .iter()
         .map(|&s| {
-            let mut scene = with_size(scene_for_mesh(scaled(&pair(size), s, Vec3::ZERO), "pair"), size);
+            let mut scene = with_size(
+                scene_for_mesh(scaled(&pair(size), s, Vec3::ZERO), "pair"),
+                size,
+            );
             scene.lights.push(directional());
             case("scale", format!("{s:e}"), scene)
         })
@@ -140,8 +187,19 @@ fn offset_cases(size: Size) -> Vec<Case> {
             let o = Vec3::new(1.0, -2.0, 1.0) * k;
             let mut scene = with_size(scene_for_mesh(scaled(&pair(size), 1.0, o), "pair"), size);
             scene.lights.push(directional());
-            case("offset", format!("({}, {}, {})", o.x, o.y, o.z), scene)
+            let name = format!("({}, {}, {})", o.x, o.y, o.z);
+            let relative = case(
+                "offset, camera-relative",
+                name.clone(),
+                camera_relative(&scene),
+            );
+            let mut world = case("offset", name, scene);
+            if k >= 1e5 {
+                world.known = Some(FAR_FROM_ORIGIN);
+            }
+            [world, relative]
         })
+        .flatten()
         .collect()
 }
 
@@ -161,7 +219,11 @@ fn near_cases(size: Size) -> Vec<Case> {
         far.fov_y = 12f32.to_radians();
         far.near = near;
         far.lights.push(directional());
-        out.push(case("near (eye 30 away)", format!("{near:e}"), far));
+        let mut c = case("near (eye 30 away)", format!("{near:e}"), far);
+        if near < 1e-4 {
+            c.known = Some(TINY_NEAR);
+        }
+        out.push(c);
         if near <= 0.01 {
             // the eye inside the torus's shadow, under its tube
             let mut inside = with_size(scene_for_mesh(pair(size), "pair"), size);
@@ -283,7 +345,16 @@ fn on_surface_cases(size: Size) -> Vec<Case> {
             let mut scene = with_size(scene_for_mesh(wall, "wall"), size);
             scene.lights = vec![light];
             let name = format!("({}, {}, {}) +{offset:e}", origin.x, origin.y, origin.z);
-            out.push(case("tilted wall", name, scene));
+            let mut world = case("tilted wall", name.clone(), scene);
+            if origin.x > 100.0 {
+                out.push(case(
+                    "tilted wall, camera-relative",
+                    name,
+                    camera_relative(&world.scene),
+                ));
+                world.known = Some(FAR_FROM_ORIGIN);
+            }
+            out.push(world);
         }
     }
     out
@@ -311,12 +382,16 @@ fn sliver_cases(size: Size) -> Vec<Case> {
         let mut scene = with_size(scene_for_mesh(b, name), size);
         scene.lights.push(directional());
         // exactly on the top face's plane, beyond it
-        scene.lights.push(Light::point(Vec3::new(1.6 * l, 0.3 * l, l)).unwrap());
-        // 1 ulp above the sliver row of the top face
         scene
             .lights
-            .push(Light::point(Vec3::new(half * l, 0.4 * l, l.next_up())).unwrap());
+            .push(Light::point(Vec3::new(1.6 * l, 0.3 * l, l)).unwrap());
+        let mut grazing = scene.clone();
         out.push(case("slivers", name.into(), scene));
+        // 1 ulp above the sliver row of the top face
+        grazing.lights = vec![Light::point(Vec3::new(half * l, 0.4 * l, l.next_up())).unwrap()];
+        let mut c = case("slivers, light 1 ulp above", name.into(), grazing);
+        c.known = Some(GRAZING);
+        out.push(c);
     }
     out
 }
@@ -341,17 +416,23 @@ pub fn oracle(a: Vec3, b: Vec3, c: Vec3, l: Vec4) -> (i8, f64, f64, f64) {
         y: f64::from(v.y),
         z: f64::from(v.z),
     };
-    let d = |u: Vec3, v: Vec3| glam::DVec3::new(
-        f64::from(u.x) - f64::from(v.x),
-        f64::from(u.y) - f64::from(v.y),
-        f64::from(u.z) - f64::from(v.z),
-    );
+    let d = |u: Vec3, v: Vec3| {
+        glam::DVec3::new(
+            f64::from(u.x) - f64::from(v.x),
+            f64::from(u.y) - f64::from(v.y),
+            f64::from(u.z) - f64::from(v.z),
+        )
+    };
     let (e1, e2) = (d(b, a), d(c, a));
     let area = e1.length() * e2.length();
     let (sign, to_light, fast_scale) = if l.w == 0.0 {
         // det(e1, e2, dir) = orient3d(e1, e2, dir, 0): e1, e2 are exact in
         // f64 for coordinates within 2^29 of each other
-        let q = |v: glam::DVec3| robust::Coord3D { x: v.x, y: v.y, z: v.z };
+        let q = |v: glam::DVec3| robust::Coord3D {
+            x: v.x,
+            y: v.y,
+            z: v.z,
+        };
         let dir = l.truncate().as_dvec3();
         let o = robust::orient3d(q(e1), q(e2), q(dir), q(glam::DVec3::ZERO));
         (o, dir.length(), dir.length())
@@ -420,7 +501,11 @@ pub fn cpu_check(case: &Case, precision: Precision) -> Outcome {
                 if det > limit {
                     out.wrong_beyond_limit += 1;
                 }
-                let ratio = if limit > 0.0 { det / limit } else { f64::INFINITY };
+                let ratio = if limit > 0.0 {
+                    det / limit
+                } else {
+                    f64::INFINITY
+                };
                 out.worst = Some(out.worst.map_or(ratio, |w: f64| w.max(ratio)));
             }
         }
@@ -468,7 +553,7 @@ pub fn gpu_check(
 /// band (`=` where the facing equals exact's, so the volume does too).
 pub fn table(rows: &[(Case, [Outcome; 3])]) -> String {
     let mut s = String::from(
-        "| axis | point | faces×lights | fast wrong | fast px | f64 wrong | f64 px | exact wrong | exact px | shadowed px |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| axis | point | faces×lights | fast wrong | fast px | f64 wrong | f64 px | exact wrong | exact px | shadowed px | known GPU limit |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let px = |o: &Outcome| match o.gpu_outside {
         Some(n) => n.to_string(),
@@ -477,7 +562,7 @@ pub fn table(rows: &[(Case, [Outcome; 3])]) -> String {
     };
     for (c, o) in rows {
         s += &format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             c.axis,
             c.param,
             o[2].faces,
@@ -488,6 +573,7 @@ pub fn table(rows: &[(Case, [Outcome; 3])]) -> String {
             o[2].wrong,
             px(&o[2]),
             o[2].gpu_shadowed.map_or("-".into(), |n| n.to_string()),
+            c.known.unwrap_or(""),
         );
     }
     s
