@@ -13,7 +13,8 @@
 //! lit_fraction_error,pixels,adapter`); without `docs/data/techniques.csv`
 //! it falls back to `docs/data/techniques.sample.csv`. `scaling` times
 //! adjacency (ours, meshopt, parry3d), `Caster::new` and the per-light pass
-//! on tori of 1k … 4M triangles (`--max N` for a shorter run).
+//! on tori of 1k … 4M triangles (`--max N` for a shorter run,
+//! `--plot-only` to redraw from the CSV).
 //! `precision` counts the faces `Fast` and `F64` misclassify on the
 //! tilted wall against the light's distance from its plane.
 //!
@@ -36,7 +37,7 @@ fn root() -> PathBuf {
 fn main() -> Result<(), Error> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(name) = args.first() else {
-        eprintln!("usage: figures pareto [CSV] | scaling [--max N] | precision");
+        eprintln!("usage: figures pareto [CSV] | scaling [--max N] [--plot-only] | precision");
         std::process::exit(2);
     };
     plot::register_font()?;
@@ -67,12 +68,17 @@ fn main() -> Result<(), Error> {
                 Some(i) => args.get(i + 1).ok_or("--max N")?.parse()?,
                 None => 4_200_000,
             };
-            let rows = scaling::measure(max);
             let csv = data.join("scaling.csv");
-            scaling::write_csv(&rows, &csv)?;
+            let rows = if args.iter().any(|a| a == "--plot-only") {
+                scaling::read_csv(&csv)?
+            } else {
+                let rows = scaling::measure(max);
+                scaling::write_csv(&rows, &csv)?;
+                done(&csv);
+                rows
+            };
             let out = images.join("scaling.png");
             scaling::draw(&rows, &out)?;
-            done(&csv);
             done(&out);
         }
         "precision" => {

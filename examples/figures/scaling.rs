@@ -152,6 +152,29 @@ pub fn write_csv(rows: &[Row], path: &Path) -> Result<(), Error> {
     Ok(())
 }
 
+/// Reads what [`write_csv`] wrote.
+pub fn read_csv(path: &Path) -> Result<Vec<Row>, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut rows = Vec::new();
+    for line in text.lines().skip(1).filter(|l| !l.is_empty()) {
+        let f: Vec<&str> = line.split(',').collect();
+        let [triangles, what, seconds, _, runs] = f[..] else {
+            return Err(format!("{}: bad line {line:?}", path.display()).into());
+        };
+        let what = WHAT
+            .iter()
+            .find(|w| **w == what)
+            .ok_or_else(|| format!("unknown contender {what:?}"))?;
+        rows.push(Row {
+            triangles: triangles.parse()?,
+            what,
+            seconds: seconds.parse()?,
+            runs: runs.parse()?,
+        });
+    }
+    Ok(rows)
+}
+
 /// Draws ns per triangle against triangles, one line per contender.
 pub fn draw(rows: &[Row], out: &Path) -> Result<(), Error> {
     let ns = |r: &Row| r.seconds * 1e9 / r.triangles as f64;
@@ -188,6 +211,6 @@ pub fn draw(rows: &[Row], out: &Path) -> Result<(), Error> {
                 .collect();
             plot::line(&mut chart, &pts, k, plot::colour(k), what)?;
         }
-        plot::legend(&mut chart, SeriesLabelPosition::UpperRight)
+        plot::legend(&mut chart, SeriesLabelPosition::UpperLeft)
     })
 }

@@ -34,6 +34,34 @@ use crate::predicates::{is_zero_area, orient_light_exact, EPS};
 /// How the facing determinant is evaluated. See the module docs for when
 /// each one goes wrong.
 ///
+/// # Limits: beyond these, use `Exact`
+///
+/// For a face `(a, b, c)` and a light `l`, the determinant is `|n|·h`,
+/// `n = (b − a) × (c − a)` and `h` the light's distance from the face's
+/// plane (for a directional light `l` a direction: `|n|·|l|·sin` of its
+/// angle to the plane). Measured and asserted face by face over the
+/// extremes sweep (`tests/extremes_sweep.rs`: coordinate scale 1e-4 …
+/// 1e7, offsets to 1e7, lights 1e-6 … 1e12 away, on faces, edges and
+/// vertices, slivers one `f32` ulp wide, 1e-4 next to 500-unit
+/// triangles; docs/accuracy.md has the tables and the chart):
+///
+/// - `Fast` is right on every face with
+///   `|n|·h > 8 · 2⁻²⁴ · |b − a|·|c − a| · (|l| + |a|)` — for a well-shaped
+///   face, a light farther than about `5e-7 · (|l| + |a|)` from its plane:
+///   1e-4 off a wall at unit coordinates (it misclassifies up to 745 of
+///   80,000 faces between 3e-6 and 1e-7 there), about 0.2 at 1e4 from the
+///   origin, more than 10 at 1e6. Slivers need `|b − a|·|c − a| / |n|`
+///   (one over the sine of their smallest angle) times more. Beyond that —
+///   a light on or near a face's plane, a wall lit edge-on, coordinates
+///   large against the faces — use `Exact`.
+/// - `F64` is right on every face with
+///   `|n|·h > 16 · 2⁻⁵³ · |b − a|·|c − a| · |l − a|` (about `2e-15`
+///   relative); the sweep found no face it got wrong, lights one `f32` ulp
+///   off a plane included. Use `Exact` where a wrong face matters at all:
+///   it costs little more (see docs/performance.md).
+/// - `Exact`: the true sign everywhere; zero wrong faces and zero volumes
+///   that are not watertight across the whole sweep.
+///
 /// ```
 /// use shadow_volume::{Precision, VolumeOptions};
 /// assert_eq!(VolumeOptions::DEFAULT.precision, Precision::Exact);
