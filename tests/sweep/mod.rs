@@ -186,7 +186,7 @@ fn offset_cases(size: Size) -> Vec<Case> {
         Size::Full => &[0.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 2e6, 5e6],
     };
     ks.iter()
-        .map(|&k| {
+        .flat_map(|&k| {
             let o = Vec3::new(1.0, -2.0, 1.0) * k;
             let mut scene = with_size(scene_for_mesh(scaled(&pair(size), 1.0, o), "pair"), size);
             scene.lights.push(directional());
@@ -202,7 +202,6 @@ fn offset_cases(size: Size) -> Vec<Case> {
             }
             [world, relative]
         })
-        .flatten()
         .collect()
 }
 
