@@ -82,7 +82,10 @@ fn run(size: Size) -> String {
     let t = table(&rows);
     println!("{t}");
     for (k, p) in PRECISIONS.iter().enumerate() {
-        let worst = rows.iter().filter_map(|(_, o)| o[k].worst).fold(0f64, f64::max);
+        let worst = rows
+            .iter()
+            .filter_map(|(_, o)| o[k].worst)
+            .fold(0f64, f64::max);
         println!("{p:?}: the wrong face closest to the limit has |det| = {worst:.3} × the limit");
     }
     // the sweep reaches the fast path's failures: the tilted wall at 1e-6

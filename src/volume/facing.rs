@@ -47,13 +47,15 @@ use crate::predicates::{is_zero_area, orient_light_exact, EPS};
 ///
 /// - `Fast` is right on every face with
 ///   `|n|·h > 8 · 2⁻²⁴ · |b − a|·|c − a| · (|l| + |a|)` — for a well-shaped
-///   face, a light farther than about `5e-7 · (|l| + |a|)` from its plane:
-///   1e-4 off a wall at unit coordinates (it misclassifies up to 745 of
-///   80,000 faces between 3e-6 and 1e-7 there), about 0.2 at 1e4 from the
-///   origin, more than 10 at 1e6. Slivers need `|b − a|·|c − a| / |n|`
-///   (one over the sine of their smallest angle) times more. Beyond that —
-///   a light on or near a face's plane, a wall lit edge-on, coordinates
-///   large against the faces — use `Exact`.
+///   face, a light farther than about `5e-7 · (|l| + |a|)` from the face's
+///   own plane. Slivers need `|b − a|·|c − a| / |n|` (one over the sine of
+///   their angle at `a`) times more. On the tilted wall of 80,000 faces,
+///   whose `f32`-rounded faces tilt their planes by ~1e-5 rad about the
+///   wall's, that means: wrong faces (up to 745) while the light is within
+///   about 1e-4 of the wall near the origin, within 0.3 at 1e4 from it, and
+///   still 10 units off at 1e6 (where rounding makes every face a sliver).
+///   Beyond that — a light on or near a face's plane, a wall lit edge-on,
+///   coordinates large against the faces — use `Exact`.
 /// - `F64` is right on every face with
 ///   `|n|·h > 16 · 2⁻⁵³ · |b − a|·|c − a| · |l − a|` (about `2e-15`
 ///   relative); the sweep found no face it got wrong, lights one `f32` ulp

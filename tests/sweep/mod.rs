@@ -193,14 +193,17 @@ fn offset_cases(size: Size) -> Vec<Case> {
             let mut scene = with_size(scene_for_mesh(scaled(&pair(size), 1.0, o), "pair"), size);
             scene.lights.push(directional());
             let name = format!("({}, {}, {})", o.x, o.y, o.z);
-            let relative = case(
+            let mut relative = case(
                 "offset, camera-relative",
                 name.clone(),
                 camera_relative(&scene),
             );
             let mut world = case("offset", name, scene);
-            if k >= 1e5 {
+            if k >= 1e4 {
                 world.known = Some(FAR_FROM_ORIGIN);
+            }
+            if k >= 1e6 {
+                relative.known = Some(QUANTIZED);
             }
             [world, relative]
         })
