@@ -151,7 +151,13 @@ fn panel(
             plot::points(&mut chart, &[], s, BLACK.stroke_width(2), Some(scene))?;
         }
     }
-    plot::legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    // the hard panel's upper left is empty (exact methods sit at 0, fast)
+    let pos = if soft {
+        SeriesLabelPosition::UpperRight
+    } else {
+        SeriesLabelPosition::UpperLeft
+    };
+    plot::legend(&mut chart, pos)?;
     Ok(())
 }
 
