@@ -37,6 +37,17 @@ fn gpu(case: &Case, o: &mut [Outcome; 3]) {
 #[cfg(not(feature = "render"))]
 fn gpu(_: &Case, _: &mut [Outcome; 3]) {}
 
+/// Whether the renderer runs on GL (which has limits of its own).
+#[cfg(feature = "render")]
+fn gl() -> bool {
+    common::renderer().is_some_and(|r| r.adapter().backend == "Gl")
+}
+
+#[cfg(not(feature = "render"))]
+fn gl() -> bool {
+    false
+}
+
 fn run(size: Size) -> String {
     let mut rows = Vec::new();
     let mut failures = Vec::new();
@@ -61,7 +72,14 @@ fn run(size: Size) -> String {
         if o[2].wrong > 0 {
             failures.push(format!("{name}: exact wrong on {} faces", o[2].wrong));
         }
-        match (o[2].gpu_outside, case.known) {
+        let known = case.known.or_else(|| {
+            if gl() {
+                sweep::known_on_gl(&case)
+            } else {
+                None
+            }
+        });
+        match (o[2].gpu_outside, known) {
             (Some(n), None) if n > 0 => {
                 failures.push(format!("{name}: exact has {n} mismatches outside the band"));
             }

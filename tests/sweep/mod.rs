@@ -133,6 +133,19 @@ pub const TINY_NEAR: &str = "near <= 1e-3, scene 30 away: not diagnosed";
 /// Why the pair quantized by its offset disagrees even camera-relative.
 pub const QUANTIZED: &str = "mesh quantized by its offset (ulp 0.125 against size 2)";
 
+/// Why the GL backend (llvmpipe through GL) disagrees where Vulkan
+/// (lavapipe) is clean: not diagnosed.
+pub const GL_NEAR_SURFACE: &str = "GL only: light within 1e-2 of the surface or on it";
+
+/// The renderer limits of the GL backend on top of [`Case::known`]: on
+/// llvmpipe through GL, lights within 1e-2 of the torus and lights on a
+/// cube's surface disagree with the truth (1e-6: 1290 pixels, on an edge:
+/// 1796 at 128×96) where lavapipe is clean.
+pub fn known_on_gl(case: &Case) -> Option<&'static str> {
+    let close = case.axis == "light distance" && case.param.parse::<f64>().is_ok_and(|d| d <= 1e-2);
+    (close || case.axis == "light on the surface").then_some(GL_NEAR_SURFACE)
+}
+
 /// The same scene in camera-relative coordinates: everything moved by
 /// `−eye` (for nearby `f32` values an exact subtraction), the eye at the
 /// origin — what an engine does for large worlds.
