@@ -454,7 +454,7 @@ impl<'a> FrameEncoding<'a> {
 /// The eye as a homogeneous point (perspective: `(x, y, z, 1)`) or, for an
 /// orthographic camera, the direction towards the viewer (`w = 0`): the
 /// point whose clip coordinates are `(0, 0, c, 0)`.
-fn eye_of(view_proj: Mat4) -> Vec4 {
+pub(super) fn eye_of(view_proj: Mat4) -> Vec4 {
     let e = view_proj.inverse() * Vec4::Z;
     let scale = e.truncate().length().max(f32::MIN_POSITIVE);
     if e.w.abs() > 1e-6 * scale {

@@ -89,6 +89,8 @@
 //! | `pipelines.rs` | the render pipelines and their fixed state |
 //! | `readback.rs` | where the images sit in the readback buffer, mapping it |
 //! | `shadow_map.rs` | the shadow-mapping baseline ([`ShadowMapParams`]) |
+//! | `light_maps.rs` | the light-map techniques: shadow maps with and without bias, PCF, projective shadow textures, indexed (id) shadow maps ([`LightMapPass`]) |
+//! | `light_map_pipelines.rs` | their pipelines and passes |
 //! | `image.rs` | PNG output and the stencil heat map ([`write_png`], [`stencil_heatmap`]) |
 
 mod device;
@@ -96,6 +98,8 @@ mod encode;
 mod error;
 mod frame;
 mod image;
+mod light_map_pipelines;
+mod light_maps;
 mod passes;
 mod pipelines;
 mod readback;
@@ -125,4 +129,7 @@ pub use self::stencil::{
     unshadowed_depth_stencil, volume_depth_stencil, volume_stencil, volume_vertex_layout,
     GpuVolumes, ShadowVolumePass, VolumeCamera, VolumePassConfig, CAMERA_UNIFORM_SIZE,
     VOLUME_VERTEX_ENTRY, VOLUME_WGSL,
+};
+pub use self::light_maps::{
+    LightMapFrame, LightMapKind, LightMapOutput, LightMapParams, LightMapPass, MAX_PCF_RADIUS,
 };

@@ -14,6 +14,8 @@
 //! | `prepare` | welded scene triangles, volumes and methods, the ground truth over them |
 //! | [`compare`] | one frame rendered, every pixel compared, images |
 //! | [`soft`] | soft shadows by accumulation, against the CPU visible fraction |
+//! | [`technique`] | the catalogue of shadow techniques (`NAME[:SETTING]`), [`technique::TechniqueResult`] |
+//! | [`techniques`] | every technique against the same CPU truth, timed ([`techniques::TechniqueRunner`]) |
 //! | `report` | the result table (`Display`), shared by the CLI and tests |
 //!
 //! ```no_run
@@ -44,6 +46,8 @@ mod prepare;
 mod report;
 pub mod scene;
 pub mod soft;
+pub mod technique;
+pub mod techniques;
 
 #[allow(deprecated)]
 pub use self::compare::{

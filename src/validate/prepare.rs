@@ -70,6 +70,8 @@ pub(super) struct Prepared {
     pub(super) view_proj: glam::Mat4,
     pub(super) scene_positions: Vec<[f32; 3]>,
     pub(super) scene_indices: Vec<u32>,
+    /// Per scene triangle: its object's index in the scene.
+    pub(super) tri_object: Vec<u32>,
     pub(super) lights: Vec<PreparedLight>,
     pub(super) truth: GroundTruth,
 }
@@ -212,6 +214,7 @@ impl Prepared {
             view_proj: view.view_proj,
             scene_positions,
             scene_indices,
+            tri_object,
             lights,
             truth,
         })
