@@ -123,8 +123,11 @@ impl LightMapPipelines {
                 write_mask: wgpu::ColorWrites::ALL,
             })]
         };
-        let (id_target, mask_target, out_target) =
-            (target(ID_FORMAT), target(MASK_FORMAT), target(OUTPUT_FORMAT));
+        let (id_target, mask_target, out_target) = (
+            target(ID_FORMAT),
+            target(MASK_FORMAT),
+            target(OUTPUT_FORMAT),
+        );
         let fragment = |entry: &'static str, targets| wgpu::FragmentState {
             module: &shader,
             entry_point: Some(entry),
@@ -246,8 +249,16 @@ impl LightMapPipelines {
         let sampled = attach | wgpu::TextureUsages::TEXTURE_BINDING;
         let map = (self.size, self.size);
         let view = |t: wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
-        let map_depth = matches!(self.kind, LightMapKind::Depth { .. } | LightMapKind::Ids)
-            .then(|| view(texture(device, "light map depth", map, DEPTH_FORMAT, sampled)));
+        let map_depth =
+            matches!(self.kind, LightMapKind::Depth { .. } | LightMapKind::Ids).then(|| {
+                view(texture(
+                    device,
+                    "light map depth",
+                    map,
+                    DEPTH_FORMAT,
+                    sampled,
+                ))
+            });
         let map_color = match self.kind {
             LightMapKind::Ids => Some(ID_FORMAT),
             LightMapKind::Projective => Some(MASK_FORMAT),
@@ -327,15 +338,18 @@ impl LightMapPipelines {
         casters: u32,
         total: u32,
     ) {
-        let color = r.map_color.as_ref().map(|view| wgpu::RenderPassColorAttachment {
-            view,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                store: wgpu::StoreOp::Store,
-            },
-        });
+        let color = r
+            .map_color
+            .as_ref()
+            .map(|view| wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
+            });
         let colors: Vec<_> = color.into_iter().map(Some).collect();
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("light map: light pass"),

@@ -9,7 +9,9 @@
 //!   lit where it is not farther than the stored depth
 //!   ([`LightMapKind::Depth`]), with or without **slope-scaled depth
 //!   bias** (wgpu's `DepthBiasState`, the polygon offset of the
-//!   hardware);
+//!   hardware). A caster's face turned away from the light is dark (the
+//!   `N·L ≤ 0` of any shading: without it the bias leaks light past the
+//!   terminator of a faceted caster);
 //! - Reeves, Salesin and Cook, "Rendering Antialiased Shadows with Depth
 //!   Maps" (SIGGRAPH 1987): **percentage-closer filtering** — the fraction
 //!   of `(2r + 1)²` depth comparisons around the point that pass, each a
@@ -334,9 +336,9 @@ impl LightMapPass {
             )));
         }
         let scopes = ErrorScopes::push(device);
-        let resources = self
-            .pipelines
-            .resources(device, &renderer.queue, &uniforms, &vertices, w, h);
+        let resources =
+            self.pipelines
+                .resources(device, &renderer.queue, &uniforms, &vertices, w, h);
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("light map readback"),
             size: readback_size,

@@ -113,12 +113,16 @@ fn result(lit: f32, tag: u32) -> vec4<f32> {
 
 // Shadow map: (2r + 1)² comparison taps one texel apart (r = 0: one tap,
 // the hard test; with a linear comparison sampler each tap is a bilinear
-// 2×2 PCF).
+// 2×2 PCF). A caster's face turned away from the light is dark (the
+// N·L ≤ 0 of any shading; the bias would leak light past the terminator).
 @fragment
 fn fs_depth(in: CameraOut) -> @location(0) vec4<f32> {
+    let c = cross(dpdx(in.world), dpdy(in.world));
     let p = light_pos(in.world);
     var lit = 1.0;
-    if p.inside {
+    if (in.tag & 1u) == 1u && faces_away(in.world, c) {
+        lit = 0.0;
+    } else if p.inside {
         let r = i32(u.params.y);
         let step = 1.0 / u.params.x;
         var sum = 0.0;

@@ -124,12 +124,12 @@ pub use self::image::{
 /// ```
 pub use crate::volume::method::Method;
 
+pub use self::light_maps::{
+    LightMapFrame, LightMapKind, LightMapOutput, LightMapParams, LightMapPass, MAX_PCF_RADIUS,
+};
 pub use self::shadow_map::{light_view_proj, ShadowMapParams, MAX_FOV_DEGREES};
 pub use self::stencil::{
     unshadowed_depth_stencil, volume_depth_stencil, volume_stencil, volume_vertex_layout,
     GpuVolumes, ShadowVolumePass, VolumeCamera, VolumePassConfig, CAMERA_UNIFORM_SIZE,
     VOLUME_VERTEX_ENTRY, VOLUME_WGSL,
-};
-pub use self::light_maps::{
-    LightMapFrame, LightMapKind, LightMapOutput, LightMapParams, LightMapPass, MAX_PCF_RADIUS,
 };

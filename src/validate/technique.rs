@@ -170,9 +170,10 @@ impl Technique {
         };
         match name {
             "volumes" => {
-                let (p, s) = setting.unwrap_or("exact-auto").split_once('-').ok_or_else(|| {
-                    fail("the setting is PRECISION-SCHEME, e.g. exact-closed")
-                })?;
+                let (p, s) = setting
+                    .unwrap_or("exact-auto")
+                    .split_once('-')
+                    .ok_or_else(|| fail("the setting is PRECISION-SCHEME, e.g. exact-closed"))?;
                 let precision = match p {
                     "fast" => Precision::Fast,
                     "f64" => Precision::F64,
@@ -392,7 +393,18 @@ pub struct TechniqueResult {
     pub ms_per_frame: f64,
     /// Of that, the median CPU time building volumes (0 for light maps).
     pub ms_volumes: f64,
+    /// Where it is wrong, `width × height` RGBA8, top row first: hard
+    /// techniques the first light — lit/shadowed grey where right,
+    /// [`FALSE_SHADOW_COLOR`] / [`MISSED_SHADOW_COLOR`] where wrong (half
+    /// as bright inside the band); soft techniques the per-pixel
+    /// lit-fraction error as grey (white = 1).
+    pub image: Vec<[u8; 4]>,
 }
+
+/// [`TechniqueResult::image`]: shadowed by the technique, lit by the truth.
+pub const FALSE_SHADOW_COLOR: [u8; 4] = [255, 40, 40, 255];
+/// [`TechniqueResult::image`]: lit by the technique, shadowed by the truth.
+pub const MISSED_SHADOW_COLOR: [u8; 4] = [0, 220, 230, 255];
 
 /// The lit-fraction error above which a soft pixel counts as mismatched.
 pub const SOFT_MISMATCH: f64 = 0.1;

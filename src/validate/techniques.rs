@@ -149,6 +149,38 @@ fn timed<T>(
     Ok((out, times[times.len() / 2]))
 }
 
+/// [`TechniqueResult::image`] of a hard technique for one light.
+fn hard_image(t: &LightTruth, shadowed: impl Fn(usize) -> bool) -> Vec<[u8; 4]> {
+    use super::technique::{FALSE_SHADOW_COLOR, MISSED_SHADOW_COLOR};
+    (0..t.shadow.len())
+        .map(|i| {
+            let truth = match t.shadow[i] {
+                Shadow::NoSurface => return [0, 0, 0, 255],
+                s => s == Shadow::Shadowed,
+            };
+            let c = match (shadowed(i), truth) {
+                (true, true) => [60, 60, 60, 255],
+                (false, false) => [170, 170, 170, 255],
+                (true, false) => FALSE_SHADOW_COLOR,
+                (false, true) => MISSED_SHADOW_COLOR,
+            };
+            if t.band[i] && c[3] == 255 && shadowed(i) != truth {
+                [c[0] / 2, c[1] / 2, c[2] / 2, 255]
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
+/// The depth bias of a PCF map of `radius`: the hard map's `(2, 2.0)`
+/// with the slope scale grown with the filter's reach (`2 (r + 1)`), since
+/// taps `r + 1` texels away (bilinear) compare with depths that far along
+/// the surface's slope — with the hard map's bias PCF shows acne.
+pub fn pcf_bias(radius: u32) -> (i32, f32) {
+    (2, 2.0 * (radius as f32 + 1.0))
+}
+
 /// A small deterministic hash to `[0, 1)` (splitmix64).
 fn unit(k: u64, salt: u64) -> f32 {
     let mut z = k
@@ -287,6 +319,7 @@ impl<'a> TechniqueRunner<'a> {
             reference_samples: None,
             ms_per_frame: 0.0,
             ms_volumes: 0.0,
+            image: Vec::new(),
         }
     }
 
@@ -359,15 +392,12 @@ impl<'a> TechniqueRunner<'a> {
         technique: Technique,
         options: &ValidateOptions,
     ) -> Result<TechniqueResult, ValidateError> {
-        let (validation, truths) = run(
-            self.renderer,
-            &self.scene,
-            options,
-            None,
-            AMBIENT,
-            &|_| {},
-        )?;
+        let (validation, truths) =
+            run(self.renderer, &self.scene, options, None, AMBIENT, &|_| {})?;
         let mut r = self.result(technique, validation.lights.len());
+        if let (Some(t), Some(stencil)) = (truths.first(), validation.stencils.first()) {
+            r.image = hard_image(t, |i| stencil.get(i).is_none_or(|&s| s != 0));
+        }
         for (l, t) in validation.lights.iter().zip(&truths) {
             r.pixels += t.shadow.iter().filter(|&&s| s != Shadow::NoSurface).count();
             r.mismatched_pixels += l.shadow_mismatches;
@@ -440,7 +470,10 @@ impl<'a> TechniqueRunner<'a> {
         r.ms_per_frame = ms;
         let mut receivers = 0;
         let truth = self.hard_truth()?;
-        for (out, t) in outputs.iter().zip(&truth.truths) {
+        for (l, (out, t)) in outputs.iter().zip(&truth.truths).enumerate() {
+            if l == 0 {
+                r.image = hard_image(t, |i| out.lit.get(i).is_none_or(|&v| v < 128));
+            }
             for (i, &s) in t.shadow.iter().enumerate() {
                 if s == Shadow::NoSurface {
                     continue;
@@ -522,9 +555,12 @@ impl<'a> TechniqueRunner<'a> {
     fn soft_errors(&mut self, r: &mut TechniqueResult, fraction: impl Fn(usize) -> f64) {
         let Some(reference) = &self.soft else { return };
         let (mut sum, mut max) = (0.0f64, 0.0f64);
+        r.image = vec![[0, 0, 0, 255]; reference.lit.len()];
         for i in (0..reference.lit.len()).filter(|&i| reference.surface[i]) {
             let want = f64::from(reference.lit[i]) / reference.samples as f64;
             let e = (fraction(i) - want).abs();
+            let g = (e.min(1.0) * 255.0).round() as u8;
+            r.image[i] = [g, g, g, 255];
             r.pixels += 1;
             sum += e;
             max = max.max(e);
@@ -582,7 +618,7 @@ impl<'a> TechniqueRunner<'a> {
             self.renderer,
             LightMapParams {
                 kind: LightMapKind::Depth {
-                    bias: Some((2, 2.0)),
+                    bias: Some(pcf_bias(radius)),
                     pcf_radius: radius,
                 },
                 size,
