@@ -9,7 +9,7 @@
 //! shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
 //!     [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
 //!     [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--out DIR] [--json]
-//!     [--repair [--weld DISTANCE]]
+//!     [--repair [--weld DISTANCE]] [--technique list|all|NAME[:SETTING]]...
 //! shadow-volume repair MESH --out FIXED.obj [--weld DISTANCE] [--json]
 //! shadow-volume generate DIR
 //! ```
@@ -29,6 +29,7 @@ mod generate;
 mod inspect;
 mod progress;
 mod repair;
+mod techniques;
 mod validate;
 mod verify;
 mod volume;
@@ -58,7 +59,10 @@ const COMMANDS: [(&str, &str); 6] = [
       [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--shadow-map SIZE]
       [--out DIR] [--json] [--allow-mismatch] [--quiet] [--repair [--weld DISTANCE]]
+      [--technique list|all|NAME[:SETTING]]...
     renders on the GPU and checks every pixel's stencil against the CPU truth;
+    --technique also measures shadow maps, PCF, projective textures, id maps,
+    jittered soft shadows against the same truth (--technique list names them);
     exit code 1 when a light has mismatches outside the boundary band
     (--allow-mismatch: report them and exit 0); progress on stderr unless --quiet",
     ),

@@ -50,6 +50,10 @@ struct Opts {
     /// `--repair [--weld D]`: repair each mesh first.
     repair: Option<f32>,
     weld: f32,
+    /// `--technique`: the techniques to measure besides the validation.
+    techniques: Vec<shadow_volume::validate::technique::Technique>,
+    /// `--technique list`: print the names and exit.
+    list_techniques: bool,
 }
 
 /// What a run produced: the hard-shadow validation, the soft one if asked
@@ -58,10 +62,15 @@ struct Outcome {
     report: Validation,
     soft: Option<SoftValidation>,
     written: Vec<PathBuf>,
+    techniques: Vec<shadow_volume::validate::technique::TechniqueResult>,
 }
 
 pub(crate) fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     let opts = parse(parser)?;
+    if opts.list_techniques {
+        print!("{}", shadow_volume::validate::technique::Technique::list());
+        return Ok(());
+    }
     let scene = scene(&opts)?;
     let outcome = run(&scene, &opts)?;
     if opts.as_json {
@@ -72,6 +81,7 @@ pub(crate) fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
         if let Some(soft) = &outcome.soft {
             print!("{soft}");
         }
+        print!("{}", crate::techniques::table(&outcome.techniques));
         for p in &outcome.written {
             println!("  wrote {}", p.display());
         }
@@ -101,6 +111,10 @@ fn failure(outcome: &Outcome) -> Option<String> {
             )
         })
         .collect();
+    let bad: Vec<String> = bad
+        .into_iter()
+        .chain(crate::techniques::failure(&outcome.techniques))
+        .collect();
     (!bad.is_empty()).then(|| bad.join("; "))
 }
 
@@ -119,6 +133,8 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
         quiet: false,
         repair: None,
         weld: 0.0,
+        techniques: Vec::new(),
+        list_techniques: false,
     };
     while let Some(arg) = parser.next()? {
         match arg {
@@ -159,6 +175,10 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
                     "--shadow-map takes a map size 64..8192",
                 )?)
             }
+            Long("technique") => match crate::techniques::parse_technique(&value(parser)?)? {
+                crate::techniques::TechniqueArg::List => o.list_techniques = true,
+                crate::techniques::TechniqueArg::Run(t) => o.techniques.extend(t),
+            },
             Long("out") => o.out = parser.value()?.into(),
             Long("json") => o.as_json = true,
             Long("allow-mismatch") => o.allow_mismatch = true,
@@ -297,10 +317,12 @@ fn run(scene: &Scene, o: &Opts) -> Result<Outcome, Failure> {
         }
         None => None,
     };
+    let techniques = crate::techniques::run_techniques(&renderer, scene, &o.techniques, o.quiet)?;
     Ok(Outcome {
         report,
         soft,
         written,
+        techniques,
     })
 }
 
@@ -376,6 +398,12 @@ fn json(outcome: &Outcome) -> Value {
                 },
                 "lights": per_light,
             }),
+        );
+    }
+    if let (Some(obj), false) = (v.as_object_mut(), outcome.techniques.is_empty()) {
+        obj.insert(
+            "techniques".into(),
+            crate::techniques::json(&outcome.techniques),
         );
     }
     if let (Some(obj), Some(s)) = (v.as_object_mut(), &outcome.soft) {
