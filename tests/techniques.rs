@@ -189,3 +189,73 @@ fn technique_names_round_trip_and_bad_ones_are_refused() {
     }
     assert!(Technique::list().contains("projective"));
 }
+
+/// `validate --technique`: `list` names them, a bad name is a usage error
+/// (exit 2), and the JSON gains a `techniques` array (existing keys kept).
+#[cfg(feature = "cli")]
+#[test]
+fn validate_technique_on_the_command_line() {
+    use std::process::Command;
+    let bin = || Command::new(env!("CARGO_BIN_EXE_shadow-volume"));
+    let list = bin()
+        .args(["validate", "--technique", "list"])
+        .output()
+        .unwrap();
+    assert!(list.status.success());
+    let text = String::from_utf8_lossy(&list.stdout);
+    for name in [
+        "volumes",
+        "shadow-map",
+        "projective",
+        "id-map",
+        "jitter",
+        "pcf",
+        "all",
+    ] {
+        assert!(text.contains(name), "{name} missing from {text}");
+    }
+    let bad = bin()
+        .args(["validate", "--technique", "ray-tracing"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    if renderer().is_none() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("shadow-volume-techniques-{}", std::process::id()));
+    let out = bin()
+        .args(["validate", "--size", "96x72", "--quiet", "--json", "--out"])
+        .arg(&dir)
+        .args([
+            "--technique",
+            "id-map:256",
+            "--technique",
+            "shadow-map:256-nobias",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(v["passed"], true);
+    assert!(v["lights"].is_array());
+    let t = v["techniques"].as_array().expect("a techniques array");
+    assert_eq!(t.len(), 2);
+    assert_eq!(t[0]["technique"], "id-map");
+    assert_eq!(t[1]["setting"], "256-nobias");
+    for r in t {
+        for key in [
+            "ms_per_frame",
+            "pixels",
+            "mismatched_pixels",
+            "mismatched_outside_band",
+        ] {
+            assert!(r[key].is_number(), "{key} in {r}");
+        }
+    }
+    // acne: the unbiased map is far worse than the id map
+    assert!(t[1]["mismatched_outside_band"].as_u64() > t[0]["mismatched_outside_band"].as_u64());
+}
