@@ -259,3 +259,39 @@ fn validate_technique_on_the_command_line() {
     // acne: the unbiased map is far worse than the id map
     assert!(t[1]["mismatched_outside_band"].as_u64() > t[0]["mismatched_outside_band"].as_u64());
 }
+
+/// The Stanford bunny from `../shared/data`: biased shadow maps converge
+/// with resolution, projective textures and id maps converge on the ground
+/// but keep missing the bunny's shadows on itself, volumes stay exact.
+#[cfg(feature = "obj")]
+#[test]
+#[ignore = "needs ../shared/data: run with cargo test --release -- --ignored"]
+fn the_bunny_ranks_the_techniques() {
+    let Some(r) = renderer() else { return };
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data/GeometryCollective__fieldgen/data/bunny.obj");
+    let loaded = shadow_volume::load::load_file(&path).expect("the bunny loads");
+    let (positions, triangles) = loaded.mesh.into_parts();
+    let turned = positions
+        .iter()
+        .map(|p| Vec3::new(p.x, -p.z, p.y))
+        .collect();
+    let mesh = shadow_volume::Mesh::new(turned, triangles).expect("a valid mesh");
+    let scene = sized(scene_for_mesh(mesh, "bunny"));
+    volumes_are_watertight(&scene);
+    let mut run = runner(r, &scene);
+    assert_eq!(
+        measure(&mut run, "volumes:exact-closed").mismatched_outside_band,
+        0
+    );
+    let coarse = measure(&mut run, "shadow-map:256");
+    let fine = measure(&mut run, "shadow-map:4096");
+    assert!(fine.mismatched_outside_band * 2 < coarse.mismatched_outside_band);
+    for name in ["projective", "id-map"] {
+        let t = measure(&mut run, &format!("{name}:4096"));
+        let receivers = t.receiver_mismatches_outside_band.expect("a light map");
+        assert!(receivers * 500 <= t.pixels, "{t:?}");
+        // the bunny shadows itself (ears, legs): neither sees it
+        assert!(t.mismatched_outside_band > receivers + 20, "{t:?}");
+    }
+}
