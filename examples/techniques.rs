@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! cargo run --release --example techniques
-//! cargo run --release --example techniques -- --size 320x240 --repeats 3 --reference 256 \
+//! cargo run --release --example techniques -- --size 320x240 --runs 2 --repeats 3 --reference 256 \
 //!     --out docs/data [--technique NAME[:SETTING] ...] [--scene default|bunny|dragon ...] \
 //!     [--images DIR]
 //! ```
@@ -57,6 +57,9 @@ fn scene(name: &str) -> Result<Scene, String> {
 
 struct Args {
     size: (u32, u32),
+    /// `--runs K`: measure every row K times, keep the smallest median
+    /// (a shared machine's load only ever adds time).
+    runs: usize,
     options: TechniqueOptions,
     out: PathBuf,
     techniques: Vec<Technique>,
@@ -68,6 +71,7 @@ struct Args {
 fn parse() -> Result<Args, String> {
     let mut a = Args {
         size: (320, 240),
+        runs: 1,
         options: TechniqueOptions::DEFAULT,
         out: PathBuf::from("docs/data"),
         techniques: Vec::new(),
@@ -86,6 +90,7 @@ fn parse() -> Result<Args, String> {
                     h.parse().map_err(|_| "--size WxH")?,
                 );
             }
+            "--runs" => a.runs = value()?.parse().map_err(|_| "--runs K")?,
             "--repeats" => a.options.repeats = value()?.parse().map_err(|_| "--repeats N")?,
             "--reference" => {
                 a.options.reference_samples = value()?.parse().map_err(|_| "--reference N")?;
@@ -131,11 +136,12 @@ fn main() -> Result<(), String> {
         "scene,technique,setting,ms_per_frame,mismatched_pixels,lit_fraction_error,pixels,adapter\n",
     );
     let mut md = format!(
-        "Every technique on one chart: {}×{} pixels, {} timed frames (median), {} CPU reference samples for the soft rows; adapter {}.\n\n\
+        "Every technique on one chart: {}×{} pixels, the smallest of {} runs' medians of {} timed frames, {} CPU reference samples for the soft rows; adapter {}.\n\n\
          | scene | technique | setting | ms/frame | mismatched px (outside band) | of px | on receivers | lit-fraction error (mean) |\n\
          |---|---|---|---:|---:|---:|---:|---:|\n",
         args.size.0,
         args.size.1,
+        args.runs,
         args.options.repeats,
         args.options.reference_samples,
         renderer.adapter()
@@ -146,7 +152,11 @@ fn main() -> Result<(), String> {
         let mut runner =
             TechniqueRunner::new(&renderer, &s, args.options).map_err(|e| e.to_string())?;
         for &t in &args.techniques {
-            let r = runner.run(t).map_err(|e| format!("{name} {t}: {e}"))?;
+            let mut r = runner.run(t).map_err(|e| format!("{name} {t}: {e}"))?;
+            for _ in 1..args.runs {
+                let again = runner.run(t).map_err(|e| format!("{name} {t}: {e}"))?;
+                r.ms_per_frame = r.ms_per_frame.min(again.ms_per_frame);
+            }
             eprint!("{name:<8} {r}");
             if let Some(dir) = &args.images {
                 std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
