@@ -92,6 +92,8 @@
 //! | `pipelines.rs` | the render pipelines and their fixed state |
 //! | `readback.rs` | where the images sit in the readback buffer, mapping it |
 //! | `shadow_map.rs` | the shadow-mapping baseline ([`ShadowMapParams`]) |
+//! | `light_maps.rs` | the light-map techniques: shadow maps with and without bias, PCF, projective shadow textures, indexed (id) shadow maps ([`LightMapPass`]) |
+//! | `light_map_pipelines.rs` | their pipelines and passes |
 //! | `image.rs` | PNG output and the stencil heat map ([`write_png`], [`stencil_heatmap`]) |
 
 pub mod compute;
@@ -103,6 +105,8 @@ mod frame;
 mod gpu_frame;
 pub mod gpu_volume;
 mod image;
+mod light_map_pipelines;
+mod light_maps;
 mod passes;
 mod pipelines;
 mod readback;
@@ -136,6 +140,9 @@ pub use self::image::{
 /// ```
 pub use crate::volume::method::Method;
 
+pub use self::light_maps::{
+    LightMapFrame, LightMapKind, LightMapOutput, LightMapParams, LightMapPass, MAX_PCF_RADIUS,
+};
 pub use self::shadow_map::{light_view_proj, ShadowMapParams, MAX_FOV_DEGREES};
 pub use self::stencil::{
     unshadowed_depth_stencil, volume_depth_stencil, volume_stencil, volume_vertex_layout,

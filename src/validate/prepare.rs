@@ -77,6 +77,8 @@ pub(super) struct Prepared {
     pub(super) view_proj: glam::Mat4,
     pub(super) scene_positions: Vec<[f32; 3]>,
     pub(super) scene_indices: Vec<u32>,
+    /// Per scene triangle: its object's index in the scene.
+    pub(super) tri_object: Vec<u32>,
     pub(super) lights: Vec<PreparedLight>,
     pub(super) truth: GroundTruth,
     /// Per scene object, its caster (`None`: a receiver only).
@@ -223,6 +225,7 @@ impl Prepared {
             view_proj: view.view_proj,
             scene_positions,
             scene_indices,
+            tri_object,
             lights,
             truth,
             casters,
