@@ -297,20 +297,10 @@ fn three_paths_agree(r: &Renderer, name: &str, scene: &Scene) {
                 first.name(),
                 path.name()
             );
-            // The compute path emits the CPU's triangles, split along the
-            // same diagonals (`volume::extrude`): the same pixels. The
-            // vertex shader's extrusion of the edge mesh gives the same
-            // triangles too (proven on the CPU by tests/edge_mesh.rs), but
-            // its facing sum and clip transform are compiled by the
-            // driver, which may contract `a * b + c` into a fused
-            // multiply-add (WGSL gives no control over it): a face edge-on
-            // to the light or a side grazing the surface can come out a
-            // pixel apart on dense meshes — 1 pixel of 120,000 on one of
-            // the shared meshes' lights here, all inside the band.
-            let allowed = match path {
-                VolumePath::Gpu => a.len() / 10_000,
-                _ => 0,
-            };
+            // Same facing, same triangles, each with its vertices in the
+            // same order (`volume::extrude`'s rule, the edge mesh's
+            // layout): the same pixels, on every rasteriser.
+            let allowed = 0;
             assert!(
                 differ <= allowed,
                 "{name}, light {l}: {} and {} stencils differ in {differ} pixels (allowed {allowed})",

@@ -154,13 +154,26 @@ fn emit_sides(u: u32, v: u32, m: i32) {
     let qi = infinite(q);
     for (var k = 0u; k < n; k++) {
         let o = at + k * per;
-        out_vertices[o] = pf;
-        out_vertices[o + 1u] = qf;
-        out_vertices[o + 2u] = qi;
-        if !directional() {
-            out_vertices[o + 3u] = pf;
-            out_vertices[o + 4u] = qi;
-            out_vertices[o + 5u] = pi;
+        if m > 0 {
+            out_vertices[o] = pf;
+            out_vertices[o + 1u] = qf;
+            out_vertices[o + 2u] = qi;
+            if !directional() {
+                out_vertices[o + 3u] = pf;
+                out_vertices[o + 4u] = qi;
+                out_vertices[o + 5u] = pi;
+            }
+        } else if directional() {
+            out_vertices[o] = qi;
+            out_vertices[o + 1u] = pf;
+            out_vertices[o + 2u] = qf;
+        } else {
+            out_vertices[o] = qi;
+            out_vertices[o + 1u] = pi;
+            out_vertices[o + 2u] = pf;
+            out_vertices[o + 3u] = qi;
+            out_vertices[o + 4u] = pf;
+            out_vertices[o + 5u] = qf;
         }
     }
 }

@@ -11,10 +11,15 @@
 //! side quad collapses to a triangle.
 //!
 //! A side quad running `p → q` at the mesh is split along one diagonal,
-//! from `p` to `q`'s infinite copy: `(p, q, q∞)` and `(p, q∞, p∞)`. It is
-//! the diagonal the static edge mesh's fixed triangulation gives for every
-//! light ([`crate::volume::edge_mesh`]), so the CPU builder, the
-//! vertex-shader extrusion and the compute path split every side alike and
+//! from `p` to `q`'s infinite copy, and its triangles start where the
+//! static edge mesh's fixed triangulation starts them for the same light
+//! ([`crate::volume::edge_mesh`]): `(p, q, q∞), (p, q∞, p∞)` when the
+//! multiplicity `m > 0` (the edge's `u → v` face lit), `(q∞, p∞, p),
+//! (q∞, p, q)` when `m < 0`; a directional light keeps the one triangle of
+//! each that is not degenerate. Rasterisers need not give a triangle the
+//! same depths when its vertices come in another order, even rotated, so
+//! the CPU builder, the vertex-shader extrusion and the compute path emit
+//! every side triangle with the same vertices in the same order and
 //! rasterise the same pixels with the same depths. The copies of one
 //! edge's quad are identical; every quad's outline (its four edges) is the
 //! same whatever the diagonal, so edges still match exactly (Doom 3's
@@ -135,9 +140,16 @@ pub(crate) fn emit_sides<S: VolumeSink>(
         let (pf, pi) = pairs.pair(p, positions, sink)?;
         let (qf, qi) = pairs.pair(q, positions, sink)?;
         for _ in 0..e.multiplicity.unsigned_abs() {
-            sink.add_triangle(Part::Sides, pf, qf, qi);
-            if !directional {
-                sink.add_triangle(Part::Sides, pf, qi, pi);
+            if e.multiplicity > 0 {
+                sink.add_triangle(Part::Sides, pf, qf, qi);
+                if !directional {
+                    sink.add_triangle(Part::Sides, pf, qi, pi);
+                }
+            } else {
+                if !directional {
+                    sink.add_triangle(Part::Sides, qi, pi, pf);
+                }
+                sink.add_triangle(Part::Sides, qi, pf, qf);
             }
             quads += 1;
         }

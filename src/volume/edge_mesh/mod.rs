@@ -38,7 +38,9 @@
 //!   [`crate::volume::silhouette`]. A face left over (a boundary edge, an
 //!   unbalanced non-manifold fan) running `a → b` gets the quad
 //!   `(b_f, a_f, a∞, b∞)` with two [`ROLE_ALWAYS_EXTRUDED`] vertices: the
-//!   side quad when `f` is lit, nothing otherwise. Where there are
+//!   side quad when `f` is lit, nothing otherwise (stored from `a∞` when
+//!   `a > b`, so that its triangles start at the vertex the CPU's start at:
+//!   see [`crate::volume::extrude`]'s rule). Where there are
 //!   leftovers the unlit faces projected do not close at infinity (the
 //!   mesh's projection has a boundary), so `caps` then also holds every
 //!   face reversed, `(a, c, b)`, on always-extruded vertices (the *far
@@ -432,14 +434,29 @@ impl EdgeMesh {
             for &h in &rest {
                 let (a, b) = adj.endpoints(h).unwrap_or((u, v));
                 let (ax, bx) = (build.always[a as usize], build.always[b as usize]);
+                // Rotated so that the triangles start where the CPU's do
+                // (`volume::extrude`): a face running `u → v` (m > 0 when
+                // lit) at its own copy, one running `v → u` (m < 0) at
+                // infinity; the behind copy the other way round.
+                let forward = a == u;
+                let (bf, af) = (build.copy(h, b, false), build.copy(h, a, false));
                 quad(
                     &mut indices,
-                    [build.copy(h, b, false), build.copy(h, a, false), ax, bx],
+                    if forward {
+                        [bf, af, ax, bx]
+                    } else {
+                        [ax, bx, bf, af]
+                    },
                 );
                 if build.robust {
+                    let (at, bt) = (build.copy(h, a, true), build.copy(h, b, true));
                     quad(
                         &mut indices,
-                        [bx, ax, build.copy(h, a, true), build.copy(h, b, true)],
+                        if forward {
+                            [bx, ax, at, bt]
+                        } else {
+                            [at, bt, bx, ax]
+                        },
                     );
                 }
             }
