@@ -257,9 +257,19 @@ impl View {
     pub(crate) fn ray64(&self, sx: f64, sy: f64) -> DVec3 {
         let ndc_x = 2.0 * sx / self.width as f64 - 1.0;
         let ndc_y = 1.0 - 2.0 * sy / self.height as f64;
-        let p = self.inv * DVec4::new(ndc_x, ndc_y, 1.0, 1.0);
-        let near = p.truncate() / p.w;
-        near - self.eye.as_dvec3()
+        // Two points of the pixel's ray, both unprojected with the matrix
+        // the GPU uses (depth 1 = the near plane, depth 1/2 = twice as far
+        // under reverse-Z): their difference is the ray's direction as the
+        // rasteriser sees it, about as long as the eye's distance to the
+        // near plane. (The near point minus the `f32` eye, as before, put
+        // the eye's rounding — about 2⁻²⁴·|eye| — against the near
+        // distance: rays 20 % off with the near plane at 1e-5 and the eye
+        // 30 units from the origin.)
+        let at = |depth: f64| {
+            let p = self.inv * DVec4::new(ndc_x, ndc_y, depth, 1.0);
+            p.truncate() / p.w
+        };
+        at(0.5) - at(1.0)
     }
 
     /// How the ray direction changes per pixel right and per pixel down

@@ -125,11 +125,6 @@ fn case(axis: &'static str, param: String, scene: Scene) -> Case {
 pub const FAR_FROM_ORIGIN: &str = "f32 view transform far from the origin";
 /// Why a light within an ulp of a large face disagrees on the GPU.
 pub const GRAZING: &str = "light 1 ulp above a face: sides within 1e-7 rad of it";
-/// Why a near plane of 1e-3 or less with the scene 30 units away (12°
-/// field of view) disagrees on the GPU: not diagnosed; the facing and the
-/// volumes are right, forcing z-fail instead of the chosen z-pass fails
-/// the same way, and the eye-in-shadow scene is clean down to 1e-5.
-pub const TINY_NEAR: &str = "near <= 1e-3, scene 30 away: not diagnosed";
 /// Why the pair quantized by its offset disagrees even camera-relative.
 pub const QUANTIZED: &str = "mesh quantized by its offset (ulp 0.125 against size 2)";
 
@@ -239,11 +234,7 @@ fn near_cases(size: Size) -> Vec<Case> {
         far.fov_y = 12f32.to_radians();
         far.near = near;
         far.lights.push(directional());
-        let mut c = case("near (eye 30 away)", format!("{near:e}"), far);
-        if near < 1e-2 {
-            c.known = Some(TINY_NEAR);
-        }
-        out.push(c);
+        out.push(case("near (eye 30 away)", format!("{near:e}"), far));
         if near <= 0.01 {
             // the eye inside the torus's shadow, under its tube
             let mut inside = with_size(scene_for_mesh(pair(size), "pair"), size);
