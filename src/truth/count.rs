@@ -243,7 +243,6 @@ pub(crate) struct View {
     pub(crate) width: usize,
     pub(crate) height: usize,
     pub(crate) inv: DMat4,
-    pub(crate) eye: Vec3,
 }
 
 impl View {

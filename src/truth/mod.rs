@@ -424,12 +424,7 @@ impl GroundTruth {
         for (i, p) in tri_positions.iter().enumerate() {
             by_key.entry(tri_key(p[0], p[1], p[2])).or_insert(i as u32);
         }
-        let view_rays = View {
-            width,
-            height,
-            inv,
-            eye: view.eye,
-        };
+        let view_rays = View { width, height, inv };
         let eye4 = view.eye.extend(1.0).to_array();
         let steps = view_rays.ray_steps();
         let (tiles_x, tiles_y) = (width.div_ceil(TILE), height.div_ceil(TILE));
