@@ -478,6 +478,11 @@ impl Adjacency {
         self.twin.get(h as usize).copied().unwrap_or(NO_TWIN)
     }
 
+    /// Per-half-edge twins (see [`Adjacency::twin`]).
+    pub(crate) fn twins(&self) -> &[u32] {
+        &self.twin
+    }
+
     /// The undirected edge of half-edge `h`, or [`NO_EDGE`].
     ///
     /// ```

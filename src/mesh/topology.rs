@@ -210,60 +210,77 @@ pub struct ComponentReport {
 
 /// The report and the components, in one linear pass.
 fn analyse(adj: &Adjacency) -> (TopologyReport, Vec<ComponentReport>) {
+    analyse_with(adj, true)
+}
+
+/// [`analyse`], with the half-edge walk for the vertex fans of meshes
+/// whose every edge is manifold (`walk`), or always the general corner
+/// union-find (the reference the walk is tested against).
+fn analyse_with(adj: &Adjacency, walk: bool) -> (TopologyReport, Vec<ComponentReport>) {
     let nv = adj.vertex_count();
     let nf = adj.face_count();
     let tris = adj.triangles();
+    let excluded = adj.degenerate_flags();
     let mut referenced = vec![false; nv];
-    for (f, t) in tris.iter().enumerate() {
-        if !adj.is_degenerate(f) {
+    for (t, &x) in tris.iter().zip(excluded) {
+        if !x {
             for &v in t {
                 referenced[v as usize] = true;
             }
         }
     }
     let vertices = referenced.iter().filter(|&&r| r).count();
+    drop(referenced);
 
+    // origin of half-edge h: corner h % 3 of face h / 3
+    let origin = tris.as_flattened();
+    let fan_offsets = adj.fan_offsets();
+    let fans = adj.fan();
     let mut boundary_edges = 0;
     let mut nonmanifold_edges = 0;
     let mut orientation_conflicts = 0;
     let mut faces_uf = UnionFind::new(nf);
     let mut boundary_uf = UnionFind::new(nv);
     let mut on_boundary = vec![false; nv];
-    // One set per face corner; corners of one vertex are joined through
-    // the edges at that vertex.
-    let mut corner_uf = UnionFind::new(3 * nf);
     // A face on a defect: its component is not closed.
     let mut open_face = vec![false; nf];
     for (e, &[u, v]) in adj.edges().iter().enumerate() {
-        let fan = adj.edge_fan(e);
-        let manifold = fan.len() == 2 && adj.endpoints(fan[0]) != adj.endpoints(fan[1]);
-        if !manifold {
-            open_face[Adjacency::face(fan[0]) as usize] = true;
-        }
+        let fan = &fans[fan_offsets[e] as usize..fan_offsets[e + 1] as usize];
+        let Some(&h0) = fan.first() else {
+            continue;
+        };
+        let f0 = Adjacency::face(h0);
         match fan.len() {
             1 => {
                 boundary_edges += 1;
                 boundary_uf.union(u, v);
                 on_boundary[u as usize] = true;
                 on_boundary[v as usize] = true;
+                open_face[f0 as usize] = true;
             }
             2 => {
-                let same = adj.endpoints(fan[0]) == adj.endpoints(fan[1]);
-                if same {
+                if origin[h0 as usize] == origin[fan[1] as usize] {
                     orientation_conflicts += 1;
+                    open_face[f0 as usize] = true;
                 }
             }
-            _ => nonmanifold_edges += 1,
+            _ => {
+                nonmanifold_edges += 1;
+                open_face[f0 as usize] = true;
+            }
         }
-        let h0 = fan[0];
-        let (c0u, c0v) = corners_of(adj, h0, u);
         for &h in &fan[1..] {
-            faces_uf.union(Adjacency::face(h0), Adjacency::face(h));
-            let (cu, cv) = corners_of(adj, h, u);
-            corner_uf.union(c0u, cu);
-            corner_uf.union(c0v, cv);
+            faces_uf.union(f0, Adjacency::face(h));
         }
     }
+    let manifold_edges =
+        boundary_edges == 0 && nonmanifold_edges == 0 && orientation_conflicts == 0;
+    let walked = if walk && manifold_edges {
+        fan_sets_by_walk(adj)
+    } else {
+        None
+    };
+    let nonmanifold_vertices = walked.unwrap_or_else(|| fan_sets_by_union(adj));
 
     let mut boundary_loops = 0;
     for (v, &b) in on_boundary.iter().enumerate() {
@@ -271,21 +288,6 @@ fn analyse(adj: &Adjacency) -> (TopologyReport, Vec<ComponentReport>) {
             boundary_loops += 1;
         }
     }
-    // Count the corner sets per vertex: a set's root is one of its
-    // corners, so counting roots per vertex counts the sets.
-    let mut sets_at = vec![0u32; nv];
-    for (f, t) in tris.iter().enumerate() {
-        if adj.is_degenerate(f) {
-            continue;
-        }
-        for (i, &v) in t.iter().enumerate() {
-            let c = (3 * f + i) as u32;
-            if corner_uf.find(c) == c {
-                sets_at[v as usize] += 1;
-            }
-        }
-    }
-    let nonmanifold_vertices = sets_at.iter().filter(|&&n| n > 1).count();
     let edges = adj.edge_count();
     let good_faces = nf - adj.degenerate_count() - adj.duplicate_count();
     let closed = boundary_edges == 0
@@ -374,6 +376,83 @@ impl std::fmt::Display for TopologyValue {
     }
 }
 
+/// Vertices whose corners fall into several sets joined through the
+/// edges at the vertex, by the corner union-find: works on any mesh.
+fn fan_sets_by_union(adj: &Adjacency) -> usize {
+    let nv = adj.vertex_count();
+    let nf = adj.face_count();
+    // One set per face corner; corners of one vertex are joined through
+    // the edges at that vertex.
+    let mut corner_uf = UnionFind::new(3 * nf);
+    for (e, &[u, _]) in adj.edges().iter().enumerate() {
+        let fan = adj.edge_fan(e);
+        let Some(&h0) = fan.first() else {
+            continue;
+        };
+        let (c0u, c0v) = corners_of(adj, h0, u);
+        for &h in &fan[1..] {
+            let (cu, cv) = corners_of(adj, h, u);
+            corner_uf.union(c0u, cu);
+            corner_uf.union(c0v, cv);
+        }
+    }
+    // Count the corner sets per vertex: a set's root is one of its
+    // corners, so counting roots per vertex counts the sets.
+    let mut sets_at = vec![0u32; nv];
+    for (f, t) in adj.triangles().iter().enumerate() {
+        if adj.is_degenerate(f) {
+            continue;
+        }
+        for (i, &v) in t.iter().enumerate() {
+            let c = (3 * f + i) as u32;
+            if corner_uf.find(c) == c {
+                sets_at[v as usize] += 1;
+            }
+        }
+    }
+    sets_at.iter().filter(|&&n| n > 1).count()
+}
+
+/// [`fan_sets_by_union`] for a mesh whose every edge has two faces in
+/// opposite directions: the corners at a vertex then form cycles of the
+/// rotation `h → twin(prev(h))` (half-edge `h` is the corner of its face
+/// at its origin), and a vertex is non-manifold when it has more than one
+/// cycle. One walk over the half-edges instead of two unions per edge.
+/// `None` (use the union-find) if a half-edge lacks a twin.
+fn fan_sets_by_walk(adj: &Adjacency) -> Option<usize> {
+    let nv = adj.vertex_count();
+    let origin = adj.triangles().as_flattened();
+    let twin = adj.twins();
+    let excluded = adj.degenerate_flags();
+    let mut seen = vec![false; twin.len()];
+    let mut sets_at = vec![0u8; nv];
+    let mut nonmanifold = 0;
+    for (h, &o) in origin.iter().enumerate() {
+        if seen[h] || excluded[h / 3] {
+            continue;
+        }
+        let sets = &mut sets_at[o as usize];
+        if *sets == 1 {
+            nonmanifold += 1;
+        }
+        *sets = sets.saturating_add(1);
+        let start = h as u32;
+        let mut g = start;
+        // a permutation of the half-edges: back at `start` within 3F steps
+        for _ in 0..twin.len() {
+            *seen.get_mut(g as usize)? = true;
+            g = *twin.get(Adjacency::prev(g) as usize)?;
+            if g == start {
+                break;
+            }
+        }
+        if g != start {
+            return None;
+        }
+    }
+    Some(nonmanifold)
+}
+
 /// The corner ids of half-edge `h`'s face at the edge's smaller endpoint `u`
 /// and at its other endpoint.
 fn corners_of(adj: &Adjacency, h: u32, u: u32) -> (u32, u32) {
@@ -382,5 +461,57 @@ fn corners_of(adj: &Adjacency, h: u32, u: u32) -> (u32, u32) {
     match adj.endpoints(h) {
         Some((o, _)) if o == u => (at_origin, at_target),
         _ => (at_target, at_origin),
+    }
+}
+
+#[cfg(all(test, feature = "proptest"))]
+mod tests {
+    use super::*;
+    use crate::mesh::shapes;
+    use crate::strategies;
+    use glam::Vec3;
+    use proptest::prelude::*;
+
+    fn both(mesh: &Mesh) {
+        let adj = Adjacency::new(mesh);
+        assert_eq!(analyse_with(&adj, true), analyse_with(&adj, false));
+    }
+
+    #[test]
+    fn walk_counts_a_vertex_where_closed_shapes_touch() {
+        let mut m = shapes::cube(Vec3::ZERO, Vec3::ONE);
+        m.append(&shapes::cube(Vec3::ONE, Vec3::splat(2.0)))
+            .unwrap();
+        let adj = Adjacency::new(&m);
+        let (r, _) = analyse_with(&adj, true);
+        assert_eq!(r.nonmanifold_vertices, 1);
+        assert!(!r.closed);
+        both(&m);
+    }
+
+    proptest! {
+        #[test]
+        fn walk_matches_the_corner_union_find(
+            mesh in prop_oneof![
+                strategies::closed_mesh(),
+                strategies::any_shape(),
+                strategies::clustered_mesh(),
+                strategies::lattice_mesh(4..30, 1..80, Vec3::ZERO),
+            ],
+            touch in any::<bool>(),
+        ) {
+            let mut mesh = mesh;
+            if touch {
+                // a copy touching the mesh at its first vertex (exactly:
+                // the point reflection through it)
+                let p0 = mesh.positions().first().copied().unwrap_or(Vec3::ZERO);
+                let flipped: Vec<Vec3> = mesh.positions().iter().map(|p| 2.0 * p0 - *p).collect();
+                if let Ok(copy) = Mesh::from_triangles(&flipped, mesh.triangles()) {
+                    mesh.append(&copy).unwrap();
+                }
+            }
+            let adj = Adjacency::new(&mesh);
+            prop_assert_eq!(analyse_with(&adj, true), analyse_with(&adj, false));
+        }
     }
 }
