@@ -136,18 +136,24 @@ impl EdgeFaces {
     /// ```
     #[must_use]
     pub fn new(adj: &Adjacency) -> Self {
-        let reversed = |h: u32| {
-            let (o, t) = adj.endpoints(h).unwrap_or((0, 0));
-            o > t
-        };
-        let pack = |h: u32| ((h / 3) << 1) | u32::from(reversed(h));
+        // origin of half-edge h: corner h % 3 of face h / 3
+        let origin = adj.triangles().as_flattened();
+        let fan_offsets = adj.fan_offsets();
+        let fans = adj.fan();
+        let edges = adj.edges();
         let mut out = Self {
-            edges: adj.edges().to_vec(),
+            edges: edges.to_vec(),
+            pairs: Vec::with_capacity(edges.len()),
+            pair_edge: Vec::with_capacity(edges.len()),
             offsets: vec![0],
             ..Self::default()
         };
-        for e in 0..adj.edge_count() {
-            match adj.edge_fan(e) {
+        for (e, &[u, _]) in edges.iter().enumerate() {
+            // a half-edge of edge `[u, v]` runs `v → u` when its origin is
+            // not `u`
+            let reversed = |h: u32| origin.get(h as usize).is_some_and(|&o| o != u);
+            let (s, t) = (fan_offsets[e] as usize, fan_offsets[e + 1] as usize);
+            match fans.get(s..t).unwrap_or(&[]) {
                 &[h0, h1] if reversed(h0) != reversed(h1) => {
                     let (f0, f1) = (h0 / 3, h1 / 3);
                     out.pairs
@@ -155,6 +161,7 @@ impl EdgeFaces {
                     out.pair_edge.push(e as u32);
                 }
                 fan => {
+                    let pack = |h: u32| ((h / 3) << 1) | u32::from(reversed(h));
                     out.entries.extend(fan.iter().map(|&h| pack(h)));
                     out.offsets.push(out.entries.len() as u32);
                     out.other_edge.push(e as u32);
