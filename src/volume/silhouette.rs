@@ -119,6 +119,15 @@ pub struct EdgeFaces {
     ranges: Vec<PairRange>,
 }
 
+/// A pair with its edge and the clusters of its faces (smaller first),
+/// while [`EdgeFaces::with_clusters`] sorts.
+#[derive(Debug, Clone, Copy, Default)]
+struct PairRecord {
+    pair: [u32; 2],
+    edge: u32,
+    key: [u32; 2],
+}
+
 /// The pairs between (or, `a == b`, inside) two clusters.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub(crate) struct PairRange {
@@ -183,42 +192,55 @@ impl EdgeFaces {
             return out;
         }
         let of = crate::volume::clusters::face_clusters(offsets);
-        let cl = |f: u32| of.get(f as usize).copied().unwrap_or(0);
-        let keys: Vec<[u32; 2]> = out
+        let cl = |f: u32| of.get(f as usize).copied().unwrap_or(0) as usize;
+        // Records (pair, edge, smaller cluster, larger cluster) in edge
+        // order, then two stable counting passes, by the larger cluster and
+        // then the smaller, each reading its input in order and scattering
+        // whole records (no permutation to chase).
+        let mut recs: Vec<PairRecord> = out
             .pairs
             .iter()
-            .map(|p| {
-                let (x, y) = (cl(p[0]), cl(p[1]));
-                [x.min(y), x.max(y)]
+            .zip(&out.pair_edge)
+            .map(|(&pair, &edge)| {
+                let (x, y) = (cl(pair[0]), cl(pair[1]));
+                PairRecord {
+                    pair,
+                    edge,
+                    key: [x.min(y) as u32, x.max(y) as u32],
+                }
             })
             .collect();
         drop(of);
-        // two stable counting passes: by the larger cluster, then the smaller
-        let n = out.pairs.len();
-        let mut perm: Vec<u32> = (0..n as u32).collect();
-        let mut tmp = vec![0u32; n];
+        let mut tmp = vec![PairRecord::default(); recs.len()];
         for pass in [1, 0] {
-            let digit = |i: u32| keys[i as usize][pass] as usize;
             let mut count = vec![0u32; clusters + 1];
-            for &i in &perm {
-                count[digit(i) + 1] += 1;
+            for r in &recs {
+                if let Some(c) = count.get_mut(r.key[pass] as usize + 1) {
+                    *c += 1;
+                }
             }
             for c in 0..clusters {
                 count[c + 1] += count[c];
             }
-            for &i in &perm {
-                let d = digit(i);
-                tmp[count[d] as usize] = i;
-                count[d] += 1;
+            for r in &recs {
+                if let Some(c) = count.get_mut(r.key[pass] as usize) {
+                    if let Some(slot) = tmp.get_mut(*c as usize) {
+                        *slot = *r;
+                    }
+                    *c += 1;
+                }
             }
-            std::mem::swap(&mut perm, &mut tmp);
+            std::mem::swap(&mut recs, &mut tmp);
         }
-        out.pairs = perm.iter().map(|&i| out.pairs[i as usize]).collect();
-        out.pair_edge = perm.iter().map(|&i| out.pair_edge[i as usize]).collect();
-        let keys: Vec<[u32; 2]> = perm.iter().map(|&i| keys[i as usize]).collect();
-        for (k, &[a, b]) in keys.iter().enumerate() {
+        drop(tmp);
+        out.pairs.clear();
+        out.pair_edge.clear();
+        for (k, r) in recs.iter().enumerate() {
+            out.pairs.push(r.pair);
+            out.pair_edge.push(r.edge);
+            let [a, b] = r.key;
             match out.ranges.last_mut() {
-                Some(r) if r.a == a && r.b == b => r.end = k as u32 + 1,
+                Some(g) if g.a == a && g.b == b => g.end = k as u32 + 1,
                 _ => out.ranges.push(PairRange {
                     a,
                     b,
