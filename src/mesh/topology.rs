@@ -4,6 +4,13 @@
 //!
 //! Definitions follow libigl's `is_edge_manifold` / `is_vertex_manifold`
 //! and CGAL's `is_closed`, made exact below.
+//!
+//! Vertex manifoldness is decided, on meshes whose every edge has two
+//! faces in opposite directions, by walking the corners around each vertex
+//! through the twins (the one-ring circulator of OpenMesh and CGAL's
+//! `Halfedge_around_target_circulator`): one cycle per vertex means its
+//! fan is a disc. Other meshes take a union-find over the face corners,
+//! which the walk is tested against.
 
 use crate::mesh::orientation::{Orientation, SignedVolume};
 use crate::mesh::weld::UnionFind;
