@@ -269,4 +269,33 @@ proptest! {
         let r2 = TopologyReport::from_adjacency(&Adjacency::with_weld(&m2, weld_within(m2.positions(), d).unwrap()));
         prop_assert_eq!(r1, r2);
     }
+
+    /// The half-edge walk that decides vertex manifoldness on
+    /// edge-manifold meshes gives the corner union-find's report and
+    /// components, on closed shapes, open grids, clustered and lattice
+    /// soups, each optionally with a point-reflected copy touching it at
+    /// its first vertex (a non-manifold vertex between closed shapes).
+    #[test]
+    fn vertex_walk_matches_the_corner_union_find(
+        mesh in prop_oneof![
+            strategies::closed_mesh(),
+            strategies::any_shape(),
+            strategies::clustered_mesh(),
+            strategies::lattice_mesh(4..30, 1..80, Vec3::ZERO),
+        ],
+        touch in any::<bool>(),
+    ) {
+        let mut mesh = mesh;
+        if touch {
+            // 2·p0 − p0 = p0 exactly: the copy meets the mesh at p0
+            let p0 = mesh.positions().first().copied().unwrap_or(Vec3::ZERO);
+            let flipped: Vec<Vec3> = mesh.positions().iter().map(|p| 2.0 * p0 - *p).collect();
+            let copy = Mesh::from_triangles(&flipped, mesh.triangles()).unwrap();
+            mesh.append(&copy).unwrap();
+        }
+        let adj = Adjacency::new(&mesh);
+        let general = TopologyReport::by_union_find(&adj);
+        prop_assert_eq!(TopologyReport::from_adjacency(&adj), general.0);
+        prop_assert_eq!(TopologyReport::components(&adj), general.1);
+    }
 }

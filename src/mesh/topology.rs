@@ -125,6 +125,16 @@ impl TopologyReport {
         analyse(adj).0
     }
 
+    /// Test hook (feature `test-hooks`): the report and the components by
+    /// the general corner union-find only, never the half-edge walk of
+    /// edge-manifold meshes — the reference the walk is tested against.
+    #[cfg(any(test, feature = "test-hooks"))]
+    #[doc(hidden)]
+    #[must_use]
+    pub fn by_union_find(adj: &Adjacency) -> (Self, Vec<ComponentReport>) {
+        analyse_with(adj, false)
+    }
+
     /// Closed, and every component faces out: the precondition of the
     /// closed shadow-volume scheme.
     ///
@@ -471,18 +481,11 @@ fn corners_of(adj: &Adjacency, h: u32, u: u32) -> (u32, u32) {
     }
 }
 
-#[cfg(all(test, feature = "proptest"))]
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::mesh::shapes;
-    use crate::strategies;
     use glam::Vec3;
-    use proptest::prelude::*;
-
-    fn both(mesh: &Mesh) {
-        let adj = Adjacency::new(mesh);
-        assert_eq!(analyse_with(&adj, true), analyse_with(&adj, false));
-    }
 
     #[test]
     fn walk_counts_a_vertex_where_closed_shapes_touch() {
@@ -493,32 +496,6 @@ mod tests {
         let (r, _) = analyse_with(&adj, true);
         assert_eq!(r.nonmanifold_vertices, 1);
         assert!(!r.closed);
-        both(&m);
-    }
-
-    proptest! {
-        #[test]
-        fn walk_matches_the_corner_union_find(
-            mesh in prop_oneof![
-                strategies::closed_mesh(),
-                strategies::any_shape(),
-                strategies::clustered_mesh(),
-                strategies::lattice_mesh(4..30, 1..80, Vec3::ZERO),
-            ],
-            touch in any::<bool>(),
-        ) {
-            let mut mesh = mesh;
-            if touch {
-                // a copy touching the mesh at its first vertex (exactly:
-                // the point reflection through it)
-                let p0 = mesh.positions().first().copied().unwrap_or(Vec3::ZERO);
-                let flipped: Vec<Vec3> = mesh.positions().iter().map(|p| 2.0 * p0 - *p).collect();
-                if let Ok(copy) = Mesh::from_triangles(&flipped, mesh.triangles()) {
-                    mesh.append(&copy).unwrap();
-                }
-            }
-            let adj = Adjacency::new(&mesh);
-            prop_assert_eq!(analyse_with(&adj, true), analyse_with(&adj, false));
-        }
+        assert_eq!(analyse_with(&adj, true), analyse_with(&adj, false));
     }
 }
