@@ -189,7 +189,8 @@ impl Adjacency {
         let mut edges = Vec::with_capacity(nh / 2 + 1);
         let mut fan_offsets = Vec::with_capacity(nh / 2 + 2);
         fan_offsets.push(0u32);
-        let mut fan = Vec::with_capacity(nh);
+        // the fans are the sorted buckets' half-edges, in bucket order
+        let mut fan = vec![0u32; nh];
         for lo in 0..nv {
             let (s, e) = (offsets[lo] as usize, offsets[lo + 1] as usize);
             let b = &mut bucket[s..e];
@@ -207,17 +208,17 @@ impl Adjacency {
                 }
                 let id = edges.len() as u32;
                 edges.push([lo as u32, hi]);
-                for &key in &b[k..j] {
+                for (&key, slot) in b[k..j].iter().zip(&mut fan[s + k..s + j]) {
                     let h = key as u32;
                     edge_of[h as usize] = id;
-                    fan.push(h);
+                    *slot = h;
                 }
                 if j - k == 2 {
                     let (h0, h1) = (b[k] as u32, b[k + 1] as u32);
                     twin[h0 as usize] = h1;
                     twin[h1 as usize] = h0;
                 }
-                fan_offsets.push(fan.len() as u32);
+                fan_offsets.push((s + j) as u32);
                 k = j;
             }
         }
