@@ -119,6 +119,15 @@ pub struct EdgeFaces {
     ranges: Vec<PairRange>,
 }
 
+/// A pair with its edge and the clusters of its faces (smaller first),
+/// while [`EdgeFaces::with_clusters`] sorts.
+#[derive(Debug, Clone, Copy, Default)]
+struct PairRecord {
+    pair: [u32; 2],
+    edge: u32,
+    key: [u32; 2],
+}
+
 /// The pairs between (or, `a == b`, inside) two clusters.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub(crate) struct PairRange {
@@ -136,18 +145,24 @@ impl EdgeFaces {
     /// ```
     #[must_use]
     pub fn new(adj: &Adjacency) -> Self {
-        let reversed = |h: u32| {
-            let (o, t) = adj.endpoints(h).unwrap_or((0, 0));
-            o > t
-        };
-        let pack = |h: u32| ((h / 3) << 1) | u32::from(reversed(h));
+        // origin of half-edge h: corner h % 3 of face h / 3
+        let origin = adj.triangles().as_flattened();
+        let fan_offsets = adj.fan_offsets();
+        let fans = adj.fan();
+        let edges = adj.edges();
         let mut out = Self {
-            edges: adj.edges().to_vec(),
+            edges: edges.to_vec(),
+            pairs: Vec::with_capacity(edges.len()),
+            pair_edge: Vec::with_capacity(edges.len()),
             offsets: vec![0],
             ..Self::default()
         };
-        for e in 0..adj.edge_count() {
-            match adj.edge_fan(e) {
+        for (e, &[u, _]) in edges.iter().enumerate() {
+            // a half-edge of edge `[u, v]` runs `v → u` when its origin is
+            // not `u`
+            let reversed = |h: u32| origin.get(h as usize).is_some_and(|&o| o != u);
+            let (s, t) = (fan_offsets[e] as usize, fan_offsets[e + 1] as usize);
+            match fans.get(s..t).unwrap_or(&[]) {
                 &[h0, h1] if reversed(h0) != reversed(h1) => {
                     let (f0, f1) = (h0 / 3, h1 / 3);
                     out.pairs
@@ -155,6 +170,7 @@ impl EdgeFaces {
                     out.pair_edge.push(e as u32);
                 }
                 fan => {
+                    let pack = |h: u32| ((h / 3) << 1) | u32::from(reversed(h));
                     out.entries.extend(fan.iter().map(|&h| pack(h)));
                     out.offsets.push(out.entries.len() as u32);
                     out.other_edge.push(e as u32);
@@ -176,42 +192,55 @@ impl EdgeFaces {
             return out;
         }
         let of = crate::volume::clusters::face_clusters(offsets);
-        let cl = |f: u32| of.get(f as usize).copied().unwrap_or(0);
-        let keys: Vec<[u32; 2]> = out
+        let cl = |f: u32| of.get(f as usize).copied().unwrap_or(0) as usize;
+        // Records (pair, edge, smaller cluster, larger cluster) in edge
+        // order, then two stable counting passes, by the larger cluster and
+        // then the smaller, each reading its input in order and scattering
+        // whole records (no permutation to chase).
+        let mut recs: Vec<PairRecord> = out
             .pairs
             .iter()
-            .map(|p| {
-                let (x, y) = (cl(p[0]), cl(p[1]));
-                [x.min(y), x.max(y)]
+            .zip(&out.pair_edge)
+            .map(|(&pair, &edge)| {
+                let (x, y) = (cl(pair[0]), cl(pair[1]));
+                PairRecord {
+                    pair,
+                    edge,
+                    key: [x.min(y) as u32, x.max(y) as u32],
+                }
             })
             .collect();
         drop(of);
-        // two stable counting passes: by the larger cluster, then the smaller
-        let n = out.pairs.len();
-        let mut perm: Vec<u32> = (0..n as u32).collect();
-        let mut tmp = vec![0u32; n];
+        let mut tmp = vec![PairRecord::default(); recs.len()];
         for pass in [1, 0] {
-            let digit = |i: u32| keys[i as usize][pass] as usize;
             let mut count = vec![0u32; clusters + 1];
-            for &i in &perm {
-                count[digit(i) + 1] += 1;
+            for r in &recs {
+                if let Some(c) = count.get_mut(r.key[pass] as usize + 1) {
+                    *c += 1;
+                }
             }
             for c in 0..clusters {
                 count[c + 1] += count[c];
             }
-            for &i in &perm {
-                let d = digit(i);
-                tmp[count[d] as usize] = i;
-                count[d] += 1;
+            for r in &recs {
+                if let Some(c) = count.get_mut(r.key[pass] as usize) {
+                    if let Some(slot) = tmp.get_mut(*c as usize) {
+                        *slot = *r;
+                    }
+                    *c += 1;
+                }
             }
-            std::mem::swap(&mut perm, &mut tmp);
+            std::mem::swap(&mut recs, &mut tmp);
         }
-        out.pairs = perm.iter().map(|&i| out.pairs[i as usize]).collect();
-        out.pair_edge = perm.iter().map(|&i| out.pair_edge[i as usize]).collect();
-        let keys: Vec<[u32; 2]> = perm.iter().map(|&i| keys[i as usize]).collect();
-        for (k, &[a, b]) in keys.iter().enumerate() {
+        drop(tmp);
+        out.pairs.clear();
+        out.pair_edge.clear();
+        for (k, r) in recs.iter().enumerate() {
+            out.pairs.push(r.pair);
+            out.pair_edge.push(r.edge);
+            let [a, b] = r.key;
             match out.ranges.last_mut() {
-                Some(r) if r.a == a && r.b == b => r.end = k as u32 + 1,
+                Some(g) if g.a == a && g.b == b => g.end = k as u32 + 1,
                 _ => out.ranges.push(PairRange {
                     a,
                     b,
