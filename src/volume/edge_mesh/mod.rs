@@ -40,7 +40,7 @@
 //!   `(b_f, a_f, a∞, b∞)` with two [`ROLE_ALWAYS_EXTRUDED`] vertices: the
 //!   side quad when `f` is lit, nothing otherwise (stored from `a∞` when
 //!   `a > b`, so that its triangles start at the vertex the CPU's start at:
-//!   see [`crate::volume::extrude`]'s rule). Where there are
+//!   see the rule of `volume::extrude`). Where there are
 //!   leftovers the unlit faces projected do not close at infinity (the
 //!   mesh's projection has a boundary), so `caps` then also holds every
 //!   face reversed, `(a, c, b)`, on always-extruded vertices (the *far
