@@ -29,7 +29,7 @@
 //!   `Fast` costs — the same arithmetic, the planes read and nothing else —
 //!   and only blocks with a face near the light's plane read the faces'
 //!   own bounds (same decisions, bit for bit; instructions per build on
-//!   a 131k-triangle grid: Exact / Fast 1.33 → 1.05).
+//!   a 262k-triangle grid: Exact / Fast 1.33 → 1.05).
 
 use glam::Vec3;
 
