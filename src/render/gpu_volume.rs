@@ -60,7 +60,7 @@
 use std::ops::Range;
 
 use super::error::RenderError;
-use super::stencil::{volume_depth_stencil, ShadowVolumePass, VolumeCamera};
+use super::stencil::{vertex_uniform_layout, ShadowVolumePass, VolumeCamera, VolumePipelines};
 use crate::light::Light;
 use crate::volume::edge_mesh::EdgeMesh;
 use crate::volume::method::Method;
@@ -136,7 +136,7 @@ pub fn edge_mesh_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
 pub struct EdgeMeshPass {
     light_layout: wgpu::BindGroupLayout,
     /// `[z-pass, z-fail, z-pass reversed, z-fail reversed]`.
-    pipelines: [wgpu::RenderPipeline; 4],
+    pipelines: VolumePipelines,
 }
 
 impl EdgeMeshPass {
@@ -150,60 +150,21 @@ impl EdgeMeshPass {
             label: Some("shadow volume extrusion"),
             source: wgpu::ShaderSource::Wgsl(EXTRUDE_WGSL.into()),
         });
-        let light_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("shadow volume light"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: std::num::NonZeroU64::new(LIGHT_UNIFORM_SIZE),
-                },
-                count: None,
-            }],
-        });
+        let light_layout = vertex_uniform_layout(device, "shadow volume light", LIGHT_UNIFORM_SIZE);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("shadow volume extrusion"),
             bind_group_layouts: &[Some(volume_pass.camera_layout()), Some(&light_layout)],
             immediate_size: 0,
         });
-        let pipeline = |method: Method, reversed: bool| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("shadow volume extrusion"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some(EXTRUDE_VERTEX_ENTRY),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers: &[Some(edge_mesh_vertex_layout())],
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
-                    strip_index_format: None,
-                    front_face: wgpu::FrontFace::Ccw,
-                    cull_mode: None,
-                    unclipped_depth: config.unclipped_depth,
-                    polygon_mode: wgpu::PolygonMode::Fill,
-                    conservative: false,
-                },
-                depth_stencil: volume_depth_stencil(config.depth_stencil_format, method, reversed),
-                multisample: wgpu::MultisampleState {
-                    count: config.sample_count,
-                    ..wgpu::MultisampleState::default()
-                },
-                fragment: None,
-                multiview_mask: None,
-                cache: None,
-            })
-        };
         Self {
-            pipelines: [
-                pipeline(Method::ZPass, false),
-                pipeline(Method::ZFail, false),
-                pipeline(Method::ZPass, true),
-                pipeline(Method::ZFail, true),
-            ],
+            pipelines: VolumePipelines::new(
+                device,
+                &config,
+                &layout,
+                (&shader, EXTRUDE_VERTEX_ENTRY),
+                edge_mesh_vertex_layout(),
+                "shadow volume extrusion",
+            ),
             light_layout,
         }
     }
@@ -244,12 +205,13 @@ impl EdgeMeshPass {
         mesh: &GpuEdgeMesh,
         method: Method,
     ) {
-        let draws: [(Range<u32>, usize); 2] = match method {
+        // sides (and, z-fail, caps) as stored, then the reversed caps
+        let draws: [(Range<u32>, bool); 2] = match method {
             Method::None => return,
-            Method::ZPass => [(mesh.sides.clone(), 0), (0..0, 2)],
+            Method::ZPass => [(mesh.sides.clone(), false), (0..0, true)],
             Method::ZFail => [
-                (mesh.sides.start..mesh.caps.end, 1),
-                (mesh.reversed_caps.clone(), 3),
+                (mesh.sides.start..mesh.caps.end, false),
+                (mesh.reversed_caps.clone(), true),
             ],
         };
         if draws.iter().all(|(r, _)| r.is_empty()) {
@@ -259,9 +221,11 @@ impl EdgeMeshPass {
         pass.set_bind_group(1, &light.bind_group, &[]);
         pass.set_vertex_buffer(0, mesh.vertices.slice(..));
         pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-        for (range, k) in draws {
-            if !range.is_empty() {
-                pass.set_pipeline(&self.pipelines[k]);
+        for (range, reversed) in draws {
+            if let (false, Some(pipeline)) =
+                (range.is_empty(), self.pipelines.get(method, reversed))
+            {
+                pass.set_pipeline(pipeline);
                 pass.draw_indexed(range, 0, 0..1);
             }
         }

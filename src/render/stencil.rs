@@ -252,7 +252,7 @@ impl VolumePassConfig {
 pub struct ShadowVolumePass {
     camera_layout: wgpu::BindGroupLayout,
     /// `[z-pass, z-fail, z-pass reversed, z-fail reversed]`.
-    pipelines: [wgpu::RenderPipeline; 4],
+    pipelines: VolumePipelines,
     config: VolumePassConfig,
 }
 
@@ -279,59 +279,20 @@ impl ShadowVolumePass {
             label: Some("shadow volumes"),
             source: wgpu::ShaderSource::Wgsl(VOLUME_WGSL.into()),
         });
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("shadow volume camera"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: std::num::NonZeroU64::new(CAMERA_UNIFORM_SIZE),
-                },
-                count: None,
-            }],
-        });
+        let layout = vertex_uniform_layout(device, "shadow volume camera", CAMERA_UNIFORM_SIZE);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("shadow volume layout"),
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = |method: Method, reversed: bool| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("shadow volumes"),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some(VOLUME_VERTEX_ENTRY),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers: &[Some(volume_vertex_layout())],
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
-                    strip_index_format: None,
-                    front_face: FrontFace::Ccw,
-                    cull_mode: None,
-                    unclipped_depth: config.unclipped_depth,
-                    polygon_mode: wgpu::PolygonMode::Fill,
-                    conservative: false,
-                },
-                depth_stencil: volume_depth_stencil(config.depth_stencil_format, method, reversed),
-                multisample: wgpu::MultisampleState {
-                    count: config.sample_count,
-                    ..wgpu::MultisampleState::default()
-                },
-                fragment: None,
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let pipelines = [
-            pipeline(Method::ZPass, false),
-            pipeline(Method::ZFail, false),
-            pipeline(Method::ZPass, true),
-            pipeline(Method::ZFail, true),
-        ];
+        let pipelines = VolumePipelines::new(
+            device,
+            config,
+            &pipeline_layout,
+            (&shader, VOLUME_VERTEX_ENTRY),
+            volume_vertex_layout(),
+            "shadow volumes",
+        );
         Ok(Self {
             camera_layout: layout,
             pipelines,
@@ -342,12 +303,7 @@ impl ShadowVolumePass {
     /// The pipeline of `method` (faces swapped where `reversed`); `None`
     /// for [`Method::None`].
     pub(super) fn pipeline(&self, method: Method, reversed: bool) -> Option<&wgpu::RenderPipeline> {
-        let k = match method {
-            Method::None => return None,
-            Method::ZPass => 0,
-            Method::ZFail => 1,
-        } + if reversed { 2 } else { 0 };
-        self.pipelines.get(k)
+        self.pipelines.get(method, reversed)
     }
 
     /// The camera's bind group layout (group 0 of every volume pipeline).
@@ -476,15 +432,13 @@ impl ShadowVolumePass {
         pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
         for d in draws {
-            let k = match d.method {
-                Method::None => continue,
-                Method::ZPass => 0,
-                Method::ZFail => 1,
-            } + if d.reversed { 2 } else { 0 };
+            let Some(pipeline) = self.pipelines.get(d.method, d.reversed) else {
+                continue;
+            };
             if d.indices.is_empty() {
                 continue;
             }
-            pass.set_pipeline(&self.pipelines[k]);
+            pass.set_pipeline(pipeline);
             pass.draw_indexed(d.indices.clone(), 0, 0..1);
         }
     }
@@ -647,5 +601,93 @@ impl GpuVolumes {
     #[must_use]
     pub fn allocations(&self) -> usize {
         self.allocations
+    }
+}
+
+/// A vertex-stage uniform buffer binding of `size` bytes at binding 0: the
+/// layout of the camera group and of the edge mesh's light group.
+pub(super) fn vertex_uniform_layout(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: std::num::NonZeroU64::new(size),
+            },
+            count: None,
+        }],
+    })
+}
+
+/// The four pipelines every volume source draws with — z-pass and z-fail,
+/// each as stored and with the faces swapped — and their fixed state (no
+/// culling, no colour, depth clamped where the config says), for one
+/// vertex shader and vertex layout: the one place that state and the
+/// pipelines' order are written.
+#[derive(Debug)]
+pub(super) struct VolumePipelines([wgpu::RenderPipeline; 4]);
+
+impl VolumePipelines {
+    pub(super) fn new(
+        device: &wgpu::Device,
+        config: &VolumePassConfig,
+        layout: &wgpu::PipelineLayout,
+        (shader, entry): (&wgpu::ShaderModule, &str),
+        vertex_layout: wgpu::VertexBufferLayout<'_>,
+        label: &str,
+    ) -> Self {
+        let pipeline = |method: Method, reversed: bool| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module: shader,
+                    entry_point: Some(entry),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[Some(vertex_layout.clone())],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    strip_index_format: None,
+                    front_face: FrontFace::Ccw,
+                    cull_mode: None,
+                    unclipped_depth: config.unclipped_depth,
+                    polygon_mode: wgpu::PolygonMode::Fill,
+                    conservative: false,
+                },
+                depth_stencil: volume_depth_stencil(config.depth_stencil_format, method, reversed),
+                multisample: wgpu::MultisampleState {
+                    count: config.sample_count,
+                    ..wgpu::MultisampleState::default()
+                },
+                fragment: None,
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        Self([
+            pipeline(Method::ZPass, false),
+            pipeline(Method::ZFail, false),
+            pipeline(Method::ZPass, true),
+            pipeline(Method::ZFail, true),
+        ])
+    }
+
+    /// The pipeline of `method` (faces swapped where `reversed`); `None`
+    /// for [`Method::None`].
+    pub(super) fn get(&self, method: Method, reversed: bool) -> Option<&wgpu::RenderPipeline> {
+        let k = match method {
+            Method::None => return None,
+            Method::ZPass => 0,
+            Method::ZFail => 1,
+        } + if reversed { 2 } else { 0 };
+        self.0.get(k)
     }
 }
