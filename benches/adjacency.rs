@@ -23,6 +23,8 @@
 //! markdown table of medians and ratios read back from criterion's output,
 //! which is what `docs/performance.md` shows.
 
+mod common;
+
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::{Duration, SystemTime};
@@ -227,27 +229,6 @@ fn bench(c: &mut Criterion, name: &str, soup: &Mesh) {
     g.finish();
 }
 
-/// Median point estimate in nanoseconds from criterion's `estimates.json`,
-/// if that file was written by this run (after `since`).
-fn median_ns(group: &str, id: &str, since: SystemTime) -> Option<f64> {
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/target")));
-    let path = target
-        .join("criterion")
-        .join(group)
-        .join(id)
-        .join("new/estimates.json");
-    if std::fs::metadata(&path).ok()?.modified().ok()? < since {
-        return None;
-    }
-    let text = std::fs::read_to_string(path).ok()?;
-    let rest = &text[text.find("\"median\"")?..];
-    let rest = &rest[rest.find("\"point_estimate\":")? + "\"point_estimate\":".len()..];
-    let end = rest.find([',', '}'])?;
-    rest[..end].trim().parse().ok()
-}
-
 fn ms(ns: Option<f64>) -> String {
     ns.map_or_else(|| "–".to_string(), |v| format!("{:.2}", v / 1e6))
 }
@@ -269,7 +250,8 @@ fn print_table(meshes: &[(String, Mesh)], since: SystemTime) {
     println!("|---|---:|---:|---:|---:|---:|---:|---:|");
     for (name, soup) in meshes {
         let group = format!("adjacency_{name}");
-        let [ours, parry, mo, weld] = CONTENDERS.map(|id| median_ns(&group, id, since));
+        let [ours, parry, mo, weld] =
+            CONTENDERS.map(|id| common::median_ns(&group, id, Some(since)));
         if ours.is_none() && parry.is_none() && mo.is_none() {
             continue;
         }

@@ -17,7 +17,9 @@
 //!   edge ranges of uniform regions skipped — the same output bit for bit;
 //! - `exact_inside_full` / `exact_inside_clusters`: a point light at the
 //!   centre of the mesh's bounds, where few clusters are uniform;
-//! - `caster_new` and `refit` (`Caster::set_positions` with a bent pose).
+//! - `caster_new` and `refit` (`Caster::set_positions` with a bent pose),
+//!   with the refit's reference point `planes_f32`: the `f32` plane of
+//!   every face and nothing else (what `Fast` alone would need).
 //!
 //! Inputs: wavy tori of about 1M and 4M triangles and real meshes from
 //! `../shared/data` (skipped with a note when absent). Targets (issue 9):
@@ -25,6 +27,8 @@
 //! 70k–130k real meshes; inside the bounds, the full scan plus at most 10%;
 //! `exact` within 1.1× of `fast`; refit ≥ 10× faster than `Caster::new`.
 //! The table printed at the end is what `docs/performance.md` shows.
+
+mod common;
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -113,6 +117,21 @@ fn textbook(caster: &Caster, light: Vec3, out: &mut Vec<[u32; 4]>) -> usize {
     out.len()
 }
 
+/// The refit's reference point: `f32` planes of every face of the caster,
+/// what `Fast` alone would need (no `f64` plane, no error bounds, no
+/// cluster bounds), into a reused array.
+fn planes_f32(caster: &Caster, out: &mut Vec<[f32; 4]>) -> usize {
+    let adj = caster.adjacency();
+    let pos = adj.positions();
+    out.clear();
+    out.extend(adj.triangles().iter().map(|t| {
+        let (a, b, c) = (pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
+        let n = (b - a).cross(c - a);
+        [n.x, n.y, n.z, -n.dot(a)]
+    }));
+    out.len()
+}
+
 /// A bent pose of `mesh` (every vertex moved).
 fn bent(mesh: &Mesh) -> Vec<Vec3> {
     mesh.positions()
@@ -178,6 +197,10 @@ fn bench(c: &mut Criterion) {
         g.bench_function("refit", |b| {
             b.iter(|| black_box(posed.set_positions(&pose)))
         });
+        let mut f32_planes = Vec::new();
+        g.bench_function("planes_f32", |b| {
+            b.iter(|| black_box(planes_f32(&posed, &mut f32_planes)))
+        });
         g.bench_function("caster_new", |b| {
             b.iter_with_large_drop(|| Caster::new(black_box(&mesh)))
         });
@@ -189,21 +212,9 @@ fn bench(c: &mut Criterion) {
 
 /// Reads criterion's estimates back and prints the ratio table.
 fn print_table(names: &[(String, usize)]) {
-    let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/target/criterion"));
-    let root = std::env::var_os("CARGO_TARGET_DIR")
-        .map(|d| PathBuf::from(d).join("criterion"))
-        .filter(|d| d.exists())
-        .unwrap_or(root);
-    let median = |group: &str, f: &str| -> Option<f64> {
-        let p = root
-            .join(format!("silhouette_{group}"))
-            .join(f)
-            .join("new/estimates.json");
-        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).ok()?).ok()?;
-        v["median"]["point_estimate"].as_f64()
-    };
-    println!("\n| mesh | triangles | bound ns/tri | fast | exact | fast clusters | exact clusters | exact clusters / bound | exact / fast (full) | exact / fast (clusters) | inside: clusters / full | refit ns/tri | new ns/tri | new / refit |");
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let median = |group: &str, f: &str| common::median_ns(&format!("silhouette_{group}"), f, None);
+    println!("\n| mesh | triangles | bound ns/tri | fast | exact | fast clusters | exact clusters | exact clusters / bound | exact / fast (full) | exact / fast (clusters) | inside: clusters / full | refit ns/tri | f32 planes ns/tri | new ns/tri | new / refit |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for (n, tris) in names {
         let per = |f| median(n, f).map_or("-".into(), |t| format!("{:.2}", t / *tris as f64));
         let ratio = |a, b| match (median(n, a), median(n, b)) {
@@ -211,7 +222,7 @@ fn print_table(names: &[(String, usize)]) {
             _ => "-".into(),
         };
         println!(
-            "| {n} | {tris} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {n} | {tris} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             per("streaming_bound"),
             per("fast"),
             per("exact"),
@@ -222,6 +233,7 @@ fn print_table(names: &[(String, usize)]) {
             ratio("exact_clusters", "fast_clusters"),
             ratio("exact_inside_clusters", "exact_inside_full"),
             per("refit"),
+            per("planes_f32"),
             per("caster_new"),
             ratio("caster_new", "refit"),
         );

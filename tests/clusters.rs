@@ -218,10 +218,11 @@ fn face_order_maps_caster_faces_to_input_faces() {
 #[cfg(feature = "parallel")]
 #[test]
 fn parallel_pass_and_many_lights_are_the_single_threaded_output() {
-    use shadow_volume::volume::parallel::{build_lights, PARALLEL_FACES};
+    use shadow_volume::volume::parallel::{build_lights, LightBatch, PARALLEL_FACES};
     let mesh = shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, 288, 240, 0.1, 6);
     assert!(mesh.triangles().len() >= PARALLEL_FACES);
     let mut caster = Caster::new(&mesh);
+    let mut batch = LightBatch::default();
     let lights: Vec<Light> = [
         Light::point(Vec3::new(3.0, 4.0, 8.0)),
         Light::point(Vec3::ZERO),
@@ -241,15 +242,61 @@ fn parallel_pass_and_many_lights_are_the_single_threaded_output() {
         }
         assert_scans_agree(&caster, &lights).unwrap();
         let many = build_lights(&caster, &lights, &VolumeOptions::DEFAULT);
-        for (l, v) in lights.iter().zip(many) {
+        // a batch kept from the last pose: its slots are rebuilt in place
+        let stats = batch.build(&caster, &lights, &VolumeOptions::DEFAULT);
+        for (i, (l, v)) in lights.iter().zip(many).enumerate() {
             let one = VolumeBuilder::new().build_buffers(
                 &caster,
                 *l,
                 &VolumeOptions::DEFAULT.with_scan(Scan::Full),
             );
             assert_eq!(v, one);
+            let one = one.unwrap();
+            assert_eq!(stats[i].as_ref().ok(), Some(&one.stats));
+            assert_eq!(batch.buffers(i), Some(&one.buffers));
         }
     }
+}
+
+/// With `parallel`, a refit split into runs of clusters over four workers
+/// computes every plane and every cluster bound exactly as one worker
+/// does (a wrong split offset would move planes or bounds).
+#[cfg(feature = "parallel")]
+#[test]
+fn parallel_refit_is_the_one_thread_refit() {
+    let mesh = shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, 288, 240, 0.1, 6);
+    let bent: Vec<Vec3> = mesh
+        .positions()
+        .iter()
+        .map(|p| *p + Vec3::Z * 0.1 * p.x * p.x)
+        .collect();
+    let refit_on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut c = Caster::new(&mesh);
+            c.set_positions(&bent).unwrap();
+            c
+        })
+    };
+    let (one, four) = (refit_on(1), refit_on(4));
+    let bits = |c: &Caster| -> Vec<u32> {
+        c.planes()
+            .planes()
+            .iter()
+            .flat_map(|p| p.map(f32::to_bits))
+            .collect()
+    };
+    assert_eq!(bits(&one), bits(&four));
+    assert_eq!(
+        format!("{:?}", one.clusters()),
+        format!("{:?}", four.clusters())
+    );
+    assert_eq!(one.bounds(), four.bounds());
+    // and the bent pose's caster is not the bind pose's
+    assert_ne!(bits(&one), bits(&Caster::new(&mesh)));
 }
 
 #[test]
@@ -265,4 +312,68 @@ fn huge_coordinates_where_f32_planes_overflow_agree_too() {
         ];
         assert_scans_agree(&Caster::new(&mesh), &lights).unwrap();
     }
+}
+
+/// An adjacency built by hand from a weld (public fields) may name
+/// vertices that do not exist: those faces are degenerate. A caster from
+/// it computes every other face's plane, in the bind pose and after a
+/// refit, and never reads a position out of range (the planes are computed
+/// four faces at a time, so such a face sits among valid ones here).
+#[test]
+fn out_of_range_vertex_ids_are_degenerate_faces_not_panics() {
+    let positions = vec![
+        Vec3::ZERO,
+        Vec3::X,
+        Vec3::Y,
+        Vec3::new(1.0, 1.0, 0.5),
+        Vec3::new(0.3, 0.2, 1.0),
+    ];
+    let weld = shadow_volume::weld::Weld {
+        remap: (0..5).collect(),
+        positions: positions.clone(),
+    };
+    let tris = vec![
+        [0, 1, 2],
+        [1, 3, 2],
+        [0, 2, 99],
+        [2, 3, 4],
+        [0, 4, 1],
+        [7, 8, u32::MAX],
+        [1, 4, 3],
+    ];
+    let bad = [false, false, true, false, false, true, false];
+    let mut caster = Caster::from_adjacency(shadow_volume::Adjacency::from_welded(weld, tris));
+    let check = |caster: &Caster| {
+        for (f, &input) in caster.face_order().iter().enumerate() {
+            let planes = caster.planes();
+            assert_eq!(planes.is_degenerate(f), bad[input as usize], "face {input}");
+            assert_eq!(
+                planes.planes()[f] == [0.0; 4],
+                bad[input as usize],
+                "face {input}"
+            );
+        }
+        let light = Light::point(Vec3::new(0.4, 0.3, 5.0)).unwrap();
+        let mut out = shadow_volume::volume::VolumeBuffers::default();
+        VolumeBuilder::new()
+            .build(caster, light, &VolumeOptions::DEFAULT, &mut out)
+            .unwrap();
+    };
+    check(&caster);
+    let bent: Vec<Vec3> = positions.iter().map(|p| *p + Vec3::Z * p.x).collect();
+    caster.set_positions(&bent).unwrap();
+    check(&caster);
+    // no vertex at all: every face degenerate, an empty volume
+    let none = shadow_volume::Adjacency::from_welded(
+        shadow_volume::weld::Weld::default(),
+        vec![[0, 1, 2]; 6],
+    );
+    let mut caster = Caster::from_adjacency(none);
+    assert!((0..6).all(|f| caster.planes().is_degenerate(f)));
+    caster.set_positions(&[]).unwrap();
+    let light = Light::point(Vec3::new(0.4, 0.3, 5.0)).unwrap();
+    let volume = VolumeBuilder::new()
+        .build_buffers(&caster, light, &VolumeOptions::DEFAULT)
+        .unwrap();
+    assert!(volume.buffers.indices.is_empty());
 }

@@ -8,6 +8,8 @@
 //! --test gpu_facing -- --ignored --nocapture` for the table in
 //! docs/accuracy.md).
 
+mod common;
+
 use std::path::Path;
 
 use glam::Vec3;
@@ -130,24 +132,6 @@ fn shared(rel: &str) -> Mesh {
         .mesh
 }
 
-/// Five ordinary lights: three point lights at 1.1, 2 and 40 bounding-box
-/// diagonals, two directional (as the shared-data volume test).
-fn ordinary_lights(mesh: &Mesh) -> Vec<Light> {
-    let (lo, hi) = mesh.bounds().unwrap();
-    let c = (lo + hi) * 0.5;
-    let r = (hi - lo).length().max(1e-3);
-    [
-        Light::point(c + Vec3::new(0.3, 0.5, 1.1) * r),
-        Light::point(c + Vec3::new(-2.0, 0.1, 0.2) * r),
-        Light::point(c + Vec3::new(0.1, -0.2, 40.0) * r),
-        Light::directional(Vec3::new(0.2, 1.0, 0.4)),
-        Light::directional(Vec3::new(-0.7, -0.1, 0.3)),
-    ]
-    .into_iter()
-    .filter_map(Result::ok)
-    .collect()
-}
-
 #[test]
 #[ignore = "needs ../shared/data: run with cargo test --release --test gpu_facing -- --ignored"]
 fn shared_meshes_gpu_facing_against_exact() {
@@ -158,7 +142,7 @@ fn shared_meshes_gpu_facing_against_exact() {
         let caster = Caster::new(&m);
         let mesh = EdgeMesh::new(&caster, Scheme::Auto).unwrap();
         let robust = EdgeMesh::new(&caster, Scheme::Robust).unwrap();
-        let ordinary = ordinary_lights(&m);
+        let ordinary = common::lights::ordinary(&m);
         let near: Vec<Light> = [1e-6f32, 0.0]
             .iter()
             .flat_map(|&e| lights_near_planes(&caster, e, 8))

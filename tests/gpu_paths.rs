@@ -45,14 +45,6 @@ fn compute_pass(r: &Renderer) -> Option<ComputeVolumePass> {
 
 fn meshes() -> Vec<(&'static str, Mesh)> {
     let cube = shapes::cube(Vec3::splat(-1.0), Vec3::ONE);
-    let open_box = Mesh::from_triangles(cube.positions(), &cube.triangles()[2..]).unwrap();
-    let mut fins = cube.clone();
-    let fin = Mesh::from_slices(
-        &[[1.0, 1.0, -1.0], [1.0, 1.0, 1.0], [2.0, 2.0, 0.0]],
-        &[0, 1, 2],
-    )
-    .unwrap();
-    fins.append(&fin).unwrap();
     vec![
         ("cube", cube),
         ("torus", shapes::torus(Vec3::ZERO, 1.2, 0.4, 20, 10)),
@@ -71,8 +63,8 @@ fn meshes() -> Vec<(&'static str, Mesh)> {
                 2,
             ),
         ),
-        ("open box", open_box),
-        ("fin (3-way edge)", fins),
+        ("open box", common::mesh::open_box()),
+        ("fin (3-way edge)", common::mesh::cube_with_fin()),
     ]
 }
 

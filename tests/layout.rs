@@ -109,22 +109,12 @@ const PER_MESH_NEVER: &[&str] = &[
 
 #[test]
 fn forbidden_import_directions_do_not_exist() {
-    let forbidden: [(&str, &[&str]); 6] = [
+    // a module may have several rows: what each row names is forbidden
+    let forbidden: [(&str, &[&str]); 7] = [
         ("mesh", PER_MESH_NEVER),
-        (
-            "predicates",
-            &[
-                "mesh",
-                "volume",
-                "render",
-                "io",
-                "load",
-                "truth",
-                "validate",
-                "watertight",
-                "light",
-            ],
-        ),
+        // predicates sits below the per-mesh stages: their list and mesh
+        ("predicates", PER_MESH_NEVER),
+        ("predicates", &["mesh"]),
         (
             "volume",
             &["watertight", "truth", "render", "validate", "io", "load"],

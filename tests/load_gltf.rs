@@ -39,6 +39,23 @@ fn gltf_err(json: &str) -> LoadError {
     }
 }
 
+/// Asserts that `json` fails to load with [`LoadError::Primitive`] on mesh 0,
+/// primitive 0 (the one primitive of the test documents).
+fn assert_primitive_0_error(json: &str) {
+    let e = gltf_err(json);
+    assert!(
+        matches!(
+            e,
+            LoadError::Primitive {
+                mesh: 0,
+                primitive: 0,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
+
 // ---------------------------------------------------------------- glTF
 
 #[test]
@@ -58,14 +75,7 @@ fn gltf_indexed_u8_u16_u32() {
 #[test]
 fn gltf_signed_or_float_indices_are_rejected() {
     let json = indexed_quad(5125).replace(r#""componentType": 5125"#, r#""componentType": 5126"#);
-    assert!(matches!(
-        gltf_err(&json),
-        LoadError::Primitive {
-            mesh: 0,
-            primitive: 0,
-            ..
-        }
-    ));
+    assert_primitive_0_error(&json);
 }
 
 #[test]
@@ -406,14 +416,7 @@ fn gltf_nan_position_is_an_error() {
         r#"[{"mesh": 0, "scale": [1e38, 1e38, 1e38], "children": [1]}, {"mesh": 0, "scale": [1e38, 1, 1]}]"#,
         r#""scenes": [{"nodes": [0]}]"#,
     );
-    assert!(matches!(
-        gltf_err(&json),
-        LoadError::Primitive {
-            mesh: 0,
-            primitive: 0,
-            ..
-        }
-    ));
+    assert_primitive_0_error(&json);
 }
 
 #[test]

@@ -8,6 +8,8 @@
 //! they fail loudly instead of skipping.
 
 use std::collections::BTreeMap;
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use glam::{Vec3, Vec4};
@@ -15,8 +17,7 @@ use shadow_volume::facing::{compute_facing, FacePlanes};
 use shadow_volume::verify::{check_closed, check_winding};
 use shadow_volume::weld::Weld;
 use shadow_volume::{
-    load, Adjacency, Caster, Light, Mesh, Precision, Scheme, TopologyReport, VolumeBuilder,
-    VolumeOptions,
+    load, Adjacency, Caster, Mesh, Precision, Scheme, TopologyReport, VolumeBuilder, VolumeOptions,
 };
 
 fn data_dir() -> PathBuf {
@@ -281,22 +282,6 @@ fn loadable_meshes(dir: &Path, max_triangles: usize) -> Vec<(PathBuf, Mesh)> {
         .collect()
 }
 
-fn lights_for(mesh: &Mesh) -> Vec<Light> {
-    let (lo, hi) = mesh.bounds().unwrap();
-    let c = (lo + hi) * 0.5;
-    let r = (hi - lo).length().max(1e-3);
-    [
-        Light::point(c + Vec3::new(0.3, 0.5, 1.1) * r),
-        Light::point(c + Vec3::new(-2.0, 0.1, 0.2) * r),
-        Light::point(c + Vec3::new(0.1, -0.2, 40.0) * r),
-        Light::directional(Vec3::new(0.2, 1.0, 0.4)),
-        Light::directional(Vec3::new(-0.7, -0.1, 0.3)),
-    ]
-    .into_iter()
-    .filter_map(Result::ok)
-    .collect()
-}
-
 fn orient_robust(a: Vec3, b: Vec3, c: Vec3, l: Vec4) -> bool {
     let p = |v: Vec3| robust::Coord3D {
         x: v.x as f64,
@@ -322,7 +307,7 @@ fn every_mesh_gets_a_watertight_volume_and_exact_facing_matches_orient3d() {
         if caster.report().closed {
             closed_meshes += 1;
         }
-        for light in lights_for(mesh) {
+        for light in common::lights::ordinary(mesh) {
             // exact facing == robust crate's orient3d, face by face
             if light.is_point() {
                 let mut exact = Vec::new();
@@ -412,7 +397,7 @@ fn every_mesh_clustered_scan_is_the_full_scan_in_the_bind_pose_and_a_bent_one() 
             if let Some(p) = pose {
                 caster.set_positions(p).unwrap();
             }
-            for light in lights_for(mesh) {
+            for light in common::lights::ordinary(mesh) {
                 for precision in [Precision::Fast, Precision::Exact] {
                     for scheme in [Scheme::Auto, Scheme::Robust] {
                         let o = VolumeOptions::DEFAULT

@@ -2,6 +2,8 @@
 //! counts against an independent segment test, exact facing against the
 //! `robust` crate, and the per-caster method selection.
 
+mod common;
+
 use glam::{Vec3, Vec4};
 use proptest::prelude::*;
 use shadow_volume::facing::{compute_facing, FacePlanes};
@@ -142,18 +144,9 @@ fn closed_meshes_closed_and_robust_volumes_are_watertight_and_count_right() {
 #[test]
 fn open_and_nonmanifold_meshes_get_correct_robust_volumes() {
     let cube = shapes::cube(Vec3::splat(-1.0), Vec3::ONE);
-    let open_box = Mesh::from_triangles(cube.positions(), &cube.triangles()[2..]).unwrap();
     let mut flipped = cube.triangles().to_vec();
     flipped[7].swap(0, 1);
     let flipped = Mesh::from_triangles(cube.positions(), &flipped).unwrap();
-    let mut fins = cube.clone();
-    // a fin through an edge of the cube: a 3-way edge
-    let fin = Mesh::from_slices(
-        &[[1.0, 1.0, -1.0], [1.0, 1.0, 1.0], [2.0, 2.0, 0.0]],
-        &[0, 1, 2],
-    )
-    .unwrap();
-    fins.append(&fin).unwrap();
     let meshes = [
         shapes::grid(
             Vec3::new(-1.0, -1.0, 0.0),
@@ -163,9 +156,10 @@ fn open_and_nonmanifold_meshes_get_correct_robust_volumes() {
             2,
         ),
         shapes::open_cylinder(Vec3::ZERO, 0.8, -0.5, 0.7, 9, 2),
-        open_box,
+        common::mesh::open_box(),
         flipped,
-        fins,
+        // a fin through an edge of the cube: a 3-way edge
+        common::mesh::cube_with_fin(),
     ];
     for m in &meshes {
         assert!(!shadow_volume::TopologyReport::of(m).closed);

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::plot::{self, sci, Chart};
+use super::plot;
 use super::Error;
 
 /// One row of `techniques.csv`.
@@ -111,24 +111,15 @@ fn panel(
             "mismatched pixels outside the band (0 drawn at 0.5)",
         )
     };
-    let mut chart: Chart<'_, '_> = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(64)
-        .build_cartesian_2d(xs.log_scale(), ys.log_scale())?;
-    chart
-        .configure_mesh()
-        .x_desc(xdesc)
-        .y_desc("ms per frame")
-        .x_labels(8)
-        .y_labels(8)
-        .x_label_formatter(&sci)
-        .y_label_formatter(&sci)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()?;
+    let mut chart = plot::log_log(
+        area,
+        plot::Frame::PANEL,
+        title,
+        xs,
+        ys,
+        xdesc,
+        "ms per frame",
+    )?;
     for (t, technique) in techniques.iter().enumerate() {
         let colour = plot::colour(t);
         let mut first = true;

@@ -1,5 +1,5 @@
-//! Shared by the figures: the embedded font, PNG output, colours and
-//! marker shapes.
+//! Shared by the figures: the embedded font, PNG output, colours, marker
+//! shapes and the log-log chart with its styled axes.
 
 use std::path::Path;
 
@@ -96,6 +96,65 @@ pub fn sci(v: &f64) -> String {
 /// The chart type of every figure: log-log.
 pub type Chart<'a, 'b> =
     ChartContext<'a, BitMapBackend<'b>, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+
+/// Where a log-log chart sits: caption size, margin and label areas.
+#[derive(Debug, Clone, Copy)]
+pub struct Frame {
+    pub caption_size: u32,
+    pub margin: u32,
+    pub x_label_area: u32,
+    pub y_label_area: u32,
+}
+
+impl Frame {
+    /// A chart filling the image (`scaling`, `precision`).
+    pub const FULL: Frame = Frame {
+        caption_size: 20,
+        margin: 14,
+        x_label_area: 48,
+        y_label_area: 70,
+    };
+    /// A chart in a panel of a split image (`pareto`).
+    pub const PANEL: Frame = Frame {
+        caption_size: 22,
+        margin: 12,
+        x_label_area: 44,
+        y_label_area: 64,
+    };
+}
+
+/// A log-log chart over `xs` × `ys` on `area`, captioned, with its mesh
+/// drawn the one way every figure draws it: axis descriptions `x_desc`
+/// and `y_desc`, eight labels an axis written by [`sci`], light grid lines.
+pub fn log_log<'b>(
+    area: &DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    frame: Frame,
+    caption: &str,
+    xs: std::ops::Range<f64>,
+    ys: std::ops::Range<f64>,
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<Chart<'b, 'b>, Error> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", frame.caption_size))
+        .margin(frame.margin)
+        .x_label_area_size(frame.x_label_area)
+        .y_label_area_size(frame.y_label_area)
+        .build_cartesian_2d(xs.log_scale(), ys.log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_labels(8)
+        .y_labels(8)
+        .x_label_formatter(&sci)
+        .y_label_formatter(&sci)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    Ok(chart)
+}
 
 /// Draws `pts` as markers of shape `shape` (circle, triangle, square,
 /// cross) and, with a label, a legend entry with the same marker.

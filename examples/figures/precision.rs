@@ -15,7 +15,7 @@ use shadow_volume::mesh::shapes;
 use shadow_volume::volume::facing::{compute_facing, FacePlanes};
 use shadow_volume::{Adjacency, Light, Precision};
 
-use super::plot::{self, sci, Chart};
+use super::plot;
 use super::Error;
 
 /// The wall origins.
@@ -107,27 +107,15 @@ pub fn draw(rows: &[Row], out: &Path) -> Result<(), Error> {
     let ys = 0.3..2e5;
     let xs = plot::log_range(rows.iter().map(|r| x(r.distance)));
     plot::render(out, |root| {
-        let mut chart: Chart<'_, '_> = ChartBuilder::on(root)
-            .caption(
-                "facing misclassified on the tilted wall (80,000 triangles), against the light's distance from its plane",
-                ("sans-serif", 20),
-            )
-            .margin(14)
-            .x_label_area_size(48)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xs.log_scale(), ys.log_scale())?;
-        chart
-            .configure_mesh()
-            .x_desc("distance of the (f32) light from the wall's plane (0 drawn at 1e-9)")
-            .y_desc("faces wrong (0 drawn at 0.5)")
-            .x_labels(8)
-            .y_labels(8)
-            .x_label_formatter(&sci)
-            .y_label_formatter(&sci)
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()?;
+        let mut chart = plot::log_log(
+            root,
+            plot::Frame::FULL,
+            "facing misclassified on the tilted wall (80,000 triangles), against the light's distance from its plane",
+            xs,
+            ys,
+            "distance of the (f32) light from the wall's plane (0 drawn at 1e-9)",
+            "faces wrong (0 drawn at 0.5)",
+        )?;
         for (k, o) in ORIGINS.iter().enumerate() {
             let mut pts: Vec<&Row> = rows.iter().filter(|r| r.origin == *o).collect();
             pts.sort_by(|a, b| a.distance.total_cmp(&b.distance));

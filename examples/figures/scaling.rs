@@ -23,7 +23,7 @@ use plotters::prelude::*;
 use shadow_volume::mesh::shapes;
 use shadow_volume::{Adjacency, Caster, Light, VolumeBuilder, VolumeOptions};
 
-use super::plot::{self, sci, Chart};
+use super::plot;
 use super::Error;
 
 /// The contenders, in legend order.
@@ -182,27 +182,16 @@ pub fn draw(rows: &[Row], out: &Path) -> Result<(), Error> {
     let ys = plot::log_range(rows.iter().map(ns));
     let cpu = std::thread::available_parallelism().map_or(1, |n| n.get());
     plot::render(out, |root| {
-        let mut chart: Chart<'_, '_> = ChartBuilder::on(root)
-            .caption(
-                format!("time per triangle, triangle soups of tori (release, {cpu} threads available, single-threaded build)"),
-                ("sans-serif", 20),
-            )
-            .margin(14)
-            .x_label_area_size(48)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xs.log_scale(), ys.log_scale())?;
-        chart
-            .configure_mesh()
-            .x_desc("triangles")
-            .y_desc("ns per triangle (median)")
-            .x_labels(8)
-            .y_labels(8)
-            .x_label_formatter(&sci)
-            .y_label_formatter(&sci)
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()?;
+        let caption = format!("time per triangle, triangle soups of tori (release, {cpu} threads available, single-threaded build)");
+        let mut chart = plot::log_log(
+            root,
+            plot::Frame::FULL,
+            &caption,
+            xs,
+            ys,
+            "triangles",
+            "ns per triangle (median)",
+        )?;
         for (k, what) in WHAT.iter().enumerate() {
             let pts: Vec<(f64, f64)> = rows
                 .iter()

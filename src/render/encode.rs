@@ -10,7 +10,7 @@ use super::device::{ErrorScopes, Renderer, StencilReadback};
 use super::error::RenderError;
 use super::frame::{Frame, FrameOutput, ALBEDO};
 use super::gpu_frame::GpuFrame;
-use super::passes::{self, GpuScene, Targets, UniformSlot};
+use super::passes::{self, CopyTo, GpuScene, Targets, UniformSlot};
 use super::pipelines::{Pipelines, Uniforms, BITS_FORMAT, COLOR_FORMAT, UNIFORM_SIZE};
 use super::readback::ReadbackLayout;
 use super::shadow_map::ShadowMapResources;
@@ -264,22 +264,8 @@ impl Renderer {
     /// The frame's render targets: colour, depth-stencil, and the R8
     /// targets of the colour-pass readback and the shadow-map test where used.
     fn targets(&self, width: u32, height: u32, lights: bool, shadow_maps: bool) -> Targets {
-        let size = wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        };
         let texture = |label: &str, format, usage| {
-            self.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size,
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
+            passes::texture_2d(&self.device, label, (width, height), format, usage)
         };
         let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
         let copy_src = wgpu::TextureUsages::COPY_SRC;
@@ -416,16 +402,20 @@ impl<'a> FrameEncoding<'a> {
                 encoder,
                 self.pipelines,
                 self.targets,
-                self.readback,
-                offset,
-                self.layout.stencil_row,
+                CopyTo {
+                    buffer: self.readback,
+                    offset,
+                    padded_row: self.layout.stencil_row,
+                },
             ),
             _ => passes::copy_stencil(
                 encoder,
                 self.targets,
-                self.readback,
-                offset,
-                self.layout.stencil_row,
+                CopyTo {
+                    buffer: self.readback,
+                    offset,
+                    padded_row: self.layout.stencil_row,
+                },
             ),
         }
     }
@@ -456,9 +446,11 @@ impl<'a> FrameEncoding<'a> {
             &self.scene,
             uniforms,
             &map.test,
-            self.readback,
-            self.layout.shadow_map_offset(l),
-            self.layout.stencil_row,
+            CopyTo {
+                buffer: self.readback,
+                offset: self.layout.shadow_map_offset(l),
+                padded_row: self.layout.stencil_row,
+            },
         );
     }
 
@@ -467,9 +459,11 @@ impl<'a> FrameEncoding<'a> {
         passes::copy_color(
             encoder,
             self.targets,
-            self.readback,
-            0,
-            self.layout.color_row,
+            CopyTo {
+                buffer: self.readback,
+                offset: 0,
+                padded_row: self.layout.color_row,
+            },
         );
     }
 }

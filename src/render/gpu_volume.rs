@@ -60,6 +60,7 @@
 use std::ops::Range;
 
 use super::error::RenderError;
+use super::passes;
 use super::stencil::{vertex_uniform_layout, ShadowVolumePass, VolumeCamera, VolumePipelines};
 use crate::light::Light;
 use crate::volume::edge_mesh::EdgeMesh;
@@ -174,20 +175,12 @@ impl EdgeMeshPass {
     /// See the [module docs](self) for an example.
     #[must_use]
     pub fn light(&self, device: &wgpu::Device) -> VolumeLight {
-        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("shadow volume light"),
-            size: LIGHT_UNIFORM_SIZE,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("shadow volume light"),
-            layout: &self.light_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: buffer.as_entire_binding(),
-            }],
-        });
+        let (buffer, bind_group) = passes::uniform_block(
+            device,
+            "shadow volume light",
+            LIGHT_UNIFORM_SIZE,
+            &self.light_layout,
+        );
         VolumeLight { buffer, bind_group }
     }
 

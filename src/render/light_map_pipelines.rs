@@ -4,6 +4,7 @@
 //! up in the map).
 
 use super::light_maps::{LightMapKind, LightMapParams};
+use super::passes;
 
 /// The camera pass's target: r = lit fraction, g = 1 on casters.
 pub(super) const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg8Unorm;
@@ -63,29 +64,6 @@ pub(super) struct FrameResources {
     camera_depth: wgpu::TextureView,
     output_view: wgpu::TextureView,
     pub output: wgpu::Texture,
-}
-
-fn texture(
-    device: &wgpu::Device,
-    label: &str,
-    (width, height): (u32, u32),
-    format: wgpu::TextureFormat,
-    usage: wgpu::TextureUsages,
-) -> wgpu::Texture {
-    device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage,
-        view_formats: &[],
-    })
 }
 
 impl LightMapPipelines {
@@ -251,7 +229,7 @@ impl LightMapPipelines {
         let view = |t: wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
         let map_depth =
             matches!(self.kind, LightMapKind::Depth { .. } | LightMapKind::Ids).then(|| {
-                view(texture(
+                view(passes::texture_2d(
                     device,
                     "light map depth",
                     map,
@@ -264,16 +242,16 @@ impl LightMapPipelines {
             LightMapKind::Projective => Some(MASK_FORMAT),
             LightMapKind::Depth { .. } => None,
         }
-        .map(|f| view(texture(device, "light map", map, f, sampled)));
+        .map(|f| view(passes::texture_2d(device, "light map", map, f, sampled)));
         let frame = (width, height);
-        let camera_depth = view(texture(
+        let camera_depth = view(passes::texture_2d(
             device,
             "light map camera depth",
             frame,
             DEPTH_FORMAT,
             attach,
         ));
-        let output = texture(
+        let output = passes::texture_2d(
             device,
             "light map result",
             frame,
@@ -338,36 +316,16 @@ impl LightMapPipelines {
         casters: u32,
         total: u32,
     ) {
-        let color = r
-            .map_color
-            .as_ref()
-            .map(|view| wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            });
-        let colors: Vec<_> = color.into_iter().map(Some).collect();
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("light map: light pass"),
-            color_attachments: &colors,
-            depth_stencil_attachment: r.map_depth.as_ref().map(|view| {
-                wgpu::RenderPassDepthStencilAttachment {
-                    view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
-                }
+        let mut pass = passes::begin(
+            encoder,
+            "light map: light pass",
+            r.map_color.as_ref().map(|view| {
+                passes::color_attachment(view, wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT))
             }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+            r.map_depth
+                .as_ref()
+                .map(|view| passes::depth_attachment(view, Some(wgpu::LoadOp::Clear(1.0)), None)),
+        );
         let count = match self.kind {
             LightMapKind::Depth { .. } => total,
             LightMapKind::Ids | LightMapKind::Projective => casters,
@@ -387,29 +345,19 @@ impl LightMapPipelines {
         r: &FrameResources,
         total: u32,
     ) {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("light map: camera pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &r.output_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::RED),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &r.camera_depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(0.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = passes::begin(
+            encoder,
+            "light map: camera pass",
+            Some(passes::color_attachment(
+                &r.output_view,
+                wgpu::LoadOp::Clear(wgpu::Color::RED),
+            )),
+            Some(passes::depth_attachment(
+                &r.camera_depth,
+                Some(wgpu::LoadOp::Clear(0.0)),
+                None,
+            )),
+        );
         if total > 0 {
             pass.set_pipeline(&self.camera);
             pass.set_bind_group(0, &r.camera_groups[0], &[]);

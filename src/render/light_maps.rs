@@ -66,6 +66,7 @@ use super::device::{ErrorScopes, Renderer};
 use super::encode::eye_of;
 use super::error::RenderError;
 use super::light_map_pipelines::{LightMapPipelines, LightUniforms, OUTPUT_FORMAT};
+use super::passes;
 use super::shadow_map::light_view_proj;
 
 /// What the light's map holds and how the camera pass reads it.
@@ -352,25 +353,15 @@ impl LightMapPass {
         self.pipelines
             .light_pass(&mut encoder, &resources, caster_vertices, total);
         self.pipelines.camera_pass(&mut encoder, &resources, total);
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &resources.output,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
+        passes::copy_to_buffer(
+            &mut encoder,
+            &resources.output,
+            wgpu::TextureAspect::All,
+            (w, h),
+            passes::CopyTo {
                 buffer: &readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(row as u32),
-                    rows_per_image: Some(h),
-                },
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
+                offset: 0,
+                padded_row: row as u32,
             },
         );
         let submission = renderer.queue.submit([encoder.finish()]);

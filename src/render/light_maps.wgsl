@@ -20,22 +20,30 @@ struct LightMapUniforms {
 
 @group(0) @binding(0) var<uniform> u: LightMapUniforms;
 
-struct LightOut {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) @interpolate(flat) tag: u32,
+// Both passes' vertex output (the light pass reads only `tag`).
+struct VertexOut {
+    @invariant @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) @interpolate(flat) tag: u32,
 }
 
-@vertex
-fn vs_light(@location(0) position: vec3<f32>, @location(1) tag: u32) -> LightOut {
-    var out: LightOut;
-    out.clip = u.light_vp * vec4<f32>(position, 1.0);
+// A vertex seen through `view_proj` (the light's or the camera's).
+fn vertex_out(view_proj: mat4x4<f32>, position: vec3<f32>, tag: u32) -> VertexOut {
+    var out: VertexOut;
+    out.clip = view_proj * vec4<f32>(position, 1.0);
+    out.world = position;
     out.tag = tag;
     return out;
 }
 
+@vertex
+fn vs_light(@location(0) position: vec3<f32>, @location(1) tag: u32) -> VertexOut {
+    return vertex_out(u.light_vp, position, tag);
+}
+
 // Indexed shadow map: the nearest caster's tag per texel (R32Uint).
 @fragment
-fn fs_light_ids(in: LightOut) -> @location(0) u32 {
+fn fs_light_ids(in: VertexOut) -> @location(0) u32 {
     return in.tag;
 }
 
@@ -45,19 +53,9 @@ fn fs_light_mask() -> @location(0) vec4<f32> {
     return vec4<f32>(1.0, 1.0, 1.0, 1.0);
 }
 
-struct CameraOut {
-    @invariant @builtin(position) clip: vec4<f32>,
-    @location(0) world: vec3<f32>,
-    @location(1) @interpolate(flat) tag: u32,
-}
-
 @vertex
-fn vs_camera(@location(0) position: vec3<f32>, @location(1) tag: u32) -> CameraOut {
-    var out: CameraOut;
-    out.clip = u.camera * vec4<f32>(position, 1.0);
-    out.world = position;
-    out.tag = tag;
-    return out;
+fn vs_camera(@location(0) position: vec3<f32>, @location(1) tag: u32) -> VertexOut {
+    return vertex_out(u.camera, position, tag);
 }
 
 @group(1) @binding(0) var depth_map: texture_depth_2d;
@@ -106,6 +104,14 @@ fn faces_away(world: vec3<f32>, c: vec3<f32>) -> bool {
     return dot(n, to_light) <= 0.0;
 }
 
+// A caster's visible face turned away from the light: its attached shadow,
+// dark whatever the map holds (the N·L ≤ 0 of any shading). The derivatives
+// are taken before the branch: call it in uniform control flow.
+fn attached_shadow(in: VertexOut) -> bool {
+    let c = cross(dpdx(in.world), dpdy(in.world));
+    return (in.tag & 1u) == 1u && faces_away(in.world, c);
+}
+
 // Output: r = lit fraction, g = 1 where the visible surface is a caster.
 fn result(lit: f32, tag: u32) -> vec4<f32> {
     return vec4<f32>(lit, f32(tag & 1u), 0.0, 1.0);
@@ -116,11 +122,11 @@ fn result(lit: f32, tag: u32) -> vec4<f32> {
 // 2×2 PCF). A caster's face turned away from the light is dark (the
 // N·L ≤ 0 of any shading; the bias would leak light past the terminator).
 @fragment
-fn fs_depth(in: CameraOut) -> @location(0) vec4<f32> {
-    let c = cross(dpdx(in.world), dpdy(in.world));
+fn fs_depth(in: VertexOut) -> @location(0) vec4<f32> {
+    let away = attached_shadow(in);
     let p = light_pos(in.world);
     var lit = 1.0;
-    if (in.tag & 1u) == 1u && faces_away(in.world, c) {
+    if away {
         lit = 0.0;
     } else if p.inside {
         let r = i32(u.params.y);
@@ -142,11 +148,11 @@ fn fs_depth(in: CameraOut) -> @location(0) vec4<f32> {
 // Indexed shadow map: shadowed where the map holds another caster, or on a
 // caster facing away from the light (its attached shadow).
 @fragment
-fn fs_ids(in: CameraOut) -> @location(0) vec4<f32> {
-    let c = cross(dpdx(in.world), dpdy(in.world));
+fn fs_ids(in: VertexOut) -> @location(0) vec4<f32> {
+    let away = attached_shadow(in);
     let p = light_pos(in.world);
     var lit = 1.0;
-    if (in.tag & 1u) == 1u && faces_away(in.world, c) {
+    if away {
         lit = 0.0;
     } else if p.inside {
         let id = textureLoad(id_map, texel(p.uv), 0).r;
@@ -160,7 +166,7 @@ fn fs_ids(in: CameraOut) -> @location(0) vec4<f32> {
 // Projective shadow texture: receivers (non-casters) are shadowed where
 // the occluders' texture covers them; occluders are never shadowed.
 @fragment
-fn fs_projective(in: CameraOut) -> @location(0) vec4<f32> {
+fn fs_projective(in: VertexOut) -> @location(0) vec4<f32> {
     let p = light_pos(in.world);
     var lit = 1.0;
     if (in.tag & 1u) == 0u && p.inside {

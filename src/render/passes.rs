@@ -1,5 +1,9 @@
 //! One straight-line function per pass, recorded into one command encoder
-//! (the style of the wgpu examples).
+//! (the style of the wgpu examples), and the wgpu boilerplate every pass of
+//! `render` shares, written once: render-pass begin and attachments
+//! ([`begin`], [`color_attachment`], [`depth_attachment`]), 2D targets
+//! ([`texture_2d`]), readback copies ([`copy_to_buffer`]) and the public
+//! passes' uniform blocks ([`uniform_block`]).
 
 use std::ops::Range;
 
@@ -33,6 +37,15 @@ pub(super) struct UniformSlot<'a> {
     pub offset: u32,
 }
 
+/// Where a readback copy lands: `buffer` from `offset`, rows padded to
+/// `padded_row` bytes ([`wgpu::COPY_BYTES_PER_ROW_ALIGNMENT`]).
+#[derive(Clone, Copy)]
+pub(super) struct CopyTo<'a> {
+    pub buffer: &'a wgpu::Buffer,
+    pub offset: u64,
+    pub padded_row: u32,
+}
+
 fn draw_scene(pass: &mut wgpu::RenderPass<'_>, scene: &GpuScene<'_>) {
     if scene.index_range.is_empty() {
         return;
@@ -51,32 +64,19 @@ pub(super) fn depth_ambient_pass(
     scene: &GpuScene<'_>,
     uniforms: UniformSlot<'_>,
 ) {
-    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("depth + ambient"),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view: &targets.color_view,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                store: wgpu::StoreOp::Store,
-            },
-        })],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &targets.depth_view,
-            depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(0.0),
-                store: wgpu::StoreOp::Store,
-            }),
-            stencil_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(0),
-                store: wgpu::StoreOp::Store,
-            }),
-        }),
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
+    let mut pass = begin(
+        encoder,
+        "depth + ambient",
+        Some(color_attachment(
+            &targets.color_view,
+            wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+        )),
+        Some(depth_attachment(
+            &targets.depth_view,
+            Some(wgpu::LoadOp::Clear(0.0)),
+            Some(wgpu::LoadOp::Clear(0)),
+        )),
+    );
     pass.set_pipeline(&pipelines.scene);
     pass.set_bind_group(0, uniforms.bind_group, &[uniforms.offset]);
     draw_scene(&mut pass, scene);
@@ -85,37 +85,26 @@ pub(super) fn depth_ambient_pass(
 // Pass 2a, counting the volumes, is `ShadowVolumePass::record_buffers`
 // (`stencil.rs`), the public stencil pass engines use too.
 
-/// Pass 2b (copy): the stencil aspect straight into `buffer` at `offset`,
-/// rows padded to [`wgpu::COPY_BYTES_PER_ROW_ALIGNMENT`].
-pub(super) fn copy_stencil(
-    encoder: &mut wgpu::CommandEncoder,
-    targets: &Targets,
-    buffer: &wgpu::Buffer,
-    offset: u64,
-    padded_row: u32,
-) {
-    copy_to_buffer(
+/// Pass 2b (copy): the stencil aspect straight to `to`.
+pub(super) fn copy_stencil(encoder: &mut wgpu::CommandEncoder, targets: &Targets, to: CopyTo<'_>) {
+    copy_frame(
         encoder,
         &targets.depth,
         wgpu::TextureAspect::StencilOnly,
         targets,
-        buffer,
-        offset,
-        padded_row,
+        to,
     );
 }
 
 /// Pass 2b (colour pass): rebuild the stencil value in an R8 target, one
 /// stencil-tested full-screen triangle per bit adding 2^bit / 255, then
-/// copy that into `buffer` at `offset`. For adapters that cannot copy a
+/// copy that to `to`. For adapters that cannot copy a
 /// depth/stencil texture to a buffer (GL).
 pub(super) fn stencil_through_colour(
     encoder: &mut wgpu::CommandEncoder,
     pipelines: &Pipelines,
     targets: &Targets,
-    buffer: &wgpu::Buffer,
-    offset: u64,
-    padded_row: u32,
+    to: CopyTo<'_>,
 ) {
     let Some((bits, bits_view)) = &targets.bits else {
         return;
@@ -143,15 +132,7 @@ pub(super) fn stencil_through_colour(
             pass.draw(0..3, 0..1);
         }
     }
-    copy_to_buffer(
-        encoder,
-        bits,
-        wgpu::TextureAspect::All,
-        targets,
-        buffer,
-        offset,
-        padded_row,
-    );
+    copy_frame(encoder, bits, wgpu::TextureAspect::All, targets, to);
 }
 
 /// Pass 2c: redraw the scene at `Equal` depth where the stencil is 0,
@@ -176,36 +157,44 @@ pub(super) fn lighting_pass(
     draw_scene(&mut pass, scene);
 }
 
-/// Pass 3: the lit image into `buffer` at `offset`.
-pub(super) fn copy_color(
-    encoder: &mut wgpu::CommandEncoder,
-    targets: &Targets,
-    buffer: &wgpu::Buffer,
-    offset: u64,
-    padded_row: u32,
-) {
-    copy_to_buffer(
+/// Pass 3: the lit image to `to`.
+pub(super) fn copy_color(encoder: &mut wgpu::CommandEncoder, targets: &Targets, to: CopyTo<'_>) {
+    copy_frame(
         encoder,
         &targets.color,
         wgpu::TextureAspect::All,
         targets,
-        buffer,
-        offset,
-        padded_row,
+        to,
     );
 }
 
-/// Copies one aspect of a full-frame texture into `buffer` at `offset`, rows
-/// padded to `padded_row` bytes ([`wgpu::COPY_BYTES_PER_ROW_ALIGNMENT`]):
-/// the one readback every pass above ends with.
-fn copy_to_buffer(
+/// Copies one aspect of a full-frame texture to `to`: the readback every
+/// pass above ends with.
+fn copy_frame(
     encoder: &mut wgpu::CommandEncoder,
     texture: &wgpu::Texture,
     aspect: wgpu::TextureAspect,
     targets: &Targets,
-    buffer: &wgpu::Buffer,
-    offset: u64,
-    padded_row: u32,
+    to: CopyTo<'_>,
+) {
+    copy_to_buffer(
+        encoder,
+        texture,
+        aspect,
+        (targets.width, targets.height),
+        to,
+    );
+}
+
+/// Copies one aspect of a `width × height` texture to `to`: the one
+/// texture-to-buffer copy of the frame's passes and the light-map
+/// techniques.
+pub(super) fn copy_to_buffer(
+    encoder: &mut wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+    aspect: wgpu::TextureAspect,
+    (width, height): (u32, u32),
+    to: CopyTo<'_>,
 ) {
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
@@ -215,23 +204,19 @@ fn copy_to_buffer(
             aspect,
         },
         wgpu::TexelCopyBufferInfo {
-            buffer,
+            buffer: to.buffer,
             layout: wgpu::TexelCopyBufferLayout {
-                offset,
-                bytes_per_row: Some(padded_row),
-                rows_per_image: Some(targets.height),
+                offset: to.offset,
+                bytes_per_row: Some(to.padded_row),
+                rows_per_image: Some(height),
             },
         },
-        extent(targets),
+        wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
     );
-}
-
-fn extent(targets: &Targets) -> wgpu::Extent3d {
-    wgpu::Extent3d {
-        width: targets.width,
-        height: targets.height,
-        depth_or_array_layers: 1,
-    }
 }
 
 /// Shadow-map baseline, pass A: the scene's depth from the light into
@@ -243,21 +228,12 @@ pub(super) fn shadow_depth_pass(
     scene: &GpuScene<'_>,
     uniforms: UniformSlot<'_>,
 ) {
-    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("shadow map depth"),
-        color_attachments: &[],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: map,
-            depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(1.0),
-                store: wgpu::StoreOp::Store,
-            }),
-            stencil_ops: None,
-        }),
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
+    let mut pass = begin(
+        encoder,
+        "shadow map depth",
+        None,
+        Some(depth_attachment(map, Some(wgpu::LoadOp::Clear(1.0)), None)),
+    );
     pass.set_pipeline(pipeline);
     pass.set_bind_group(0, uniforms.bind_group, &[uniforms.offset]);
     draw_scene(&mut pass, scene);
@@ -265,9 +241,7 @@ pub(super) fn shadow_depth_pass(
 
 /// Shadow-map baseline, pass B: the scene from the camera at `Equal`
 /// depth, each visible fragment tested against the map (group 1), 1 =
-/// shadowed / 0 = lit into the R8 target, then copied into `buffer` at
-/// `offset`.
-#[allow(clippy::too_many_arguments)]
+/// shadowed / 0 = lit into the R8 target, then copied to `to`.
 pub(super) fn shadow_test_pass(
     encoder: &mut wgpu::CommandEncoder,
     pipelines: &Pipelines,
@@ -275,9 +249,7 @@ pub(super) fn shadow_test_pass(
     scene: &GpuScene<'_>,
     uniforms: UniformSlot<'_>,
     shadow_group: &wgpu::BindGroup,
-    buffer: &wgpu::Buffer,
-    offset: u64,
-    padded_row: u32,
+    to: CopyTo<'_>,
 ) {
     let Some((target, view)) = &targets.shadow else {
         return;
@@ -295,15 +267,7 @@ pub(super) fn shadow_test_pass(
         pass.set_bind_group(1, shadow_group, &[]);
         draw_scene(&mut pass, scene);
     }
-    copy_to_buffer(
-        encoder,
-        target,
-        wgpu::TextureAspect::All,
-        targets,
-        buffer,
-        offset,
-        padded_row,
-    );
+    copy_frame(encoder, target, wgpu::TextureAspect::All, targets, to);
 }
 
 /// A pass over the frame's depth and stencil (both loaded and kept) into
@@ -316,30 +280,124 @@ fn over_depth_stencil<'e>(
     load: wgpu::LoadOp<wgpu::Color>,
     targets: &Targets,
 ) -> wgpu::RenderPass<'e> {
-    fn keep<T>() -> Option<wgpu::Operations<T>> {
-        Some(wgpu::Operations {
-            load: wgpu::LoadOp::Load,
-            store: wgpu::StoreOp::Store,
-        })
+    begin(
+        encoder,
+        label,
+        Some(color_attachment(view, load)),
+        Some(depth_attachment(
+            &targets.depth_view,
+            Some(wgpu::LoadOp::Load),
+            Some(wgpu::LoadOp::Load),
+        )),
+    )
+}
+
+// The render-pass boilerplate every pass of the crate shares (the frame's
+// passes here, the light-map passes, the public stencil pass): what each
+// attachment starts from is the caller's; everything is stored.
+
+/// Operations that start from `load` and store the result.
+fn stored<T>(load: wgpu::LoadOp<T>) -> wgpu::Operations<T> {
+    wgpu::Operations {
+        load,
+        store: wgpu::StoreOp::Store,
     }
+}
+
+/// A colour attachment of `view` (single sample), starting from `load`.
+pub(super) fn color_attachment(
+    view: &wgpu::TextureView,
+    load: wgpu::LoadOp<wgpu::Color>,
+) -> wgpu::RenderPassColorAttachment<'_> {
+    wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: stored(load),
+    }
+}
+
+/// A depth(-stencil) attachment of `view`: each aspect with a load op is
+/// used and stored, one without (`None`) is not touched.
+pub(super) fn depth_attachment(
+    view: &wgpu::TextureView,
+    depth: Option<wgpu::LoadOp<f32>>,
+    stencil: Option<wgpu::LoadOp<u32>>,
+) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+    wgpu::RenderPassDepthStencilAttachment {
+        view,
+        depth_ops: depth.map(stored),
+        stencil_ops: stencil.map(stored),
+    }
+}
+
+/// Begins a render pass with at most one colour target and at most one
+/// depth(-stencil) attachment; no timestamps, queries or multiview.
+pub(super) fn begin<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    color: Option<wgpu::RenderPassColorAttachment<'_>>,
+    depth_stencil: Option<wgpu::RenderPassDepthStencilAttachment<'_>>,
+) -> wgpu::RenderPass<'e> {
+    let colors = [color];
+    let color_attachments: &[_] = if colors[0].is_some() { &colors } else { &[] };
     encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some(label),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load,
-                store: wgpu::StoreOp::Store,
-            },
-        })],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &targets.depth_view,
-            depth_ops: keep(),
-            stencil_ops: keep(),
-        }),
+        color_attachments,
+        depth_stencil_attachment: depth_stencil,
         timestamp_writes: None,
         occlusion_query_set: None,
         multiview_mask: None,
     })
+}
+
+/// A 2D texture of one mip level and one sample, `width × height`, in
+/// `format` with `usage`: every render target and map of the crate.
+pub(super) fn texture_2d(
+    device: &wgpu::Device,
+    label: &str,
+    (width, height): (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
+/// A uniform buffer of `size` bytes (written with `queue.write_buffer`)
+/// and the bind group of `layout` with it whole at binding 0: the one
+/// uniform block of the public passes' cameras and lights.
+pub(super) fn uniform_block(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+    layout: &wgpu::BindGroupLayout,
+) -> (wgpu::Buffer, wgpu::BindGroup) {
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: buffer.as_entire_binding(),
+        }],
+    });
+    (buffer, bind_group)
 }

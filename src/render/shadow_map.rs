@@ -25,6 +25,7 @@ use glam::{Mat4, Vec3, Vec4};
 
 use super::device::Renderer;
 use super::frame::Frame;
+use super::passes;
 use super::pipelines::{Uniforms, SHADOW_DEPTH_FORMAT, UNIFORM_SIZE};
 
 /// The widest point-light frustum, for lights inside the scene's bounds.
@@ -223,20 +224,13 @@ impl Renderer {
         });
         self.queue
             .write_buffer(&buffer, 0, bytemuck::bytes_of(&block));
-        let depth = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("shadow map"),
-            size: wgpu::Extent3d {
-                width: params.size,
-                height: params.size,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: SHADOW_DEPTH_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
+        let depth = passes::texture_2d(
+            device,
+            "shadow map",
+            (params.size, params.size),
+            SHADOW_DEPTH_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
         let depth_view = depth.create_view(&wgpu::TextureViewDescriptor::default());
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("shadow map comparison"),

@@ -49,6 +49,7 @@ use wgpu::{
 };
 
 use super::error::RenderError;
+use super::passes;
 use crate::volume::batch::{BatchDraw, VolumeBatch};
 use crate::volume::method::Method;
 
@@ -325,20 +326,12 @@ impl ShadowVolumePass {
     /// See the [module docs](self) for an example.
     #[must_use]
     pub fn camera(&self, device: &wgpu::Device) -> VolumeCamera {
-        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("shadow volume camera"),
-            size: CAMERA_UNIFORM_SIZE,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("shadow volume camera"),
-            layout: &self.camera_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: buffer.as_entire_binding(),
-            }],
-        });
+        let (buffer, bind_group) = passes::uniform_block(
+            device,
+            "shadow volume camera",
+            CAMERA_UNIFORM_SIZE,
+            &self.camera_layout,
+        );
         VolumeCamera { buffer, bind_group }
     }
 
@@ -391,24 +384,16 @@ impl ShadowVolumePass {
         encoder: &'e mut wgpu::CommandEncoder,
         depth_stencil: &wgpu::TextureView,
     ) -> wgpu::RenderPass<'e> {
-        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("shadow volumes"),
-            color_attachments: &[],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: depth_stencil,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Load,
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(0),
-                    store: wgpu::StoreOp::Store,
-                }),
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        })
+        passes::begin(
+            encoder,
+            "shadow volumes",
+            None,
+            Some(passes::depth_attachment(
+                depth_stencil,
+                Some(wgpu::LoadOp::Load),
+                Some(wgpu::LoadOp::Clear(0)),
+            )),
+        )
     }
 
     /// Draws volumes into a render pass the caller has begun (with this

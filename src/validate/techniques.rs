@@ -410,22 +410,29 @@ impl<'a> TechniqueRunner<'a> {
         Ok(r)
     }
 
+    /// The CPU truth of `lights` over the scene's geometry (no drawn
+    /// volumes to compare): the one way the hard truth and the soft
+    /// reference's sample lights are traced.
+    fn truths(&self, lights: &[Light]) -> Result<Vec<LightTruth>, ValidateError> {
+        let g = &self.geometry;
+        let with: Vec<(Light, Vec<DrawnVolume<'_>>)> =
+            lights.iter().map(|&l| (l, Vec::new())).collect();
+        let truth = GroundTruth::new(
+            self.scene.truth_view(),
+            &g.positions,
+            &g.indices,
+            &g.tri_object,
+            &g.casts,
+            &with,
+        )
+        .map_err(|e| ValidateError::InvalidScene(e.to_string()))?;
+        Ok(truth.compute(self.renderer.adapter().unclipped_depth))
+    }
+
     /// The shadow truth of every light (computed once).
     fn hard_truth(&mut self) -> Result<&HardTruth, ValidateError> {
         if self.hard.is_none() {
-            let g = &self.geometry;
-            let lights: Vec<(Light, Vec<DrawnVolume<'_>>)> =
-                self.scene.lights.iter().map(|&l| (l, Vec::new())).collect();
-            let truth = GroundTruth::new(
-                self.scene.truth_view(),
-                &g.positions,
-                &g.indices,
-                &g.tri_object,
-                &g.casts,
-                &lights,
-            )
-            .map_err(|e| ValidateError::InvalidScene(e.to_string()))?;
-            let truths = truth.compute(self.renderer.adapter().unclipped_depth);
+            let truths = self.truths(&self.scene.lights)?;
             self.hard = Some(HardTruth { truths });
         }
         Ok(self.hard.as_ref().expect("just set"))
@@ -518,20 +525,8 @@ impl<'a> TechniqueRunner<'a> {
             let lights = sphere_lights(centre, radius, samples, false)?;
             let n = self.scene.width as usize * self.scene.height as usize;
             let (mut lit, mut surface, mut band) = (vec![0u32; n], vec![false; n], vec![false; n]);
-            let unclipped = self.renderer.adapter().unclipped_depth;
             for chunk in lights.chunks(32) {
-                let with: Vec<(Light, Vec<DrawnVolume<'_>>)> =
-                    chunk.iter().map(|&l| (l, Vec::new())).collect();
-                let truth = GroundTruth::new(
-                    self.scene.truth_view(),
-                    &g.positions,
-                    &g.indices,
-                    &g.tri_object,
-                    &g.casts,
-                    &with,
-                )
-                .map_err(|e| ValidateError::InvalidScene(e.to_string()))?;
-                for t in truth.compute(unclipped) {
+                for t in self.truths(chunk)? {
                     for i in 0..n.min(t.shadow.len()) {
                         lit[i] += u32::from(t.shadow[i] == Shadow::Lit);
                         surface[i] = t.shadow[i] != Shadow::NoSurface;

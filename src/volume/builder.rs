@@ -576,12 +576,20 @@ impl VolumeBuilder {
 fn touches(caster: &Caster, facing: &[Facing], light: Light) -> bool {
     let adj = &caster.adjacency;
     let (pos, l) = (adj.positions(), light.homogeneous().truncate());
-    facing.iter().enumerate().any(|(f, &s)| {
-        s == Facing::InPlane && !adj.is_degenerate(f) && {
-            let t = adj.triangles()[f];
-            let [a, b, c] = t.map(|i| pos[i as usize]);
-            coplanar_point_in_triangle(a, b, c, l)
-        }
+    // faces in the light's plane are rare: look for them 64 at a time with
+    // a branch-free test (vectorised), and only then face by face
+    facing.chunks(64).enumerate().any(|(c, chunk)| {
+        chunk
+            .iter()
+            .fold(false, |any, &s| any | (s == Facing::InPlane))
+            && chunk.iter().enumerate().any(|(k, &s)| {
+                let f = 64 * c + k;
+                s == Facing::InPlane && !adj.is_degenerate(f) && {
+                    let t = adj.triangles()[f];
+                    let [a, b, c] = t.map(|i| pos[i as usize]);
+                    coplanar_point_in_triangle(a, b, c, l)
+                }
+            })
     })
 }
 

@@ -17,7 +17,7 @@ use glam::Vec3;
 use crate::mesh::weld::{weld_exact, Weld};
 use crate::mesh::{Adjacency, Mesh, TopologyReport};
 use crate::volume::clusters::{cluster_order, Clusters};
-use crate::volume::facing::FacePlanes;
+use crate::volume::planes::FacePlanes;
 use crate::volume::silhouette::{EdgeFaces, Scheme};
 
 /// Why a pose cannot be applied (see [`Caster::set_positions`]).
@@ -109,11 +109,7 @@ impl Caster {
         let ordered = face_order.iter().map(|&f| triangles[f as usize]).collect();
         drop(triangles);
         let adjacency = Adjacency::from_welded(weld, ordered);
-        let mut planes = FacePlanes::default();
-        let mut clusters = Clusters::with_offsets(offsets);
-        refit_planes_and_clusters(&adjacency, &mut planes, &mut clusters);
-        let fans = EdgeFaces::with_clusters(&adjacency, clusters.offsets());
-        let report = TopologyReport::from_adjacency(&adjacency);
+        let (planes, clusters, fans, report) = prepare(&adjacency, offsets);
         let mut caster = Self {
             adjacency,
             planes,
@@ -189,7 +185,8 @@ impl Caster {
     }
 
     fn refit(&mut self) {
-        refit_planes_and_clusters(&self.adjacency, &mut self.planes, &mut self.clusters);
+        self.clusters
+            .refit_with_planes(&self.adjacency, &mut self.planes);
         self.bounds = self.compute_bounds();
     }
 
@@ -331,15 +328,40 @@ impl Caster {
     }
 }
 
-/// Face planes, then the clusters' bounds (on all cores with `parallel`).
-fn refit_planes_and_clusters(adj: &Adjacency, planes: &mut FacePlanes, clusters: &mut Clusters) {
+/// The three stages that read only the adjacency: face planes with the
+/// clusters' bounds, the packed edge fans, the topology report — on one
+/// core in that order, or side by side with `parallel` (each computed
+/// exactly as on one core).
+fn prepare(
+    adj: &Adjacency,
+    offsets: Vec<u32>,
+) -> (FacePlanes, Clusters, EdgeFaces, TopologyReport) {
+    let refit = |offsets: Vec<u32>| {
+        let mut planes = FacePlanes::default();
+        let mut clusters = Clusters::with_offsets(offsets);
+        clusters.refit_with_planes(adj, &mut planes);
+        (planes, clusters)
+    };
     #[cfg(feature = "parallel")]
     {
-        crate::volume::parallel::refit_planes(adj, planes);
-        clusters.refit_parallel(adj, planes);
+        let ((planes, clusters), (fans, report)) = rayon::join(
+            || refit(offsets.clone()),
+            || {
+                rayon::join(
+                    || EdgeFaces::with_clusters(adj, &offsets),
+                    || TopologyReport::from_adjacency(adj),
+                )
+            },
+        );
+        (planes, clusters, fans, report)
     }
     #[cfg(not(feature = "parallel"))]
-    clusters.refit_with_planes(adj, planes);
+    {
+        let (planes, clusters) = refit(offsets);
+        let fans = EdgeFaces::with_clusters(adj, clusters.offsets());
+        let report = TopologyReport::from_adjacency(adj);
+        (planes, clusters, fans, report)
+    }
 }
 
 fn check_pose(positions: &[Vec3], expected: usize) -> Result<(), PoseError> {

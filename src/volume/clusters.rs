@@ -52,7 +52,8 @@ use glam::{DVec3, Vec3, Vec3A, Vec4};
 use crate::light::{Facing, Light};
 use crate::mesh::Adjacency;
 use crate::predicates::{fmax, fmin, EPS};
-use crate::volume::facing::{count_lit, FacePlanes, FacingKernel, FacingStats, TINY32};
+use crate::volume::facing::{count_lit, FacingKernel, FacingStats, TINY32};
+use crate::volume::planes::{FaceChunks, FacePlanes, PlaneView};
 
 /// The most faces a cluster holds.
 ///
@@ -63,7 +64,7 @@ pub const CLUSTER_FACES: usize = 128;
 
 /// The bound of one cluster's face planes.
 #[derive(Debug, Clone, Copy, Default)]
-struct Bound {
+pub(crate) struct Bound {
     center: [f64; 3],
     n_lo: [f64; 3],
     n_hi: [f64; 3],
@@ -177,20 +178,20 @@ impl Clusters {
     }
 
     /// Recomputes every bound from `planes` and the positions of `adj`.
-    #[cfg(not(feature = "parallel"))]
-    pub(crate) fn refit(&mut self, adj: &Adjacency, planes: &FacePlanes) {
+    fn refit(&mut self, adj: &Adjacency, planes: &FacePlanes) {
         let offsets = &self.offsets;
         for (c, b) in self.bounds.iter_mut().enumerate() {
-            *b = bound_of(adj, planes, offsets[c] as usize..offsets[c + 1] as usize);
+            let range = offsets[c] as usize..offsets[c + 1] as usize;
+            *b = bound_of(adj, planes.view(range.clone()), range);
         }
     }
 
     /// The planes of every face, then each cluster's bound, one cluster at
     /// a time, so the cluster's triangles, positions and fresh planes are
     /// still in cache when its bound reads them (one pass over the mesh
-    /// instead of two). Falls back to the two passes when the clusters do
-    /// not cover the faces.
-    #[cfg(not(feature = "parallel"))]
+    /// instead of two); with the `parallel` feature, runs of clusters on
+    /// all cores, each computed exactly as here. Falls back to two passes
+    /// when the clusters do not cover the faces.
     pub(crate) fn refit_with_planes(&mut self, adj: &Adjacency, planes: &mut FacePlanes) {
         let nf = adj.face_count();
         if !self.covers(nf) {
@@ -199,27 +200,17 @@ impl Clusters {
             return;
         }
         planes.resize(nf);
-        let offsets = &self.offsets;
-        for (c, b) in self.bounds.iter_mut().enumerate() {
-            let range = offsets[c] as usize..offsets[c + 1] as usize;
-            planes.fill_range(adj, range.clone());
-            *b = bound_of(adj, planes, range);
-        }
+        #[cfg(feature = "parallel")]
+        crate::volume::parallel::refit_clusters(
+            adj,
+            &self.offsets,
+            0,
+            &mut self.bounds,
+            planes.chunks_mut(),
+        );
+        #[cfg(not(feature = "parallel"))]
+        refit_clusters(adj, &self.offsets, 0, &mut self.bounds, planes.chunks_mut());
         planes.update_blocks();
-    }
-
-    /// [`Clusters::refit`] on all cores.
-    #[cfg(feature = "parallel")]
-    pub(crate) fn refit_parallel(&mut self, adj: &Adjacency, planes: &FacePlanes) {
-        use rayon::prelude::*;
-        let offsets = &self.offsets;
-        self.bounds
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(256)
-            .for_each(|(c, b)| {
-                *b = bound_of(adj, planes, offsets[c] as usize..offsets[c + 1] as usize);
-            });
     }
 
     /// What one test decides for cluster `c` and `light`: `Lit` or
@@ -339,15 +330,36 @@ impl LightTerms {
     }
 }
 
-/// The bound of faces `range`.
-fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>) -> Bound {
+/// The planes of the faces of clusters `c0..c0 + bounds.len()` into
+/// `chunk` (holding exactly those faces), then each cluster's bound: the
+/// one refit step, shared by the single-threaded and the parallel refit.
+pub(crate) fn refit_clusters(
+    adj: &Adjacency,
+    offsets: &[u32],
+    c0: usize,
+    bounds: &mut [Bound],
+    mut chunk: FaceChunks<'_>,
+) {
+    let first = offsets[c0] as usize;
+    for (k, b) in bounds.iter_mut().enumerate() {
+        let range = offsets[c0 + k] as usize..offsets[c0 + k + 1] as usize;
+        let local = range.start - first..range.end - first;
+        let mut faces = chunk.sub(local);
+        faces.fill(adj, range.start);
+        *b = bound_of(adj, faces.view(), range);
+    }
+}
+
+/// The bound of faces `range`, whose planes are `planes` (index 0 is
+/// face `range.start`).
+fn bound_of(adj: &Adjacency, planes: PlaneView<'_>, range: std::ops::Range<usize>) -> Bound {
     let pos = adj.positions();
     let tris = &adj.triangles()[range.clone()];
     let mut valid = !range.is_empty();
     // Vec3A: SIMD min/max (positions are finite: poses are checked)
     let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
     for (k, t) in tris.iter().enumerate() {
-        if planes.is_degenerate(range.start + k) {
+        if planes.is_degenerate(k) {
             valid = false;
         }
         for &i in t {
@@ -359,7 +371,7 @@ fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>)
     let (lo, hi) = (Vec3::from(lo), Vec3::from(hi));
     if !valid {
         return Bound {
-            faces_box: faces_box(pos, tris, planes, range.start),
+            faces_box: faces_box(pos, tris, planes),
             ..Bound::default()
         };
     }
@@ -378,37 +390,45 @@ fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>)
         valid: true,
         faces_box: Some((lo, hi)),
     };
-    let (pl, e32) = (&planes.planes()[range.clone()], &planes.bounds32()[range]);
-    for (p, e) in pl.iter().zip(e32) {
-        let n = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
-        b.n_abs = fmax(b.n_abs, n.abs().max_element());
-        b.d_abs = fmax(b.d_abs, (p[3] as f64).abs());
-        // products of two f32 are exact; four terms summed: < 3ε·abs
-        let terms = n * center;
-        let d = p[3] as f64 + terms.x + terms.y + terms.z;
-        let abs = (p[3] as f64).abs() + terms.abs().element_sum();
-        // Each face's plane scaled by s > 0 (about 1 / |n|): the sign of
-        // s·det is det's, and unit normals make a tight box however the
-        // face areas vary. Scaled values are rounded once more (ε), and
-        // the box and interval widened by twice that.
-        let len = n.length();
-        let s = if len > 0.0 && len.is_finite() {
-            1.0 / len
-        } else {
-            1.0
-        };
-        let slack = s * 6.0 * EPS * abs * (1.0 + 4.0 * EPS);
-        for k in 0..3 {
-            let v = s * n[k];
-            b.n_lo[k] = fmin(b.n_lo[k], v - 2.0 * EPS * v.abs());
-            b.n_hi[k] = fmax(b.n_hi[k], v + 2.0 * EPS * v.abs());
+    let (pl, e32) = (planes.planes, planes.bounds32);
+    // the scales first, in a loop of their own that the compiler packs
+    // into SIMD registers (two square roots and divisions per instruction)
+    let mut scales = [1.0f64; CLUSTER_FACES];
+    for (pl, e32) in pl.chunks(CLUSTER_FACES).zip(e32.chunks(CLUSTER_FACES)) {
+        for (s, p) in scales.iter_mut().zip(pl) {
+            let (x, y, z) = (p[0] as f64, p[1] as f64, p[2] as f64);
+            let len = (x * x + y * y + z * z).sqrt();
+            *s = if len > 0.0 && len.is_finite() {
+                1.0 / len
+            } else {
+                1.0
+            };
         }
-        let sd = s * d;
-        b.d_lo = fmin(b.d_lo, sd - slack - 2.0 * EPS * sd.abs());
-        b.d_hi = fmax(b.d_hi, sd + slack + 2.0 * EPS * sd.abs());
-        b.e_n = fmax(b.e_n, 3.0 * s * e[0] as f64 * (1.0 + 4.0 * EPS));
-        b.e_d = fmax(b.e_d, 3.0 * s * e[1] as f64 * (1.0 + 4.0 * EPS));
-        b.tiny = fmax(b.tiny, 3.0 * s * TINY32 as f64 * (1.0 + 4.0 * EPS));
+        for ((p, e), &s) in pl.iter().zip(e32).zip(&scales) {
+            let n = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+            b.n_abs = fmax(b.n_abs, n.abs().max_element());
+            b.d_abs = fmax(b.d_abs, (p[3] as f64).abs());
+            // products of two f32 are exact; four terms summed: < 3ε·abs
+            let terms = n * center;
+            let d = p[3] as f64 + terms.x + terms.y + terms.z;
+            let abs = (p[3] as f64).abs() + terms.abs().element_sum();
+            // Each face's plane scaled by s > 0 (about 1 / |n|): the sign of
+            // s·det is det's, and unit normals make a tight box however the
+            // face areas vary. Scaled values are rounded once more (ε), and
+            // the box and interval widened by twice that.
+            let slack = s * 6.0 * EPS * abs * (1.0 + 4.0 * EPS);
+            for k in 0..3 {
+                let v = s * n[k];
+                b.n_lo[k] = fmin(b.n_lo[k], v - 2.0 * EPS * v.abs());
+                b.n_hi[k] = fmax(b.n_hi[k], v + 2.0 * EPS * v.abs());
+            }
+            let sd = s * d;
+            b.d_lo = fmin(b.d_lo, sd - slack - 2.0 * EPS * sd.abs());
+            b.d_hi = fmax(b.d_hi, sd + slack + 2.0 * EPS * sd.abs());
+            b.e_n = fmax(b.e_n, 3.0 * s * e[0] as f64 * (1.0 + 4.0 * EPS));
+            b.e_d = fmax(b.e_d, 3.0 * s * e[1] as f64 * (1.0 + 4.0 * EPS));
+            b.tiny = fmax(b.tiny, 3.0 * s * TINY32 as f64 * (1.0 + 4.0 * EPS));
+        }
     }
     b.valid = b.e_n.is_finite()
         && b.e_d.is_finite()
@@ -418,18 +438,13 @@ fn bound_of(adj: &Adjacency, planes: &FacePlanes, range: std::ops::Range<usize>)
     b
 }
 
-/// The box of the vertices of the non-degenerate faces `tris` (the first
-/// being face `first`).
-fn faces_box(
-    pos: &[Vec3],
-    tris: &[[u32; 3]],
-    planes: &FacePlanes,
-    first: usize,
-) -> Option<(Vec3, Vec3)> {
+/// The box of the vertices of the non-degenerate faces `tris` (with
+/// their planes `planes`).
+fn faces_box(pos: &[Vec3], tris: &[[u32; 3]], planes: PlaneView<'_>) -> Option<(Vec3, Vec3)> {
     let (mut lo, mut hi) = (Vec3A::splat(f32::INFINITY), Vec3A::splat(f32::NEG_INFINITY));
     let mut any = false;
     for (k, t) in tris.iter().enumerate() {
-        if planes.is_degenerate(first + k) {
+        if planes.is_degenerate(k) {
             continue;
         }
         any = true;
@@ -475,6 +490,10 @@ pub(crate) fn cluster_order(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<
     let level = ((cells as f64).log(4.0).round() as u32).clamp(1, 8);
     let fine = 3 * (9 - level);
     let fine_mask = (1u32 << fine) - 1;
+    // the centroid's division by 3 folded into the scale, the 9-bit
+    // spread looked up
+    let (scale3, lo3) = (scale / 3.0, lo * 3.0);
+    let spread: Vec<u32> = (0..512).map(spread3).collect();
     let key = |(f, t): (usize, &[u32; 3])| -> u64 {
         let (a, b, c) = (at(t[0]), at(t[1]), at(t[2]));
         let n = (b - a).cross(c - a);
@@ -487,12 +506,14 @@ pub(crate) fn cluster_order(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<
             2
         };
         let bin = 2 * axis as u32 + u32::from(n[axis] < 0.0);
-        // NaN and out-of-range quantise to the clamp (`as` saturates)
-        let q = |x: f32, o: f32| ((x - o) * scale).clamp(0.0, 511.0) as u32;
-        let centre = (a + b + c) / 3.0;
-        let morton = spread3(q(centre.x, lo.x))
-            | spread3(q(centre.y, lo.y)) << 1
-            | spread3(q(centre.z, lo.z)) << 2;
+        // NaN and out-of-range coordinates quantise into 0..=511 (`min`
+        // picks the number, `as` saturates)
+        let q = ((a + b + c - lo3) * scale3)
+            .min(Vec3::splat(511.0))
+            .as_uvec3()
+            .min(glam::UVec3::splat(511));
+        let sp = |x: u32| spread.get(x as usize).copied().unwrap_or(0);
+        let morton = sp(q.x) | sp(q.y) << 1 | sp(q.z) << 2;
         let k = (morton >> fine) << (fine + 3) | bin << fine | (morton & fine_mask);
         (k as u64) << 32 | f as u64
     };

@@ -28,6 +28,7 @@ pub mod facing;
 pub mod method;
 #[cfg(feature = "parallel")]
 pub mod parallel;
+mod planes;
 pub mod silhouette;
 pub mod sink;
 

@@ -3,11 +3,15 @@
 //! output is bit-identical to the single-threaded one.
 //!
 //! The split follows rayon's fork–join (Blumofe and Leiserson's work
-//! stealing, as in Cilk): face planes and cluster bounds in chunks of
-//! faces (in [`Caster::new`] and [`Caster::set_positions`]), the clustered
-//! per-light pass in chunks of clusters and of edge ranges on meshes of at
-//! least [`PARALLEL_FACES`] faces, and many lights one builder per worker
-//! ([`build_lights`]). Facing values, counts and silhouette edges are
+//! stealing, as in Cilk): face planes and cluster bounds in runs of whole
+//! clusters (in [`Caster::new`] and [`Caster::set_positions`]; each
+//! cluster's planes and bound computed by the one function the
+//! single-threaded refit uses), `Caster::new`'s three stages that read only
+//! the adjacency (planes, edge fans, topology report) side by side, the
+//! clustered per-light pass in chunks of clusters and of edge ranges on
+//! meshes of at least [`PARALLEL_FACES`] faces, and many lights one builder
+//! per worker ([`build_lights`], or [`LightBatch`] to keep builders and
+//! buffers between frames). Facing values, counts and silhouette edges are
 //! written to the same places, or concatenated in the same order, as the
 //! single-threaded pass: the output is bit-identical.
 
@@ -17,33 +21,40 @@ use rayon::prelude::*;
 
 use crate::light::{Facing, Light};
 use crate::mesh::Adjacency;
-use crate::volume::builder::{ShadowVolume, VolumeBuilder, VolumeOptions};
+use crate::volume::builder::{ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
 use crate::volume::caster::Caster;
-use crate::volume::clusters::Clusters;
-use crate::volume::facing::{count_lit, FaceChunks, FacePlanes, FacingKernel, FacingStats};
+use crate::volume::clusters::{self, Bound, Clusters};
+use crate::volume::facing::{count_lit, FacingKernel, FacingStats};
+use crate::volume::planes::FaceChunks;
 use crate::volume::silhouette::{scan_clustered_part, EdgeFaces, Scheme, SilhouetteEdge};
+use crate::volume::sink::VolumeBuffers;
 use crate::volume::sink::VolumeError;
 
 /// Faces per parallel chunk of the plane computation.
 const PLANE_CHUNK: usize = 1 << 14;
 
-/// [`FacePlanes::refit`] with chunks of faces on all cores.
-pub(crate) fn refit_planes(adj: &Adjacency, planes: &mut FacePlanes) {
-    let n = adj.face_count();
-    planes.resize(n);
-    fill(planes.chunks_mut(), adj, 0);
-    planes.update_blocks();
-}
-
-fn fill(chunk: FaceChunks<'_>, adj: &Adjacency, first: usize) {
-    let len = chunk.planes.len();
-    if len <= PLANE_CHUNK {
-        chunk.fill(adj, first);
+/// [`clusters::refit_clusters`] (planes, then bound, cluster by cluster)
+/// on runs of clusters of about [`PLANE_CHUNK`] faces on all cores:
+/// every plane and bound is computed as in the single-threaded refit.
+pub(crate) fn refit_clusters(
+    adj: &Adjacency,
+    offsets: &[u32],
+    c0: usize,
+    bounds: &mut [Bound],
+    chunk: FaceChunks<'_>,
+) {
+    if bounds.len() < 2 || chunk.planes.len() <= PLANE_CHUNK {
+        clusters::refit_clusters(adj, offsets, c0, bounds, chunk);
         return;
     }
-    let mid = len / 2;
-    let (a, b) = chunk.split_at(mid);
-    rayon::join(|| fill(a, adj, first), || fill(b, adj, first + mid));
+    let mid = bounds.len() / 2;
+    let face_mid = (offsets[c0 + mid] - offsets[c0]) as usize;
+    let (b0, b1) = bounds.split_at_mut(mid);
+    let (f0, f1) = chunk.split_at(face_mid);
+    rayon::join(
+        || refit_clusters(adj, offsets, c0, b0, f0),
+        || refit_clusters(adj, offsets, c0 + mid, b1, f1),
+    );
 }
 
 /// Builds the volume of `caster` for every light, one
@@ -74,6 +85,66 @@ pub fn build_lights(
             b.build_buffers(caster, light, options)
         })
         .collect()
+}
+
+/// Many lights per frame on all cores with no volume memory allocated once
+/// the buffers have grown (only the short vector of per-light results is
+/// new each frame): one [`VolumeBuilder`] and one [`VolumeBuffers`]
+/// per light slot, kept between frames (an engine's per-frame path;
+/// [`build_lights`] returns fresh owned volumes instead). Slot `i` holds
+/// exactly what [`VolumeBuilder::build`] writes for `lights[i]`.
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+/// use shadow_volume::volume::{parallel::LightBatch, VolumeBuffers};
+/// let caster = Caster::new(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 32, 16));
+/// let lights: Vec<Light> = (0..4).map(|i| Light::point(Vec3::new(i as f32, 2.0, 6.0)).unwrap()).collect();
+/// let mut batch = LightBatch::default();
+/// for _frame in 0..2 {
+///     let stats = batch.build(&caster, &lights, &VolumeOptions::DEFAULT);
+///     assert!(stats.iter().all(|s| s.is_ok()));
+/// }
+/// let mut one = VolumeBuffers::default();
+/// VolumeBuilder::new().build(&caster, lights[2], &VolumeOptions::DEFAULT, &mut one)?;
+/// assert_eq!(batch.buffers(2), Some(&one));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct LightBatch {
+    slots: Vec<(VolumeBuilder, VolumeBuffers)>,
+}
+
+impl LightBatch {
+    /// Builds the volume of `caster` for every light into slot `i` for
+    /// `lights[i]` (slots added as needed, the rest kept), one slot per
+    /// task on all cores; returns each light's stats or error (a failed
+    /// light leaves its slot empty, the others are unaffected).
+    pub fn build(
+        &mut self,
+        caster: &Caster,
+        lights: &[Light],
+        options: &VolumeOptions,
+    ) -> Vec<Result<VolumeStats, VolumeError>> {
+        if self.slots.len() < lights.len() {
+            self.slots.resize_with(lights.len(), Default::default);
+        }
+        self.slots[..lights.len()]
+            .par_iter_mut()
+            .zip(lights.par_iter())
+            .map(|((builder, out), &light)| builder.build(caster, light, options, out))
+            .collect()
+    }
+
+    /// The buffers of slot `i` (the last volume built there), if any.
+    ///
+    /// ```
+    /// assert!(shadow_volume::volume::parallel::LightBatch::default().buffers(0).is_none());
+    /// ```
+    #[must_use]
+    pub fn buffers(&self, i: usize) -> Option<&VolumeBuffers> {
+        self.slots.get(i).map(|(_, out)| out)
+    }
 }
 
 /// Meshes with fewer faces run the per-light pass on one core.

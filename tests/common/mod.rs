@@ -1,12 +1,13 @@
 //! Shared by the test files: the one renderer per test binary and the
 //! explicit opt-out for machines without an adapter, the render tests'
 //! scene, cameras and invalid frames (`frames`, feature `render`), the
-//! glTF/GLB document builders ([`gltf`]) and checks of loaded geometry
-//! ([`mesh`]).
+//! glTF/GLB document builders ([`gltf`]), checks of loaded geometry
+//! ([`mesh`]) and the shared-data tests' lights ([`lights`]).
 
 #![allow(dead_code)]
 
 pub mod gltf;
+pub mod lights;
 pub mod mesh;
 
 #[cfg(feature = "render")]

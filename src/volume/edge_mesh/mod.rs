@@ -129,7 +129,7 @@ use bytemuck::{Pod, Zeroable};
 use crate::mesh::{Adjacency, NO_INDEX};
 use crate::volume::caster::Caster;
 #[cfg(doc)]
-use crate::volume::facing::FacePlanes;
+use crate::volume::planes::FacePlanes;
 use crate::volume::silhouette::Scheme;
 
 mod emulate;
