@@ -15,7 +15,8 @@
 //! triangles, as in the benches); `CASE` is one of `fast`,
 //! `exact`, `fast_clusters`, `exact_clusters`, `inside_full`,
 //! `inside_clusters` — the silhouette bench's contenders with the same
-//! lights and `Caps::None`.
+//! lights and `Caps::None` — or `caps` (`exact_clusters` with both caps,
+//! the default options: the parallel bench's `pass`).
 
 use glam::Vec3;
 use shadow_volume::volume::{Caps, Scan, VolumeBuffers};
@@ -60,12 +61,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "exact_clusters" => (Precision::Exact, Scan::Clusters, outside),
         "inside_full" => (Precision::Exact, Scan::Full, inside),
         "inside_clusters" => (Precision::Exact, Scan::Clusters, inside),
+        "caps" => (Precision::Exact, Scan::Clusters, outside),
         other => return Err(format!("unknown case {other}").into()),
+    };
+    let caps = if case == "caps" {
+        Caps::Both
+    } else {
+        Caps::None
     };
     let options = VolumeOptions::DEFAULT
         .with_precision(precision)
         .with_scan(scan)
-        .with_caps(Caps::None);
+        .with_caps(caps);
     let (mut builder, mut out) = (VolumeBuilder::new(), VolumeBuffers::default());
     let quads: usize = (0..5)
         .map(|_| build_case(&mut builder, &caster, light, &options, &mut out))

@@ -377,3 +377,83 @@ fn out_of_range_vertex_ids_are_degenerate_faces_not_panics() {
         .unwrap();
     assert!(volume.buffers.indices.is_empty());
 }
+
+/// With `parallel`, the caps of a mesh above the threshold are written
+/// straight into `VolumeBuffers` by chunks on all cores, numbering the
+/// vertices by first use as one core does: the buffers, stats and errors
+/// are those of the per-triangle sink path (reached here through a sink
+/// that is not `VolumeBuffers`: two winding inversions), for both
+/// schemes, point and directional lights, on one and on four workers —
+/// a vertex numbered by the wrong chunk, a triple at the wrong place or
+/// a reversed run at the wrong offset would show.
+#[cfg(feature = "parallel")]
+#[test]
+fn parallel_caps_are_the_per_triangle_sink_output() {
+    use shadow_volume::volume::parallel::PARALLEL_FACES;
+    use shadow_volume::volume::{InvertWinding, VolumeBuffers};
+    use shadow_volume::{Mesh, Scheme};
+    let mesh = shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, 288, 240, 0.1, 6);
+    assert!(mesh.triangles().len() >= PARALLEL_FACES);
+    let caster = Caster::new(&mesh);
+    let lights: Vec<Light> = [
+        Light::point(Vec3::new(3.0, 4.0, 8.0)),
+        Light::point(Vec3::new(2.0, 0.0, 0.0)),
+        Light::directional(Vec3::new(0.2, -0.4, 1.0)),
+    ]
+    .into_iter()
+    .map(Result::unwrap)
+    .collect();
+    // far out, so that extrusions overflow f32: the same first error
+    let huge = Mesh::from_slices(
+        &mesh
+            .positions()
+            .iter()
+            .map(|p| (*p * 1.1e38).to_array())
+            .collect::<Vec<_>>(),
+        mesh.triangles().as_flattened(),
+    )
+    .unwrap();
+    let huge_caster = Caster::new(&huge);
+    let far_light = Light::point(Vec3::new(-3.0e38, 0.1, 0.2)).unwrap();
+    for threads in [1, 4] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut cases: Vec<(&Caster, Light, Scheme)> = Vec::new();
+        for &l in &lights {
+            for scheme in [Scheme::Closed, Scheme::Robust] {
+                cases.push((&caster, l, scheme));
+            }
+        }
+        cases.push((&huge_caster, far_light, Scheme::Closed));
+        let mut builder = VolumeBuilder::new();
+        for (c, light, scheme) in cases {
+            let options = VolumeOptions::DEFAULT.with_scheme(scheme);
+            let (mut direct, mut through) = (VolumeBuffers::default(), VolumeBuffers::default());
+            let (a, b) = pool.install(|| {
+                let a = builder.build(c, light, &options, &mut direct);
+                let b = builder.build(
+                    c,
+                    light,
+                    &options,
+                    &mut InvertWinding(&mut InvertWinding(&mut through)),
+                );
+                (a, b)
+            });
+            assert_eq!(a, b, "{threads} threads, {light:?}, {scheme:?}");
+            assert_eq!(direct, through, "{threads} threads, {light:?}, {scheme:?}");
+            let far = std::ptr::eq(c, &huge_caster);
+            match a {
+                Ok(s) => {
+                    assert!(!far, "the far caster's extrusions overflow");
+                    assert!(s.light_cap_triangles > 0);
+                    if scheme == Scheme::Robust {
+                        assert!(!direct.reversed_light_cap.is_empty());
+                    }
+                }
+                Err(e) => assert!(far, "only the far caster fails: {e}"),
+            }
+        }
+    }
+}

@@ -208,6 +208,8 @@ pub struct VolumeBuilder {
     pairs: VertexPairs,
     scheme: Scheme,
     light_on_surface: bool,
+    #[cfg(feature = "parallel")]
+    caps_scratch: crate::volume::parallel::CapScratch,
 }
 
 impl VolumeBuilder {
@@ -497,18 +499,33 @@ impl VolumeBuilder {
             sink,
         )
         .and_then(|side_quads| {
-            let caps = if caps {
-                emit_caps(
-                    adj.triangles(),
+            let triangles = adj.triangles();
+            let caps = match (caps, sink.buffers_mut()) {
+                (false, _) => (0, 0, 0),
+                #[cfg(feature = "parallel")]
+                (true, Some(out))
+                    if adj.face_count() >= crate::volume::parallel::PARALLEL_FACES =>
+                {
+                    crate::volume::parallel::emit_caps_into(
+                        triangles,
+                        &self.facing,
+                        robust,
+                        positions,
+                        &mut self.pairs,
+                        directional,
+                        out,
+                        &mut self.caps_scratch,
+                    )?
+                }
+                (true, _) => emit_caps(
+                    triangles,
                     &self.facing,
                     robust,
                     positions,
                     &mut self.pairs,
                     directional,
                     sink,
-                )?
-            } else {
-                (0, 0, 0)
+                )?,
             };
             Ok((side_quads, caps))
         });

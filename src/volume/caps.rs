@@ -79,12 +79,9 @@ pub(crate) fn emit_caps<S: VolumeSink>(
             let (a, _) = pairs.pair(t[0], positions, sink)?;
             let (b, _) = pairs.pair(t[1], positions, sink)?;
             let (c, _) = pairs.pair(t[2], positions, sink)?;
-            if run {
-                sink.add_triangle(Part::LightCap, a, c, b);
-                reversed += 1;
-            } else {
-                sink.add_triangle(Part::LightCap, a, b, c);
-            }
+            let ([a, b, c], _) = cap_triples([a, b, c], [0; 3], run);
+            sink.add_triangle(Part::LightCap, a, b, c);
+            reversed += usize::from(run);
             light += 1;
         }
     }
@@ -97,13 +94,23 @@ pub(crate) fn emit_caps<S: VolumeSink>(
             let (_, a) = pairs.pair(t[0], positions, sink)?;
             let (_, b) = pairs.pair(t[1], positions, sink)?;
             let (_, c) = pairs.pair(t[2], positions, sink)?;
-            if flip {
-                sink.add_triangle(Part::DarkCap, a, b, c);
-            } else {
-                sink.add_triangle(Part::DarkCap, a, c, b);
-            }
+            let (_, [a, b, c]) = cap_triples([0; 3], [a, b, c], flip);
+            sink.add_triangle(Part::DarkCap, a, b, c);
             dark += 1;
         }
     }
     Ok((light, dark, reversed))
+}
+
+/// The light-cap and dark-cap triples of a cap face `(a, b, c)` with
+/// finite ids `f` and infinite ids `i`, `flip` as [`cap_winding`] says:
+/// the one place the caps' windings are written (the light cap keeps the
+/// face's order or reverses it, the dark cap takes the opposite).
+#[inline]
+pub(crate) fn cap_triples(f: [u32; 3], i: [u32; 3], flip: bool) -> ([u32; 3], [u32; 3]) {
+    if flip {
+        ([f[0], f[2], f[1]], i)
+    } else {
+        (f, [i[0], i[2], i[1]])
+    }
 }

@@ -55,6 +55,44 @@ impl VertexPairs {
         self.emitted = 0;
     }
 
+    #[cfg(feature = "parallel")]
+    /// Ids `(finite, infinite)` of welded vertex `v` if it has been
+    /// emitted.
+    #[inline]
+    pub(crate) fn emitted_ids(&self, v: u32) -> Option<(u32, u32)> {
+        let [f, i] = self.ids[v as usize];
+        (f != UNSET).then_some((f, i))
+    }
+
+    #[cfg(feature = "parallel")]
+    /// The vertices emitted so far, in first-use order.
+    pub(crate) fn touched(&self) -> &[u32] {
+        &self.touched
+    }
+
+    #[cfg(feature = "parallel")]
+    /// The light of the last [`VertexPairs::reset`].
+    pub(crate) fn light(&self) -> Vec4 {
+        self.light
+    }
+
+    #[cfg(feature = "parallel")]
+    /// The id of a directional light's one vertex at infinity, if emitted.
+    pub(crate) fn shared_infinity(&self) -> Option<u32> {
+        (self.shared_infinity != UNSET).then_some(self.shared_infinity)
+    }
+
+    #[cfg(feature = "parallel")]
+    /// Records `count` vertices the caller wrote itself (the parallel cap
+    /// writer numbers its vertices without [`VertexPairs::pair`]), `shared`
+    /// being the id of the shared vertex at infinity where it wrote it.
+    pub(crate) fn record_emitted(&mut self, count: usize, shared: Option<u32>) {
+        self.emitted += count;
+        if let Some(id) = shared {
+            self.shared_infinity = id;
+        }
+    }
+
     /// The infinite copy of `p` away from the light, or why there is none.
     pub(crate) fn extrude(light: Vec4, vertex: u32, p: Vec3) -> Result<[f32; 4], VolumeError> {
         let d = if light.w == 0.0 {

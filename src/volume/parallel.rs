@@ -16,14 +16,17 @@
 //! single-threaded pass: the output is bit-identical.
 
 use std::ops::Range;
+use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 use rayon::prelude::*;
 
 use crate::light::{Facing, Light};
 use crate::mesh::Adjacency;
 use crate::volume::builder::{ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
+use crate::volume::caps::{cap_triples, cap_winding};
 use crate::volume::caster::Caster;
 use crate::volume::clusters::{self, Bound, Clusters};
+use crate::volume::extrude::VertexPairs;
 use crate::volume::facing::{count_lit, FacingKernel, FacingStats};
 use crate::volume::planes::FaceChunks;
 use crate::volume::silhouette::{scan_clustered_part, EdgeFaces, Scheme, SilhouetteEdge};
@@ -245,4 +248,351 @@ pub(crate) fn clustered_silhouette(
         out.extend_from_slice(&p);
     }
     scan_clustered_part(fans, facing, state, scheme, n..n, true, out);
+}
+
+/// Where the caps go in [`VolumeBuffers`] after the sides: the light cap
+/// (its kept run, then its reversed run) from `light_start`, the dark cap
+/// (face order, point lights only) from `dark_start`, ending at `end`.
+/// The order is [`crate::volume::caps::emit_caps`]'s, which the
+/// per-triangle sink calls record.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CapLayout {
+    pub light_start: usize,
+    /// faces in the kept run (lit faces)
+    pub lit: usize,
+    /// faces in the reversed run (robust scheme's faces behind the light)
+    pub behind: usize,
+    pub dark_start: usize,
+    pub end: usize,
+    pub robust: bool,
+    pub directional: bool,
+}
+
+impl CapLayout {
+    /// The layout for `facing` after the `indices_len` indices already in
+    /// the buffers.
+    pub(crate) fn new(
+        indices_len: usize,
+        facing: &[Facing],
+        robust: bool,
+        directional: bool,
+    ) -> Self {
+        let (mut lit, mut behind) = (0, 0);
+        for &s in facing {
+            lit += usize::from(s == Facing::Lit);
+            behind += usize::from(s == Facing::Behind);
+        }
+        let behind = if robust { behind } else { 0 };
+        let cap = lit + behind;
+        let dark_start = indices_len + 3 * cap;
+        Self {
+            light_start: indices_len,
+            lit,
+            behind,
+            dark_start,
+            end: if directional {
+                dark_start
+            } else {
+                dark_start + 3 * cap
+            },
+            robust,
+            directional,
+        }
+    }
+
+    /// Sizes the index buffer for both caps and marks the reversed run, as
+    /// [`crate::volume::VolumeSink::begin_reversed_light_cap`] would have.
+    pub(crate) fn open(&self, out: &mut VolumeBuffers) {
+        out.indices.resize(self.end, 0);
+        if self.robust {
+            out.mark_reversed_light_cap(self.light_start + 3 * self.lit);
+        }
+    }
+
+    /// Sets the part ends the per-triangle sink calls would have left;
+    /// returns `(light_cap_triangles, dark_cap_triangles,
+    /// reversed_light_cap_triangles)` as `emit_caps` does.
+    pub(crate) fn close(&self, out: &mut VolumeBuffers) -> (usize, usize, usize) {
+        let cap = self.lit + self.behind;
+        if cap > 0 {
+            out.light_cap.end = self.dark_start as u32;
+            if !self.directional {
+                out.dark_cap.end = self.end as u32;
+            }
+        }
+        let dark = if self.directional { 0 } else { cap };
+        (cap, dark, self.behind)
+    }
+}
+
+/// Faces per chunk of the parallel cap writer.
+const CAP_CHUNK: usize = 1 << 14;
+
+/// A vertex no chunk has claimed, or not yet numbered.
+const FREE: u32 = u32::MAX;
+
+/// The claim of a vertex the sides emitted (below every chunk's key).
+const SIDES: u32 = 0;
+
+/// Scratch of [`emit_caps_into`], kept by the builder between lights
+/// (8 bytes a welded vertex, and the chunks' candidate lists): per vertex
+/// the first chunk whose cap faces use it and its finite output id.
+/// Every entry is back to [`FREE`] after each build. A clone starts empty
+/// (it is scratch).
+#[derive(Debug, Default)]
+pub(crate) struct CapScratch {
+    claim: Vec<AtomicU32>,
+    id: Vec<AtomicU32>,
+    lists: Vec<Vec<u32>>,
+}
+
+impl Clone for CapScratch {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+/// Splits `rest` into consecutive parts of the given lengths.
+fn split_parts<T>(mut rest: &mut [T], lens: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
+    lens.map(|n| {
+        let (a, b) = std::mem::take(&mut rest).split_at_mut(n);
+        rest = b;
+        a
+    })
+    .collect()
+}
+
+/// The caps written straight into [`VolumeBuffers`] on all cores: bit for
+/// bit the vertices, triangles and part ranges that
+/// [`crate::volume::caps::emit_caps`] sends through the sink one by one. The faces are cut into
+/// chunks of [`CAP_CHUNK`], one key per chunk and run of the light cap
+/// (lit faces, then the robust scheme's reversed run: the order in which
+/// one core meets them), and the vertices are numbered by first use as on
+/// one core:
+///
+/// 1. each chunk claims the vertices of its cap faces with an atomic
+///    minimum of its key (the vertices of the sides hold a claim below
+///    every key), listing those it lowered, in first-use order: once the
+///    pass is over, a vertex is the chunk's to number if its claim is
+///    still that chunk's key (an earlier chunk may have taken it since);
+/// 2. a prefix over the chunks' counts numbers the vertices, and each
+///    chunk writes its own (finite and infinite copies) at their final
+///    place — the first extrusion error in first-use order is the one the
+///    single-threaded writer returns;
+/// 3. each chunk writes its faces' light-cap and dark-cap triples at
+///    their final place ([`CapLayout`]).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn emit_caps_into(
+    triangles: &[[u32; 3]],
+    facing: &[Facing],
+    robust: bool,
+    positions: &[glam::Vec3],
+    pairs: &mut VertexPairs,
+    directional: bool,
+    out: &mut VolumeBuffers,
+    scratch: &mut CapScratch,
+) -> Result<(usize, usize, usize), VolumeError> {
+    let layout = CapLayout::new(out.indices.len(), facing, robust, directional);
+    let chunks = triangles.len().div_ceil(CAP_CHUNK);
+    let keys = if robust { 2 * chunks } else { chunks };
+    let nv = positions.len();
+    if scratch.claim.len() < nv {
+        scratch.claim.resize_with(nv, || AtomicU32::new(FREE));
+        scratch.id.resize_with(nv, || AtomicU32::new(FREE));
+    }
+    if scratch.lists.len() < keys {
+        scratch.lists.resize_with(keys, Vec::new);
+    }
+    let CapScratch { claim, id, lists } = scratch;
+    let (claim, id, lists) = (&claim[..], &id[..], &mut lists[..keys]);
+    for &v in pairs.touched() {
+        let (f, _) = pairs.emitted_ids(v).unwrap_or((FREE, FREE));
+        claim[v as usize].store(SIDES, Relaxed);
+        id[v as usize].store(f, Relaxed);
+    }
+
+    // 1. claims and candidates; the cap faces of each key
+    let faces: Vec<usize> = lists
+        .par_iter_mut()
+        .enumerate()
+        .map(|(key, list)| {
+            list.clear();
+            let run = key >= chunks;
+            let tag = key as u32 + 1;
+            let k = key % chunks;
+            let faces = k * CAP_CHUNK..((k + 1) * CAP_CHUNK).min(triangles.len());
+            let mut n = 0;
+            for (t, &s) in triangles[faces.clone()].iter().zip(&facing[faces]) {
+                if cap_winding(s, robust) != Some(run) {
+                    continue;
+                }
+                n += 1;
+                for &v in t {
+                    let c = &claim[v as usize];
+                    if c.load(Relaxed) > tag && c.fetch_min(tag, Relaxed) > tag {
+                        list.push(v);
+                    }
+                }
+            }
+            n
+        })
+        .collect();
+    // each key's own vertices, counted once every claim is final
+    let counts: Vec<(usize, usize)> = lists
+        .par_iter()
+        .zip(faces)
+        .enumerate()
+        .map(|(key, (list, n))| {
+            let tag = key as u32 + 1;
+            let own = list
+                .iter()
+                .filter(|&&v| claim[v as usize].load(Relaxed) == tag)
+                .count();
+            (n, own)
+        })
+        .collect();
+
+    // 2. numbering and vertices; a directional light's shared vertex at
+    // infinity follows the first vertex emitted if the sides have none
+    let new: usize = counts.iter().map(|c| c.1).sum();
+    let point = !directional;
+    let extra = usize::from(directional && pairs.shared_infinity().is_none() && new > 0);
+    let base = out.positions.len();
+    let slots = if point { 2 * new } else { new + extra };
+    out.positions.resize(base + slots, [0.0; 4]);
+    let firsts: Vec<usize> = counts
+        .iter()
+        .scan(0, |acc, c| {
+            let first = *acc;
+            *acc += c.1;
+            Some(first)
+        })
+        .collect();
+    // the slot of ordinal `i`'s finite copy
+    let finite = move |i: usize| {
+        if point {
+            base + 2 * i
+        } else {
+            base + i + if i > 0 { extra } else { 0 }
+        }
+    };
+    let lens = counts.iter().zip(&firsts).map(|(c, &first)| {
+        let n = c.1;
+        if point {
+            2 * n
+        } else if first == 0 && n > 0 {
+            n + extra
+        } else {
+            n
+        }
+    });
+    let parts = split_parts(&mut out.positions[base..], lens);
+    let light = pairs.light();
+    let l = light.truncate();
+    let first_error = parts
+        .into_par_iter()
+        .zip(lists.par_iter())
+        .zip(firsts.par_iter())
+        .enumerate()
+        .map(|(key, ((part, list), &first))| {
+            let tag = key as u32 + 1;
+            let start = finite(first);
+            let mut i = first;
+            for &v in list {
+                if claim[v as usize].load(Relaxed) != tag {
+                    continue;
+                }
+                let g = finite(i);
+                let p = positions[v as usize];
+                let at = g - start;
+                part[at] = [p.x, p.y, p.z, 1.0];
+                if point {
+                    match VertexPairs::extrude(light, v, p) {
+                        Ok(q) => part[at + 1] = q,
+                        Err(e) => return Some(e),
+                    }
+                } else if i == 0 && extra == 1 {
+                    part[1] = [-l.x, -l.y, -l.z, 0.0];
+                }
+                id[v as usize].store(g as u32, Relaxed);
+                i += 1;
+            }
+            None
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .flatten()
+        .next();
+
+    // 3. the triangles
+    let shared = if extra == 1 {
+        Some(base as u32 + 1)
+    } else {
+        pairs.shared_infinity()
+    };
+    if first_error.is_none() {
+        layout.open(out);
+        let shared = shared.unwrap_or(FREE);
+        let cap = 3 * (layout.lit + layout.behind);
+        let (light_region, dark_region) = out.indices[layout.light_start..].split_at_mut(cap);
+        let mut kept = split_parts(light_region, counts.iter().map(|c| 3 * c.0));
+        let reversed = if robust {
+            kept.split_off(chunks)
+        } else {
+            (0..chunks).map(|_| &mut [][..]).collect()
+        };
+        let dark_lens = (0..chunks).map(|k| {
+            let n = counts[k].0 + if robust { counts[chunks + k].0 } else { 0 };
+            if point {
+                3 * n
+            } else {
+                0
+            }
+        });
+        let dark = split_parts(dark_region, dark_lens);
+        kept.into_par_iter()
+            .zip(reversed)
+            .zip(dark)
+            .enumerate()
+            .for_each(|(k, ((kept, reversed), dark))| {
+                let faces = k * CAP_CHUNK..((k + 1) * CAP_CHUNK).min(triangles.len());
+                let (mut l0, mut l1, mut d) = (0, 0, 0);
+                for (t, &s) in triangles[faces.clone()].iter().zip(&facing[faces]) {
+                    let Some(flip) = cap_winding(s, robust) else {
+                        continue;
+                    };
+                    let a = id[t[0] as usize].load(Relaxed);
+                    let b = id[t[1] as usize].load(Relaxed);
+                    let c = id[t[2] as usize].load(Relaxed);
+                    let inf = |f: u32| if point { f + 1 } else { shared };
+                    let (near, far) = cap_triples([a, b, c], [inf(a), inf(b), inf(c)], flip);
+                    if flip {
+                        reversed[l1..l1 + 3].copy_from_slice(&near);
+                        l1 += 3;
+                    } else {
+                        kept[l0..l0 + 3].copy_from_slice(&near);
+                        l0 += 3;
+                    }
+                    if point {
+                        dark[d..d + 3].copy_from_slice(&far);
+                        d += 3;
+                    }
+                }
+            });
+    }
+
+    // every scratch entry back to free, error or not
+    let reset = |v: u32| {
+        claim[v as usize].store(FREE, Relaxed);
+        id[v as usize].store(FREE, Relaxed);
+    };
+    pairs.touched().iter().for_each(|&v| reset(v));
+    lists
+        .par_iter()
+        .for_each(|list| list.iter().for_each(|&v| reset(v)));
+    pairs.record_emitted(slots, (extra == 1).then_some(base as u32 + 1));
+    match first_error {
+        Some(e) => Err(e),
+        None => Ok(layout.close(out)),
+    }
 }

@@ -81,6 +81,20 @@ pub trait VolumeSink {
     fn end(&mut self) {}
     /// Called instead of `end` when the build fails; discard the output.
     fn abort(&mut self) {}
+    /// The sink's own [`VolumeBuffers`], where it is one (default `None`):
+    /// the builder then writes the caps straight into its vectors, each
+    /// triangle at its final place — the same output as through
+    /// [`VolumeSink::add_triangle`], in less time. A wrapper that changes
+    /// what it receives (as [`InvertWinding`] does) keeps the default.
+    ///
+    /// ```
+    /// use shadow_volume::volume::{CountingSink, VolumeBuffers, VolumeSink};
+    /// assert!(VolumeBuffers::default().buffers_mut().is_some());
+    /// assert!(CountingSink::default().buffers_mut().is_none());
+    /// ```
+    fn buffers_mut(&mut self) -> Option<&mut VolumeBuffers> {
+        None
+    }
 }
 
 /// GPU-ready volume buffers: `[f32; 4]` positions (`bytemuck::Pod`), `u32`
@@ -135,6 +149,12 @@ impl VolumeBuffers {
         self.dark_cap = 0..0;
     }
 
+    /// Marks index `at` as where the reversed light-cap triangles start;
+    /// [`VolumeSink::end`] closes the range.
+    pub(crate) fn mark_reversed_light_cap(&mut self, at: usize) {
+        self.reversed_light_cap = at as u32..NO_INDEX;
+    }
+
     /// The triangles as index triples.
     ///
     /// ```
@@ -156,10 +176,12 @@ impl VolumeSink for VolumeBuffers {
         self.positions.reserve(max_vertices.min(1 << 24));
         self.indices.reserve((3 * max_triangles).min(1 << 26));
     }
+    #[inline]
     fn add_vertex(&mut self, position: [f32; 4]) -> u32 {
         self.positions.push(position);
         self.positions.len() as u32 - 1
     }
+    #[inline]
     fn add_triangle(&mut self, part: Part, a: u32, b: u32, c: u32) {
         self.indices.extend_from_slice(&[a, b, c]);
         // Parts arrive in order: record where each one ends so far.
@@ -171,8 +193,7 @@ impl VolumeSink for VolumeBuffers {
         }
     }
     fn begin_reversed_light_cap(&mut self) {
-        // marks where the reversed triangles start; `end` closes the range
-        self.reversed_light_cap = self.indices.len() as u32..NO_INDEX;
+        self.mark_reversed_light_cap(self.indices.len());
     }
     fn end(&mut self) {
         let sides = self.sides.end;
@@ -190,6 +211,9 @@ impl VolumeSink for VolumeBuffers {
     }
     fn abort(&mut self) {
         self.clear();
+    }
+    fn buffers_mut(&mut self) -> Option<&mut VolumeBuffers> {
+        Some(self)
     }
 }
 
