@@ -16,8 +16,11 @@
 //!   between frames (builders and buffers reused; only the short result
 //!   vector is new each frame);
 //! - `pass`: one light, default options (clustered facing and silhouette
-//!   on all cores, the volume written in order on one: with both caps
-//!   about a million output triangles, most of the time);
+//!   on all cores, and the caps — with both caps about a million output
+//!   triangles, most of the time — written by chunks of faces straight
+//!   into the kept `VolumeBuffers`; in a one-thread pool the caps take
+//!   the single-threaded sink path, so this ratio is against one core's
+//!   own writer);
 //! - `pass_nocaps`: the same without caps (facing, silhouette and side
 //!   quads: the part of the pass that runs on all cores);
 //! - `caster_new`: `Caster::new` (cluster keys, and the planes beside the

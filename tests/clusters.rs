@@ -383,9 +383,10 @@ fn out_of_range_vertex_ids_are_degenerate_faces_not_panics() {
 /// vertices by first use as one core does: the buffers, stats and errors
 /// are those of the per-triangle sink path (reached here through a sink
 /// that is not `VolumeBuffers`: two winding inversions), for both
-/// schemes, point and directional lights, on one and on four workers —
-/// a vertex numbered by the wrong chunk, a triple at the wrong place or
-/// a reversed run at the wrong offset would show.
+/// schemes, point and directional lights, on four workers (and on one,
+/// where the builder takes the sink path itself) — a vertex numbered by
+/// the wrong chunk, a triple at the wrong place or a reversed run at the
+/// wrong offset would show.
 #[cfg(feature = "parallel")]
 #[test]
 fn parallel_caps_are_the_per_triangle_sink_output() {

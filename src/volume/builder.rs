@@ -504,7 +504,8 @@ impl VolumeBuilder {
                 (false, _) => (0, 0, 0),
                 #[cfg(feature = "parallel")]
                 (true, Some(out))
-                    if adj.face_count() >= crate::volume::parallel::PARALLEL_FACES =>
+                    if adj.face_count() >= crate::volume::parallel::PARALLEL_FACES
+                        && rayon::current_num_threads() > 1 =>
                 {
                     crate::volume::parallel::emit_caps_into(
                         triangles,

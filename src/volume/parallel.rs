@@ -9,10 +9,16 @@
 //! single-threaded refit uses), `Caster::new`'s three stages that read only
 //! the adjacency (planes, edge fans, topology report) side by side, the
 //! clustered per-light pass in chunks of clusters and of edge ranges on
-//! meshes of at least [`PARALLEL_FACES`] faces, and many lights one builder
-//! per worker ([`build_lights`], or [`LightBatch`] to keep builders and
-//! buffers between frames). Facing values, counts and silhouette edges are
-//! written to the same places, or concatenated in the same order, as the
+//! meshes of at least [`PARALLEL_FACES`] faces — and there, when the sink
+//! is [`VolumeBuffers`] and the pool has more than one thread, the caps
+//! in chunks of faces written straight to
+//! their final place, the vertices numbered by first use as on one core
+//! (an atomic minimum picks each vertex's first chunk, a prefix over the
+//! chunks numbers them; the idea of Blelloch's prefix-sum compaction) —
+//! and many lights one builder per worker ([`build_lights`], or
+//! [`LightBatch`] to keep builders and buffers between frames). Facing
+//! values, counts, silhouette edges, vertices and triangles are written to
+//! the same places, or concatenated in the same order, as the
 //! single-threaded pass: the output is bit-identical.
 
 use std::ops::Range;
@@ -269,20 +275,14 @@ pub(crate) struct CapLayout {
 }
 
 impl CapLayout {
-    /// The layout for `facing` after the `indices_len` indices already in
-    /// the buffers.
+    /// The layout of `lit` kept and `behind` reversed cap faces after the
+    /// `indices_len` indices already in the buffers.
     pub(crate) fn new(
         indices_len: usize,
-        facing: &[Facing],
+        (lit, behind): (usize, usize),
         robust: bool,
         directional: bool,
     ) -> Self {
-        let (mut lit, mut behind) = (0, 0);
-        for &s in facing {
-            lit += usize::from(s == Facing::Lit);
-            behind += usize::from(s == Facing::Behind);
-        }
-        let behind = if robust { behind } else { 0 };
         let cap = lit + behind;
         let dark_start = indices_len + 3 * cap;
         Self {
@@ -303,7 +303,8 @@ impl CapLayout {
     /// Sizes the index buffer for both caps and marks the reversed run, as
     /// [`crate::volume::VolumeSink::begin_reversed_light_cap`] would have.
     pub(crate) fn open(&self, out: &mut VolumeBuffers) {
-        out.indices.resize(self.end, 0);
+        let more = self.end - out.indices.len();
+        out.indices.par_extend(rayon::iter::repeat_n(0, more));
         if self.robust {
             out.mark_reversed_light_cap(self.light_start + 3 * self.lit);
         }
@@ -392,7 +393,6 @@ pub(crate) fn emit_caps_into(
     out: &mut VolumeBuffers,
     scratch: &mut CapScratch,
 ) -> Result<(usize, usize, usize), VolumeError> {
-    let layout = CapLayout::new(out.indices.len(), facing, robust, directional);
     let chunks = triangles.len().div_ceil(CAP_CHUNK);
     let keys = if robust { 2 * chunks } else { chunks };
     let nv = positions.len();
@@ -437,6 +437,13 @@ pub(crate) fn emit_caps_into(
             n
         })
         .collect();
+    let runs = faces.split_at(chunks);
+    let layout = CapLayout::new(
+        out.indices.len(),
+        (runs.0.iter().sum(), runs.1.iter().sum()),
+        robust,
+        directional,
+    );
     // each key's own vertices, counted once every claim is final
     let counts: Vec<(usize, usize)> = lists
         .par_iter()

@@ -82,10 +82,14 @@ pub trait VolumeSink {
     /// Called instead of `end` when the build fails; discard the output.
     fn abort(&mut self) {}
     /// The sink's own [`VolumeBuffers`], where it is one (default `None`):
-    /// the builder then writes the caps straight into its vectors, each
-    /// triangle at its final place — the same output as through
-    /// [`VolumeSink::add_triangle`], in less time. A wrapper that changes
-    /// what it receives (as [`InvertWinding`] does) keeps the default.
+    /// the builder may then write the caps straight into its vectors, each
+    /// triangle at its final place — with the `parallel` feature it does
+    /// so on all cores for meshes of at least
+    /// `volume::parallel::PARALLEL_FACES` faces, when the rayon pool it
+    /// runs in has more than one thread — and the output is the
+    /// same as through [`VolumeSink::add_triangle`], bit for bit. A
+    /// wrapper that changes what it receives (as [`InvertWinding`] does)
+    /// keeps the default.
     ///
     /// ```
     /// use shadow_volume::volume::{CountingSink, VolumeBuffers, VolumeSink};
