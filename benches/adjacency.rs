@@ -250,8 +250,7 @@ fn print_table(meshes: &[(String, Mesh)], since: SystemTime) {
     println!("|---|---:|---:|---:|---:|---:|---:|---:|");
     for (name, soup) in meshes {
         let group = format!("adjacency_{name}");
-        let [ours, parry, mo, weld] =
-            CONTENDERS.map(|id| common::median_ns(&group, id, Some(since)));
+        let [ours, parry, mo, weld] = CONTENDERS.map(|id| common::median_ns(&group, id, since));
         if ours.is_none() && parry.is_none() && mo.is_none() {
             continue;
         }

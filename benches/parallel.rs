@@ -85,6 +85,7 @@ fn pools() -> [(String, rayon::ThreadPool); 2] {
 }
 
 fn bench(c: &mut Criterion) {
+    let since = std::time::SystemTime::now();
     let pools = pools();
     let mut names = Vec::new();
     for (name, mesh) in inputs() {
@@ -151,12 +152,13 @@ fn bench(c: &mut Criterion) {
         names.push((name, mesh.triangles().len()));
     }
     let all = pools[1].0.clone();
-    print_table(&names, &all);
+    print_table(&names, &all, since);
 }
 
-/// Reads criterion's estimates back and prints the speed-up table.
-fn print_table(names: &[(String, usize)], all: &str) {
-    let median = |group: &str, f: &str| common::median_ns(&format!("parallel_{group}"), f, None);
+/// Reads criterion's estimates of this run (written since `since`) back
+/// and prints the speed-up table.
+fn print_table(names: &[(String, usize)], all: &str, since: std::time::SystemTime) {
+    let median = |group: &str, f: &str| common::median_ns(&format!("parallel_{group}"), f, since);
     println!("\n| mesh | triangles | contender | 1 thread ms | {all} ms | speed-up |");
     println!("|---|---:|---|---:|---:|---:|");
     for (n, tris) in names {

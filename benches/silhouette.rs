@@ -141,6 +141,7 @@ fn bent(mesh: &Mesh) -> Vec<Vec3> {
 }
 
 fn bench(c: &mut Criterion) {
+    let since = std::time::SystemTime::now();
     let mut results = Vec::new();
     for (name, mesh) in inputs() {
         let caster = Caster::new(&mesh);
@@ -207,12 +208,13 @@ fn bench(c: &mut Criterion) {
         g.finish();
         results.push((name, mesh.triangles().len()));
     }
-    print_table(&results);
+    print_table(&results, since);
 }
 
-/// Reads criterion's estimates back and prints the ratio table.
-fn print_table(names: &[(String, usize)]) {
-    let median = |group: &str, f: &str| common::median_ns(&format!("silhouette_{group}"), f, None);
+/// Reads criterion's estimates of this run (written since `since`) back
+/// and prints the ratio table.
+fn print_table(names: &[(String, usize)], since: std::time::SystemTime) {
+    let median = |group: &str, f: &str| common::median_ns(&format!("silhouette_{group}"), f, since);
     println!("\n| mesh | triangles | bound ns/tri | fast | exact | fast clusters | exact clusters | exact clusters / bound | exact / fast (full) | exact / fast (clusters) | inside: clusters / full | refit ns/tri | f32 planes ns/tri | new ns/tri | new / refit |");
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for (n, tris) in names {
