@@ -9,7 +9,7 @@
 
 use crate::light::{Facing, Light};
 use crate::predicates::coplanar_point_in_triangle;
-use crate::volume::caps::emit_caps;
+use crate::volume::caps::{emit_caps, CapFaces};
 pub use crate::volume::caster::{Caster, PoseError};
 use crate::volume::extrude::{emit_sides, VertexPairs};
 use crate::volume::facing::{compute_facing, FacingKernel, Precision};
@@ -499,7 +499,13 @@ impl VolumeBuilder {
             sink,
         )
         .and_then(|side_quads| {
-            let triangles = adj.triangles();
+            let faces = CapFaces {
+                triangles: adj.triangles(),
+                facing: &self.facing,
+                positions,
+                robust,
+                directional,
+            };
             let caps = match (caps, sink.buffers_mut()) {
                 (false, _) => (0, 0, 0),
                 #[cfg(feature = "parallel")]
@@ -508,25 +514,13 @@ impl VolumeBuilder {
                         && rayon::current_num_threads() > 1 =>
                 {
                     crate::volume::parallel::emit_caps_into(
-                        triangles,
-                        &self.facing,
-                        robust,
-                        positions,
+                        faces,
                         &mut self.pairs,
-                        directional,
                         out,
                         &mut self.caps_scratch,
                     )?
                 }
-                (true, _) => emit_caps(
-                    triangles,
-                    &self.facing,
-                    robust,
-                    positions,
-                    &mut self.pairs,
-                    directional,
-                    sink,
-                )?,
+                (true, _) => emit_caps(faces, &mut self.pairs, sink)?,
             };
             Ok((side_quads, caps))
         });

@@ -44,6 +44,19 @@ pub fn cap_winding(facing: Facing, robust: bool) -> Option<bool> {
     }
 }
 
+/// What a cap writer reads: the caster's faces, their facing for this
+/// light, its welded positions, the scheme and the light's kind.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CapFaces<'a> {
+    pub triangles: &'a [[u32; 3]],
+    pub facing: &'a [Facing],
+    pub positions: &'a [Vec3],
+    /// robust scheme (faces behind the light in the cap, reversed)
+    pub robust: bool,
+    /// directional light (no dark cap)
+    pub directional: bool,
+}
+
 /// Emits the light cap (and, for point lights, the dark cap) into `sink`;
 /// returns `(light_cap_triangles, dark_cap_triangles,
 /// reversed_light_cap_triangles)`.
@@ -55,14 +68,17 @@ pub fn cap_winding(facing: Facing, robust: bool) -> Option<bool> {
 /// own vertex order with the opposite front face. The dark cap follows in
 /// face order.
 pub(crate) fn emit_caps<S: VolumeSink>(
-    triangles: &[[u32; 3]],
-    facing: &[Facing],
-    robust: bool,
-    positions: &[Vec3],
+    faces: CapFaces<'_>,
     pairs: &mut VertexPairs,
-    directional: bool,
     sink: &mut S,
 ) -> Result<(usize, usize, usize), VolumeError> {
+    let CapFaces {
+        triangles,
+        facing,
+        positions,
+        robust,
+        directional,
+    } = faces;
     let mut light = 0;
     let mut reversed = 0;
     for run in [false, true] {

@@ -29,7 +29,7 @@ use rayon::prelude::*;
 use crate::light::{Facing, Light};
 use crate::mesh::Adjacency;
 use crate::volume::builder::{ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
-use crate::volume::caps::{cap_triples, cap_winding};
+use crate::volume::caps::{cap_triples, cap_winding, CapFaces};
 use crate::volume::caster::Caster;
 use crate::volume::clusters::{self, Bound, Clusters};
 use crate::volume::extrude::VertexPairs;
@@ -365,8 +365,8 @@ fn split_parts<T>(mut rest: &mut [T], lens: impl Iterator<Item = usize>) -> Vec<
 
 /// The caps written straight into [`VolumeBuffers`] on all cores: bit for
 /// bit the vertices, triangles and part ranges that
-/// [`crate::volume::caps::emit_caps`] sends through the sink one by one. The faces are cut into
-/// chunks of [`CAP_CHUNK`], one key per chunk and run of the light cap
+/// [`crate::volume::caps::emit_caps`] sends through the sink one by one.
+/// The faces are cut into chunks of [`CAP_CHUNK`], one key per chunk and run of the light cap
 /// (lit faces, then the robust scheme's reversed run: the order in which
 /// one core meets them), and the vertices are numbered by first use as on
 /// one core:
@@ -382,17 +382,19 @@ fn split_parts<T>(mut rest: &mut [T], lens: impl Iterator<Item = usize>) -> Vec<
 ///    single-threaded writer returns;
 /// 3. each chunk writes its faces' light-cap and dark-cap triples at
 ///    their final place ([`CapLayout`]).
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn emit_caps_into(
-    triangles: &[[u32; 3]],
-    facing: &[Facing],
-    robust: bool,
-    positions: &[glam::Vec3],
+    faces: CapFaces<'_>,
     pairs: &mut VertexPairs,
-    directional: bool,
     out: &mut VolumeBuffers,
     scratch: &mut CapScratch,
 ) -> Result<(usize, usize, usize), VolumeError> {
+    let CapFaces {
+        triangles,
+        facing,
+        positions,
+        robust,
+        directional,
+    } = faces;
     let chunks = triangles.len().div_ceil(CAP_CHUNK);
     let keys = if robust { 2 * chunks } else { chunks };
     let nv = positions.len();
