@@ -210,6 +210,10 @@ pub struct VolumeBuilder {
     light_on_surface: bool,
     #[cfg(feature = "parallel")]
     caps_scratch: crate::volume::parallel::CapScratch,
+    /// Write the caps on one core even on large meshes: set by the
+    /// many-lights paths when there are lights enough for every core.
+    #[cfg(feature = "parallel")]
+    pub(crate) one_core_caps: bool,
 }
 
 impl VolumeBuilder {
@@ -511,7 +515,8 @@ impl VolumeBuilder {
                 #[cfg(feature = "parallel")]
                 (true, Some(out))
                     if adj.face_count() >= crate::volume::parallel::PARALLEL_FACES
-                        && rayon::current_num_threads() > 1 =>
+                        && rayon::current_num_threads() > 1
+                        && !self.one_core_caps =>
                 {
                     crate::volume::parallel::emit_caps_into(
                         faces,

@@ -16,7 +16,8 @@
 //! (an atomic minimum picks each vertex's first chunk, a prefix over the
 //! chunks numbers them; the idea of Blelloch's prefix-sum compaction) —
 //! and many lights one builder per worker ([`build_lights`], or
-//! [`LightBatch`] to keep builders and buffers between frames). Facing
+//! [`LightBatch`] to keep builders and buffers between frames; with at
+//! least as many lights as threads each light's caps stay on its worker). Facing
 //! values, counts, silhouette edges, vertices and triangles are written to
 //! the same places, or concatenated in the same order, as the
 //! single-threaded pass: the output is bit-identical.
@@ -88,11 +89,17 @@ pub fn build_lights(
     lights: &[Light],
     options: &VolumeOptions,
 ) -> Vec<Result<ShadowVolume, VolumeError>> {
+    let one_core_caps = one_light_per_core(lights);
     lights
         .par_iter()
-        .map_init(VolumeBuilder::new, |b, &light| {
-            b.build_buffers(caster, light, options)
-        })
+        .map_init(
+            || {
+                let mut b = VolumeBuilder::new();
+                b.one_core_caps = one_core_caps;
+                b
+            },
+            |b, &light| b.build_buffers(caster, light, options),
+        )
         .collect()
 }
 
@@ -138,6 +145,10 @@ impl LightBatch {
         if self.slots.len() < lights.len() {
             self.slots.resize_with(lights.len(), Default::default);
         }
+        let one_core_caps = one_light_per_core(lights);
+        for (builder, _) in &mut self.slots {
+            builder.one_core_caps = one_core_caps;
+        }
         self.slots[..lights.len()]
             .par_iter_mut()
             .zip(lights.par_iter())
@@ -154,6 +165,13 @@ impl LightBatch {
     pub fn buffers(&self, i: usize) -> Option<&VolumeBuffers> {
         self.slots.get(i).map(|(_, out)| out)
     }
+}
+
+/// Whether `lights` are enough to keep every core of the pool busy one
+/// light each: then each light's caps are written on its own core (more
+/// passes over the faces would only add work).
+fn one_light_per_core(lights: &[Light]) -> bool {
+    lights.len() >= rayon::current_num_threads()
 }
 
 /// Meshes with fewer faces run the per-light pass on one core.
