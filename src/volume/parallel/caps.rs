@@ -20,22 +20,22 @@ use crate::volume::sink::{VolumeBuffers, VolumeError};
 /// The order is [`crate::volume::caps::emit_caps`]'s, which the
 /// per-triangle sink calls record.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct CapLayout {
-    pub light_start: usize,
+struct CapLayout {
+    light_start: usize,
     /// faces in the kept run (lit faces)
-    pub lit: usize,
+    lit: usize,
     /// faces in the reversed run (robust scheme's faces behind the light)
-    pub behind: usize,
-    pub dark_start: usize,
-    pub end: usize,
-    pub robust: bool,
-    pub directional: bool,
+    behind: usize,
+    dark_start: usize,
+    end: usize,
+    robust: bool,
+    directional: bool,
 }
 
 impl CapLayout {
     /// The layout of `lit` kept and `behind` reversed cap faces after the
     /// `indices_len` indices already in the buffers.
-    pub(crate) fn new(
+    fn new(
         indices_len: usize,
         (lit, behind): (usize, usize),
         robust: bool,
@@ -60,7 +60,7 @@ impl CapLayout {
 
     /// Sizes the index buffer for both caps and marks the reversed run, as
     /// [`crate::volume::VolumeSink::begin_reversed_light_cap`] would have.
-    pub(crate) fn open(&self, out: &mut VolumeBuffers) {
+    fn open(&self, out: &mut VolumeBuffers) {
         let more = self.end - out.indices.len();
         out.indices.par_extend(rayon::iter::repeat_n(0, more));
         if self.robust {
@@ -71,7 +71,7 @@ impl CapLayout {
     /// Sets the part ends the per-triangle sink calls would have left;
     /// returns `(light_cap_triangles, dark_cap_triangles,
     /// reversed_light_cap_triangles)` as `emit_caps` does.
-    pub(crate) fn close(&self, out: &mut VolumeBuffers) -> (usize, usize, usize) {
+    fn close(&self, out: &mut VolumeBuffers) -> (usize, usize, usize) {
         let cap = self.lit + self.behind;
         if cap > 0 {
             out.light_cap.end = self.dark_start as u32;
@@ -124,10 +124,10 @@ fn split_parts<T>(mut rest: &mut [T], lens: impl Iterator<Item = usize>) -> Vec<
 /// The caps written straight into [`VolumeBuffers`] on all cores: bit for
 /// bit the vertices, triangles and part ranges that
 /// [`crate::volume::caps::emit_caps`] sends through the sink one by one.
-/// The faces are cut into chunks of [`CAP_CHUNK`], one key per chunk and run of the light cap
-/// (lit faces, then the robust scheme's reversed run: the order in which
-/// one core meets them), and the vertices are numbered by first use as on
-/// one core:
+/// The faces are cut into chunks of [`CAP_CHUNK`], one key per chunk and
+/// run of the light cap (lit faces, then the robust scheme's reversed run:
+/// the order in which one core meets them), and the vertices are numbered
+/// by first use as on one core:
 ///
 /// 1. each chunk claims the vertices of its cap faces with an atomic
 ///    minimum of its key (the vertices of the sides hold a claim below
@@ -171,8 +171,8 @@ pub(crate) fn emit_caps_into(
         id[v as usize].store(f, Relaxed);
     }
 
-    // 1. claims and candidates; the cap faces of each key
-    let faces: Vec<usize> = lists
+    // 1. claims and candidates; the number of cap faces of each key
+    let cap_faces: Vec<usize> = lists
         .par_iter_mut()
         .enumerate()
         .map(|(key, list)| {
@@ -180,9 +180,9 @@ pub(crate) fn emit_caps_into(
             let run = key >= chunks;
             let tag = key as u32 + 1;
             let k = key % chunks;
-            let faces = k * CAP_CHUNK..((k + 1) * CAP_CHUNK).min(triangles.len());
+            let range = k * CAP_CHUNK..((k + 1) * CAP_CHUNK).min(triangles.len());
             let mut n = 0;
-            for (t, &s) in triangles[faces.clone()].iter().zip(&facing[faces]) {
+            for (t, &s) in triangles[range.clone()].iter().zip(&facing[range]) {
                 if cap_winding(s, robust) != Some(run) {
                     continue;
                 }
@@ -197,7 +197,7 @@ pub(crate) fn emit_caps_into(
             n
         })
         .collect();
-    let runs = faces.split_at(chunks);
+    let runs = cap_faces.split_at(chunks);
     let layout = CapLayout::new(
         out.indices.len(),
         (runs.0.iter().sum(), runs.1.iter().sum()),
@@ -207,7 +207,7 @@ pub(crate) fn emit_caps_into(
     // each key's own vertices, counted once every claim is final
     let counts: Vec<(usize, usize)> = lists
         .par_iter()
-        .zip(faces)
+        .zip(cap_faces)
         .enumerate()
         .map(|(key, (list, n))| {
             let tag = key as u32 + 1;
@@ -322,9 +322,9 @@ pub(crate) fn emit_caps_into(
             .zip(dark)
             .enumerate()
             .for_each(|(k, ((kept, reversed), dark))| {
-                let faces = k * CAP_CHUNK..((k + 1) * CAP_CHUNK).min(triangles.len());
+                let range = k * CAP_CHUNK..((k + 1) * CAP_CHUNK).min(triangles.len());
                 let (mut l0, mut l1, mut d) = (0, 0, 0);
-                for (t, &s) in triangles[faces.clone()].iter().zip(&facing[faces]) {
+                for (t, &s) in triangles[range.clone()].iter().zip(&facing[range]) {
                     let Some(flip) = cap_winding(s, robust) else {
                         continue;
                     };
