@@ -3,23 +3,27 @@
 //! output is bit-identical to the single-threaded one.
 //!
 //! The split follows rayon's fork–join (Blumofe and Leiserson's work
-//! stealing, as in Cilk): face planes and cluster bounds in runs of whole
-//! clusters (in [`Caster::new`] and [`Caster::set_positions`]; each
-//! cluster's planes and bound computed by the one function the
-//! single-threaded refit uses), `Caster::new`'s three stages that read only
-//! the adjacency (planes, edge fans, topology report) side by side, the
-//! clustered per-light pass in chunks of clusters and of edge ranges on
-//! meshes of at least [`PARALLEL_FACES`] faces — and there, when the sink
-//! is [`VolumeBuffers`] and the pool has more than one thread, the caps
-//! in chunks of faces written straight to
-//! their final place, the vertices numbered by first use as on one core
-//! (an atomic minimum picks each vertex's first chunk, a prefix over the
-//! chunks numbers them; the idea of Blelloch's prefix-sum compaction) —
-//! and many lights one builder per worker ([`build_lights`], or
-//! [`LightBatch`] to keep builders and buffers between frames; with at
-//! least as many lights as threads each light's caps stay on its worker). Facing
-//! values, counts, silhouette edges, vertices and triangles are written to
-//! the same places, or concatenated in the same order, as the
+//! stealing, as in Cilk):
+//!
+//! - face planes and cluster bounds in runs of whole clusters (in
+//!   [`Caster::new`] and [`Caster::set_positions`]; each cluster's planes
+//!   and bound computed by the one function the single-threaded refit
+//!   uses), and `Caster::new`'s three stages that read only the adjacency
+//!   (planes, edge fans, topology report) side by side;
+//! - the clustered per-light pass in chunks of clusters and of edge ranges
+//!   on meshes of at least [`PARALLEL_FACES`] faces — and there, when the
+//!   sink is [`VolumeBuffers`] and the pool has more than one thread, the
+//!   caps in chunks of faces written straight to their final place, the
+//!   vertices numbered by first use as on one core (`caps`: an atomic
+//!   minimum picks each vertex's first chunk, a prefix over the chunks
+//!   numbers them, Blelloch's prefix-sum compaction);
+//! - many lights one builder per worker ([`build_lights`], or
+//!   [`LightBatch`] to keep builders and buffers between frames; with at
+//!   least as many lights as threads, each light's caps stay on its
+//!   worker).
+//!
+//! Facing values, counts, silhouette edges, vertices and triangles are
+//! written to the same places, or concatenated in the same order, as the
 //! single-threaded pass: the output is bit-identical.
 
 use std::ops::Range;
