@@ -458,3 +458,43 @@ fn parallel_caps_are_the_per_triangle_sink_output() {
         }
     }
 }
+
+#[cfg(feature = "parallel")]
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The parallel cap writer in chunks of a few faces (a test hook: on
+    /// small meshes, so that vertices shared across chunks, chunks without
+    /// cap faces, the robust scheme's second run, a directional light's
+    /// shared vertex at infinity and `Fast`'s light-at-vertex errors all
+    /// occur) on three workers: buffers, stats and errors are the
+    /// per-triangle sink path's.
+    #[test]
+    fn parallel_caps_in_small_chunks_are_the_sink_path(
+        mesh in prop_oneof![strategies::clustered_mesh(), strategies::any_shape()],
+        lights in lights(),
+        chunk in 1usize..40,
+    ) {
+        use shadow_volume::volume::{InvertWinding, VolumeBuffers};
+        let caster = Caster::new(&mesh);
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+        let (mut split, mut sink) = (VolumeBuilder::new(), VolumeBuilder::new());
+        split.split_caps_in_chunks_of(chunk);
+        for &light in &lights {
+            for precision in [Precision::Fast, Precision::Exact] {
+                for scheme in [Scheme::Closed, Scheme::Robust] {
+                    let o = VolumeOptions::DEFAULT.with_precision(precision).with_scheme(scheme);
+                    let (mut a, mut b) = (VolumeBuffers::default(), VolumeBuffers::default());
+                    let (x, y) = pool.install(|| {
+                        (
+                            split.build(&caster, light, &o, &mut a),
+                            sink.build(&caster, light, &o, &mut InvertWinding(&mut InvertWinding(&mut b))),
+                        )
+                    });
+                    prop_assert_eq!(&x, &y, "{:?} {:?}", light, o);
+                    prop_assert_eq!(&a, &b, "{:?} {:?}", light, o);
+                }
+            }
+        }
+    }
+}

@@ -214,6 +214,9 @@ pub struct VolumeBuilder {
     /// many-lights paths when there are lights enough for every core.
     #[cfg(feature = "parallel")]
     pub(crate) one_core_caps: bool,
+    /// Test hook: the parallel cap writer on every mesh.
+    #[cfg(feature = "parallel")]
+    split_caps_always: bool,
 }
 
 impl VolumeBuilder {
@@ -225,6 +228,18 @@ impl VolumeBuilder {
     #[must_use]
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Test hook (features `parallel` and `test-hooks`): write the caps
+    /// of every mesh with the parallel cap writer, in chunks of
+    /// `faces_per_chunk` faces, whatever the mesh's size (it still needs a
+    /// pool of more than one thread and a `VolumeBuffers` sink), so that
+    /// property tests reach chunk borders on small meshes.
+    #[cfg(all(feature = "parallel", any(test, feature = "test-hooks")))]
+    #[doc(hidden)]
+    pub fn split_caps_in_chunks_of(&mut self, faces_per_chunk: usize) {
+        self.split_caps_always = true;
+        self.caps_scratch.chunk = Some(faces_per_chunk);
     }
 
     /// The facing of each face in the last build.
@@ -514,7 +529,8 @@ impl VolumeBuilder {
                 (false, _) => (0, 0, 0),
                 #[cfg(feature = "parallel")]
                 (true, Some(out))
-                    if adj.face_count() >= crate::volume::parallel::PARALLEL_FACES
+                    if (adj.face_count() >= crate::volume::parallel::PARALLEL_FACES
+                        || self.split_caps_always)
                         && rayon::current_num_threads() > 1
                         && !self.one_core_caps =>
                 {

@@ -103,6 +103,8 @@ pub(crate) struct CapScratch {
     claim: Vec<AtomicU32>,
     id: Vec<AtomicU32>,
     lists: Vec<Vec<u32>>,
+    /// Test hook: faces per chunk instead of [`CAP_CHUNK`].
+    pub(crate) chunk: Option<usize>,
 }
 
 impl Clone for CapScratch {
@@ -153,7 +155,8 @@ pub(crate) fn emit_caps_into(
         robust,
         directional,
     } = faces;
-    let chunks = triangles.len().div_ceil(CAP_CHUNK);
+    let size = scratch.chunk.unwrap_or(CAP_CHUNK).max(1);
+    let chunks = triangles.len().div_ceil(size);
     let keys = if robust { 2 * chunks } else { chunks };
     let nv = positions.len();
     if scratch.claim.len() < nv {
@@ -163,7 +166,9 @@ pub(crate) fn emit_caps_into(
     if scratch.lists.len() < keys {
         scratch.lists.resize_with(keys, Vec::new);
     }
-    let CapScratch { claim, id, lists } = scratch;
+    let CapScratch {
+        claim, id, lists, ..
+    } = scratch;
     let (claim, id, lists) = (&claim[..], &id[..], &mut lists[..keys]);
     for &v in pairs.touched() {
         let (f, _) = pairs.emitted_ids(v).unwrap_or((FREE, FREE));
@@ -180,7 +185,7 @@ pub(crate) fn emit_caps_into(
             let run = key >= chunks;
             let tag = key as u32 + 1;
             let k = key % chunks;
-            let range = k * CAP_CHUNK..((k + 1) * CAP_CHUNK).min(triangles.len());
+            let range = k * size..((k + 1) * size).min(triangles.len());
             let mut n = 0;
             for (t, &s) in triangles[range.clone()].iter().zip(&facing[range]) {
                 if cap_winding(s, robust) != Some(run) {
@@ -322,7 +327,7 @@ pub(crate) fn emit_caps_into(
             .zip(dark)
             .enumerate()
             .for_each(|(k, ((kept, reversed), dark))| {
-                let range = k * CAP_CHUNK..((k + 1) * CAP_CHUNK).min(triangles.len());
+                let range = k * size..((k + 1) * size).min(triangles.len());
                 let (mut l0, mut l1, mut d) = (0, 0, 0);
                 for (t, &s) in triangles[range.clone()].iter().zip(&facing[range]) {
                     let Some(flip) = cap_winding(s, robust) else {
