@@ -230,7 +230,16 @@ pub(crate) fn emit_caps_into(
     let point = !directional;
     let extra = usize::from(directional && pairs.shared_infinity().is_none() && new > 0);
     let base = out.positions.len();
-    let slots = if point { 2 * new } else { new + extra };
+    // the slot of ordinal `i`'s finite copy (the vertices of ordinals
+    // `a..b` fill slots `finite(a)..finite(b)`)
+    let finite = move |i: usize| {
+        if point {
+            base + 2 * i
+        } else {
+            base + i + if i > 0 { extra } else { 0 }
+        }
+    };
+    let slots = finite(new) - base;
     out.positions.resize(base + slots, [0.0; 4]);
     let firsts: Vec<usize> = counts
         .iter()
@@ -240,24 +249,10 @@ pub(crate) fn emit_caps_into(
             Some(first)
         })
         .collect();
-    // the slot of ordinal `i`'s finite copy
-    let finite = move |i: usize| {
-        if point {
-            base + 2 * i
-        } else {
-            base + i + if i > 0 { extra } else { 0 }
-        }
-    };
-    let lens = counts.iter().zip(&firsts).map(|(c, &first)| {
-        let n = c.1;
-        if point {
-            2 * n
-        } else if first == 0 && n > 0 {
-            n + extra
-        } else {
-            n
-        }
-    });
+    let lens = counts
+        .iter()
+        .zip(&firsts)
+        .map(|(c, &first)| finite(first + c.1) - finite(first));
     let parts = split_parts(&mut out.positions[base..], lens);
     let light = pairs.light();
     let l = light.truncate();
@@ -297,11 +292,8 @@ pub(crate) fn emit_caps_into(
         .next();
 
     // 3. the triangles
-    let shared = if extra == 1 {
-        Some(base as u32 + 1)
-    } else {
-        pairs.shared_infinity()
-    };
+    let written_shared = (extra == 1).then_some(base as u32 + 1);
+    let shared = written_shared.or(pairs.shared_infinity());
     if first_error.is_none() {
         layout.open(out);
         let shared = shared.unwrap_or(FREE);
@@ -362,7 +354,7 @@ pub(crate) fn emit_caps_into(
     lists
         .par_iter()
         .for_each(|list| list.iter().for_each(|&v| reset(v)));
-    pairs.record_emitted(slots, (extra == 1).then_some(base as u32 + 1));
+    pairs.record_emitted(slots, written_shared);
     match first_error {
         Some(e) => Err(e),
         None => Ok(layout.close(out)),
