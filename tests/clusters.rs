@@ -258,6 +258,60 @@ fn parallel_pass_and_many_lights_are_the_single_threaded_output() {
     }
 }
 
+/// `Caster::new` on four workers — the half-edge and duplicate sorts cut
+/// into four vertex ranges, the planes, fans and report side by side —
+/// builds the one-worker caster exactly: a torus large enough to split,
+/// with repeated faces, a face drawn both ways (non-manifold edges) and a
+/// degenerate face added.
+#[cfg(feature = "parallel")]
+#[test]
+fn parallel_caster_new_is_the_one_thread_caster() {
+    let mut mesh = shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, 288, 240, 0.1, 6);
+    let t = mesh.triangles().to_vec();
+    let extra: Vec<[u32; 3]> = vec![
+        t[5],
+        t[70_000],
+        [t[9][0], t[9][2], t[9][1]],
+        [t[3][0], t[3][0], t[3][1]],
+    ];
+    let mut all = t;
+    all.extend(extra);
+    mesh = Mesh::new(mesh.positions().to_vec(), all).unwrap();
+    let build_on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| Caster::new(&mesh))
+    };
+    let (one, four) = (build_on(1), build_on(4));
+    assert_eq!(
+        format!("{:?}", one.adjacency()),
+        format!("{:?}", four.adjacency())
+    );
+    assert_eq!(one.adjacency().duplicate_count(), 2);
+    assert_eq!(one.adjacency().degenerate_count(), 1);
+    assert!(one.report().nonmanifold_edges > 0);
+    assert_eq!(one.report(), four.report());
+    assert_eq!(one.face_order(), four.face_order());
+    let bits = |c: &Caster| -> Vec<u32> {
+        c.planes()
+            .planes()
+            .iter()
+            .flat_map(|p| p.map(f32::to_bits))
+            .collect()
+    };
+    assert_eq!(bits(&one), bits(&four));
+    assert_eq!(
+        format!("{:?}", one.edge_faces()),
+        format!("{:?}", four.edge_faces())
+    );
+    assert_eq!(
+        format!("{:?}", one.clusters()),
+        format!("{:?}", four.clusters())
+    );
+}
+
 /// With `parallel`, a refit split into runs of clusters over four workers
 /// computes every plane and every cluster bound exactly as one worker
 /// does (a wrong split offset would move planes or bounds).

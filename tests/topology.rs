@@ -299,3 +299,126 @@ proptest! {
         prop_assert_eq!(TopologyReport::components(&adj), general.1);
     }
 }
+
+/// Adjacency built the slow, obvious way: every half-edge of a kept face
+/// as `(smaller endpoint, larger endpoint, id)`, sorted and grouped.
+fn naive_adjacency(positions: &[Vec3], tris: &[[u32; 3]]) -> NaiveAdjacency {
+    let nv = positions.len();
+    let mut excluded: Vec<bool> = tris
+        .iter()
+        .map(|t| {
+            t.iter().any(|&i| i as usize >= nv)
+                || t[0] == t[1]
+                || t[1] == t[2]
+                || t[2] == t[0]
+                || shadow_volume::predicates::is_zero_area(
+                    positions[t[0] as usize],
+                    positions[t[1] as usize],
+                    positions[t[2] as usize],
+                )
+        })
+        .collect();
+    // the first of faces with the same vertices in the same cyclic order
+    let mut duplicate = vec![false; tris.len()];
+    let mut seen = std::collections::HashSet::new();
+    for (f, t) in tris.iter().enumerate() {
+        if excluded[f] {
+            continue;
+        }
+        let m = (0..3).min_by_key(|&i| t[i]).unwrap();
+        if !seen.insert([t[m], t[(m + 1) % 3], t[(m + 2) % 3]]) {
+            duplicate[f] = true;
+            excluded[f] = true;
+        }
+    }
+    let mut halves: Vec<(u32, u32, u32)> = Vec::new();
+    for (f, t) in tris.iter().enumerate() {
+        if !excluded[f] {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                halves.push((a.min(b), a.max(b), (3 * f + k) as u32));
+            }
+        }
+    }
+    halves.sort_unstable();
+    let nh = 3 * tris.len();
+    let mut out = NaiveAdjacency {
+        excluded,
+        duplicate,
+        edges: Vec::new(),
+        fan_offsets: vec![0],
+        fan: Vec::new(),
+        twin: vec![u32::MAX; nh],
+        edge_of: vec![u32::MAX; nh],
+    };
+    for group in halves.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
+        let id = out.edges.len() as u32;
+        out.edges.push([group[0].0, group[0].1]);
+        for h in group {
+            out.fan.push(h.2);
+            out.edge_of[h.2 as usize] = id;
+        }
+        if group.len() == 2 {
+            out.twin[group[0].2 as usize] = group[1].2;
+            out.twin[group[1].2 as usize] = group[0].2;
+        }
+        out.fan_offsets.push(out.fan.len() as u32);
+    }
+    out
+}
+
+#[derive(Debug, PartialEq)]
+struct NaiveAdjacency {
+    excluded: Vec<bool>,
+    duplicate: Vec<bool>,
+    edges: Vec<[u32; 2]>,
+    fan_offsets: Vec<u32>,
+    fan: Vec<u32>,
+    twin: Vec<u32>,
+    edge_of: Vec<u32>,
+}
+
+fn arrays_of(adj: &Adjacency) -> NaiveAdjacency {
+    let nh = 3 * adj.face_count() as u32;
+    NaiveAdjacency {
+        excluded: adj.degenerate_flags().to_vec(),
+        duplicate: (0..adj.face_count()).map(|f| adj.is_duplicate(f)).collect(),
+        edges: adj.edges().to_vec(),
+        fan_offsets: adj.fan_offsets().to_vec(),
+        fan: adj.fan().to_vec(),
+        twin: (0..nh).map(|h| adj.twin(h)).collect(),
+        edge_of: adj.half_edge_edges().to_vec(),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    /// The counting-sort construction, in one part or cut into vertex
+    /// ranges (as with `parallel` on large meshes), gives exactly the
+    /// obvious sort-and-group construction: on lattice soups (degenerate,
+    /// repeated and flipped faces, non-manifold edges), clustered meshes
+    /// and closed shapes, with some vertex ids beyond the weld.
+    #[test]
+    fn adjacency_in_any_number_of_parts_is_the_obvious_one(
+        mesh in prop_oneof![
+            strategies::lattice_mesh(3..40, 1..120, Vec3::ZERO),
+            strategies::clustered_mesh(),
+            strategies::closed_mesh(),
+        ],
+        parts in 1usize..12,
+        beyond in 0usize..3,
+    ) {
+        let weld = weld_exact(mesh.positions());
+        let mut tris = weld.apply(mesh.triangles());
+        let nv = weld.positions.len() as u32;
+        for k in 0..beyond {
+            tris.push([0, nv + k as u32, 1]);
+        }
+        let want = naive_adjacency(&weld.positions, &tris);
+        let one = Adjacency::from_welded_in_parts(weld.clone(), tris.clone(), 1);
+        prop_assert_eq!(&arrays_of(&one), &want);
+        let many = Adjacency::from_welded_in_parts(weld, tris, parts);
+        prop_assert_eq!(&arrays_of(&many), &want);
+    }
+}

@@ -35,9 +35,17 @@
 //! Found by a counting sort of the faces by their smallest vertex and a
 //! small sort of each bucket: linear time, like the edges.
 
+use std::ops::Range;
+use std::sync::atomic::{AtomicU32, Ordering};
+
+use glam::Vec3;
+
 use crate::mesh::weld::{weld_exact, Weld};
 use crate::mesh::{Mesh, NO_INDEX};
 use crate::predicates::is_zero_area;
+
+mod buckets;
+use buckets::{bucket_sort, for_each_part, split_lengths, Buckets, Keyed};
 
 /// Sentinel for "no such half-edge / edge": a boundary or non-manifold
 /// half-edge's twin, or the edge of a degenerate face's half-edge.
@@ -134,94 +142,24 @@ impl Adjacency {
     /// ```
     #[must_use]
     pub fn from_welded(weld: Weld, triangles: Vec<[u32; 3]>) -> Self {
+        let parts = buckets::part_count(triangles.len());
+        Self::from_welded_in_parts(weld, triangles, parts)
+    }
+
+    /// [`Adjacency::from_welded`] with the sorts cut into `parts` vertex
+    /// ranges (see the `buckets` module; with `parallel` a large mesh uses
+    /// one per worker). The result does not depend on `parts`: this is
+    /// exposed, hidden, so that tests can check that on small meshes.
+    #[doc(hidden)]
+    #[must_use]
+    pub fn from_welded_in_parts(weld: Weld, triangles: Vec<[u32; 3]>, parts: usize) -> Self {
         let nv = weld.positions.len();
-        let nf = triangles.len();
-        let pos = &weld.positions;
-        let mut degenerate = vec![false; nf];
-        let mut degenerate_count = 0;
-        for (f, t) in triangles.iter().enumerate() {
-            let bad = t.iter().any(|&i| i as usize >= nv)
-                || t[0] == t[1]
-                || t[1] == t[2]
-                || t[2] == t[0]
-                || is_zero_area(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize]);
-            if bad {
-                degenerate[f] = true;
-                degenerate_count += 1;
-            }
-        }
-
-        let duplicate = mark_duplicates(&triangles, &mut degenerate, nv);
+        let mut degenerate = degenerate_faces(&weld.positions, &triangles);
+        let degenerate_count = degenerate.iter().filter(|&&d| d).count();
+        let parts = buckets::vertex_parts(nv, parts);
+        let duplicate = mark_duplicates(&triangles, &mut degenerate, nv, &parts);
         let duplicate_count = duplicate.iter().filter(|&&d| d).count();
-
-        // Counting sort of half-edges by their smaller endpoint.
-        let mut offsets = vec![0u32; nv + 1];
-        for (f, t) in triangles.iter().enumerate() {
-            if !degenerate[f] {
-                for i in 0..3 {
-                    let lo = t[i].min(t[(i + 1) % 3]);
-                    offsets[lo as usize + 1] += 1;
-                }
-            }
-        }
-        for v in 0..nv {
-            offsets[v + 1] += offsets[v];
-        }
-        let nh = offsets[nv] as usize;
-        let mut cursor = offsets.clone();
-        // key = (larger endpoint << 32) | half-edge id
-        let mut bucket = vec![0u64; nh];
-        for (f, t) in triangles.iter().enumerate() {
-            if !degenerate[f] {
-                for i in 0..3 {
-                    let (a, b) = (t[i], t[(i + 1) % 3]);
-                    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-                    let slot = &mut cursor[lo as usize];
-                    bucket[*slot as usize] = ((hi as u64) << 32) | (3 * f + i) as u64;
-                    *slot += 1;
-                }
-            }
-        }
-        drop(cursor);
-
-        let mut twin = vec![NO_TWIN; 3 * nf];
-        let mut edge_of = vec![NO_EDGE; 3 * nf];
-        let mut edges = Vec::with_capacity(nh / 2 + 1);
-        let mut fan_offsets = Vec::with_capacity(nh / 2 + 2);
-        fan_offsets.push(0u32);
-        // the fans are the sorted buckets' half-edges, in bucket order
-        let mut fan = vec![0u32; nh];
-        for lo in 0..nv {
-            let (s, e) = (offsets[lo] as usize, offsets[lo + 1] as usize);
-            let b = &mut bucket[s..e];
-            if b.len() <= 16 {
-                insertion_sort(b);
-            } else {
-                b.sort_unstable();
-            }
-            let mut k = 0;
-            while k < b.len() {
-                let hi = (b[k] >> 32) as u32;
-                let mut j = k + 1;
-                while j < b.len() && (b[j] >> 32) as u32 == hi {
-                    j += 1;
-                }
-                let id = edges.len() as u32;
-                edges.push([lo as u32, hi]);
-                for (&key, slot) in b[k..j].iter().zip(&mut fan[s + k..s + j]) {
-                    let h = key as u32;
-                    edge_of[h as usize] = id;
-                    *slot = h;
-                }
-                if j - k == 2 {
-                    let (h0, h1) = (b[k] as u32, b[k + 1] as u32);
-                    twin[h0 as usize] = h1;
-                    twin[h1 as usize] = h0;
-                }
-                fan_offsets.push((s + j) as u32);
-                k = j;
-            }
-        }
+        let h = half_edges(&triangles, &degenerate, nv, &parts);
         Self {
             weld,
             triangles,
@@ -229,11 +167,11 @@ impl Adjacency {
             degenerate_count,
             duplicate,
             duplicate_count,
-            twin,
-            edge_of,
-            edges,
-            fan_offsets,
-            fan,
+            twin: h.twin,
+            edge_of: h.edge_of,
+            edges: h.edges,
+            fan_offsets: h.fan_offsets,
+            fan: h.fan,
         }
     }
 
@@ -566,63 +504,243 @@ impl Adjacency {
     }
 }
 
+/// Faces with a vertex id out of range, a repeated vertex or exactly zero
+/// area (the exact [`is_zero_area`]): excluded from the topology.
+fn degenerate_faces(pos: &[Vec3], triangles: &[[u32; 3]]) -> Vec<bool> {
+    let nv = pos.len();
+    let bad = |t: &[u32; 3]| {
+        t.iter().any(|&i| i as usize >= nv)
+            || t[0] == t[1]
+            || t[1] == t[2]
+            || t[2] == t[0]
+            || is_zero_area(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize])
+    };
+    #[cfg(feature = "parallel")]
+    if triangles.len() >= 1 << 15 {
+        use rayon::prelude::*;
+        return triangles
+            .par_iter()
+            .with_min_len(1 << 13)
+            .map(bad)
+            .collect();
+    }
+    triangles.iter().map(bad).collect()
+}
+
+/// The non-excluded faces keyed by their smallest vertex: the item is
+/// `(second << 32 | third, face)`, the face rotated so that the smallest
+/// vertex comes first, winding kept.
+struct FaceKeys<'a> {
+    triangles: &'a [[u32; 3]],
+    excluded: &'a [bool],
+}
+
+impl Keyed for FaceKeys<'_> {
+    type Item = (u64, u32);
+    #[inline]
+    fn each<F: FnMut(u32, (u64, u32))>(&self, mut f: F) {
+        for (i, (t, &x)) in self.triangles.iter().zip(self.excluded).enumerate() {
+            if !x {
+                let m = if t[0] <= t[1] && t[0] <= t[2] {
+                    0
+                } else if t[1] <= t[2] {
+                    1
+                } else {
+                    2
+                };
+                let (b, c) = (t[(m + 1) % 3], t[(m + 2) % 3]);
+                f(t[m], (((b as u64) << 32) | c as u64, i as u32));
+            }
+        }
+    }
+}
+
 /// Marks every non-degenerate face that repeats an earlier face's welded
 /// vertices in the same cyclic order as a duplicate (and excluded in
 /// `excluded`); returns the duplicate flags. Counting sort by the smallest
 /// vertex, then a sort of each bucket by the two vertices after it (in the
 /// face's order) and the face: the first copy is kept.
-fn mark_duplicates(triangles: &[[u32; 3]], excluded: &mut [bool], nv: usize) -> Vec<bool> {
-    let nf = triangles.len();
-    let mut duplicate = vec![false; nf];
-    // rotated so that the smallest vertex comes first, winding kept
-    let sorted = |t: &[u32; 3]| {
-        let m = (0..3).min_by_key(|&i| t[i]).unwrap_or(0);
-        [t[m], t[(m + 1) % 3], t[(m + 2) % 3]]
+fn mark_duplicates(
+    triangles: &[[u32; 3]],
+    excluded: &mut [bool],
+    nv: usize,
+    parts: &[Range<u32>],
+) -> Vec<bool> {
+    let keys = FaceKeys {
+        triangles,
+        excluded,
     };
-    let mut offsets = vec![0u32; nv + 1];
-    for (f, t) in triangles.iter().enumerate() {
-        if !excluded[f] {
-            offsets[sorted(t)[0] as usize + 1] += 1;
+    // the later faces of equal keys within a bucket, per part
+    let (_, later) = bucket_sort(&keys, nv, parts, |r, offsets, items| {
+        let base = offsets[r.start as usize];
+        let mut later = Vec::new();
+        for w in offsets[r.start as usize..=r.end as usize].windows(2) {
+            let bucket = &items[(w[0] - base) as usize..(w[1] - base) as usize];
+            later.extend(
+                bucket
+                    .windows(2)
+                    .filter(|p| p[1].0 == p[0].0)
+                    .map(|p| p[1].1),
+            );
         }
-    }
-    for v in 0..nv {
-        offsets[v + 1] += offsets[v];
-    }
-    let mut cursor = offsets.clone();
-    // (second << 32 | third, face)
-    let mut bucket = vec![(0u64, 0u32); offsets[nv] as usize];
-    for (f, t) in triangles.iter().enumerate() {
-        if !excluded[f] {
-            let s = sorted(t);
-            let slot = &mut cursor[s[0] as usize];
-            bucket[*slot as usize] = (((s[1] as u64) << 32) | s[2] as u64, f as u32);
-            *slot += 1;
-        }
-    }
-    for lo in 0..nv {
-        let b = &mut bucket[offsets[lo] as usize..offsets[lo + 1] as usize];
-        if b.len() < 2 {
-            continue;
-        }
-        b.sort_unstable();
-        for k in 1..b.len() {
-            if b[k].0 == b[k - 1].0 {
-                duplicate[b[k].1 as usize] = true;
-                excluded[b[k].1 as usize] = true;
-            }
-        }
+        later
+    });
+    let mut duplicate = vec![false; triangles.len()];
+    for f in later.into_iter().flatten() {
+        duplicate[f as usize] = true;
+        excluded[f as usize] = true;
     }
     duplicate
 }
 
-fn insertion_sort(v: &mut [u64]) {
-    for i in 1..v.len() {
-        let x = v[i];
-        let mut j = i;
-        while j > 0 && v[j - 1] > x {
-            v[j] = v[j - 1];
-            j -= 1;
+/// The half-edges of the non-excluded faces keyed by their smaller
+/// endpoint: the item is `larger endpoint << 32 | half-edge id`.
+struct HalfEdgeKeys<'a> {
+    triangles: &'a [[u32; 3]],
+    excluded: &'a [bool],
+}
+
+impl Keyed for HalfEdgeKeys<'_> {
+    type Item = u64;
+    #[inline]
+    fn each<F: FnMut(u32, u64)>(&self, mut f: F) {
+        for (i, (t, &x)) in self.triangles.iter().zip(self.excluded).enumerate() {
+            if !x {
+                for k in 0..3 {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+                    f(lo, ((hi as u64) << 32) | (3 * i + k) as u64);
+                }
+            }
         }
-        v[j] = x;
+    }
+}
+
+/// The runs of one sorted bucket that share the larger endpoint: one
+/// undirected edge each, in `(u, v)` order.
+fn edge_runs(bucket: &[u64]) -> impl Iterator<Item = Range<usize>> + '_ {
+    let mut k = 0;
+    std::iter::from_fn(move || {
+        let hi = bucket.get(k)? >> 32;
+        let start = k;
+        k += 1;
+        while bucket.get(k).is_some_and(|&x| x >> 32 == hi) {
+            k += 1;
+        }
+        Some(start..k)
+    })
+}
+
+/// One part's edges (from id `first`), their fan ends, and
+/// `set(half-edge, edge, twin)` for each of its half-edges.
+fn emit_part<S: FnMut(usize, u32, u32)>(
+    b: &Buckets<u64>,
+    r: &Range<u32>,
+    first: u32,
+    edges: &mut [[u32; 2]],
+    ends: &mut [u32],
+    mut set: S,
+) {
+    let mut id = 0;
+    for lo in r.start..r.end {
+        let range = b.range(lo as usize);
+        let bucket = &b.items[range.clone()];
+        for run in edge_runs(bucket) {
+            edges[id] = [lo, (bucket[run.start] >> 32) as u32];
+            ends[id] = (range.start + run.end) as u32;
+            let pair = run.len() == 2;
+            for (q, &key) in bucket[run.clone()].iter().enumerate() {
+                let twin = if pair {
+                    bucket[run.start + 1 - q] as u32
+                } else {
+                    NO_TWIN
+                };
+                set(key as u32 as usize, first + id as u32, twin);
+            }
+            id += 1;
+        }
+    }
+}
+
+/// The half-edge arrays of [`Adjacency`].
+struct HalfEdges {
+    twin: Vec<u32>,
+    edge_of: Vec<u32>,
+    edges: Vec<[u32; 2]>,
+    fan_offsets: Vec<u32>,
+    fan: Vec<u32>,
+}
+
+/// Edges, fans, twins and edge ids from the half-edges sorted by smaller
+/// endpoint, then larger endpoint, then id: each run of one bucket with
+/// one larger endpoint is an edge (numbered in bucket order) whose fan is
+/// the run, and a run of two is a twin pair.
+fn half_edges(
+    triangles: &[[u32; 3]],
+    excluded: &[bool],
+    nv: usize,
+    parts: &[Range<u32>],
+) -> HalfEdges {
+    // the edges of each part, for each part's first edge id
+    let (b, counts) = bucket_sort(
+        &HalfEdgeKeys {
+            triangles,
+            excluded,
+        },
+        nv,
+        parts,
+        |r, offsets, items| {
+            let base = offsets[r.start as usize];
+            offsets[r.start as usize..=r.end as usize]
+                .windows(2)
+                .map(|w| edge_runs(&items[(w[0] - base) as usize..(w[1] - base) as usize]).count())
+                .sum::<usize>()
+        },
+    );
+    let nh = 3 * triangles.len();
+    let ne: usize = counts.iter().sum();
+    let mut edges = vec![[0u32; 2]; ne];
+    let mut fan_offsets = vec![0u32; ne + 1];
+    let fan: Vec<u32> = b.items.iter().map(|&x| x as u32).collect();
+    let mut first = Vec::with_capacity(parts.len());
+    let mut next = 0u32;
+    for &n in &counts {
+        first.push(next);
+        next += n as u32;
+    }
+    let edge_chunks = split_lengths(&mut edges, &counts);
+    let end_chunks = split_lengths(&mut fan_offsets[1..], &counts);
+    let (twin, edge_of) = if parts.len() == 1 {
+        let (mut twin, mut edge_of) = (vec![NO_TWIN; nh], vec![NO_EDGE; nh]);
+        for ((r, e), f) in parts.iter().zip(edge_chunks).zip(end_chunks) {
+            emit_part(&b, r, 0, e, f, |h, id, t| {
+                edge_of[h] = id;
+                twin[h] = t;
+            });
+        }
+        (twin, edge_of)
+    } else {
+        // parts write the half-edges of their vertices, anywhere in the
+        // arrays: each slot is written by exactly one part
+        let twin: Vec<AtomicU32> = (0..nh).map(|_| AtomicU32::new(NO_TWIN)).collect();
+        let edge_of: Vec<AtomicU32> = (0..nh).map(|_| AtomicU32::new(NO_EDGE)).collect();
+        let jobs = parts.iter().zip(first).zip(edge_chunks).zip(end_chunks);
+        for_each_part(jobs, |(((r, first), e), f)| {
+            emit_part(&b, r, first, e, f, |h, id, t| {
+                edge_of[h].store(id, Ordering::Relaxed);
+                twin[h].store(t, Ordering::Relaxed);
+            });
+        });
+        (
+            twin.into_iter().map(AtomicU32::into_inner).collect(),
+            edge_of.into_iter().map(AtomicU32::into_inner).collect(),
+        )
+    };
+    HalfEdges {
+        twin,
+        edge_of,
+        edges,
+        fan_offsets,
+        fan,
     }
 }

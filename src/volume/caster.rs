@@ -342,14 +342,17 @@ fn prepare(
         clusters.refit_with_planes(adj, &mut planes);
         (planes, clusters)
     };
+    // The report (the longest, and sequential) on this worker; the fans
+    // and then the planes (split in chunks, which this worker joins when
+    // the report is done) on the other.
     #[cfg(feature = "parallel")]
     {
-        let ((planes, clusters), (fans, report)) = rayon::join(
-            || refit(offsets.clone()),
+        let (report, (fans, (planes, clusters))) = rayon::join(
+            || TopologyReport::from_adjacency(adj),
             || {
-                rayon::join(
-                    || EdgeFaces::with_clusters(adj, &offsets),
-                    || TopologyReport::from_adjacency(adj),
+                (
+                    EdgeFaces::with_clusters(adj, &offsets),
+                    refit(offsets.clone()),
                 )
             },
         );
