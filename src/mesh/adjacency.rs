@@ -16,7 +16,9 @@
 //! Construction is a counting sort of half-edges by their smaller endpoint
 //! followed by a small sort of each bucket by the larger endpoint: linear
 //! time, no hashing, and edge ids come out in `(u, v)` order, so the result
-//! is deterministic.
+//! is deterministic. With `parallel`, a large mesh is sorted in vertex
+//! ranges side by side and its arrays written in slices side by side
+//! (the `buckets` submodule), with the same result, bit for bit.
 //!
 //! Degenerate faces (a repeated welded vertex, or exactly zero area by the
 //! exact test in [`crate::predicates::is_zero_area`]) are excluded: their
@@ -36,7 +38,6 @@
 //! small sort of each bucket: linear time, like the edges.
 
 use std::ops::Range;
-use std::sync::atomic::{AtomicU32, Ordering};
 
 use glam::Vec3;
 
@@ -45,7 +46,7 @@ use crate::mesh::{Mesh, NO_INDEX};
 use crate::predicates::is_zero_area;
 
 mod buckets;
-use buckets::{bucket_sort, for_each_part, split_lengths, Buckets, Keyed};
+use buckets::{bucket_sort, map_parts, map_slice, split_lengths, Buckets, Keyed};
 
 /// Sentinel for "no such half-edge / edge": a boundary or non-manifold
 /// half-edge's twin, or the edge of a degenerate face's half-edge.
@@ -515,16 +516,7 @@ fn degenerate_faces(pos: &[Vec3], triangles: &[[u32; 3]]) -> Vec<bool> {
             || t[2] == t[0]
             || is_zero_area(pos[t[0] as usize], pos[t[1] as usize], pos[t[2] as usize])
     };
-    #[cfg(feature = "parallel")]
-    if triangles.len() >= 1 << 15 {
-        use rayon::prelude::*;
-        return triangles
-            .par_iter()
-            .with_min_len(1 << 13)
-            .map(bad)
-            .collect();
-    }
-    triangles.iter().map(bad).collect()
+    map_slice(triangles, bad)
 }
 
 /// The non-excluded faces keyed by their smallest vertex: the item is
@@ -631,31 +623,56 @@ fn edge_runs(bucket: &[u64]) -> impl Iterator<Item = Range<usize>> + '_ {
     })
 }
 
-/// One part's edges (from id `first`), their fan ends, and
-/// `set(half-edge, edge, twin)` for each of its half-edges.
-fn emit_part<S: FnMut(usize, u32, u32)>(
+/// One part's share of the half-edge arrays, from the sorted buckets:
+/// the edges of the vertices `lo_part` pushed with their fan ends and
+/// their fan entries written to `fan` (that part's slice of the fans),
+/// and the twin and edge id of every half-edge in `h_part` written to
+/// `twin` and `edge_of` (those slices of the arrays). Every part walks all
+/// buckets to number the edges, and writes only its own slices: no two
+/// parts write one cache line (but at the slices' ends).
+#[allow(clippy::too_many_arguments)]
+fn emit_part(
     b: &Buckets<u64>,
-    r: &Range<u32>,
-    first: u32,
-    edges: &mut [[u32; 2]],
-    ends: &mut [u32],
-    mut set: S,
+    lo_part: &Range<u32>,
+    h_part: &Range<usize>,
+    edges: &mut Vec<[u32; 2]>,
+    ends: &mut Vec<u32>,
+    fan: &mut [u32],
+    twin: &mut [u32],
+    edge_of: &mut [u32],
 ) {
-    let mut id = 0;
-    for lo in r.start..r.end {
-        let range = b.range(lo as usize);
+    twin.fill(NO_TWIN);
+    edge_of.fill(NO_EDGE);
+    let base = b.range_of(lo_part).start;
+    let mut id = 0u32;
+    for lo in 0..b.offsets.len().saturating_sub(1) {
+        let range = b.range(lo);
         let bucket = &b.items[range.clone()];
+        let mine = lo_part.contains(&(lo as u32));
+        if mine {
+            for (slot, &key) in fan[range.start - base..range.end - base]
+                .iter_mut()
+                .zip(bucket)
+            {
+                *slot = key as u32;
+            }
+        }
         for run in edge_runs(bucket) {
-            edges[id] = [lo, (bucket[run.start] >> 32) as u32];
-            ends[id] = (range.start + run.end) as u32;
+            if mine {
+                edges.push([lo as u32, (bucket[run.start] >> 32) as u32]);
+                ends.push((range.start + run.end) as u32);
+            }
             let pair = run.len() == 2;
             for (q, &key) in bucket[run.clone()].iter().enumerate() {
-                let twin = if pair {
-                    bucket[run.start + 1 - q] as u32
-                } else {
-                    NO_TWIN
-                };
-                set(key as u32 as usize, first + id as u32, twin);
+                let h = (key as u32 as usize).wrapping_sub(h_part.start);
+                if let (Some(t), Some(e)) = (twin.get_mut(h), edge_of.get_mut(h)) {
+                    *t = if pair {
+                        bucket[run.start + 1 - q] as u32
+                    } else {
+                        NO_TWIN
+                    };
+                    *e = id;
+                }
             }
             id += 1;
         }
@@ -681,61 +698,50 @@ fn half_edges(
     nv: usize,
     parts: &[Range<u32>],
 ) -> HalfEdges {
-    // the edges of each part, for each part's first edge id
-    let (b, counts) = bucket_sort(
+    let (b, _) = bucket_sort(
         &HalfEdgeKeys {
             triangles,
             excluded,
         },
         nv,
         parts,
-        |r, offsets, items| {
-            let base = offsets[r.start as usize];
-            offsets[r.start as usize..=r.end as usize]
-                .windows(2)
-                .map(|w| edge_runs(&items[(w[0] - base) as usize..(w[1] - base) as usize]).count())
-                .sum::<usize>()
-        },
+        |_, _, _| (),
     );
     let nh = 3 * triangles.len();
-    let ne: usize = counts.iter().sum();
-    let mut edges = vec![[0u32; 2]; ne];
-    let mut fan_offsets = vec![0u32; ne + 1];
-    let fan: Vec<u32> = b.items.iter().map(|&x| x as u32).collect();
-    let mut first = Vec::with_capacity(parts.len());
-    let mut next = 0u32;
-    for &n in &counts {
-        first.push(next);
-        next += n as u32;
+    // the parts' slices: fans by vertex range, twins and edge ids by
+    // half-edge range
+    let k = parts.len();
+    let fan_lens: Vec<usize> = parts.iter().map(|r| b.range_of(r).len()).collect();
+    let h_parts: Vec<Range<usize>> = (0..k).map(|p| nh * p / k..nh * (p + 1) / k).collect();
+    let h_lens: Vec<usize> = h_parts.iter().map(Range::len).collect();
+    let mut fan = vec![0u32; b.items.len()];
+    let (mut twin, mut edge_of) = (vec![0u32; nh], vec![0u32; nh]);
+    let jobs = parts
+        .iter()
+        .zip(&h_parts)
+        .zip(split_lengths(&mut fan, &fan_lens))
+        .zip(
+            split_lengths(&mut twin, &h_lens)
+                .into_iter()
+                .zip(split_lengths(&mut edge_of, &h_lens)),
+        );
+    let lists = map_parts(jobs, |(((lo_part, h_part), fan), (twin, edge_of))| {
+        let guess = b.range_of(lo_part).len() / 2 + 1;
+        let (mut edges, mut ends) = (Vec::with_capacity(guess), Vec::with_capacity(guess + 1));
+        emit_part(
+            &b, lo_part, h_part, &mut edges, &mut ends, fan, twin, edge_of,
+        );
+        (edges, ends)
+    });
+    let mut lists = lists.into_iter();
+    let (mut edges, ends) = lists.next().unwrap_or_default();
+    let mut fan_offsets = Vec::with_capacity(ends.len() + 1);
+    fan_offsets.push(0u32);
+    fan_offsets.extend_from_slice(&ends);
+    for (e, f) in lists {
+        edges.extend_from_slice(&e);
+        fan_offsets.extend_from_slice(&f);
     }
-    let edge_chunks = split_lengths(&mut edges, &counts);
-    let end_chunks = split_lengths(&mut fan_offsets[1..], &counts);
-    let (twin, edge_of) = if parts.len() == 1 {
-        let (mut twin, mut edge_of) = (vec![NO_TWIN; nh], vec![NO_EDGE; nh]);
-        for ((r, e), f) in parts.iter().zip(edge_chunks).zip(end_chunks) {
-            emit_part(&b, r, 0, e, f, |h, id, t| {
-                edge_of[h] = id;
-                twin[h] = t;
-            });
-        }
-        (twin, edge_of)
-    } else {
-        // parts write the half-edges of their vertices, anywhere in the
-        // arrays: each slot is written by exactly one part
-        let twin: Vec<AtomicU32> = (0..nh).map(|_| AtomicU32::new(NO_TWIN)).collect();
-        let edge_of: Vec<AtomicU32> = (0..nh).map(|_| AtomicU32::new(NO_EDGE)).collect();
-        let jobs = parts.iter().zip(first).zip(edge_chunks).zip(end_chunks);
-        for_each_part(jobs, |(((r, first), e), f)| {
-            emit_part(&b, r, first, e, f, |h, id, t| {
-                edge_of[h].store(id, Ordering::Relaxed);
-                twin[h].store(t, Ordering::Relaxed);
-            });
-        });
-        (
-            twin.into_iter().map(AtomicU32::into_inner).collect(),
-            edge_of.into_iter().map(AtomicU32::into_inner).collect(),
-        )
-    };
     HalfEdges {
         twin,
         edge_of,

@@ -15,7 +15,7 @@
 use glam::Vec3;
 
 use crate::mesh::weld::{weld_exact, Weld};
-use crate::mesh::{Adjacency, Mesh, TopologyReport};
+use crate::mesh::{Adjacency, Mesh, TopologyReport, NO_INDEX};
 use crate::volume::clusters::{cluster_order, Clusters};
 use crate::volume::planes::FacePlanes;
 use crate::volume::silhouette::{EdgeFaces, Scheme};
@@ -85,9 +85,19 @@ impl Caster {
     /// ```
     #[must_use]
     pub fn new(mesh: &Mesh) -> Self {
-        let weld = weld_exact(mesh.positions());
-        let triangles = weld.apply(mesh.triangles());
-        Self::from_welded(weld, triangles)
+        let weld_and_apply = || {
+            let weld = weld_exact(mesh.positions());
+            let triangles = weld.apply(mesh.triangles());
+            (weld, triangles)
+        };
+        // The face order of the input is that of the welded mesh (see
+        // `cluster_order`), so it is computed beside the weld.
+        let order = || cluster_order(mesh.positions(), mesh.triangles());
+        #[cfg(feature = "parallel")]
+        let ((weld, triangles), (face_order, offsets)) = rayon::join(weld_and_apply, order);
+        #[cfg(not(feature = "parallel"))]
+        let ((weld, triangles), (face_order, offsets)) = (weld_and_apply(), order());
+        Self::from_ordered(weld, triangles, face_order, offsets)
     }
 
     /// Prepares already built adjacency (e.g. after a tolerance weld). Its
@@ -101,12 +111,30 @@ impl Caster {
     #[must_use]
     pub fn from_adjacency(adjacency: Adjacency) -> Self {
         let triangles = adjacency.triangles().to_vec();
-        Self::from_welded(adjacency.weld().clone(), triangles)
+        let (face_order, offsets) = cluster_order(adjacency.positions(), &triangles);
+        Self::from_ordered(adjacency.weld().clone(), triangles, face_order, offsets)
     }
 
-    fn from_welded(weld: Weld, triangles: Vec<[u32; 3]>) -> Self {
-        let (face_order, offsets) = cluster_order(&weld.positions, &triangles);
-        let ordered = face_order.iter().map(|&f| triangles[f as usize]).collect();
+    /// The caster of welded `triangles` put in the cluster order
+    /// `face_order` (clusters `offsets`).
+    fn from_ordered(
+        weld: Weld,
+        triangles: Vec<[u32; 3]>,
+        face_order: Vec<u32>,
+        offsets: Vec<u32>,
+    ) -> Self {
+        let gather = |&f: &u32| triangles.get(f as usize).copied().unwrap_or([NO_INDEX; 3]);
+        #[cfg(feature = "parallel")]
+        let ordered = {
+            use rayon::prelude::*;
+            face_order
+                .par_iter()
+                .with_min_len(1 << 14)
+                .map(gather)
+                .collect()
+        };
+        #[cfg(not(feature = "parallel"))]
+        let ordered = face_order.iter().map(gather).collect();
         drop(triangles);
         let adjacency = Adjacency::from_welded(weld, ordered);
         let (planes, clusters, fans, report) = prepare(&adjacency, offsets);

@@ -467,9 +467,16 @@ fn spread3(x: u32) -> u32 {
     x
 }
 
-/// The cluster order of `triangles` (welded ids into `positions`):
+/// The cluster order of `triangles` (ids into `positions`):
 /// `(order, offsets)` where caster face `i` is input face `order[i]` and
 /// cluster `c` holds caster faces `offsets[c]..offsets[c + 1]`.
+///
+/// An exact weld leaves the order as it is, so [`crate::Caster::new`]
+/// computes it on the input mesh beside the weld: the weld changes no
+/// coordinate but the sign of a zero, and a zero's sign changes neither
+/// the bounds' extent, nor a non-zero sum or product, nor a quantised
+/// centroid (a zero quantises to cell 0 either way), nor a normal's
+/// magnitudes or its `< 0` bin — every key is the same.
 pub(crate) fn cluster_order(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<u32>, Vec<u32>) {
     let at = |i: u32| positions.get(i as usize).copied().unwrap_or(Vec3::ZERO);
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
@@ -601,5 +608,65 @@ mod tests {
         let mut expect = keys;
         expect.sort();
         assert_eq!(s, expect);
+    }
+
+    /// `Caster::new` orders the input mesh's faces: the order must be
+    /// the welded mesh's. A soup around the origin whose copies of a
+    /// vertex differ in the signs of their zeros (the weld keeps +0.0),
+    /// with zero-area and axis-aligned faces, on every sign pattern.
+    #[test]
+    fn the_order_of_a_soup_is_the_order_of_its_weld() {
+        let signed = |v: f32, neg: bool| if v == 0.0 && neg { -0.0 } else { v };
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        let grid = [-1.0f32, 0.0, 1.0];
+        for (n, (&x, &y)) in grid
+            .iter()
+            .flat_map(|x| grid.iter().map(move |y| (x, y)))
+            .enumerate()
+        {
+            for k in 0..6u32 {
+                let flip = |bit: u32| (n as u32 * 7 + k) >> bit & 1 == 1;
+                let p = |dx: f32, dy: f32, z: f32, b: u32| {
+                    Vec3::new(
+                        signed(x + dx, flip(b)),
+                        signed(y + dy, flip(b + 1)),
+                        signed(z, flip(b + 2)),
+                    )
+                };
+                let base = positions.len() as u32;
+                positions.extend([
+                    p(0.0, 0.0, 0.0, 0),
+                    p(1.0, 0.0, 0.0, 1),
+                    p(0.0, 1.0, 0.0, 2),
+                ]);
+                // a vertical face, and a zero-area one
+                positions.extend([
+                    p(0.0, 0.0, 0.0, 3),
+                    p(1.0, 0.0, 0.0, 1),
+                    p(0.0, 0.0, 1.0, 0),
+                ]);
+                positions.extend([
+                    p(0.0, 0.0, 0.0, 2),
+                    p(0.0, 0.0, 0.0, 3),
+                    p(1.0, 0.0, 0.0, 0),
+                ]);
+                triangles.extend([
+                    [base, base + 1, base + 2],
+                    [base + 3, base + 4, base + 5],
+                    [base + 6, base + 7, base + 8],
+                ]);
+            }
+        }
+        assert!(positions
+            .iter()
+            .any(|p| p.x.to_bits() == (-0.0f32).to_bits()));
+        let weld = crate::mesh::weld::weld_exact(&positions);
+        assert!(weld.positions.len() < positions.len());
+        let welded = weld.apply(&triangles);
+        assert_eq!(
+            cluster_order(&positions, &triangles),
+            cluster_order(&weld.positions, &welded)
+        );
     }
 }

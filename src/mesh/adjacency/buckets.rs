@@ -60,6 +60,11 @@ impl<T> Buckets<T> {
     pub(super) fn range(&self, v: usize) -> Range<usize> {
         self.offsets[v] as usize..self.offsets[v + 1] as usize
     }
+
+    /// The range in `items` of the buckets of the vertices `part`.
+    pub(super) fn range_of(&self, part: &Range<u32>) -> Range<usize> {
+        self.offsets[part.start as usize] as usize..self.offsets[part.end as usize] as usize
+    }
 }
 
 /// Counting sort of the items of `keyed` by vertex (`vertices` of them;
@@ -155,6 +160,30 @@ where
     F: Fn(I::Item) + Sync + Send,
 {
     map_parts(parts, f);
+}
+
+/// Arrays from which a map over them runs side by side (with `parallel`).
+#[cfg(feature = "parallel")]
+const PARALLEL_ITEMS: usize = 1 << 15;
+
+/// `v` mapped by `f`, in order (side by side with `parallel` on a large
+/// array).
+pub(super) fn map_slice<T, U, F>(v: &[T], f: F) -> Vec<U>
+where
+    T: Sync,
+    U: Send,
+    F: Fn(&T) -> U + Sync + Send,
+{
+    #[cfg(feature = "parallel")]
+    if v.len() >= PARALLEL_ITEMS {
+        use rayon::prelude::*;
+        return v
+            .par_iter()
+            .with_min_len(PARALLEL_ITEMS / 4)
+            .map(f)
+            .collect();
+    }
+    v.iter().map(f).collect()
 }
 
 /// `s` cut into consecutive slices of the lengths `lens` (which sum to at
