@@ -23,9 +23,11 @@
 //!   own writer);
 //! - `pass_nocaps`: the same without caps (facing, silhouette and side
 //!   quads: the part of the pass that runs on all cores);
-//! - `caster_new`: `Caster::new` (cluster keys, and the planes beside the
-//!   edge fans beside the topology report, on all cores; weld, sorts and
-//!   half-edges sequential).
+//! - `caster_new`: `Caster::new` (the weld beside the face order, the
+//!   triangle gather and degenerate test split, the half-edge and
+//!   duplicate sorts in vertex ranges and the half-edge arrays in slices
+//!   side by side, then the topology report beside the edge fans and the
+//!   planes; the weld's hash table and the report are sequential).
 //!
 //! ```text
 //! cargo bench --features parallel --bench parallel
