@@ -5,8 +5,8 @@
 //!
 //! The vertex range can be cut into *parts* sorted side by side (feature
 //! `parallel`): each part reads every item and keeps those of its own
-//! vertices, the partition in the style of a parallel counting sort with
-//! the key range split (Blelloch's radix sort, one digit). Buckets are
+//! vertices — a parallel counting sort that splits the key range, as a
+//! parallel MSD radix sort splits on its first digit. Buckets are
 //! laid out by vertex whatever the number of parts, and the items within
 //! a bucket are distinct and fully sorted, so the result is the same for
 //! one part or many, bit for bit.
@@ -70,9 +70,10 @@ impl<T> Buckets<T> {
 /// Counting sort of the items of `keyed` by vertex (`vertices` of them;
 /// items of other vertices are dropped), each bucket then sorted, in the
 /// parts `parts` (from [`vertex_parts`]); then `after` of each part while
-/// its buckets are fresh in the cache: `after(offsets, items)` gets the
-/// whole offset array and the part's items, which start at
-/// `offsets[part.start]`.
+/// its buckets are fresh in the cache: `after(part, offsets, items)` gets
+/// the part's vertex range, the whole offset array and the part's items,
+/// which start at `offsets[part.start]`. Returns the buckets and the
+/// results of `after`, in part order.
 pub(super) fn bucket_sort<K, R, A>(
     keyed: &K,
     vertices: usize,
