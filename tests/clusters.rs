@@ -258,6 +258,26 @@ fn parallel_pass_and_many_lights_are_the_single_threaded_output() {
     }
 }
 
+/// The bits of a caster's face planes.
+#[cfg(feature = "parallel")]
+fn plane_bits(c: &Caster) -> Vec<u32> {
+    c.planes()
+        .planes()
+        .iter()
+        .flat_map(|p| p.map(f32::to_bits))
+        .collect()
+}
+
+/// `f` run in a rayon pool of `threads` workers.
+#[cfg(feature = "parallel")]
+fn on_workers<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
 /// `Caster::new` on four workers — the half-edge and duplicate sorts cut
 /// into four vertex ranges, the planes, fans and report side by side —
 /// builds the one-worker caster exactly: a torus large enough to split,
@@ -277,13 +297,7 @@ fn parallel_caster_new_is_the_one_thread_caster() {
     let mut all = t;
     all.extend(extra);
     mesh = Mesh::new(mesh.positions().to_vec(), all).unwrap();
-    let build_on = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| Caster::new(&mesh))
-    };
+    let build_on = |threads: usize| on_workers(threads, || Caster::new(&mesh));
     let (one, four) = (build_on(1), build_on(4));
     assert_eq!(
         format!("{:?}", one.adjacency()),
@@ -294,14 +308,7 @@ fn parallel_caster_new_is_the_one_thread_caster() {
     assert!(one.report().nonmanifold_edges > 0);
     assert_eq!(one.report(), four.report());
     assert_eq!(one.face_order(), four.face_order());
-    let bits = |c: &Caster| -> Vec<u32> {
-        c.planes()
-            .planes()
-            .iter()
-            .flat_map(|p| p.map(f32::to_bits))
-            .collect()
-    };
-    assert_eq!(bits(&one), bits(&four));
+    assert_eq!(plane_bits(&one), plane_bits(&four));
     assert_eq!(
         format!("{:?}", one.edge_faces()),
         format!("{:?}", four.edge_faces())
@@ -325,32 +332,21 @@ fn parallel_refit_is_the_one_thread_refit() {
         .map(|p| *p + Vec3::Z * 0.1 * p.x * p.x)
         .collect();
     let refit_on = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_workers(threads, || {
             let mut c = Caster::new(&mesh);
             c.set_positions(&bent).unwrap();
             c
         })
     };
     let (one, four) = (refit_on(1), refit_on(4));
-    let bits = |c: &Caster| -> Vec<u32> {
-        c.planes()
-            .planes()
-            .iter()
-            .flat_map(|p| p.map(f32::to_bits))
-            .collect()
-    };
-    assert_eq!(bits(&one), bits(&four));
+    assert_eq!(plane_bits(&one), plane_bits(&four));
     assert_eq!(
         format!("{:?}", one.clusters()),
         format!("{:?}", four.clusters())
     );
     assert_eq!(one.bounds(), four.bounds());
     // and the bent pose's caster is not the bind pose's
-    assert_ne!(bits(&one), bits(&Caster::new(&mesh)));
+    assert_ne!(plane_bits(&one), plane_bits(&Caster::new(&mesh)));
 }
 
 #[test]
