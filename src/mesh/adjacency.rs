@@ -145,15 +145,16 @@ impl Adjacency {
 
     /// [`Adjacency::from_welded`] with the sorts cut into `parts` vertex
     /// ranges (see the `buckets` module; with `parallel` a large mesh uses
-    /// one per worker). The result does not depend on `parts`: this is
-    /// exposed, hidden, so that tests can check that on small meshes.
+    /// one per worker; `parts` is clamped to `1..=64`). The result does
+    /// not depend on `parts`: this is exposed, hidden, so that tests can
+    /// check that on small meshes.
     #[doc(hidden)]
     #[must_use]
     pub fn from_welded_in_parts(weld: Weld, triangles: Vec<[u32; 3]>, parts: usize) -> Self {
         let nv = weld.positions.len();
         let mut degenerate = degenerate_faces(&weld.positions, &triangles);
         let degenerate_count = degenerate.iter().filter(|&&d| d).count();
-        let parts = buckets::vertex_parts(nv, parts);
+        let parts = buckets::vertex_parts(nv, parts.clamp(1, 64));
         let duplicate = mark_duplicates(&triangles, &mut degenerate, nv, &parts);
         let duplicate_count = duplicate.iter().filter(|&&d| d).count();
         let h = half_edges(&triangles, &degenerate, nv, &parts);
