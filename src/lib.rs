@@ -66,6 +66,7 @@ pub mod predicates;
 #[cfg(feature = "render")]
 pub mod render;
 pub mod repair;
+mod split;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 pub mod truth;

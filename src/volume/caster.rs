@@ -16,6 +16,7 @@ use glam::Vec3;
 
 use crate::mesh::weld::{weld_exact, Weld};
 use crate::mesh::{Adjacency, Mesh, TopologyReport, NO_INDEX};
+use crate::split::map_slice;
 use crate::volume::clusters::{cluster_order, Clusters};
 use crate::volume::planes::FacePlanes;
 use crate::volume::silhouette::{EdgeFaces, Scheme};
@@ -123,18 +124,9 @@ impl Caster {
         face_order: Vec<u32>,
         offsets: Vec<u32>,
     ) -> Self {
-        let gather = |&f: &u32| triangles.get(f as usize).copied().unwrap_or([NO_INDEX; 3]);
-        #[cfg(feature = "parallel")]
-        let ordered = {
-            use rayon::prelude::*;
-            face_order
-                .par_iter()
-                .with_min_len(1 << 14)
-                .map(gather)
-                .collect()
-        };
-        #[cfg(not(feature = "parallel"))]
-        let ordered = face_order.iter().map(gather).collect();
+        let ordered = map_slice(&face_order, |&f| {
+            triangles.get(f as usize).copied().unwrap_or([NO_INDEX; 3])
+        });
         drop(triangles);
         let adjacency = Adjacency::from_welded(weld, ordered);
         let (planes, clusters, fans, report) = prepare(&adjacency, offsets);

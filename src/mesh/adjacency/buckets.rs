@@ -13,6 +13,8 @@
 
 use std::ops::Range;
 
+use crate::split::split_lengths;
+
 /// Faces from which the construction splits into parts (with
 /// `parallel`); below it one part, as without the feature.
 #[cfg(feature = "parallel")]
@@ -69,28 +71,18 @@ impl<T> Buckets<T> {
 
 /// Counting sort of the items of `keyed` by vertex (`vertices` of them;
 /// items of other vertices are dropped), each bucket then sorted, in the
-/// parts `parts` (from [`vertex_parts`]); then `after` of each part while
-/// its buckets are fresh in the cache: `after(part, offsets, items)` gets
-/// the part's vertex range, the whole offset array and the part's items,
-/// which start at `offsets[part.start]`. Returns the buckets and the
-/// results of `after`, in part order.
-pub(super) fn bucket_sort<K, R, A>(
+/// parts `parts` (from [`vertex_parts`]).
+pub(super) fn bucket_sort<K: Keyed>(
     keyed: &K,
     vertices: usize,
     parts: &[Range<u32>],
-    after: A,
-) -> (Buckets<K::Item>, Vec<R>)
-where
-    K: Keyed,
-    R: Send,
-    A: Fn(&Range<u32>, &[u32], &[K::Item]) -> R + Sync + Send,
-{
+) -> Buckets<K::Item> {
     let mut offsets = vec![0u32; vertices + 1];
     // bucket sizes, each part counting its own vertices (an item below
     // the part's first vertex wraps around to beyond its last)
-    let lens: Vec<usize> = parts.iter().map(|r| r.len()).collect();
+    let lens = parts.iter().map(|r| r.len());
     for_each_part(
-        parts.iter().zip(split_lengths(&mut offsets[1..], &lens)),
+        parts.iter().zip(split_lengths(&mut offsets[1..], lens)),
         |(r, counts)| {
             keyed.each(|v, _| {
                 if let Some(c) = counts.get_mut(v.wrapping_sub(r.start) as usize) {
@@ -108,8 +100,8 @@ where
         .map(|r| (offsets[r.end as usize] - offsets[r.start as usize]) as usize)
         .collect();
     let offsets_ref = &offsets;
-    let results = map_parts(
-        parts.iter().zip(split_lengths(&mut items, &item_lens)),
+    for_each_part(
+        parts.iter().zip(split_lengths(&mut items, item_lens)),
         |(r, out)| {
             let (s, e) = (r.start as usize, r.end as usize);
             let base = offsets_ref[s];
@@ -126,10 +118,9 @@ where
             for w in offsets_ref[s..=e].windows(2) {
                 small_sort(&mut out[(w[0] - base) as usize..(w[1] - base) as usize]);
             }
-            after(r, offsets_ref, out)
         },
     );
-    (Buckets { offsets, items }, results)
+    Buckets { offsets, items }
 }
 
 /// `f` of every part, in order: side by side with `parallel`.
@@ -161,43 +152,6 @@ where
     F: Fn(I::Item) + Sync + Send,
 {
     map_parts(parts, f);
-}
-
-/// Arrays from which a map over them runs side by side (with `parallel`).
-#[cfg(feature = "parallel")]
-const PARALLEL_ITEMS: usize = 1 << 15;
-
-/// `v` mapped by `f`, in order (side by side with `parallel` on a large
-/// array).
-pub(super) fn map_slice<T, U, F>(v: &[T], f: F) -> Vec<U>
-where
-    T: Sync,
-    U: Send,
-    F: Fn(&T) -> U + Sync + Send,
-{
-    #[cfg(feature = "parallel")]
-    if v.len() >= PARALLEL_ITEMS {
-        use rayon::prelude::*;
-        return v
-            .par_iter()
-            .with_min_len(PARALLEL_ITEMS / 4)
-            .map(f)
-            .collect();
-    }
-    v.iter().map(f).collect()
-}
-
-/// `s` cut into consecutive slices of the lengths `lens` (which sum to at
-/// most `s.len()`).
-pub(super) fn split_lengths<'a, T>(mut s: &'a mut [T], lens: &[usize]) -> Vec<&'a mut [T]> {
-    let mut out = Vec::with_capacity(lens.len());
-    for &n in lens {
-        let n = n.min(s.len());
-        let (head, tail) = std::mem::take(&mut s).split_at_mut(n);
-        out.push(head);
-        s = tail;
-    }
-    out
 }
 
 /// Sorts one bucket: insertion sort for the few items of a typical
@@ -247,20 +201,11 @@ mod tests {
             .chain([(99, 5)]) // out of range: dropped
             .collect();
         let keyed = Pairs(items.clone());
-        let sizes = |r: &Range<u32>, offsets: &[u32], part: &[u64]| {
-            assert_eq!(
-                part.len(),
-                (offsets[r.end as usize] - offsets[r.start as usize]) as usize
-            );
-            part.len()
-        };
-        let (one, n) = bucket_sort(&keyed, 37, &vertex_parts(37, 1), sizes);
-        assert_eq!(n, [600]);
+        let one = bucket_sort(&keyed, 37, &vertex_parts(37, 1));
         for parts in [2, 3, 8, 40] {
-            let (many, n) = bucket_sort(&keyed, 37, &vertex_parts(37, parts), sizes);
+            let many = bucket_sort(&keyed, 37, &vertex_parts(37, parts));
             assert_eq!(one.offsets, many.offsets, "{parts} parts");
             assert_eq!(one.items, many.items, "{parts} parts");
-            assert_eq!(n.iter().sum::<usize>(), 600);
         }
         for v in 0..37 {
             let mut want: Vec<u64> = items.iter().filter(|x| x.0 == v).map(|x| x.1).collect();

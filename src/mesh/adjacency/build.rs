@@ -7,9 +7,10 @@ use std::ops::Range;
 
 use glam::Vec3;
 
-use super::buckets::{bucket_sort, map_parts, map_slice, split_lengths, Buckets, Keyed};
+use super::buckets::{bucket_sort, map_parts, Buckets, Keyed};
 use super::{NO_EDGE, NO_TWIN};
 use crate::predicates::is_zero_area;
+use crate::split::{map_slice, split_lengths};
 
 /// Faces with a vertex id out of range, a repeated vertex or exactly zero
 /// area (the exact [`is_zero_area`]): excluded from the topology.
@@ -68,25 +69,16 @@ pub(super) fn mark_duplicates(
         triangles,
         excluded,
     };
-    // the later faces of equal keys within a bucket, per part
-    let (_, later) = bucket_sort(&keys, nv, parts, |r, offsets, items| {
-        let base = offsets[r.start as usize];
-        let mut later = Vec::new();
-        for w in offsets[r.start as usize..=r.end as usize].windows(2) {
-            let bucket = &items[(w[0] - base) as usize..(w[1] - base) as usize];
-            later.extend(
-                bucket
-                    .windows(2)
-                    .filter(|p| p[1].0 == p[0].0)
-                    .map(|p| p[1].1),
-            );
-        }
-        later
-    });
+    let b = bucket_sort(&keys, nv, parts);
     let mut duplicate = vec![false; triangles.len()];
-    for f in later.into_iter().flatten() {
-        duplicate[f as usize] = true;
-        excluded[f as usize] = true;
+    // the later faces of equal keys within a bucket
+    for v in 0..nv {
+        for w in b.items[b.range(v)].windows(2) {
+            if w[1].0 == w[0].0 {
+                duplicate[w[1].1 as usize] = true;
+                excluded[w[1].1 as usize] = true;
+            }
+        }
     }
     duplicate
 }
@@ -204,46 +196,45 @@ pub(super) fn half_edges(
     nv: usize,
     parts: &[Range<u32>],
 ) -> HalfEdges {
-    let (b, _) = bucket_sort(
+    let b = bucket_sort(
         &HalfEdgeKeys {
             triangles,
             excluded,
         },
         nv,
         parts,
-        |_, _, _| (),
     );
     let nh = 3 * triangles.len();
     // the parts' slices: fans by vertex range, twins and edge ids by
     // half-edge range
     let k = parts.len();
-    let fan_lens: Vec<usize> = parts.iter().map(|r| b.range_of(r).len()).collect();
+    let fan_lens = parts.iter().map(|r| b.range_of(r).len());
     let h_parts: Vec<Range<usize>> = (0..k).map(|p| nh * p / k..nh * (p + 1) / k).collect();
     let h_lens: Vec<usize> = h_parts.iter().map(Range::len).collect();
     let mut fan = vec![0u32; b.items.len()];
     let (mut twin, mut edge_of) = (vec![0u32; nh], vec![0u32; nh]);
-    let jobs = parts
-        .iter()
-        .zip(&h_parts)
-        .zip(split_lengths(&mut fan, &fan_lens))
+    let jobs = (0..k)
+        .zip(parts.iter().zip(&h_parts))
+        .zip(split_lengths(&mut fan, fan_lens))
         .zip(
-            split_lengths(&mut twin, &h_lens)
+            split_lengths(&mut twin, h_lens.iter().copied())
                 .into_iter()
-                .zip(split_lengths(&mut edge_of, &h_lens)),
+                .zip(split_lengths(&mut edge_of, h_lens)),
         );
-    let lists = map_parts(jobs, |(((lo_part, h_part), fan), (twin, edge_of))| {
+    let lists = map_parts(jobs, |(((p, (lo_part, h_part)), fan), (twin, edge_of))| {
         let guess = b.range_of(lo_part).len() / 2 + 1;
         let (mut edges, mut ends) = (Vec::with_capacity(guess), Vec::with_capacity(guess + 1));
+        // the first part's fan ends start the offsets
+        if p == 0 {
+            ends.push(0);
+        }
         emit_part(
             &b, lo_part, h_part, &mut edges, &mut ends, fan, twin, edge_of,
         );
         (edges, ends)
     });
     let mut lists = lists.into_iter();
-    let (mut edges, ends) = lists.next().unwrap_or_default();
-    let mut fan_offsets = Vec::with_capacity(ends.len() + 1);
-    fan_offsets.push(0u32);
-    fan_offsets.extend_from_slice(&ends);
+    let (mut edges, mut fan_offsets) = lists.next().unwrap_or_default();
     for (e, f) in lists {
         edges.extend_from_slice(&e);
         fan_offsets.extend_from_slice(&f);

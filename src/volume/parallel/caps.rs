@@ -10,6 +10,7 @@ use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 use rayon::prelude::*;
 
+use crate::split::split_lengths;
 use crate::volume::caps::{cap_triples, cap_winding, CapFaces};
 use crate::volume::extrude::VertexPairs;
 use crate::volume::sink::{VolumeBuffers, VolumeError};
@@ -111,16 +112,6 @@ impl Clone for CapScratch {
     fn clone(&self) -> Self {
         Self::default()
     }
-}
-
-/// Splits `rest` into consecutive parts of the given lengths.
-fn split_parts<T>(mut rest: &mut [T], lens: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
-    lens.map(|n| {
-        let (a, b) = std::mem::take(&mut rest).split_at_mut(n);
-        rest = b;
-        a
-    })
-    .collect()
 }
 
 /// The caps written straight into [`VolumeBuffers`] on all cores: bit for
@@ -253,7 +244,7 @@ pub(crate) fn emit_caps_into(
         .iter()
         .zip(&firsts)
         .map(|(c, &first)| finite(first + c.1) - finite(first));
-    let parts = split_parts(&mut out.positions[base..], lens);
+    let parts = split_lengths(&mut out.positions[base..], lens);
     let light = pairs.light();
     let l = light.truncate();
     let first_error = parts
@@ -299,7 +290,7 @@ pub(crate) fn emit_caps_into(
         let shared = shared.unwrap_or(FREE);
         let cap = 3 * (layout.lit + layout.behind);
         let (light_region, dark_region) = out.indices[layout.light_start..].split_at_mut(cap);
-        let mut kept = split_parts(light_region, counts.iter().map(|c| 3 * c.0));
+        let mut kept = split_lengths(light_region, counts.iter().map(|c| 3 * c.0));
         let reversed = if robust {
             kept.split_off(chunks)
         } else {
@@ -313,7 +304,7 @@ pub(crate) fn emit_caps_into(
                 0
             }
         });
-        let dark = split_parts(dark_region, dark_lens);
+        let dark = split_lengths(dark_region, dark_lens);
         kept.into_par_iter()
             .zip(reversed)
             .zip(dark)

@@ -1,0 +1,67 @@
+//! Work split over a slice, the one place for two rules the stages share:
+//! when a map over a slice runs side by side (feature `parallel`, rayon),
+//! and how a slice is cut into consecutive parts of given lengths (so that
+//! parts can be written side by side without sharing).
+
+/// Slices from which [`map_slice`] runs side by side (with `parallel`).
+#[cfg(feature = "parallel")]
+const PARALLEL_ITEMS: usize = 1 << 15;
+
+/// `v` mapped by `f`, in order (side by side with `parallel` on a slice
+/// of at least 32,768 items; the result is the same either way).
+pub(crate) fn map_slice<T, U, F>(v: &[T], f: F) -> Vec<U>
+where
+    T: Sync,
+    U: Send,
+    F: Fn(&T) -> U + Sync + Send,
+{
+    #[cfg(feature = "parallel")]
+    if v.len() >= PARALLEL_ITEMS {
+        use rayon::prelude::*;
+        return v
+            .par_iter()
+            .with_min_len(PARALLEL_ITEMS / 4)
+            .map(f)
+            .collect();
+    }
+    v.iter().map(f).collect()
+}
+
+/// `s` cut into consecutive slices of the lengths `lens` (a length beyond
+/// what is left gets what is left).
+pub(crate) fn split_lengths<T>(
+    mut s: &mut [T],
+    lens: impl IntoIterator<Item = usize>,
+) -> Vec<&mut [T]> {
+    lens.into_iter()
+        .map(|n| {
+            let n = n.min(s.len());
+            let (head, tail) = std::mem::take(&mut s).split_at_mut(n);
+            s = tail;
+            head
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lengths_cut_in_order_and_stop_at_the_end() {
+        let mut v: Vec<u32> = (0..10).collect();
+        let parts = split_lengths(&mut v, [3, 0, 4, 9]);
+        let got: Vec<Vec<u32>> = parts.into_iter().map(|p| p.to_vec()).collect();
+        assert_eq!(
+            got,
+            [vec![0, 1, 2], vec![], vec![3, 4, 5, 6], vec![7, 8, 9]]
+        );
+    }
+
+    #[test]
+    fn map_slice_keeps_the_order() {
+        let v: Vec<u64> = (0..100_000).collect();
+        let doubled = map_slice(&v, |x| 2 * x);
+        assert!(doubled.iter().enumerate().all(|(i, &x)| x == 2 * i as u64));
+    }
+}
