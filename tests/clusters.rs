@@ -30,6 +30,20 @@ fn assert_scans_agree(caster: &Caster, lights: &[Light]) -> Result<usize, TestCa
                     prop_assert_eq!(a.facing(), b.facing(), "facing, {:?} {:?}", light, o);
                     prop_assert_eq!(a.silhouette(), b.silhouette(), "silhouette, {:?}", o);
                     prop_assert_eq!(&clustered, &full, "buffers and stats, {:?} {:?}", light, o);
+                    // a cluster is Lit (Behind) exactly when all its faces are
+                    let cl = caster.clusters();
+                    for (c, &s) in a.cluster_states().iter().enumerate() {
+                        let faces = &a.facing()[cl.faces(c)];
+                        let all = |x: Facing| !faces.is_empty() && faces.iter().all(|&f| f == x);
+                        let expect = if all(Facing::Lit) {
+                            Facing::Lit
+                        } else if all(Facing::Behind) {
+                            Facing::Behind
+                        } else {
+                            Facing::InPlane
+                        };
+                        prop_assert_eq!(s, expect, "state of cluster {}, {:?} {:?}", c, light, o);
+                    }
                     decided += a
                         .cluster_states()
                         .iter()

@@ -319,14 +319,11 @@ impl ComputeCaster {
         sections.tri = u32::try_from(words.len()).map_err(|_| too_big())?;
         words.extend(adj.triangles().iter().flatten());
         sections.pair = u32::try_from(words.len()).map_err(|_| too_big())?;
-        let edges = fans.edges();
-        for (p, &e) in fans.pairs().iter().zip(fans.pair_edges()) {
-            let [u, v] = edges[e as usize];
+        for (p, &[u, v]) in fans.pairs().iter().zip(fans.pair_vertices()) {
             words.extend_from_slice(&[p[0], p[1], u, v]);
         }
         sections.other = u32::try_from(words.len()).map_err(|_| too_big())?;
-        for (w, &e) in fans.offsets().windows(2).zip(fans.other_edges()) {
-            let [u, v] = edges[e as usize];
+        for (w, &[u, v]) in fans.offsets().windows(2).zip(fans.other_vertices()) {
             words.extend_from_slice(&[w[0], w[1], u, v]);
         }
         sections.entry = u32::try_from(words.len()).map_err(|_| too_big())?;

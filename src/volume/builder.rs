@@ -386,7 +386,8 @@ impl VolumeBuilder {
         };
         // a point light on the surface lights no face of a closed mesh:
         // `Auto` takes the robust scheme there (decided on the facing)
-        self.light_on_surface = light.is_point() && touches(caster, &self.facing, light);
+        self.light_on_surface =
+            light.is_point() && touches(caster, &self.facing, &self.cluster_state, light);
         self.scheme = match caster.resolve(scheme) {
             Scheme::Closed if scheme == Scheme::Auto && self.light_on_surface => Scheme::Robust,
             s => s,
@@ -422,11 +423,14 @@ impl VolumeBuilder {
     }
 
     /// The state of each cluster in the last build: `Lit` or `Behind` where
-    /// one test decided every face of the cluster, `InPlane` where its faces
-    /// were tested one by one (empty after a full scan). Uniformly lit
-    /// clusters are contiguous face ranges ([`crate::volume::clusters::Clusters::faces`])
+    /// every face of the cluster has that facing — decided by one test on
+    /// the cluster's bound, or, where that test could not decide, found
+    /// after testing its faces one by one — and `InPlane` where its faces
+    /// differ (empty after a full scan). Uniformly lit clusters are
+    /// contiguous face ranges ([`crate::volume::clusters::Clusters::faces`])
     /// of the light cap an engine can draw straight from the caster's
-    /// triangles.
+    /// triangles; the silhouette scan skips the edges between two clusters
+    /// of the same `Lit` or `Behind` state.
     ///
     /// ```
     /// use glam::Vec3;
@@ -606,24 +610,36 @@ impl VolumeBuilder {
 
 /// Whether the point `light` lies in the closed triangle of a face whose
 /// plane contains it (the faces `facing` marks in-plane).
-fn touches(caster: &Caster, facing: &[Facing], light: Light) -> bool {
+fn touches(caster: &Caster, facing: &[Facing], states: &[Facing], light: Light) -> bool {
     let adj = &caster.adjacency;
     let (pos, l) = (adj.positions(), light.homogeneous().truncate());
     // faces in the light's plane are rare: look for them 64 at a time with
     // a branch-free test (vectorised), and only then face by face
-    facing.chunks(64).enumerate().any(|(c, chunk)| {
-        chunk
-            .iter()
-            .fold(false, |any, &s| any | (s == Facing::InPlane))
-            && chunk.iter().enumerate().any(|(k, &s)| {
-                let f = 64 * c + k;
-                s == Facing::InPlane && !adj.is_degenerate(f) && {
-                    let t = adj.triangles()[f];
-                    let [a, b, c] = t.map(|i| pos[i as usize]);
-                    coplanar_point_in_triangle(a, b, c, l)
-                }
-            })
-    })
+    let touches_in = |faces: std::ops::Range<usize>| {
+        let first = faces.start;
+        facing[faces].chunks(64).enumerate().any(|(c, chunk)| {
+            chunk
+                .iter()
+                .fold(false, |any, &s| any | (s == Facing::InPlane))
+                && chunk.iter().enumerate().any(|(k, &s)| {
+                    let f = first + 64 * c + k;
+                    s == Facing::InPlane && !adj.is_degenerate(f) && {
+                        let t = adj.triangles()[f];
+                        let [a, b, c] = t.map(|i| pos[i as usize]);
+                        coplanar_point_in_triangle(a, b, c, l)
+                    }
+                })
+        })
+    };
+    // after a clustered scan, a cluster whose state is `Lit` or `Behind`
+    // has no face in the light's plane
+    let clusters = &caster.clusters;
+    if !states.is_empty() && states.len() == clusters.len() {
+        return (0..states.len())
+            .filter(|&c| states[c] == Facing::InPlane)
+            .any(|c| touches_in(clusters.faces(c)));
+    }
+    touches_in(0..facing.len())
 }
 
 /// A built volume: its buffers and stats.

@@ -52,7 +52,7 @@ use glam::{DVec3, Vec3, Vec3A, Vec4};
 use crate::light::{Facing, Light};
 use crate::mesh::Adjacency;
 use crate::predicates::{fmax, fmin, EPS};
-use crate::volume::facing::{count_lit, FacingKernel, FacingStats, TINY32};
+use crate::volume::facing::{FacingKernel, FacingStats, TINY32};
 use crate::volume::planes::{FaceChunks, FacePlanes, PlaneView};
 
 /// The most faces a cluster holds.
@@ -236,9 +236,12 @@ impl Clusters {
         }
     }
 
-    /// Classifies every cluster into `state` (one value per cluster, as
-    /// [`Clusters::classify`]) and computes the facing of every face into
-    /// `facing`: uniform clusters filled, undecided ones face by face.
+    /// Classifies every cluster into `state` (one value per cluster) and
+    /// computes the facing of every face into `facing`: clusters decided by
+    /// [`Clusters::classify`] filled, undecided ones face by face — and
+    /// then given the state [`tally`] finds in their faces, so that
+    /// `state[c]` is `Lit` (`Behind`) exactly when every face of cluster
+    /// `c` is, whichever way that was found.
     pub(crate) fn facing(
         &self,
         kernel: &FacingKernel<'_>,
@@ -251,32 +254,68 @@ impl Clusters {
         state.extend(self.bounds.iter().map(|b| terms.classify(b)));
         facing.clear();
         let mut stats = FacingStats::default();
-        // runs of undecided clusters go through the per-face test in one call
-        let flush =
-            |run: std::ops::Range<usize>, facing: &mut Vec<Facing>, stats: &mut FacingStats| {
-                if run.start < run.end {
-                    let start = facing.len();
-                    stats.exact_fallbacks += kernel.append(run, facing);
-                    stats.lit += count_lit(&facing[start..]);
+        let offsets = &self.offsets;
+        // runs of undecided clusters go through the per-face test in one
+        // call, and then each gets the state of its faces
+        let flush = |run: std::ops::Range<usize>,
+                     state: &mut [Facing],
+                     facing: &mut Vec<Facing>,
+                     stats: &mut FacingStats| {
+            if run.start < run.end {
+                let faces = offsets[run.start] as usize..offsets[run.end] as usize;
+                stats.exact_fallbacks += kernel.append(faces, facing);
+                for c in run {
+                    let range = offsets[c] as usize..offsets[c + 1] as usize;
+                    let (lit, s) = tally(&facing[range]);
+                    stats.lit += lit;
+                    state[c] = s;
                 }
-            };
+            }
+        };
         let mut run = 0..0;
-        for (c, &s) in state.iter().enumerate() {
-            let range = self.offsets[c] as usize..self.offsets[c + 1] as usize;
+        for c in 0..state.len() {
+            let s = state[c];
+            let range = offsets[c] as usize..offsets[c + 1] as usize;
             if s == Facing::InPlane {
-                run.end = range.end;
+                run.end = c + 1;
                 continue;
             }
-            flush(run, facing, &mut stats);
-            run = range.end..range.end;
+            flush(run, state, facing, &mut stats);
+            run = c + 1..c + 1;
             facing.resize(facing.len() + range.len(), s);
             if s == Facing::Lit {
                 stats.lit += range.len();
             }
         }
-        flush(run, facing, &mut stats);
+        flush(run, state, facing, &mut stats);
         stats
     }
+}
+
+/// The number of lit faces among `faces` (one cluster's), and the
+/// cluster's state: `Lit` (`Behind`) when every face is, else `InPlane`
+/// ("mixed"; also when every face is in the light's plane, which no
+/// skipping rule needs) — in one branch-free pass. Every pair of faces in
+/// two clusters with the same `Lit` or `Behind` state has multiplicity 0
+/// under either scheme, which is what the clustered silhouette scan skips
+/// on.
+pub(crate) fn tally(faces: &[Facing]) -> (usize, Facing) {
+    // u32 counts (a cluster's faces are counted in u32 offsets) pack four
+    // to a SIMD register
+    let (lit, behind) = faces.iter().fold((0u32, 0u32), |(l, b), &s| {
+        (
+            l.wrapping_add(u32::from(s == Facing::Lit)),
+            b.wrapping_add(u32::from(s == Facing::Behind)),
+        )
+    });
+    let (lit, behind) = (lit as usize, behind as usize);
+    let state = match faces.len() {
+        0 => Facing::InPlane,
+        n if lit == n => Facing::Lit,
+        n if behind == n => Facing::Behind,
+        _ => Facing::InPlane,
+    };
+    (lit, state)
 }
 
 /// The light's terms of the cluster test.

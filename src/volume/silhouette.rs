@@ -96,8 +96,11 @@ pub struct SilhouetteEdge {
 /// `value(forward) − value(backward)`. All other edges (boundary,
 /// non-manifold, orientation conflicts) are in a CSR list of
 /// `face << 1 | reversed` entries, where `reversed` means the face runs
-/// `v → u`. Endpoints and edge ids are only read for silhouette edges.
-/// Built once per mesh.
+/// `v → u`. Endpoints and edge ids are only read for silhouette edges,
+/// and are stored beside the pairs, in their order, so that reading them
+/// touches the cache lines the scan is already on (an edge-id-indexed
+/// table would cost a cache miss per silhouette edge once the pairs are
+/// in cluster order). Built once per mesh.
 ///
 /// ```
 /// use glam::Vec3;
@@ -108,12 +111,15 @@ pub struct SilhouetteEdge {
 /// ```
 #[derive(Debug, Clone, Default)]
 pub struct EdgeFaces {
-    edges: Vec<[u32; 2]>,
     pairs: Vec<[u32; 2]>,
     pair_edge: Vec<u32>,
+    /// the endpoints of each pair's edge, in pair order
+    pair_vertices: Vec<[u32; 2]>,
     offsets: Vec<u32>,
     entries: Vec<u32>,
     other_edge: Vec<u32>,
+    /// the endpoints of each other edge, in their order
+    other_vertices: Vec<[u32; 2]>,
     /// With clusters: the pairs grouped by the clusters `a ≤ b` of their
     /// two faces, each group ending at `end` (empty without clusters).
     ranges: Vec<PairRange>,
@@ -125,6 +131,7 @@ pub struct EdgeFaces {
 struct PairRecord {
     pair: [u32; 2],
     edge: u32,
+    vertices: [u32; 2],
     key: [u32; 2],
 }
 
@@ -151,13 +158,13 @@ impl EdgeFaces {
         let fans = adj.fan();
         let edges = adj.edges();
         let mut out = Self {
-            edges: edges.to_vec(),
             pairs: Vec::with_capacity(edges.len()),
             pair_edge: Vec::with_capacity(edges.len()),
+            pair_vertices: Vec::with_capacity(edges.len()),
             offsets: vec![0],
             ..Self::default()
         };
-        for (e, &[u, _]) in edges.iter().enumerate() {
+        for (e, &[u, v]) in edges.iter().enumerate() {
             // a half-edge of edge `[u, v]` runs `v → u` when its origin is
             // not `u`
             let reversed = |h: u32| origin.get(h as usize).is_some_and(|&o| o != u);
@@ -168,12 +175,14 @@ impl EdgeFaces {
                     out.pairs
                         .push(if reversed(h0) { [f1, f0] } else { [f0, f1] });
                     out.pair_edge.push(e as u32);
+                    out.pair_vertices.push([u, v]);
                 }
                 fan => {
                     let pack = |h: u32| ((h / 3) << 1) | u32::from(reversed(h));
                     out.entries.extend(fan.iter().map(|&h| pack(h)));
                     out.offsets.push(out.entries.len() as u32);
                     out.other_edge.push(e as u32);
+                    out.other_vertices.push([u, v]);
                 }
             }
         }
@@ -201,11 +210,13 @@ impl EdgeFaces {
             .pairs
             .iter()
             .zip(&out.pair_edge)
-            .map(|(&pair, &edge)| {
+            .zip(&out.pair_vertices)
+            .map(|((&pair, &edge), &vertices)| {
                 let (x, y) = (cl(pair[0]), cl(pair[1]));
                 PairRecord {
                     pair,
                     edge,
+                    vertices,
                     key: [x.min(y) as u32, x.max(y) as u32],
                 }
             })
@@ -235,9 +246,11 @@ impl EdgeFaces {
         drop(tmp);
         out.pairs.clear();
         out.pair_edge.clear();
+        out.pair_vertices.clear();
         for (k, r) in recs.iter().enumerate() {
             out.pairs.push(r.pair);
             out.pair_edge.push(r.edge);
+            out.pair_vertices.push(r.vertices);
             let [a, b] = r.key;
             match out.ranges.last_mut() {
                 Some(g) if g.a == a && g.b == b => g.end = k as u32 + 1,
@@ -265,18 +278,37 @@ impl EdgeFaces {
     /// ```
     #[must_use]
     pub fn edge_count(&self) -> usize {
-        self.edges.len()
+        self.pairs.len() + self.other_edge.len()
     }
 
-    /// Endpoints of each edge (`u < v`), by adjacency edge id.
+    /// Endpoints (`u < v`) of the edge of each pair in
+    /// [`EdgeFaces::pairs`], in the pairs' order (edge `pair_edges()[k]`
+    /// of the adjacency is `pair_vertices()[k]`).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, Adjacency, volume::silhouette::EdgeFaces};
+    /// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// let fans = EdgeFaces::new(&adj);
+    /// for (&e, &uv) in fans.pair_edges().iter().zip(fans.pair_vertices()) {
+    ///     assert_eq!(adj.edges()[e as usize], uv);
+    /// }
+    /// ```
+    #[must_use]
+    pub fn pair_vertices(&self) -> &[[u32; 2]] {
+        &self.pair_vertices
+    }
+
+    /// Endpoints (`u < v`) of each other (CSR) edge, in the order of
+    /// [`EdgeFaces::other_edges`].
     ///
     /// ```
     /// # use shadow_volume::volume::silhouette::EdgeFaces;
-    /// assert!(EdgeFaces::default().edges().is_empty());
+    /// assert!(EdgeFaces::default().other_vertices().is_empty());
     /// ```
     #[must_use]
-    pub fn edges(&self) -> &[[u32; 2]] {
-        &self.edges
+    pub fn other_vertices(&self) -> &[[u32; 2]] {
+        &self.other_vertices
     }
 
     /// `[forward, backward]` face ids of the consistently oriented two-face
@@ -316,7 +348,7 @@ impl EdgeFaces {
     }
 
     /// The adjacency edge id of each pair in [`EdgeFaces::pairs`] (its
-    /// endpoints are `edges()[id]`).
+    /// endpoints are [`EdgeFaces::pair_vertices`]).
     ///
     /// ```
     /// use glam::Vec3;
@@ -369,17 +401,26 @@ fn scan_pairs<const ROBUST: bool>(
     range: std::ops::Range<usize>,
     out: &mut Vec<SilhouetteEdge>,
 ) {
-    let first = range.start;
+    let (first, start) = (range.start, out.len());
+    // Two passes: the first finds the silhouette pairs (recording each
+    // one's index in `edge`), the second reads their edge ids and
+    // endpoints. Read in the first loop, each of those loads would miss the
+    // cache behind a branch (silhouette pairs are sparse); here they are
+    // independent of each other and overlap.
     for (k, p) in fans.pairs[range].iter().enumerate() {
         let m = value::<ROBUST>(facing, p[0]) - value::<ROBUST>(facing, p[1]);
         if m != 0 {
-            let e = fans.pair_edge[first + k];
             out.push(SilhouetteEdge {
-                edge: e,
-                vertices: fans.edges[e as usize],
+                edge: (first + k) as u32,
+                vertices: [0; 2],
                 multiplicity: m,
             });
         }
+    }
+    for s in &mut out[start..] {
+        let k = s.edge as usize;
+        s.edge = fans.pair_edge[k];
+        s.vertices = fans.pair_vertices[k];
     }
 }
 
@@ -395,10 +436,9 @@ fn scan_others<const ROBUST: bool>(
             .map(|&x| contribution::<ROBUST>(facing, x))
             .sum();
         if m != 0 {
-            let e = fans.other_edge[k];
             out.push(SilhouetteEdge {
-                edge: e,
-                vertices: fans.edges[e as usize],
+                edge: fans.other_edge[k],
+                vertices: fans.other_vertices[k],
                 multiplicity: m,
             });
         }

@@ -37,8 +37,8 @@ use crate::light::{Facing, Light};
 use crate::mesh::Adjacency;
 use crate::volume::builder::{ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
 use crate::volume::caster::Caster;
-use crate::volume::clusters::{self, Bound, Clusters};
-use crate::volume::facing::{count_lit, FacingKernel, FacingStats};
+use crate::volume::clusters::{self, tally, Bound, Clusters};
+use crate::volume::facing::{FacingKernel, FacingStats};
 use crate::volume::planes::FaceChunks;
 use crate::volume::silhouette::{scan_clustered_part, EdgeFaces, Scheme, SilhouetteEdge};
 use crate::volume::sink::VolumeBuffers;
@@ -198,24 +198,23 @@ pub(crate) fn clustered_facing(
 ) -> FacingStats {
     state.clear();
     state.resize(clusters.len(), Facing::InPlane);
-    state
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(CLUSTER_CHUNK)
-        .for_each(|(c, s)| *s = clusters.classify(c, light));
     let offsets = clusters.offsets();
     facing.clear();
     facing.resize(
         offsets.last().copied().unwrap_or(0) as usize,
         Facing::InPlane,
     );
-    facing_chunk(clusters, kernel, state, 0..clusters.len(), facing)
+    facing_chunk(clusters, kernel, light, state, 0..clusters.len(), facing)
 }
 
+/// Clusters `range` (their states `state`, their faces `out`), each
+/// classified, filled or tested face by face and given the state of its
+/// faces, as [`Clusters::facing`] does.
 fn facing_chunk(
     clusters: &Clusters,
     kernel: &FacingKernel<'_>,
-    state: &[Facing],
+    light: Light,
+    state: &mut [Facing],
     range: Range<usize>,
     out: &mut [Facing],
 ) -> FacingStats {
@@ -224,9 +223,10 @@ fn facing_chunk(
         let mid = range.start + range.len() / 2;
         let split = (offsets[mid] - offsets[range.start]) as usize;
         let (a, b) = out.split_at_mut(split);
+        let (sa, sb) = state.split_at_mut(mid - range.start);
         let (x, y) = rayon::join(
-            || facing_chunk(clusters, kernel, state, range.start..mid, a),
-            || facing_chunk(clusters, kernel, state, mid..range.end, b),
+            || facing_chunk(clusters, kernel, light, sa, range.start..mid, a),
+            || facing_chunk(clusters, kernel, light, sb, mid..range.end, b),
         );
         return FacingStats {
             lit: x.lit + y.lit,
@@ -235,13 +235,16 @@ fn facing_chunk(
     }
     let base = offsets[range.start] as usize;
     let mut stats = FacingStats::default();
-    for c in range {
+    for (c, state) in range.zip(state) {
         let faces = offsets[c] as usize..offsets[c + 1] as usize;
         let slice = &mut out[faces.start - base..faces.end - base];
-        let s = state[c];
+        let s = clusters.classify(c, light);
+        *state = s;
         if s == Facing::InPlane {
             stats.exact_fallbacks += kernel.write(faces, slice);
-            stats.lit += count_lit(slice);
+            let (lit, s) = tally(slice);
+            stats.lit += lit;
+            *state = s;
         } else {
             if s == Facing::Lit {
                 stats.lit += slice.len();
