@@ -15,16 +15,27 @@ where
     U: Send,
     F: Fn(&T) -> U + Sync + Send,
 {
+    map_indexed(v, |_, x| f(x))
+}
+
+/// [`map_slice`] with each item's index: `f(i, &v[i])`.
+pub(crate) fn map_indexed<T, U, F>(v: &[T], f: F) -> Vec<U>
+where
+    T: Sync,
+    U: Send,
+    F: Fn(usize, &T) -> U + Sync + Send,
+{
     #[cfg(feature = "parallel")]
     if v.len() >= PARALLEL_ITEMS {
         use rayon::prelude::*;
         return v
             .par_iter()
+            .enumerate()
             .with_min_len(PARALLEL_ITEMS / 4)
-            .map(f)
+            .map(|(i, x)| f(i, x))
             .collect();
     }
-    v.iter().map(f).collect()
+    v.iter().enumerate().map(|(i, x)| f(i, x)).collect()
 }
 
 /// `s` cut into consecutive slices of the lengths `lens` (a length beyond
@@ -63,5 +74,7 @@ mod tests {
         let v: Vec<u64> = (0..100_000).collect();
         let doubled = map_slice(&v, |x| 2 * x);
         assert!(doubled.iter().enumerate().all(|(i, &x)| x == 2 * i as u64));
+        let shifted = map_indexed(&v, |i, &x| x + i as u64);
+        assert!(shifted.iter().enumerate().all(|(i, &x)| x == 2 * i as u64));
     }
 }

@@ -540,7 +540,7 @@ pub(crate) fn cluster_order(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<
     // spread looked up
     let (scale3, lo3) = (scale / 3.0, lo * 3.0);
     let spread: Vec<u32> = (0..512).map(spread3).collect();
-    let key = |(f, t): (usize, &[u32; 3])| -> u64 {
+    let key = |f: usize, t: &[u32; 3]| -> u64 {
         let (a, b, c) = (at(t[0]), at(t[1]), at(t[2]));
         let n = (b - a).cross(c - a);
         let m = n.abs();
@@ -563,18 +563,7 @@ pub(crate) fn cluster_order(positions: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<
         let k = (morton >> fine) << (fine + 3) | bin << fine | (morton & fine_mask);
         (k as u64) << 32 | f as u64
     };
-    #[cfg(feature = "parallel")]
-    let keys: Vec<u64> = {
-        use rayon::prelude::*;
-        triangles
-            .par_iter()
-            .enumerate()
-            .with_min_len(1 << 14)
-            .map(key)
-            .collect()
-    };
-    #[cfg(not(feature = "parallel"))]
-    let keys: Vec<u64> = triangles.iter().enumerate().map(key).collect();
+    let keys = crate::split::map_indexed(triangles, key);
     let sorted = radix_sort_keys(keys);
     let mut order = Vec::with_capacity(sorted.len());
     let mut offsets = vec![0u32];
