@@ -97,8 +97,8 @@ pub struct SilhouetteEdge {
 /// non-manifold, orientation conflicts) are in a CSR list of
 /// `face << 1 | reversed` entries, where `reversed` means the face runs
 /// `v → u`. Endpoints and edge ids are only read for silhouette edges,
-/// and are stored beside the pairs, in their order, so that reading them
-/// touches the cache lines the scan is already on (an edge-id-indexed
+/// and are stored beside the pairs, in their order, so that the silhouette
+/// edges of one region read neighbouring cache lines (an edge-id-indexed
 /// table would cost a cache miss per silhouette edge once the pairs are
 /// in cluster order). Built once per mesh.
 ///
