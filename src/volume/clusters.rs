@@ -249,45 +249,76 @@ impl Clusters {
         state: &mut Vec<Facing>,
         facing: &mut Vec<Facing>,
     ) -> FacingStats {
+        self.size_outputs(state, facing);
+        self.facing_range(kernel, light, 0..self.len(), state, facing)
+    }
+
+    /// `state` and `facing` sized for one value per cluster and per face.
+    /// Values kept from an earlier light are not reset: the pass over all
+    /// clusters writes every one (the clusters' ranges start at face 0 and
+    /// follow each other), so a reused builder pays no fill per light.
+    pub(crate) fn size_outputs(&self, state: &mut Vec<Facing>, facing: &mut Vec<Facing>) {
+        debug_assert!(self.offsets.first().is_none_or(|&s| s == 0));
+        state.resize(self.len(), Facing::InPlane);
+        facing.resize(
+            self.offsets.last().copied().unwrap_or(0) as usize,
+            Facing::InPlane,
+        );
+    }
+
+    /// [`Clusters::facing`] of the clusters `range` only: their states
+    /// into `state` and their faces' facing into `out` (exactly those
+    /// clusters' values), the one rule shared by the one-core pass and the
+    /// `parallel` chunks.
+    pub(crate) fn facing_range(
+        &self,
+        kernel: &FacingKernel<'_>,
+        light: Light,
+        range: std::ops::Range<usize>,
+        state: &mut [Facing],
+        out: &mut [Facing],
+    ) -> FacingStats {
         let terms = LightTerms::new(light.homogeneous());
-        state.clear();
-        state.extend(self.bounds.iter().map(|b| terms.classify(b)));
-        facing.clear();
-        let mut stats = FacingStats::default();
         let offsets = &self.offsets;
+        let (c0, base) = (
+            range.start,
+            offsets.get(range.start).map_or(0, |&o| o as usize),
+        );
+        let faces = |c: usize| offsets[c] as usize - base..offsets[c + 1] as usize - base;
+        let mut stats = FacingStats::default();
         // runs of undecided clusters go through the per-face test in one
         // call, and then each gets the state of its faces
         let flush = |run: std::ops::Range<usize>,
                      state: &mut [Facing],
-                     facing: &mut Vec<Facing>,
+                     out: &mut [Facing],
                      stats: &mut FacingStats| {
             if run.start < run.end {
-                let faces = offsets[run.start] as usize..offsets[run.end] as usize;
-                stats.exact_fallbacks += kernel.append(faces, facing);
+                let (s, e) = (offsets[run.start] as usize, offsets[run.end] as usize);
+                stats.exact_fallbacks += kernel.write(s..e, &mut out[s - base..e - base]);
                 for c in run {
-                    let range = offsets[c] as usize..offsets[c + 1] as usize;
-                    let (lit, s) = tally(&facing[range]);
+                    let (lit, s) = tally(&out[faces(c)]);
                     stats.lit += lit;
-                    state[c] = s;
+                    state[c - c0] = s;
                 }
             }
         };
-        let mut run = 0..0;
-        for c in 0..state.len() {
-            let s = state[c];
-            let range = offsets[c] as usize..offsets[c + 1] as usize;
+        let mut run = c0..c0;
+        for c in range {
+            let s = terms.classify(&self.bounds[c]);
+            state[c - c0] = s;
             if s == Facing::InPlane {
                 run.end = c + 1;
                 continue;
             }
-            flush(run, state, facing, &mut stats);
+            flush(run, state, out, &mut stats);
             run = c + 1..c + 1;
-            facing.resize(facing.len() + range.len(), s);
+            let cluster = &mut out[faces(c)];
+            cluster.fill(s);
             if s == Facing::Lit {
-                stats.lit += range.len();
+                stats.lit += cluster.len();
             }
         }
-        flush(run, state, facing, &mut stats);
+        flush(run, state, out, &mut stats);
         stats
     }
 }

@@ -37,7 +37,7 @@ use crate::light::{Facing, Light};
 use crate::mesh::Adjacency;
 use crate::volume::builder::{ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
 use crate::volume::caster::Caster;
-use crate::volume::clusters::{self, tally, Bound, Clusters};
+use crate::volume::clusters::{self, Bound, Clusters};
 use crate::volume::facing::{FacingKernel, FacingStats};
 use crate::volume::planes::FaceChunks;
 use crate::volume::silhouette::{scan_clustered_part, EdgeFaces, Scheme, SilhouetteEdge};
@@ -196,20 +196,12 @@ pub(crate) fn clustered_facing(
     state: &mut Vec<Facing>,
     facing: &mut Vec<Facing>,
 ) -> FacingStats {
-    state.clear();
-    state.resize(clusters.len(), Facing::InPlane);
-    let offsets = clusters.offsets();
-    facing.clear();
-    facing.resize(
-        offsets.last().copied().unwrap_or(0) as usize,
-        Facing::InPlane,
-    );
+    clusters.size_outputs(state, facing);
     facing_chunk(clusters, kernel, light, state, 0..clusters.len(), facing)
 }
 
-/// Clusters `range` (their states `state`, their faces `out`), each
-/// classified, filled or tested face by face and given the state of its
-/// faces, as [`Clusters::facing`] does.
+/// Clusters `range` (their states `state`, their faces `out`) in chunks
+/// side by side, each chunk as [`Clusters::facing_range`] computes it.
 fn facing_chunk(
     clusters: &Clusters,
     kernel: &FacingKernel<'_>,
@@ -233,26 +225,7 @@ fn facing_chunk(
             exact_fallbacks: x.exact_fallbacks + y.exact_fallbacks,
         };
     }
-    let base = offsets[range.start] as usize;
-    let mut stats = FacingStats::default();
-    for (c, state) in range.zip(state) {
-        let faces = offsets[c] as usize..offsets[c + 1] as usize;
-        let slice = &mut out[faces.start - base..faces.end - base];
-        let s = clusters.classify(c, light);
-        *state = s;
-        if s == Facing::InPlane {
-            stats.exact_fallbacks += kernel.write(faces, slice);
-            let (lit, s) = tally(slice);
-            stats.lit += lit;
-            *state = s;
-        } else {
-            if s == Facing::Lit {
-                stats.lit += slice.len();
-            }
-            slice.fill(s);
-        }
-    }
-    stats
+    clusters.facing_range(kernel, light, range, state, out)
 }
 
 /// The clustered silhouette scan on all cores: chunks of pair ranges
