@@ -94,7 +94,9 @@ fuzz_target!(|data: &[u8]| {
                 [v(), v(), v()]
             })
             .collect();
-        let Ok(mesh) = Mesh::new(positions, tris) else { return };
+        let Ok(mesh) = Mesh::new(positions, tris) else {
+            return;
+        };
         mesh
     };
     let bind = mesh.positions();
@@ -126,7 +128,9 @@ fuzz_target!(|data: &[u8]| {
             assert_eq!(bind_volume, again, "a rejected pose changed the caster");
             return;
         }
-        None => caster.set_positions(&pose).expect("a finite pose of the right length"),
+        None => caster
+            .set_positions(&pose)
+            .expect("a finite pose of the right length"),
     }
     for o in options() {
         let clustered = a.build_buffers(&caster, light, &o.with_scan(Scan::Clusters));
