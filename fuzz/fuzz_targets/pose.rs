@@ -116,10 +116,10 @@ fuzz_target!(|data: &[u8]| {
 
     let mut caster = Caster::new(&mesh);
     let (mut a, mut b) = (VolumeBuilder::new(), VolumeBuilder::new());
-    let bind_volume = a.build_buffers(&caster, light, &VolumeOptions::DEFAULT);
     match pose.iter().position(|p| !p.is_finite()) {
         Some(vertex) => {
             // rejected, and the caster is as it was
+            let bind_volume = a.build_buffers(&caster, light, &VolumeOptions::DEFAULT);
             assert_eq!(
                 caster.set_positions(&pose),
                 Err(PoseError::NonFinite { vertex })
