@@ -19,8 +19,8 @@
 use glam::{Mat4, Vec3};
 use shadow_volume::mesh::{shapes, Mesh};
 use shadow_volume::render::{
-    unshadowed_depth_stencil, volume_vertex_layout, write_png, GpuVolumes, ShadowVolumePass,
-    VolumePassConfig,
+    fragment_depth, unshadowed_depth_stencil, volume_vertex_layout, write_png, GpuVolumes,
+    ShadowVolumePass, VolumePassConfig,
 };
 use shadow_volume::volume::{choose_for_caster, Camera, Method, ShadowVolume, VolumeBatch};
 use shadow_volume::{Caster, Light, VolumeBuilder, VolumeOptions};
@@ -33,20 +33,40 @@ pub const HEIGHT: u32 = 320;
 /// The engine's own shaders: a depth pre-pass with ambient light and a
 /// Lambert lighting pass. The clip position is computed exactly as the
 /// crate's `VOLUME_WGSL` does (`view_proj * vec4 position`, `@invariant`),
-/// so the light caps' depths equal the scene's.
+/// so the light caps' depths equal the scene's. On wgpu's GL backend the
+/// volume pass writes its depth from the fragment shader
+/// (`VolumePassConfig::fragment_depth`), so the `*_depth` entry points
+/// write the scene's the same way: `z / w` of the interpolated clip
+/// position.
 const ENGINE_WGSL: &str = r#"
 struct Frame { view_proj: mat4x4<f32>, light: vec4<f32>, color: vec4<f32> }
 @group(0) @binding(0) var<uniform> frame: Frame;
-struct Out { @invariant @builtin(position) clip: vec4<f32>, @location(0) world: vec3<f32> }
+struct Out {
+    @invariant @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) clip_zw: vec2<f32>,
+}
 @vertex fn vs_scene(@location(0) position: vec4<f32>) -> Out {
     var out: Out;
     out.clip = frame.view_proj * position;
     out.world = position.xyz;
+    out.clip_zw = out.clip.zw;
     return out;
 }
-@fragment fn fs_ambient() -> @location(0) vec4<f32> { return vec4<f32>(0.08, 0.08, 0.09, 1.0); }
+fn ambient() -> vec4<f32> { return vec4<f32>(0.08, 0.08, 0.09, 1.0); }
+@fragment fn fs_ambient() -> @location(0) vec4<f32> { return ambient(); }
+struct AmbientDepth { @location(0) color: vec4<f32>, @builtin(frag_depth) depth: f32 }
+@fragment fn fs_ambient_depth(in: Out) -> AmbientDepth {
+    return AmbientDepth(ambient(), in.clip_zw.x / in.clip_zw.y);
+}
 struct Lit { @location(0) color: vec4<f32>, @location(1) mask: vec4<f32> }
-@fragment fn fs_light(in: Out) -> Lit {
+@fragment fn fs_light(in: Out) -> Lit { return lit(in); }
+struct LitDepth { @location(0) color: vec4<f32>, @location(1) mask: vec4<f32>, @builtin(frag_depth) depth: f32 }
+@fragment fn fs_light_depth(in: Out) -> LitDepth {
+    let l = lit(in);
+    return LitDepth(l.color, l.mask, in.clip_zw.x / in.clip_zw.y);
+}
+fn lit(in: Out) -> Lit {
     let c = cross(dpdx(in.world), dpdy(in.world));
     var n = vec3<f32>(0.0, 0.0, 1.0);
     if length(c) > 0.0 { n = normalize(c); }
@@ -294,9 +314,15 @@ pub fn render() -> Result<Output, Box<dyn std::error::Error>> {
                 cache: None,
             })
         };
+    // GL: the scene's depth from the fragment shader, as the volumes'.
+    let gl_depth = fragment_depth(device.adapter_info().backend);
     let opaque = Some(wgpu::ColorTargetState::from(color_format));
     let depth_prepass = pipeline(
-        "fs_ambient",
+        if gl_depth {
+            "fs_ambient_depth"
+        } else {
+            "fs_ambient"
+        },
         wgpu::DepthStencilState {
             format: depth_format,
             depth_write_enabled: Some(true),
@@ -319,7 +345,11 @@ pub fn render() -> Result<Output, Box<dyn std::error::Error>> {
         write_mask: wgpu::ColorWrites::ALL,
     });
     let lighting = pipeline(
-        "fs_light",
+        if gl_depth {
+            "fs_light_depth"
+        } else {
+            "fs_light"
+        },
         unshadowed_depth_stencil(depth_format),
         &[additive, Some(wgpu::ColorTargetState::from(mask_format))],
     );

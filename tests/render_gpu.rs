@@ -600,3 +600,72 @@ fn shadow_map_marks_the_ground_under_the_cube() {
         save(&format!("shadow-map-{what}"), &out);
     }
 }
+
+/// The stencil of a torus counting its own faces, z-fail, with the eye
+/// outside: each face drawn as a volume triangle in `order` over the
+/// scene's face. Where the tie on the visible face counts as behind the
+/// surface (as the strict `Greater` test is meant to), the front and the
+/// back surface cancel and the count is 0 on every pixel.
+/// Returns the stencil and the number of pixels the torus covers.
+fn self_count(r: &Renderer, order: [usize; 3], near: f32) -> (Vec<u8>, usize) {
+    let mesh = shadow_volume::shapes::torus(Vec3::new(0.0, 0.0, 1.0), 1.5, 0.6, 48, 24);
+    let scene: Vec<[f32; 3]> = mesh.positions().iter().map(|p| p.to_array()).collect();
+    let indices: Vec<u32> = mesh.triangles().iter().flatten().copied().collect();
+    let positions: Vec<[f32; 4]> = scene.iter().map(|p| [p[0], p[1], p[2], 1.0]).collect();
+    let volume: Vec<u32> = mesh
+        .triangles()
+        .iter()
+        .flat_map(|t| order.map(|k| t[k]))
+        .collect();
+    let volumes = [VolumeDraw {
+        positions: &positions,
+        indices: &volume,
+        method: Method::ZFail,
+        reversed_light_cap: 0..0,
+    }];
+    let lights = [FrameLight {
+        light: Vec4::new(0.0, 0.0, 9.0, 1.0),
+        color: [0.8; 3],
+        volumes: &volumes,
+        shadow_map: None,
+    }];
+    let frame = Frame {
+        width: 200,
+        height: 150,
+        view_proj: Mat4::perspective_infinite_reverse_rh(1.0, 4.0 / 3.0, near)
+            * Mat4::look_at_rh(Vec3::new(4.0, -5.0, 4.0), Vec3::new(0.0, 0.0, 1.0), Vec3::Z),
+        scene_positions: &scene,
+        scene_indices: &indices,
+        ambient: AMBIENT,
+        lights: &lights,
+    };
+    let out = r.render(&frame).expect("the frame renders");
+    let covered = out.color.iter().filter(|c| c[..3] != [0, 0, 0]).count();
+    (out.stencil.into_iter().next().expect("one light"), covered)
+}
+
+/// The tie rule (`render::to_draw_order`, docs/accuracy.md "The GL
+/// backend"): a face counted over itself, as is or reversed keeping its
+/// first vertex (how the builders reverse a cap), ties with the scene on
+/// every pixel, on every backend and down to a near plane of 1e-5 — on GL
+/// only because the renderer draws every triangle rotated: without it 766
+/// pixels of the reversed faces fail there. (The fragment depth, GL's other
+/// rule, is what `extremes.rs`'s light on the surface and the sweep's near
+/// planes need.)
+#[test]
+fn a_face_ties_with_itself_as_is_and_reversed_on_every_backend() {
+    let Some(r) = renderer() else { return };
+    for near in [0.1, 1e-5] {
+        for order in [[0, 1, 2], [0, 2, 1]] {
+            let (s, covered) = self_count(r, order, near);
+            assert!(covered > 2000, "the torus covers {covered} pixels");
+            let wrong = s.iter().filter(|&&v| v != 0).count();
+            assert_eq!(
+                wrong,
+                0,
+                "{}: order {order:?}, near {near}: {wrong} pixels where the tie did not count as behind",
+                r.adapter().backend
+            );
+        }
+    }
+}

@@ -65,6 +65,7 @@
 //! # Ok(()) }
 //! ```
 
+use super::depth_rules::to_draw_order;
 use super::error::RenderError;
 use crate::light::Light;
 use crate::volume::caster::Caster;
@@ -318,6 +319,11 @@ impl ComputeCaster {
         };
         sections.tri = u32::try_from(words.len()).map_err(|_| too_big())?;
         words.extend(adj.triangles().iter().flatten());
+        // the caps are written in the faces' order: the backend's draw order
+        to_draw_order(
+            device.adapter_info().backend,
+            &mut words[sections.tri as usize..],
+        );
         sections.pair = u32::try_from(words.len()).map_err(|_| too_big())?;
         for (p, &[u, v]) in fans.pairs().iter().zip(fans.pair_vertices()) {
             words.extend_from_slice(&[p[0], p[1], u, v]);

@@ -6,6 +6,7 @@ use std::fmt;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use super::depth_rules::fragment_depth;
 use super::error::RenderError;
 use super::pipelines::{Pipelines, UNIFORM_SIZE};
 use super::stencil::{ShadowVolumePass, VolumePassConfig};
@@ -297,6 +298,9 @@ pub struct Renderer {
     pub(super) max_buffer_size: u64,
     /// The adapter's downlevel flags (compute shaders, indirect draws).
     pub(super) downlevel: wgpu::DownlevelFlags,
+    /// The backend (which vertex order and depth source it draws with;
+    /// `depth_rules.rs`).
+    pub(super) backend: wgpu::Backend,
     sink: Arc<Mutex<ErrorSink>>,
 }
 
@@ -495,6 +499,7 @@ impl Renderer {
             depth_format,
             unclipped_depth,
             readback == StencilReadback::ColorPass,
+            fragment_depth(info.backend),
         );
         let volume_pass = ShadowVolumePass::new(
             &device,
@@ -502,6 +507,7 @@ impl Renderer {
                 depth_stencil_format: depth_format,
                 sample_count: 1,
                 unclipped_depth,
+                fragment_depth: fragment_depth(info.backend),
             },
         )?;
         if let Some(e) = scopes.pop() {
@@ -532,6 +538,7 @@ impl Renderer {
             max_dimension: limits.max_texture_dimension_2d,
             max_buffer_size: limits.max_buffer_size,
             downlevel: adapter.get_downlevel_capabilities().flags,
+            backend: info.backend,
             sink,
         })
     }

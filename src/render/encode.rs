@@ -6,6 +6,7 @@ use std::ops::Range;
 
 use glam::{Mat4, Vec4};
 
+use super::depth_rules::to_draw_order;
 use super::device::{ErrorScopes, Renderer, StencilReadback};
 use super::error::RenderError;
 use super::frame::{Frame, FrameOutput, ALBEDO};
@@ -127,7 +128,8 @@ impl Renderer {
                 self.max_dimension
             )));
         }
-        let geometry = Geometry::gather(frame)?;
+        let mut geometry = Geometry::gather(frame)?;
+        to_draw_order(self.backend, &mut geometry.indices);
         let with_maps: Vec<bool> = frame
             .lights
             .iter()

@@ -34,6 +34,8 @@ const ROLE_FINITE_WHEN_BEHIND: u32 = 1u;
 
 struct ExtrudedVertex {
     @invariant @builtin(position) clip: vec4<f32>,
+    // The clip position's z and w, for `fs_depth`.
+    @location(0) clip_zw: vec2<f32>,
 }
 
 @vertex
@@ -63,5 +65,15 @@ fn vs_extrude(
     }
     var out: ExtrudedVertex;
     out.clip = camera.view_proj * p;
+    out.clip_zw = out.clip.zw;
     return out;
+}
+
+// The fragment stage on GL (`VolumePassConfig::fragment_depth`): the
+// depth `z / w` of the interpolated clip position, as the scene's depth
+// pass must write it too there (GL's depth-range round trip keeps only an
+// absolute 2^-25 under reverse-Z). No colour.
+@fragment
+fn fs_depth(@location(0) clip_zw: vec2<f32>) -> @builtin(frag_depth) f32 {
+    return clip_zw.x / clip_zw.y;
 }

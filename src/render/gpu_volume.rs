@@ -59,6 +59,7 @@
 
 use std::ops::Range;
 
+use super::depth_rules::{provoking_last, to_draw_order};
 use super::error::RenderError;
 use super::passes;
 use super::stencil::{vertex_uniform_layout, ShadowVolumePass, VolumeCamera, VolumePipelines};
@@ -330,7 +331,14 @@ impl GpuEdgeMesh {
             queue.write_buffer(&vertices, 0, bytemuck::cast_slice(&mesh.vertices));
         }
         if n > 0 {
-            queue.write_buffer(&indices, 0, bytemuck::cast_slice(&mesh.indices));
+            let backend = device.adapter_info().backend;
+            if provoking_last(backend) {
+                let mut drawn = mesh.indices.clone();
+                to_draw_order(backend, &mut drawn);
+                queue.write_buffer(&indices, 0, bytemuck::cast_slice(&drawn));
+            } else {
+                queue.write_buffer(&indices, 0, bytemuck::cast_slice(&mesh.indices));
+            }
         }
         Ok(Self {
             vertices,

@@ -84,6 +84,7 @@
 //! | [`gpu_volume`] | vertex-shader extrusion of a static edge mesh: [`EXTRUDE_WGSL`], [`EdgeMeshPass`], [`GpuEdgeMesh`], [`VolumeLight`] |
 //! | [`compute`] (and `compute_volumes.rs`) | the compute path: [`COMPUTE_WGSL`], [`ComputeVolumePass`], [`ComputeCaster`], [`ComputeVolumes`], [`ComputeCapacity`] |
 //! | `gpu_frame.rs` | [`Renderer::render_gpu`]: a frame whose volumes are built on the GPU ([`GpuVolumeDraw`], [`VolumePath`]) |
+//! | `depth_rules.rs` | how depths agree at ties on every backend: GL's fragment depth and vertex order ([`fragment_depth`], [`to_draw_order`]) |
 //! | `device.rs` | [`Renderer`] creation, [`BackendChoice`], [`RendererOptions`], [`AdapterReport`], error scopes |
 //! | `error.rs` | [`RenderError`] |
 //! | `frame.rs` | the frame API: [`Frame`], [`FrameLight`], [`VolumeDraw`], [`FrameOutput`] |
@@ -98,6 +99,7 @@
 
 pub mod compute;
 mod compute_volumes;
+mod depth_rules;
 mod device;
 mod encode;
 mod error;
@@ -117,6 +119,7 @@ pub use self::compute::{
     ComputeCapacity, ComputeCaster, ComputeCounts, ComputeVolumePass, ComputeVolumes,
     COMPUTE_COUNTERS_SIZE, COMPUTE_PARAMS_SIZE, COMPUTE_WGSL,
 };
+pub use self::depth_rules::{fragment_depth, to_draw_order, VOLUME_DEPTH_FRAGMENT_ENTRY};
 pub use self::device::{
     AdapterReport, BackendChoice, Renderer, RendererOptions, StencilReadback, BACKEND_ENV,
 };

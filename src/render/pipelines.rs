@@ -84,6 +84,7 @@ impl Pipelines {
         depth_format: TextureFormat,
         unclipped_depth: bool,
         colour_pass_readback: bool,
+        fragment_depth: bool,
     ) -> Self {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("shadow-volume shaders"),
@@ -172,9 +173,18 @@ impl Pipelines {
             compilation_options: wgpu::PipelineCompilationOptions::default(),
             buffers: &[Some(VERTEX_LAYOUT)],
         };
+        // On GL the depth-tested passes write their depth from the fragment
+        // shader (`depth_rules.rs`): the `*_depth` twin of each entry point.
+        let depth_entry = |entry_point: &'static str| match (fragment_depth, entry_point) {
+            (false, e) => e,
+            (true, "fs_ambient") => "fs_ambient_depth",
+            (true, "fs_light") => "fs_light_depth",
+            (true, "fs_shadow_map") => "fs_shadow_map_depth",
+            (true, e) => e,
+        };
         let fragment = |entry_point: &'static str, targets| wgpu::FragmentState {
             module: &shader,
-            entry_point: Some(entry_point),
+            entry_point: Some(depth_entry(entry_point)),
             compilation_options: wgpu::PipelineCompilationOptions::default(),
             targets,
         };

@@ -5,6 +5,11 @@
 // `vs_main` on `vec4` positions (the scene uploaded with w = 1): a light
 // cap that reuses the scene's vertices gets bit-identical depths, which
 // the strict `Greater` depth test then counts as behind the surface.
+//
+// On GL every depth-tested pass uses the `*_depth` fragment entry points
+// instead, which write `z / w` of the interpolated clip position as the
+// fragment's depth (`src/render/depth_rules.rs`: GL's depth-range round
+// trip keeps only an absolute 2^-25 under reverse-Z).
 
 struct Uniforms {
     // wgpu clip convention, infinite reverse-Z: near = depth 1, infinity = 0.
@@ -26,6 +31,8 @@ struct VertexOutput {
     @invariant @builtin(position) clip: vec4<f32>,
     // World position (meaningful for the scene's w = 1 vertices only).
     @location(0) world: vec3<f32>,
+    // The clip position's z and w, interpolated for the fragment depth.
+    @location(1) clip_zw: vec2<f32>,
 }
 
 @vertex
@@ -33,18 +40,47 @@ fn vs_main(@location(0) position: vec4<f32>) -> VertexOutput {
     var out: VertexOutput;
     out.clip = u.view_proj * position;
     out.world = position.xyz;
+    out.clip_zw = out.clip.zw;
     return out;
 }
 
+// A colour and the fragment's depth (the `*_depth` entry points).
+struct ColourDepth {
+    @location(0) colour: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+}
+
+fn with_depth(colour: vec4<f32>, in: VertexOutput) -> ColourDepth {
+    return ColourDepth(colour, in.clip_zw.x / in.clip_zw.y);
+}
+
 // Pass 1: depth + ambient.
+fn ambient() -> vec4<f32> {
+    return vec4<f32>(u.ambient.rgb * u.ambient.a, 1.0);
+}
+
 @fragment
 fn fs_ambient() -> @location(0) vec4<f32> {
-    return vec4<f32>(u.ambient.rgb * u.ambient.a, 1.0);
+    return ambient();
+}
+
+@fragment
+fn fs_ambient_depth(in: VertexOutput) -> ColourDepth {
+    return with_depth(ambient(), in);
 }
 
 // Pass 2c: one light where the stencil is 0, added (One + One).
 @fragment
 fn fs_light(in: VertexOutput) -> @location(0) vec4<f32> {
+    return lambert(in);
+}
+
+@fragment
+fn fs_light_depth(in: VertexOutput) -> ColourDepth {
+    return with_depth(lambert(in), in);
+}
+
+fn lambert(in: VertexOutput) -> vec4<f32> {
     // Flat normal from the screen-space derivatives (uniform control flow).
     let c = cross(dpdx(in.world), dpdy(in.world));
     let len = length(c);
@@ -99,6 +135,15 @@ fn fs_one() -> @location(0) vec4<f32> {
 
 @fragment
 fn fs_shadow_map(in: VertexOutput) -> @location(0) vec4<f32> {
+    return shadow_map_test(in);
+}
+
+@fragment
+fn fs_shadow_map_depth(in: VertexOutput) -> ColourDepth {
+    return with_depth(shadow_map_test(in), in);
+}
+
+fn shadow_map_test(in: VertexOutput) -> vec4<f32> {
     let p = sm.view_proj * vec4<f32>(in.world, 1.0);
     let w = max(p.w, 1e-30);
     let ndc = p.xyz / w;

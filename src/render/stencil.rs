@@ -48,6 +48,7 @@ use wgpu::{
     StencilOperation, StencilState, TextureFormat,
 };
 
+use super::depth_rules::VOLUME_DEPTH_FRAGMENT_ENTRY;
 use super::error::RenderError;
 use super::passes;
 use crate::volume::batch::{BatchDraw, VolumeBatch};
@@ -56,7 +57,8 @@ use crate::volume::method::Method;
 /// The WGSL that draws volumes: entry point [`VOLUME_VERTEX_ENTRY`],
 /// bind group 0 binding 0 the camera (one `mat4x4<f32>`, 64 bytes),
 /// vertex buffer 0 `vec4<f32>` positions (`w = 0` at infinity), the clip
-/// position `@invariant`. No fragment stage is needed (stencil only).
+/// position `@invariant`. No fragment stage is needed (stencil only),
+/// except on GL, where [`VOLUME_DEPTH_FRAGMENT_ENTRY`] writes the depth.
 ///
 /// ```
 /// assert!(shadow_volume::render::VOLUME_WGSL.contains("@invariant"));
@@ -206,7 +208,8 @@ pub fn unshadowed_depth_stencil(format: TextureFormat) -> DepthStencilState {
 ///
 /// ```
 /// use shadow_volume::render::VolumePassConfig;
-/// let c = VolumePassConfig { depth_stencil_format: wgpu::TextureFormat::Depth24PlusStencil8, sample_count: 4, unclipped_depth: false };
+/// let format = wgpu::TextureFormat::Depth24PlusStencil8;
+/// let c = VolumePassConfig { depth_stencil_format: format, sample_count: 4, unclipped_depth: false, fragment_depth: false };
 /// assert_eq!(c.sample_count, 4);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -218,10 +221,16 @@ pub struct VolumePassConfig {
     pub sample_count: u32,
     /// Clamp depth instead of clipping (`unclipped_depth`).
     pub unclipped_depth: bool,
+    /// Write each volume fragment's depth from the fragment shader
+    /// ([`VOLUME_DEPTH_FRAGMENT_ENTRY`]), as wgpu's GL backend needs
+    /// ([`fragment_depth`](super::fragment_depth)); the scene's depth pass
+    /// must then write `z / w` of its interpolated clip position too.
+    pub fragment_depth: bool,
 }
 
 impl VolumePassConfig {
-    /// For `device`: depth clamping where its features allow it.
+    /// For `device`: depth clamping where its features allow it, and the
+    /// fragment depth on GL.
     ///
     /// ```no_run
     /// # fn f(device: &wgpu::Device) {
@@ -240,6 +249,7 @@ impl VolumePassConfig {
             unclipped_depth: device
                 .features()
                 .contains(wgpu::Features::DEPTH_CLIP_CONTROL),
+            fragment_depth: super::fragment_depth(device.adapter_info().backend),
         }
     }
 }
@@ -652,7 +662,12 @@ impl VolumePipelines {
                     count: config.sample_count,
                     ..wgpu::MultisampleState::default()
                 },
-                fragment: None,
+                fragment: config.fragment_depth.then_some(wgpu::FragmentState {
+                    module: shader,
+                    entry_point: Some(VOLUME_DEPTH_FRAGMENT_ENTRY),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    targets: &[],
+                }),
                 multiview_mask: None,
                 cache: None,
             })

@@ -1,0 +1,80 @@
+//! How depths are made to agree where the stencil count depends on a tie:
+//! a light cap drawn over its own face, a face and its reverse copy (a
+//! two-sided surface), a volume side in the plane of a face. The count is
+//! right only when every pass that depth-tests computes the same depth for
+//! the same point, bit for bit, and resolves well what is not a tie.
+//!
+//! Vulkan (lavapipe) needs nothing beyond `@invariant` and one vertex
+//! expression. wgpu's GL backend differs in two ways, both measured on
+//! llvmpipe (docs/accuracy.md, "The GL backend"):
+//!
+//! - **The depth range.** naga's GLSL output ends every vertex shader with
+//!   `gl_Position.z = 2z − w` (GL's clip range is −1..1) and GL maps it
+//!   back with `(ndc + 1) / 2`. Under reverse-Z, where far depths are small
+//!   (`near / distance`), that round trip keeps an *absolute* 2⁻²⁵ instead
+//!   of a relative 2⁻²⁴: at near 1e-5 and 30 units away a depth of 3e-7 has
+//!   about 10 levels. So on GL each depth-tested pass writes its depth from
+//!   the fragment shader, `z / w` of the perspective-interpolated clip
+//!   position ([`fragment_depth`]), which keeps the relative precision.
+//! - **The provoking vertex.** llvmpipe sets up a triangle's depth plane
+//!   from its provoking vertex and, for the other winding, swaps the other
+//!   two: a triangle `(a, b, c)` and its reverse get the same depths only
+//!   when both keep the provoking vertex in place. Vulkan's is the first
+//!   (`(a, c, b)` matches), GL's default — which wgpu leaves — the last.
+//!   The builders reverse a triangle by keeping its first vertex
+//!   (`cap_triples`, the edge mesh, the compute path), so on GL every
+//!   triangle the renderer draws, scene and volumes alike, is rotated
+//!   first-to-last ([`to_draw_order`]): `(b, c, a)` and `(c, b, a)` then
+//!   share their last vertex.
+
+/// The fragment entry point of [`VOLUME_WGSL`](super::VOLUME_WGSL) and [`EXTRUDE_WGSL`](super::EXTRUDE_WGSL)
+/// that writes the depth `z / w` of the interpolated clip position, used
+/// where [`VolumePassConfig::fragment_depth`](super::VolumePassConfig::fragment_depth) is set (wgpu's GL backend).
+///
+/// ```
+/// assert!(shadow_volume::render::VOLUME_WGSL.contains(shadow_volume::render::VOLUME_DEPTH_FRAGMENT_ENTRY));
+/// assert!(shadow_volume::render::EXTRUDE_WGSL.contains(shadow_volume::render::VOLUME_DEPTH_FRAGMENT_ENTRY));
+/// ```
+pub const VOLUME_DEPTH_FRAGMENT_ENTRY: &str = "fs_depth";
+
+/// Whether depth-tested passes on `backend` write their depth from the
+/// fragment shader (the GL depth-range round trip; see the module docs).
+///
+/// ```
+/// use shadow_volume::render::fragment_depth;
+/// assert!(fragment_depth(wgpu::Backend::Gl));
+/// assert!(!fragment_depth(wgpu::Backend::Vulkan));
+/// ```
+#[must_use]
+pub fn fragment_depth(backend: wgpu::Backend) -> bool {
+    backend == wgpu::Backend::Gl
+}
+
+/// Whether `backend`'s provoking vertex is the last of a triangle, so that
+/// triangles are drawn rotated ([`to_draw_order`]).
+pub(super) fn provoking_last(backend: wgpu::Backend) -> bool {
+    backend == wgpu::Backend::Gl
+}
+
+/// Puts a triangle list into the vertex order `backend` draws it in: as
+/// it is, or on GL each triangle rotated `(a, b, c)` → `(b, c, a)`, so
+/// that a triangle and its reverse `(a, c, b)` share the provoking vertex
+/// (see the module docs). Winding is kept; a trailing partial triangle is
+/// left alone. Every buffer the renderer draws goes through this: the
+/// scene, the CPU volumes, the edge mesh, the compute path's faces.
+///
+/// ```
+/// use shadow_volume::render::to_draw_order;
+/// let mut t = [0, 1, 2, 0, 2, 1];
+/// to_draw_order(wgpu::Backend::Gl, &mut t);
+/// assert_eq!(t, [1, 2, 0, 2, 1, 0]); // both end on vertex 0
+/// to_draw_order(wgpu::Backend::Vulkan, &mut t);
+/// assert_eq!(t, [1, 2, 0, 2, 1, 0]);
+/// ```
+pub fn to_draw_order(backend: wgpu::Backend, indices: &mut [u32]) {
+    if provoking_last(backend) {
+        for t in indices.chunks_exact_mut(3) {
+            t.rotate_left(1);
+        }
+    }
+}
