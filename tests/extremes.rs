@@ -118,6 +118,17 @@ fn duplicated_faces_cast_one_shadow() {
     for mesh in [twice, two_sided] {
         let v = run(r, &scene(mesh, "duplicated", &light), Scheme::Auto);
         assert_eq!(outside(&v), 0);
+        // the tie rule: a face's copies tie with the surface bit for bit,
+        // in the truth and on every backend, so no pixel disagrees and no
+        // face joins the band (before the rule the two-sided torus was all
+        // band, 7.9 % of the image, with 503 count mismatches inside it)
+        let l = &v.lights[0];
+        assert_eq!((l.count_mismatches, l.shadow_mismatches), (0, 0));
+        assert!(
+            l.boundary_pixels * 20 < 200 * 150,
+            "band {}",
+            l.boundary_pixels
+        );
     }
 }
 

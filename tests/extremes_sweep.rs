@@ -37,17 +37,6 @@ fn gpu(case: &Case, o: &mut [Outcome; 3]) {
 #[cfg(not(feature = "render"))]
 fn gpu(_: &Case, _: &mut [Outcome; 3]) {}
 
-/// Whether the renderer runs on GL (which has limits of its own).
-#[cfg(feature = "render")]
-fn gl() -> bool {
-    common::renderer().is_some_and(|r| r.adapter().backend == "Gl")
-}
-
-#[cfg(not(feature = "render"))]
-fn gl() -> bool {
-    false
-}
-
 fn run(size: Size) -> String {
     let mut rows = Vec::new();
     let mut failures = Vec::new();
@@ -72,20 +61,21 @@ fn run(size: Size) -> String {
         if o[2].wrong > 0 {
             failures.push(format!("{name}: exact wrong on {} faces", o[2].wrong));
         }
-        let known = case.known.or_else(|| {
-            if gl() {
-                sweep::known_on_gl(&case)
-            } else {
-                None
-            }
-        });
-        match (o[2].gpu_outside, known) {
-            (Some(n), None) if n > 0 => {
-                failures.push(format!("{name}: exact has {n} mismatches outside the band"));
-            }
-            (Some(0), Some(why)) => {
-                eprintln!("note: {name} is clean now ({why}): tighten the sweep")
-            }
+        // a known renderer limit stays under its budget, and is dropped
+        // once the case is clean
+        let (budget, why) = case.known.map_or((0, ""), |k| (k.budget(size), k.why));
+        match o[2].gpu_outside {
+            Some(n) if n > budget => failures.push(format!(
+                "{name}: exact has {n} mismatches outside the band (budget {budget}{})",
+                if why.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {why}")
+                }
+            )),
+            Some(0) if budget > 0 => failures.push(format!(
+                "{name} is clean now but has a budget of {budget} ({why}): tighten the sweep"
+            )),
             _ => {}
         }
         eprintln!(

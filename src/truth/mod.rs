@@ -32,9 +32,13 @@
 //!     −1;
 //!   - z-fail volumes count the crossings at or behind it, infinity
 //!     included (the depth test fails): back faces +1, front faces −1;
-//!   - a volume triangle with the same three positions as the visible
-//!     triangle, bit for bit (a light cap on its own caster), has equal
-//!     depth, fails `Greater`, and counts as behind the surface;
+//!   - **the tie rule**: a volume triangle with the same three positions
+//!     as the visible triangle, bit for bit, and the same first vertex (a
+//!     light cap on its own caster as is or reversed as `(a, c, b)`; the
+//!     cap of a two-sided face's other copy) has equal depth, fails
+//!     `Greater`, and counts as behind the surface. The renderer keeps it
+//!     so on every backend (`render::to_draw_order`). The same triangle
+//!     started at another vertex is a depth tie, and joins the band;
 //!   - with unclipped depth every crossing from the eye on counts (its
 //!     depth clamps to the near plane's 1); without, crossings nearer than
 //!     the near plane are clipped away, and so is the scene there;
@@ -334,6 +338,10 @@ pub struct GroundTruth {
     casters: Bvh,
     /// Scene triangle → its index in `casters`, or [`NO_INDEX`].
     caster_index: Vec<u32>,
+    /// Scene triangle → the first scene triangle with its [`tri_key`]: the
+    /// triangles a cap drawn with that key is bit-identical in depth with
+    /// (a two-sided face's two copies share one).
+    tri_class: Vec<u32>,
     lights: Vec<TruthLight>,
     tiles_x: usize,
     tiles_y: usize,
@@ -421,9 +429,11 @@ impl GroundTruth {
         drop(first_copy);
         let casters = Bvh::new(&positions, &caster_tris);
         let mut by_key: HashMap<[[u32; 3]; 3], u32> = HashMap::with_capacity(triangles.len());
-        for (i, p) in tri_positions.iter().enumerate() {
-            by_key.entry(tri_key(p[0], p[1], p[2])).or_insert(i as u32);
-        }
+        let tri_class: Vec<u32> = tri_positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| *by_key.entry(tri_key(p[0], p[1], p[2])).or_insert(i as u32))
+            .collect();
         let view_rays = View { width, height, inv };
         let eye4 = view.eye.extend(1.0).to_array();
         let steps = view_rays.ray_steps();
@@ -487,6 +497,7 @@ impl GroundTruth {
             primary,
             casters,
             caster_index,
+            tri_class,
             lights: prepared,
             tiles_x,
             tiles_y,

@@ -91,29 +91,30 @@ impl GroundTruth {
                     }
                     Crossing::Cross(s) => s,
                 };
-                let beyond = if hit_tri != NO_INDEX && tri.coincident == hit_tri {
-                    true
-                } else {
-                    let t = if tri.infinite || lambda == 0.0 {
-                        f64::INFINITY
+                let beyond =
+                    if hit_tri != NO_INDEX && tri.coincident == self.tri_class[hit_tri as usize] {
+                        true
                     } else {
-                        -tri.nx / lambda
-                    };
-                    if !unclipped && t < t_near {
-                        // clipped away by the near plane
-                        continue;
-                    }
-                    if t.is_finite() && hit_t.is_finite() {
-                        // a depth tie: the order of crossing and surface
-                        // would flip within TIE_PIXELS of the centre
-                        let grad = (t * tri.grads[0] / lambda).abs();
-                        let slack = TIE_PIXELS * (grad + hit_grad) + TIE_RELATIVE * hit_t;
-                        if (t - hit_t).abs() <= slack {
-                            flags |= F_DEGENERATE;
+                        let t = if tri.infinite || lambda == 0.0 {
+                            f64::INFINITY
+                        } else {
+                            -tri.nx / lambda
+                        };
+                        if !unclipped && t < t_near {
+                            // clipped away by the near plane
+                            continue;
                         }
-                    }
-                    key(t) >= hit_key
-                };
+                        if t.is_finite() && hit_t.is_finite() {
+                            // a depth tie: the order of crossing and surface
+                            // would flip within TIE_PIXELS of the centre
+                            let grad = (t * tri.grads[0] / lambda).abs();
+                            let slack = TIE_PIXELS * (grad + hit_grad) + TIE_RELATIVE * hit_t;
+                            if (t - hit_t).abs() <= slack {
+                                flags |= F_DEGENERATE;
+                            }
+                        }
+                        key(t) >= hit_key
+                    };
                 if tri.zfail {
                     if beyond {
                         count += s;

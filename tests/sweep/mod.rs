@@ -57,11 +57,42 @@ pub struct Case {
     pub param: String,
     /// The scene validated.
     pub scene: Scene,
-    /// Why the renderer is known to disagree with the CPU truth here
-    /// although every facing value and every volume is right (recorded,
-    /// not asserted); `None`: `Exact` must be clean on the GPU.
-    pub known: Option<&'static str>,
+    /// The renderer limit this case is known to hit although every facing
+    /// value and every volume is right, with its budget; `None`: `Exact`
+    /// must be clean on the GPU.
+    pub known: Option<Known>,
 }
+
+/// A renderer limit of one case: why, and its budget at each size — the
+/// most count + shadow mismatches outside the band `Exact` may have there,
+/// about 1.5× the most measured on lavapipe's Vulkan and GL (the tables of
+/// docs/accuracy.md). 0 at a size: the case must be clean there. A case
+/// that is clean where it has a budget fails as well ("tighten the
+/// sweep"), so the list can only shrink.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Known {
+    /// Why the renderer disagrees with the truth here.
+    pub why: &'static str,
+    /// The budget at [`Size::Ci`].
+    pub ci: usize,
+    /// The budget at [`Size::Full`].
+    pub full: usize,
+}
+
+impl Known {
+    /// The budget at `size`.
+    pub fn budget(&self, size: Size) -> usize {
+        match size {
+            Size::Ci => self.ci,
+            Size::Full => self.full,
+        }
+    }
+}
+
+/// The most of the image the boundary band may cover in any case of the
+/// sweep (the largest measured is the light on a cube's edge, where the
+/// faces in the light's plane join the band).
+pub const MAX_BAND_FRACTION: f64 = 0.2;
 
 /// What one precision made of one case.
 #[derive(Debug, Clone, Default)]
@@ -128,17 +159,59 @@ pub const GRAZING: &str = "light 1 ulp above a face: sides within 1e-7 rad of it
 /// Why the pair quantized by its offset disagrees even camera-relative.
 pub const QUANTIZED: &str = "mesh quantized by its offset (ulp 0.125 against size 2)";
 
-/// Why the GL backend (llvmpipe through GL) disagrees where Vulkan
-/// (lavapipe) is clean: not diagnosed.
-pub const GL_NEAR_SURFACE: &str = "GL only: light within 1e-2 of the surface or on it";
+/// The budget of the pair at `k·(1, −2, 1)` in world coordinates:
+/// [`FAR_FROM_ORIGIN`] from 1e4 on (measured at CI size, Vulkan / GL:
+/// 1e6 192 / 129, 5e6 1,503 / 1,269; full size FULL_FAR).
+fn far_from_origin(k: f32) -> Option<Known> {
+    let (ci, full) = match k {
+        k if k < 1e4 => return None,
+        k if k < 1e5 => (0, 15),
+        k if k < 1e6 => (0, 500),
+        k if k < 2e6 => (300, 10_400),
+        k if k < 5e6 => (0, 25_000),
+        _ => (2_300, 39_500),
+    };
+    Some(Known {
+        why: FAR_FROM_ORIGIN,
+        ci,
+        full,
+    })
+}
 
-/// The renderer limits of the GL backend on top of [`Case::known`]: on
-/// llvmpipe through GL, lights within 1e-2 of the torus and lights on a
-/// cube's surface disagree with the truth (1e-6: 1290 pixels, on an edge:
-/// 1796 at 128×96) where lavapipe is clean.
-pub fn known_on_gl(case: &Case) -> Option<&'static str> {
-    let close = case.axis == "light distance" && case.param.parse::<f64>().is_ok_and(|d| d <= 1e-2);
-    (close || case.axis == "light on the surface").then_some(GL_NEAR_SURFACE)
+/// The same pair camera-relative: [`QUANTIZED`] at 1e6, full size only
+/// (FULL_QUANT); clean elsewhere.
+fn quantized(k: f32) -> Option<Known> {
+    (k == 1e6).then_some(Known {
+        why: QUANTIZED,
+        ci: 0,
+        full: 8,
+    })
+}
+
+/// The 10-unit wall at (1e4, −2e4, 3e3) with the light `offset` off its
+/// plane: [`FAR_FROM_ORIGIN`] (CI size 7 pixels at 1e-2 on both backends,
+/// clean within 1e-6; full size FULL_WALL).
+fn far_wall(offset: f32) -> Option<Known> {
+    (offset >= 1e-3).then_some(Known {
+        why: FAR_FROM_ORIGIN,
+        ci: if offset == 1e-2 { 12 } else { 0 },
+        full: 15,
+    })
+}
+
+/// A light one ulp above the graded boxes' top face: [`GRAZING`] (CI size
+/// 4 and 343 pixels on both backends; full size 111 and 3,433).
+fn grazing_budget(name: &str) -> Known {
+    let (ci, full) = if name.starts_with("slivers") {
+        (8, 170)
+    } else {
+        (520, 5_200)
+    };
+    Known {
+        why: GRAZING,
+        ci,
+        full,
+    }
 }
 
 /// The same scene in camera-relative coordinates: everything moved by
@@ -207,12 +280,8 @@ fn offset_cases(size: Size) -> Vec<Case> {
                 camera_relative(&scene),
             );
             let mut world = case("offset", name, scene);
-            if k >= 1e4 {
-                world.known = Some(FAR_FROM_ORIGIN);
-            }
-            if k >= 1e6 {
-                relative.known = Some(QUANTIZED);
-            }
+            world.known = far_from_origin(k);
+            relative.known = quantized(k);
             [world, relative]
         })
         .collect()
@@ -366,7 +435,7 @@ fn on_surface_cases(size: Size) -> Vec<Case> {
                     name,
                     camera_relative(&world.scene),
                 ));
-                world.known = Some(FAR_FROM_ORIGIN);
+                world.known = far_wall(offset);
             }
             out.push(world);
         }
@@ -404,7 +473,7 @@ fn sliver_cases(size: Size) -> Vec<Case> {
         // 1 ulp above the sliver row of the top face
         grazing.lights = vec![Light::point(Vec3::new(half * l, 0.4 * l, l.next_up())).unwrap()];
         let mut c = case("slivers, light 1 ulp above", name.into(), grazing);
-        c.known = Some(GRAZING);
+        c.known = Some(grazing_budget(name));
         out.push(c);
     }
     out
@@ -539,7 +608,9 @@ pub fn f64_limit(to_light: f64) -> f64 {
 }
 
 /// Validates the case on the GPU with `precision`: count + shadow
-/// mismatches outside the band summed over its lights, and shadowed pixels.
+/// mismatches outside the band summed over its lights, and shadowed
+/// pixels. Panics where a light's band covers more than
+/// [`MAX_BAND_FRACTION`] of the image.
 #[cfg(feature = "render")]
 pub fn gpu_check(
     renderer: &shadow_volume::render::Renderer,
@@ -556,6 +627,18 @@ pub fn gpu_check(
         .map(|l| l.count_mismatches_outside_band + l.shadow_mismatches_outside_band)
         .sum();
     let shadowed = v.lights.iter().map(|l| l.shadowed_pixels).sum();
+    let pixels = (case.scene.width * case.scene.height) as f64;
+    for (k, l) in v.lights.iter().enumerate() {
+        let band = l.boundary_pixels as f64 / pixels;
+        assert!(
+            band <= MAX_BAND_FRACTION,
+            "{} {} light {k}: the band covers {:.1} % of the image (at most {} %)",
+            case.axis,
+            case.param,
+            100.0 * band,
+            100.0 * MAX_BAND_FRACTION
+        );
+    }
     if outside > 0 && precision == Precision::Exact {
         print!("{v}");
     }
@@ -587,7 +670,7 @@ pub fn table(rows: &[(Case, [Outcome; 3])]) -> String {
             o[2].wrong,
             px(&o[2]),
             o[2].gpu_shadowed.map_or("-".into(), |n| n.to_string()),
-            c.known.unwrap_or(""),
+            c.known.map_or("", |k| k.why),
         );
     }
     s
