@@ -10,13 +10,15 @@ use crate::mesh::NO_INDEX;
 use super::{GroundTruth, LightTruth, Shadow};
 
 /// Samples on a grid (pixel centres or corners): per sample the hit
-/// object, and per sample and light the count and the flags.
+/// object, and per sample and light the count, the flags and (centres
+/// only) the independent count.
 pub(crate) struct Grid {
     cols: usize,
     lights: usize,
     object: Vec<u32>,
     count: Vec<i32>,
     flags: Vec<u8>,
+    model: Vec<i32>,
 }
 
 pub(crate) const F_SHADOW: u8 = 1;
@@ -28,6 +30,10 @@ impl Grid {
         let s = y * self.cols + x;
         let k = s * self.lights + l;
         (self.object[s], self.count[k], self.flags[k])
+    }
+
+    fn model(&self, x: usize, y: usize, l: usize) -> i32 {
+        self.model[(y * self.cols + x) * self.lights + l]
     }
 }
 
@@ -57,9 +63,12 @@ impl GroundTruth {
         rows_done: &Counter<'_>,
     ) -> Grid {
         let nl = self.lights.len();
+        // the independent count at pixel centres only
+        let with_model = offset == 0.5 && self.model.is_some();
         let mut object = vec![NO_INDEX; cols * rows];
         let mut count = vec![0i32; cols * rows * nl];
         let mut flags = vec![0u8; cols * rows * nl];
+        let mut model = vec![0i32; cols * rows * nl];
         let threads = std::thread::available_parallelism()
             .map_or(1, |n| n.get())
             .clamp(1, 32);
@@ -69,10 +78,12 @@ impl GroundTruth {
                 .chunks_mut(rows_per * cols)
                 .zip(count.chunks_mut((rows_per * cols * nl).max(1)))
                 .zip(flags.chunks_mut((rows_per * cols * nl).max(1)))
+                .zip(model.chunks_mut((rows_per * cols * nl).max(1)))
                 .enumerate();
-            for (chunk, ((object, count), flags)) in chunks {
+            for (chunk, (((object, count), flags), model)) in chunks {
                 scope.spawn(move || {
-                    let mut slots = vec![(0i32, 0u8); nl];
+                    let mut slots = vec![(0i32, 0u8, 0i32); nl];
+                    let mut scratch = Vec::new();
                     for (i, obj) in object.iter_mut().enumerate() {
                         let y = chunk * rows_per + i / cols;
                         let x = i % cols;
@@ -80,14 +91,18 @@ impl GroundTruth {
                             x as f64 + offset,
                             y as f64 + offset,
                             unclipped,
+                            with_model,
+                            &mut scratch,
                             &mut slots,
                         );
-                        for (l, &(c, f)) in slots.iter().enumerate() {
-                            if let (Some(cs), Some(fs)) =
-                                (count.get_mut(i * nl + l), flags.get_mut(i * nl + l))
+                        for (l, &(c, f, m)) in slots.iter().enumerate() {
+                            let k = i * nl + l;
+                            if let (Some(cs), Some(fs), Some(ms)) =
+                                (count.get_mut(k), flags.get_mut(k), model.get_mut(k))
                             {
                                 *cs = c;
                                 *fs = f;
+                                *ms = m;
                             }
                         }
                         if x + 1 == cols {
@@ -103,6 +118,7 @@ impl GroundTruth {
             object,
             count,
             flags,
+            model,
         }
     }
 
@@ -172,12 +188,17 @@ impl GroundTruth {
                     expected: Vec::with_capacity(w * h),
                     shadow: Vec::with_capacity(w * h),
                     band: Vec::with_capacity(w * h),
+                    model: Vec::new(),
                 };
+                let with_model = self.lights[l].model.is_some() && self.model.is_some();
                 for y in 0..h {
                     for x in 0..w {
                         let (obj, count, flags) = centres.at(x, y, l);
                         let surface = flags & F_SURFACE != 0;
                         t.expected.push(count);
+                        if with_model {
+                            t.model.push(centres.model(x, y, l));
+                        }
                         t.shadow.push(match (surface, flags & F_SHADOW != 0) {
                             (false, _) => Shadow::NoSurface,
                             (true, true) => Shadow::Shadowed,

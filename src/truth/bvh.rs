@@ -318,6 +318,40 @@ impl Bvh {
         found
     }
 
+    /// Calls `visit(triangle)` for every triangle the ray hits with `t` in
+    /// `(t_min, t_max)`, both sides, in no particular order. The watertight
+    /// test's tie-break gives a ray through a shared edge to one of two
+    /// consistently wound neighbours, never both or neither.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::shapes, truth::Bvh};
+    /// let cube = shapes::cube(Vec3::ZERO, Vec3::ONE);
+    /// let bvh = Bvh::new(cube.positions(), cube.triangles());
+    /// let mut hits = 0;
+    /// bvh.for_each_hit(Vec3::new(0.3, 0.6, 5.0), Vec3::NEG_Z, 0.0, f32::INFINITY, |_| hits += 1);
+    /// assert_eq!(hits, 2); // the top and the bottom face
+    /// ```
+    pub fn for_each_hit(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        t_min: f32,
+        t_max: f32,
+        mut visit: impl FnMut(u32),
+    ) {
+        let Some(ray) = Ray::new(origin, dir) else {
+            return;
+        };
+        let mut t_far = t_max;
+        self.traverse(&ray, t_min, &mut t_far, |i, tri, t_far| {
+            if ray.triangle(tri, t_min, *t_far, Cull::None).is_some() {
+                visit(i);
+            }
+            false
+        });
+    }
+
     /// Visits the triangles of every leaf the ray enters, nearer child
     /// first; `visit(id, triangle, t_far)` may shrink `t_far` and returns
     /// `true` to stop.

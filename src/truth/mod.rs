@@ -122,15 +122,18 @@ use crate::volume::method::Method;
 mod band;
 pub mod bvh;
 pub(crate) mod count;
+mod model;
 mod pixel;
 pub mod ray;
 #[cfg(test)]
 mod tests;
 
 pub use self::bvh::Bvh;
+pub use self::model::ModelCaster;
 pub use self::ray::{intersect_triangle, Cull, Hit, TriangleHit};
 
 use self::count::{tile_range, xyz, View, VolTri, TILE};
+use self::model::{ModelFaces, ModelLight};
 
 /// The camera as the ray caster sees it: the very view-projection matrix
 /// the GPU draws with (infinite reverse-Z), the eye, and the image size.
@@ -305,6 +308,10 @@ pub struct LightTruth {
     pub shadow: Vec<Shadow>,
     /// Whether the pixel is in the boundary band.
     pub band: Vec<bool>,
+    /// The independent count at the pixel centre, from the casters' faces
+    /// and the light alone ([`GroundTruth::with_model`]; `model.rs`), for
+    /// surface pixels — 0 elsewhere; empty without a model.
+    pub model: Vec<i32>,
 }
 
 /// One light: its volume triangles, binned per screen tile.
@@ -313,6 +320,7 @@ struct TruthLight {
     light: Light,
     tris: Vec<VolTri>,
     bins: Vec<Vec<u32>>,
+    model: Option<ModelLight>,
 }
 
 /// The scene, its volumes and the view, prepared for per-pixel truths.
@@ -342,6 +350,16 @@ pub struct GroundTruth {
     /// triangles a cap drawn with that key is bit-identical in depth with
     /// (a two-sided face's two copies share one).
     tri_class: Vec<u32>,
+    /// Scene triangle → the first scene triangle on the same three
+    /// positions in any order (the faces a point on it lies on).
+    set_class: Vec<u32>,
+    /// The members of each `set_class` class with more than one: `(class,
+    /// start, end)` into `class_list`, sorted by class.
+    class_ranges: Vec<(u32, u32, u32)>,
+    class_list: Vec<u32>,
+    /// The independent count's faces ([`GroundTruth::with_model`]).
+    model: Option<ModelFaces>,
+    objects: usize,
     lights: Vec<TruthLight>,
     tiles_x: usize,
     tiles_y: usize,
@@ -429,6 +447,30 @@ impl GroundTruth {
         drop(first_copy);
         let casters = Bvh::new(&positions, &caster_tris);
         let mut by_key: HashMap<[[u32; 3]; 3], u32> = HashMap::with_capacity(triangles.len());
+        let mut by_set: HashMap<[[u32; 3]; 3], u32> = HashMap::with_capacity(triangles.len());
+        let set_class: Vec<u32> = tri_positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let mut key = p.map(|q| position_key(q.to_array()));
+                key.sort_unstable();
+                *by_set.entry(key).or_insert(i as u32)
+            })
+            .collect();
+        drop(by_set);
+        // every triangle is its own class's member; list the shared ones
+        let mut members: Vec<(u32, u32)> = set_class
+            .iter()
+            .enumerate()
+            .map(|(t, &c)| (c, t as u32))
+            .collect();
+        members.sort_unstable();
+        let (mut class_ranges, mut class_list) = (Vec::new(), Vec::with_capacity(members.len()));
+        for run in members.chunk_by(|a, b| a.0 == b.0) {
+            let start = class_list.len() as u32;
+            class_list.extend(run.iter().map(|m| m.1));
+            class_ranges.push((run[0].0, start, class_list.len() as u32));
+        }
         let tri_class: Vec<u32> = tri_positions
             .iter()
             .enumerate()
@@ -445,6 +487,7 @@ impl GroundTruth {
                 light,
                 tris: Vec::new(),
                 bins: vec![Vec::new(); tiles_x * tiles_y],
+                model: None,
             };
             for volume in volumes.iter().filter(|v| v.method != Method::None) {
                 for (t, tri) in volume.indices.chunks_exact(3).enumerate() {
@@ -498,6 +541,11 @@ impl GroundTruth {
             casters,
             caster_index,
             tri_class,
+            set_class,
+            class_ranges,
+            class_list,
+            model: None,
+            objects: casts_shadow.len(),
             lights: prepared,
             tiles_x,
             tiles_y,

@@ -29,8 +29,18 @@ impl GroundTruth {
     }
 
     /// Evaluates one sample at pixel coordinates `(sx, sy)`: the hit object
-    /// and per light `(count, flags)`.
-    pub(super) fn sample(&self, sx: f64, sy: f64, unclipped: bool, out: &mut [(i32, u8)]) -> u32 {
+    /// and per light `(count, flags, model)` — the independent count only
+    /// where `with_model` (pixel centres) and the light has a model, else 0;
+    /// `scratch` holds per-object crossings.
+    pub(super) fn sample(
+        &self,
+        sx: f64,
+        sy: f64,
+        unclipped: bool,
+        with_model: bool,
+        scratch: &mut Vec<i32>,
+        out: &mut [(i32, u8, i32)],
+    ) -> u32 {
         let d = self.view.ray(sx, sy);
         let eye4 = self.eye.extend(1.0).to_array();
         let t_near = self.t_near(d);
@@ -138,7 +148,17 @@ impl GroundTruth {
                     None => flags |= F_DEGENERATE,
                 }
             }
-            *slot = (count, flags);
+            let mut model = 0;
+            if let (true, Some(m), Some(faces), Some(p)) =
+                (with_model, &light.model, &self.model, point)
+            {
+                scratch.clear();
+                scratch.resize(self.objects, 0);
+                let on = self.set_class[hit_tri as usize];
+                faces.count(self, m, p, Some(on), light.light, scratch);
+                model = m.total(scratch);
+            }
+            *slot = (count, flags, model);
         }
         object
     }

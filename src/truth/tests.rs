@@ -228,3 +228,141 @@ fn front_faces_are_counter_clockwise_from_the_origin() {
         assert!(intersect_triangle(c - n, n, tri, 0.0, 9.0, Cull::Back).is_none());
     }
 }
+
+/// The independent count (`model.rs`) equals the count of the volumes the
+/// builder draws at every surface pixel outside the band — closed and
+/// robust, z-fail and z-pass (for the closed cube: z-pass through the
+/// culled inside of the open tube counts what it crosses, not the shadow,
+/// as the module docs say), point and directional — and a wrong volume
+/// (half its side quads left out, as a builder bug would) shows in it though
+/// the expected count follows the volume.
+#[test]
+fn the_independent_count_agrees_with_the_builder_and_catches_a_wrong_volume() {
+    use super::{DrawnVolume, GroundTruth, ModelCaster, Shadow, TruthView};
+    use crate::light::Light;
+    use crate::volume::builder::{Caster, VolumeBuilder, VolumeOptions};
+    use crate::volume::method::Method;
+    use crate::volume::silhouette::Scheme;
+
+    let cube = shapes::cube(Vec3::new(-1.0, -1.0, 0.5), Vec3::new(1.0, 1.0, 2.5));
+    let tube = shapes::open_cylinder(Vec3::new(2.6, 0.4, 0.0), 0.7, 0.3, 2.0, 16, 2);
+    let floor = shapes::grid(
+        Vec3::new(-7.0, -7.0, 0.0),
+        Vec3::X * 14.0,
+        Vec3::Y * 14.0,
+        4,
+        4,
+    );
+    let (mut positions, mut indices, mut tri_object) = (Vec::new(), Vec::new(), Vec::new());
+    for (o, m) in [&cube, &tube, &floor].iter().enumerate() {
+        let adj = crate::mesh::Adjacency::new(m);
+        let base = positions.len() as u32;
+        positions.extend(adj.positions().iter().map(|p| p.to_array()));
+        for t in adj.triangles() {
+            indices.extend(t.iter().map(|&i| i + base));
+            tri_object.push(o as u32);
+        }
+    }
+    let casters = [Caster::new(&cube), Caster::new(&tube)];
+    let counted: Vec<bool> = tri_object.iter().map(|&o| o < 2).collect();
+    let view = TruthView::look_at(
+        Vec3::new(5.0, -8.0, 7.0),
+        Vec3::ZERO,
+        Vec3::Z,
+        0.9,
+        0.1,
+        96,
+        72,
+    );
+    let cases = [
+        (
+            Light::point(Vec3::new(0.5, -0.4, 6.0)).unwrap(),
+            [Method::ZFail; 2],
+        ),
+        (
+            Light::point(Vec3::new(-2.0, 1.0, 5.0)).unwrap(),
+            [Method::ZPass, Method::ZFail],
+        ),
+        (
+            Light::directional(Vec3::new(-0.45, -0.6, 1.0)).unwrap(),
+            [Method::ZFail; 2],
+        ),
+    ];
+    for (light, methods) in cases {
+        let mut builder = VolumeBuilder::new();
+        let built: Vec<_> = casters
+            .iter()
+            .map(|c| {
+                builder
+                    .build_buffers(c, light, &VolumeOptions::DEFAULT)
+                    .unwrap()
+            })
+            .collect();
+        let robust: Vec<bool> = built
+            .iter()
+            .map(|b| b.stats.scheme == Scheme::Robust)
+            .collect();
+        assert_eq!(robust, [false, true], "the cube is closed, the tube open");
+        let model: Vec<ModelCaster> = (0..2)
+            .map(|o| ModelCaster {
+                object: o as u32,
+                robust: robust[o],
+                method: methods[o],
+            })
+            .collect();
+        let mut volumes: Vec<Vec<u32>> = built
+            .iter()
+            .zip(methods)
+            .map(|(b, m)| m.drawn(&b.buffers).unwrap().to_vec())
+            .collect();
+        for wrong in [false, true] {
+            if wrong {
+                // the second half of the cube's side quads left out of the volume
+                let per_quad = if light.is_point() { 6 } else { 3 };
+                let quads = built[0].buffers.sides.len() / per_quad;
+                volumes[0].drain(quads / 2 * per_quad..quads * per_quad);
+            }
+            let drawn: Vec<DrawnVolume<'_>> = built
+                .iter()
+                .zip(&volumes)
+                .zip(methods)
+                .map(|((b, v), method)| DrawnVolume {
+                    positions: &b.buffers.positions,
+                    indices: v,
+                    method,
+                })
+                .collect();
+            let objects = [true, true, false];
+            let truth = GroundTruth::new(
+                view,
+                &positions,
+                &indices,
+                &tri_object,
+                &objects,
+                &[(light, drawn)],
+            )
+            .unwrap()
+            .with_model(&counted, &[model.clone()])
+            .unwrap();
+            let t = &truth.compute(true)[0];
+            let surface = t.shadow.iter().filter(|&&s| s != Shadow::NoSurface).count();
+            let differ = (0..t.expected.len())
+                .filter(|&i| {
+                    !t.band[i] && t.shadow[i] != Shadow::NoSurface && t.model[i] != t.expected[i]
+                })
+                .count();
+            if wrong {
+                assert!(
+                    differ > 20,
+                    "{light:?} {methods:?}: missing side quads show at only {differ} pixels"
+                );
+            } else {
+                assert!(surface > 3000, "{surface}");
+                assert_eq!(
+                    differ, 0,
+                    "{light:?} {methods:?}: the builder's volumes and the independent count differ"
+                );
+            }
+        }
+    }
+}

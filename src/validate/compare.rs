@@ -55,6 +55,8 @@ pub struct CasterMethod {
 ///     boundary_pixels: 5,
 ///     count_mismatches_outside_band: 0,
 ///     shadow_mismatches_outside_band: 0,
+///     model_count_mismatches: 0,
+///     model_count_mismatches_outside_band: 0,
 ///     shadow_map_mismatches: None,
 ///     shadow_map_mismatches_outside_band: None,
 ///     first_mismatches: vec![],
@@ -84,6 +86,13 @@ pub struct LightValidation {
     pub count_mismatches_outside_band: usize,
     /// [`LightValidation::shadow_mismatches`] outside the band.
     pub shadow_mismatches_outside_band: usize,
+    /// Surface pixels where the expected count of the volumes as drawn
+    /// differs from the independent count, from the casters' faces and
+    /// the light alone (`truth/model.rs`): a wrong volume, whatever the
+    /// rasteriser does with it.
+    pub model_count_mismatches: usize,
+    /// [`LightValidation::model_count_mismatches`] outside the band.
+    pub model_count_mismatches_outside_band: usize,
     /// With [`ValidateOptions::shadow_map`]: surface pixels where the
     /// shadow-mapping baseline disagrees with the same shadow truth. Not
     /// part of [`LightValidation::is_clean`] (shadow maps are expected to
@@ -162,7 +171,8 @@ pub struct PixelMismatch {
 }
 
 impl LightValidation {
-    /// No mismatch outside the band.
+    /// No mismatch outside the band: count, shadow, or the volumes' count
+    /// against the independent one.
     ///
     /// ```
     /// use shadow_volume::validate::LightValidation;
@@ -177,6 +187,8 @@ impl LightValidation {
     ///     boundary_pixels: 0,
     ///     count_mismatches_outside_band: 0,
     ///     shadow_mismatches_outside_band: 0,
+    ///     model_count_mismatches: 0,
+    ///     model_count_mismatches_outside_band: 0,
     ///     shadow_map_mismatches: Some(40),
     ///     shadow_map_mismatches_outside_band: Some(30),
     ///     first_mismatches: vec![],
@@ -187,7 +199,9 @@ impl LightValidation {
     /// ```
     #[must_use]
     pub fn is_clean(&self) -> bool {
-        self.count_mismatches_outside_band == 0 && self.shadow_mismatches_outside_band == 0
+        self.count_mismatches_outside_band == 0
+            && self.shadow_mismatches_outside_band == 0
+            && self.model_count_mismatches_outside_band == 0
     }
 }
 
@@ -525,6 +539,8 @@ pub(super) fn run(
             boundary_pixels: 0,
             count_mismatches_outside_band: 0,
             shadow_mismatches_outside_band: 0,
+            model_count_mismatches: 0,
+            model_count_mismatches_outside_band: 0,
             shadow_map_mismatches: None,
             shadow_map_mismatches_outside_band: None,
             first_mismatches: Vec::new(),
@@ -538,6 +554,10 @@ pub(super) fn run(
                 s => gpu.is_none_or(|g| (g != 0) != (s == Shadow::Shadowed)),
             };
             let band = t.band[i];
+            let model_bad = t.shadow[i] != Shadow::NoSurface
+                && t.model.get(i).is_some_and(|&m| m != t.expected[i]);
+            r.model_count_mismatches += usize::from(model_bad);
+            r.model_count_mismatches_outside_band += usize::from(model_bad && !band);
             r.shadowed_pixels += usize::from(t.shadow[i] == Shadow::Shadowed);
             r.count_mismatches += usize::from(count_bad);
             r.shadow_mismatches += usize::from(shadow_bad);

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use crate::light::Light;
 use crate::mesh::Adjacency;
 use crate::render::{GpuVolumeDraw, VolumeDraw, VolumePath};
-use crate::truth::{DrawnVolume, GroundTruth, TruthError};
+use crate::truth::{DrawnVolume, GroundTruth, ModelCaster, TruthError};
 use crate::volume::builder::{Caster, VolumeBuilder, VolumeOptions};
 use crate::volume::edge_mesh::EdgeMesh;
 use crate::volume::method::{choose_for_caster, CameraError, Method};
@@ -59,6 +59,8 @@ pub(super) struct PreparedLight {
     pub(super) light: Light,
     pub(super) casters: Vec<CasterMethod>,
     pub(super) volumes: Vec<PreparedVolume>,
+    /// The independent count's view of the casters (`truth/model.rs`).
+    pub(super) model: Vec<ModelCaster>,
 }
 
 impl PreparedLight {
@@ -107,6 +109,8 @@ impl Prepared {
         let mut scene_positions: Vec<[f32; 3]> = Vec::new();
         let mut scene_indices: Vec<u32> = Vec::new();
         let mut tri_object = Vec::new();
+        // faces that bound a shadow, for the independent count
+        let mut counted = Vec::new();
         let mut casters: Vec<Option<Caster>> = Vec::with_capacity(scene.objects.len());
         for (o, object) in scene.objects.iter().enumerate() {
             let caster = object.casts_shadow.then(|| Caster::new(&object.mesh));
@@ -123,9 +127,10 @@ impl Prepared {
                 .filter(|b| b.checked_add(adjacency.positions().len() as u32).is_some())
                 .ok_or_else(|| ValidateError::InvalidScene("too many vertices".into()))?;
             scene_positions.extend(adjacency.positions().iter().map(|p| p.to_array()));
-            for t in adjacency.triangles() {
+            for (f, t) in adjacency.triangles().iter().enumerate() {
                 scene_indices.extend(t.iter().map(|&i| i + base));
                 tri_object.push(o as u32);
+                counted.push(caster.is_some() && !adjacency.is_degenerate(f));
             }
             casters.push(caster);
         }
@@ -142,6 +147,7 @@ impl Prepared {
                 light,
                 casters: Vec::new(),
                 volumes: Vec::new(),
+                model: Vec::new(),
             };
             for (o, caster) in casters.iter().enumerate() {
                 let Some(caster) = caster else { continue };
@@ -171,6 +177,11 @@ impl Prepared {
                     .indices
                     .len()
                     / 3;
+                prepared.model.push(ModelCaster {
+                    object: o as u32,
+                    robust: scheme == Scheme::Robust,
+                    method,
+                });
                 prepared.casters.push(CasterMethod {
                     name,
                     method,
@@ -213,6 +224,10 @@ impl Prepared {
             &casts,
             &truth_lights,
         )
+        .and_then(|t| {
+            let model: Vec<Vec<ModelCaster>> = lights.iter().map(|l| l.model.clone()).collect();
+            t.with_model(&counted, &model)
+        })
         .map_err(truth_error)?;
         drop(truth_lights);
         #[cfg(any(test, feature = "test-hooks"))]

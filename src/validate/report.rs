@@ -25,8 +25,15 @@ impl fmt::Display for Validation {
         }
         writeln!(
             f,
-            "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>10}",
-            "light", "method", "shadowed", "count_mis", "shadow_mis", "boundary", "outside"
+            "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>10} {:>6}",
+            "light",
+            "method",
+            "shadowed",
+            "count_mis",
+            "shadow_mis",
+            "boundary",
+            "outside",
+            "model"
         )?;
         for l in &self.lights {
             let name = format!(
@@ -35,7 +42,7 @@ impl fmt::Display for Validation {
             );
             writeln!(
                 f,
-                "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>4}/{:<5}",
+                "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>4}/{:<5} {:>6}",
                 name,
                 l.method,
                 l.shadowed_pixels,
@@ -43,7 +50,8 @@ impl fmt::Display for Validation {
                 l.shadow_mismatches,
                 l.boundary_pixels,
                 l.count_mismatches_outside_band,
-                l.shadow_mismatches_outside_band
+                l.shadow_mismatches_outside_band,
+                l.model_count_mismatches_outside_band
             )?;
             for c in &l.casters {
                 writeln!(
@@ -58,7 +66,7 @@ impl fmt::Display for Validation {
         }
         writeln!(
             f,
-            "  (outside = count/shadow mismatches outside the boundary band)"
+            "  (outside = count/shadow mismatches outside the boundary band; model = pixels outside it where the\n   volumes' count is not the independent count from the faces and the light)"
         )?;
         if let Some(p) = self.shadow_map {
             writeln!(

@@ -156,12 +156,15 @@ fn case(axis: &'static str, param: String, scene: Scene) -> Case {
 pub const FAR_FROM_ORIGIN: &str = "f32 view transform far from the origin";
 /// Why a light within an ulp of a large face disagrees on the GPU.
 pub const GRAZING: &str = "light 1 ulp above a face: sides within 1e-7 rad of it";
-/// Why the pair quantized by its offset disagrees even camera-relative.
-pub const QUANTIZED: &str = "mesh quantized by its offset (ulp 0.125 against size 2)";
+/// Why the pair camera-relative at 1e6 disagrees at full size (4 pixels).
+/// Not diagnosed: the quantization once named here does not explain it
+/// (the ulp there is 0.0625, and 2e6 and 5e6, coarser, are clean).
+pub const QUANTIZED: &str = "camera-relative at 1e6, full size: not diagnosed";
 
 /// The budget of the pair at `k·(1, −2, 1)` in world coordinates:
 /// [`FAR_FROM_ORIGIN`] from 1e4 on (measured at CI size, Vulkan / GL:
-/// 1e6 192 / 129, 5e6 1,503 / 1,269; full size FULL_FAR).
+/// 1e6 192 / 129, 5e6 1,503 / 1,269; full size on Vulkan: 1e4 7, 1e5 335,
+/// 1e6 6,917, 2e6 16,678, 5e6 26,329).
 fn far_from_origin(k: f32) -> Option<Known> {
     let (ci, full) = match k {
         k if k < 1e4 => return None,
@@ -179,7 +182,7 @@ fn far_from_origin(k: f32) -> Option<Known> {
 }
 
 /// The same pair camera-relative: [`QUANTIZED`] at 1e6, full size only
-/// (FULL_QUANT); clean elsewhere.
+/// (4 pixels); clean elsewhere and at CI size.
 fn quantized(k: f32) -> Option<Known> {
     (k == 1e6).then_some(Known {
         why: QUANTIZED,
@@ -189,10 +192,10 @@ fn quantized(k: f32) -> Option<Known> {
 }
 
 /// The 10-unit wall at (1e4, −2e4, 3e3) with the light `offset` off its
-/// plane: [`FAR_FROM_ORIGIN`] (CI size 7 pixels at 1e-2 on both backends,
-/// clean within 1e-6; full size FULL_WALL).
+/// plane: [`FAR_FROM_ORIGIN`] (CI size 7 pixels at 1e-2 on both backends;
+/// full size 3 at 1e-1 and 9 at 1e-2; clean within 1e-3).
 fn far_wall(offset: f32) -> Option<Known> {
-    (offset >= 1e-3).then_some(Known {
+    (offset >= 1e-2).then_some(Known {
         why: FAR_FROM_ORIGIN,
         ci: if offset == 1e-2 { 12 } else { 0 },
         full: 15,

@@ -105,8 +105,14 @@ fn failure(outcome: &Outcome) -> Option<String> {
         .enumerate()
         .filter(|(_, l)| !l.is_clean())
         .map(|(i, l)| {
+            let model = match l.model_count_mismatches_outside_band {
+                0 => String::new(),
+                n => format!(
+                    ", and its volumes' count differs from the independent count at {n} pixels"
+                ),
+            };
             format!(
-                "light {i} has {} count and {} shadow mismatches outside the boundary band",
+                "light {i} has {} count and {} shadow mismatches outside the boundary band{model}",
                 l.count_mismatches_outside_band, l.shadow_mismatches_outside_band
             )
         })
@@ -355,6 +361,8 @@ fn json(outcome: &Outcome) -> Value {
                 "boundary_pixels": l.boundary_pixels,
                 "count_mismatches_outside_band": l.count_mismatches_outside_band,
                 "shadow_mismatches_outside_band": l.shadow_mismatches_outside_band,
+                "model_count_mismatches": l.model_count_mismatches,
+                "model_count_mismatches_outside_band": l.model_count_mismatches_outside_band,
                 "passed": l.is_clean(),
                 "first_defects": l.first_mismatches.iter().map(|m| json!({
                     "pixel": [m.x, m.y],

@@ -1,0 +1,277 @@
+//! The independent count: what the stencil must hold at a visible point,
+//! from the casters' faces and the light alone — no volume buffer, no
+//! builder. A shadow volume is the sum of one prism per cap face (the
+//! region behind the face from the light), so the count at a point is the
+//! number of cap faces the segment from the point to the light crosses
+//! (the ray towards a directional light): the lit faces in the closed
+//! scheme, every face not in the light's plane in the robust one. z-pass
+//! counts that number less the eye's (it counts from the eye). The
+//! builder's volumes must give the same count at every pixel outside the
+//! band; where they do not, the volume is wrong, whatever the rasteriser
+//! does with it.
+//!
+//! Faces are counted as the volume stage counts them: a face on the same
+//! welded vertices and winding as an earlier one is that face again
+//! (`Adjacency::is_duplicate`), degenerate faces bound nothing. A face the
+//! point lies on — any face with the same three positions as the visible
+//! triangle — is the tie rule's case: its cap counts as behind the
+//! surface, i.e. the point is taken a step towards the eye, so the segment
+//! crosses that face exactly when the face's plane has the eye and the
+//! light on opposite sides (a face turned away from the light, seen from
+//! its front: the point is in that face's own shadow). The crossings come from the BVH's
+//! watertight test, whose tie-break gives a segment through an edge to
+//! exactly one of the faces sharing it; the facing from the exact
+//! predicate.
+
+use glam::Vec3;
+
+use crate::light::Light;
+use crate::predicates::orient_light;
+use crate::volume::method::Method;
+
+use super::bvh::Bvh;
+use super::{GroundTruth, TruthError};
+
+/// How one caster's volume is counted for one light: the independent
+/// count's input (see [`super::GroundTruth::with_model`]).
+///
+/// ```
+/// use shadow_volume::{render::Method, truth::ModelCaster};
+/// let c = ModelCaster { object: 1, robust: true, method: Method::ZFail };
+/// assert!(c.robust);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ModelCaster {
+    /// The caster's object index (as in `triangle_object`).
+    pub object: u32,
+    /// Robust scheme (every face counts) or closed (lit faces only).
+    pub robust: bool,
+    /// How its volume is drawn: z-fail counts from infinity, z-pass from
+    /// the eye; [`Method::None`] counts nothing.
+    pub method: Method,
+}
+
+/// The faces the independent count crosses, shared by every light.
+#[derive(Debug, Clone)]
+pub(super) struct ModelFaces {
+    /// Over the counted faces; hit ids index `ids`.
+    bvh: Bvh,
+    /// BVH triangle → scene triangle.
+    ids: Vec<u32>,
+    /// Per scene triangle: counted.
+    counted: Vec<bool>,
+}
+
+/// One light's part of the model.
+#[derive(Debug, Clone)]
+pub(super) struct ModelLight {
+    /// Per object: `Some((robust, zpass))` where its volume is drawn.
+    objects: Vec<Option<(bool, bool)>>,
+    /// Per object: the eye's own count (subtracted for z-pass volumes).
+    eye: Vec<i32>,
+}
+
+impl ModelFaces {
+    pub(super) fn new(
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        counted: &[bool],
+    ) -> Result<Self, TruthError> {
+        if counted.len() != triangles.len() {
+            return Err(TruthError::LengthMismatch {
+                what: "counted faces",
+                expected: triangles.len(),
+                got: counted.len(),
+            });
+        }
+        let ids: Vec<u32> = (0..triangles.len() as u32)
+            .filter(|&t| counted[t as usize])
+            .collect();
+        let tris: Vec<[u32; 3]> = ids.iter().map(|&t| triangles[t as usize]).collect();
+        Ok(Self {
+            bvh: Bvh::new(positions, &tris),
+            ids,
+            counted: counted.to_vec(),
+        })
+    }
+
+    /// The light's model from its casters; `objects` is the scene's
+    /// object count.
+    pub(super) fn light(
+        &self,
+        truth: &GroundTruth,
+        light: Light,
+        casters: &[ModelCaster],
+        objects: usize,
+    ) -> Result<ModelLight, TruthError> {
+        let mut m = ModelLight {
+            objects: vec![None; objects],
+            eye: vec![0; objects],
+        };
+        for c in casters.iter().filter(|c| c.method != Method::None) {
+            let slot = m
+                .objects
+                .get_mut(c.object as usize)
+                .ok_or(TruthError::LengthMismatch {
+                    what: "model casters",
+                    expected: objects,
+                    got: c.object as usize + 1,
+                })?;
+            *slot = Some((c.robust, c.method == Method::ZPass));
+        }
+        let mut eye = vec![0; objects];
+        self.count(truth, &m, truth.eye, None, light, &mut eye);
+        // (the eye's own point: no face it lies on is skipped)
+        m.eye = eye;
+        Ok(m)
+    }
+
+    /// Adds to `per_object` the faces the segment from `p` to `light`
+    /// crosses, as `model` counts them; `on`, the visible triangle's
+    /// position-set class, holds the faces `p` lies on (the tie rule, see
+    /// the module docs).
+    pub(super) fn count(
+        &self,
+        truth: &GroundTruth,
+        model: &ModelLight,
+        p: Vec3,
+        on: Option<u32>,
+        light: Light,
+        per_object: &mut [i32],
+    ) {
+        let l = light.homogeneous();
+        let (dir, t_max) = if light.is_point() {
+            (l.truncate() - p, 1.0)
+        } else {
+            (l.truncate(), f32::INFINITY)
+        };
+        let counts = |t: usize, s: i32| {
+            let object = truth.tri_object[t] as usize;
+            match model.objects.get(object) {
+                Some(Some((robust, _))) if s > 0 || (*robust && s != 0) => Some(object),
+                _ => None,
+            }
+        };
+        self.bvh.for_each_hit(p, dir, 0.0, t_max, |k| {
+            let t = self.ids[k as usize] as usize;
+            if on.is_some_and(|c| truth.set_class[t] == c) {
+                return; // below, with the tie rule
+            }
+            let [a, b, c] = truth.tri_positions[t];
+            if let Some(object) = counts(t, orient_light(a, b, c, l)) {
+                per_object[object] += 1;
+            }
+        });
+        let Some(class) = on else { return };
+        let eye = truth.eye.extend(1.0);
+        for &t in truth.class_members(class) {
+            if !self.counted[t as usize] {
+                continue;
+            }
+            let [a, b, c] = truth.tri_positions[t as usize];
+            let s = orient_light(a, b, c, l);
+            let e = orient_light(a, b, c, eye);
+            if s * e < 0 {
+                if let Some(object) = counts(t as usize, s) {
+                    per_object[object] += 1;
+                }
+            }
+        }
+    }
+}
+
+impl ModelLight {
+    /// The stencil count from the per-object crossings at a point: z-fail
+    /// volumes count them, z-pass volumes less the eye's.
+    pub(super) fn total(&self, per_object: &[i32]) -> i32 {
+        self.objects
+            .iter()
+            .zip(per_object.iter().zip(&self.eye))
+            .map(|(o, (&n, &e))| match o {
+                Some((_, true)) => n - e,
+                Some((_, false)) => n,
+                None => 0,
+            })
+            .sum()
+    }
+}
+
+impl GroundTruth {
+    /// The scene triangles of position-set class `class` (see `set_class`).
+    pub(super) fn class_members(&self, class: u32) -> &[u32] {
+        match self.class_ranges.binary_search_by_key(&class, |r| r.0) {
+            Ok(k) => {
+                let (_, s, e) = self.class_ranges[k];
+                &self.class_list[s as usize..e as usize]
+            }
+            Err(_) => &[],
+        }
+    }
+
+    /// Adds the independent count ([`LightTruth::model`](super::LightTruth::model), this module):
+    /// `counted[t]` says whether scene triangle `t` is a face of a caster
+    /// that bounds a shadow (not degenerate, not a repeat of an earlier
+    /// face in the same winding: `Adjacency::is_degenerate` is false), and
+    /// `casters[l]` how each caster's volume is counted for light `l`.
+    ///
+    /// # Errors
+    ///
+    /// [`TruthError::LengthMismatch`] when `counted` is not one flag per
+    /// scene triangle, `casters` not one list per light, or a caster names
+    /// an object the scene does not have.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::truth::{GroundTruth, ModelCaster, TruthView};
+    /// use shadow_volume::{mesh::shapes, render::Method, Light};
+    /// let cube = shapes::cube(Vec3::new(-1.0, -1.0, 1.0), Vec3::new(1.0, 1.0, 3.0));
+    /// let floor = shapes::grid(Vec3::new(-6.0, -6.0, 0.0), Vec3::X * 12.0, Vec3::Y * 12.0, 1, 1);
+    /// let mut scene = cube.clone();
+    /// scene.append(&floor)?;
+    /// let objects: Vec<u32> = (0..scene.triangles().len()).map(|t| u32::from(t >= 12)).collect();
+    /// let view = TruthView::look_at(Vec3::new(0.0, -0.01, 20.0), Vec3::ZERO, Vec3::Z, 1.0, 0.1, 64, 64);
+    /// let light = Light::point(Vec3::new(0.0, 0.0, 4.0))?;
+    /// let truth = GroundTruth::new(
+    ///     view,
+    ///     &scene.positions().iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+    ///     &scene.triangles().iter().flatten().copied().collect::<Vec<_>>(),
+    ///     &objects,
+    ///     &[true, false],
+    ///     &[(light, vec![])],
+    /// )?
+    /// .with_model(&vec![true; scene.triangles().len()], &[vec![ModelCaster { object: 0, robust: false, method: Method::ZFail }]])?;
+    /// let t = &truth.compute(true)[0];
+    /// // the floor under the cube is behind one lit face (the cube's top)
+    /// let centre = 32 * 64 + 32;
+    /// assert_eq!(t.model[centre], 0, "the top face itself is not behind itself");
+    /// assert!(t.model.iter().any(|&c| c == 1));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn with_model(
+        mut self,
+        counted: &[bool],
+        casters: &[Vec<ModelCaster>],
+    ) -> Result<Self, TruthError> {
+        if casters.len() != self.lights.len() {
+            return Err(TruthError::LengthMismatch {
+                what: "model lights",
+                expected: self.lights.len(),
+                got: casters.len(),
+            });
+        }
+        let positions: Vec<Vec3> = self.tri_positions.iter().flatten().copied().collect();
+        let triangles: Vec<[u32; 3]> = (0..self.tri_positions.len() as u32)
+            .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+            .collect();
+        let faces = ModelFaces::new(&positions, &triangles, counted)?;
+        let mut models = Vec::with_capacity(casters.len());
+        for (light, c) in self.lights.iter().zip(casters) {
+            models.push(faces.light(&self, light.light, c, self.objects)?);
+        }
+        for (light, m) in self.lights.iter_mut().zip(models) {
+            light.model = Some(m);
+        }
+        self.model = Some(faces);
+        Ok(self)
+    }
+}
