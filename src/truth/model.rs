@@ -36,7 +36,7 @@ use super::{GroundTruth, TruthError};
 /// count's input (see [`super::GroundTruth::with_model`]).
 ///
 /// ```
-/// use shadow_volume::{render::Method, truth::ModelCaster};
+/// use shadow_volume::{truth::ModelCaster, volume::Method};
 /// let c = ModelCaster { object: 1, robust: true, method: Method::ZFail };
 /// assert!(c.robust);
 /// ```
@@ -223,7 +223,7 @@ impl GroundTruth {
     /// ```
     /// use glam::Vec3;
     /// use shadow_volume::truth::{GroundTruth, ModelCaster, TruthView};
-    /// use shadow_volume::{mesh::shapes, render::Method, Light};
+    /// use shadow_volume::{mesh::shapes, volume::Method, Light};
     /// let cube = shapes::cube(Vec3::new(-1.0, -1.0, 1.0), Vec3::new(1.0, 1.0, 3.0));
     /// let floor = shapes::grid(Vec3::new(-6.0, -6.0, 0.0), Vec3::X * 12.0, Vec3::Y * 12.0, 1, 1);
     /// let mut scene = cube.clone();

@@ -342,7 +342,7 @@ fn the_independent_count_agrees_with_the_builder_and_catches_a_wrong_volume() {
                 &[(light, drawn)],
             )
             .unwrap()
-            .with_model(&counted, &[model.clone()])
+            .with_model(&counted, std::slice::from_ref(&model))
             .unwrap();
             let t = &truth.compute(true)[0];
             let surface = t.shadow.iter().filter(|&&s| s != Shadow::NoSurface).count();
