@@ -35,17 +35,12 @@ const RENDER_LIMIT: usize = 400_000;
 /// before any repair (closed meshes the repair leaves as they are, drawn
 /// with the closed scheme and z-pass): validator or method-choice
 /// findings of their own, listed in docs/robustness.md, not repair
-/// failures. Their volumes still verify.
-const KNOWN_MISMATCHES: &[(&str, &str)] = &[
-    (
-        "elalish__manifold/samples/models/rounding.glb",
-        "1 shadow mismatch at 128×96, z-pass",
-    ),
-    (
-        "tinyobjloader__tinyobjloader/models/issue-295-trianguation-failure.obj",
-        "19 count mismatches at 128×96, z-pass, a light far off the mesh",
-    ),
-];
+/// failures. Their volumes still verify. Each has a budget — the most
+/// count + shadow mismatches outside the band it may have at 128×96 — and
+/// fails once it is clean, so the list can only shrink. (Empty: the two
+/// once listed here, `rounding.glb` and `issue-295-trianguation-failure.obj`,
+/// validate clean.)
+const KNOWN_MISMATCHES: &[(&str, &str, usize)] = &[];
 
 fn files(dir: &Path, out: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else {
@@ -166,14 +161,21 @@ fn every_shared_mesh_loads_or_fails_and_repairs_to_a_verified_volume() {
         let mut s = scene_for_mesh(fixed, &name);
         s.width = 128;
         s.height = 96;
-        match validate(r, &s, &ValidateOptions::DEFAULT) {
-            Ok(v) if v.is_clean() => rendered += 1,
-            Ok(v) if KNOWN_MISMATCHES.iter().any(|(k, _)| *k == name) => {
-                println!("known: {name}:\n{v}");
+        let budget = KNOWN_MISMATCHES
+            .iter()
+            .find(|(k, _, _)| *k == name)
+            .map(|&(_, _, b)| b);
+        match (validate(r, &s, &ValidateOptions::DEFAULT), budget) {
+            (Ok(v), None) if v.is_clean() => rendered += 1,
+            (Ok(v), Some(b)) if v.is_clean() => failures.push(format!(
+                "{name} validates clean but is in KNOWN_MISMATCHES with a budget of {b}: drop it:\n{v}"
+            )),
+            (Ok(v), Some(b)) if outside(&v) <= b => {
+                println!("known: {name} ({} of {b}):\n{v}", outside(&v));
                 known += 1;
             }
-            Ok(v) => failures.push(format!("{name}: mismatches outside the band:\n{v}")),
-            Err(e) => failures.push(format!("{name}: {e}")),
+            (Ok(v), _) => failures.push(format!("{name}: mismatches outside the band:\n{v}")),
+            (Err(e), _) => failures.push(format!("{name}: {e}")),
         }
     }
     let rejected_total: usize = rejected.values().sum();
@@ -199,6 +201,37 @@ fn every_shared_mesh_loads_or_fails_and_repairs_to_a_verified_volume() {
         failures.join("\n")
     );
     assert_eq!(loaded + rejected_total, all.len());
+    // The tallies, as measured on the collection (2026-12-18): a repair
+    // that skips a hole, leaves a mesh open or turns one inside out falls
+    // below them. More is better and passes; update the figures with it.
+    assert_eq!(
+        (loaded, closed_before),
+        (212, 112),
+        "the collection changed"
+    );
+    assert!(holes >= 467, "holes filled: {holes}, was 467");
+    assert!(
+        closed_after >= 125,
+        "closed after repair: {closed_after}, was 125"
+    );
+    assert_eq!(
+        outward_after, closed_after,
+        "a repaired closed mesh is outward"
+    );
+    if r.is_some() {
+        assert!(
+            rendered + known >= 211,
+            "validated on the GPU: {rendered}, was 211"
+        );
+    }
+}
+
+/// Count + shadow mismatches outside the band, over the lights.
+fn outside(v: &shadow_volume::validate::Validation) -> usize {
+    v.lights
+        .iter()
+        .map(|l| l.count_mismatches_outside_band + l.shadow_mismatches_outside_band)
+        .sum()
 }
 
 /// An error's kind, for the tally: its text without the file name and
