@@ -60,17 +60,38 @@ fn lights() -> impl Strategy<Value = Vec<Light>> {
     prop::collection::vec(strategies::light(), 1..4)
 }
 
+/// The hard cases, from the mesh under test and not left to chance (random
+/// lights rarely land on a face's plane, where a cluster's bound must
+/// leave the cluster undecided): for faces spread over the mesh, point
+/// lights on a vertex, on an edge's midpoint, inside the face, and in its
+/// plane beyond it.
+fn hard_lights(mesh: &Mesh) -> Vec<Light> {
+    let (p, t) = (mesh.positions(), mesh.triangles());
+    let mut out = Vec::new();
+    for k in [0, t.len() / 3, 2 * t.len() / 3] {
+        let Some(&[a, b, c]) = t.get(k) else { continue };
+        let [a, b, c] = [a, b, c].map(|i| p[i as usize]);
+        let centre = (a + b + c) / 3.0;
+        for l in [a, (a + b) * 0.5, centre, a + (a - centre) * 2.0] {
+            out.extend(Light::point(l));
+        }
+    }
+    out
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
     #[test]
-    fn clustered_scan_is_the_full_scan(mesh in strategies::clustered_mesh(), lights in lights()) {
+    fn clustered_scan_is_the_full_scan(mesh in strategies::clustered_mesh(), mut lights in lights()) {
         let caster = Caster::new(&mesh);
+        lights.extend(hard_lights(&mesh));
         assert_scans_agree(&caster, &lights)?;
     }
 
     #[test]
-    fn clustered_scan_is_the_full_scan_on_small_soups(mesh in strategies::any_shape(), lights in lights()) {
+    fn clustered_scan_is_the_full_scan_on_small_soups(mesh in strategies::any_shape(), mut lights in lights()) {
+        lights.extend(hard_lights(&mesh));
         assert_scans_agree(&Caster::new(&mesh), &lights)?;
     }
 
