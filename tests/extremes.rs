@@ -31,6 +31,16 @@ fn run(r: &Renderer, scene: &Scene, scheme: Scheme) -> Validation {
     };
     let v = validate(r, scene, &options).expect("the scene validates");
     print!("{v}");
+    // every pixel test bounds its band (the largest here: a light on a
+    // cube's edge, whose faces in the light's plane join the band)
+    for (k, l) in v.lights.iter().enumerate() {
+        assert!(
+            l.boundary_pixels * 5 <= l.pixels,
+            "light {k}: the band covers {} of {} pixels",
+            l.boundary_pixels,
+            l.pixels
+        );
+    }
     v
 }
 

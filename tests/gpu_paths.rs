@@ -277,6 +277,13 @@ fn three_paths_agree(r: &Renderer, name: &str, scene: &Scene) {
                 "{name}, path {}, light {l}",
                 path.name()
             );
+            assert!(
+                light.boundary_pixels * 5 <= light.pixels,
+                "{name}, path {}, light {l}: the band covers {} of {} pixels",
+                path.name(),
+                light.boundary_pixels,
+                light.pixels
+            );
         }
         stencils.push((path, v.stencils));
     }
@@ -312,7 +319,24 @@ fn the_default_scene_validates_on_every_path_with_equal_stencils() {
 #[test]
 fn built_in_meshes_validate_on_every_path_with_equal_stencils() {
     let Some(r) = renderer() else { return };
-    for (name, mesh) in meshes().into_iter().skip(1).step_by(2) {
+    // every other mesh, and the non-manifold ones always: the fin's 3-way
+    // edge and a two-sided torus (every edge shared by four faces)
+    let torus = shapes::torus(Vec3::ZERO, 1.2, 0.4, 20, 10);
+    let back: Vec<[u32; 3]> = torus
+        .triangles()
+        .iter()
+        .map(|t| [t[0], t[2], t[1]])
+        .collect();
+    let mut two_sided = torus.clone();
+    two_sided
+        .append(&Mesh::from_triangles(torus.positions(), &back).unwrap())
+        .unwrap();
+    let picked = meshes()
+        .into_iter()
+        .enumerate()
+        .filter(|(k, (name, _))| k % 2 == 1 || name.contains("3-way"))
+        .map(|(_, m)| m);
+    for (name, mesh) in picked.chain([("two-sided torus (4-way edges)", two_sided)]) {
         three_paths_agree(r, name, &small(scene_for_mesh(mesh, name)));
     }
 }
