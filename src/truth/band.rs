@@ -63,8 +63,8 @@ impl GroundTruth {
         rows_done: &Counter<'_>,
     ) -> Grid {
         let nl = self.lights.len();
-        // the independent count at pixel centres only
-        let with_model = offset == 0.5 && self.model.is_some();
+        // the snapping rule and the independent count at pixel centres only
+        let centre = offset == 0.5;
         let mut object = vec![NO_INDEX; cols * rows];
         let mut count = vec![0i32; cols * rows * nl];
         let mut flags = vec![0u8; cols * rows * nl];
@@ -91,7 +91,7 @@ impl GroundTruth {
                             x as f64 + offset,
                             y as f64 + offset,
                             unclipped,
-                            with_model,
+                            centre,
                             &mut scratch,
                             &mut slots,
                         );

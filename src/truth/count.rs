@@ -54,6 +54,14 @@ pub(crate) struct VolTri {
 /// depths of side and surface differ by less than `f32` resolves within
 /// about 10⁻³ pixels of the edge): such pixels join the band.
 pub(crate) const RIM_PIXELS: f64 = 1.0 / 16.0;
+/// How close (in pixels) a pixel centre may come to any volume triangle's
+/// edge before the side it falls on is the rasteriser's: it snaps every
+/// vertex to a sub-pixel grid (1/256 pixel on lavapipe), which moves an
+/// edge by up to about 1/360 pixel. Matters where a volume folds over
+/// itself in the image — a side quad seen edge-on, a shadow boundary
+/// running along a crease — and a sliver of it thinner than a pixel lies
+/// between the centre and the corners, which the corner rule misses.
+pub(crate) const SNAP_PIXELS: f64 = 1.0 / 256.0;
 /// A depth tie: a crossing whose distance from the visible surface is
 /// within this many pixels' worth of both depth slopes (`|∇t_crossing| +
 /// |∇t_surface|` per pixel). The rasteriser snaps every vertex to a
@@ -188,6 +196,41 @@ impl VolTri {
                 .filter(|&j| j != k)
                 .all(|j| self.forms[j].dot(d) * want >= -RIM_PIXELS * self.grads[j]);
             if inside {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Whether the ray along `d` passes within [`SNAP_PIXELS`] of one of
+    /// the triangle's edges, within the edge's extent, where another edge
+    /// is within 3/4 pixel too: a sliver of the triangle that can pass
+    /// between the centre and the corners (the band's snapping rule). A wide
+    /// triangle's edge near the centre needs no rule of its own: a corner
+    /// across it sees the change.
+    pub(crate) fn near_edge(&self, d: DVec3) -> bool {
+        if self.want == 0 {
+            return false;
+        }
+        let want = f64::from(self.want);
+        // finite and side triangles: λ is form 0, the edges 1..4; at
+        // infinity the three cone minors are the edges
+        let edges = if self.infinite {
+            0..self.nforms
+        } else {
+            1..self.nforms
+        };
+        for k in edges.clone() {
+            if self.forms[k].dot(d).abs() > SNAP_PIXELS * self.grads[k] {
+                continue;
+            }
+            let others = || edges.clone().filter(|&j| j != k);
+            let inside =
+                others().all(|j| self.forms[j].dot(d) * want >= -SNAP_PIXELS * self.grads[j]);
+            // a corner is at most √2/2 pixel away: a sliver narrower than
+            // that can pass between the centre and every corner
+            let thin = others().any(|j| self.forms[j].dot(d).abs() <= 0.75 * self.grads[j]);
+            if inside && thin {
                 return true;
             }
         }

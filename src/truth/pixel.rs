@@ -29,15 +29,16 @@ impl GroundTruth {
     }
 
     /// Evaluates one sample at pixel coordinates `(sx, sy)`: the hit object
-    /// and per light `(count, flags, model)` — the independent count only
-    /// where `with_model` (pixel centres) and the light has a model, else 0;
-    /// `scratch` holds per-object crossings.
+    /// and per light `(count, flags, model)`. At a pixel `centre` (the point
+    /// the rasteriser samples) the snapping rule of the band applies, and
+    /// the independent count is computed where the light has a model (0
+    /// otherwise); `scratch` holds its per-object crossings.
     pub(super) fn sample(
         &self,
         sx: f64,
         sy: f64,
         unclipped: bool,
-        with_model: bool,
+        centre: bool,
         scratch: &mut Vec<i32>,
         out: &mut [(i32, u8, i32)],
     ) -> u32 {
@@ -91,6 +92,10 @@ impl GroundTruth {
                     if (t - hit_t).abs() <= RIM_DEPTH * hit_t {
                         flags |= F_DEGENERATE;
                     }
+                }
+                if centre && tri.near_edge(d.as_dvec3()) {
+                    // the rasteriser's snapped vertices decide this side
+                    flags |= F_DEGENERATE;
                 }
                 let (crossing, lambda) = tri.classify(d, eye4);
                 let s = match crossing {
@@ -150,7 +155,7 @@ impl GroundTruth {
             }
             let mut model = 0;
             if let (true, Some(m), Some(faces), Some(p)) =
-                (with_model, &light.model, &self.model, point)
+                (centre, &light.model, &self.model, point)
             {
                 scratch.clear();
                 scratch.resize(self.objects, 0);
