@@ -15,6 +15,7 @@
 //! | `count` | one volume triangle's crossing of a view ray, as the stencil counts it |
 //! | `pixel` | one sample: the visible surface, each light's count, the shadow truth |
 //! | `band` | the boundary band from pixel centres and corners |
+//! | `model` | the independent count, from the casters' faces and the light alone |
 //!
 //! Two truths per pixel and light, both on the CPU, both independent of the
 //! rasteriser:
@@ -94,6 +95,13 @@
 //!    distance): there the side quad leaves the surface at equal depth,
 //!    and which of the two triangles owns the pixel is the rasteriser's
 //!    tie.
+//! 5. at its centre the ray passes within 1/256 pixel of an edge of a
+//!    volume triangle that is a sliver there (another of its edges within
+//!    3/4 pixel): the rasteriser snaps vertices to a 1/256-pixel grid, so
+//!    which side of the edge the centre falls on is its call, and a sliver
+//!    that thin can pass between the centre and every corner, which rule 1
+//!    misses (a shadow boundary running along a crease, a side quad seen
+//!    edge-on).
 //!
 //! Outside the band the centre is far from every boundary compared with
 //! any rounding in either pipeline. Mismatches are reported in total and
