@@ -13,7 +13,7 @@
 #![cfg(all(feature = "obj", feature = "gltf", feature = "render"))]
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use glam::Vec3;
@@ -42,26 +42,6 @@ const RENDER_LIMIT: usize = 400_000;
 /// validate clean.)
 const KNOWN_MISMATCHES: &[(&str, &str, usize)] = &[];
 
-fn files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for e in entries.flatten() {
-        let p = e.path();
-        if p.is_dir() {
-            files(&p, out);
-        } else if matches!(
-            p.extension()
-                .and_then(|x| x.to_str())
-                .map(str::to_ascii_lowercase)
-                .as_deref(),
-            Some("obj" | "gltf" | "glb")
-        ) {
-            out.push(p);
-        }
-    }
-}
-
 #[test]
 #[ignore = "needs ../shared/data: cargo test --test shared_data_repair -- --ignored"]
 fn every_shared_mesh_loads_or_fails_and_repairs_to_a_verified_volume() {
@@ -71,9 +51,7 @@ fn every_shared_mesh_loads_or_fails_and_repairs_to_a_verified_volume() {
         "{} is missing",
         dir.display()
     );
-    let mut all = Vec::new();
-    files(&dir, &mut all);
-    all.sort();
+    let all = common::mesh_files(&dir);
     assert!(all.len() > 300, "only {} mesh files", all.len());
     let r = renderer();
     let start = Instant::now();

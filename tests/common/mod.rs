@@ -16,6 +16,32 @@ use std::sync::OnceLock;
 #[cfg(feature = "render")]
 use shadow_volume::render::{RenderError, Renderer};
 
+/// Every `.obj`, `.gltf` and `.glb` file under `dir`, sorted (the shared
+/// data tests' collection).
+pub fn mesh_files(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    fn walk(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            let ext = p
+                .extension()
+                .and_then(|x| x.to_str())
+                .map(str::to_ascii_lowercase);
+            if p.is_dir() {
+                walk(&p, out);
+            } else if matches!(ext.as_deref(), Some("obj" | "gltf" | "glb")) {
+                out.push(p);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, &mut out);
+    out.sort();
+    out
+}
+
 /// `SHADOW_VOLUME_SKIP_GPU=1`: the user opts out of the GPU tests.
 pub fn skip_gpu() -> bool {
     std::env::var_os("SHADOW_VOLUME_SKIP_GPU").is_some_and(|v| v == "1")

@@ -1,0 +1,231 @@
+//! Every mesh in `../shared/data` that loads, validated per pixel *as it
+//! is* — no repair — on the renderer against the CPU truth (ignored by
+//! default: `cargo test --test shared_data_validate -- --ignored
+//! --nocapture`). A user's own open, non-manifold or broken mesh must
+//! validate as well as a clean one: that is what the robust scheme is for.
+//!
+//! Asserted per mesh, at 256×192 (the CLI's default size is 1024×768; the
+//! figures at that size are in docs/accuracy.md, "Shared meshes"): no
+//! count, shadow or independent-count mismatch outside the boundary band,
+//! and at most [`MAX_WRONG`] of the pixels wrong in all, band included — so
+//! the band cannot hide a face shaded wrong. The meshes that are known to
+//! miss are listed in [`KNOWN`] with a budget, and an entry fails once it
+//! is within the bounds, so the list can only shrink.
+
+#![cfg(all(feature = "obj", feature = "gltf", feature = "render"))]
+
+use std::path::Path;
+
+use shadow_volume::load::load_file;
+use shadow_volume::validate::{
+    scene_for_mesh, validate, ValidateError, ValidateOptions, Validation,
+};
+use shadow_volume::TopologyReport;
+
+mod common;
+use common::renderer;
+
+/// The most of a scene's pixels (over its lights) that may be wrong, band
+/// included.
+const MAX_WRONG: f64 = 0.0005;
+
+/// Meshes that miss the bounds, with why and their budget: the most
+/// pixels wrong (fraction, band included) and outside the band (count +
+/// shadow + independent count, over the lights) they may have at 256×192.
+/// The budgets are about 1.5× what was measured (2026-12-18, lavapipe).
+const KNOWN: &[(&str, &str, f64, usize)] = &[
+    (
+        "Twinklebear__tobj/obj/cornell_box.obj",
+        COPLANAR,
+        0.02609,
+        0,
+    ),
+    (
+        "assimp__assimp/test/models/OBJ/concave_polygon.obj",
+        COPLANAR,
+        0.03598,
+        0,
+    ),
+    (
+        "assimp__assimp/test/models/OBJ/space_in_material_name.obj",
+        COPLANAR,
+        0.03598,
+        0,
+    ),
+    (
+        "bevyengine__bevy/assets/models/CornellBox/CornellBox.glb",
+        COPLANAR,
+        0.00796,
+        0,
+    ),
+    (
+        "elalish__manifold/samples/models/rounding.glb",
+        COPLANAR,
+        0.01114,
+        5,
+    ),
+    (
+        "elalish__manifold/test/models/openscad-nonmanifold-crash.obj",
+        COPLANAR,
+        0.01147,
+        0,
+    ),
+    ("mikedh__trimesh/models/boolean.glb", COPLANAR, 0.01215, 0),
+    (
+        "mikedh__trimesh/models/two_objects.obj",
+        COPLANAR,
+        0.04392,
+        0,
+    ),
+    ("mikedh__trimesh/models/wallhole.obj", COPLANAR, 0.00211, 0),
+    (
+        "tinyobjloader__tinyobjloader/models/cornell_box.obj",
+        COPLANAR,
+        0.02609,
+        0,
+    ),
+    (
+        "tinyobjloader__tinyobjloader/models/cornell_box_multimaterial.obj",
+        COPLANAR,
+        0.02609,
+        0,
+    ),
+    (
+        "tinyobjloader__tinyobjloader/models/missing_material_file.obj",
+        COPLANAR,
+        0.02609,
+        0,
+    ),
+    (
+        "tinyobjloader__tinyobjloader/models/no_material.obj",
+        COPLANAR,
+        0.02609,
+        0,
+    ),
+    (
+        "tinyobjloader__tinyobjloader/models/usemtl-issue-104.obj",
+        COPLANAR,
+        0.04038,
+        0,
+    ),
+];
+
+/// Why the [`KNOWN`] meshes miss: faces that overlap in one plane with
+/// other triangles (a floor with footprints wound the other way, a concave
+/// polygon fanned into overlapping triangles, objects touching face to
+/// face). A cap over such a face cannot get bit-identical depths, so the
+/// rasteriser decides each pixel and the truth bands it (docs/accuracy.md,
+/// "Ties"); closing it needs the caps biased behind coplanar surfaces.
+const COPLANAR: &str = "coplanar faces of other triangles: their caps are depth ties";
+
+/// Pixels wrong in all (the larger of count and shadow mismatches, band
+/// included) and mismatches outside the band (count, shadow and the
+/// independent count), summed over the lights; and the pixels compared.
+fn tally(v: &Validation) -> (usize, usize, usize) {
+    let wrong = v
+        .lights
+        .iter()
+        .map(|l| l.count_mismatches.max(l.shadow_mismatches))
+        .sum();
+    let outside = v
+        .lights
+        .iter()
+        .map(|l| {
+            l.count_mismatches_outside_band
+                + l.shadow_mismatches_outside_band
+                + l.model_count_mismatches_outside_band
+        })
+        .sum();
+    let pixels = v.lights.iter().map(|l| l.pixels).sum();
+    (wrong, outside, pixels)
+}
+
+#[test]
+#[ignore = "needs ../shared/data: cargo test --test shared_data_validate -- --ignored"]
+fn every_loadable_shared_mesh_validates_as_it_is() {
+    let Some(r) = renderer() else { return };
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    assert!(
+        dir.join("SOURCES.md").is_file(),
+        "{} is missing",
+        dir.display()
+    );
+    let (mut validated, mut failures, mut known, mut unviewable) = (0, Vec::new(), 0, 0);
+    for path in common::mesh_files(&dir) {
+        let name = path
+            .strip_prefix(&dir)
+            .unwrap_or(&path)
+            .display()
+            .to_string();
+        let Ok(scene) = load_file(&path) else {
+            continue;
+        };
+        let t = TopologyReport::of(&scene.mesh);
+        if t.faces == t.degenerate_faces + t.duplicate_faces {
+            continue; // nothing to cast: the CLI rejects it too
+        }
+        let extent = scene
+            .mesh
+            .bounds()
+            .map_or(0.0, |(lo, hi)| (hi - lo).abs().max_element());
+        let mut s = scene_for_mesh(scene.mesh, &name);
+        (s.width, s.height) = (256, 192);
+        let v = match validate(r, &s, &ValidateOptions::DEFAULT) {
+            Ok(v) => v,
+            // a mesh spanning most of the f32 range has no f32 camera:
+            // refused with a clear error, which is right
+            Err(ValidateError::Camera(e)) if extent > 1e30 => {
+                println!("{name}: no f32 view of a mesh {extent:e} across: {e}");
+                unviewable += 1;
+                continue;
+            }
+            Err(e) => {
+                failures.push(format!("{name}: {e}"));
+                continue;
+            }
+        };
+        validated += 1;
+        let (wrong, outside, pixels) = tally(&v);
+        let fraction = wrong as f64 / pixels.max(1) as f64;
+        let within = outside == 0 && fraction <= MAX_WRONG;
+        println!(
+            "{name}: {:.4} % wrong, {outside} outside the band{}",
+            100.0 * fraction,
+            if within { "" } else { "  <-" }
+        );
+        match KNOWN.iter().find(|k| k.0 == name) {
+            Some(&(_, why, budget, budget_outside)) => {
+                known += 1;
+                if within {
+                    failures.push(format!("{name} is within the bounds now: drop it from KNOWN ({why})"));
+                } else if fraction > budget || outside > budget_outside {
+                    failures.push(format!(
+                        "{name}: {:.4} % wrong and {outside} outside the band, over its budget of {:.4} % and {budget_outside} ({why})",
+                        100.0 * fraction,
+                        100.0 * budget
+                    ));
+                }
+            }
+            None if !within => failures.push(format!(
+                "{name}: {:.4} % of the pixels wrong (at most {:.2} %), {outside} mismatches outside the band:\n{v}",
+                100.0 * fraction,
+                100.0 * MAX_WRONG
+            )),
+            None => {}
+        }
+    }
+    println!(
+        "{validated} meshes validated, {known} of them known to miss; {unviewable} too large for an f32 view"
+    );
+    assert!(
+        unviewable <= 1,
+        "{unviewable} meshes refused for their size"
+    );
+    assert!(validated > 200, "only {validated} meshes validated");
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
