@@ -179,7 +179,9 @@ fn every_shared_mesh_loads_or_fails_and_repairs_to_a_verified_volume() {
         failures.join("\n")
     );
     assert_eq!(loaded + rejected_total, all.len());
-    // The tallies, as measured on the collection (2026-12-18): a repair
+    // The tallies, as measured on the collection (2026-12-18; 389 holes
+    // since patches that would put a third face on an existing edge are
+    // left open, 467 before): a repair
     // that skips a hole, leaves a mesh open or turns one inside out falls
     // below them. More is better and passes; update the figures with it.
     assert_eq!(
@@ -187,7 +189,7 @@ fn every_shared_mesh_loads_or_fails_and_repairs_to_a_verified_volume() {
         (212, 112),
         "the collection changed"
     );
-    assert!(holes >= 467, "holes filled: {holes}, was 467");
+    assert!(holes >= 389, "holes filled: {holes}, was 389");
     assert!(
         closed_after >= 125,
         "closed after repair: {closed_after}, was 125"

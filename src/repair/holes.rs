@@ -5,7 +5,10 @@
 //! of constraint edges crossed from the outer face, close the hole. Loops
 //! that are not simple in projection — two vertices on one point, a
 //! vertex on another edge, crossing edges — are left open, as are loops
-//! through a vertex with several boundary edges.
+//! through a vertex with several boundary edges, and loops whose patch
+//! would need a chord that is already an edge of the mesh (a coarse mesh
+//! around a small hole): a third face on that edge would make it
+//! non-manifold.
 
 #[cfg(feature = "repair")]
 use glam::{DVec3, Vec3};
@@ -147,15 +150,39 @@ pub fn fill_holes(
     triangles: &mut Vec<[u32; 3]>,
 ) -> Vec<std::ops::Range<usize>> {
     let mut added = Vec::new();
+    if loops.loops.is_empty() {
+        return added;
+    }
+    // every edge of the mesh, to keep a patch from adding a third face to
+    // one (a patch's chords join loop vertices that may already be joined)
+    let key = |a: u32, b: u32| (a.min(b), a.max(b));
+    let mut edges: std::collections::HashSet<(u32, u32)> = triangles
+        .iter()
+        .flat_map(|t| [key(t[0], t[1]), key(t[1], t[2]), key(t[2], t[0])])
+        .collect();
     for cycle in &loops.loops {
         if cycle.len() > MAX_HOLE_EDGES {
             continue; // left open: see MAX_HOLE_EDGES
         }
-        if let Some(patch) = triangulate(positions, cycle) {
-            let start = triangles.len();
-            triangles.extend(patch);
-            added.push(start..triangles.len());
+        let Some(patch) = triangulate(positions, cycle) else {
+            continue;
+        };
+        let k = cycle.len();
+        let on_loop: std::collections::HashSet<(u32, u32)> =
+            (0..k).map(|i| key(cycle[i], cycle[(i + 1) % k])).collect();
+        let chords = || {
+            patch
+                .iter()
+                .flat_map(|t| [key(t[0], t[1]), key(t[1], t[2]), key(t[2], t[0])])
+                .filter(|e| !on_loop.contains(e))
+        };
+        if chords().any(|e| edges.contains(&e)) {
+            continue; // left open: a chord is already an edge
         }
+        edges.extend(chords());
+        let start = triangles.len();
+        triangles.extend(patch);
+        added.push(start..triangles.len());
     }
     added
 }
