@@ -29,7 +29,7 @@
 
 use glam::Vec3;
 
-use super::ray::{Cull, Hit, Ray};
+use super::ray::{Cull, Hit, Ray, TriangleHit};
 
 /// One node: bounds, and either two children (`count == 0`, children at
 /// `first` and `first + 1`) or `count` triangles from `first`.
@@ -318,8 +318,8 @@ impl Bvh {
         found
     }
 
-    /// Calls `visit(triangle)` for every triangle the ray hits with `t` in
-    /// `(t_min, t_max)`, both sides, in no particular order. The watertight
+    /// Calls `visit(triangle, hit)` for every triangle the ray hits with
+    /// `t` in `(t_min, t_max)`, both sides, in no particular order. The watertight
     /// test's tie-break gives a ray through a shared edge to one of two
     /// consistently wound neighbours, never both or neither.
     ///
@@ -329,7 +329,7 @@ impl Bvh {
     /// let cube = shapes::cube(Vec3::ZERO, Vec3::ONE);
     /// let bvh = Bvh::new(cube.positions(), cube.triangles());
     /// let mut hits = 0;
-    /// bvh.for_each_hit(Vec3::new(0.3, 0.6, 5.0), Vec3::NEG_Z, 0.0, f32::INFINITY, |_| hits += 1);
+    /// bvh.for_each_hit(Vec3::new(0.3, 0.6, 5.0), Vec3::NEG_Z, 0.0, f32::INFINITY, |_, _| hits += 1);
     /// assert_eq!(hits, 2); // the top and the bottom face
     /// ```
     pub fn for_each_hit(
@@ -338,15 +338,15 @@ impl Bvh {
         dir: Vec3,
         t_min: f32,
         t_max: f32,
-        mut visit: impl FnMut(u32),
+        mut visit: impl FnMut(u32, TriangleHit),
     ) {
         let Some(ray) = Ray::new(origin, dir) else {
             return;
         };
         let mut t_far = t_max;
         self.traverse(&ray, t_min, &mut t_far, |i, tri, t_far| {
-            if ray.triangle(tri, t_min, *t_far, Cull::None).is_some() {
-                visit(i);
+            if let Some(hit) = ray.triangle(tri, t_min, *t_far, Cull::None) {
+                visit(i, hit);
             }
             false
         });

@@ -21,7 +21,10 @@
 //! its front: the point is in that face's own shadow). The crossings come from the BVH's
 //! watertight test, whose tie-break gives a segment through an edge to
 //! exactly one of the faces sharing it; the facing from the exact
-//! predicate.
+//! predicate. The segment starts at the visible point rounded to `f32`, so
+//! a crossing within [`MODEL_EDGE`] (barycentric) of a face's edge, or that
+//! close to the point, may belong to the neighbour: such a pixel joins the
+//! band rather than be compared.
 
 use glam::Vec3;
 
@@ -31,6 +34,11 @@ use crate::volume::method::Method;
 
 use super::bvh::Bvh;
 use super::{GroundTruth, TruthError};
+
+/// A crossing this close to a face's edge (smallest barycentric weight) or
+/// to the segment's start (fraction of it; of `|p|` for a directional
+/// light) is not decided by the rounded segment.
+pub(super) const MODEL_EDGE: f32 = 1e-4;
 
 /// How one caster's volume is counted for one light: the independent
 /// count's input (see [`super::GroundTruth::with_model`]).
@@ -129,7 +137,8 @@ impl ModelFaces {
     /// Adds to `per_object` the faces the segment from `p` to `light`
     /// crosses, as `model` counts them; `on`, the visible triangle's
     /// position-set class, holds the faces `p` lies on (the tie rule, see
-    /// the module docs).
+    /// the module docs). Returns whether a counted crossing is within
+    /// [`MODEL_EDGE`] of an edge or of `p` (undecided).
     pub(super) fn count(
         &self,
         truth: &GroundTruth,
@@ -138,13 +147,19 @@ impl ModelFaces {
         on: Option<u32>,
         light: Light,
         per_object: &mut [i32],
-    ) {
+    ) -> bool {
         let l = light.homogeneous();
-        let (dir, t_max) = if light.is_point() {
-            (l.truncate() - p, 1.0)
+        let (dir, t_max, near) = if light.is_point() {
+            (l.truncate() - p, 1.0, MODEL_EDGE)
         } else {
-            (l.truncate(), f32::INFINITY)
+            let d = l.truncate();
+            (
+                d,
+                f32::INFINITY,
+                MODEL_EDGE * p.length().max(1.0) / d.length().max(f32::MIN_POSITIVE),
+            )
         };
+        let mut undecided = false;
         let counts = |t: usize, s: i32| {
             let object = truth.tri_object[t] as usize;
             match model.objects.get(object) {
@@ -152,7 +167,7 @@ impl ModelFaces {
                 _ => None,
             }
         };
-        self.bvh.for_each_hit(p, dir, 0.0, t_max, |k| {
+        self.bvh.for_each_hit(p, dir, 0.0, t_max, |k, hit| {
             let t = self.ids[k as usize] as usize;
             if on.is_some_and(|c| truth.set_class[t] == c) {
                 return; // below, with the tie rule
@@ -160,9 +175,11 @@ impl ModelFaces {
             let [a, b, c] = truth.tri_positions[t];
             if let Some(object) = counts(t, orient_light(a, b, c, l)) {
                 per_object[object] += 1;
+                let edge = hit.u.min(hit.v).min(1.0 - hit.u - hit.v);
+                undecided |= edge < MODEL_EDGE || hit.t < near;
             }
         });
-        let Some(class) = on else { return };
+        let Some(class) = on else { return undecided };
         let eye = truth.eye.extend(1.0);
         for &t in truth.class_members(class) {
             if !self.counted[t as usize] {
@@ -177,6 +194,7 @@ impl ModelFaces {
                 }
             }
         }
+        undecided
     }
 }
 
