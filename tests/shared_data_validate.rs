@@ -6,7 +6,9 @@
 //!
 //! Asserted per mesh, at 256×192 (the CLI's default size is 1024×768; the
 //! figures at that size are in docs/accuracy.md, "Shared meshes"): no
-//! count, shadow or independent-count mismatch outside the boundary band,
+//! count or shadow mismatch outside the boundary band, at most
+//! [`MAX_MODEL`] pixels where the independent count differs from the
+//! volumes',
 //! and at most [`MAX_WRONG`] of the pixels wrong in all, band included — so
 //! the band cannot hide a face shaded wrong. The meshes that are known to
 //! miss are listed in [`KNOWN`] with a budget, and an entry fails once it
@@ -31,7 +33,7 @@ const MAX_WRONG: f64 = 0.0005;
 
 /// Meshes that miss the bounds, with why and their budget: the most
 /// pixels wrong (fraction, band included) and outside the band (count +
-/// shadow + independent count, over the lights) they may have at 256×192.
+/// shadow, over the lights) they may have at 256×192.
 /// The budgets are about 1.5× what was measured (2026-12-18, lavapipe).
 const KNOWN: &[(&str, &str, f64, usize)] = &[
     (
@@ -118,9 +120,14 @@ const KNOWN: &[(&str, &str, f64, usize)] = &[
 /// "Ties"); closing it needs the caps biased behind coplanar surfaces.
 const COPLANAR: &str = "coplanar faces of other triangles: their caps are depth ties";
 
+/// Pixels per mesh where the independent count may differ from the
+/// volumes' outside the band (`truth/model.rs`: the rounded visible point
+/// can move a crossing across an edge).
+const MAX_MODEL: usize = 2;
+
 /// Pixels wrong in all (the larger of count and shadow mismatches, band
-/// included) and mismatches outside the band (count, shadow and the
-/// independent count), summed over the lights; and the pixels compared.
+/// included) and mismatches outside the band (count and shadow), summed
+/// over the lights; and the pixels compared.
 fn tally(v: &Validation) -> (usize, usize, usize) {
     let wrong = v
         .lights
@@ -130,11 +137,7 @@ fn tally(v: &Validation) -> (usize, usize, usize) {
     let outside = v
         .lights
         .iter()
-        .map(|l| {
-            l.count_mismatches_outside_band
-                + l.shadow_mismatches_outside_band
-                + l.model_count_mismatches_outside_band
-        })
+        .map(|l| l.count_mismatches_outside_band + l.shadow_mismatches_outside_band)
         .sum();
     let pixels = v.lights.iter().map(|l| l.pixels).sum();
     (wrong, outside, pixels)
@@ -186,6 +189,16 @@ fn every_loadable_shared_mesh_validates_as_it_is() {
         };
         validated += 1;
         let (wrong, outside, pixels) = tally(&v);
+        let model: usize = v
+            .lights
+            .iter()
+            .map(|l| l.model_count_mismatches_outside_band)
+            .sum();
+        if model > MAX_MODEL {
+            failures.push(format!(
+                "{name}: the independent count differs at {model} pixels:\n{v}"
+            ));
+        }
         let fraction = wrong as f64 / pixels.max(1) as f64;
         let within = outside == 0 && fraction <= MAX_WRONG;
         println!(

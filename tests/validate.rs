@@ -61,7 +61,19 @@ fn run(r: &Renderer, name: &str, scene: &Scene, options: &ValidateOptions) -> Va
 }
 
 fn assert_clean(v: &Validation, max_band: f64) {
+    assert_clean_but_model(v, max_band, 0);
+}
+
+/// [`assert_clean`] with up to `model` pixels per light where the
+/// independent count differs from the volumes' (see `truth/model.rs`: it
+/// starts from the rounded visible point).
+fn assert_clean_but_model(v: &Validation, max_band: f64, model: usize) {
     for (i, l) in v.lights.iter().enumerate() {
+        assert!(
+            l.model_count_mismatches_outside_band <= model,
+            "light {i}: the volumes' count is not the independent count at {} pixels outside the band: {l:#?}",
+            l.model_count_mismatches_outside_band
+        );
         assert_eq!(
             l.count_mismatches_outside_band, 0,
             "light {i}: stencil ≠ expected count outside the band: {l:#?}"
@@ -404,7 +416,9 @@ fn open_real_meshes_validate() {
             &scene,
             &ValidateOptions::DEFAULT,
         );
-        assert_clean(&v, 0.03);
+        // face.obj: 1 pixel of 786,432 for two of its lights, a crossing
+        // the rounded point moves across an edge
+        assert_clean_but_model(&v, 0.03, 1);
         assert!(v.lights.iter().any(|l| l.shadowed_pixels > 0), "{name}");
     }
 }

@@ -21,10 +21,11 @@
 //! its front: the point is in that face's own shadow). The crossings come from the BVH's
 //! watertight test, whose tie-break gives a segment through an edge to
 //! exactly one of the faces sharing it; the facing from the exact
-//! predicate. The segment starts at the visible point rounded to `f32`, so
-//! a crossing within [`MODEL_EDGE`] (barycentric) of a face's edge, or that
-//! close to the point, may belong to the neighbour: such a pixel joins the
-//! band rather than be compared.
+//! predicate. The segment starts at the visible point rounded to `f32`,
+//! which can move a crossing across a face's edge: at such a pixel the two
+//! counts may differ with the volume right (libigl's `face.obj`: one pixel
+//! of 786,432 for two of its three lights), so `validate` reports the
+//! disagreements and the tests assert them on their scenes.
 
 use glam::Vec3;
 
@@ -34,11 +35,6 @@ use crate::volume::method::Method;
 
 use super::bvh::Bvh;
 use super::{GroundTruth, TruthError};
-
-/// A crossing this close to a face's edge (smallest barycentric weight) or
-/// to the segment's start (fraction of it; of `|p|` for a directional
-/// light) is not decided by the rounded segment.
-pub(super) const MODEL_EDGE: f32 = 1e-4;
 
 /// How one caster's volume is counted for one light: the independent
 /// count's input (see [`super::GroundTruth::with_model`]).
@@ -137,8 +133,7 @@ impl ModelFaces {
     /// Adds to `per_object` the faces the segment from `p` to `light`
     /// crosses, as `model` counts them; `on`, the visible triangle's
     /// position-set class, holds the faces `p` lies on (the tie rule, see
-    /// the module docs). Returns whether a counted crossing is within
-    /// [`MODEL_EDGE`] of an edge or of `p` (undecided).
+    /// the module docs).
     pub(super) fn count(
         &self,
         truth: &GroundTruth,
@@ -147,19 +142,13 @@ impl ModelFaces {
         on: Option<u32>,
         light: Light,
         per_object: &mut [i32],
-    ) -> bool {
+    ) {
         let l = light.homogeneous();
-        let (dir, t_max, near) = if light.is_point() {
-            (l.truncate() - p, 1.0, MODEL_EDGE)
+        let (dir, t_max) = if light.is_point() {
+            (l.truncate() - p, 1.0)
         } else {
-            let d = l.truncate();
-            (
-                d,
-                f32::INFINITY,
-                MODEL_EDGE * p.length().max(1.0) / d.length().max(f32::MIN_POSITIVE),
-            )
+            (l.truncate(), f32::INFINITY)
         };
-        let mut undecided = false;
         let counts = |t: usize, s: i32| {
             let object = truth.tri_object[t] as usize;
             match model.objects.get(object) {
@@ -167,7 +156,7 @@ impl ModelFaces {
                 _ => None,
             }
         };
-        self.bvh.for_each_hit(p, dir, 0.0, t_max, |k, hit| {
+        self.bvh.for_each_hit(p, dir, 0.0, t_max, |k, _| {
             let t = self.ids[k as usize] as usize;
             if on.is_some_and(|c| truth.set_class[t] == c) {
                 return; // below, with the tie rule
@@ -175,11 +164,9 @@ impl ModelFaces {
             let [a, b, c] = truth.tri_positions[t];
             if let Some(object) = counts(t, orient_light(a, b, c, l)) {
                 per_object[object] += 1;
-                let edge = hit.u.min(hit.v).min(1.0 - hit.u - hit.v);
-                undecided |= edge < MODEL_EDGE || hit.t < near;
             }
         });
-        let Some(class) = on else { return undecided };
+        let Some(class) = on else { return };
         let eye = truth.eye.extend(1.0);
         for &t in truth.class_members(class) {
             if !self.counted[t as usize] {
@@ -194,7 +181,6 @@ impl ModelFaces {
                 }
             }
         }
-        undecided
     }
 }
 

@@ -160,9 +160,7 @@ impl GroundTruth {
                 scratch.clear();
                 scratch.resize(self.objects, 0);
                 let on = self.set_class[hit_tri as usize];
-                if faces.count(self, m, p, Some(on), light.light, scratch) {
-                    flags |= F_DEGENERATE; // the rounded segment cannot decide
-                }
+                faces.count(self, m, p, Some(on), light.light, scratch);
                 model = m.total(scratch);
             }
             *slot = (count, flags, model);

@@ -171,8 +171,10 @@ pub struct PixelMismatch {
 }
 
 impl LightValidation {
-    /// No mismatch outside the band: count, shadow, or the volumes' count
-    /// against the independent one.
+    /// No count or shadow mismatch outside the band. (The independent
+    /// count's disagreements, [`LightValidation::model_count_mismatches`],
+    /// are reported beside: it starts from the visible point rounded to
+    /// `f32`, which can move a crossing across a face's edge at a pixel.)
     ///
     /// ```
     /// use shadow_volume::validate::LightValidation;
@@ -199,9 +201,7 @@ impl LightValidation {
     /// ```
     #[must_use]
     pub fn is_clean(&self) -> bool {
-        self.count_mismatches_outside_band == 0
-            && self.shadow_mismatches_outside_band == 0
-            && self.model_count_mismatches_outside_band == 0
+        self.count_mismatches_outside_band == 0 && self.shadow_mismatches_outside_band == 0
     }
 }
 

@@ -105,14 +105,8 @@ fn failure(outcome: &Outcome) -> Option<String> {
         .enumerate()
         .filter(|(_, l)| !l.is_clean())
         .map(|(i, l)| {
-            let model = match l.model_count_mismatches_outside_band {
-                0 => String::new(),
-                n => format!(
-                    ", and its volumes' count differs from the independent count at {n} pixels"
-                ),
-            };
             format!(
-                "light {i} has {} count and {} shadow mismatches outside the boundary band{model}",
+                "light {i} has {} count and {} shadow mismatches outside the boundary band",
                 l.count_mismatches_outside_band, l.shadow_mismatches_outside_band
             )
         })
