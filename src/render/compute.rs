@@ -65,7 +65,7 @@
 //! # Ok(()) }
 //! ```
 
-use super::depth_rules::to_draw_order;
+use super::depth_rules::provoking_last;
 use super::error::RenderError;
 use crate::light::Light;
 use crate::volume::caster::Caster;
@@ -273,6 +273,9 @@ pub struct ComputeCaster {
     others: u32,
     vertices: usize,
     resolved: Scheme,
+    /// The backend draws triangles rotated (`render::to_draw_order`): the
+    /// shader writes them so.
+    rotated: bool,
     /// Tells this upload apart from every other (see [`ComputeVolumes`]).
     pub(super) id: u64,
 }
@@ -319,11 +322,6 @@ impl ComputeCaster {
         };
         sections.tri = u32::try_from(words.len()).map_err(|_| too_big())?;
         words.extend(adj.triangles().iter().flatten());
-        // the caps are written in the faces' order: the backend's draw order
-        to_draw_order(
-            device.adapter_info().backend,
-            &mut words[sections.tri as usize..],
-        );
         sections.pair = u32::try_from(words.len()).map_err(|_| too_big())?;
         for (p, &[u, v]) in fans.pairs().iter().zip(fans.pair_vertices()) {
             words.extend_from_slice(&[p[0], p[1], u, v]);
@@ -363,6 +361,7 @@ impl ComputeCaster {
             others: fans.other_edges().len() as u32,
             vertices: adj.positions().len(),
             resolved: caster.resolve(Scheme::Auto),
+            rotated: provoking_last(device.adapter_info().backend),
             id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         })
     }
@@ -598,7 +597,9 @@ fn params_bytes(
     scheme: Scheme,
 ) -> Vec<u8> {
     let l = light.homogeneous();
-    let flags = u32::from(scheme == Scheme::Robust) | (u32::from(l.w == 0.0) << 1);
+    let flags = u32::from(scheme == Scheme::Robust)
+        | (u32::from(l.w == 0.0) << 1)
+        | (u32::from(caster.rotated) << 2);
     let s = caster.sections;
     let caps = capacity.regions().map(|t| t.saturating_mul(3));
     let mut base = [0u32; 4];

@@ -34,7 +34,8 @@ struct Params {
     face_count: u32,
     pair_count: u32,
     other_count: u32,
-    // bit 0: robust scheme; bit 1: directional light
+    // bit 0: robust scheme; bit 1: directional light; bit 2: triangles
+    // written rotated first-to-last (`render::to_draw_order`, GL)
     flags: u32,
     plane_off: u32,
     pos_off: u32,
@@ -73,6 +74,25 @@ fn robust() -> bool {
 
 fn directional() -> bool {
     return (params.flags & 2u) != 0u;
+}
+
+// bit 2: the backend draws triangles rotated first-to-last
+// (`render::to_draw_order`: GL's provoking vertex is the last)
+fn rotated() -> bool {
+    return (params.flags & 4u) != 0u;
+}
+
+// One output triangle at `o`, in the backend's draw order.
+fn put(o: u32, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) {
+    if rotated() {
+        out_vertices[o] = b;
+        out_vertices[o + 1u] = c;
+        out_vertices[o + 2u] = a;
+    } else {
+        out_vertices[o] = a;
+        out_vertices[o + 1u] = b;
+        out_vertices[o + 2u] = c;
+    }
 }
 
 fn position(v: u32) -> vec3<f32> {
@@ -155,25 +175,15 @@ fn emit_sides(u: u32, v: u32, m: i32) {
     for (var k = 0u; k < n; k++) {
         let o = at + k * per;
         if m > 0 {
-            out_vertices[o] = pf;
-            out_vertices[o + 1u] = qf;
-            out_vertices[o + 2u] = qi;
+            put(o, pf, qf, qi);
             if !directional() {
-                out_vertices[o + 3u] = pf;
-                out_vertices[o + 4u] = qi;
-                out_vertices[o + 5u] = pi;
+                put(o + 3u, pf, qi, pi);
             }
         } else if directional() {
-            out_vertices[o] = qi;
-            out_vertices[o + 1u] = pf;
-            out_vertices[o + 2u] = qf;
+            put(o, qi, pf, qf);
         } else {
-            out_vertices[o] = qi;
-            out_vertices[o + 1u] = pi;
-            out_vertices[o + 2u] = pf;
-            out_vertices[o + 3u] = qi;
-            out_vertices[o + 4u] = pf;
-            out_vertices[o + 5u] = qf;
+            put(o, qi, pi, pf);
+            put(o + 3u, qi, pf, qf);
         }
     }
 }
@@ -214,9 +224,7 @@ fn emit_triangle(k: u32, a: vec4<f32>, b: vec4<f32>, c: vec4<f32>) {
     if at == 0xffffffffu {
         return;
     }
-    out_vertices[at] = a;
-    out_vertices[at + 1u] = b;
-    out_vertices[at + 2u] = c;
+    put(at, a, b, c);
 }
 
 @compute @workgroup_size(64)

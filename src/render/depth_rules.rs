@@ -61,7 +61,8 @@ pub(super) fn provoking_last(backend: wgpu::Backend) -> bool {
 /// that a triangle and its reverse `(a, c, b)` share the provoking vertex
 /// (see the module docs). Winding is kept; a trailing partial triangle is
 /// left alone. Every buffer the renderer draws goes through this: the
-/// scene, the CPU volumes, the edge mesh, the compute path's faces.
+/// scene, the CPU volumes, the edge mesh; the compute shader writes its
+/// triangles in the same order (its flag bit 2).
 ///
 /// ```
 /// use shadow_volume::render::to_draw_order;
