@@ -630,6 +630,21 @@ pub fn gpu_check(
         .map(|l| l.count_mismatches_outside_band + l.shadow_mismatches_outside_band)
         .sum();
     let shadowed = v.lights.iter().map(|l| l.shadowed_pixels).sum();
+    // the independent count agrees wherever the renderer is not at a known
+    // limit (at those — far from the origin, a light an ulp above a face —
+    // the rounded visible point it starts from moves crossings: 7 … 1,513
+    // pixels at CI size)
+    let model: usize = v
+        .lights
+        .iter()
+        .map(|l| l.model_count_mismatches_outside_band)
+        .sum();
+    assert!(
+        model == 0 || precision != Precision::Exact || case.known.is_some(),
+        "{} {}: the volumes' count differs from the independent count at {model} pixels",
+        case.axis,
+        case.param
+    );
     let pixels = (case.scene.width * case.scene.height) as f64;
     for (k, l) in v.lights.iter().enumerate() {
         let band = l.boundary_pixels as f64 / pixels;
