@@ -494,12 +494,13 @@ impl Renderer {
         });
 
         let scopes = ErrorScopes::push(&device);
+        let fragment_depth = fragment_depth(info.backend);
         let pipelines = Pipelines::new(
             &device,
             depth_format,
             unclipped_depth,
             readback == StencilReadback::ColorPass,
-            fragment_depth(info.backend),
+            fragment_depth,
         );
         let volume_pass = ShadowVolumePass::new(
             &device,
@@ -507,7 +508,7 @@ impl Renderer {
                 depth_stencil_format: depth_format,
                 sample_count: 1,
                 unclipped_depth,
-                fragment_depth: fragment_depth(info.backend),
+                fragment_depth,
             },
         )?;
         if let Some(e) = scopes.pop() {

@@ -331,14 +331,13 @@ impl GpuEdgeMesh {
             queue.write_buffer(&vertices, 0, bytemuck::cast_slice(&mesh.vertices));
         }
         if n > 0 {
+            // a copy only where the backend draws triangles rotated
             let backend = device.adapter_info().backend;
+            let mut drawn = std::borrow::Cow::Borrowed(&mesh.indices[..]);
             if provoking_last(backend) {
-                let mut drawn = mesh.indices.clone();
-                to_draw_order(backend, &mut drawn);
-                queue.write_buffer(&indices, 0, bytemuck::cast_slice(&drawn));
-            } else {
-                queue.write_buffer(&indices, 0, bytemuck::cast_slice(&mesh.indices));
+                to_draw_order(backend, drawn.to_mut());
             }
+            queue.write_buffer(&indices, 0, bytemuck::cast_slice(&drawn));
         }
         Ok(Self {
             vertices,

@@ -358,16 +358,8 @@ pub struct GroundTruth {
     /// triangles a cap drawn with that key is bit-identical in depth with
     /// (a two-sided face's two copies share one).
     tri_class: Vec<u32>,
-    /// Scene triangle → the first scene triangle on the same three
-    /// positions in any order (the faces a point on it lies on).
-    set_class: Vec<u32>,
-    /// The members of each `set_class` class with more than one: `(class,
-    /// start, end)` into `class_list`, sorted by class.
-    class_ranges: Vec<(u32, u32, u32)>,
-    class_list: Vec<u32>,
     /// The independent count's faces ([`GroundTruth::with_model`]).
     model: Option<ModelFaces>,
-    objects: usize,
     lights: Vec<TruthLight>,
     tiles_x: usize,
     tiles_y: usize,
@@ -455,30 +447,6 @@ impl GroundTruth {
         drop(first_copy);
         let casters = Bvh::new(&positions, &caster_tris);
         let mut by_key: HashMap<[[u32; 3]; 3], u32> = HashMap::with_capacity(triangles.len());
-        let mut by_set: HashMap<[[u32; 3]; 3], u32> = HashMap::with_capacity(triangles.len());
-        let set_class: Vec<u32> = tri_positions
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                let mut key = p.map(|q| position_key(q.to_array()));
-                key.sort_unstable();
-                *by_set.entry(key).or_insert(i as u32)
-            })
-            .collect();
-        drop(by_set);
-        // every triangle is its own class's member; list the shared ones
-        let mut members: Vec<(u32, u32)> = set_class
-            .iter()
-            .enumerate()
-            .map(|(t, &c)| (c, t as u32))
-            .collect();
-        members.sort_unstable();
-        let (mut class_ranges, mut class_list) = (Vec::new(), Vec::with_capacity(members.len()));
-        for run in members.chunk_by(|a, b| a.0 == b.0) {
-            let start = class_list.len() as u32;
-            class_list.extend(run.iter().map(|m| m.1));
-            class_ranges.push((run[0].0, start, class_list.len() as u32));
-        }
         let tri_class: Vec<u32> = tri_positions
             .iter()
             .enumerate()
@@ -549,11 +517,7 @@ impl GroundTruth {
             casters,
             caster_index,
             tri_class,
-            set_class,
-            class_ranges,
-            class_list,
             model: None,
-            objects: casts_shadow.len(),
             lights: prepared,
             tiles_x,
             tiles_y,

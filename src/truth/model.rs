@@ -27,9 +27,12 @@
 //! of 786,432 for two of its three lights), so `validate` reports the
 //! disagreements and the tests assert them on their scenes.
 
+use std::collections::HashMap;
+
 use glam::Vec3;
 
 use crate::light::Light;
+use crate::mesh::weld::position_key;
 use crate::predicates::orient_light;
 use crate::volume::method::Method;
 
@@ -64,6 +67,13 @@ pub(super) struct ModelFaces {
     ids: Vec<u32>,
     /// Per scene triangle: counted.
     counted: Vec<bool>,
+    /// Scene triangle → the first scene triangle on the same three
+    /// positions in any order (the faces a point on it lies on).
+    set_class: Vec<u32>,
+    /// The classes with more than one member: `(class, start, end)` into
+    /// `shared`, sorted by class (a class of one is its triangle alone).
+    ranges: Vec<(u32, u32, u32)>,
+    shared: Vec<u32>,
 }
 
 /// One light's part of the model.
@@ -76,27 +86,73 @@ pub(super) struct ModelLight {
 }
 
 impl ModelFaces {
-    pub(super) fn new(
-        positions: &[Vec3],
-        triangles: &[[u32; 3]],
-        counted: &[bool],
-    ) -> Result<Self, TruthError> {
-        if counted.len() != triangles.len() {
+    /// Over the scene triangles' positions (`tri_positions`, three a
+    /// triangle), `counted` one flag each.
+    pub(super) fn new(tri_positions: &[[Vec3; 3]], counted: &[bool]) -> Result<Self, TruthError> {
+        let n = tri_positions.len();
+        if counted.len() != n {
             return Err(TruthError::LengthMismatch {
                 what: "counted faces",
-                expected: triangles.len(),
+                expected: n,
                 got: counted.len(),
             });
         }
-        let ids: Vec<u32> = (0..triangles.len() as u32)
-            .filter(|&t| counted[t as usize])
+        let positions: Vec<Vec3> = tri_positions.iter().flatten().copied().collect();
+        let ids: Vec<u32> = (0..n as u32).filter(|&t| counted[t as usize]).collect();
+        let tris: Vec<[u32; 3]> = ids.iter().map(|&t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+        let mut by_set: HashMap<[[u32; 3]; 3], u32> = HashMap::with_capacity(n);
+        let set_class: Vec<u32> = tri_positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let mut key = p.map(|q| position_key(q.to_array()));
+                key.sort_unstable();
+                *by_set.entry(key).or_insert(i as u32)
+            })
             .collect();
-        let tris: Vec<[u32; 3]> = ids.iter().map(|&t| triangles[t as usize]).collect();
+        drop(by_set);
+        // the classes of more than one triangle: each later member, and
+        // the first (the class itself)
+        let mut members: Vec<(u32, u32)> = set_class
+            .iter()
+            .enumerate()
+            .filter(|&(t, &c)| t as u32 != c)
+            .flat_map(|(t, &c)| [(c, c), (c, t as u32)])
+            .collect();
+        members.sort_unstable();
+        members.dedup();
+        let (mut ranges, mut shared) = (Vec::new(), Vec::with_capacity(members.len()));
+        for run in members.chunk_by(|a, b| a.0 == b.0) {
+            let start = shared.len() as u32;
+            shared.extend(run.iter().map(|m| m.1));
+            ranges.push((run[0].0, start, shared.len() as u32));
+        }
         Ok(Self {
-            bvh: Bvh::new(positions, &tris),
+            bvh: Bvh::new(&positions, &tris),
             ids,
             counted: counted.to_vec(),
+            set_class,
+            ranges,
+            shared,
         })
+    }
+
+    /// The position-set class of scene triangle `t` (the tie rule's `on`).
+    pub(super) fn class_of(&self, t: u32) -> u32 {
+        self.set_class[t as usize]
+    }
+
+    /// Visits the scene triangles of position-set class `class`.
+    fn for_each_member(&self, class: u32, mut visit: impl FnMut(u32)) {
+        match self.ranges.binary_search_by_key(&class, |r| r.0) {
+            Ok(k) => {
+                let (_, s, e) = self.ranges[k];
+                self.shared[s as usize..e as usize]
+                    .iter()
+                    .for_each(|&t| visit(t));
+            }
+            Err(_) => visit(class),
+        }
     }
 
     /// The light's model from its casters; `objects` is the scene's
@@ -110,7 +166,7 @@ impl ModelFaces {
     ) -> Result<ModelLight, TruthError> {
         let mut m = ModelLight {
             objects: vec![None; objects],
-            eye: vec![0; objects],
+            eye: Vec::new(),
         };
         for c in casters.iter().filter(|c| c.method != Method::None) {
             let slot = m
@@ -158,7 +214,7 @@ impl ModelFaces {
         };
         self.bvh.for_each_hit(p, dir, 0.0, t_max, |k, _| {
             let t = self.ids[k as usize] as usize;
-            if on.is_some_and(|c| truth.set_class[t] == c) {
+            if on.is_some_and(|c| self.set_class[t] == c) {
                 return; // below, with the tie rule
             }
             let [a, b, c] = truth.tri_positions[t];
@@ -168,9 +224,9 @@ impl ModelFaces {
         });
         let Some(class) = on else { return };
         let eye = truth.eye.extend(1.0);
-        for &t in truth.class_members(class) {
+        self.for_each_member(class, |t| {
             if !self.counted[t as usize] {
-                continue;
+                return;
             }
             let [a, b, c] = truth.tri_positions[t as usize];
             let s = orient_light(a, b, c, l);
@@ -180,7 +236,7 @@ impl ModelFaces {
                     per_object[object] += 1;
                 }
             }
-        }
+        });
     }
 }
 
@@ -201,17 +257,6 @@ impl ModelLight {
 }
 
 impl GroundTruth {
-    /// The scene triangles of position-set class `class` (see `set_class`).
-    pub(super) fn class_members(&self, class: u32) -> &[u32] {
-        match self.class_ranges.binary_search_by_key(&class, |r| r.0) {
-            Ok(k) => {
-                let (_, s, e) = self.class_ranges[k];
-                &self.class_list[s as usize..e as usize]
-            }
-            Err(_) => &[],
-        }
-    }
-
     /// Adds the independent count ([`LightTruth::model`](super::LightTruth::model), this module):
     /// `counted[t]` says whether scene triangle `t` is a face of a caster
     /// that bounds a shadow (not degenerate, not a repeat of an earlier
@@ -263,14 +308,10 @@ impl GroundTruth {
                 got: casters.len(),
             });
         }
-        let positions: Vec<Vec3> = self.tri_positions.iter().flatten().copied().collect();
-        let triangles: Vec<[u32; 3]> = (0..self.tri_positions.len() as u32)
-            .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
-            .collect();
-        let faces = ModelFaces::new(&positions, &triangles, counted)?;
+        let faces = ModelFaces::new(&self.tri_positions, counted)?;
         let mut models = Vec::with_capacity(casters.len());
         for (light, c) in self.lights.iter().zip(casters) {
-            models.push(faces.light(&self, light.light, c, self.objects)?);
+            models.push(faces.light(&self, light.light, c, self.casts.len())?);
         }
         for (light, m) in self.lights.iter_mut().zip(models) {
             light.model = Some(m);

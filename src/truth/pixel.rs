@@ -158,8 +158,8 @@ impl GroundTruth {
                 (centre, &light.model, &self.model, point)
             {
                 scratch.clear();
-                scratch.resize(self.objects, 0);
-                let on = self.set_class[hit_tri as usize];
+                scratch.resize(self.casts.len(), 0);
+                let on = faces.class_of(hit_tri);
                 faces.count(self, m, p, Some(on), light.light, scratch);
                 model = m.total(scratch);
             }
