@@ -142,6 +142,34 @@ fn duplicated_faces_cast_one_shadow() {
     }
 }
 
+/// Objects touching face to face (trimesh's `two_objects.obj`: a unit cube
+/// and a tetrahedron in its corner, three faces in the cube's planes, the
+/// triangles cut differently): the caps over the other object's coplanar
+/// faces are drawn with the cap depth bias and count behind the surface,
+/// and no coplanar face shadows it, on every pixel. Before the bias and
+/// the coplanar rule, 1,439 of 49,152 pixels at 256×192 were wrong (whole
+/// triangles speckled, all inside the band).
+#[test]
+fn objects_touching_face_to_face_cast_their_shadows_cleanly() {
+    let Some(r) = renderer() else { return };
+    let cube = shapes::cube(Vec3::ZERO, Vec3::ONE);
+    let corner = [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
+    let tetra =
+        Mesh::from_triangles(&corner, &[[0, 2, 1], [0, 3, 2], [1, 3, 0], [1, 2, 3]]).unwrap();
+    let mut both = cube.clone();
+    both.append(&tetra).unwrap();
+    let light = [Light::point(Vec3::new(1.1, -0.8, 3.3)).unwrap()];
+    let v = run(r, &scene(both, "touching", &light), Scheme::Auto);
+    let l = &v.lights[0];
+    assert_eq!(outside(&v), 0);
+    assert_eq!((l.count_mismatches, l.shadow_mismatches), (0, 0), "{v}");
+    assert!(
+        l.boundary_pixels * 10 < 200 * 150,
+        "band {}",
+        l.boundary_pixels
+    );
+}
+
 #[test]
 fn a_mesh_with_a_hole_repairs_to_closed_and_validates() {
     let Some(r) = renderer() else { return };

@@ -238,24 +238,40 @@ fn a_missing_side_quad_changes_the_stencil() {
     let mut broken = vol.indices[..sides.start].to_vec();
     broken.extend_from_slice(&vol.indices[sides.start + 6..]);
     let broken_sides = &broken[sides.start..sides.end - 6];
-    for (method, intact, damaged) in [
-        (Method::ZPass, &vol.indices[sides.clone()], broken_sides),
-        (Method::ZFail, &vol.indices[..], &broken[..]),
+    let cap = vol.light_cap.clone();
+    for (method, intact, damaged, cap) in [
+        (
+            Method::ZPass,
+            &vol.indices[sides.clone()],
+            broken_sides,
+            0..0,
+        ),
+        (Method::ZFail, &vol.indices[..], &broken[..], cap),
     ] {
-        let draw = |indices| VolumeDraw {
+        let draw = |indices, light_cap| VolumeDraw {
             positions: &vol.positions,
             indices,
             method,
+            light_cap,
             reversed_light_cap: 0..0,
         };
         let name = method.name();
-        let good = stencil_of(r, cam, &scene, light, draw(intact), &format!("c-{name}"));
+        let good = stencil_of(
+            r,
+            cam,
+            &scene,
+            light,
+            draw(intact, cap.clone()),
+            &format!("c-{name}"),
+        );
+        // one quad fewer before the cap: it starts 6 indices earlier
+        let moved = cap.start.saturating_sub(6)..cap.end.saturating_sub(6);
         let bad = stencil_of(
             r,
             cam,
             &scene,
             light,
-            draw(damaged),
+            draw(damaged, moved),
             &format!("c-{name}-broken"),
         );
         let changed = differing(&good, &bad);
@@ -621,6 +637,8 @@ fn self_count(r: &Renderer, order: [usize; 3], near: f32) -> (Vec<u8>, usize) {
         positions: &positions,
         indices: &volume,
         method: Method::ZFail,
+        // the faces drawn as they are: the tie itself, without the cap bias
+        light_cap: 0..0,
         reversed_light_cap: 0..0,
     }];
     let lights = [FrameLight {

@@ -37,88 +37,37 @@ const MAX_WRONG: f64 = 0.0005;
 /// The budgets are about 1.5× what was measured (2026-12-18, lavapipe).
 const KNOWN: &[(&str, &str, f64, usize)] = &[
     (
-        "Twinklebear__tobj/obj/cornell_box.obj",
-        COPLANAR,
-        0.02609,
-        0,
-    ),
-    (
-        "assimp__assimp/test/models/OBJ/concave_polygon.obj",
-        COPLANAR,
-        0.03598,
-        0,
-    ),
-    (
-        "assimp__assimp/test/models/OBJ/space_in_material_name.obj",
-        COPLANAR,
-        0.03598,
+        "assimp__assimp/test/models/OBJ/WusonOBJ.obj",
+        CAP_TIE,
+        0.0008,
         0,
     ),
     (
         "bevyengine__bevy/assets/models/CornellBox/CornellBox.glb",
-        COPLANAR,
-        0.00796,
+        CAP_TIE,
+        0.0075,
         0,
     ),
     (
         "elalish__manifold/samples/models/rounding.glb",
-        COPLANAR,
-        0.01114,
+        UNDIAGNOSED,
+        0.0112,
         5,
-    ),
-    (
-        "elalish__manifold/test/models/openscad-nonmanifold-crash.obj",
-        COPLANAR,
-        0.01147,
-        0,
-    ),
-    ("mikedh__trimesh/models/boolean.glb", COPLANAR, 0.01215, 0),
-    (
-        "mikedh__trimesh/models/two_objects.obj",
-        COPLANAR,
-        0.04392,
-        0,
-    ),
-    ("mikedh__trimesh/models/wallhole.obj", COPLANAR, 0.00211, 0),
-    (
-        "tinyobjloader__tinyobjloader/models/cornell_box.obj",
-        COPLANAR,
-        0.02609,
-        0,
-    ),
-    (
-        "tinyobjloader__tinyobjloader/models/cornell_box_multimaterial.obj",
-        COPLANAR,
-        0.02609,
-        0,
-    ),
-    (
-        "tinyobjloader__tinyobjloader/models/missing_material_file.obj",
-        COPLANAR,
-        0.02609,
-        0,
-    ),
-    (
-        "tinyobjloader__tinyobjloader/models/no_material.obj",
-        COPLANAR,
-        0.02609,
-        0,
-    ),
-    (
-        "tinyobjloader__tinyobjloader/models/usemtl-issue-104.obj",
-        COPLANAR,
-        0.04038,
-        0,
     ),
 ];
 
-/// Why the [`KNOWN`] meshes miss: faces that overlap in one plane with
-/// other triangles (a floor with footprints wound the other way, a concave
-/// polygon fanned into overlapping triangles, objects touching face to
-/// face). A cap over such a face cannot get bit-identical depths, so the
-/// rasteriser decides each pixel and the truth bands it (docs/accuracy.md,
-/// "Ties"); closing it needs the caps biased behind coplanar surfaces.
-const COPLANAR: &str = "coplanar faces of other triangles: their caps are depth ties";
+/// Why WusonOBJ and Bevy's Cornell box miss: a light cap that meets the
+/// visible surface without lying in its plane (at a crease, or where two
+/// blocks touch on faces coplanar only up to rounding) is counted behind
+/// it within the cap depth bias (`volume::method::CAP_BIAS_SLOPE`), while
+/// the shadow ray decides such a point exactly. The truth bands those
+/// pixels and the renderer agrees with its count there; the shadow verdict
+/// is what differs (27 pixels on one line for WusonOBJ, a strip of one
+/// block face for the Cornell box).
+const CAP_TIE: &str = "a cap within the depth bias of the surface, not in its plane";
+
+/// rounding.glb: not diagnosed (0.74 % wrong, 3 pixels outside the band).
+const UNDIAGNOSED: &str = "not diagnosed";
 
 /// Pixels per mesh where the independent count may differ from the
 /// volumes' outside the band (`truth/model.rs`: the rounded visible point

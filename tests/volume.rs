@@ -678,17 +678,19 @@ fn a_batch_built_in_place_equals_one_pushed_from_buffers() {
     }
     let mut batch = VolumeBatch::default();
     let p = [[0.0, 0.0, 0.0, 1.0]; 3];
-    batch.push(&p, &[0, 1, 2], Method::ZFail, 0..0).unwrap();
+    batch
+        .push(&p, &[0, 1, 2], Method::ZFail, 0..0, 0..0)
+        .unwrap();
     let before = batch.clone();
     assert!(matches!(
-        batch.push(&p, &[0, 1, 3], Method::ZFail, 0..0),
+        batch.push(&p, &[0, 1, 3], Method::ZFail, 0..0, 0..0),
         Err(BatchError::IndexOutOfRange {
             index: 3,
             vertices: 3
         })
     ));
     assert!(matches!(
-        batch.push(&p, &[0, 1, 2], Method::ZFail, 1..2),
+        batch.push(&p, &[0, 1, 2], Method::ZFail, 0..0, 1..2),
         Err(BatchError::BadRanges { .. })
     ));
     assert_eq!(batch, before);

@@ -16,7 +16,7 @@ pub mod homogeneous;
 pub mod orient;
 
 pub use self::homogeneous::{at_infinity, collinear, segment_crossing, Crossing};
-pub(crate) use self::orient::EPS;
+pub(crate) use self::orient::{coplanar, EPS};
 
 /// `a.min(b)` as one instruction (`minsd`) for the error-bound
 /// arithmetic of the filters: on finite inputs it is `f64::min`; a NaN

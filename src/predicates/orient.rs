@@ -337,6 +337,16 @@ pub fn orient_light_exact(a: Vec3, b: Vec3, c: Vec3, light: Vec4) -> i32 {
     exact_sum_sign(&terms[..n])
 }
 
+/// Whether triangle `t` lies in the plane of triangle `plane`, decided
+/// exactly ([`orient_light`] of each vertex); a degenerate `plane` spans
+/// none (false). The tie rule's "a face in the plane of the visible
+/// surface" (docs/accuracy.md, "Ties").
+pub(crate) fn coplanar(plane: [Vec3; 3], t: &[Vec3; 3]) -> bool {
+    let [a, b, c] = plane;
+    (b - a).cross(c - a) != Vec3::ZERO
+        && t.iter().all(|v| orient_light(a, b, c, v.extend(1.0)) == 0)
+}
+
 /// Sign of `det(b − a, c − a, l − w·a)` with Shewchuk's orient3d filter
 /// (error bound `(7 + 56ε)ε · permanent`) and the exact fallback.
 ///

@@ -134,8 +134,8 @@ impl ComputeVolumes {
 
     /// Draws the last recorded light's volume into a render pass begun with
     /// `volume_pass`'s depth-stencil attachment: the sides for z-pass;
-    /// sides, light cap, reversed light cap (the faces swapped, as
-    /// `BatchDraw::reversed`) and dark cap for z-fail; nothing for
+    /// sides, light cap (with the cap depth bias), reversed light cap (the
+    /// faces swapped, as `BatchDraw::reversed`) and dark cap for z-fail; nothing for
     /// [`Method::None`]. Record the dispatch
     /// ([`ComputeVolumePass::record`]) earlier in the same encoder.
     ///
@@ -147,15 +147,21 @@ impl ComputeVolumes {
         camera: &VolumeCamera,
         method: Method,
     ) {
-        let regions: &[(u64, bool)] = match method {
+        // (offset, reversed, light cap)
+        let regions: &[(u64, bool, bool)] = match method {
             Method::None => return,
-            Method::ZPass => &[(0, false)],
-            Method::ZFail => &[(0, false), (16, false), (32, true), (48, false)],
+            Method::ZPass => &[(0, false, false)],
+            Method::ZFail => &[
+                (0, false, false),
+                (16, false, true),
+                (32, true, true),
+                (48, false, false),
+            ],
         };
         pass.set_bind_group(0, camera.bind_group(), &[]);
         pass.set_vertex_buffer(0, self.vertices.slice(..));
-        for &(offset, reversed) in regions {
-            if let Some(p) = volume_pass.pipeline(method, reversed) {
+        for &(offset, reversed, cap) in regions {
+            if let Some(p) = volume_pass.pipeline(method, reversed, cap) {
                 pass.set_pipeline(p);
                 pass.draw_indirect(&self.counters, offset);
             }

@@ -1,8 +1,12 @@
 //! How depths are made to agree where the stencil count depends on a tie:
-//! a light cap drawn over its own face, a face and its reverse copy (a
-//! two-sided surface), a volume side in the plane of a face. The count is
-//! right only when every pass that depth-tests computes the same depth for
-//! the same point, bit for bit, and resolves well what is not a tie.
+//! a light cap drawn over its own face or another coplanar face, a face
+//! and its reverse copy (a two-sided surface), a volume side in the plane
+//! of a face. Light caps are drawn with a depth bias away from the camera
+//! on every backend ([`VOLUME_CAP_FRAGMENT_ENTRY`],
+//! [`cap_depth`](crate::volume::method::cap_depth)), larger than the
+//! rounding of two coplanar triangles' depths, so they count behind the
+//! surface they lie on; every other pass must compute the same depth for
+//! the same point and resolve well what is not a tie.
 //!
 //! Vulkan (lavapipe) needs nothing beyond `@invariant` and one vertex
 //! expression. wgpu's GL backend differs in two ways, both measured on
@@ -36,6 +40,19 @@
 /// assert!(shadow_volume::render::EXTRUDE_WGSL.contains(shadow_volume::render::VOLUME_DEPTH_FRAGMENT_ENTRY));
 /// ```
 pub const VOLUME_DEPTH_FRAGMENT_ENTRY: &str = "fs_depth";
+
+/// The fragment entry point of [`VOLUME_WGSL`](super::VOLUME_WGSL) and
+/// [`EXTRUDE_WGSL`](super::EXTRUDE_WGSL) that light caps are drawn with on
+/// every backend: the depth `z / w` of the interpolated clip position moved
+/// away from the camera by the cap depth bias
+/// ([`cap_depth`](crate::volume::method::cap_depth)), so that a cap in the
+/// plane of the visible surface counts as behind it.
+///
+/// ```
+/// use shadow_volume::render::{EXTRUDE_WGSL, VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_WGSL};
+/// assert!(VOLUME_WGSL.contains(VOLUME_CAP_FRAGMENT_ENTRY) && EXTRUDE_WGSL.contains(VOLUME_CAP_FRAGMENT_ENTRY));
+/// ```
+pub const VOLUME_CAP_FRAGMENT_ENTRY: &str = "fs_cap";
 
 /// Whether depth-tested passes on `backend` write their depth from the
 /// fragment shader (the GL depth-range round trip; see the module docs).
@@ -76,6 +93,36 @@ pub fn to_draw_order(backend: wgpu::Backend, indices: &mut [u32]) {
     if provoking_last(backend) {
         for t in indices.chunks_exact_mut(3) {
             t.rotate_left(1);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::volume::method::{CAP_BIAS_MAX, CAP_BIAS_RELATIVE, CAP_BIAS_SLOPE};
+
+    /// The cap shader's numbers are the truth's: read back from the WGSL.
+    #[test]
+    fn the_cap_shader_uses_the_truths_bias() {
+        let wgsl = include_str!("cap_depth.wgsl");
+        for (name, value) in [
+            ("CAP_BIAS_RELATIVE", CAP_BIAS_RELATIVE),
+            ("CAP_BIAS_SLOPE", CAP_BIAS_SLOPE),
+            ("CAP_BIAS_MAX", CAP_BIAS_MAX),
+        ] {
+            let line = wgsl
+                .lines()
+                .find(|l| l.starts_with(&format!("const {name}: f32 = ")))
+                .unwrap_or_else(|| panic!("{name} is not in cap_depth.wgsl"));
+            let v: f32 = line
+                .split('=')
+                .nth(1)
+                .unwrap()
+                .trim()
+                .trim_end_matches(';')
+                .parse()
+                .unwrap();
+            assert_eq!(v, value, "{name}");
         }
     }
 }

@@ -523,6 +523,7 @@ impl Geometry {
                         volume.positions,
                         volume.indices,
                         volume.method,
+                        volume.light_cap.clone(),
                         volume.reversed_light_cap.clone(),
                     )
                     .map_err(|e| RenderError::InvalidFrame(format!("light {l} volume {j}: {e}")))?;

@@ -22,7 +22,9 @@ pub const ALBEDO: f32 = 0.8;
 
 /// One shadow volume to count: homogeneous positions (`w = 0` at
 /// infinity), a counter-clockwise (outward) triangle list, the method,
-/// and which of the triangles are light-cap faces entered reversed
+/// which of the triangles are its light cap (drawn with the cap depth
+/// bias, [`VOLUME_CAP_FRAGMENT_ENTRY`](super::VOLUME_CAP_FRAGMENT_ENTRY))
+/// and which of those are faces entered reversed
 /// ([`VolumeBuffers::reversed_light_cap`]; drawn in their face's vertex
 /// order with the stencil faces swapped, so their depths match the
 /// scene's on every rasteriser).
@@ -40,6 +42,7 @@ pub const ALBEDO: f32 = 0.8;
 ///     positions: &v.positions,
 ///     indices: &v.indices[v.sides.start as usize..v.sides.end as usize],
 ///     method: Method::ZPass,
+///     light_cap: 0..0,
 ///     reversed_light_cap: 0..0,
 /// };
 /// assert_eq!(draw, VolumeDraw::from_buffers(&v, Method::ZPass)?);
@@ -53,6 +56,9 @@ pub struct VolumeDraw<'a> {
     pub indices: &'a [u32],
     /// How to count it; [`Method::None`] draws nothing.
     pub method: Method,
+    /// The index range (into `indices`) of the light cap; `0..0` when it
+    /// has none (z-pass).
+    pub light_cap: Range<u32>,
     /// The index range (into `indices`) of light-cap triangles that are
     /// faces behind the light entered reversed; `0..0` when none are.
     pub reversed_light_cap: Range<u32>,
@@ -87,12 +93,12 @@ impl<'a> VolumeDraw<'a> {
                 buffers.indices.len()
             ))
         })?;
-        let reversed_light_cap = method.drawn_reversed(buffers);
         Ok(Self {
             positions: &buffers.positions,
             indices,
             method,
-            reversed_light_cap,
+            light_cap: method.drawn_light_cap(buffers),
+            reversed_light_cap: method.drawn_reversed(buffers),
         })
     }
 }
@@ -248,16 +254,20 @@ impl Frame<'_> {
                         volume.indices,
                         volume.positions.len(),
                     )?;
-                    let r = &volume.reversed_light_cap;
-                    if r.start > r.end
-                        || r.end as usize > volume.indices.len()
-                        || r.start % 3 != 0
-                        || r.end % 3 != 0
-                    {
-                        return bad(format!(
-                            "light {l} volume {j}: the reversed light-cap range {r:?} is not whole triangles inside its {} indices",
-                            volume.indices.len()
-                        ));
+                    for (what, r) in [
+                        ("light-cap", &volume.light_cap),
+                        ("reversed light-cap", &volume.reversed_light_cap),
+                    ] {
+                        if r.start > r.end
+                            || r.end as usize > volume.indices.len()
+                            || r.start % 3 != 0
+                            || r.end % 3 != 0
+                        {
+                            return bad(format!(
+                                "light {l} volume {j}: the {what} range {r:?} is not whole triangles inside its {} indices",
+                                volume.indices.len()
+                            ));
+                        }
                     }
                 }
             }

@@ -77,7 +77,8 @@ use crate::volume::silhouette::Scheme;
 /// let w = shadow_volume::render::EXTRUDE_WGSL;
 /// assert!(w.contains("@invariant") && w.contains("plane.x * l.x + plane.y * l.y + plane.z * l.z + plane.w * l.w"));
 /// ```
-pub const EXTRUDE_WGSL: &str = include_str!("extrude.wgsl");
+pub const EXTRUDE_WGSL: &str =
+    concat!(include_str!("extrude.wgsl"), include_str!("cap_depth.wgsl"));
 
 /// The vertex entry point of [`EXTRUDE_WGSL`].
 ///
@@ -186,9 +187,10 @@ impl EdgeMeshPass {
     }
 
     /// Draws `mesh` extruded from `light` into a render pass begun with the
-    /// volume pass's depth-stencil attachment: the sides for z-pass; sides
-    /// and caps, then the reversed caps with the faces swapped, for z-fail;
-    /// nothing for [`Method::None`].
+    /// volume pass's depth-stencil attachment: the sides for z-pass; sides,
+    /// caps (with the cap depth bias, which leaves a dark cap at infinity
+    /// where it is) and the reversed caps with the faces swapped, for
+    /// z-fail; nothing for [`Method::None`].
     ///
     /// See the [module docs](self) for an example.
     pub fn draw(
@@ -199,25 +201,30 @@ impl EdgeMeshPass {
         mesh: &GpuEdgeMesh,
         method: Method,
     ) {
-        // sides (and, z-fail, caps) as stored, then the reversed caps
-        let draws: [(Range<u32>, bool); 2] = match method {
+        // (range, reversed, light cap): sides, caps, then the reversed caps
+        let draws: [(Range<u32>, bool, bool); 3] = match method {
             Method::None => return,
-            Method::ZPass => [(mesh.sides.clone(), false), (0..0, true)],
+            Method::ZPass => [
+                (mesh.sides.clone(), false, false),
+                (0..0, false, true),
+                (0..0, true, true),
+            ],
             Method::ZFail => [
-                (mesh.sides.start..mesh.caps.end, false),
-                (mesh.reversed_caps.clone(), true),
+                (mesh.sides.clone(), false, false),
+                (mesh.caps.clone(), false, true),
+                (mesh.reversed_caps.clone(), true, true),
             ],
         };
-        if draws.iter().all(|(r, _)| r.is_empty()) {
+        if draws.iter().all(|(r, ..)| r.is_empty()) {
             return;
         }
         pass.set_bind_group(0, camera.bind_group(), &[]);
         pass.set_bind_group(1, &light.bind_group, &[]);
         pass.set_vertex_buffer(0, mesh.vertices.slice(..));
         pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-        for (range, reversed) in draws {
+        for (range, reversed, cap) in draws {
             if let (false, Some(pipeline)) =
-                (range.is_empty(), self.pipelines.get(method, reversed))
+                (range.is_empty(), self.pipelines.get(method, reversed, cap))
             {
                 pass.set_pipeline(pipeline);
                 pass.draw_indexed(range, 0, 0..1);

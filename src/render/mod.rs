@@ -114,12 +114,15 @@ mod pipelines;
 mod readback;
 mod shadow_map;
 pub mod stencil;
+mod volume_upload;
 
 pub use self::compute::{
     ComputeCapacity, ComputeCaster, ComputeCounts, ComputeVolumePass, ComputeVolumes,
     COMPUTE_COUNTERS_SIZE, COMPUTE_PARAMS_SIZE, COMPUTE_WGSL,
 };
-pub use self::depth_rules::{fragment_depth, to_draw_order, VOLUME_DEPTH_FRAGMENT_ENTRY};
+pub use self::depth_rules::{
+    fragment_depth, to_draw_order, VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_DEPTH_FRAGMENT_ENTRY,
+};
 pub use self::device::{
     AdapterReport, BackendChoice, Renderer, RendererOptions, StencilReadback, BACKEND_ENV,
 };

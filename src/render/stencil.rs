@@ -48,22 +48,27 @@ use wgpu::{
     StencilOperation, StencilState, TextureFormat,
 };
 
-use super::depth_rules::VOLUME_DEPTH_FRAGMENT_ENTRY;
+use super::depth_rules::{VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_DEPTH_FRAGMENT_ENTRY};
 use super::error::RenderError;
 use super::passes;
-use crate::volume::batch::{BatchDraw, VolumeBatch};
+pub use super::volume_upload::GpuVolumes;
+use crate::volume::batch::BatchDraw;
+#[cfg(doc)]
+use crate::volume::batch::VolumeBatch;
 use crate::volume::method::Method;
 
 /// The WGSL that draws volumes: entry point [`VOLUME_VERTEX_ENTRY`],
 /// bind group 0 binding 0 the camera (one `mat4x4<f32>`, 64 bytes),
 /// vertex buffer 0 `vec4<f32>` positions (`w = 0` at infinity), the clip
 /// position `@invariant`. No fragment stage is needed (stencil only),
-/// except on GL, where [`VOLUME_DEPTH_FRAGMENT_ENTRY`] writes the depth.
+/// except for light caps, drawn with the cap depth bias
+/// ([`VOLUME_CAP_FRAGMENT_ENTRY`]), and on GL, where
+/// [`VOLUME_DEPTH_FRAGMENT_ENTRY`] writes the depth.
 ///
 /// ```
 /// assert!(shadow_volume::render::VOLUME_WGSL.contains("@invariant"));
 /// ```
-pub const VOLUME_WGSL: &str = include_str!("volume.wgsl");
+pub const VOLUME_WGSL: &str = concat!(include_str!("volume.wgsl"), include_str!("cap_depth.wgsl"));
 
 /// The vertex entry point of [`VOLUME_WGSL`].
 ///
@@ -313,8 +318,13 @@ impl ShadowVolumePass {
 
     /// The pipeline of `method` (faces swapped where `reversed`); `None`
     /// for [`Method::None`].
-    pub(super) fn pipeline(&self, method: Method, reversed: bool) -> Option<&wgpu::RenderPipeline> {
-        self.pipelines.get(method, reversed)
+    pub(super) fn pipeline(
+        &self,
+        method: Method,
+        reversed: bool,
+        light_cap: bool,
+    ) -> Option<&wgpu::RenderPipeline> {
+        self.pipelines.get(method, reversed, light_cap)
     }
 
     /// The camera's bind group layout (group 0 of every volume pipeline).
@@ -360,9 +370,9 @@ impl ShadowVolumePass {
             encoder,
             depth_stencil,
             camera,
-            &volumes.vertices,
-            &volumes.indices,
-            &volumes.draws,
+            volumes.vertex_buffer(),
+            volumes.index_buffer(),
+            volumes.draws(),
         );
     }
 
@@ -427,7 +437,7 @@ impl ShadowVolumePass {
         pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
         for d in draws {
-            let Some(pipeline) = self.pipelines.get(d.method, d.reversed) else {
+            let Some(pipeline) = self.pipelines.get(d.method, d.reversed, d.light_cap) else {
                 continue;
             };
             if d.indices.is_empty() {
@@ -468,137 +478,6 @@ impl VolumeCamera {
     }
 }
 
-/// One light's volumes on the GPU: a vertex and an index buffer that grow
-/// (to the next power of two) when a batch does not fit and are reused
-/// otherwise, and the batch's draws.
-///
-/// See the [module docs](self) for an example.
-#[derive(Debug)]
-pub struct GpuVolumes {
-    vertices: wgpu::Buffer,
-    indices: wgpu::Buffer,
-    draws: Vec<BatchDraw>,
-    allocations: usize,
-}
-
-/// Smallest buffer, in bytes.
-const MIN_BUFFER: u64 = 4096;
-
-fn buffer(device: &wgpu::Device, what: &str, size: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(what),
-        size,
-        usage: usage | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    })
-}
-
-impl GpuVolumes {
-    /// Empty buffers of a small initial size.
-    ///
-    /// See the [module docs](self) for an example.
-    #[must_use]
-    pub fn new(device: &wgpu::Device) -> Self {
-        Self {
-            vertices: buffer(
-                device,
-                "shadow volume vertices",
-                MIN_BUFFER,
-                wgpu::BufferUsages::VERTEX,
-            ),
-            indices: buffer(
-                device,
-                "shadow volume indices",
-                MIN_BUFFER,
-                wgpu::BufferUsages::INDEX,
-            ),
-            draws: Vec::new(),
-            allocations: 2,
-        }
-    }
-
-    /// Uploads `batch`, replacing what was there; the buffers grow only
-    /// when it does not fit.
-    ///
-    /// # Errors
-    ///
-    /// [`RenderError::InvalidFrame`] when a buffer would exceed the
-    /// device's `max_buffer_size`.
-    ///
-    /// See the [module docs](self) for an example.
-    pub fn upload(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        batch: &VolumeBatch,
-    ) -> Result<(), RenderError> {
-        let max = device.limits().max_buffer_size;
-        let vertex_bytes = batch.positions.len() as u64 * 16;
-        let index_bytes =
-            (batch.indices.len() as u64 * 4).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
-        for (what, bytes) in [("vertex", vertex_bytes), ("index", index_bytes)] {
-            if bytes > max {
-                return Err(RenderError::InvalidFrame(format!(
-                    "the volume {what} buffer would take {bytes} bytes; this device allows {max}"
-                )));
-            }
-        }
-        let grow = |current: &wgpu::Buffer, bytes: u64| {
-            (bytes > current.size()).then(|| {
-                bytes
-                    .next_power_of_two()
-                    .clamp(MIN_BUFFER, max.max(MIN_BUFFER))
-            })
-        };
-        if let Some(size) = grow(&self.vertices, vertex_bytes) {
-            self.vertices = buffer(
-                device,
-                "shadow volume vertices",
-                size,
-                wgpu::BufferUsages::VERTEX,
-            );
-            self.allocations += 1;
-        }
-        if let Some(size) = grow(&self.indices, index_bytes) {
-            self.indices = buffer(
-                device,
-                "shadow volume indices",
-                size,
-                wgpu::BufferUsages::INDEX,
-            );
-            self.allocations += 1;
-        }
-        if vertex_bytes > 0 {
-            queue.write_buffer(&self.vertices, 0, bytemuck::cast_slice(&batch.positions));
-        }
-        if !batch.indices.is_empty() {
-            let mut bytes: Vec<u8> = bytemuck::cast_slice(&batch.indices).to_vec();
-            bytes.resize(index_bytes as usize, 0);
-            queue.write_buffer(&self.indices, 0, &bytes);
-        }
-        self.draws.clear();
-        self.draws.extend(batch.draws());
-        Ok(())
-    }
-
-    /// The draws of the last upload.
-    ///
-    /// See the [module docs](self) for an example.
-    #[must_use]
-    pub fn draws(&self) -> &[BatchDraw] {
-        &self.draws
-    }
-
-    /// Buffers created so far (2 at [`GpuVolumes::new`]); stays put while
-    /// batches fit.
-    ///
-    /// See the [module docs](self) for an example.
-    #[must_use]
-    pub fn allocations(&self) -> usize {
-        self.allocations
-    }
-}
-
 /// A vertex-stage uniform buffer binding of `size` bytes at binding 0: the
 /// layout of the camera group and of the edge mesh's light group.
 pub(super) fn vertex_uniform_layout(
@@ -621,13 +500,14 @@ pub(super) fn vertex_uniform_layout(
     })
 }
 
-/// The four pipelines every volume source draws with — z-pass and z-fail,
-/// each as stored and with the faces swapped — and their fixed state (no
-/// culling, no colour, depth clamped where the config says), for one
-/// vertex shader and vertex layout: the one place that state and the
-/// pipelines' order are written.
+/// The six pipelines every volume source draws with — z-pass and z-fail,
+/// each as stored and with the faces swapped, and z-fail light caps with
+/// the cap depth bias ([`VOLUME_CAP_FRAGMENT_ENTRY`]) both ways — and their
+/// fixed state (no culling, no colour, depth clamped where the config
+/// says), for one vertex shader and vertex layout: the one place that
+/// state and the pipelines' order are written.
 #[derive(Debug)]
-pub(super) struct VolumePipelines([wgpu::RenderPipeline; 4]);
+pub(super) struct VolumePipelines([wgpu::RenderPipeline; 6]);
 
 impl VolumePipelines {
     pub(super) fn new(
@@ -638,7 +518,12 @@ impl VolumePipelines {
         vertex_layout: wgpu::VertexBufferLayout<'_>,
         label: &str,
     ) -> Self {
-        let pipeline = |method: Method, reversed: bool| {
+        let pipeline = |method: Method, reversed: bool, cap: bool| {
+            let fragment = if cap {
+                Some(VOLUME_CAP_FRAGMENT_ENTRY)
+            } else {
+                config.fragment_depth.then_some(VOLUME_DEPTH_FRAGMENT_ENTRY)
+            };
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(layout),
@@ -662,9 +547,9 @@ impl VolumePipelines {
                     count: config.sample_count,
                     ..wgpu::MultisampleState::default()
                 },
-                fragment: config.fragment_depth.then_some(wgpu::FragmentState {
+                fragment: fragment.map(|entry| wgpu::FragmentState {
                     module: shader,
-                    entry_point: Some(VOLUME_DEPTH_FRAGMENT_ENTRY),
+                    entry_point: Some(entry),
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
                     targets: &[],
                 }),
@@ -673,21 +558,30 @@ impl VolumePipelines {
             })
         };
         Self([
-            pipeline(Method::ZPass, false),
-            pipeline(Method::ZFail, false),
-            pipeline(Method::ZPass, true),
-            pipeline(Method::ZFail, true),
+            pipeline(Method::ZPass, false, false),
+            pipeline(Method::ZFail, false, false),
+            pipeline(Method::ZPass, true, false),
+            pipeline(Method::ZFail, true, false),
+            pipeline(Method::ZFail, false, true),
+            pipeline(Method::ZFail, true, true),
         ])
     }
 
-    /// The pipeline of `method` (faces swapped where `reversed`); `None`
-    /// for [`Method::None`].
-    pub(super) fn get(&self, method: Method, reversed: bool) -> Option<&wgpu::RenderPipeline> {
-        let k = match method {
-            Method::None => return None,
-            Method::ZPass => 0,
-            Method::ZFail => 1,
-        } + if reversed { 2 } else { 0 };
+    /// The pipeline of `method` (faces swapped where `reversed`; light-cap
+    /// triangles with the cap depth bias where `light_cap` and the method
+    /// draws caps); `None` for [`Method::None`].
+    pub(super) fn get(
+        &self,
+        method: Method,
+        reversed: bool,
+        light_cap: bool,
+    ) -> Option<&wgpu::RenderPipeline> {
+        let k = match (method, light_cap) {
+            (Method::None, _) => return None,
+            (Method::ZPass, _) => [0, 2],
+            (Method::ZFail, false) => [1, 3],
+            (Method::ZFail, true) => [4, 5],
+        }[usize::from(reversed)];
         self.0.get(k)
     }
 }

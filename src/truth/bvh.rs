@@ -303,13 +303,26 @@ impl Bvh {
         t_max: f32,
         skip: Option<u32>,
     ) -> bool {
+        self.any_hit_where(origin, dir, t_min, t_max, |i, _| Some(i) != skip)
+    }
+
+    /// [`Bvh::any_hit`] counting only the triangles `keep(id, positions)`
+    /// accepts.
+    pub(crate) fn any_hit_where(
+        &self,
+        origin: Vec3,
+        dir: Vec3,
+        t_min: f32,
+        t_max: f32,
+        keep: impl Fn(u32, &[Vec3; 3]) -> bool,
+    ) -> bool {
         let Some(ray) = Ray::new(origin, dir) else {
             return false;
         };
         let mut found = false;
         let mut t_far = t_max;
         self.traverse(&ray, t_min, &mut t_far, |i, tri, t_far| {
-            if Some(i) != skip && ray.triangle(tri, t_min, *t_far, Cull::None).is_some() {
+            if keep(i, tri) && ray.triangle(tri, t_min, *t_far, Cull::None).is_some() {
                 found = true;
                 return true;
             }

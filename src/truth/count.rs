@@ -46,6 +46,9 @@ pub(crate) struct VolTri {
     /// belong to their finite–finite edges: the silhouette edge, where the
     /// side quad leaves the caster's surface at equal depth.
     pub(crate) rim: [bool; 4],
+    /// A light-cap triangle (z-fail, all three vertices finite): drawn
+    /// with the cap depth bias ([`crate::volume::method::cap_depth`]).
+    pub(crate) cap: bool,
 }
 
 /// How close (in pixels) a pixel centre may come to a side quad's
@@ -108,6 +111,7 @@ impl VolTri {
             nforms: 0,
             grads: [0.0; 4],
             rim: [false; 4],
+            cap: zfail && a[3] != 0.0 && b[3] != 0.0 && c[3] != 0.0,
         };
         if infinite {
             let (p, q, r) = (xyz(a), xyz(b), xyz(c));

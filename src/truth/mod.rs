@@ -33,13 +33,15 @@
 //!     −1;
 //!   - z-fail volumes count the crossings at or behind it, infinity
 //!     included (the depth test fails): back faces +1, front faces −1;
-//!   - **the tie rule**: a volume triangle with the same three positions
-//!     as the visible triangle, bit for bit, and the same first vertex (a
-//!     light cap on its own caster as is or reversed as `(a, c, b)`; the
-//!     cap of a two-sided face's other copy) has equal depth, fails
-//!     `Greater`, and counts as behind the surface. The renderer keeps it
-//!     so on every backend (`render::to_draw_order`). The same triangle
-//!     started at another vertex is a depth tie, and joins the band;
+//!   - **the tie rule**: a light cap in the plane of the visible surface
+//!     counts as behind it. Light caps are drawn with a depth bias away
+//!     from the camera (`volume::method::cap_depth`), which the truth
+//!     applies to the cap's exact depth (`cap_t`); a cap with the visible
+//!     triangle's three positions is behind outright. Where the bias puts
+//!     behind the surface a cap in front of it that is not in its plane,
+//!     the pixel joins the band (docs/accuracy.md, "Ties");
+//!   - a face exactly in the visible triangle's plane never shadows it
+//!     (the shadow ray skips such faces);
 //!   - with unclipped depth every crossing from the eye on counts (its
 //!     depth clamps to the near plane's 1); without, crossings nearer than
 //!     the near plane are clipped away, and so is the scene there;
@@ -344,6 +346,9 @@ pub struct GroundTruth {
     /// `row 2 − row 3` of the view-projection matrix: the near plane is
     /// where it is 0 (clip z = w), in front where it is negative.
     near_row: DVec4,
+    /// Rows 2 and 3 of the view-projection matrix: a point's depth is
+    /// their ratio (clip `z / w`).
+    depth_rows: (DVec4, DVec4),
     eye: Vec3,
     /// Per scene triangle: its object and its three positions.
     tri_object: Vec<u32>,
@@ -509,6 +514,7 @@ impl GroundTruth {
             view: view_rays,
             steps,
             near_row: m.row(2) - m.row(3),
+            depth_rows: (m.row(2), m.row(3)),
             eye: view.eye,
             tri_object: triangle_object.to_vec(),
             tri_positions,

@@ -33,7 +33,7 @@ use glam::Vec3;
 
 use crate::light::Light;
 use crate::mesh::weld::position_key;
-use crate::predicates::orient_light;
+use crate::predicates::{coplanar, orient_light};
 use crate::volume::method::Method;
 
 use super::bvh::Bvh;
@@ -187,15 +187,14 @@ impl ModelFaces {
     }
 
     /// Adds to `per_object` the faces the segment from `p` to `light`
-    /// crosses, as `model` counts them; `on`, the visible triangle's
-    /// position-set class, holds the faces `p` lies on (the tie rule, see
-    /// the module docs).
+    /// crosses, as `model` counts them; `on`, the visible surface, says
+    /// which faces `p` lies on (the tie rule, see the module docs).
     pub(super) fn count(
         &self,
         truth: &GroundTruth,
         model: &ModelLight,
         p: Vec3,
-        on: Option<u32>,
+        on: Option<&OnSurface>,
         light: Light,
         per_object: &mut [i32],
     ) {
@@ -212,9 +211,14 @@ impl ModelFaces {
                 _ => None,
             }
         };
+        let lies_on = |t: usize| {
+            on.is_some_and(|o| {
+                self.set_class[t] == o.class || coplanar(o.plane, &truth.tri_positions[t])
+            })
+        };
         self.bvh.for_each_hit(p, dir, 0.0, t_max, |k, _| {
             let t = self.ids[k as usize] as usize;
-            if on.is_some_and(|c| self.set_class[t] == c) {
+            if lies_on(t) {
                 return; // below, with the tie rule
             }
             let [a, b, c] = truth.tri_positions[t];
@@ -222,9 +226,9 @@ impl ModelFaces {
                 per_object[object] += 1;
             }
         });
-        let Some(class) = on else { return };
+        let Some(on) = on else { return };
         let eye = truth.eye.extend(1.0);
-        self.for_each_member(class, |t| {
+        let mut tie = |t: u32| {
             if !self.counted[t as usize] {
                 return;
             }
@@ -236,9 +240,36 @@ impl ModelFaces {
                     per_object[object] += 1;
                 }
             }
+        };
+        self.for_each_member(on.class, &mut tie);
+        // the other faces in the visible face's plane that the view ray
+        // meets at the point: another object's face, an overlapping one
+        let (d, t) = on.view;
+        let (lo, hi) = (t * (1.0 - COPLANAR_WINDOW), t * (1.0 + COPLANAR_WINDOW));
+        self.bvh.for_each_hit(truth.eye, d, lo, hi, |k, _| {
+            let s = self.ids[k as usize];
+            if self.set_class[s as usize] != on.class
+                && coplanar(on.plane, &truth.tri_positions[s as usize])
+            {
+                tie(s);
+            }
         });
     }
 }
+
+/// The visible surface at a point, as the tie rule needs it: the visible
+/// triangle's position-set class and positions (its plane), and the view
+/// ray (direction, distance) that meets it there.
+pub(super) struct OnSurface {
+    pub(super) class: u32,
+    pub(super) plane: [Vec3; 3],
+    pub(super) view: (Vec3, f32),
+}
+
+/// How far (relative) along the view ray from the visible point a face in
+/// its plane may be met and still hold the point: `f32` rounding of the
+/// distance.
+const COPLANAR_WINDOW: f32 = 1e-5;
 
 impl ModelLight {
     /// The stencil count from the per-object crossings at a point: z-fail

@@ -2,15 +2,17 @@
 //! visible surface (the closest front face), each light's expected stencil
 //! count along it, and whether the surface sees each light.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 use crate::light::Light;
 use crate::mesh::NO_INDEX;
 use crate::predicates::homogeneous::Crossing;
-use crate::predicates::orient_light;
+use crate::predicates::{coplanar, orient_light};
+use crate::volume::method::cap_depth;
 
 use super::band::{F_DEGENERATE, F_SHADOW, F_SURFACE};
-use super::count::{RIM_DEPTH, TIE_PIXELS, TIE_RELATIVE, TILE};
+use super::count::{xyz, VolTri, RIM_DEPTH, TIE_PIXELS, TIE_RELATIVE, TILE};
+use super::model::OnSurface;
 use super::ray::Cull;
 use super::GroundTruth;
 
@@ -25,6 +27,40 @@ impl GroundTruth {
             0.0
         } else {
             (-at_eye / slope).max(0.0)
+        }
+    }
+
+    /// Where along the ray `d` a light cap crossed at `t` counts, drawn
+    /// with the cap depth bias: the distance whose depth is the cap's
+    /// depth there moved by [`cap_depth`], with the cap's depth change per
+    /// pixel across and down as the fragment shader's derivatives see it
+    /// (its plane met by the neighbouring pixels' rays). Infinity where the
+    /// bias takes the depth to 0.
+    fn cap_t(&self, tri: &VolTri, d: DVec3, t: f64) -> f64 {
+        let (zr, wr) = self.depth_rows;
+        let e = self.eye.as_dvec3();
+        let depth_at = |dir: DVec3, t: f64| {
+            let p = e + dir * t;
+            (zr.truncate().dot(p) + zr.w) / (wr.truncate().dot(p) + wr.w)
+        };
+        let on_plane = |dir: DVec3| depth_at(dir, -tri.nx / tri.forms[0].dot(dir));
+        let depth = depth_at(d, t);
+        let (dx, dy) = self.steps;
+        let slope = (on_plane(d + dx) - depth)
+            .abs()
+            .max((on_plane(d + dy) - depth).abs());
+        let biased = cap_depth(depth, slope);
+        if biased.is_nan() || biased <= 0.0 {
+            return f64::INFINITY;
+        }
+        // depth(t) = (A + tB) / (C + tD) along the ray, solved for t
+        let (a, b) = (zr.truncate().dot(e) + zr.w, zr.truncate().dot(d));
+        let (c, dd) = (wr.truncate().dot(e) + wr.w, wr.truncate().dot(d));
+        let at = (a - biased * c) / (biased * dd - b);
+        if at.is_finite() {
+            at
+        } else {
+            f64::INFINITY
         }
     }
 
@@ -119,6 +155,26 @@ impl GroundTruth {
                             // clipped away by the near plane
                             continue;
                         }
+                        let unbiased = t;
+                        let t = if tri.cap {
+                            self.cap_t(tri, d.as_dvec3(), t)
+                        } else {
+                            t
+                        };
+                        if tri.cap
+                            && hit_t.is_finite()
+                            && key(unbiased) < hit_key
+                            && key(t) >= hit_key
+                            && !coplanar(
+                                self.tri_positions[hit_tri as usize],
+                                &[xyz(tri.a), xyz(tri.b), xyz(tri.c)],
+                            )
+                        {
+                            // the bias put behind the surface a cap in front
+                            // of it that is not in its plane: a gap thinner
+                            // than the bias, which the shadow ray sees
+                            flags |= F_DEGENERATE;
+                        }
                         if t.is_finite() && hit_t.is_finite() {
                             // a depth tie: the order of crossing and surface
                             // would flip within TIE_PIXELS of the centre
@@ -159,8 +215,12 @@ impl GroundTruth {
             {
                 scratch.clear();
                 scratch.resize(self.casts.len(), 0);
-                let on = faces.class_of(hit_tri);
-                faces.count(self, m, p, Some(on), light.light, scratch);
+                let on = OnSurface {
+                    class: faces.class_of(hit_tri),
+                    plane: self.tri_positions[hit_tri as usize],
+                    view: (d, hit_t as f32),
+                };
+                faces.count(self, m, p, Some(&on), light.light, scratch);
                 model = m.total(scratch);
             }
             *slot = (count, flags, model);
@@ -186,12 +246,16 @@ impl GroundTruth {
             .get(tri as usize)
             .copied()
             .filter(|&i| i != NO_INDEX);
+        // the faces in the visible face's plane hold the point or miss the
+        // segment: none of them shadows it (the cap bias's rule)
+        let [a, b, c] = self.tri_positions[tri as usize];
+        let keep = |i: u32, t: &[Vec3; 3]| Some(i) != skip && !coplanar([a, b, c], t);
         if light.is_point() {
             let d = l.truncate() - p;
             let end = 1.0 - LIGHT_TIE;
-            if self.casters.any_hit(p, d, 0.0, end, skip) {
+            if self.casters.any_hit_where(p, d, 0.0, end, keep) {
                 Some(true)
-            } else if self.casters.any_hit(p, d, end, 1.0, skip) {
+            } else if self.casters.any_hit_where(p, d, end, 1.0, keep) {
                 None
             } else {
                 Some(false)
@@ -199,7 +263,7 @@ impl GroundTruth {
         } else {
             Some(
                 self.casters
-                    .any_hit(p, l.truncate(), 0.0, f32::INFINITY, skip),
+                    .any_hit_where(p, l.truncate(), 0.0, f32::INFINITY, keep),
             )
         }
     }

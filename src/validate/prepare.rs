@@ -43,13 +43,15 @@ impl PreparedVolume {
     pub(super) fn gpu_draw(&self) -> VolumeDraw<'_> {
         let indices = self.gpu_indices.as_deref().unwrap_or_else(|| self.drawn());
         let removed = (self.drawn().len() - indices.len()) as u32;
-        let r = self.method.drawn_reversed(&self.buffers);
-        let reversed = r.start.saturating_sub(removed)..r.end.saturating_sub(removed);
+        let back = |r: std::ops::Range<u32>| {
+            r.start.saturating_sub(removed)..r.end.saturating_sub(removed)
+        };
         VolumeDraw {
             positions: &self.buffers.positions,
             indices,
             method: self.method,
-            reversed_light_cap: reversed,
+            light_cap: back(self.method.drawn_light_cap(&self.buffers)),
+            reversed_light_cap: back(self.method.drawn_reversed(&self.buffers)),
         }
     }
 }

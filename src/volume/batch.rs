@@ -33,6 +33,9 @@ pub struct BatchDraw {
     /// the other way round: draw them with the opposite front face (the
     /// two-sided stencil operations swapped).
     pub reversed: bool,
+    /// The triangles are light-cap faces: draw them with the cap depth
+    /// bias ([`CAP_BIAS_RELATIVE`](crate::volume::method::CAP_BIAS_RELATIVE)).
+    pub light_cap: bool,
 }
 
 /// One volume of a batch.
@@ -46,44 +49,51 @@ pub struct BatchEntry {
     pub vertices: Range<u32>,
     /// Its drawn indices in [`VolumeBatch::indices`].
     pub indices: Range<u32>,
+    /// The part of `indices` that is its light cap (drawn with the cap
+    /// depth bias, see [`BatchDraw::light_cap`]); empty at `indices.end`
+    /// when it has none.
+    pub light_cap: Range<u32>,
     /// The part of `indices` that is reversed (see [`BatchDraw::reversed`]);
     /// empty at `indices.end` when none is.
     pub reversed: Range<u32>,
 }
 
 impl BatchEntry {
-    /// The entry's draws: up to two ranges, as-is then reversed (the
-    /// reversed light cap is the light cap's end, and the dark cap — drawn
-    /// as is — follows it, so a third range may come last). Empty ranges
-    /// are left out.
+    /// The entry's draws: its indices cut where the light cap and the
+    /// reversed run start and end, each piece drawn with its own state
+    /// (sides, light cap, reversed light cap, dark cap in the builder's
+    /// order). Empty pieces are left out.
     ///
     /// ```
     /// use shadow_volume::volume::{BatchEntry, Method};
-    /// let e = BatchEntry { method: Method::ZFail, vertices: 0..8, indices: 0..30, reversed: 12..18 };
-    /// let draws: Vec<_> = e.draws().map(|d| (d.indices, d.reversed)).collect();
-    /// assert_eq!(draws, [(0..12, false), (12..18, true), (18..30, false)]);
+    /// let e = BatchEntry { method: Method::ZFail, vertices: 0..8, indices: 0..30, light_cap: 6..18, reversed: 12..18 };
+    /// let draws: Vec<_> = e.draws().map(|d| (d.indices, d.light_cap, d.reversed)).collect();
+    /// assert_eq!(draws, [(0..6, false, false), (6..12, true, false), (12..18, true, true), (18..30, false, false)]);
     /// ```
     pub fn draws(&self) -> impl Iterator<Item = BatchDraw> + '_ {
-        let r = self
-            .reversed
-            .start
-            .clamp(self.indices.start, self.indices.end)
-            ..self
-                .reversed
-                .end
-                .clamp(self.indices.start, self.indices.end);
-        [
-            (self.indices.start..r.start, false),
-            (r.clone(), true),
-            (r.end..self.indices.end, false),
-        ]
-        .into_iter()
-        .filter(|(range, _)| !range.is_empty())
-        .map(move |(indices, reversed)| BatchDraw {
-            indices,
-            method: self.method,
-            reversed,
-        })
+        let clamp = |r: &Range<u32>| {
+            let c = |i: u32| i.clamp(self.indices.start, self.indices.end);
+            c(r.start)..c(r.end).max(c(r.start))
+        };
+        let (cap, rev) = (clamp(&self.light_cap), clamp(&self.reversed));
+        let mut cuts = [
+            self.indices.start,
+            cap.start,
+            cap.end,
+            rev.start,
+            rev.end,
+            self.indices.end,
+        ];
+        cuts.sort_unstable();
+        (0..cuts.len() - 1)
+            .map(move |k| cuts[k]..cuts[k + 1])
+            .filter(|piece| !piece.is_empty())
+            .map(move |piece| BatchDraw {
+                light_cap: cap.contains(&piece.start),
+                reversed: rev.contains(&piece.start),
+                indices: piece,
+                method: self.method,
+            })
     }
 }
 
@@ -141,7 +151,8 @@ pub enum BatchError {
 /// let second = &batch.entries[1];
 /// let idx = &batch.indices[second.indices.start as usize..second.indices.end as usize];
 /// assert!(idx.iter().all(|i| second.vertices.contains(i)));
-/// assert_eq!(batch.draws().count(), 2);
+/// // the cube: sides, light cap (biased), dark cap; the ball: sides
+/// assert_eq!(batch.draws().count(), 4);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -242,13 +253,15 @@ impl VolumeBatch {
             &buffers.positions,
             drawn,
             method,
+            method.drawn_light_cap(buffers),
             method.drawn_reversed(buffers),
         )
     }
 
     /// Appends one volume given as positions, drawn indices (counter-
-    /// clockwise outward, as the builder emits them) and the range (into
-    /// `indices`, whole triangles) of reversed light-cap triangles, which
+    /// clockwise outward, as the builder emits them), the range (into
+    /// `indices`, whole triangles) of its light cap, drawn with the cap
+    /// depth bias, and the range of reversed light-cap triangles, which
     /// are restored to face order. Nothing for [`Method::None`] or no
     /// indices.
     ///
@@ -261,9 +274,9 @@ impl VolumeBatch {
     /// use shadow_volume::volume::{Method, VolumeBatch};
     /// let p = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0]];
     /// let mut batch = VolumeBatch::default();
-    /// batch.push(&p, &[0, 2, 1], Method::ZFail, 0..3)?;
+    /// batch.push(&p, &[0, 2, 1], Method::ZFail, 0..3, 0..3)?;
     /// assert_eq!(batch.indices, [0, 1, 2]); // face order, drawn reversed
-    /// assert!(batch.draws().all(|d| d.reversed));
+    /// assert!(batch.draws().all(|d| d.reversed && d.light_cap));
     /// # Ok::<(), shadow_volume::volume::BatchError>(())
     /// ```
     pub fn push(
@@ -271,17 +284,19 @@ impl VolumeBatch {
         positions: &[[f32; 4]],
         indices: &[u32],
         method: Method,
+        light_cap: Range<u32>,
         reversed: Range<u32>,
     ) -> Result<(), BatchError> {
         if method == Method::None || indices.is_empty() {
             return Ok(());
         }
-        if !indices.len().is_multiple_of(3)
-            || reversed.start > reversed.end
-            || reversed.end as usize > indices.len()
-            || !reversed.start.is_multiple_of(3)
-            || !reversed.end.is_multiple_of(3)
-        {
+        let whole = |r: &Range<u32>| {
+            r.start <= r.end
+                && r.end as usize <= indices.len()
+                && r.start.is_multiple_of(3)
+                && r.end.is_multiple_of(3)
+        };
+        if !indices.len().is_multiple_of(3) || !whole(&light_cap) || !whole(&reversed) {
             return Err(BatchError::BadRanges {
                 indices: indices.len(),
             });
@@ -309,6 +324,11 @@ impl VolumeBatch {
             method,
             vertices: base..vertex_end,
             indices: start..end,
+            light_cap: if light_cap.is_empty() {
+                end..end // as `reversed`: empty at `indices.end`
+            } else {
+                start + light_cap.start..start + light_cap.end
+            },
             reversed: r,
         });
         Ok(())
@@ -329,6 +349,8 @@ struct Appender<'a> {
     method: Method,
     vertex_start: usize,
     index_start: usize,
+    /// Where the light cap starts and ends.
+    light_cap: Option<Range<usize>>,
     reversed_start: Option<usize>,
     /// Where the dark cap starts (the reversed run's end).
     reversed_end: Option<usize>,
@@ -343,6 +365,7 @@ impl<'a> Appender<'a> {
             method,
             vertex_start,
             index_start,
+            light_cap: None,
             reversed_start: None,
             reversed_end: None,
             failed: false,
@@ -362,8 +385,13 @@ impl VolumeSink for Appender<'_> {
         id as u32
     }
     fn add_triangle(&mut self, part: Part, a: u32, b: u32, c: u32) {
+        let at = self.batch.indices.len();
         if part == Part::DarkCap && self.reversed_end.is_none() {
-            self.reversed_end = Some(self.batch.indices.len());
+            self.reversed_end = Some(at);
+        }
+        if part == Part::LightCap {
+            let cap = self.light_cap.get_or_insert(at..at);
+            cap.end = at + 3;
         }
         if part == Part::LightCap && self.reversed_start.is_some() {
             self.batch.indices.extend_from_slice(&[a, c, b]); // face order
@@ -389,10 +417,12 @@ impl VolumeSink for Appender<'_> {
             Some(s) => s as u32..self.reversed_end.unwrap_or(n) as u32,
             None => n as u32..n as u32,
         };
+        let light_cap = self.light_cap.clone().unwrap_or(n..n);
         self.batch.entries.push(BatchEntry {
             method: self.method,
             vertices: self.vertex_start as u32..self.batch.positions.len() as u32,
             indices: self.index_start as u32..n as u32,
+            light_cap: light_cap.start as u32..light_cap.end as u32,
             reversed,
         });
     }

@@ -165,6 +165,7 @@ pub mod frames {
             positions: &volume_positions,
             indices: &[0, 1, 3],
             method: Method::ZFail,
+            light_cap: 0..0,
             reversed_light_cap: 0..0,
         }];
         let bad_volume = [FrameLight {
