@@ -138,7 +138,8 @@ pub fn edge_mesh_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
 #[derive(Debug)]
 pub struct EdgeMeshPass {
     light_layout: wgpu::BindGroupLayout,
-    /// `[z-pass, z-fail, z-pass reversed, z-fail reversed]`.
+    /// `[z-pass, z-fail, z-pass reversed, z-fail reversed, z-fail cap,
+    /// z-fail cap reversed]`.
     pipelines: VolumePipelines,
 }
 

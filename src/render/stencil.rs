@@ -260,14 +260,16 @@ impl VolumePassConfig {
 }
 
 /// The stencil pass of shadow volumes for one device and depth-stencil
-/// format: four pipelines (z-pass, z-fail, each also with the faces
-/// swapped for reversed triangles) and the camera uniform.
+/// format: six pipelines (z-pass, z-fail, each also with the faces
+/// swapped for reversed triangles, and z-fail light caps with the cap
+/// depth bias both ways) and the camera uniform.
 ///
 /// See the [module docs](self) for an example.
 #[derive(Debug)]
 pub struct ShadowVolumePass {
     camera_layout: wgpu::BindGroupLayout,
-    /// `[z-pass, z-fail, z-pass reversed, z-fail reversed]`.
+    /// `[z-pass, z-fail, z-pass reversed, z-fail reversed, z-fail cap,
+    /// z-fail cap reversed]`.
     pipelines: VolumePipelines,
     config: VolumePassConfig,
 }
