@@ -170,6 +170,40 @@ fn objects_touching_face_to_face_cast_their_shadows_cleanly() {
     );
 }
 
+/// A closed mesh whose two sides lie an `f32` ulp or so apart (manifold's
+/// `rounding.glb`: a tetrahedron's three faces, each doubled, the copies
+/// 2e-7 apart) with a light grazing one of them: the rounded visible point
+/// lies on either side of its face's plane, and its shadow ray met the
+/// other copy, or the neighbour beyond the edge from inside the solid —
+/// the face came out speckled (365 of 49,152 pixels wrong at 256×192, 3
+/// outside the band). Nothing within the point's rounding shadows it now
+/// (docs/accuracy.md, "Ties"): no mismatch anywhere.
+#[test]
+fn a_sheet_an_ulp_thick_does_not_shadow_itself() {
+    let Some(r) = renderer() else { return };
+    let positions = [
+        Vec3::new(-1.454_455_3e-8, 1.732_050_7, 5.428_097_4e-8),
+        Vec3::new(0.788_674_95, 0.577_350_3, -0.211_324_93),
+        Vec3::new(-0.211_324_93, 0.577_350_3, 0.788_675),
+        Vec3::new(0.577_350_2, 1.154_700_4, 0.577_350_2),
+        Vec3::new(0.577_350_4, 1.154_700_5, 0.577_350_4),
+    ];
+    let faces = [
+        [1, 0, 4],
+        [3, 0, 1],
+        [2, 4, 0],
+        [0, 3, 2],
+        [1, 4, 2],
+        [3, 1, 2],
+    ];
+    let sheet = Mesh::from_triangles(&positions, &faces).unwrap();
+    let light = [Light::point(Vec3::new(0.927_684_6, -0.214_605_69, 3.209_861_8)).unwrap()];
+    let v = run(r, &scene(sheet, "sheet", &light), Scheme::Auto);
+    let l = &v.lights[0];
+    assert!(l.shadowed_pixels > 0);
+    assert_eq!((l.count_mismatches, l.shadow_mismatches), (0, 0), "{v}");
+}
+
 #[test]
 fn a_mesh_with_a_hole_repairs_to_closed_and_validates() {
     let Some(r) = renderer() else { return };

@@ -37,14 +37,10 @@ const RENDER_LIMIT: usize = 400_000;
 /// findings of their own, listed in docs/robustness.md, not repair
 /// failures. Their volumes still verify. Each has a budget — the most
 /// count + shadow mismatches outside the band it may have at 128×96 — and
-/// fails once it is clean, so the list can only shrink. (`rounding.glb`
-/// and `issue-295-trianguation-failure.obj`, once listed, validate clean.)
-const KNOWN_MISMATCHES: &[(&str, &str, usize)] = &[(
-    "elalish__manifold/samples/models/scallopFacets.glb",
-    "not diagnosed: one shadow pixel outside the band since the cap depth \
-     bias (2026-12-18), where the independent count sides with the shadow ray",
-    2,
-)];
+/// fails once it is clean, so the list can only shrink. Empty today:
+/// `rounding.glb`, `issue-295-trianguation-failure.obj` and
+/// `scallopFacets.glb`, once listed, validate clean.
+const KNOWN_MISMATCHES: &[(&str, &str, usize)] = &[];
 
 #[test]
 #[ignore = "needs ../shared/data: cargo test --test shared_data_repair -- --ignored"]

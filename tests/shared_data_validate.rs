@@ -35,26 +35,12 @@ const MAX_WRONG: f64 = 0.0005;
 /// pixels wrong (fraction, band included) and outside the band (count +
 /// shadow, over the lights) they may have at 256×192.
 /// The budgets are about 1.5× what was measured (2026-12-18, lavapipe).
-const KNOWN: &[(&str, &str, f64, usize)] = &[
-    (
-        "assimp__assimp/test/models/OBJ/WusonOBJ.obj",
-        CAP_TIE,
-        0.0008,
-        0,
-    ),
-    (
-        "bevyengine__bevy/assets/models/CornellBox/CornellBox.glb",
-        CAP_TIE,
-        0.0075,
-        0,
-    ),
-    (
-        "elalish__manifold/samples/models/rounding.glb",
-        UNDIAGNOSED,
-        0.0112,
-        5,
-    ),
-];
+const KNOWN: &[(&str, &str, f64, usize)] = &[(
+    "assimp__assimp/test/models/OBJ/WusonOBJ.obj",
+    CAP_TIE,
+    0.0008,
+    0,
+)];
 
 /// Why WusonOBJ and Bevy's Cornell box miss: a light cap that meets the
 /// visible surface without lying in its plane (at a crease, or where two

@@ -37,6 +37,7 @@ use crate::predicates::{coplanar, orient_light};
 use crate::volume::method::Method;
 
 use super::bvh::Bvh;
+use super::pixel::{start_on_plane, surface_tie};
 use super::{GroundTruth, TruthError};
 
 /// How one caster's volume is counted for one light: the independent
@@ -216,7 +217,14 @@ impl ModelFaces {
                 self.set_class[t] == o.class || coplanar(o.plane, &truth.tri_positions[t])
             })
         };
-        self.bvh.for_each_hit(p, dir, 0.0, t_max, |k, _| {
+        // the exact point lies in the visible face's plane: the segment
+        // never visits its far side, where the rounded one may start; and
+        // faces within the point's rounding do not shadow it (the shadow
+        // ray's rule)
+        let start = on.map_or(0.0, |o| {
+            start_on_plane(o.plane, p, dir, l).max(surface_tie(p, truth.eye) / dir.length())
+        });
+        self.bvh.for_each_hit(p, dir, start, t_max, |k, _| {
             let t = self.ids[k as usize] as usize;
             if lies_on(t) {
                 return; // below, with the tie rule

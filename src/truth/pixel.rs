@@ -250,10 +250,19 @@ impl GroundTruth {
         // segment: none of them shadows it (the cap bias's rule)
         let [a, b, c] = self.tri_positions[tri as usize];
         let keep = |i: u32, t: &[Vec3; 3]| Some(i) != skip && !coplanar([a, b, c], t);
+        let d = if light.is_point() {
+            l.truncate() - p
+        } else {
+            l.truncate()
+        };
+        // occluders within the rounding of the point itself are ties the
+        // rule decides as no shadow, like the faces in its plane
+        let start = start_on_plane([a, b, c], p, d, l).max(surface_tie(p, self.eye) / d.length());
         if light.is_point() {
-            let d = l.truncate() - p;
             let end = 1.0 - LIGHT_TIE;
-            if self.casters.any_hit_where(p, d, 0.0, end, keep) {
+            if start >= end {
+                None
+            } else if self.casters.any_hit_where(p, d, start, end, keep) {
                 Some(true)
             } else if self.casters.any_hit_where(p, d, end, 1.0, keep) {
                 None
@@ -261,12 +270,47 @@ impl GroundTruth {
                 Some(false)
             }
         } else {
-            Some(
-                self.casters
-                    .any_hit_where(p, l.truncate(), 0.0, f32::INFINITY, keep),
-            )
+            Some(self.casters.any_hit_where(p, d, start, f32::INFINITY, keep))
         }
     }
+}
+
+/// Where the shadow ray from `p` along `d` starts: 0, or, when the
+/// rounded `p` lies strictly on the other side of the visible face's plane
+/// than the light `l`, where the ray crosses that plane. The exact point
+/// lies in the plane, so the exact segment never visits the far side; a
+/// face the rounded ray meets there (the neighbour beyond an edge the
+/// light grazes, met from inside the solid) is an artefact of the rounding,
+/// not an occluder.
+pub(super) fn start_on_plane(plane: [Vec3; 3], p: Vec3, d: Vec3, l: glam::Vec4) -> f32 {
+    let [a, b, c] = plane;
+    let light_side = orient_light(a, b, c, l);
+    let p_side = orient_light(a, b, c, p.extend(1.0));
+    if light_side == 0 || p_side == 0 || p_side == light_side {
+        return 0.0;
+    }
+    let (ad, n) = (a.as_dvec3(), (b - a).as_dvec3().cross((c - a).as_dvec3()));
+    let along = n.dot(d.as_dvec3());
+    if along == 0.0 {
+        return 0.0;
+    }
+    let t = n.dot(ad - p.as_dvec3()) / along;
+    if t.is_finite() {
+        t.max(0.0) as f32
+    } else {
+        0.0
+    }
+}
+
+/// How close to the visible point `p` seen from `eye` a face lies within
+/// the point's rounding (`p` is the eye plus a distance along the view ray,
+/// in `f32`): 2⁻²⁰ (a few ulps) of the larger coordinate of the two. Such
+/// a face does not shadow the point, like one in its plane: a thin sheet
+/// whose sides are an ulp apart does not shadow itself, nor does a floor
+/// 10⁻⁵ above a block's base at 500 units.
+pub(super) fn surface_tie(p: Vec3, eye: Vec3) -> f32 {
+    const SURFACE_TIE: f32 = 1.0 / (1u32 << 22) as f32;
+    SURFACE_TIE * p.abs().max_element().max(eye.abs().max_element())
 }
 
 /// Occluders this close to a point light (as a fraction of the segment)

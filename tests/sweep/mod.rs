@@ -156,23 +156,19 @@ fn case(axis: &'static str, param: String, scene: Scene) -> Case {
 pub const FAR_FROM_ORIGIN: &str = "f32 view transform far from the origin";
 /// Why a light within an ulp of a large face disagrees on the GPU.
 pub const GRAZING: &str = "light 1 ulp above a face: sides within 1e-7 rad of it";
-/// Why the pair camera-relative at 1e6 disagrees at full size (4 pixels).
-/// Not diagnosed: the quantization once named here does not explain it
-/// (the ulp there is 0.0625, and 2e6 and 5e6, coarser, are clean).
-pub const QUANTIZED: &str = "camera-relative at 1e6, full size: not diagnosed";
-
 /// The budget of the pair at `k·(1, −2, 1)` in world coordinates:
-/// [`FAR_FROM_ORIGIN`] from 1e4 on (measured at CI size, Vulkan / GL:
-/// 1e6 192 / 129, 5e6 1,503 / 1,269; full size on Vulkan: 1e4 7, 1e5 335,
-/// 1e6 6,917, 2e6 16,678, 5e6 26,329).
+/// [`FAR_FROM_ORIGIN`] from 1e4 on, about 1.5× what was measured
+/// (2026-12-18, lavapipe; CI size: 1e6 179, 5e6 429; full size: 1e4 6,
+/// 1e5 330, 1e6 2,838, 2e6 10,108, 5e6 17,692). The same pair
+/// camera-relative is clean at every offset and both sizes.
 fn far_from_origin(k: f32) -> Option<Known> {
     let (ci, full) = match k {
         k if k < 1e4 => return None,
-        k if k < 1e5 => (0, 15),
+        k if k < 1e5 => (0, 10),
         k if k < 1e6 => (0, 500),
-        k if k < 2e6 => (300, 10_400),
-        k if k < 5e6 => (0, 25_000),
-        _ => (2_300, 39_500),
+        k if k < 2e6 => (270, 4_300),
+        k if k < 5e6 => (0, 15_200),
+        _ => (650, 26_500),
     };
     Some(Known {
         why: FAR_FROM_ORIGIN,
@@ -181,24 +177,14 @@ fn far_from_origin(k: f32) -> Option<Known> {
     })
 }
 
-/// The same pair camera-relative: [`QUANTIZED`] at 1e6, full size only
-/// (4 pixels); clean elsewhere and at CI size.
-fn quantized(k: f32) -> Option<Known> {
-    (k == 1e6).then_some(Known {
-        why: QUANTIZED,
-        ci: 0,
-        full: 8,
-    })
-}
-
 /// The 10-unit wall at (1e4, −2e4, 3e3) with the light `offset` off its
-/// plane: [`FAR_FROM_ORIGIN`] (CI size 7 pixels at 1e-2 on both backends;
-/// full size 3 at 1e-1 and 9 at 1e-2; clean within 1e-3).
+/// plane: [`FAR_FROM_ORIGIN`] at full size only, 2 pixels at 1e-2 (clean
+/// at CI size, and at every other offset).
 fn far_wall(offset: f32) -> Option<Known> {
-    (offset >= 1e-2).then_some(Known {
+    (offset == 1e-2).then_some(Known {
         why: FAR_FROM_ORIGIN,
-        ci: if offset == 1e-2 { 12 } else { 0 },
-        full: 15,
+        ci: 0,
+        full: 3,
     })
 }
 
@@ -277,14 +263,13 @@ fn offset_cases(size: Size) -> Vec<Case> {
             let mut scene = with_size(scene_for_mesh(scaled(&pair(size), 1.0, o), "pair"), size);
             scene.lights.push(directional());
             let name = format!("({}, {}, {})", o.x, o.y, o.z);
-            let mut relative = case(
+            let relative = case(
                 "offset, camera-relative",
                 name.clone(),
                 camera_relative(&scene),
             );
             let mut world = case("offset", name, scene);
             world.known = far_from_origin(k);
-            relative.known = quantized(k);
             [world, relative]
         })
         .collect()
