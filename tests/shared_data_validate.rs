@@ -42,18 +42,13 @@ const KNOWN: &[(&str, &str, f64, usize)] = &[(
     0,
 )];
 
-/// Why WusonOBJ and Bevy's Cornell box miss: a light cap that meets the
-/// visible surface without lying in its plane (at a crease, or where two
-/// blocks touch on faces coplanar only up to rounding) is counted behind
-/// it within the cap depth bias (`volume::method::CAP_BIAS_SLOPE`), while
-/// the shadow ray decides such a point exactly. The truth bands those
-/// pixels and the renderer agrees with its count there; the shadow verdict
-/// is what differs (27 pixels on one line for WusonOBJ, a strip of one
-/// block face for the Cornell box).
+/// Why WusonOBJ misses: its two mirrored halves leave a slit 1.5e-5 wide
+/// at the symmetry plane (2.5e-6 of the eye's distance), and the far
+/// half's face is a light cap closer to the visible face than the cap
+/// depth bias (`volume::method::CAP_BIAS_SLOPE`), so the count puts it
+/// behind; the shadow ray and the independent count say shadowed. 27
+/// pixels on one line, all in the band.
 const CAP_TIE: &str = "a cap within the depth bias of the surface, not in its plane";
-
-/// rounding.glb: not diagnosed (0.74 % wrong, 3 pixels outside the band).
-const UNDIAGNOSED: &str = "not diagnosed";
 
 /// Pixels per mesh where the independent count may differ from the
 /// volumes' outside the band (`truth/model.rs`: the rounded visible point
