@@ -26,7 +26,9 @@ use shadow_volume::render::{
 };
 use shadow_volume::volume::edge_mesh::EdgeMesh;
 use shadow_volume::volume::VolumeBatch;
-use shadow_volume::{shapes, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions};
+use shadow_volume::{
+    mesh::shapes, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
+};
 
 const SIZE: u32 = 512;
 
@@ -37,7 +39,7 @@ fn inputs() -> Vec<(String, Mesh)> {
     )];
     let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data"));
     for (name, rel) in [("bunny", "GeometryCollective__fieldgen/data/bunny.obj")] {
-        match shadow_volume::load::load_file(&dir.join(rel)) {
+        match shadow_volume::io::load::load_file(&dir.join(rel)) {
             Ok(s) => v.push((name.to_string(), s.mesh)),
             Err(e) => eprintln!("note: skipping {name} ({e})"),
         }

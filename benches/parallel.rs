@@ -45,7 +45,7 @@ use criterion::{Criterion, Throughput};
 use glam::Vec3;
 use shadow_volume::volume::parallel::{build_lights, LightBatch};
 use shadow_volume::volume::Caps;
-use shadow_volume::{shapes, Caster, Light, Mesh, VolumeBuilder, VolumeOptions};
+use shadow_volume::{mesh::shapes, Caster, Light, Mesh, VolumeBuilder, VolumeOptions};
 
 fn inputs() -> Vec<(String, Mesh)> {
     let wavy = |nu, nv| shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, nu, nv, 0.1, 8);

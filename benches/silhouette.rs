@@ -37,7 +37,7 @@ use std::time::Duration;
 use criterion::{Criterion, Throughput};
 use glam::Vec3;
 use shadow_volume::volume::{Caps, Scan, VolumeBuffers};
-use shadow_volume::{shapes, Caster, Light, Mesh, Precision, VolumeBuilder, VolumeOptions};
+use shadow_volume::{mesh::shapes, Caster, Light, Mesh, Precision, VolumeBuilder, VolumeOptions};
 
 const REAL: [(&str, &str); 3] = [
     (
@@ -56,7 +56,7 @@ fn inputs() -> Vec<(String, Mesh)> {
     ];
     let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data"));
     for (name, rel) in REAL {
-        match shadow_volume::load::load_file(&dir.join(rel)) {
+        match shadow_volume::io::load::load_file(&dir.join(rel)) {
             Ok(s) => v.push((name.to_string(), s.mesh)),
             Err(e) => {
                 eprintln!("note: skipping {name} ({e}); ../shared/data is needed for real meshes")

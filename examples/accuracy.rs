@@ -7,8 +7,8 @@
 //! exact work the `Exact` filter needed.
 
 use glam::Vec3;
-use shadow_volume::facing::{compute_facing, FacePlanes};
-use shadow_volume::{shapes, Adjacency, Light, Precision};
+use shadow_volume::volume::facing::{compute_facing, FacePlanes};
+use shadow_volume::{mesh::shapes, Adjacency, Light, Precision};
 
 fn wall(origin: Vec3) -> (Adjacency, Vec3, Vec3, Vec3) {
     let u = Vec3::new(1.0, 0.37, 0.21);

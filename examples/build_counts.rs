@@ -20,7 +20,9 @@
 
 use glam::Vec3;
 use shadow_volume::volume::{Caps, Scan, VolumeBuffers};
-use shadow_volume::{shapes, Caster, Facing, Light, Mesh, Precision, VolumeBuilder, VolumeOptions};
+use shadow_volume::{
+    mesh::shapes, Caster, Facing, Light, Mesh, Precision, VolumeBuilder, VolumeOptions,
+};
 
 /// One build, kept out of line so that callgrind can count it alone.
 #[inline(never)]
@@ -43,7 +45,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mesh: Mesh = match which {
         "wavy" => wavy(512, 256),
         "wavy_1m" => wavy(1024, 512),
-        path => shadow_volume::load::load_file(std::path::Path::new(path))?.mesh,
+        path => shadow_volume::io::load::load_file(std::path::Path::new(path))?.mesh,
     };
     let caster = Caster::new(&mesh);
     let (lo, hi) = mesh.bounds().ok_or("the mesh has no vertices")?;

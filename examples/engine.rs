@@ -581,7 +581,10 @@ pub fn render() -> Result<Output, Box<dyn std::error::Error>> {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out_path = std::env::args()
         .nth(1)
-        .unwrap_or_else(|| "engine.png".into());
+        .unwrap_or_else(|| "out/engine.png".into());
+    if let Some(dir) = std::path::Path::new(&out_path).parent() {
+        std::fs::create_dir_all(dir)?;
+    }
     let start = std::time::Instant::now();
     let out = render()?;
     write_png(std::path::Path::new(&out_path), WIDTH, HEIGHT, &out.color)?;

@@ -34,7 +34,7 @@ const MESHES: [(&str, &str); 2] = [
 
 fn load_z_up(path: &Path) -> Result<Mesh, String> {
     let loaded =
-        shadow_volume::load::load_file(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        shadow_volume::io::load::load_file(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let (positions, triangles) = loaded.mesh.into_parts();
     let turned = positions
         .iter()
@@ -52,6 +52,12 @@ fn scene(name: &str) -> Result<Scene, String> {
         .find(|(n, _)| *n == name)
         .ok_or_else(|| format!("unknown scene {name}: default, bunny or dragon"))?;
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    if !dir.join("SOURCES.md").is_file() {
+        return Err(format!(
+            "scene {name} needs the shared meshes at {} (not found); --scene default runs without them",
+            dir.display()
+        ));
+    }
     Ok(scene_for_mesh(load_z_up(&dir.join(rel))?, name))
 }
 

@@ -56,12 +56,14 @@
 //! # Ok::<(), shadow_volume::MeshError>(())
 //! ```
 #![forbid(unsafe_code)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 #![deny(rustdoc::broken_intra_doc_links)]
 #![warn(missing_docs)]
 
 pub mod io;
 pub mod light;
 pub mod mesh;
+mod names;
 pub mod predicates;
 #[cfg(feature = "render")]
 pub mod render;
@@ -75,37 +77,15 @@ pub mod validate;
 pub mod volume;
 pub mod watertight;
 
+/// The glam this crate's API speaks (`Vec3`, `Vec4`, `Mat4`): use it to
+/// match versions.
+pub use glam;
+/// The wgpu the renderer is built on (feature `render`): use it to match
+/// versions.
+#[cfg(feature = "render")]
+pub use wgpu;
+
 pub use light::{Facing, Light, LightError};
 pub use mesh::{Adjacency, Mesh, MeshError, TopologyReport};
+pub use names::ParseNameError;
 pub use volume::{Caster, Precision, Scheme, ShadowVolume, VolumeBuilder, VolumeOptions};
-
-// Paths of 0.1, before the modules moved into their stages' folders; kept
-// so that code written against them still builds.
-#[doc(hidden)]
-pub use io::export;
-#[cfg(any(feature = "obj", feature = "gltf"))]
-#[doc(hidden)]
-pub use io::load;
-#[doc(hidden)]
-pub use mesh::{adjacency, shapes, topology, weld};
-#[doc(hidden)]
-pub use truth as trace;
-#[doc(hidden)]
-pub use volume::method as select;
-#[doc(hidden)]
-pub use volume::silhouette;
-
-/// Old path of [`volume::facing`] and [`light`].
-#[doc(hidden)]
-pub mod facing {
-    pub use crate::light::{Light, LightError};
-    pub use crate::volume::facing::*;
-}
-
-/// Old path of [`watertight`] and the crossing tests of
-/// [`predicates::homogeneous`].
-#[doc(hidden)]
-pub mod verify {
-    pub use crate::predicates::homogeneous::{segment_crossing, Crossing};
-    pub use crate::watertight::*;
-}

@@ -397,7 +397,7 @@ fn every_command_answers_help_and_the_tool_its_version() {
             assert!(text.contains(flag), "{cmd}: {text}");
         }
     }
-    let usage = bin().output().unwrap();
+    let usage = bin().arg("help").output().unwrap();
     let text = String::from_utf8_lossy(&usage.stdout);
     for flag in [
         "--shadow-map",
@@ -671,4 +671,60 @@ fn volume_gpu_mesh_reports_and_writes_the_static_edge_mesh() {
     ] {
         assert!(text.contains(key), "{key}: {text}");
     }
+}
+
+/// A bare `shadow-volume` is a bad command line: the usage on stderr and
+/// exit code 2 (`--help` and `help` print it on stdout and exit 0).
+#[test]
+fn no_command_is_a_usage_error() {
+    let out = bin().output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no command given") && err.contains("shadow-volume validate"),
+        "{err}"
+    );
+    for help in ["--help", "help"] {
+        let out = bin().arg(help).output().unwrap();
+        assert!(out.status.success(), "{help}");
+        assert!(String::from_utf8_lossy(&out.stdout).contains("shadow-volume inspect"));
+    }
+}
+
+/// The usage is written once (`COMMANDS` in the CLI's main.rs); the
+/// README's command table must name every command and every flag it has.
+#[test]
+fn the_readme_table_names_every_flag_of_the_usage() {
+    let readme = std::fs::read_to_string(format!("{}/README.md", env!("CARGO_MANIFEST_DIR")))
+        .expect("README.md");
+    let out = bin().arg("help").output().unwrap();
+    let usage = String::from_utf8_lossy(&out.stdout).into_owned();
+    let mut missing = Vec::new();
+    let mut commands = 0;
+    // each command's usage starts "  shadow-volume COMMAND" and runs to the next
+    for block in usage.split("\n  shadow-volume ").skip(1) {
+        let command = block.split_whitespace().next().unwrap_or("");
+        if command.starts_with('-') || command == "COMMAND" {
+            continue; // --version, COMMAND --help
+        }
+        commands += 1;
+        let Some(row) = readme
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{command}")))
+        else {
+            missing.push(format!("no README row for `{command}`"));
+            continue;
+        };
+        let flags = block
+            .split(|c: char| !(c.is_ascii_alphanumeric() || c == '-'))
+            .filter(|w| w.starts_with("--") && w.len() > 2);
+        for flag in flags {
+            if !row.contains(flag) {
+                missing.push(format!("`{command}`: {flag}"));
+            }
+        }
+    }
+    assert!(commands >= 6, "{usage}");
+    assert!(missing.is_empty(), "the README's table lacks: {missing:?}");
 }

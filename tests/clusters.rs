@@ -1,6 +1,11 @@
 //! The clustered scan and refits give the full scan's output bit for bit,
 //! and refitted volumes stay watertight.
 
+// Property tests: they need the `proptest` feature, which the repository's
+// self dev-dependency turns on (a published crate's `cargo test` skips this
+// file; `cargo test --features proptest,test-hooks` runs it).
+#![cfg(feature = "proptest")]
+
 use glam::Vec3;
 use proptest::prelude::*;
 use shadow_volume::predicates::is_zero_area;
@@ -413,7 +418,7 @@ fn out_of_range_vertex_ids_are_degenerate_faces_not_panics() {
         Vec3::new(1.0, 1.0, 0.5),
         Vec3::new(0.3, 0.2, 1.0),
     ];
-    let weld = shadow_volume::weld::Weld {
+    let weld = shadow_volume::mesh::weld::Weld {
         remap: (0..5).collect(),
         positions: positions.clone(),
     };
@@ -450,7 +455,7 @@ fn out_of_range_vertex_ids_are_degenerate_faces_not_panics() {
     check(&caster);
     // no vertex at all: every face degenerate, an empty volume
     let none = shadow_volume::Adjacency::from_welded(
-        shadow_volume::weld::Weld::default(),
+        shadow_volume::mesh::weld::Weld::default(),
         vec![[0, 1, 2]; 6],
     );
     let mut caster = Caster::from_adjacency(none);

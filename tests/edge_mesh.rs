@@ -5,14 +5,19 @@
 //! the extruded mesh is watertight, for random closed, open and
 //! non-manifold meshes, lights (on face planes and vertices too) and poses.
 
+// Property tests: they need the `proptest` feature, which the repository's
+// self dev-dependency turns on (a published crate's `cargo test` skips this
+// file; `cargo test --features proptest,test-hooks` runs it).
+#![cfg(feature = "proptest")]
+
 use glam::Vec3;
 use proptest::prelude::*;
-use shadow_volume::verify::check_closed;
+use shadow_volume::mesh::weld::position_key;
 use shadow_volume::volume::edge_mesh::{emulate, EdgeMesh, TriangleSet};
 use shadow_volume::volume::{Part, Scan, VolumeBuffers};
-use shadow_volume::weld::position_key;
+use shadow_volume::watertight::check_closed;
 use shadow_volume::{
-    shapes, strategies, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
+    mesh::shapes, strategies, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
 };
 
 const ALL: [Part; 3] = [Part::Sides, Part::LightCap, Part::DarkCap];

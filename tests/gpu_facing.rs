@@ -14,11 +14,11 @@ use std::path::Path;
 
 use glam::Vec3;
 use shadow_volume::light::Facing;
-use shadow_volume::verify::check_closed;
 use shadow_volume::volume::edge_mesh::{emulate, EdgeMesh, TriangleSet};
 use shadow_volume::volume::{Part, Scan};
+use shadow_volume::watertight::check_closed;
 use shadow_volume::{
-    load, shapes, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
+    io::load, mesh::shapes, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
 };
 
 /// The facing of every face of `caster` for `light` in `precision`.

@@ -355,7 +355,7 @@ fn shared_meshes_validate_on_every_path_with_equal_stencils() {
         ),
         ("face", "libigl__libigl-tutorial-data/face.obj"),
     ] {
-        let loaded = shadow_volume::load::load_file(&data.join(path))
+        let loaded = shadow_volume::io::load::load_file(&data.join(path))
             .unwrap_or_else(|e| panic!("{path}: {e}"));
         let (positions, triangles) = loaded.mesh.into_parts();
         let z_up = positions

@@ -17,7 +17,7 @@ use common::gltf::{
 use common::mesh::normal;
 use glam::Vec3;
 use proptest::prelude::*;
-use shadow_volume::load::{
+use shadow_volume::io::load::{
     load_file, load_gltf_from_slice, load_gltf_from_slice_with, load_obj_from_bytes, LoadError,
     LoadLimits, LoadedScene,
 };
@@ -671,7 +671,7 @@ fn load_everything(bytes: &[u8]) {
         max_zero_filled: 1 << 16,
     };
     let results = [
-        shadow_volume::load::load_obj_from_bytes_with(bytes, &limits),
+        shadow_volume::io::load::load_obj_from_bytes_with(bytes, &limits),
         load_gltf_from_slice_with(bytes, None, &limits),
     ];
     for scene in results.into_iter().flatten() {

@@ -8,7 +8,7 @@ mod common;
 
 use common::mesh::normal;
 use glam::Vec3;
-use shadow_volume::load::{load_obj_from_bytes, LoadError, LoadedScene};
+use shadow_volume::io::load::{load_obj_from_bytes, LoadError, LoadedScene};
 use shadow_volume::MeshError;
 
 fn obj(text: &str) -> LoadedScene {

@@ -624,7 +624,7 @@ fn shadow_map_marks_the_ground_under_the_cube() {
 /// back surface cancel and the count is 0 on every pixel.
 /// Returns the stencil and the number of pixels the torus covers.
 fn self_count(r: &Renderer, order: [usize; 3], near: f32) -> (Vec<u8>, usize) {
-    let mesh = shadow_volume::shapes::torus(Vec3::new(0.0, 0.0, 1.0), 1.5, 0.6, 48, 24);
+    let mesh = shadow_volume::mesh::shapes::torus(Vec3::new(0.0, 0.0, 1.0), 1.5, 0.6, 48, 24);
     let scene: Vec<[f32; 3]> = mesh.positions().iter().map(|p| p.to_array()).collect();
     let indices: Vec<u32> = mesh.triangles().iter().flatten().copied().collect();
     let positions: Vec<[f32; 4]> = scene.iter().map(|p| [p[0], p[1], p[2], 1.0]).collect();

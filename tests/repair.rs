@@ -3,7 +3,7 @@
 //! outward, every hole filled, and it casts the original's shadow away
 //! from the holes.
 
-#![cfg(feature = "repair")]
+#![cfg(all(feature = "repair", feature = "proptest"))]
 
 use glam::{Vec3, Vec4};
 use proptest::prelude::*;

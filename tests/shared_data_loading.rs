@@ -17,7 +17,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use shadow_volume::load::{load_file, load_gltf_from_slice, load_obj_from_bytes, LoadError};
+use shadow_volume::io::load::{load_file, load_gltf_from_slice, load_obj_from_bytes, LoadError};
 use shadow_volume::{Adjacency, TopologyReport};
 
 fn data_dir() -> PathBuf {

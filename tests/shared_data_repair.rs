@@ -17,7 +17,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use glam::Vec3;
-use shadow_volume::load::load_file;
+use shadow_volume::io::load::load_file;
 use shadow_volume::repair::{repair, RepairOptions};
 use shadow_volume::validate::{scene_for_mesh, validate, ValidateOptions};
 use shadow_volume::watertight::{check_closed, check_winding};

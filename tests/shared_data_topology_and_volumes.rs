@@ -13,11 +13,12 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use glam::{Vec3, Vec4};
-use shadow_volume::facing::{compute_facing, FacePlanes};
-use shadow_volume::verify::{check_closed, check_winding};
-use shadow_volume::weld::Weld;
+use shadow_volume::mesh::weld::Weld;
+use shadow_volume::volume::facing::{compute_facing, FacePlanes};
+use shadow_volume::watertight::{check_closed, check_winding};
 use shadow_volume::{
-    load, Adjacency, Caster, Mesh, Precision, Scheme, TopologyReport, VolumeBuilder, VolumeOptions,
+    io::load, Adjacency, Caster, Mesh, Precision, Scheme, TopologyReport, VolumeBuilder,
+    VolumeOptions,
 };
 
 fn data_dir() -> PathBuf {

@@ -18,7 +18,7 @@
 
 use std::path::Path;
 
-use shadow_volume::load::load_file;
+use shadow_volume::io::load::load_file;
 use shadow_volume::validate::{
     scene_for_mesh, validate, ValidateError, ValidateOptions, Validation,
 };

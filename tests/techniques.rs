@@ -270,7 +270,7 @@ fn the_bunny_ranks_the_techniques() {
     let Some(r) = renderer() else { return };
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../shared/data/GeometryCollective__fieldgen/data/bunny.obj");
-    let loaded = shadow_volume::load::load_file(&path).expect("the bunny loads");
+    let loaded = shadow_volume::io::load::load_file(&path).expect("the bunny loads");
     let (positions, triangles) = loaded.mesh.into_parts();
     let turned = positions
         .iter()

@@ -1,10 +1,15 @@
 //! Topology report on procedural shapes with known answers, and its
 //! invariance under relabelling (proptest).
 
+// Property tests: they need the `proptest` feature, which the repository's
+// self dev-dependency turns on (a published crate's `cargo test` skips this
+// file; `cargo test --features proptest,test-hooks` runs it).
+#![cfg(feature = "proptest")]
+
 use glam::Vec3;
 use proptest::prelude::*;
-use shadow_volume::weld::{weld_exact, weld_within};
-use shadow_volume::{shapes, strategies, Adjacency, Mesh, MeshError, TopologyReport};
+use shadow_volume::mesh::weld::{weld_exact, weld_within};
+use shadow_volume::{mesh::shapes, strategies, Adjacency, Mesh, MeshError, TopologyReport};
 
 fn report(m: &Mesh) -> TopologyReport {
     TopologyReport::of(m)

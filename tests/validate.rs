@@ -217,6 +217,7 @@ fn forced_zfail_validates_too() {
 }
 
 #[test]
+#[cfg(feature = "test-hooks")]
 fn a_cracked_volume_is_caught_by_the_count() {
     let Some(r) = renderer() else { return };
     let scene = sized(default_scene(), W, H);
@@ -350,8 +351,8 @@ fn shared_data() -> PathBuf {
 /// (x, −z, y), exact in `f32`.
 #[cfg(feature = "obj")]
 fn load_z_up(path: &Path) -> Mesh {
-    let loaded =
-        shadow_volume::load::load_file(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let loaded = shadow_volume::io::load::load_file(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let (positions, triangles) = loaded.mesh.into_parts();
     let turned = positions
         .iter()

@@ -2,17 +2,22 @@
 //! counts against an independent segment test, exact facing against the
 //! `robust` crate, and the per-caster method selection.
 
+// Property tests: they need the `proptest` feature, which the repository's
+// self dev-dependency turns on (a published crate's `cargo test` skips this
+// file; `cargo test --features proptest,test-hooks` runs it).
+#![cfg(feature = "proptest")]
+
 mod common;
 
 use glam::{Vec3, Vec4};
 use proptest::prelude::*;
-use shadow_volume::facing::{compute_facing, FacePlanes};
 use shadow_volume::light::Facing;
-use shadow_volume::select::{choose_method, Camera, Method};
-use shadow_volume::verify::{check_closed, check_winding, segment_hits, winding_number};
+use shadow_volume::volume::facing::{compute_facing, FacePlanes};
+use shadow_volume::volume::method::{choose_method, Camera, Method};
 use shadow_volume::volume::{Caps, CountingSink, VolumeError};
+use shadow_volume::watertight::{check_closed, check_winding, segment_hits, winding_number};
 use shadow_volume::{
-    shapes, strategies, Adjacency, Caster, Light, Mesh, Precision, Scheme, ShadowVolume,
+    mesh::shapes, strategies, Adjacency, Caster, Light, Mesh, Precision, Scheme, ShadowVolume,
     VolumeBuilder, VolumeOptions,
 };
 
@@ -263,7 +268,7 @@ fn closed_scheme_multiplicities_are_unit_and_robust_doubles_them() {
                 assert_eq!((c.edge, 2 * c.multiplicity), (r.edge, r.multiplicity));
             }
         }
-        let loops = shadow_volume::silhouette::silhouette_loops(&closed);
+        let loops = shadow_volume::volume::silhouette::silhouette_loops(&closed);
         assert!(loops.iter().all(|l| l.closed));
         assert_eq!(
             loops.iter().map(|l| l.vertices.len()).sum::<usize>(),

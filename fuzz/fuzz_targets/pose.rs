@@ -14,9 +14,7 @@ use glam::{Vec3, Vec4};
 use libfuzzer_sys::fuzz_target;
 use shadow_volume::volume::{Caps, PoseError, Scan};
 use shadow_volume::watertight::{check_closed, check_winding};
-use shadow_volume::{
-    mesh::shapes, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
-};
+use shadow_volume::{mesh::shapes, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions};
 
 /// Off the half-unit grid the soup's vertices lie on.
 const PROBES: [Vec3; 3] = [

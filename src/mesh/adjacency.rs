@@ -47,7 +47,7 @@ use build::{degenerate_faces, half_edges, mark_duplicates};
 /// Sentinel for "no such half-edge / edge": a boundary or non-manifold
 /// half-edge's twin, or the edge of a degenerate face's half-edge.
 /// ```
-/// use shadow_volume::{adjacency::NO_TWIN, Adjacency, Mesh};
+/// use shadow_volume::{mesh::adjacency::NO_TWIN, Adjacency, Mesh};
 /// let tri = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
 /// assert_eq!(Adjacency::new(&tri).twin(0), NO_TWIN); // a boundary edge
 /// # Ok::<(), shadow_volume::MeshError>(())
@@ -56,7 +56,7 @@ pub const NO_TWIN: u32 = NO_INDEX;
 
 /// Sentinel edge id for half-edges of degenerate faces.
 /// ```
-/// use shadow_volume::{adjacency::NO_EDGE, Adjacency, Mesh};
+/// use shadow_volume::{mesh::adjacency::NO_EDGE, Adjacency, Mesh};
 /// let sliver = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], &[0, 1, 2])?;
 /// assert_eq!(Adjacency::new(&sliver).edge(0), NO_EDGE); // degenerate face
 /// # Ok::<(), shadow_volume::MeshError>(())
@@ -113,7 +113,7 @@ impl Adjacency {
     /// does not cover make their faces degenerate.
     ///
     /// ```
-    /// use shadow_volume::{weld::weld_within, Adjacency, Mesh};
+    /// use shadow_volume::{mesh::weld::weld_within, Adjacency, Mesh};
     /// let mesh = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [1e-6, 0.0, 0.0]], &[0, 1, 2])?;
     /// let adj = Adjacency::with_weld(&mesh, weld_within(mesh.positions(), 1e-3).unwrap());
     /// assert_eq!(adj.degenerate_count(), 1);
@@ -130,7 +130,7 @@ impl Adjacency {
     /// weld does not cover make their faces degenerate.
     ///
     /// ```
-    /// use shadow_volume::{weld::weld_exact, Adjacency, Mesh};
+    /// use shadow_volume::{mesh::weld::weld_exact, Adjacency, Mesh};
     /// let m = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
     /// let weld = weld_exact(m.positions());
     /// let tris = weld.apply(m.triangles());
@@ -405,7 +405,7 @@ impl Adjacency {
     /// or [`NO_TWIN`] on a boundary, non-manifold or degenerate edge.
     ///
     /// ```
-    /// # use shadow_volume::{Adjacency, Mesh, adjacency::NO_TWIN};
+    /// # use shadow_volume::{Adjacency, Mesh, mesh::adjacency::NO_TWIN};
     /// let m = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
     /// assert_eq!(Adjacency::new(&m).twin(0), NO_TWIN);
     /// # Ok::<(), shadow_volume::MeshError>(())

@@ -70,7 +70,7 @@ impl Weld {
     /// The welded mesh: welded positions with triangles rewritten.
     ///
     /// ```
-    /// use shadow_volume::{weld::weld_exact, Mesh};
+    /// use shadow_volume::{mesh::weld::weld_exact, Mesh};
     /// let soup = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]], &[0, 1, 2])?;
     /// let welded = weld_exact(soup.positions()).mesh(&soup);
     /// assert_eq!(welded.positions().len(), 2);

@@ -143,19 +143,6 @@ impl StencilReadback {
             Self::ColorPass => "colour-pass",
         }
     }
-
-    /// The old, British spelling of [`StencilReadback::ColorPass`]; it
-    /// matches in patterns too.
-    ///
-    /// ```
-    /// # #![allow(deprecated)]
-    /// use shadow_volume::render::StencilReadback;
-    /// assert_eq!(StencilReadback::ColorPass, StencilReadback::ColorPass);
-    /// assert!(matches!(StencilReadback::ColorPass, StencilReadback::ColorPass));
-    /// ```
-    #[deprecated(note = "renamed to `StencilReadback::ColorPass` (US spelling, as wgpu)")]
-    #[allow(non_upper_case_globals)]
-    pub const ColourPass: Self = Self::ColorPass;
 }
 
 /// Options of [`Renderer::with_options`]. `#[non_exhaustive]`: start from

@@ -269,19 +269,6 @@ pub const SHADOW_MISMATCH_COLOR: [u8; 4] = [0, 230, 230, 255];
 /// ```
 pub const BOTH_MISMATCH_COLOR: [u8; 4] = [255, 0, 255, 255];
 
-/// Old name of [`BAND_COLOR`].
-#[deprecated(since = "0.2.0", note = "renamed BAND_COLOR")]
-pub const BAND_COLOUR: [u8; 4] = BAND_COLOR;
-/// Old name of [`COUNT_MISMATCH_COLOR`].
-#[deprecated(since = "0.2.0", note = "renamed COUNT_MISMATCH_COLOR")]
-pub const COUNT_MISMATCH_COLOUR: [u8; 4] = COUNT_MISMATCH_COLOR;
-/// Old name of [`SHADOW_MISMATCH_COLOR`].
-#[deprecated(since = "0.2.0", note = "renamed SHADOW_MISMATCH_COLOR")]
-pub const SHADOW_MISMATCH_COLOUR: [u8; 4] = SHADOW_MISMATCH_COLOR;
-/// Old name of [`BOTH_MISMATCH_COLOR`].
-#[deprecated(since = "0.2.0", note = "renamed BOTH_MISMATCH_COLOR")]
-pub const BOTH_MISMATCH_COLOUR: [u8; 4] = BOTH_MISMATCH_COLOR;
-
 impl Validation {
     /// No mismatch outside the band for any light.
     ///

@@ -49,12 +49,10 @@ pub mod soft;
 pub mod technique;
 pub mod techniques;
 
-#[allow(deprecated)]
 pub use self::compare::{
     validate, validate_with_progress, CasterMethod, LightValidation, MismatchKind, PixelMismatch,
-    Progress, Stage, Validation, BAND_COLOR, BAND_COLOUR, BOTH_MISMATCH_COLOR,
-    BOTH_MISMATCH_COLOUR, COUNT_MISMATCH_COLOR, COUNT_MISMATCH_COLOUR, FIRST_MISMATCHES,
-    SHADOW_MISMATCH_COLOR, SHADOW_MISMATCH_COLOUR,
+    Progress, Stage, Validation, BAND_COLOR, BOTH_MISMATCH_COLOR, COUNT_MISMATCH_COLOR,
+    FIRST_MISMATCHES, SHADOW_MISMATCH_COLOR,
 };
 pub use self::key::color_key;
 pub use self::scene::{default_scene, scene_for_mesh, Scene, SceneObject};
@@ -83,6 +81,7 @@ pub struct ValidateOptions {
     /// drawn volume with its largest (on screen) side quad removed, a
     /// crack; the CPU keeps counting the intact volume.
     #[cfg(any(test, feature = "test-hooks"))]
+    #[doc(hidden)]
     pub sabotage: bool,
     /// Also render the shadow-mapping baseline with square maps of this
     /// size (default bias, see [`ShadowMapParams`](crate::render::ShadowMapParams)) and count its
@@ -178,6 +177,7 @@ impl ValidateOptions {
 
     /// Sets the crack-one-volume test hook (feature `test-hooks`).
     #[cfg(any(test, feature = "test-hooks"))]
+    #[doc(hidden)]
     #[must_use]
     pub const fn with_sabotage(mut self, sabotage: bool) -> Self {
         self.sabotage = sabotage;

@@ -174,18 +174,8 @@ impl Technique {
                     .unwrap_or("exact-auto")
                     .split_once('-')
                     .ok_or_else(|| fail("the setting is PRECISION-SCHEME, e.g. exact-closed"))?;
-                let precision = match p {
-                    "fast" => Precision::Fast,
-                    "f64" => Precision::F64,
-                    "exact" => Precision::Exact,
-                    _ => return Err(fail("the precision is fast, f64 or exact")),
-                };
-                let scheme = match s {
-                    "auto" => Scheme::Auto,
-                    "closed" => Scheme::Closed,
-                    "robust" => Scheme::Robust,
-                    _ => return Err(fail("the scheme is auto, closed or robust")),
-                };
+                let precision = p.parse::<Precision>().map_err(|e| fail(&e.to_string()))?;
+                let scheme = s.parse::<Scheme>().map_err(|e| fail(&e.to_string()))?;
                 Ok(Self::Volumes { precision, scheme })
             }
             "shadow-map" => {

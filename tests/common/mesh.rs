@@ -2,7 +2,7 @@
 //! meshes the volume tests (CPU and GPU) build from the unit cube.
 
 use glam::Vec3;
-use shadow_volume::{shapes, Mesh};
+use shadow_volume::{mesh::shapes, Mesh};
 
 /// Unit normal direction (unnormalised) of triangle `t` of `mesh`.
 pub fn normal(mesh: &Mesh, t: usize) -> Vec3 {

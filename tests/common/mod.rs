@@ -75,7 +75,7 @@ pub fn renderer() -> Option<&'static Renderer> {
 pub mod frames {
     use glam::{Mat4, Vec3, Vec4};
     use shadow_volume::render::{Frame, FrameLight, Method, VolumeDraw};
-    use shadow_volume::{shapes, Caster};
+    use shadow_volume::{mesh::shapes, Caster};
 
     /// Image width of the render tests.
     pub const W: u32 = 256;

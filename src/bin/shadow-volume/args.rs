@@ -14,7 +14,7 @@ use shadow_volume::repair::{repair, RepairOptions, RepairReport};
 use shadow_volume::watertight::{
     check_closed, check_winding, Defect, WatertightReport, WindingReport,
 };
-use shadow_volume::{Light, Mesh, Precision, Scheme, TopologyReport};
+use shadow_volume::{Light, Mesh, ParseNameError, Precision, Scheme, TopologyReport};
 
 use crate::Failure;
 
@@ -35,12 +35,26 @@ pub(crate) fn one_of<T: Copy>(s: &str, flag: &str, choices: &[(&str, T)]) -> Res
         return Ok(v);
     }
     let names: Vec<&str> = choices.iter().map(|(name, _)| *name).collect();
-    let list = match names.split_last() {
+    Err(Failure::usage(format!(
+        "{flag} takes {}, not '{s}'",
+        or_list(&names)
+    )))
+}
+
+/// `s` as one of an option's names (`FromStr` of the library's options);
+/// the usage error says which names `flag` takes, as [`one_of`].
+pub(crate) fn named<T: FromStr<Err = ParseNameError>>(s: &str, flag: &str) -> Result<T, Failure> {
+    s.parse::<T>()
+        .map_err(|e| Failure::usage(format!("{flag} takes {}, not '{s}'", or_list(e.names()))))
+}
+
+/// "a, b or c".
+fn or_list(names: &[&str]) -> String {
+    match names.split_last() {
         Some((last, [])) => last.to_string(),
         Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
         None => String::new(),
-    };
-    Err(Failure::usage(format!("{flag} takes {list}, not '{s}'")))
+    }
 }
 
 /// `s` parsed as a `T` that passes `valid`; otherwise the usage error
@@ -112,27 +126,11 @@ pub(crate) fn parse_vec3(s: &str, what: &str) -> Result<Vec3, Failure> {
 }
 
 pub(crate) fn parse_precision(s: &str) -> Result<Precision, Failure> {
-    one_of(
-        s,
-        "--precision",
-        &[
-            ("fast", Precision::Fast),
-            ("f64", Precision::F64),
-            ("exact", Precision::Exact),
-        ],
-    )
+    named(s, "--precision")
 }
 
 pub(crate) fn parse_scheme(s: &str) -> Result<Scheme, Failure> {
-    one_of(
-        s,
-        "--scheme",
-        &[
-            ("auto", Scheme::Auto),
-            ("closed", Scheme::Closed),
-            ("robust", Scheme::Robust),
-        ],
-    )
+    named(s, "--scheme")
 }
 
 /// An I/O or parse error about a file: "PATH: ERROR", exit code 1.

@@ -1,19 +1,7 @@
 //! The `shadow-volume` command-line tool.
 //!
-//! ```text
-//! shadow-volume inspect MESH [--weld exact|DISTANCE] [--json]
-//! shadow-volume volume [MESH] [--light X,Y,Z,W] [--precision fast|f64|exact]
-//!     [--scheme auto|closed|robust] [--caps auto|none|both] [--out FILE.obj] [--json]
-//!     [--repair [--weld DISTANCE]]
-//! shadow-volume verify VOLUME.obj [--json]
-//! shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
-//!     [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
-//!     [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--out DIR] [--json]
-//!     [--repair [--weld DISTANCE]] [--path cpu|gpu|compute]
-//!     [--technique list|all|NAME[:SETTING]]...
-//! shadow-volume repair MESH --out FIXED.obj [--weld DISTANCE] [--json]
-//! shadow-volume generate DIR
-//! ```
+//! The usage is written once, in [`COMMANDS`] (`shadow-volume help` prints
+//! it; `tests/cli.rs` checks the README's command table against it).
 //!
 //! Errors are one line on stderr and a non-zero exit code (1 for a bad
 //! input file, 2 for a bad command line).
@@ -180,9 +168,16 @@ fn run() -> Result<(), Failure> {
     let mut parser = lexopt::Parser::from_args(args);
     let command = match parser.next()? {
         Some(Value(cmd)) => cmd.string()?,
-        Some(Long("help") | Short('h')) | None => {
+        Some(Long("help") | Short('h')) => {
             println!("{}", usage());
             return Ok(());
+        }
+        // no command is a bad command line: the usage, on stderr, exit 2
+        None => {
+            return Err(Failure {
+                code: 2,
+                message: format!("no command given\n{}", usage()),
+            })
         }
         Some(Long("version") | Short('V')) => {
             println!("shadow-volume {}", env!("CARGO_PKG_VERSION"));
