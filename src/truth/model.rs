@@ -37,7 +37,7 @@ use crate::predicates::{coplanar, orient_light};
 use crate::volume::method::Method;
 
 use super::bvh::Bvh;
-use super::pixel::{start_on_plane, surface_tie};
+use super::pixel::segment_start;
 use super::{GroundTruth, TruthError};
 
 /// How one caster's volume is counted for one light: the independent
@@ -217,13 +217,10 @@ impl ModelFaces {
                 self.set_class[t] == o.class || coplanar(o.plane, &truth.tri_positions[t])
             })
         };
-        // the exact point lies in the visible face's plane: the segment
-        // never visits its far side, where the rounded one may start; and
-        // faces within the point's rounding do not shadow it (the shadow
-        // ray's rule)
-        let start = on.map_or(0.0, |o| {
-            start_on_plane(o.plane, p, dir, l).max(surface_tie(p, truth.eye) / dir.length())
-        });
+        // the shadow ray's rounding rule: from the visible point, the
+        // segment meets nothing on the far side of its face's plane or
+        // within the point's rounding
+        let start = on.map_or(0.0, |o| segment_start(o.plane, p, dir, l, truth.eye));
         self.bvh.for_each_hit(p, dir, start, t_max, |k, _| {
             let t = self.ids[k as usize] as usize;
             if lies_on(t) {

@@ -235,11 +235,10 @@ impl GroundTruth {
     /// the boundary band holds.
     fn shadowed(&self, p: Vec3, tri: u32, object: u32, light: Light) -> Option<bool> {
         let l = light.homogeneous();
-        if self.casts.get(object as usize).copied().unwrap_or(false) {
-            let [a, b, c] = self.tri_positions[tri as usize];
-            if orient_light(a, b, c, l) < 0 {
-                return Some(true); // attached shadow
-            }
+        let [a, b, c] = self.tri_positions[tri as usize];
+        if self.casts.get(object as usize).copied().unwrap_or(false) && orient_light(a, b, c, l) < 0
+        {
+            return Some(true); // attached shadow
         }
         let skip = self
             .caster_index
@@ -248,16 +247,13 @@ impl GroundTruth {
             .filter(|&i| i != NO_INDEX);
         // the faces in the visible face's plane hold the point or miss the
         // segment: none of them shadows it (the cap bias's rule)
-        let [a, b, c] = self.tri_positions[tri as usize];
         let keep = |i: u32, t: &[Vec3; 3]| Some(i) != skip && !coplanar([a, b, c], t);
         let d = if light.is_point() {
             l.truncate() - p
         } else {
             l.truncate()
         };
-        // occluders within the rounding of the point itself are ties the
-        // rule decides as no shadow, like the faces in its plane
-        let start = start_on_plane([a, b, c], p, d, l).max(surface_tie(p, self.eye) / d.length());
+        let start = segment_start([a, b, c], p, d, l, self.eye);
         if light.is_point() {
             let end = 1.0 - LIGHT_TIE;
             if start >= end {
@@ -275,43 +271,40 @@ impl GroundTruth {
     }
 }
 
-/// Where the shadow ray from `p` along `d` starts: 0, or, when the
-/// rounded `p` lies strictly on the other side of the visible face's plane
-/// than the light `l`, where the ray crosses that plane. The exact point
-/// lies in the plane, so the exact segment never visits the far side; a
-/// face the rounded ray meets there (the neighbour beyond an edge the
-/// light grazes, met from inside the solid) is an artefact of the rounding,
-/// not an occluder.
-pub(super) fn start_on_plane(plane: [Vec3; 3], p: Vec3, d: Vec3, l: glam::Vec4) -> f32 {
+/// Where the segment from the visible point `p` (seen from `eye`, on the
+/// plane of triangle `plane`) along `d` towards the light `l` starts being
+/// able to meet an occluder — the rounding rule of docs/accuracy.md
+/// ("Ties"), for the shadow ray and the independent count alike:
+///
+/// - where it leaves the far side of the plane, when the rounded `p` lies
+///   strictly on the other side of it than the light: the exact point lies
+///   in the plane, so the exact segment never visits that side, and a face
+///   the rounded one meets there (the neighbour beyond an edge the light
+///   grazes, met from inside the solid) is no occluder;
+/// - and no nearer than the point's rounding, [`SURFACE_TIE`] of the larger
+///   coordinate of `p` or `eye` (`p` is the eye plus a distance along the
+///   view ray, in `f32`): a thin sheet whose sides are an ulp apart does
+///   not shadow itself, nor does a floor 10⁻⁵ above a block's base at 500
+///   units.
+pub(super) fn segment_start(plane: [Vec3; 3], p: Vec3, d: Vec3, l: glam::Vec4, eye: Vec3) -> f32 {
+    let near = SURFACE_TIE * p.abs().max_element().max(eye.abs().max_element()) / d.length();
     let [a, b, c] = plane;
     let light_side = orient_light(a, b, c, l);
     let p_side = orient_light(a, b, c, p.extend(1.0));
-    if light_side == 0 || p_side == 0 || p_side == light_side {
-        return 0.0;
+    let mut on_plane = 0.0;
+    if light_side != 0 && p_side != 0 && p_side != light_side {
+        let n = (b - a).as_dvec3().cross((c - a).as_dvec3());
+        let t = n.dot(a.as_dvec3() - p.as_dvec3()) / n.dot(d.as_dvec3());
+        if t.is_finite() {
+            on_plane = t.max(0.0) as f32;
+        }
     }
-    let (ad, n) = (a.as_dvec3(), (b - a).as_dvec3().cross((c - a).as_dvec3()));
-    let along = n.dot(d.as_dvec3());
-    if along == 0.0 {
-        return 0.0;
-    }
-    let t = n.dot(ad - p.as_dvec3()) / along;
-    if t.is_finite() {
-        t.max(0.0) as f32
-    } else {
-        0.0
-    }
+    on_plane.max(near)
 }
 
-/// How close to the visible point `p` seen from `eye` a face lies within
-/// the point's rounding (`p` is the eye plus a distance along the view ray,
-/// in `f32`): 2⁻²⁰ (a few ulps) of the larger coordinate of the two. Such
-/// a face does not shadow the point, like one in its plane: a thin sheet
-/// whose sides are an ulp apart does not shadow itself, nor does a floor
-/// 10⁻⁵ above a block's base at 500 units.
-pub(super) fn surface_tie(p: Vec3, eye: Vec3) -> f32 {
-    const SURFACE_TIE: f32 = 1.0 / (1u32 << 22) as f32;
-    SURFACE_TIE * p.abs().max_element().max(eye.abs().max_element())
-}
+/// The point's rounding, as a fraction of its larger coordinate or the
+/// eye's: 2⁻²² (a few `f32` ulps). See [`segment_start`].
+const SURFACE_TIE: f32 = 1.0 / (1u32 << 22) as f32;
 
 /// Occluders this close to a point light (as a fraction of the segment)
 /// are ties, not shadows: 2⁻²⁰, a few `f32` ulps of the light's distance.
