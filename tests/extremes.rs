@@ -44,13 +44,6 @@ fn run(r: &Renderer, scene: &Scene, scheme: Scheme) -> Validation {
     v
 }
 
-fn outside(v: &Validation) -> usize {
-    v.lights
-        .iter()
-        .map(|l| l.count_mismatches_outside_band + l.shadow_mismatches_outside_band)
-        .sum()
-}
-
 fn flipped(mesh: &Mesh) -> Mesh {
     let t: Vec<[u32; 3]> = mesh
         .triangles()
@@ -76,14 +69,14 @@ fn an_inverted_torus_validates_clean_with_auto() {
     );
     let s = scene(inside_out, "inverted torus", &[]);
     let v = run(r, &s, Scheme::Auto);
-    assert_eq!(outside(&v), 0);
+    assert_eq!(v.mismatches_outside_band(), 0);
     assert!(v.lights[0].shadowed_pixels > 0);
     // the closed scheme on it is wrong in most of the shadow
     let wrong = run(r, &s, Scheme::Closed);
     assert!(
-        outside(&wrong) > v.lights[0].shadowed_pixels / 4,
+        wrong.mismatches_outside_band() > v.lights[0].shadowed_pixels / 4,
         "{}",
-        outside(&wrong)
+        wrong.mismatches_outside_band()
     );
 }
 
@@ -99,10 +92,14 @@ fn a_point_light_on_the_surface_validates_clean() {
     ];
     let s = scene(cube, "cube", &lights);
     let v = run(r, &s, Scheme::Auto);
-    assert_eq!(outside(&v), 0);
+    assert_eq!(v.mismatches_outside_band(), 0);
     assert!(v.lights.iter().all(|l| l.shadowed_pixels > 0));
     let wrong = run(r, &s, Scheme::Closed);
-    assert!(outside(&wrong) > 1000, "{}", outside(&wrong));
+    assert!(
+        wrong.mismatches_outside_band() > 1000,
+        "{}",
+        wrong.mismatches_outside_band()
+    );
 }
 
 #[test]
@@ -127,7 +124,7 @@ fn duplicated_faces_cast_one_shadow() {
     let light = [Light::point(Vec3::new(0.7, -1.5, 4.5)).unwrap()];
     for mesh in [twice, two_sided] {
         let v = run(r, &scene(mesh, "duplicated", &light), Scheme::Auto);
-        assert_eq!(outside(&v), 0);
+        assert_eq!(v.mismatches_outside_band(), 0);
         // the tie rule: a face's copies tie with the surface bit for bit,
         // in the truth and on every backend, so no pixel disagrees and no
         // face joins the band (before the rule the two-sided torus was all
@@ -161,7 +158,7 @@ fn objects_touching_face_to_face_cast_their_shadows_cleanly() {
     let light = [Light::point(Vec3::new(1.1, -0.8, 3.3)).unwrap()];
     let v = run(r, &scene(both, "touching", &light), Scheme::Auto);
     let l = &v.lights[0];
-    assert_eq!(outside(&v), 0);
+    assert_eq!(v.mismatches_outside_band(), 0);
     assert_eq!((l.count_mismatches, l.shadow_mismatches), (0, 0), "{v}");
     assert!(
         l.boundary_pixels * 10 < 200 * 150,
@@ -217,6 +214,6 @@ fn a_mesh_with_a_hole_repairs_to_closed_and_validates() {
     assert!(report.topology.closed_outward());
     assert_eq!(Caster::new(&fixed).resolve(Scheme::Auto), Scheme::Closed);
     let v = run(r, &scene(fixed, "repaired torus", &[]), Scheme::Auto);
-    assert_eq!(outside(&v), 0);
+    assert_eq!(v.mismatches_outside_band(), 0);
     assert!(v.lights[0].shadowed_pixels > 0);
 }

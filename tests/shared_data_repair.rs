@@ -148,8 +148,8 @@ fn every_shared_mesh_loads_or_fails_and_repairs_to_a_verified_volume() {
             (Ok(v), Some(b)) if v.is_clean() => failures.push(format!(
                 "{name} validates clean but is in KNOWN_MISMATCHES with a budget of {b}: drop it:\n{v}"
             )),
-            (Ok(v), Some(b)) if outside(&v) <= b => {
-                println!("known: {name} ({} of {b}):\n{v}", outside(&v));
+            (Ok(v), Some(b)) if v.mismatches_outside_band() <= b => {
+                println!("known: {name} ({} of {b}):\n{v}", v.mismatches_outside_band());
                 known += 1;
             }
             (Ok(v), _) => failures.push(format!("{name}: mismatches outside the band:\n{v}")),
@@ -204,14 +204,6 @@ fn every_shared_mesh_loads_or_fails_and_repairs_to_a_verified_volume() {
             "validated on the GPU: {rendered}, was 211"
         );
     }
-}
-
-/// Count + shadow mismatches outside the band, over the lights.
-fn outside(v: &shadow_volume::validate::Validation) -> usize {
-    v.lights
-        .iter()
-        .map(|l| l.count_mismatches_outside_band + l.shadow_mismatches_outside_band)
-        .sum()
 }
 
 /// An error's kind, for the tally: its text without the file name and

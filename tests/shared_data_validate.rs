@@ -64,11 +64,7 @@ fn tally(v: &Validation) -> (usize, usize, usize) {
         .iter()
         .map(|l| l.count_mismatches.max(l.shadow_mismatches))
         .sum();
-    let outside = v
-        .lights
-        .iter()
-        .map(|l| l.count_mismatches_outside_band + l.shadow_mismatches_outside_band)
-        .sum();
+    let outside = v.mismatches_outside_band();
     let pixels = v.lights.iter().map(|l| l.pixels).sum();
     (wrong, outside, pixels)
 }

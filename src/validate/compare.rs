@@ -198,10 +198,18 @@ impl LightValidation {
     /// assert!(l.is_clean());
     /// l.shadow_mismatches_outside_band = 1;
     /// assert!(!l.is_clean());
+    /// assert_eq!(l.mismatches_outside_band(), 1);
     /// ```
     #[must_use]
     pub fn is_clean(&self) -> bool {
-        self.count_mismatches_outside_band == 0 && self.shadow_mismatches_outside_band == 0
+        self.mismatches_outside_band() == 0
+    }
+
+    /// Count and shadow mismatches outside the band, added: what
+    /// [`LightValidation::is_clean`] wants to be 0.
+    #[must_use]
+    pub fn mismatches_outside_band(&self) -> usize {
+        self.count_mismatches_outside_band + self.shadow_mismatches_outside_band
     }
 }
 
@@ -284,6 +292,15 @@ impl Validation {
     #[must_use]
     pub fn is_clean(&self) -> bool {
         self.lights.iter().all(LightValidation::is_clean)
+    }
+
+    /// [`LightValidation::mismatches_outside_band`] over the lights.
+    #[must_use]
+    pub fn mismatches_outside_band(&self) -> usize {
+        self.lights
+            .iter()
+            .map(LightValidation::mismatches_outside_band)
+            .sum()
     }
 
     /// Writes `lit.png`, `key.png` (what every colour means,

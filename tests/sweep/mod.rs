@@ -609,11 +609,7 @@ pub fn gpu_check(
     let options = ValidateOptions::DEFAULT.with_precision(precision);
     let v = validate(renderer, &case.scene, &options)
         .unwrap_or_else(|e| panic!("{} {}: {e}", case.axis, case.param));
-    let outside = v
-        .lights
-        .iter()
-        .map(|l| l.count_mismatches_outside_band + l.shadow_mismatches_outside_band)
-        .sum();
+    let outside = v.mismatches_outside_band();
     let shadowed = v.lights.iter().map(|l| l.shadowed_pixels).sum();
     // the independent count agrees wherever the renderer is not at a known
     // limit (at those — far from the origin, a light an ulp above a face —
