@@ -54,7 +54,7 @@ impl std::error::Error for ParseNameError {}
 
 /// `Display` and `FromStr` for an option from its variants and `name()`.
 macro_rules! names {
-    ($ty:ty, $what:literal, [$($variant:expr),+ $(,)?], [$($name:literal),+ $(,)?]) => {
+    ($ty:ty, $what:literal, [$($variant:expr),+ $(,)?]) => {
         impl fmt::Display for $ty {
             fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
                 f.write_str(self.name())
@@ -65,10 +65,11 @@ macro_rules! names {
             type Err = ParseNameError;
             fn from_str(s: &str) -> Result<Self, ParseNameError> {
                 const ALL: &[$ty] = &[$($variant),+];
+                const NAMES: &[&str] = &[$($variant.name()),+];
                 ALL.iter().copied().find(|v| v.name() == s).ok_or_else(|| ParseNameError {
                     what: $what,
                     got: s.to_owned(),
-                    names: &[$($name),+],
+                    names: NAMES,
                 })
             }
         }
@@ -78,20 +79,17 @@ macro_rules! names {
 names!(
     Precision,
     "the precision",
-    [Precision::Fast, Precision::F64, Precision::Exact],
-    ["fast", "f64", "exact"]
+    [Precision::Fast, Precision::F64, Precision::Exact]
 );
 names!(
     Scheme,
     "the scheme",
-    [Scheme::Auto, Scheme::Closed, Scheme::Robust],
-    ["auto", "closed", "robust"]
+    [Scheme::Auto, Scheme::Closed, Scheme::Robust]
 );
 names!(
     Method,
     "the method",
-    [Method::None, Method::ZPass, Method::ZFail],
-    ["none", "zpass", "zfail"]
+    [Method::None, Method::ZPass, Method::ZFail]
 );
 
 #[cfg(test)]
@@ -99,7 +97,7 @@ mod tests {
     use super::*;
 
     /// Every variant's name parses back to it, and the error lists exactly
-    /// the names that parse (so the two lists cannot drift).
+    /// the names that parse.
     fn round_trip<T: FromStr<Err = ParseNameError> + fmt::Display + PartialEq + fmt::Debug>(
         all: &[T],
     ) {

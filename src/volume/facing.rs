@@ -93,7 +93,7 @@ impl Precision {
     /// assert_eq!(shadow_volume::Precision::Exact.name(), "exact");
     /// ```
     #[must_use]
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Self::Fast => "fast",
             Self::F64 => "f64",

@@ -57,7 +57,7 @@ impl Method {
     /// assert_eq!(shadow_volume::volume::method::Method::ZFail.name(), "zfail");
     /// ```
     #[must_use]
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Self::None => "none",
             Self::ZPass => "zpass",

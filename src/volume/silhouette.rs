@@ -54,7 +54,7 @@ impl Scheme {
     /// assert_eq!(shadow_volume::Scheme::Robust.name(), "robust");
     /// ```
     #[must_use]
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Self::Auto => "auto",
             Self::Closed => "closed",
