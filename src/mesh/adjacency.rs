@@ -38,30 +38,12 @@
 //! small sort of each bucket: linear time, like the edges.
 
 use crate::mesh::weld::{weld_exact, Weld};
-use crate::mesh::{Mesh, NO_INDEX};
+use crate::mesh::Mesh;
 
 mod buckets;
 mod build;
 use build::{degenerate_faces, half_edges, mark_duplicates};
-
-/// Sentinel for "no such half-edge / edge": a boundary or non-manifold
-/// half-edge's twin, or the edge of a degenerate face's half-edge.
-/// ```
-/// use shadow_volume::{mesh::adjacency::NO_TWIN, Adjacency, Mesh};
-/// let tri = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
-/// assert_eq!(Adjacency::new(&tri).twin(0), NO_TWIN); // a boundary edge
-/// # Ok::<(), shadow_volume::MeshError>(())
-/// ```
-pub const NO_TWIN: u32 = NO_INDEX;
-
-/// Sentinel edge id for half-edges of degenerate faces.
-/// ```
-/// use shadow_volume::{mesh::adjacency::NO_EDGE, Adjacency, Mesh};
-/// let sliver = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], &[0, 1, 2])?;
-/// assert_eq!(Adjacency::new(&sliver).edge(0), NO_EDGE); // degenerate face
-/// # Ok::<(), shadow_volume::MeshError>(())
-/// ```
-pub const NO_EDGE: u32 = NO_INDEX;
+pub use build::{NO_EDGE, NO_TWIN};
 
 /// Half-edge adjacency of a mesh after exact welding.
 ///

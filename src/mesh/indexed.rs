@@ -7,6 +7,17 @@
 
 use glam::Vec3;
 
+/// "No such index": the one sentinel the crate uses wherever a `u32` index
+/// slot may be empty (a boundary half-edge's twin, an unassigned vertex id,
+/// a pixel that hits nothing). It is never a valid index: a [`Mesh`] has at
+/// most `u32::MAX` vertices, numbered below it.
+///
+/// ```
+/// use shadow_volume::mesh::{adjacency, NO_INDEX};
+/// assert_eq!(adjacency::NO_TWIN, NO_INDEX);
+/// ```
+pub const NO_INDEX: u32 = u32::MAX;
+
 /// Why a set of positions and indices is not a valid [`Mesh`].
 ///
 /// Every variant carries the index of the offending element so the caller can

@@ -20,16 +20,5 @@ pub mod topology;
 pub mod weld;
 
 pub use self::adjacency::Adjacency;
-pub use self::indexed::{Mesh, MeshError};
+pub use self::indexed::{Mesh, MeshError, NO_INDEX};
 pub use self::topology::TopologyReport;
-
-/// "No such index": the one sentinel the crate uses wherever a `u32` index
-/// slot may be empty (a boundary half-edge's twin, an unassigned vertex id,
-/// a pixel that hits nothing). It is never a valid index: a [`Mesh`] has at
-/// most `u32::MAX` vertices, numbered below it.
-///
-/// ```
-/// use shadow_volume::mesh::{adjacency, NO_INDEX};
-/// assert_eq!(adjacency::NO_TWIN, NO_INDEX);
-/// ```
-pub const NO_INDEX: u32 = u32::MAX;

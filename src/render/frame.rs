@@ -7,7 +7,6 @@ use std::ops::Range;
 use glam::{Mat4, Vec4};
 
 use super::error::RenderError;
-use super::shadow_map::ShadowMapParams;
 use crate::volume::method::Method;
 use crate::volume::sink::VolumeBuffers;
 
@@ -352,5 +351,55 @@ impl FrameOutput {
     #[must_use]
     pub fn color_at(&self, x: u32, y: u32) -> Option<[u8; 4]> {
         self.color.get(self.index(x, y)?).copied()
+    }
+}
+
+/// One light's shadow map: its square resolution and the depth bias of the
+/// depth-only pass (`wgpu::DepthBiasState`).
+///
+/// [`ShadowMapParams::DEFAULT`] is 2048², `constant = 2`,
+/// `slope_scale = 2.0`, `clamp = 0.0` (the values of the wgpu `shadow`
+/// example).
+///
+/// ```
+/// use shadow_volume::render::ShadowMapParams;
+/// let p = ShadowMapParams::with_size(256);
+/// assert_eq!((p.size, p.constant, p.slope_scale), (256, 2, 2.0));
+/// assert_eq!(ShadowMapParams::DEFAULT.size, 2048);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShadowMapParams {
+    /// Width and height of the depth map in texels.
+    pub size: u32,
+    /// Constant depth bias, in the depth format's smallest units.
+    pub constant: i32,
+    /// Bias per unit of depth slope.
+    pub slope_scale: f32,
+    /// Largest bias (0: no clamp).
+    pub clamp: f32,
+}
+
+impl ShadowMapParams {
+    /// 2048², the wgpu example's bias.
+    pub const DEFAULT: Self = Self {
+        size: 2048,
+        constant: 2,
+        slope_scale: 2.0,
+        clamp: 0.0,
+    };
+
+    /// The default bias at another resolution.
+    #[must_use]
+    pub const fn with_size(size: u32) -> Self {
+        Self {
+            size,
+            ..Self::DEFAULT
+        }
+    }
+}
+
+impl Default for ShadowMapParams {
+    fn default() -> Self {
+        Self::DEFAULT
     }
 }

@@ -82,7 +82,7 @@
 //! |---|---|
 //! | [`stencil`] | the stencil pass as an engine embeds it: [`VOLUME_WGSL`], the states, [`ShadowVolumePass`], [`GpuVolumes`] — the crate's renderer draws its volumes through it too |
 //! | [`gpu_volume`] | vertex-shader extrusion of a static edge mesh: [`EXTRUDE_WGSL`], [`EdgeMeshPass`], [`GpuEdgeMesh`], [`VolumeLight`] |
-//! | [`compute`] (and `compute_volumes.rs`) | the compute path: [`COMPUTE_WGSL`], [`ComputeVolumePass`], [`ComputeCaster`], [`ComputeVolumes`], [`ComputeCapacity`] |
+//! | [`compute`] | the compute path: [`COMPUTE_WGSL`], [`ComputeVolumePass`], [`ComputeCaster`], [`ComputeVolumes`], [`ComputeCapacity`] |
 //! | `gpu_frame.rs` | [`Renderer::render_gpu`]: a frame whose volumes are built on the GPU ([`GpuVolumeDraw`], [`VolumePath`]) |
 //! | `depth_rules.rs` | how depths agree at ties on every backend: GL's fragment depth and vertex order ([`fragment_depth`], [`to_draw_order`]) |
 //! | `device.rs` | [`Renderer`] creation, [`BackendChoice`], [`RendererOptions`], [`AdapterReport`], error scopes |
@@ -93,12 +93,10 @@
 //! | `pipelines.rs` | the render pipelines and their fixed state |
 //! | `readback.rs` | where the images sit in the readback buffer, mapping it |
 //! | `shadow_map.rs` | the shadow-mapping baseline ([`ShadowMapParams`]) |
-//! | `light_maps.rs` | the light-map techniques: shadow maps with and without bias, PCF, projective shadow textures, indexed (id) shadow maps ([`LightMapPass`]) |
-//! | `light_map_pipelines.rs` | their pipelines and passes |
+//! | `light_maps/` | the light-map techniques: shadow maps with and without bias, PCF, projective shadow textures, indexed (id) shadow maps ([`LightMapPass`]) |
 //! | `image.rs` | PNG output and the stencil heat map ([`write_png`], [`stencil_heatmap`]) |
 
 pub mod compute;
-mod compute_volumes;
 mod depth_rules;
 mod device;
 mod encode;
@@ -107,7 +105,6 @@ mod frame;
 mod gpu_frame;
 pub mod gpu_volume;
 mod image;
-mod light_map_pipelines;
 mod light_maps;
 mod passes;
 mod pipelines;
@@ -127,7 +124,7 @@ pub use self::device::{
     AdapterReport, BackendChoice, Renderer, RendererOptions, StencilReadback, BACKEND_ENV,
 };
 pub use self::error::RenderError;
-pub use self::frame::{Frame, FrameLight, FrameOutput, VolumeDraw, ALBEDO};
+pub use self::frame::{Frame, FrameLight, FrameOutput, ShadowMapParams, VolumeDraw, ALBEDO};
 pub use self::gpu_frame::{GpuFrameVolumes, GpuVolumeDraw, VolumePath};
 pub use self::gpu_volume::{
     edge_mesh_vertex_layout, EdgeMeshPass, GpuEdgeMesh, VolumeLight, EXTRUDE_VERTEX_ENTRY,
@@ -149,7 +146,7 @@ pub use crate::volume::method::Method;
 pub use self::light_maps::{
     LightMapFrame, LightMapKind, LightMapOutput, LightMapParams, LightMapPass, MAX_PCF_RADIUS,
 };
-pub use self::shadow_map::{light_view_proj, ShadowMapParams, MAX_FOV_DEGREES};
+pub use self::shadow_map::{light_view_proj, MAX_FOV_DEGREES};
 pub use self::stencil::{
     unshadowed_depth_stencil, volume_depth_stencil, volume_stencil, volume_vertex_layout,
     GpuVolumes, ShadowVolumePass, VolumeCamera, VolumePassConfig, CAMERA_UNIFORM_SIZE,

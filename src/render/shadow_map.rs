@@ -24,62 +24,12 @@
 use glam::{Mat4, Vec3, Vec4};
 
 use super::device::Renderer;
-use super::frame::Frame;
+use super::frame::{Frame, ShadowMapParams};
 use super::passes;
 use super::pipelines::{Uniforms, SHADOW_DEPTH_FORMAT, UNIFORM_SIZE};
 
 /// The widest point-light frustum, for lights inside the scene's bounds.
 pub const MAX_FOV_DEGREES: f32 = 170.0;
-
-/// One light's shadow map: its square resolution and the depth bias of the
-/// depth-only pass (`wgpu::DepthBiasState`).
-///
-/// [`ShadowMapParams::DEFAULT`] is 2048², `constant = 2`,
-/// `slope_scale = 2.0`, `clamp = 0.0` (the values of the wgpu `shadow`
-/// example).
-///
-/// ```
-/// use shadow_volume::render::ShadowMapParams;
-/// let p = ShadowMapParams::with_size(256);
-/// assert_eq!((p.size, p.constant, p.slope_scale), (256, 2, 2.0));
-/// assert_eq!(ShadowMapParams::DEFAULT.size, 2048);
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ShadowMapParams {
-    /// Width and height of the depth map in texels.
-    pub size: u32,
-    /// Constant depth bias, in the depth format's smallest units.
-    pub constant: i32,
-    /// Bias per unit of depth slope.
-    pub slope_scale: f32,
-    /// Largest bias (0: no clamp).
-    pub clamp: f32,
-}
-
-impl ShadowMapParams {
-    /// 2048², the wgpu example's bias.
-    pub const DEFAULT: Self = Self {
-        size: 2048,
-        constant: 2,
-        slope_scale: 2.0,
-        clamp: 0.0,
-    };
-
-    /// The default bias at another resolution.
-    #[must_use]
-    pub const fn with_size(size: u32) -> Self {
-        Self {
-            size,
-            ..Self::DEFAULT
-        }
-    }
-}
-
-impl Default for ShadowMapParams {
-    fn default() -> Self {
-        Self::DEFAULT
-    }
-}
 
 /// World to the light's clip space (wgpu convention, standard Z: depth 0
 /// near, 1 far) for the shadow map of `light` (homogeneous, as

@@ -22,7 +22,7 @@ use glam::Vec4;
 
 use crate::light::Light;
 use crate::mesh::weld::position_key;
-use crate::volume::edge_mesh::{
+use crate::volume::edge_mesh::quads::{
     EdgeMesh, EdgeMeshVertex, ROLE_FINITE_WHEN_BEHIND, ROLE_FINITE_WHEN_LIT,
 };
 use crate::volume::sink::{Part, VolumeBuffers, VolumeSink};

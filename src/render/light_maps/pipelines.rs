@@ -1,13 +1,13 @@
 //! The pipelines, per-frame resources and the two passes of the light-map
-//! techniques ([`super::light_maps`]): the light pass (depth, ids or
+//! techniques ([`super`]): the light pass (depth, ids or
 //! coverage from the light) and the camera pass (each visible point looked
 //! up in the map).
 
-use super::light_maps::{LightMapKind, LightMapParams};
-use super::passes;
+use super::params::{LightMapKind, LightMapParams};
+use crate::render::passes;
 
 /// The camera pass's target: r = lit fraction, g = 1 on casters.
-pub(super) const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg8Unorm;
+pub(in crate::render) const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg8Unorm;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 const ID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 const MASK_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
@@ -15,7 +15,7 @@ const MASK_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R8Unorm;
 /// `LightMapUniforms` in `light_maps.wgsl`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-pub(super) struct LightUniforms {
+pub(in crate::render) struct LightUniforms {
     pub camera: [[f32; 4]; 4],
     pub light_vp: [[f32; 4]; 4],
     pub light: [f32; 4],
@@ -44,7 +44,7 @@ const LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
 
 /// One technique's two pipelines and its map sampler.
 #[derive(Debug)]
-pub(super) struct LightMapPipelines {
+pub(in crate::render) struct LightMapPipelines {
     kind: LightMapKind,
     size: u32,
     light: wgpu::RenderPipeline,
@@ -53,7 +53,7 @@ pub(super) struct LightMapPipelines {
 }
 
 /// One frame's buffers, textures and bind groups.
-pub(super) struct FrameResources {
+pub(in crate::render) struct FrameResources {
     vertices: wgpu::Buffer,
     light_group: wgpu::BindGroup,
     camera_groups: [wgpu::BindGroup; 2],
@@ -67,7 +67,11 @@ pub(super) struct FrameResources {
 }
 
 impl LightMapPipelines {
-    pub(super) fn new(device: &wgpu::Device, params: LightMapParams, unclipped: bool) -> Self {
+    pub(in crate::render) fn new(
+        device: &wgpu::Device,
+        params: LightMapParams,
+        unclipped: bool,
+    ) -> Self {
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("light-map shaders"),
             source: wgpu::ShaderSource::Wgsl(include_str!("light_maps.wgsl").into()),
@@ -191,7 +195,7 @@ impl LightMapPipelines {
 
     /// Uploads the uniforms and vertices; makes the map, the camera's depth
     /// and output targets and the bind groups.
-    pub(super) fn resources(
+    pub(in crate::render) fn resources(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -309,7 +313,7 @@ impl LightMapPipelines {
 
     /// The light pass: every triangle into a shadow map, the casters'
     /// (`0..casters` of the vertices) into an id map or coverage texture.
-    pub(super) fn light_pass(
+    pub(in crate::render) fn light_pass(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         r: &FrameResources,
@@ -339,7 +343,7 @@ impl LightMapPipelines {
     }
 
     /// The camera pass: the scene with its own depth test into the result.
-    pub(super) fn camera_pass(
+    pub(in crate::render) fn camera_pass(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         r: &FrameResources,

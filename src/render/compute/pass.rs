@@ -1,25 +1,235 @@
-//! The output of the compute path for one light: [`ComputeVolumes`], its
-//! indirect draws, and reading it back for tests and statistics.
+//! The compute pipelines and, per light, their output: facing, edges and
+//! caps dispatched into [`ComputeVolumes`], drawn indirectly, read back for
+//! tests and statistics.
 
 use std::collections::HashMap;
 use std::sync::mpsc;
 
-use super::compute::{
-    ComputeCapacity, ComputeCaster, ComputeCounts, ComputeVolumePass, COMPUTE_COUNTERS_SIZE,
-    COMPUTE_PARAMS_SIZE, STATUS_LIGHT_AT_VERTEX, STATUS_OVERFLOW,
+use super::sizes::{
+    ComputeCapacity, ComputeCounts, COMPUTE_COUNTERS_SIZE, COMPUTE_PARAMS_SIZE,
+    STATUS_LIGHT_AT_VERTEX, STATUS_OVERFLOW,
 };
-use super::device::{GPU_TIMEOUT, MAX_EXTRA_POLLS};
-use super::error::RenderError;
-use super::stencil::{ShadowVolumePass, VolumeCamera};
+use super::upload::ComputeCaster;
+use crate::light::Light;
+use crate::render::device::{GPU_TIMEOUT, MAX_EXTRA_POLLS};
+use crate::render::error::RenderError;
+use crate::render::stencil::{ShadowVolumePass, VolumeCamera};
 use crate::volume::method::Method;
+use crate::volume::silhouette::Scheme;
 use crate::volume::sink::VolumeBuffers;
+
+/// The compute shaders: entry points `cs_facing`, `cs_edges`, `cs_caps`
+/// (64 threads a group) and `cs_finish` (one thread); group 0 as the
+/// file's header says (binding 0 the [`COMPUTE_PARAMS_SIZE`]-byte
+/// parameters, 1 the caster's words, 2 facing, 3 the output vertices, 4
+/// the [`COMPUTE_COUNTERS_SIZE`]-byte counters whose first 64 bytes are
+/// four `DrawIndirectArgs`).
+///
+/// ```
+/// let w = shadow_volume::render::COMPUTE_WGSL;
+/// assert!(w.contains("fn cs_facing") && w.contains("fn cs_edges") && w.contains("atomicAdd"));
+/// ```
+pub const COMPUTE_WGSL: &str = include_str!("compute.wgsl");
+
+/// Threads per workgroup of the per-face and per-edge passes.
+const GROUP: u32 = 64;
+
+/// The compute pipelines, built once per device.
+///
+/// See the [module docs](self) for an example.
+#[derive(Debug)]
+pub struct ComputeVolumePass {
+    pub(super) layout: wgpu::BindGroupLayout,
+    facing: wgpu::ComputePipeline,
+    edges: wgpu::ComputePipeline,
+    caps: wgpu::ComputePipeline,
+    finish: wgpu::ComputePipeline,
+    max_groups: u32,
+}
+
+impl ComputeVolumePass {
+    /// Builds the pipelines; `downlevel` is the adapter's
+    /// (`Adapter::get_downlevel_capabilities().flags`).
+    ///
+    /// # Errors
+    ///
+    /// [`RenderError::Unsupported`] where the adapter has no compute
+    /// shaders or indirect draws, or fewer than 4 storage buffers a stage
+    /// (e.g. some GLES drivers).
+    ///
+    /// See the [module docs](self) for an example.
+    pub fn new(
+        device: &wgpu::Device,
+        downlevel: wgpu::DownlevelFlags,
+    ) -> Result<Self, RenderError> {
+        let needs =
+            wgpu::DownlevelFlags::COMPUTE_SHADERS | wgpu::DownlevelFlags::INDIRECT_EXECUTION;
+        let limits = device.limits();
+        if !downlevel.contains(needs) {
+            return Err(RenderError::Unsupported(format!(
+                "the compute path needs compute shaders and indirect draws; this adapter lacks {:?}",
+                needs - downlevel
+            )));
+        }
+        if limits.max_storage_buffers_per_shader_stage < 4
+            || limits.max_compute_invocations_per_workgroup < GROUP
+            || limits.max_compute_workgroup_size_x < GROUP
+        {
+            return Err(RenderError::Unsupported(format!(
+                "the compute path needs 4 storage buffers and {GROUP} threads a workgroup; \
+                 this device allows {} and {}",
+                limits.max_storage_buffers_per_shader_stage,
+                limits.max_compute_invocations_per_workgroup
+            )));
+        }
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("shadow volume compute"),
+            source: wgpu::ShaderSource::Wgsl(COMPUTE_WGSL.into()),
+        });
+        let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let storage = |read_only| wgpu::BufferBindingType::Storage { read_only };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shadow volume compute"),
+            entries: &[
+                entry(0, wgpu::BufferBindingType::Uniform),
+                entry(1, storage(true)),
+                entry(2, storage(false)),
+                entry(3, storage(false)),
+                entry(4, storage(false)),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shadow volume compute"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = |name: &str| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(name),
+                layout: Some(&pipeline_layout),
+                module: &shader,
+                entry_point: Some(name),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                cache: None,
+            })
+        };
+        Ok(Self {
+            facing: pipeline("cs_facing"),
+            edges: pipeline("cs_edges"),
+            caps: pipeline("cs_caps"),
+            finish: pipeline("cs_finish"),
+            layout,
+            max_groups: limits.max_compute_workgroups_per_dimension.max(1),
+        })
+    }
+
+    /// Records one light's dispatches into `encoder` (and writes its
+    /// parameters for the next submission): clears `volumes`' counters,
+    /// computes the facing, the sides and — where `method` draws them —
+    /// the caps. `scheme` `Auto` is resolved by the caster's topology
+    /// ([`Caster::resolve`]); unlike the CPU build it does not turn robust
+    /// for a point light on the surface — pass `Robust` for that.
+    /// [`Method::None`] records nothing.
+    ///
+    /// # Errors
+    ///
+    /// [`RenderError::InvalidFrame`] when `volumes` were made for another
+    /// caster upload (nothing is recorded).
+    ///
+    /// See the [module docs](self) for an example.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        queue: &wgpu::Queue,
+        caster: &ComputeCaster,
+        volumes: &ComputeVolumes,
+        light: Light,
+        scheme: Scheme,
+        method: Method,
+    ) -> Result<(), RenderError> {
+        if volumes.caster != caster.id {
+            return Err(RenderError::InvalidFrame(
+                "these ComputeVolumes were made for another ComputeCaster".into(),
+            ));
+        }
+        if method == Method::None {
+            return Ok(());
+        }
+        let scheme = match scheme {
+            Scheme::Auto => caster.resolved,
+            s => s,
+        };
+        queue.write_buffer(
+            &volumes.params,
+            0,
+            &params_bytes(caster, &volumes.capacity, light, scheme),
+        );
+        encoder.clear_buffer(&volumes.counters, 0, None);
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("shadow volume compute"),
+            timestamp_writes: None,
+        });
+        pass.set_bind_group(0, &volumes.bind_group, &[]);
+        let mut run = |pipeline: &wgpu::ComputePipeline, threads: u32| {
+            if threads == 0 {
+                return;
+            }
+            let groups = threads.div_ceil(GROUP);
+            let x = groups.min(self.max_groups);
+            pass.set_pipeline(pipeline);
+            pass.dispatch_workgroups(x, groups.div_ceil(x), 1);
+        };
+        run(&self.facing, caster.faces);
+        run(&self.edges, caster.pairs + caster.others);
+        if method == Method::ZFail {
+            run(&self.caps, caster.faces);
+        }
+        pass.set_pipeline(&self.finish);
+        pass.dispatch_workgroups(1, 1, 1);
+        Ok(())
+    }
+}
+
+fn params_bytes(
+    caster: &ComputeCaster,
+    capacity: &ComputeCapacity,
+    light: Light,
+    scheme: Scheme,
+) -> Vec<u8> {
+    let l = light.homogeneous();
+    let flags = u32::from(scheme == Scheme::Robust)
+        | (u32::from(l.w == 0.0) << 1)
+        | (u32::from(caster.rotated) << 2);
+    let s = caster.sections;
+    let caps = capacity.regions().map(|t| t.saturating_mul(3));
+    let mut base = [0u32; 4];
+    for k in 1..4 {
+        base[k] = base[k - 1].saturating_add(caps[k - 1]);
+    }
+    let mut words: Vec<u32> = l.to_array().iter().map(|x| x.to_bits()).collect();
+    words.extend_from_slice(&[caster.faces, caster.pairs, caster.others, flags]);
+    words.extend_from_slice(&[s.plane, s.pos, s.tri, s.pair, s.other, s.entry, 0, 0]);
+    words.extend_from_slice(&caps);
+    words.extend_from_slice(&base);
+    bytemuck::cast_slice(&words).to_vec()
+}
 
 /// One light's compute output: the parameters, the counters (four
 /// `DrawIndirectArgs` first) and the output vertex buffer of
 /// [`ComputeCapacity`] triangles, bound to one [`ComputeCaster`]. Reused
 /// from frame to frame; one per light whose volume is in flight at once.
 ///
-/// See the [module docs](super::compute) for an example.
+/// See the [module docs](super) for an example.
 #[derive(Debug)]
 pub struct ComputeVolumes {
     pub(super) params: wgpu::Buffer,
@@ -39,7 +249,7 @@ impl ComputeVolumes {
     /// [`RenderError::InvalidFrame`] when the output would exceed the
     /// device's buffer or storage-binding size, or `u32` vertices.
     ///
-    /// See the [module docs](super::compute) for an example.
+    /// See the [module docs](super) for an example.
     pub fn new(
         device: &wgpu::Device,
         pass: &ComputeVolumePass,
@@ -107,7 +317,7 @@ impl ComputeVolumes {
 
     /// What the output holds.
     ///
-    /// See the [module docs](super::compute) for an example.
+    /// See the [module docs](super) for an example.
     #[must_use]
     pub fn capacity(&self) -> &ComputeCapacity {
         &self.capacity
@@ -116,7 +326,7 @@ impl ComputeVolumes {
     /// The output vertices (`vec4<f32>`, [`super::volume_vertex_layout`]),
     /// for an engine's own pipelines.
     ///
-    /// See the [module docs](super::compute) for an example.
+    /// See the [module docs](super) for an example.
     #[must_use]
     pub fn vertex_buffer(&self) -> &wgpu::Buffer {
         &self.vertices
@@ -126,7 +336,7 @@ impl ComputeVolumes {
     /// cap at 16, the reversed light cap (opposite front face) at 32, the
     /// dark cap at 48, for `draw_indirect` on [`Self::vertex_buffer`].
     ///
-    /// See the [module docs](super::compute) for an example.
+    /// See the [module docs](super) for an example.
     #[must_use]
     pub fn indirect_buffer(&self) -> &wgpu::Buffer {
         &self.counters
@@ -139,7 +349,7 @@ impl ComputeVolumes {
     /// [`Method::None`]. Record the dispatch
     /// ([`ComputeVolumePass::record`]) earlier in the same encoder.
     ///
-    /// See the [module docs](super::compute) for an example.
+    /// See the [module docs](super) for an example.
     pub fn draw(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
