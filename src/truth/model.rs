@@ -37,11 +37,11 @@ use crate::predicates::{coplanar, orient_light};
 use crate::volume::method::Method;
 
 use super::bvh::Bvh;
-use super::pixel::segment_start;
-use super::{GroundTruth, TruthError};
+use super::error::TruthError;
+use super::surface::{segment_start, OnSurface};
 
 /// How one caster's volume is counted for one light: the independent
-/// count's input (see [`super::GroundTruth::with_model`]).
+/// count's input (see `GroundTruth::with_model`).
 ///
 /// ```
 /// use shadow_volume::{truth::ModelCaster, volume::Method};
@@ -160,7 +160,7 @@ impl ModelFaces {
     /// object count.
     pub(super) fn light(
         &self,
-        truth: &GroundTruth,
+        truth: &ModelScene<'_>,
         light: Light,
         casters: &[ModelCaster],
         objects: usize,
@@ -192,7 +192,7 @@ impl ModelFaces {
     /// which faces `p` lies on (the tie rule, see the module docs).
     pub(super) fn count(
         &self,
-        truth: &GroundTruth,
+        truth: &ModelScene<'_>,
         model: &ModelLight,
         p: Vec3,
         on: Option<&OnSurface>,
@@ -262,13 +262,12 @@ impl ModelFaces {
     }
 }
 
-/// The visible surface at a point, as the tie rule needs it: the visible
-/// triangle's position-set class and positions (its plane), and the view
-/// ray (direction, distance) that meets it there.
-pub(super) struct OnSurface {
-    pub(super) class: u32,
-    pub(super) plane: [Vec3; 3],
-    pub(super) view: (Vec3, f32),
+/// What the count reads of the scene: the eye and, per scene triangle,
+/// its object and positions (a borrow of the ground truth's).
+pub(super) struct ModelScene<'a> {
+    pub(super) eye: Vec3,
+    pub(super) tri_object: &'a [u32],
+    pub(super) tri_positions: &'a [[Vec3; 3]],
 }
 
 /// How far (relative) along the view ray from the visible point a face in
@@ -289,70 +288,5 @@ impl ModelLight {
                 None => 0,
             })
             .sum()
-    }
-}
-
-impl GroundTruth {
-    /// Adds the independent count ([`LightTruth::model`](super::LightTruth::model), this module):
-    /// `counted[t]` says whether scene triangle `t` is a face of a caster
-    /// that bounds a shadow (not degenerate, not a repeat of an earlier
-    /// face in the same winding: `Adjacency::is_degenerate` is false), and
-    /// `casters[l]` how each caster's volume is counted for light `l`.
-    ///
-    /// # Errors
-    ///
-    /// [`TruthError::LengthMismatch`] when `counted` is not one flag per
-    /// scene triangle, `casters` not one list per light, or a caster names
-    /// an object the scene does not have.
-    ///
-    /// ```
-    /// use glam::Vec3;
-    /// use shadow_volume::truth::{GroundTruth, ModelCaster, TruthView};
-    /// use shadow_volume::{mesh::shapes, volume::Method, Light};
-    /// let cube = shapes::cube(Vec3::new(-1.0, -1.0, 1.0), Vec3::new(1.0, 1.0, 3.0));
-    /// let floor = shapes::grid(Vec3::new(-6.0, -6.0, 0.0), Vec3::X * 12.0, Vec3::Y * 12.0, 1, 1);
-    /// let mut scene = cube.clone();
-    /// scene.append(&floor)?;
-    /// let objects: Vec<u32> = (0..scene.triangles().len()).map(|t| u32::from(t >= 12)).collect();
-    /// let view = TruthView::look_at(Vec3::new(0.0, -0.01, 20.0), Vec3::ZERO, Vec3::Z, 1.0, 0.1, 64, 64);
-    /// let light = Light::point(Vec3::new(0.0, 0.0, 4.0))?;
-    /// let truth = GroundTruth::new(
-    ///     view,
-    ///     &scene.positions().iter().map(|p| p.to_array()).collect::<Vec<_>>(),
-    ///     &scene.triangles().iter().flatten().copied().collect::<Vec<_>>(),
-    ///     &objects,
-    ///     &[true, false],
-    ///     &[(light, vec![])],
-    /// )?
-    /// .with_model(&vec![true; scene.triangles().len()], &[vec![ModelCaster { object: 0, robust: false, method: Method::ZFail }]])?;
-    /// let t = &truth.compute(true)[0];
-    /// // the floor under the cube is behind one lit face (the cube's top)
-    /// let centre = 32 * 64 + 32;
-    /// assert_eq!(t.model[centre], 0, "the top face itself is not behind itself");
-    /// assert!(t.model.iter().any(|&c| c == 1));
-    /// # Ok::<(), Box<dyn std::error::Error>>(())
-    /// ```
-    pub fn with_model(
-        mut self,
-        counted: &[bool],
-        casters: &[Vec<ModelCaster>],
-    ) -> Result<Self, TruthError> {
-        if casters.len() != self.lights.len() {
-            return Err(TruthError::LengthMismatch {
-                what: "model lights",
-                expected: self.lights.len(),
-                got: casters.len(),
-            });
-        }
-        let faces = ModelFaces::new(&self.tri_positions, counted)?;
-        let mut models = Vec::with_capacity(casters.len());
-        for (light, c) in self.lights.iter().zip(casters) {
-            models.push(faces.light(&self, light.light, c, self.casts.len())?);
-        }
-        for (light, m) in self.lights.iter_mut().zip(models) {
-            light.model = Some(m);
-        }
-        self.model = Some(faces);
-        Ok(self)
     }
 }

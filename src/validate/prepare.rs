@@ -15,8 +15,9 @@ use crate::volume::method::{choose_for_caster, CameraError, Method};
 use crate::volume::silhouette::Scheme;
 use crate::volume::sink::VolumeBuffers;
 
-use super::compare::CasterMethod;
-use super::{Scene, ValidateError, ValidateOptions};
+use super::options::{ValidateError, ValidateOptions};
+use super::results::CasterMethod;
+use super::scene::Scene;
 
 /// One drawn volume.
 pub(super) struct PreparedVolume {
@@ -358,4 +359,68 @@ fn crack(light: &mut PreparedLight, truth: &GroundTruth) {
     let mut cracked = drawn;
     cracked.drain(best * per_quad..(best + 1) * per_quad);
     volume.gpu_indices = Some(cracked);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::truth::Shadow;
+    use crate::validate::default_scene;
+
+    fn small(mut scene: Scene, w: u32, h: u32) -> Scene {
+        scene.width = w;
+        scene.height = h;
+        scene
+    }
+
+    /// CPU only: the expected count (of the volumes as drawn) says
+    /// "shadowed" exactly where the shadow truth does, outside the band.
+    fn agreement(
+        scene: &Scene,
+        options: &ValidateOptions,
+        unclipped: bool,
+    ) -> (usize, usize, usize) {
+        let p = Prepared::new(scene, options, &|_, _| {}).unwrap();
+        let truth = p.truth.compute(unclipped);
+        let mut bad = 0;
+        let mut band = 0;
+        let mut shadowed = 0;
+        for t in &truth {
+            for i in 0..t.expected.len() {
+                band += usize::from(t.band[i]);
+                shadowed += usize::from(t.shadow[i] == Shadow::Shadowed);
+                if t.shadow[i] != Shadow::NoSurface
+                    && !t.band[i]
+                    && (t.expected[i] != 0) != (t.shadow[i] == Shadow::Shadowed)
+                {
+                    bad += 1;
+                }
+            }
+        }
+        (bad, band, shadowed)
+    }
+
+    #[test]
+    fn cpu_counts_match_the_shadow_truth_on_the_default_scene() {
+        let scene = small(default_scene(), 160, 120);
+        for unclipped in [true, false] {
+            let (bad, band, shadowed) = agreement(&scene, &ValidateOptions::DEFAULT, unclipped);
+            assert_eq!(
+                bad, 0,
+                "unclipped {unclipped}: band {band}, shadowed {shadowed}"
+            );
+            assert!(shadowed > 0);
+            assert!(band < 2 * 160 * 120 / 10, "band {band}");
+        }
+    }
+
+    #[test]
+    fn cpu_counts_catch_zpass_from_inside_a_volume() {
+        let scene = small(default_scene(), 160, 120);
+        let zpass = ValidateOptions::DEFAULT.with_method(Some(Method::ZPass));
+        let (bad, _, _) = agreement(&scene, &zpass, true);
+        assert!(bad > 0, "z-pass from inside the torus's shadow should fail");
+        let zfail = ValidateOptions::DEFAULT.with_method(Some(Method::ZFail));
+        assert_eq!(agreement(&scene, &zfail, true).0, 0);
+    }
 }

@@ -13,7 +13,9 @@ use crate::truth::Shadow;
 
 use super::compare::Progress;
 use super::compare::{run, AMBIENT, LIGHT_COLORS};
-use super::{Scene, ValidateError, ValidateOptions, Validation};
+use super::options::{ValidateError, ValidateOptions};
+use super::results::Validation;
+use super::scene::Scene;
 
 /// Memory [`validate_soft`] may use for per-sample state at once: 128 MiB.
 ///

@@ -1,0 +1,174 @@
+//! How a validation builds and draws the volumes, and why it can fail.
+
+use crate::render::{RenderError, VolumePath};
+use crate::volume::facing::Precision;
+use crate::volume::method::{CameraError, Method};
+use crate::volume::silhouette::Scheme;
+use crate::volume::sink::VolumeError;
+
+/// How [`validate`] builds and draws the volumes.
+///
+/// ```
+/// use shadow_volume::{render::Method, validate::ValidateOptions, Precision};
+/// let o = ValidateOptions::DEFAULT.with_method(Some(Method::ZPass));
+/// assert_eq!(o.method, Some(Method::ZPass));
+/// assert_eq!(o.precision, Precision::Exact);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ValidateOptions {
+    /// Forces one method for every caster; `None` chooses per caster and
+    /// light with [`crate::volume::method::choose_for_caster`].
+    pub method: Option<Method>,
+    /// How facing is evaluated.
+    pub precision: Precision,
+    /// Which faces contribute: `Auto` per caster, `Robust` for all,
+    /// `Closed` for the closed casters (open ones, for which the closed
+    /// scheme is wrong, get `Robust`; see [`CasterMethod::scheme`]).
+    pub scheme: Scheme,
+    /// Test hook (feature `test-hooks`): the GPU gets each light's first
+    /// drawn volume with its largest (on screen) side quad removed, a
+    /// crack; the CPU keeps counting the intact volume.
+    #[cfg(any(test, feature = "test-hooks"))]
+    #[doc(hidden)]
+    pub sabotage: bool,
+    /// Also render the shadow-mapping baseline with square maps of this
+    /// size (default bias, see [`ShadowMapParams`](crate::render::ShadowMapParams)) and count its
+    /// mismatches against the same shadow truth; `None`: not.
+    pub shadow_map: Option<u32>,
+    /// Where the drawn volumes are built: the CPU builder (default), the
+    /// vertex shader from each caster's static edge mesh, or the compute
+    /// path. The truth always counts the CPU build (with
+    /// [`ValidateOptions::precision`]; use `Fast` to compare the same
+    /// facing as the GPU's). The `sabotage` hook cracks CPU volumes only.
+    pub path: VolumePath,
+}
+
+impl ValidateOptions {
+    /// Per-caster method choice, exact facing, automatic scheme.
+    ///
+    /// ```
+    /// use shadow_volume::validate::ValidateOptions;
+    /// assert_eq!(ValidateOptions::DEFAULT.method, None);
+    /// assert_eq!(ValidateOptions::default(), ValidateOptions::DEFAULT);
+    /// ```
+    pub const DEFAULT: Self = Self {
+        method: None,
+        precision: Precision::Exact,
+        scheme: Scheme::Auto,
+        #[cfg(any(test, feature = "test-hooks"))]
+        sabotage: false,
+        shadow_map: None,
+        path: VolumePath::Cpu,
+    };
+
+    /// Sets (or with `None` clears) the forced method.
+    ///
+    /// ```
+    /// use shadow_volume::{render::Method, validate::ValidateOptions};
+    /// assert_eq!(ValidateOptions::DEFAULT.with_method(Some(Method::ZFail)).method, Some(Method::ZFail));
+    /// ```
+    #[must_use]
+    pub const fn with_method(mut self, method: Option<Method>) -> Self {
+        self.method = method;
+        self
+    }
+
+    /// Sets the precision.
+    ///
+    /// ```
+    /// use shadow_volume::{validate::ValidateOptions, Precision};
+    /// assert_eq!(ValidateOptions::DEFAULT.with_precision(Precision::F64).precision, Precision::F64);
+    /// ```
+    #[must_use]
+    pub const fn with_precision(mut self, precision: Precision) -> Self {
+        self.precision = precision;
+        self
+    }
+
+    /// Sets the scheme.
+    ///
+    /// ```
+    /// use shadow_volume::{validate::ValidateOptions, Scheme};
+    /// assert_eq!(ValidateOptions::DEFAULT.with_scheme(Scheme::Robust).scheme, Scheme::Robust);
+    /// ```
+    #[must_use]
+    pub const fn with_scheme(mut self, scheme: Scheme) -> Self {
+        self.scheme = scheme;
+        self
+    }
+
+    /// Sets (or with `None` clears) the shadow-map baseline's size.
+    ///
+    /// ```
+    /// use shadow_volume::validate::ValidateOptions;
+    /// assert_eq!(ValidateOptions::DEFAULT.with_shadow_map(Some(512)).shadow_map, Some(512));
+    /// assert_eq!(ValidateOptions::DEFAULT.shadow_map, None);
+    /// ```
+    #[must_use]
+    pub const fn with_shadow_map(mut self, size: Option<u32>) -> Self {
+        self.shadow_map = size;
+        self
+    }
+
+    /// Sets where the drawn volumes are built.
+    ///
+    /// ```
+    /// use shadow_volume::{render::VolumePath, validate::ValidateOptions};
+    /// assert_eq!(ValidateOptions::DEFAULT.with_path(VolumePath::Compute).path, VolumePath::Compute);
+    /// assert_eq!(ValidateOptions::DEFAULT.path, VolumePath::Cpu);
+    /// ```
+    #[must_use]
+    pub const fn with_path(mut self, path: VolumePath) -> Self {
+        self.path = path;
+        self
+    }
+
+    /// Sets the crack-one-volume test hook (feature `test-hooks`).
+    #[cfg(any(test, feature = "test-hooks"))]
+    #[doc(hidden)]
+    #[must_use]
+    pub const fn with_sabotage(mut self, sabotage: bool) -> Self {
+        self.sabotage = sabotage;
+        self
+    }
+}
+
+impl Default for ValidateOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Why a validation could not run.
+///
+/// ```
+/// use shadow_volume::validate::ValidateError;
+/// let e = ValidateError::InvalidScene("no pixels".into());
+/// assert_eq!(e.to_string(), "invalid scene: no pixels");
+/// ```
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ValidateError {
+    /// The scene cannot be rendered as given (size, camera, indices).
+    #[error("invalid scene: {0}")]
+    InvalidScene(String),
+    /// The camera is unusable.
+    #[error("camera: {0}")]
+    Camera(#[from] CameraError),
+    /// A volume could not be built.
+    #[error("the volume of {object:?} for light {light}: {source}")]
+    Volume {
+        /// The caster's name.
+        object: String,
+        /// The light's index.
+        light: usize,
+        /// What went wrong.
+        source: VolumeError,
+    },
+    /// The renderer failed.
+    #[error("rendering: {0}")]
+    Render(#[from] RenderError),
+    /// Writing the images failed.
+    #[error("writing images: {0}")]
+    Io(String),
+}
