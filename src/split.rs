@@ -1,7 +1,38 @@
-//! Work split over a slice, the one place for two rules the stages share:
-//! when a map over a slice runs side by side (feature `parallel`, rayon),
+//! Work split over both cores (feature `parallel`, rayon), the one place
+//! for the rules the stages share: from what size a mesh's per-light pass
+//! runs side by side ([`PARALLEL_FACES`]), when a map over a slice does,
 //! and how a slice is cut into consecutive parts of given lengths (so that
 //! parts can be written side by side without sharing).
+//!
+//! Every stage that splits (planes and bounds in `volume/clusters.rs`, the
+//! facing pass there too, the silhouette scan in `volume/silhouette.rs`, the
+//! caps in `volume/caps/chunked.rs`, the adjacency's buckets) cuts its
+//! input into contiguous chunks and concatenates their results in order
+//! (rayon's fork–join: Blumofe and Leiserson's work stealing, as in Cilk),
+//! so every output is bit-identical to the single-threaded one.
+
+/// Meshes with fewer faces run the per-light pass (facing, silhouette,
+/// caps) on one core: the one threshold every stage's chunked form reads.
+///
+/// ```
+/// assert_eq!(shadow_volume::volume::PARALLEL_FACES, 1 << 17);
+/// ```
+pub const PARALLEL_FACES: usize = 1 << 17;
+
+/// `(a(), b())`, side by side with `parallel` (rayon's `join`), one after
+/// the other without: the one fork every stage splits its work with.
+pub(crate) fn join<A, B, RA, RB>(a: A, b: B) -> (RA, RB)
+where
+    A: FnOnce() -> RA + Send,
+    B: FnOnce() -> RB + Send,
+    RA: Send,
+    RB: Send,
+{
+    #[cfg(feature = "parallel")]
+    return rayon::join(a, b);
+    #[cfg(not(feature = "parallel"))]
+    (a(), b())
+}
 
 /// Slices from which [`map_slice`] runs side by side (with `parallel`).
 #[cfg(feature = "parallel")]

@@ -258,7 +258,7 @@ fn face_order_maps_caster_faces_to_input_faces() {
 #[cfg(feature = "parallel")]
 #[test]
 fn parallel_pass_and_many_lights_are_the_single_threaded_output() {
-    use shadow_volume::volume::parallel::{build_lights, LightBatch, PARALLEL_FACES};
+    use shadow_volume::volume::{build_lights, LightBatch, PARALLEL_FACES};
     let mesh = shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, 288, 240, 0.1, 6);
     assert!(mesh.triangles().len() >= PARALLEL_FACES);
     let mut caster = Caster::new(&mesh);
@@ -480,7 +480,7 @@ fn out_of_range_vertex_ids_are_degenerate_faces_not_panics() {
 #[cfg(feature = "parallel")]
 #[test]
 fn parallel_caps_are_the_per_triangle_sink_output() {
-    use shadow_volume::volume::parallel::PARALLEL_FACES;
+    use shadow_volume::volume::PARALLEL_FACES;
     use shadow_volume::volume::{InvertWinding, VolumeBuffers};
     use shadow_volume::{Mesh, Scheme};
     let mesh = shapes::wavy_torus(Vec3::ZERO, 2.0, 0.6, 288, 240, 0.1, 6);

@@ -9,7 +9,7 @@
 
 use crate::light::{Facing, Light};
 use crate::predicates::coplanar_point_in_triangle;
-use crate::volume::caps::{emit_caps, CapFaces};
+use crate::volume::caps::{write_caps, CapFaces, CapScratch};
 pub use crate::volume::caster::{Caster, PoseError};
 use crate::volume::extrude::{emit_sides, VertexPairs};
 use crate::volume::facing::{compute_facing, FacingKernel, Precision};
@@ -208,15 +208,7 @@ pub struct VolumeBuilder {
     pairs: VertexPairs,
     scheme: Scheme,
     light_on_surface: bool,
-    #[cfg(feature = "parallel")]
-    caps_scratch: crate::volume::parallel::CapScratch,
-    /// Write the caps on one core even on large meshes: set by the
-    /// many-lights paths when there are lights enough for every core.
-    #[cfg(feature = "parallel")]
-    pub(crate) one_core_caps: bool,
-    /// Test hook: the parallel cap writer on every mesh.
-    #[cfg(feature = "parallel")]
-    split_caps_always: bool,
+    caps: CapScratch,
 }
 
 impl VolumeBuilder {
@@ -238,8 +230,14 @@ impl VolumeBuilder {
     #[cfg(all(feature = "parallel", any(test, feature = "test-hooks")))]
     #[doc(hidden)]
     pub fn split_caps_in_chunks_of(&mut self, faces_per_chunk: usize) {
-        self.split_caps_always = true;
-        self.caps_scratch.chunk = Some(faces_per_chunk);
+        self.caps.split_in_chunks_of(faces_per_chunk);
+    }
+
+    /// Write the caps on one core even on a large mesh (the many-lights
+    /// paths, when there are lights enough for every core).
+    #[cfg(feature = "parallel")]
+    pub(crate) fn set_one_core_caps(&mut self, one_core: bool) {
+        self.caps.one_core = one_core;
     }
 
     /// The facing of each face in the last build.
@@ -361,22 +359,6 @@ impl VolumeBuilder {
             && caster.planes.len() == adj.face_count();
         let stats = if clustered {
             let kernel = FacingKernel::new(adj, &caster.planes, light, precision);
-            #[cfg(feature = "parallel")]
-            if adj.face_count() >= crate::volume::parallel::PARALLEL_FACES {
-                let (state, facing) = (&mut self.cluster_state, &mut self.facing);
-                crate::volume::parallel::clustered_facing(
-                    &caster.clusters,
-                    &kernel,
-                    light,
-                    state,
-                    facing,
-                )
-            } else {
-                caster
-                    .clusters
-                    .facing(&kernel, light, &mut self.cluster_state, &mut self.facing)
-            }
-            #[cfg(not(feature = "parallel"))]
             caster
                 .clusters
                 .facing(&kernel, light, &mut self.cluster_state, &mut self.facing)
@@ -396,17 +378,6 @@ impl VolumeBuilder {
             find_silhouette(
                 &caster.fans,
                 &self.facing,
-                self.scheme,
-                &mut self.silhouette,
-            );
-            return (stats.lit, stats.exact_fallbacks);
-        }
-        #[cfg(feature = "parallel")]
-        if adj.face_count() >= crate::volume::parallel::PARALLEL_FACES {
-            crate::volume::parallel::clustered_silhouette(
-                &caster.fans,
-                &self.facing,
-                &self.cluster_state,
                 self.scheme,
                 &mut self.silhouette,
             );
@@ -529,23 +500,10 @@ impl VolumeBuilder {
                 robust,
                 directional,
             };
-            let caps = match (caps, sink.buffers_mut()) {
-                (false, _) => (0, 0, 0),
-                #[cfg(feature = "parallel")]
-                (true, Some(out))
-                    if (adj.face_count() >= crate::volume::parallel::PARALLEL_FACES
-                        || self.split_caps_always)
-                        && rayon::current_num_threads() > 1
-                        && !self.one_core_caps =>
-                {
-                    crate::volume::parallel::emit_caps_into(
-                        faces,
-                        &mut self.pairs,
-                        out,
-                        &mut self.caps_scratch,
-                    )?
-                }
-                (true, _) => emit_caps(faces, &mut self.pairs, sink)?,
+            let caps = if caps {
+                write_caps(faces, &mut self.pairs, sink, &mut self.caps)?
+            } else {
+                (0, 0, 0)
             };
             Ok((side_quads, caps))
         });

@@ -16,10 +16,12 @@ use glam::Vec3;
 
 use crate::mesh::weld::{weld_exact, Weld};
 use crate::mesh::{Adjacency, Mesh, TopologyReport, NO_INDEX};
+use crate::split::join;
 use crate::split::map_slice;
 use crate::volume::clusters::{cluster_order, Clusters};
+use crate::volume::fans::EdgeFaces;
 use crate::volume::planes::FacePlanes;
-use crate::volume::silhouette::{EdgeFaces, Scheme};
+use crate::volume::silhouette::Scheme;
 
 /// Why a pose cannot be applied (see [`Caster::set_positions`]).
 ///
@@ -94,10 +96,7 @@ impl Caster {
         // The face order of the input is that of the welded mesh (see
         // `cluster_order`), so it is computed beside the weld.
         let order = || cluster_order(mesh.positions(), mesh.triangles());
-        #[cfg(feature = "parallel")]
-        let ((weld, triangles), (face_order, offsets)) = rayon::join(weld_and_apply, order);
-        #[cfg(not(feature = "parallel"))]
-        let ((weld, triangles), (face_order, offsets)) = (weld_and_apply(), order());
+        let ((weld, triangles), (face_order, offsets)) = join(weld_and_apply, order);
         Self::from_ordered(weld, triangles, face_order, offsets)
     }
 
@@ -349,9 +348,8 @@ impl Caster {
 }
 
 /// The three stages that read only the adjacency: face planes with the
-/// clusters' bounds, the packed edge fans, the topology report — on one
-/// core in that order, or side by side with `parallel` (each computed
-/// exactly as on one core).
+/// clusters' bounds, the packed edge fans, the topology report — side by
+/// side with `parallel` (each computed exactly as on one core).
 fn prepare(
     adj: &Adjacency,
     offsets: Vec<u32>,
@@ -365,26 +363,11 @@ fn prepare(
     // The report (the longest, and sequential) on this worker; the fans
     // and then the planes (split in chunks, which this worker joins when
     // the report is done) on the other.
-    #[cfg(feature = "parallel")]
-    {
-        let (report, (fans, (planes, clusters))) = rayon::join(
-            || TopologyReport::from_adjacency(adj),
-            || {
-                (
-                    EdgeFaces::with_clusters(adj, &offsets),
-                    refit(offsets.clone()),
-                )
-            },
-        );
-        (planes, clusters, fans, report)
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        let (planes, clusters) = refit(offsets);
-        let fans = EdgeFaces::with_clusters(adj, clusters.offsets());
-        let report = TopologyReport::from_adjacency(adj);
-        (planes, clusters, fans, report)
-    }
+    let (report, (fans, (planes, clusters))) = join(
+        || TopologyReport::from_adjacency(adj),
+        move || (EdgeFaces::with_clusters(adj, &offsets), refit(offsets)),
+    );
+    (planes, clusters, fans, report)
 }
 
 fn check_pose(positions: &[Vec3], expected: usize) -> Result<(), PoseError> {

@@ -18,7 +18,7 @@
 //! faces that never cross a coarse cell or a bin. The caster stores its faces in this order, so a
 //! cluster is a contiguous range of faces, and its two-face edges grouped
 //! by the pair of clusters they join (see
-//! [`crate::volume::silhouette::EdgeFaces`]).
+//! [`crate::volume::EdgeFaces`]).
 //!
 //! **The bound.** Instead of a cone of unit normals the bound is an
 //! interval box on the plane coefficients, anchored at the cluster's
@@ -52,18 +52,13 @@ use glam::{DVec3, Vec3, Vec3A, Vec4};
 use crate::light::{Facing, Light};
 use crate::mesh::Adjacency;
 use crate::predicates::{fmax, fmin, EPS};
+use crate::split::{join, PARALLEL_FACES};
 use crate::volume::facing::{FacingKernel, FacingStats, TINY32};
 use crate::volume::planes::{FaceChunks, FacePlanes, PlaneView};
 
 mod order;
+pub use order::CLUSTER_FACES;
 pub(crate) use order::{cluster_order, face_clusters};
-
-/// The most faces a cluster holds.
-///
-/// ```
-/// assert!(shadow_volume::volume::clusters::CLUSTER_FACES >= 32);
-/// ```
-pub const CLUSTER_FACES: usize = 128;
 
 /// The bound of one cluster's face planes.
 #[derive(Debug, Clone, Copy, Default)]
@@ -175,11 +170,6 @@ impl Clusters {
         )
     }
 
-    /// The offsets: cluster `c` is `offsets()[c]..offsets()[c + 1]`.
-    pub(crate) fn offsets(&self) -> &[u32] {
-        &self.offsets
-    }
-
     /// Recomputes every bound from `planes` and the positions of `adj`.
     fn refit(&mut self, adj: &Adjacency, planes: &FacePlanes) {
         let offsets = &self.offsets;
@@ -203,16 +193,7 @@ impl Clusters {
             return;
         }
         planes.resize(nf);
-        #[cfg(feature = "parallel")]
-        crate::volume::parallel::refit_clusters(
-            adj,
-            &self.offsets,
-            0,
-            &mut self.bounds,
-            planes.chunks_mut(),
-        );
-        #[cfg(not(feature = "parallel"))]
-        refit_clusters(adj, &self.offsets, 0, &mut self.bounds, planes.chunks_mut());
+        refit_runs(adj, &self.offsets, 0, &mut self.bounds, planes.chunks_mut());
         planes.update_blocks();
     }
 
@@ -253,7 +234,42 @@ impl Clusters {
         facing: &mut Vec<Facing>,
     ) -> FacingStats {
         self.size_outputs(state, facing);
-        self.facing_range(kernel, light, 0..self.len(), state, facing)
+        self.facing_runs(kernel, light, 0..self.len(), state, facing)
+    }
+
+    /// [`Clusters::facing_range`] of `range` (states `state`, faces `out`),
+    /// on a mesh of at least [`PARALLEL_FACES`] faces in chunks of
+    /// [`CLUSTER_CHUNK`] clusters (side by side with `parallel`), each
+    /// computed as on one core; the counts summed.
+    fn facing_runs(
+        &self,
+        kernel: &FacingKernel<'_>,
+        light: Light,
+        range: std::ops::Range<usize>,
+        state: &mut [Facing],
+        out: &mut [Facing],
+    ) -> FacingStats {
+        if range.len() > CLUSTER_CHUNK && self.face_total() >= PARALLEL_FACES {
+            let offsets = &self.offsets;
+            let mid = range.start + range.len() / 2;
+            let split = (offsets[mid] - offsets[range.start]) as usize;
+            let (a, b) = out.split_at_mut(split);
+            let (sa, sb) = state.split_at_mut(mid - range.start);
+            let (x, y) = join(
+                || self.facing_runs(kernel, light, range.start..mid, sa, a),
+                || self.facing_runs(kernel, light, mid..range.end, sb, b),
+            );
+            return FacingStats {
+                lit: x.lit + y.lit,
+                exact_fallbacks: x.exact_fallbacks + y.exact_fallbacks,
+            };
+        }
+        self.facing_range(kernel, light, range, state, out)
+    }
+
+    /// Faces the clusters cover.
+    fn face_total(&self) -> usize {
+        self.offsets.last().copied().unwrap_or(0) as usize
     }
 
     /// `state` and `facing` sized for one value per cluster and per face.
@@ -403,10 +419,40 @@ impl LightTerms {
     }
 }
 
+/// Faces per chunk of the plane and bound refit.
+const PLANE_CHUNK: usize = 1 << 14;
+
+/// Clusters per chunk of the per-light facing pass.
+const CLUSTER_CHUNK: usize = 512;
+
+/// [`refit_clusters`] of clusters `c0..c0 + bounds.len()` in runs of
+/// clusters of about [`PLANE_CHUNK`] faces, side by side with `parallel`:
+/// every plane and bound is computed as in the single-threaded refit.
+fn refit_runs(
+    adj: &Adjacency,
+    offsets: &[u32],
+    c0: usize,
+    bounds: &mut [Bound],
+    chunk: FaceChunks<'_>,
+) {
+    if bounds.len() >= 2 && chunk.planes.len() > PLANE_CHUNK {
+        let mid = bounds.len() / 2;
+        let face_mid = (offsets[c0 + mid] - offsets[c0]) as usize;
+        let (b0, b1) = bounds.split_at_mut(mid);
+        let (f0, f1) = chunk.split_at(face_mid);
+        join(
+            || refit_runs(adj, offsets, c0, b0, f0),
+            || refit_runs(adj, offsets, c0 + mid, b1, f1),
+        );
+        return;
+    }
+    refit_clusters(adj, offsets, c0, bounds, chunk);
+}
+
 /// The planes of the faces of clusters `c0..c0 + bounds.len()` into
 /// `chunk` (holding exactly those faces), then each cluster's bound: the
 /// one refit step, shared by the single-threaded and the parallel refit.
-pub(crate) fn refit_clusters(
+fn refit_clusters(
     adj: &Adjacency,
     offsets: &[u32],
     c0: usize,

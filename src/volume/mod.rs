@@ -25,9 +25,10 @@ pub mod clusters;
 pub mod edge_mesh;
 mod extrude;
 pub mod facing;
-pub mod method;
+mod fans;
 #[cfg(feature = "parallel")]
-pub mod parallel;
+mod lights;
+pub mod method;
 mod planes;
 pub mod silhouette;
 pub mod sink;
@@ -37,8 +38,12 @@ pub use self::builder::{Caps, Scan, ShadowVolume, VolumeBuilder, VolumeOptions, 
 pub use self::caster::{Caster, PoseError};
 pub use self::edge_mesh::{EdgeMesh, EdgeMeshError, EdgeMeshVertex};
 pub use self::facing::Precision;
+pub use self::fans::EdgeFaces;
+#[cfg(feature = "parallel")]
+pub use self::lights::{build_lights, LightBatch};
 pub use self::method::{
     build_for_view, choose_for_caster, choose_method, Camera, CameraError, Method, ViewVolume,
 };
 pub use self::silhouette::Scheme;
 pub use self::sink::{CountingSink, InvertWinding, Part, VolumeBuffers, VolumeError, VolumeSink};
+pub use crate::split::PARALLEL_FACES;

@@ -241,7 +241,6 @@ impl FaceChunks<'_> {
     }
 
     /// Splits at face `mid` (relative to this chunk).
-    #[cfg(feature = "parallel")]
     pub(crate) fn split_at(self, mid: usize) -> (Self, Self) {
         let (p0, p1) = self.planes.split_at_mut(mid);
         let (b0, b1) = self.bounds32.split_at_mut(mid);

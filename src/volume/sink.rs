@@ -85,7 +85,7 @@ pub trait VolumeSink {
     /// the builder may then write the caps straight into its vectors, each
     /// triangle at its final place — with the `parallel` feature it does
     /// so on all cores for meshes of at least
-    /// `volume::parallel::PARALLEL_FACES` faces, when the rayon pool it
+    /// `volume::PARALLEL_FACES` faces, when the rayon pool it
     /// runs in has more than one thread — and the output is the
     /// same as through [`VolumeSink::add_triangle`], bit for bit. A
     /// wrapper that changes what it receives (as [`InvertWinding`] does)

@@ -1,12 +1,17 @@
 //! The cluster order: faces sorted by the Morton code of their centroid,
 //! with the dominant axis and sign of their normal inserted below a coarse
 //! octree level, and cut into clusters of at most
-//! [`CLUSTER_FACES`](super::CLUSTER_FACES) faces that never cross a coarse
+//! [`CLUSTER_FACES`] faces that never cross a coarse
 //! cell or a normal bin (the "Grouping" of the [`super`] module docs).
 
 use glam::Vec3;
 
-use super::CLUSTER_FACES;
+/// The most faces a cluster holds.
+///
+/// ```
+/// assert!(shadow_volume::volume::clusters::CLUSTER_FACES >= 32);
+/// ```
+pub const CLUSTER_FACES: usize = 128;
 
 /// Spreads the low 9 bits of `x` to every third bit.
 fn spread3(x: u32) -> u32 {

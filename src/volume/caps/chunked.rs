@@ -1,7 +1,7 @@
 //! One light's caps on all cores (feature `parallel`): written by chunks
 //! of faces straight into [`VolumeBuffers`], the vertices numbered by first
 //! use exactly as the single-threaded writer
-//! ([`crate::volume::caps::emit_caps`]) numbers them — an atomic minimum
+//! ([`super::rule::emit_caps`]) numbers them — an atomic minimum
 //! picks each vertex's first chunk and a prefix over the chunks' counts
 //! numbers them (the stream compaction of Blelloch's "Prefix sums and
 //! their applications", 1990) — so the output is bit-identical.
@@ -10,15 +10,15 @@ use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 use rayon::prelude::*;
 
+use super::rule::{cap_triples, cap_winding, CapFaces};
 use crate::split::split_lengths;
-use crate::volume::caps::{cap_triples, cap_winding, CapFaces};
 use crate::volume::extrude::VertexPairs;
 use crate::volume::sink::{VolumeBuffers, VolumeError};
 
 /// Where the caps go in [`VolumeBuffers`] after the sides: the light cap
 /// (its kept run, then its reversed run) from `light_start`, the dark cap
 /// (face order, point lights only) from `dark_start`, ending at `end`.
-/// The order is [`crate::volume::caps::emit_caps`]'s, which the
+/// The order is [`super::rule::emit_caps`]'s, which the
 /// per-triangle sink calls record.
 #[derive(Debug, Clone, Copy)]
 struct CapLayout {
@@ -100,7 +100,7 @@ const SIDES: u32 = 0;
 /// Every entry is back to [`FREE`] after each build. A clone starts empty
 /// (it is scratch).
 #[derive(Debug, Default)]
-pub(crate) struct CapScratch {
+pub(crate) struct ChunkScratch {
     claim: Vec<AtomicU32>,
     id: Vec<AtomicU32>,
     lists: Vec<Vec<u32>>,
@@ -108,7 +108,7 @@ pub(crate) struct CapScratch {
     pub(crate) chunk: Option<usize>,
 }
 
-impl Clone for CapScratch {
+impl Clone for ChunkScratch {
     fn clone(&self) -> Self {
         Self::default()
     }
@@ -116,7 +116,7 @@ impl Clone for CapScratch {
 
 /// The caps written straight into [`VolumeBuffers`] on all cores: bit for
 /// bit the vertices, triangles and part ranges that
-/// [`crate::volume::caps::emit_caps`] sends through the sink one by one.
+/// [`super::rule::emit_caps`] sends through the sink one by one.
 /// The faces are cut into chunks of [`CAP_CHUNK`], one key per chunk and
 /// run of the light cap (lit faces, then the robust scheme's reversed run:
 /// the order in which one core meets them), and the vertices are numbered
@@ -137,7 +137,7 @@ pub(crate) fn emit_caps_into(
     faces: CapFaces<'_>,
     pairs: &mut VertexPairs,
     out: &mut VolumeBuffers,
-    scratch: &mut CapScratch,
+    scratch: &mut ChunkScratch,
 ) -> Result<(usize, usize, usize), VolumeError> {
     let CapFaces {
         triangles,
@@ -157,7 +157,7 @@ pub(crate) fn emit_caps_into(
     if scratch.lists.len() < keys {
         scratch.lists.resize_with(keys, Vec::new);
     }
-    let CapScratch {
+    let ChunkScratch {
         claim, id, lists, ..
     } = scratch;
     let (claim, id, lists) = (&claim[..], &id[..], &mut lists[..keys]);

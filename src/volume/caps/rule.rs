@@ -1,19 +1,5 @@
-//! Light and dark caps: the front and far ends of the volume, needed by
-//! z-fail ("Carmack's reverse") and by any view whose near plane cuts the
-//! volume.
-//!
-//! Follows Everitt and Kilgard (2002) for the closed scheme and Stich,
-//! Wächter and Keller (GPU Gems 3 ch. 11) for the robust one:
-//!
-//! - closed scheme: the light cap is the lit faces as they are; the dark cap
-//!   is the same faces projected to infinity with reversed winding;
-//! - robust scheme: every face contributes — lit faces as they are, faces
-//!   behind the light flipped — and its projection with the reverse of that
-//!   winding closes it at infinity. Faces whose plane contains the light
-//!   have shadows of zero volume and contribute nothing.
-//!
-//! A directional light projects every vertex to one point, so its dark cap
-//! is empty and is not emitted.
+//! The cap rule ([`cap_winding`], [`cap_triples`]) and the one-core cap
+//! writer whose order every other writer reproduces ([`emit_caps`]).
 
 use glam::Vec3;
 
