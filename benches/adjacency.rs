@@ -32,7 +32,7 @@ use std::time::{Duration, SystemTime};
 use criterion::{BatchSize, Criterion, SamplingMode, Throughput};
 use glam::Vec3;
 use parry3d::shape::{TriMesh, TriMeshFlags};
-use shadow_volume::mesh::weld::weld_exact;
+use shadow_volume::mesh::weld_exact;
 use shadow_volume::{mesh::shapes, Adjacency, Mesh};
 
 /// Torus resolution: `2 · NU · NV` = 1,048,576 triangles.
@@ -155,7 +155,7 @@ fn sanity(name: &str, soup: &Mesh, base: &TriMesh, indices: &[u32]) {
         .filter(|&paired| paired)
         .count();
     let twinned = (0..3 * adj.face_count() as u32)
-        .filter(|&h| adj.twin(h) != shadow_volume::mesh::adjacency::NO_TWIN)
+        .filter(|&h| adj.twin(h) != shadow_volume::mesh::NO_TWIN)
         .count();
     println!(
         "{name}: {} tris, soup {} verts; ours: {} welded verts, {} edges, {} twinned \

@@ -20,14 +20,17 @@ use std::time::Duration;
 
 use criterion::Criterion;
 use glam::{Mat4, Vec3};
-use shadow_volume::render::{
-    ComputeCapacity, ComputeCaster, ComputeVolumePass, ComputeVolumes, EdgeMeshPass, GpuEdgeMesh,
-    GpuVolumes, Method, Renderer, ShadowVolumePass, VolumeCamera, VolumeLight,
-};
 use shadow_volume::volume::edge_mesh::EdgeMesh;
 use shadow_volume::volume::VolumeBatch;
 use shadow_volume::{
     mesh::shapes, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
+};
+use shadow_volume::{
+    render::{
+        ComputeCapacity, ComputeCaster, ComputeVolumePass, ComputeVolumes, EdgeMeshPass,
+        GpuEdgeMesh, GpuVolumes, Renderer, ShadowVolumePass, VolumeCamera, VolumeLight,
+    },
+    Method,
 };
 
 const SIZE: u32 = 512;

@@ -20,10 +20,10 @@ use std::time::Duration;
 
 use criterion::{Criterion, SamplingMode, Throughput};
 use glam::Vec3;
-use shadow_volume::mesh::weld::weld_within;
-use shadow_volume::mesh::Mesh;
-use shadow_volume::volume::silhouette::silhouette_loops;
+use shadow_volume::mesh::weld_within;
+use shadow_volume::volume::silhouette_loops;
 use shadow_volume::watertight::check_closed;
+use shadow_volume::Mesh;
 use shadow_volume::{Caster, Light, Scheme, VolumeBuilder, VolumeOptions};
 
 fn dense(n: usize) -> Vec<Vec3> {

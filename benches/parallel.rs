@@ -43,8 +43,8 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput};
 use glam::Vec3;
-use shadow_volume::volume::{build_lights, LightBatch};
 use shadow_volume::volume::Caps;
+use shadow_volume::volume::{build_lights, LightBatch};
 use shadow_volume::{mesh::shapes, Caster, Light, Mesh, VolumeBuilder, VolumeOptions};
 
 fn inputs() -> Vec<(String, Mesh)> {

@@ -7,7 +7,7 @@
 //! exact work the `Exact` filter needed.
 
 use glam::Vec3;
-use shadow_volume::volume::facing::{compute_facing, FacePlanes};
+use shadow_volume::volume::{compute_facing, FacePlanes};
 use shadow_volume::{mesh::shapes, Adjacency, Light, Precision};
 
 fn wall(origin: Vec3) -> (Adjacency, Vec3, Vec3, Vec3) {

@@ -17,12 +17,15 @@
 //! `SHADOW_VOLUME_BACKEND=gl` runs it on GL.
 
 use glam::{Mat4, Vec3};
-use shadow_volume::mesh::{shapes, Mesh};
 use shadow_volume::render::{
     fragment_depth, unshadowed_depth_stencil, volume_vertex_layout, write_png, GpuVolumes,
     ShadowVolumePass, VolumePassConfig,
 };
-use shadow_volume::volume::{choose_for_caster, Camera, Method, ShadowVolume, VolumeBatch};
+use shadow_volume::{mesh::shapes, Mesh};
+use shadow_volume::{
+    volume::{choose_for_caster, Camera, VolumeBatch},
+    Method, ShadowVolume,
+};
 use shadow_volume::{Caster, Light, VolumeBuilder, VolumeOptions};
 
 /// Image size.

@@ -21,9 +21,9 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 use shadow_volume::render::{write_png, Renderer};
-use shadow_volume::validate::technique::{Technique, TechniqueResult};
-use shadow_volume::validate::techniques::{TechniqueOptions, TechniqueRunner};
 use shadow_volume::validate::{default_scene, scene_for_mesh, Scene};
+use shadow_volume::validate::{Technique, TechniqueResult};
+use shadow_volume::validate::{TechniqueOptions, TechniqueRunner};
 use shadow_volume::Mesh;
 
 /// The shared meshes of the chart (y up, turned z up as the tests do).

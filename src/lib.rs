@@ -4,26 +4,35 @@
 //! watertight.
 //!
 //! The pipeline, one folder per stage, each depending only on those above
-//! it:
+//! it, and inside a stage one file per algorithm:
 //!
-//! | stage | module | what it does |
-//! |---|---|---|
-//! | predicates | [`predicates`] | exact orientation tests on `f32` inputs; crossings with triangles at infinity |
-//! | mesh | [`mesh`] | validated [`Mesh`], welding, half-edge adjacency, topology report, procedural shapes |
-//! | repair | [`repair`] (hole filling: feature `repair`) | opt-in: weld, drop degenerate and duplicate faces, orient, fill holes, turn outward — every change counted |
-//! | light | [`light`] | point and directional lights, a face's [`light::Facing`] |
-//! | volume | [`volume`] | per light: facing → silhouette → `w = 0` extrusion → caps → a sink; per view: none / z-pass / z-fail |
-//! | proof | [`watertight`] | the one watertightness checker (tests, fuzz targets, CLI) |
-//! | truth | [`truth`] | the CPU ground truth per pixel: BVH, watertight rays, counts, boundary band |
-//! | render | `render` (feature `render`) | headless wgpu stencil renderer |
-//! | validate | `validate` (feature `render`) | GPU stencil vs CPU truth, per pixel; scenes, soft shadows, reports |
-//! | io | [`io`]: `io::load` (features `obj`, `gltf`), `io::export` | OBJ and glTF/GLB in (untrusted), OBJ out (`v x y z w`) |
-//! | testing | `strategies` (feature `proptest`) | proptest strategies for meshes and lights |
+//! | stage | lifetime | module | what it does |
+//! |---|---|---|---|
+//! | predicates | — | [`predicates`] | exact orientation tests on `f32` inputs; crossings with triangles at infinity |
+//! | mesh | per mesh | [`mesh`] | validated [`Mesh`], welding, half-edge [`Adjacency`], [`TopologyReport`], procedural shapes |
+//! | repair | per mesh | [`repair`] | opt-in: weld, drop degenerate and duplicate faces, orient, fill holes (feature `repair`), turn outward |
+//! | light | per light | [`Light`], [`Facing`] | point and directional lights (`light.rs`) |
+//! | volume | per mesh → per light → per view | [`volume`] | [`Caster`] once per mesh; [`VolumeBuilder`] per light: facing → silhouette → `w = 0` extrusion → caps → a sink; per view: [`Method`] none / z-pass / z-fail; many casters in draw order; the GPU edge mesh |
+//! | proof | — | [`watertight`] | the one watertightness checker (tests, fuzz targets, CLI) |
+//! | truth | per view | [`truth`] | the CPU ground truth per pixel: BVH, watertight rays, counts, boundary band |
+//! | render | per frame | `render` (feature `render`) | the passes an engine embeds (stencil, edge mesh, compute) and the crate's headless renderer |
+//! | validate | per frame | `validate` (feature `render`) | GPU stencil vs CPU truth per pixel; scenes, soft shadows, the baseline techniques |
+//! | io | — | [`io`] | OBJ and glTF/GLB in (untrusted, features `obj`, `gltf`), OBJ out |
+//! | testing | — | `strategies` (feature `proptest`) | proptest strategies for meshes and lights |
 //!
-//! Import directions that never exist: `mesh` and `predicates` import
-//! nothing of `volume`, `render` or `io`; `volume` imports nothing of
-//! `watertight`, `truth`, `render` or `validate`; `render` imports nothing
-//! of `validate`; `truth` imports nothing of `render`.
+//! At the root: the types every use starts from and the named options
+//! ([`Precision`], [`Scheme`], [`Method`]: `FromStr` and `Display` by
+//! name); everything else has one path, in its stage's module
+//! (`tests/public-api.txt` lists them all). Where new work goes: a new
+//! kind of light in `light.rs` (and its truth in `truth/pixel.rs`);
+//! clamping or culling volumes per view beside `volume/method.rs`; a
+//! baseline technique in `validate/technique.rs` and `techniques.rs`.
+//!
+//! No file imports one that imports it back, and these directions never
+//! exist: `mesh` and `predicates` import nothing of `volume`, `render` or
+//! `io`; `volume` nothing of `watertight`, `truth`, `render` or
+//! `validate`; `render` nothing of `validate`; `truth` nothing of
+//! `render` (`tests/layout.rs`).
 //!
 //! With `default-features = false` the crate is the geometry core only:
 //! `glam`, `bytemuck` and `thiserror`, no loader and no CLI dependencies.
@@ -61,7 +70,7 @@
 #![warn(missing_docs)]
 
 pub mod io;
-pub mod light;
+mod light;
 pub mod mesh;
 mod names;
 pub mod predicates;
@@ -86,6 +95,12 @@ pub use glam;
 pub use wgpu;
 
 pub use light::{Facing, Light, LightError};
-pub use mesh::{Adjacency, Mesh, MeshError, TopologyReport};
+pub use mesh::adjacency::Adjacency;
+pub use mesh::indexed::{Mesh, MeshError};
+pub use mesh::topology::TopologyReport;
 pub use names::ParseNameError;
-pub use volume::{Caster, Precision, Scheme, ShadowVolume, VolumeBuilder, VolumeOptions};
+pub use volume::builder::{ShadowVolume, VolumeBuilder, VolumeOptions};
+pub use volume::caster::Caster;
+pub use volume::facing::Precision;
+pub use volume::method::Method;
+pub use volume::silhouette::Scheme;

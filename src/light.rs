@@ -21,7 +21,7 @@ use glam::{Vec3, Vec4};
 /// let p = Light::from_homogeneous(Vec4::new(2.0, 4.0, 6.0, 2.0))?;
 /// assert_eq!(p.homogeneous(), Vec4::new(1.0, 2.0, 3.0, 1.0));
 /// assert!(Light::directional(Vec3::ZERO).is_err());
-/// # Ok::<(), shadow_volume::light::LightError>(())
+/// # Ok::<(), shadow_volume::LightError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Light {
@@ -31,7 +31,7 @@ pub struct Light {
 /// Why a light is not usable.
 ///
 /// ```
-/// use shadow_volume::{light::LightError, Light};
+/// use shadow_volume::{LightError, Light};
 /// assert_eq!(Light::directional(glam::Vec3::ZERO), Err(LightError::ZeroDirection));
 /// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -59,7 +59,7 @@ impl Light {
     /// # use shadow_volume::Light;
     /// let l = Light::point(glam::Vec3::new(0.0, 5.0, 0.0))?;
     /// assert!(l.is_point());
-    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// # Ok::<(), shadow_volume::LightError>(())
     /// ```
     pub fn point(position: Vec3) -> Result<Self, LightError> {
         Self::from_homogeneous(position.extend(1.0))
@@ -72,7 +72,7 @@ impl Light {
     /// # use shadow_volume::Light;
     /// let sun = Light::directional(glam::Vec3::new(1.0, 2.0, 1.0))?;
     /// assert!(!sun.is_point());
-    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// # Ok::<(), shadow_volume::LightError>(())
     /// ```
     pub fn directional(towards_light: Vec3) -> Result<Self, LightError> {
         Self::from_homogeneous(towards_light.extend(0.0))
@@ -115,7 +115,7 @@ impl Light {
     /// # use shadow_volume::Light;
     /// let l = Light::point(glam::Vec3::ONE)?;
     /// assert_eq!(l.homogeneous().w, 1.0);
-    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// # Ok::<(), shadow_volume::LightError>(())
     /// ```
     #[must_use]
     pub fn homogeneous(&self) -> Vec4 {
@@ -127,7 +127,7 @@ impl Light {
     /// ```
     /// # use shadow_volume::Light;
     /// assert!(Light::point(glam::Vec3::ZERO)?.is_point());
-    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// # Ok::<(), shadow_volume::LightError>(())
     /// ```
     #[must_use]
     pub fn is_point(&self) -> bool {
@@ -144,7 +144,7 @@ impl Light {
 /// multiplicities, caps) reads these values, never its own arithmetic.
 ///
 /// ```
-/// use shadow_volume::light::Facing;
+/// use shadow_volume::Facing;
 /// assert_eq!(Facing::from_sign(3.5_f32), Facing::Lit);
 /// assert_eq!(Facing::Behind.value(), -1);
 /// assert!(!Facing::InPlane.is_lit());
@@ -166,7 +166,7 @@ impl Facing {
     /// The facing whose sign is that of `x` (`0` and NaN: [`Facing::InPlane`]).
     ///
     /// ```
-    /// use shadow_volume::light::Facing;
+    /// use shadow_volume::Facing;
     /// assert_eq!(Facing::from_sign(-0.0_f64), Facing::InPlane);
     /// assert_eq!(Facing::from_sign(-2_i32), Facing::Behind);
     /// ```
@@ -186,7 +186,7 @@ impl Facing {
     /// The sign: `1` lit, `-1` behind, `0` in plane.
     ///
     /// ```
-    /// assert_eq!(shadow_volume::light::Facing::Lit.value(), 1);
+    /// assert_eq!(shadow_volume::Facing::Lit.value(), 1);
     /// ```
     #[inline]
     #[must_use]
@@ -197,7 +197,7 @@ impl Facing {
     /// Whether the face is lit.
     ///
     /// ```
-    /// assert!(shadow_volume::light::Facing::Lit.is_lit());
+    /// assert!(shadow_volume::Facing::Lit.is_lit());
     /// ```
     #[inline]
     #[must_use]

@@ -20,7 +20,7 @@
 //!    number of volume boundaries crossed along a ray from a finite point
 //!    to beyond infinity must not depend on the ray. Crossings are decided
 //!    with exact 4×4 orientation determinants on the homogeneous `f32`
-//!    coordinates ([`crate::predicates::homogeneous`]), so vertices at
+//!    coordinates (`homogeneous`), so vertices at
 //!    `w = 0` need no special far plane; a ray that touches an edge or a
 //!    vertex is reported as inconclusive rather than guessed.
 

@@ -418,7 +418,7 @@ fn out_of_range_vertex_ids_are_degenerate_faces_not_panics() {
         Vec3::new(1.0, 1.0, 0.5),
         Vec3::new(0.3, 0.2, 1.0),
     ];
-    let weld = shadow_volume::mesh::weld::Weld {
+    let weld = shadow_volume::mesh::Weld {
         remap: (0..5).collect(),
         positions: positions.clone(),
     };
@@ -455,7 +455,7 @@ fn out_of_range_vertex_ids_are_degenerate_faces_not_panics() {
     check(&caster);
     // no vertex at all: every face degenerate, an empty volume
     let none = shadow_volume::Adjacency::from_welded(
-        shadow_volume::mesh::weld::Weld::default(),
+        shadow_volume::mesh::Weld::default(),
         vec![[0, 1, 2]; 6],
     );
     let mut caster = Caster::from_adjacency(none);

@@ -12,7 +12,7 @@
 
 use glam::Vec3;
 use proptest::prelude::*;
-use shadow_volume::mesh::weld::position_key;
+use shadow_volume::mesh::position_key;
 use shadow_volume::volume::edge_mesh::{emulate, EdgeMesh, TriangleSet};
 use shadow_volume::volume::{Part, Scan, VolumeBuffers};
 use shadow_volume::watertight::check_closed;

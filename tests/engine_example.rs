@@ -80,7 +80,9 @@ fn the_engine_example_draws_the_shadows_the_cpu_truth_predicts() {
         assert!(a <= 4, "light {l}: {a} buffer allocations for two frames");
     }
     // the robust open tube and z-fail: some light drew reversed caps
-    assert!(out.volumes.iter().flatten().any(
-        |(v, m)| *m == shadow_volume::volume::Method::ZFail && !v.reversed_light_cap.is_empty()
-    ));
+    assert!(out
+        .volumes
+        .iter()
+        .flatten()
+        .any(|(v, m)| *m == shadow_volume::Method::ZFail && !v.reversed_light_cap.is_empty()));
 }

@@ -13,10 +13,10 @@ mod common;
 use std::path::Path;
 
 use glam::Vec3;
-use shadow_volume::light::Facing;
 use shadow_volume::volume::edge_mesh::{emulate, EdgeMesh, TriangleSet};
 use shadow_volume::volume::{Part, Scan};
 use shadow_volume::watertight::check_closed;
+use shadow_volume::Facing;
 use shadow_volume::{
     io::load, mesh::shapes, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
 };

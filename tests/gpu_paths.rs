@@ -14,15 +14,18 @@
 #![cfg(feature = "render")]
 
 use glam::Vec3;
-use shadow_volume::render::{
-    ComputeCapacity, ComputeCaster, ComputeVolumePass, ComputeVolumes, Method, RenderError,
-    Renderer, VolumePath,
-};
 use shadow_volume::validate::{default_scene, scene_for_mesh, validate, Scene, ValidateOptions};
 use shadow_volume::volume::edge_mesh::TriangleSet;
 use shadow_volume::volume::{Part, VolumeBuffers};
 use shadow_volume::{
     mesh::shapes, watertight, Caster, Light, Mesh, Precision, Scheme, VolumeBuilder, VolumeOptions,
+};
+use shadow_volume::{
+    render::{
+        ComputeCapacity, ComputeCaster, ComputeVolumePass, ComputeVolumes, RenderError, Renderer,
+        VolumePath,
+    },
+    Method,
 };
 
 mod common;

@@ -314,7 +314,7 @@ fn light_and_camera_overflow_are_named() {
         "{}",
         stderr(&out)
     );
-    let cam = shadow_volume::volume::method::Camera::look_at(
+    let cam = shadow_volume::volume::Camera::look_at(
         glam::Vec3::splat(-3e38),
         glam::Vec3::splat(3e38),
         glam::Vec3::Y,

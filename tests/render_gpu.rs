@@ -11,11 +11,14 @@
 #![cfg(feature = "render")]
 
 use glam::{Mat4, Vec3, Vec4};
-use shadow_volume::render::{
-    stencil_heatmap, write_png, BackendChoice, Frame, FrameLight, FrameOutput, Method, RenderError,
-    Renderer, RendererOptions, ShadowMapParams, StencilReadback, VolumeDraw, ALBEDO,
-};
 use shadow_volume::volume::VolumeBuffers;
+use shadow_volume::{
+    render::{
+        stencil_heatmap, write_png, BackendChoice, Frame, FrameLight, FrameOutput, RenderError,
+        Renderer, RendererOptions, ShadowMapParams, StencilReadback, VolumeDraw, ALBEDO,
+    },
+    Method,
+};
 use shadow_volume::{Light, VolumeBuilder, VolumeOptions};
 
 mod common;

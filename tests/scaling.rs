@@ -6,9 +6,9 @@
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
-use shadow_volume::mesh::weld::weld_within;
-use shadow_volume::mesh::Mesh;
-use shadow_volume::volume::silhouette::silhouette_loops;
+use shadow_volume::mesh::weld_within;
+use shadow_volume::volume::silhouette_loops;
+use shadow_volume::Mesh;
 use shadow_volume::{Caster, Light, Scheme, VolumeBuilder, VolumeOptions};
 
 /// Far above what a near-linear path needs here, far below what the

@@ -13,8 +13,8 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use glam::{Vec3, Vec4};
-use shadow_volume::mesh::weld::Weld;
-use shadow_volume::volume::facing::{compute_facing, FacePlanes};
+use shadow_volume::mesh::Weld;
+use shadow_volume::volume::{compute_facing, FacePlanes};
 use shadow_volume::watertight::{check_closed, check_winding};
 use shadow_volume::{
     io::load, Adjacency, Caster, Mesh, Precision, Scheme, TopologyReport, VolumeBuilder,

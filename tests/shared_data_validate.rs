@@ -45,7 +45,7 @@ const KNOWN: &[(&str, &str, f64, usize)] = &[(
 /// Why WusonOBJ misses: its two mirrored halves leave a slit 1.5e-5 wide
 /// at the symmetry plane (2.5e-6 of the eye's distance), and the far
 /// half's face is a light cap closer to the visible face than the cap
-/// depth bias (`volume::method::CAP_BIAS_SLOPE`), so the count puts it
+/// depth bias (`volume::CAP_BIAS_SLOPE`), so the count puts it
 /// behind; the shadow ray and the independent count say shadowed. 27
 /// pixels on one line, all in the band.
 const CAP_TIE: &str = "a cap within the depth bias of the surface, not in its plane";

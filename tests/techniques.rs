@@ -12,9 +12,9 @@
 
 use glam::Vec3;
 use shadow_volume::render::Renderer;
-use shadow_volume::validate::technique::{Technique, TechniqueResult};
-use shadow_volume::validate::techniques::{TechniqueOptions, TechniqueRunner};
 use shadow_volume::validate::{default_scene, scene_for_mesh, Scene};
+use shadow_volume::validate::{Technique, TechniqueResult};
+use shadow_volume::validate::{TechniqueOptions, TechniqueRunner};
 use shadow_volume::{mesh::shapes, watertight, Caster, VolumeBuilder, VolumeOptions};
 
 mod common;

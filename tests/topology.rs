@@ -8,7 +8,7 @@
 
 use glam::Vec3;
 use proptest::prelude::*;
-use shadow_volume::mesh::weld::{weld_exact, weld_within};
+use shadow_volume::mesh::{weld_exact, weld_within};
 use shadow_volume::{mesh::shapes, strategies, Adjacency, Mesh, MeshError, TopologyReport};
 
 fn report(m: &Mesh) -> TopologyReport {

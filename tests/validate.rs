@@ -18,7 +18,7 @@ use shadow_volume::render::Renderer;
 use shadow_volume::validate::{
     default_scene, scene_for_mesh, validate, Scene, ValidateOptions, Validation,
 };
-use shadow_volume::volume::Method;
+use shadow_volume::Method;
 use shadow_volume::{
     mesh::shapes, watertight, Caster, Light, Mesh, Scheme, VolumeBuilder, VolumeOptions,
 };

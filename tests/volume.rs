@@ -11,14 +11,17 @@ mod common;
 
 use glam::{Vec3, Vec4};
 use proptest::prelude::*;
-use shadow_volume::light::Facing;
-use shadow_volume::volume::facing::{compute_facing, FacePlanes};
-use shadow_volume::volume::method::{choose_method, Camera, Method};
+use shadow_volume::volume::{compute_facing, FacePlanes};
 use shadow_volume::volume::{Caps, CountingSink, VolumeError};
 use shadow_volume::watertight::{check_closed, check_winding, segment_hits, winding_number};
+use shadow_volume::Facing;
 use shadow_volume::{
     mesh::shapes, strategies, Adjacency, Caster, Light, Mesh, Precision, Scheme, ShadowVolume,
     VolumeBuilder, VolumeOptions,
+};
+use shadow_volume::{
+    volume::{choose_method, Camera},
+    Method,
 };
 
 fn build(mesh: &Mesh, light: Light, scheme: Scheme) -> ShadowVolume {
@@ -268,7 +271,7 @@ fn closed_scheme_multiplicities_are_unit_and_robust_doubles_them() {
                 assert_eq!((c.edge, 2 * c.multiplicity), (r.edge, r.multiplicity));
             }
         }
-        let loops = shadow_volume::volume::silhouette::silhouette_loops(&closed);
+        let loops = shadow_volume::volume::silhouette_loops(&closed);
         assert!(loops.iter().all(|l| l.closed));
         assert_eq!(
             loops.iter().map(|l| l.vertices.len()).sum::<usize>(),
@@ -581,8 +584,8 @@ proptest! {
 /// stores those back in face order and flags them.
 #[test]
 fn reversed_light_cap_is_the_robust_schemes_faces_behind_the_light() {
-    use shadow_volume::light::Facing;
-    use shadow_volume::volume::{Method, VolumeBatch};
+    use shadow_volume::Facing;
+    use shadow_volume::{volume::VolumeBatch, Method};
     let tube = shapes::open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 16, 2);
     let caster = Caster::new(&tube);
     for light in [
@@ -650,7 +653,10 @@ fn reversed_light_cap_is_the_robust_schemes_faces_behind_the_light() {
 /// buffers gives, for every method; bad input leaves the batch as it was.
 #[test]
 fn a_batch_built_in_place_equals_one_pushed_from_buffers() {
-    use shadow_volume::volume::{BatchError, Method, VolumeBatch};
+    use shadow_volume::{
+        volume::{BatchError, VolumeBatch},
+        Method,
+    };
     let casters = [
         Caster::new(&shapes::torus(Vec3::ZERO, 1.5, 0.5, 24, 12)),
         Caster::new(&shapes::open_cylinder(

@@ -12,7 +12,7 @@ use std::path::Path;
 use glam::Vec3;
 use plotters::prelude::*;
 use shadow_volume::mesh::shapes;
-use shadow_volume::volume::facing::{compute_facing, FacePlanes};
+use shadow_volume::volume::{compute_facing, FacePlanes};
 use shadow_volume::{Adjacency, Light, Precision};
 
 use super::plot;

@@ -95,7 +95,7 @@ impl Adjacency {
     /// does not cover make their faces degenerate.
     ///
     /// ```
-    /// use shadow_volume::{mesh::weld::weld_within, Adjacency, Mesh};
+    /// use shadow_volume::{mesh::weld_within, Adjacency, Mesh};
     /// let mesh = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [1e-6, 0.0, 0.0]], &[0, 1, 2])?;
     /// let adj = Adjacency::with_weld(&mesh, weld_within(mesh.positions(), 1e-3).unwrap());
     /// assert_eq!(adj.degenerate_count(), 1);
@@ -112,7 +112,7 @@ impl Adjacency {
     /// weld does not cover make their faces degenerate.
     ///
     /// ```
-    /// use shadow_volume::{mesh::weld::weld_exact, Adjacency, Mesh};
+    /// use shadow_volume::{mesh::weld_exact, Adjacency, Mesh};
     /// let m = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
     /// let weld = weld_exact(m.positions());
     /// let tris = weld.apply(m.triangles());
@@ -387,7 +387,7 @@ impl Adjacency {
     /// or [`NO_TWIN`] on a boundary, non-manifold or degenerate edge.
     ///
     /// ```
-    /// # use shadow_volume::{Adjacency, Mesh, mesh::adjacency::NO_TWIN};
+    /// # use shadow_volume::{Adjacency, Mesh, mesh::NO_TWIN};
     /// let m = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
     /// assert_eq!(Adjacency::new(&m).twin(0), NO_TWIN);
     /// # Ok::<(), shadow_volume::MeshError>(())

@@ -13,8 +13,8 @@ use glam::Vec3;
 /// most `u32::MAX` vertices, numbered below it.
 ///
 /// ```
-/// use shadow_volume::mesh::{adjacency, NO_INDEX};
-/// assert_eq!(adjacency::NO_TWIN, NO_INDEX);
+/// use shadow_volume::mesh::{NO_INDEX, NO_TWIN};
+/// assert_eq!(NO_TWIN, NO_INDEX);
 /// ```
 pub const NO_INDEX: u32 = u32::MAX;
 

@@ -28,7 +28,7 @@ use crate::predicates::EPS;
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::mesh::orientation::{orientation_of, Orientation};
+/// use shadow_volume::mesh::{orientation_of, Orientation};
 /// use shadow_volume::mesh::shapes;
 /// let cube = shapes::cube(Vec3::ZERO, Vec3::ONE);
 /// assert_eq!(orientation_of(cube.positions(), cube.triangles()), Orientation::Outward);
@@ -53,7 +53,7 @@ impl Orientation {
     /// The lower-case name used in reports and JSON.
     ///
     /// ```
-    /// use shadow_volume::mesh::orientation::Orientation;
+    /// use shadow_volume::mesh::Orientation;
     /// assert_eq!(Orientation::Inward.name(), "inward");
     /// ```
     #[must_use]
@@ -72,7 +72,7 @@ impl Orientation {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::mesh::orientation::{Orientation, SignedVolume};
+/// use shadow_volume::mesh::{Orientation, SignedVolume};
 /// let mut v = SignedVolume::new(Vec3::ZERO);
 /// // the unit tetrahedron, outward
 /// let p = [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
@@ -94,7 +94,7 @@ impl SignedVolume {
     /// An empty sum about `origin` (best a vertex of the component).
     ///
     /// ```
-    /// use shadow_volume::mesh::orientation::{Orientation, SignedVolume};
+    /// use shadow_volume::mesh::{Orientation, SignedVolume};
     /// assert_eq!(SignedVolume::new(glam::Vec3::ZERO).orientation(), Orientation::Flat);
     /// ```
     #[must_use]
@@ -137,7 +137,7 @@ impl SignedVolume {
     /// product and each sum rounds once.
     ///
     /// ```
-    /// use shadow_volume::mesh::orientation::SignedVolume;
+    /// use shadow_volume::mesh::SignedVolume;
     /// assert_eq!(SignedVolume::new(glam::Vec3::ZERO).error_bound(), 0.0);
     /// ```
     #[must_use]

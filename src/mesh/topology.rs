@@ -46,7 +46,7 @@ use crate::mesh::{Adjacency, Mesh};
 ///   (turned inside out, or the wall of a cavity);
 ///   [`TopologyReport::components`] says which.
 /// - `flat_components`: closed components whose signed volume is zero or
-///   too close to zero to call (see [`crate::mesh::orientation`]).
+///   too close to zero to call (see `orientation`).
 ///
 /// ```
 /// use shadow_volume::{Mesh, TopologyReport};
@@ -160,7 +160,7 @@ impl TopologyReport {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::mesh::orientation::Orientation;
+    /// use shadow_volume::mesh::Orientation;
     /// use shadow_volume::{mesh::shapes, Adjacency, Mesh, TopologyReport};
     /// let mut two = shapes::cube(Vec3::ZERO, Vec3::ONE);
     /// let far = shapes::cube(Vec3::splat(3.0), Vec3::splat(4.0));
@@ -370,7 +370,7 @@ fn analyse_with(adj: &Adjacency, walk: bool) -> (TopologyReport, Vec<ComponentRe
 /// A value in [`TopologyReport::entries`].
 ///
 /// ```
-/// use shadow_volume::mesh::topology::TopologyValue;
+/// use shadow_volume::mesh::TopologyValue;
 /// assert_eq!(TopologyValue::Signed(-2).to_string(), "-2");
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -18,7 +18,7 @@ use crate::mesh::{Mesh, NO_INDEX};
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::mesh::weld::weld_exact;
+/// use shadow_volume::mesh::weld_exact;
 /// let w = weld_exact(&[Vec3::ZERO, Vec3::X, Vec3::new(-0.0, 0.0, 0.0)]);
 /// assert_eq!(w.remap, vec![0, 1, 0]);
 /// assert_eq!(w.positions.len(), 2);
@@ -37,7 +37,7 @@ impl Weld {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::mesh::weld::Weld;
+    /// use shadow_volume::mesh::Weld;
     /// let w = Weld::identity(&[Vec3::ZERO, Vec3::ZERO]);
     /// assert_eq!(w.remap, vec![0, 1]);
     /// ```
@@ -54,7 +54,7 @@ impl Weld {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::mesh::weld::weld_exact;
+    /// use shadow_volume::mesh::weld_exact;
     /// let w = weld_exact(&[Vec3::ZERO, Vec3::X, Vec3::ZERO]);
     /// assert_eq!(w.apply(&[[0, 1, 2]]), vec![[0, 1, 0]]);
     /// ```
@@ -70,7 +70,7 @@ impl Weld {
     /// The welded mesh: welded positions with triangles rewritten.
     ///
     /// ```
-    /// use shadow_volume::{mesh::weld::weld_exact, Mesh};
+    /// use shadow_volume::{mesh::weld_exact, Mesh};
     /// let soup = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]], &[0, 1, 2])?;
     /// let welded = weld_exact(soup.positions()).mesh(&soup);
     /// assert_eq!(welded.positions().len(), 2);
@@ -89,7 +89,7 @@ impl Weld {
 /// Why a tolerance weld cannot run.
 ///
 /// ```
-/// use shadow_volume::mesh::weld::{weld_within, WeldError};
+/// use shadow_volume::mesh::{weld_within, WeldError};
 /// assert_eq!(weld_within(&[], -1.0), Err(WeldError::InvalidDistance(-1.0)));
 /// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -108,7 +108,7 @@ pub enum WeldError {
 /// disagree about "the same point".
 ///
 /// ```
-/// use shadow_volume::mesh::weld::position_key;
+/// use shadow_volume::mesh::position_key;
 /// assert_eq!(position_key([-0.0, 1.0]), position_key([0.0, 1.0]));
 /// assert_ne!(position_key([1.0, 0.0, 0.0, 1.0]), position_key([1.0, 0.0, 0.0, 0.0]));
 /// ```
@@ -147,7 +147,7 @@ fn hash_key(k: [u32; 3]) -> u64 {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::mesh::weld::weld_exact;
+/// use shadow_volume::mesh::weld_exact;
 /// let w = weld_exact(&[Vec3::X, Vec3::Y, Vec3::X]);
 /// assert_eq!(w.remap, vec![0, 1, 0]);
 /// ```
@@ -283,10 +283,10 @@ impl ExactTable {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::mesh::weld::weld_within;
+/// use shadow_volume::mesh::weld_within;
 /// let w = weld_within(&[Vec3::ZERO, Vec3::new(1e-4, 0.0, 0.0), Vec3::X], 1e-3)?;
 /// assert_eq!(w.remap, vec![0, 0, 1]);
-/// # Ok::<(), shadow_volume::mesh::weld::WeldError>(())
+/// # Ok::<(), shadow_volume::mesh::WeldError>(())
 /// ```
 pub fn weld_within(positions: &[Vec3], distance: f32) -> Result<Weld, WeldError> {
     if !(distance.is_finite() && distance >= 0.0) {

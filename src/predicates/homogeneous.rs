@@ -38,7 +38,7 @@ pub enum Crossing {
 /// `d`; with `y = (l, 1)` the segment from `p` to `l`.
 ///
 /// ```
-/// use shadow_volume::predicates::homogeneous::{segment_crossing, Crossing};
+/// use shadow_volume::predicates::{segment_crossing, Crossing};
 /// let (a, b, c) = ([0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0]);
 /// let up = segment_crossing([0.2, 0.2, -1.0, 1.0], [0.0, 0.0, 1.0, 0.0], a, b, c);
 /// assert_eq!(up, Crossing::Cross(1)); // leaves through the front (+z) side

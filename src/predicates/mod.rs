@@ -1,10 +1,10 @@
 //! Exact predicates on `f32` inputs: the signs every later stage decides
 //! by, computed once here so that two stages can never disagree.
 //!
-//! - [`orient`]: orientation determinants (3×3, 4×4, a face against a
+//! - `orient`: orientation determinants (3×3, 4×4, a face against a
 //!   homogeneous light, zero area), Shewchuk's adaptive filter → exact
 //!   expansion arithmetic (Shewchuk 1997).
-//! - [`homogeneous`]: how a projective segment or ray meets a triangle
+//! - `homogeneous`: how a projective segment or ray meets a triangle
 //!   whose vertices may lie at infinity (`w = 0`) — the crossing tests the
 //!   watertightness verifier and the CPU ground truth both count with —
 //!   and the `f64` filter that decides most of them without the exact
@@ -12,8 +12,8 @@
 //!
 //! Depends on nothing else in the crate.
 
-pub mod homogeneous;
-pub mod orient;
+pub(crate) mod homogeneous;
+pub(crate) mod orient;
 
 pub use self::homogeneous::{at_infinity, collinear, segment_crossing, Crossing};
 pub(crate) use self::orient::{coplanar, EPS};

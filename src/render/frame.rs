@@ -30,7 +30,7 @@ pub const ALBEDO: f32 = 0.8;
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::render::{Method, VolumeDraw};
+/// use shadow_volume::{Method, render::VolumeDraw};
 /// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
 /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let v = VolumeBuilder::new()
@@ -74,7 +74,7 @@ impl<'a> VolumeDraw<'a> {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::render::{Method, VolumeDraw};
+    /// use shadow_volume::{Method, render::VolumeDraw};
     /// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
     /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
     /// let v = VolumeBuilder::new()

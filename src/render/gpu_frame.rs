@@ -19,7 +19,7 @@ use crate::volume::edge_mesh::EdgeMesh;
 use crate::volume::method::Method;
 use crate::volume::silhouette::Scheme;
 
-/// Where a volume is built: on the CPU ([`crate::volume::VolumeBuilder`],
+/// Where a volume is built: on the CPU ([`VolumeBuilder`](crate::VolumeBuilder),
 /// uploaded per light), by the vertex shader from a static edge mesh, or
 /// by the compute path.
 ///
@@ -309,7 +309,7 @@ impl Renderer {
     ///
     /// ```no_run
     /// use glam::{Mat4, Vec3};
-    /// use shadow_volume::render::{Frame, FrameLight, GpuFrameVolumes, GpuVolumeDraw, Method, Renderer};
+    /// use shadow_volume::{Method, render::{Frame, FrameLight, GpuFrameVolumes, GpuVolumeDraw, Renderer}};
     /// use shadow_volume::{mesh::shapes, Caster, Light, Scheme};
     /// let caster = Caster::new(&shapes::cube(Vec3::new(-0.5, -0.5, 1.0), Vec3::new(0.5, 0.5, 2.0)));
     /// let light = Light::point(Vec3::new(0.0, 0.0, 6.0))?;

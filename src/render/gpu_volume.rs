@@ -1,61 +1,6 @@
-//! Vertex-shader extrusion: one static edge mesh per caster
-//! ([`crate::volume::edge_mesh::EdgeMesh`], uploaded once as a
-//! [`GpuEdgeMesh`]) serves every light; per light only a 16-byte light
-//! uniform ([`VolumeLight`]) changes, and [`EXTRUDE_WGSL`] sends each
-//! vertex whose face does not keep it to infinity.
-//!
-//! Follows McGuire and Hughes, "Hardware-Determined Feature Edges" (NPAR
-//! 2004) and Brennan, "Shadow Volume Extrusion using a Vertex Shader"
-//! (ShaderX, 2002): every edge is a zero-area quad between its two faces'
-//! copies of its endpoints, each copy carrying its face's plane; the
-//! shader evaluates the CPU's `Precision::Fast` facing formula on that
-//! plane, in the same order, so a face's three copies always agree and the
-//! quads close the volume exactly where the CPU build would put its side
-//! quads (see the edge mesh's docs for the roles and the proof). Drawn
-//! through the same stencil states as [`super::ShadowVolumePass`]: the
-//! sides alone for z-pass, sides and caps for z-fail, the robust scheme's
-//! second face copies with the faces swapped (as `BatchDraw::reversed`).
-//!
-//! What an engine binds: group 0 binding 0 the camera (the
-//! [`super::VolumeCamera`] of its [`super::ShadowVolumePass`], one
-//! `mat4x4<f32>`), group 1 binding 0 the light (`vec4<f32>`, 16 bytes,
-//! `Light::homogeneous`), vertex buffer 0 [`edge_mesh_vertex_layout`]
-//! (32-byte `EdgeMeshVertex`), `u32` indices.
-//!
-//! ```no_run
-//! # fn frame(device: &wgpu::Device, queue: &wgpu::Queue, depth: &wgpu::TextureView,
-//! #          caster: &shadow_volume::Caster, light: shadow_volume::Light)
-//! # -> Result<(), Box<dyn std::error::Error>> {
-//! use shadow_volume::render::{EdgeMeshPass, GpuEdgeMesh, ShadowVolumePass, VolumePassConfig};
-//! use shadow_volume::volume::{edge_mesh::EdgeMesh, Method};
-//! use shadow_volume::Scheme;
-//! let config = VolumePassConfig::for_device(device, wgpu::TextureFormat::Depth24PlusStencil8, 1);
-//! let stencil = ShadowVolumePass::new(device, &config)?; // once
-//! let extrude = EdgeMeshPass::new(device, &stencil); // once
-//! let camera = stencil.camera(device);
-//! let mesh = GpuEdgeMesh::new(device, queue, &EdgeMesh::new(caster, Scheme::Auto)?)?; // once per mesh
-//! let gpu_light = extrude.light(device); // once per light
-//! // per frame and light:
-//! gpu_light.set(queue, light);
-//! let mut encoder = device.create_command_encoder(&Default::default());
-//! {
-//!     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-//!         label: None,
-//!         color_attachments: &[],
-//!         depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-//!             view: depth,
-//!             depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store }),
-//!             stencil_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0), store: wgpu::StoreOp::Store }),
-//!         }),
-//!         timestamp_writes: None,
-//!         occlusion_query_set: None,
-//!         multiview_mask: None,
-//!     });
-//!     extrude.draw(&mut pass, &camera, &gpu_light, &mesh, Method::ZFail);
-//! }
-//! queue.submit([encoder.finish()]);
-//! # Ok(()) }
-//! ```
+//! Vertex-shader extrusion of the static edge mesh (McGuire and Hughes
+//! 2004; Brennan 2002); the walkthrough and the example are on
+//! [`EdgeMeshPass`].
 
 use std::ops::Range;
 
@@ -134,7 +79,64 @@ pub fn edge_mesh_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
 /// [`ShadowVolumePass`]: z-pass and z-fail, each also with the faces
 /// swapped, sharing its camera layout.
 ///
-/// See the [module docs](self) for an example.
+/// Vertex-shader extrusion: one static edge mesh per caster
+/// ([`crate::volume::edge_mesh::EdgeMesh`], uploaded once as a
+/// [`GpuEdgeMesh`]) serves every light; per light only a 16-byte light
+/// uniform ([`VolumeLight`]) changes, and [`EXTRUDE_WGSL`] sends each
+/// vertex whose face does not keep it to infinity.
+///
+/// Follows McGuire and Hughes, "Hardware-Determined Feature Edges" (NPAR
+/// 2004) and Brennan, "Shadow Volume Extrusion using a Vertex Shader"
+/// (ShaderX, 2002): every edge is a zero-area quad between its two faces'
+/// copies of its endpoints, each copy carrying its face's plane; the
+/// shader evaluates the CPU's `Precision::Fast` facing formula on that
+/// plane, in the same order, so a face's three copies always agree and the
+/// quads close the volume exactly where the CPU build would put its side
+/// quads (see the edge mesh's docs for the roles and the proof). Drawn
+/// through the same stencil states as [`super::ShadowVolumePass`]: the
+/// sides alone for z-pass, sides and caps for z-fail, the robust scheme's
+/// second face copies with the faces swapped (as `BatchDraw::reversed`).
+///
+/// What an engine binds: group 0 binding 0 the camera (the
+/// [`super::VolumeCamera`] of its [`super::ShadowVolumePass`], one
+/// `mat4x4<f32>`), group 1 binding 0 the light (`vec4<f32>`, 16 bytes,
+/// `Light::homogeneous`), vertex buffer 0 [`edge_mesh_vertex_layout`]
+/// (32-byte `EdgeMeshVertex`), `u32` indices.
+///
+/// ```no_run
+/// # fn frame(device: &wgpu::Device, queue: &wgpu::Queue, depth: &wgpu::TextureView,
+/// #          caster: &shadow_volume::Caster, light: shadow_volume::Light)
+/// # -> Result<(), Box<dyn std::error::Error>> {
+/// use shadow_volume::render::{EdgeMeshPass, GpuEdgeMesh, ShadowVolumePass, VolumePassConfig};
+/// use shadow_volume::{Method, volume::edge_mesh::EdgeMesh};
+/// use shadow_volume::Scheme;
+/// let config = VolumePassConfig::for_device(device, wgpu::TextureFormat::Depth24PlusStencil8, 1);
+/// let stencil = ShadowVolumePass::new(device, &config)?; // once
+/// let extrude = EdgeMeshPass::new(device, &stencil); // once
+/// let camera = stencil.camera(device);
+/// let mesh = GpuEdgeMesh::new(device, queue, &EdgeMesh::new(caster, Scheme::Auto)?)?; // once per mesh
+/// let gpu_light = extrude.light(device); // once per light
+/// // per frame and light:
+/// gpu_light.set(queue, light);
+/// let mut encoder = device.create_command_encoder(&Default::default());
+/// {
+///     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+///         label: None,
+///         color_attachments: &[],
+///         depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+///             view: depth,
+///             depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store }),
+///             stencil_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0), store: wgpu::StoreOp::Store }),
+///         }),
+///         timestamp_writes: None,
+///         occlusion_query_set: None,
+///         multiview_mask: None,
+///     });
+///     extrude.draw(&mut pass, &camera, &gpu_light, &mesh, Method::ZFail);
+/// }
+/// queue.submit([encoder.finish()]);
+/// # Ok(()) }
+/// ```
 #[derive(Debug)]
 pub struct EdgeMeshPass {
     light_layout: wgpu::BindGroupLayout,
@@ -146,7 +148,7 @@ pub struct EdgeMeshPass {
 impl EdgeMeshPass {
     /// Builds the pipelines for `volume_pass`'s configuration.
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`EdgeMeshPass`] for an example.
     #[must_use]
     pub fn new(device: &wgpu::Device, volume_pass: &ShadowVolumePass) -> Self {
         let config = *volume_pass.config();
@@ -175,7 +177,7 @@ impl EdgeMeshPass {
 
     /// A light uniform for these pipelines (one per light in flight).
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`EdgeMeshPass`] for an example.
     #[must_use]
     pub fn light(&self, device: &wgpu::Device) -> VolumeLight {
         let (buffer, bind_group) = passes::uniform_block(
@@ -193,7 +195,7 @@ impl EdgeMeshPass {
     /// where it is) and the reversed caps with the faces swapped, for
     /// z-fail; nothing for [`Method::None`].
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`EdgeMeshPass`] for an example.
     pub fn draw(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
@@ -237,7 +239,7 @@ impl EdgeMeshPass {
 /// The light of [`EdgeMeshPass`]: a 16-byte uniform and its bind group
 /// (group 1).
 ///
-/// See the [module docs](self) for an example.
+/// See [`EdgeMeshPass`] for an example.
 #[derive(Debug)]
 pub struct VolumeLight {
     buffer: wgpu::Buffer,
@@ -247,7 +249,7 @@ pub struct VolumeLight {
 impl VolumeLight {
     /// Writes `light` (`Light::homogeneous`) for the next submission.
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`EdgeMeshPass`] for an example.
     pub fn set(&self, queue: &wgpu::Queue, light: Light) {
         queue.write_buffer(
             &self.buffer,
@@ -261,7 +263,7 @@ impl VolumeLight {
 /// index ranges of sides, caps and reversed caps. One per caster, for
 /// every light; [`GpuEdgeMesh::refit`] uploads a new pose.
 ///
-/// See the [module docs](self) for an example.
+/// See [`EdgeMeshPass`] for an example.
 #[derive(Debug)]
 pub struct GpuEdgeMesh {
     vertices: wgpu::Buffer,
@@ -282,7 +284,7 @@ impl GpuEdgeMesh {
     /// ranges do not lie in order inside the indices, or a buffer exceeds
     /// the device's `max_buffer_size`.
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`EdgeMeshPass`] for an example.
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -389,7 +391,7 @@ impl GpuEdgeMesh {
 
     /// The scheme the mesh was built for.
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`EdgeMeshPass`] for an example.
     #[must_use]
     pub fn scheme(&self) -> Scheme {
         self.scheme

@@ -48,7 +48,7 @@
 //! ```no_run
 //! use glam::{Mat4, Vec3};
 //! use shadow_volume::render::{Frame, FrameLight, Renderer, VolumeDraw};
-//! use shadow_volume::{volume::method::Method, mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+//! use shadow_volume::{Method, mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
 //!
 //! let caster = Caster::new(&shapes::cube(Vec3::new(-0.5, -0.5, 1.0), Vec3::new(0.5, 0.5, 2.0)));
 //! let light = Light::point(Vec3::new(0.0, 0.0, 6.0))?;
@@ -80,9 +80,9 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | [`stencil`] | the stencil pass as an engine embeds it: [`VOLUME_WGSL`], the states, [`ShadowVolumePass`], [`GpuVolumes`] — the crate's renderer draws its volumes through it too |
-//! | [`gpu_volume`] | vertex-shader extrusion of a static edge mesh: [`EXTRUDE_WGSL`], [`EdgeMeshPass`], [`GpuEdgeMesh`], [`VolumeLight`] |
-//! | [`compute`] | the compute path: [`COMPUTE_WGSL`], [`ComputeVolumePass`], [`ComputeCaster`], [`ComputeVolumes`], [`ComputeCapacity`] |
+//! | `stencil` | the stencil pass as an engine embeds it: [`VOLUME_WGSL`], the states, [`ShadowVolumePass`], [`GpuVolumes`] — the crate's renderer draws its volumes through it too |
+//! | `gpu_volume` | vertex-shader extrusion of a static edge mesh: [`EXTRUDE_WGSL`], [`EdgeMeshPass`], [`GpuEdgeMesh`], [`VolumeLight`] |
+//! | `compute` | the compute path: [`COMPUTE_WGSL`], [`ComputeVolumePass`], [`ComputeCaster`], [`ComputeVolumes`], [`ComputeCapacity`] |
 //! | `gpu_frame.rs` | [`Renderer::render_gpu`]: a frame whose volumes are built on the GPU ([`GpuVolumeDraw`], [`VolumePath`]) |
 //! | `depth_rules.rs` | how depths agree at ties on every backend: GL's fragment depth and vertex order ([`fragment_depth`], [`to_draw_order`]) |
 //! | `device.rs` | [`Renderer`] creation, [`BackendChoice`], [`RendererOptions`], [`AdapterReport`], error scopes |
@@ -96,21 +96,21 @@
 //! | `light_maps/` | the light-map techniques: shadow maps with and without bias, PCF, projective shadow textures, indexed (id) shadow maps ([`LightMapPass`]) |
 //! | `image.rs` | PNG output and the stencil heat map ([`write_png`], [`stencil_heatmap`]) |
 
-pub mod compute;
+pub(crate) mod compute;
 mod depth_rules;
 mod device;
 mod encode;
 mod error;
 mod frame;
 mod gpu_frame;
-pub mod gpu_volume;
+pub(crate) mod gpu_volume;
 mod image;
 mod light_maps;
 mod passes;
 mod pipelines;
 mod readback;
 mod shadow_map;
-pub mod stencil;
+pub(crate) mod stencil;
 mod volume_upload;
 
 pub use self::compute::{
@@ -133,15 +133,6 @@ pub use self::gpu_volume::{
 pub use self::image::{
     stencil_heatmap, write_png, HEAT_MANY, HEAT_NEGATIVE, HEAT_ONE, HEAT_TWO, HEAT_ZERO,
 };
-/// How a volume is counted: [`Method::ZPass`], [`Method::ZFail`], or
-/// [`Method::None`] (drawn not at all). The selection module's enum, so
-/// [`crate::volume::method::choose_method`] feeds the renderer directly.
-///
-/// ```
-/// use shadow_volume::render::Method;
-/// assert_eq!(Method::ZFail.name(), "zfail");
-/// ```
-pub use crate::volume::method::Method;
 
 pub use self::light_maps::{
     LightMapFrame, LightMapKind, LightMapOutput, LightMapParams, LightMapPass, MAX_PCF_RADIUS,

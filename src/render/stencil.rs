@@ -1,46 +1,6 @@
-//! Shadow volumes in an engine's own frame: the WGSL, the stencil and
-//! depth states, pipelines built for the engine's device, depth-stencil
-//! format and sample count, GPU buffers reused from frame to frame, and
-//! one call that records the stencil pass into the engine's command
-//! encoder against the engine's depth-stencil view.
-//!
-//! Follows Everitt and Kilgard, "Practical and Robust Stenciled Shadow
-//! Volumes for Hardware-Accelerated Rendering" (NVIDIA, 2002): two-sided
-//! stencil with wrapping increments, z-pass (count where the depth test
-//! passes: front +1, back −1) and z-fail (count where it fails: back +1,
-//! front −1), an infinite far plane (volumes extrude to `w = 0`), depth
-//! clamping where the adapter has it (`DEPTH_CLIP_CONTROL`, their
-//! `NV_depth_clamp`). Reverse-Z throughout: the engine clears depth to 0
-//! and draws its scene with `Greater`.
-//!
-//! The frame of an engine that uses it, per light:
-//!
-//! 1. its depth pre-pass (depth written, `Greater`; positions transformed
-//!    as [`VOLUME_WGSL`] says, so light caps match the scene bit for bit);
-//! 2. [`ShadowVolumePass::record`]: clears the stencil to 0 and counts the
-//!    light's volumes ([`GpuVolumes`], uploaded from a
-//!    [`VolumeBatch`]);
-//! 3. its lighting for that light with [`unshadowed_depth_stencil`]
-//!    (depth `Equal`, stencil `Equal` 0): lit where the stencil is 0.
-//!
-//! The crate's own [`Renderer`](super::Renderer) draws its volumes through
-//! this module: there is one way to draw them.
-//!
-//! ```no_run
-//! # fn frame(device: &wgpu::Device, queue: &wgpu::Queue, depth: &wgpu::TextureView,
-//! #          encoder: &mut wgpu::CommandEncoder, batch: &shadow_volume::volume::VolumeBatch)
-//! # -> Result<(), shadow_volume::render::RenderError> {
-//! use shadow_volume::render::{GpuVolumes, ShadowVolumePass, VolumePassConfig};
-//! let config = VolumePassConfig::for_device(device, wgpu::TextureFormat::Depth24PlusStencil8, 1);
-//! let pass = ShadowVolumePass::new(device, &config)?; // once
-//! let camera = pass.camera(device); // once per view
-//! let mut volumes = GpuVolumes::new(device); // once per light; buffers grow, then are reused
-//! // per frame and light:
-//! camera.set_view_proj(queue, glam::Mat4::IDENTITY);
-//! volumes.upload(device, queue, batch)?;
-//! pass.record(encoder, depth, &camera, &volumes);
-//! # Ok(()) }
-//! ```
+//! The stencil pass of shadow volumes in an engine's own frame (Everitt
+//! and Kilgard 2002); the walkthrough and the example are on
+//! [`ShadowVolumePass`].
 
 use glam::Mat4;
 use wgpu::{
@@ -123,7 +83,7 @@ const fn face(depth_fail_op: StencilOperation, pass_op: StencilOperation) -> Ste
 /// faces. `None` for [`Method::None`], which draws nothing.
 ///
 /// ```
-/// use shadow_volume::{render::volume_stencil, volume::Method};
+/// use shadow_volume::{render::volume_stencil, Method};
 /// let zfail = volume_stencil(Method::ZFail, false).unwrap();
 /// assert_eq!(zfail.back.depth_fail_op, wgpu::StencilOperation::IncrementWrap);
 /// assert_eq!(volume_stencil(Method::ZFail, true).unwrap().front, zfail.back);
@@ -155,7 +115,7 @@ pub fn volume_stencil(method: Method, reversed: bool) -> Option<StencilState> {
 /// [`Method::None`].
 ///
 /// ```
-/// use shadow_volume::{render::volume_depth_stencil, volume::Method};
+/// use shadow_volume::{render::volume_depth_stencil, Method};
 /// let s = volume_depth_stencil(wgpu::TextureFormat::Depth32FloatStencil8, Method::ZPass, false).unwrap();
 /// assert_eq!(s.depth_write_enabled, Some(false));
 /// assert_eq!(s.depth_compare, Some(wgpu::CompareFunction::Greater));
@@ -264,7 +224,49 @@ impl VolumePassConfig {
 /// swapped for reversed triangles, and z-fail light caps with the cap
 /// depth bias both ways) and the camera uniform.
 ///
-/// See the [module docs](self) for an example.
+/// Shadow volumes in an engine's own frame: the WGSL, the stencil and
+/// depth states, pipelines built for the engine's device, depth-stencil
+/// format and sample count, GPU buffers reused from frame to frame, and
+/// one call that records the stencil pass into the engine's command
+/// encoder against the engine's depth-stencil view.
+///
+/// Follows Everitt and Kilgard, "Practical and Robust Stenciled Shadow
+/// Volumes for Hardware-Accelerated Rendering" (NVIDIA, 2002): two-sided
+/// stencil with wrapping increments, z-pass (count where the depth test
+/// passes: front +1, back −1) and z-fail (count where it fails: back +1,
+/// front −1), an infinite far plane (volumes extrude to `w = 0`), depth
+/// clamping where the adapter has it (`DEPTH_CLIP_CONTROL`, their
+/// `NV_depth_clamp`). Reverse-Z throughout: the engine clears depth to 0
+/// and draws its scene with `Greater`.
+///
+/// The frame of an engine that uses it, per light:
+///
+/// 1. its depth pre-pass (depth written, `Greater`; positions transformed
+///    as [`VOLUME_WGSL`] says, so light caps match the scene bit for bit);
+/// 2. [`ShadowVolumePass::record`]: clears the stencil to 0 and counts the
+///    light's volumes ([`GpuVolumes`], uploaded from a
+///    [`VolumeBatch`]);
+/// 3. its lighting for that light with [`unshadowed_depth_stencil`]
+///    (depth `Equal`, stencil `Equal` 0): lit where the stencil is 0.
+///
+/// The crate's own [`Renderer`](super::Renderer) draws its volumes through
+/// this module: there is one way to draw them.
+///
+/// ```no_run
+/// # fn frame(device: &wgpu::Device, queue: &wgpu::Queue, depth: &wgpu::TextureView,
+/// #          encoder: &mut wgpu::CommandEncoder, batch: &shadow_volume::volume::VolumeBatch)
+/// # -> Result<(), shadow_volume::render::RenderError> {
+/// use shadow_volume::render::{GpuVolumes, ShadowVolumePass, VolumePassConfig};
+/// let config = VolumePassConfig::for_device(device, wgpu::TextureFormat::Depth24PlusStencil8, 1);
+/// let pass = ShadowVolumePass::new(device, &config)?; // once
+/// let camera = pass.camera(device); // once per view
+/// let mut volumes = GpuVolumes::new(device); // once per light; buffers grow, then are reused
+/// // per frame and light:
+/// camera.set_view_proj(queue, glam::Mat4::IDENTITY);
+/// volumes.upload(device, queue, batch)?;
+/// pass.record(encoder, depth, &camera, &volumes);
+/// # Ok(()) }
+/// ```
 #[derive(Debug)]
 pub struct ShadowVolumePass {
     camera_layout: wgpu::BindGroupLayout,
@@ -282,7 +284,7 @@ impl ShadowVolumePass {
     /// [`RenderError::InvalidFrame`] when the format has no stencil
     /// aspect or the sample count is 0.
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`ShadowVolumePass`] for an example.
     pub fn new(device: &wgpu::Device, config: &VolumePassConfig) -> Result<Self, RenderError> {
         if !config.depth_stencil_format.has_stencil_aspect() {
             return Err(RenderError::InvalidFrame(format!(
@@ -336,7 +338,7 @@ impl ShadowVolumePass {
 
     /// What the pipelines were built for.
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`ShadowVolumePass`] for an example.
     #[must_use]
     pub fn config(&self) -> &VolumePassConfig {
         &self.config
@@ -345,7 +347,7 @@ impl ShadowVolumePass {
     /// A camera uniform for this pass (one per view, or per frame in
     /// flight: a frame reads the matrix written before its submission).
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`ShadowVolumePass`] for an example.
     #[must_use]
     pub fn camera(&self, device: &wgpu::Device) -> VolumeCamera {
         let (buffer, bind_group) = passes::uniform_block(
@@ -360,7 +362,7 @@ impl ShadowVolumePass {
     /// Records a render pass over `depth_stencil` (depth loaded and kept,
     /// the stencil cleared to 0 and kept) that counts `volumes`.
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`ShadowVolumePass`] for an example.
     pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -381,7 +383,7 @@ impl ShadowVolumePass {
     /// [`ShadowVolumePass::record`] from buffers the caller owns: `vec4`
     /// `vertices`, `u32` `indices`, and the draws into them.
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`ShadowVolumePass`] for an example.
     pub fn record_buffers(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -400,7 +402,7 @@ impl ShadowVolumePass {
     /// kept), for draws of the caller's own ([`ShadowVolumePass::draw`],
     /// [`super::EdgeMeshPass::draw`], [`super::ComputeVolumes::draw`]).
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`ShadowVolumePass`] for an example.
     pub fn begin<'e>(
         &self,
         encoder: &'e mut wgpu::CommandEncoder,
@@ -423,7 +425,7 @@ impl ShadowVolumePass {
     /// camera at group 0, `vertices` (`vec4<f32>`) and `indices` (`u32`),
     /// and issues one draw per range with its stencil state.
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`ShadowVolumePass`] for an example.
     pub fn draw(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
@@ -454,7 +456,7 @@ impl ShadowVolumePass {
 /// The camera of [`ShadowVolumePass`]: a 64-byte uniform buffer and its
 /// bind group (group 0).
 ///
-/// See the [module docs](crate::render::stencil) for an example.
+/// See [`ShadowVolumePass`] for an example.
 #[derive(Debug)]
 pub struct VolumeCamera {
     buffer: wgpu::Buffer,
@@ -470,7 +472,7 @@ impl VolumeCamera {
     /// Writes `projection × view` (infinite reverse-Z) for the next
     /// submission: the same matrix the scene's depth is drawn with.
     ///
-    /// See the [module docs](crate::render::stencil) for an example.
+    /// See [`ShadowVolumePass`] for an example.
     pub fn set_view_proj(&self, queue: &wgpu::Queue, view_proj: Mat4) {
         queue.write_buffer(
             &self.buffer,

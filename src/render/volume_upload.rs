@@ -10,7 +10,7 @@ use super::error::RenderError;
 /// (to the next power of two) when a batch does not fit and are reused
 /// otherwise, and the batch's draws.
 ///
-/// See the [`stencil` module docs](super::stencil) for an example.
+/// See the `stencil` module docs for an example.
 #[derive(Debug)]
 pub struct GpuVolumes {
     vertices: wgpu::Buffer,
@@ -34,7 +34,7 @@ fn buffer(device: &wgpu::Device, what: &str, size: u64, usage: wgpu::BufferUsage
 impl GpuVolumes {
     /// Empty buffers of a small initial size.
     ///
-    /// See the [`stencil` module docs](super::stencil) for an example.
+    /// See the `stencil` module docs for an example.
     #[must_use]
     pub fn new(device: &wgpu::Device) -> Self {
         Self {
@@ -63,7 +63,7 @@ impl GpuVolumes {
     /// [`RenderError::InvalidFrame`] when a buffer would exceed the
     /// device's `max_buffer_size`.
     ///
-    /// See the [`stencil` module docs](super::stencil) for an example.
+    /// See the `stencil` module docs for an example.
     pub fn upload(
         &mut self,
         device: &wgpu::Device,
@@ -131,7 +131,7 @@ impl GpuVolumes {
 
     /// The draws of the last upload.
     ///
-    /// See the [`stencil` module docs](super::stencil) for an example.
+    /// See the `stencil` module docs for an example.
     #[must_use]
     pub fn draws(&self) -> &[BatchDraw] {
         &self.draws
@@ -140,7 +140,7 @@ impl GpuVolumes {
     /// Buffers created so far (2 at [`GpuVolumes::new`]); stays put while
     /// batches fit.
     ///
-    /// See the [`stencil` module docs](super::stencil) for an example.
+    /// See the `stencil` module docs for an example.
     #[must_use]
     pub fn allocations(&self) -> usize {
         self.allocations

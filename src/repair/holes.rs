@@ -33,7 +33,7 @@ impl Loops {
     /// Number of traced loops.
     ///
     /// ```
-    /// assert_eq!(shadow_volume::repair::holes::Loops::default().len(), 0);
+    /// assert_eq!(shadow_volume::repair::Loops::default().len(), 0);
     /// ```
     #[must_use]
     pub fn len(&self) -> usize {
@@ -43,7 +43,7 @@ impl Loops {
     /// No traced loop.
     ///
     /// ```
-    /// assert!(shadow_volume::repair::holes::Loops::default().is_empty());
+    /// assert!(shadow_volume::repair::Loops::default().is_empty());
     /// ```
     #[must_use]
     pub fn is_empty(&self) -> bool {
@@ -57,7 +57,7 @@ impl Loops {
 /// ```
 /// use glam::Vec3;
 /// use shadow_volume::{mesh::shapes, Adjacency};
-/// use shadow_volume::repair::holes::boundary_loops;
+/// use shadow_volume::repair::boundary_loops;
 /// let tube = shapes::open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 12, 1);
 /// let l = boundary_loops(&Adjacency::new(&tube));
 /// assert_eq!(l.len(), 2);
@@ -120,7 +120,7 @@ pub fn boundary_loops(adj: &Adjacency) -> Loops {
 /// large is no longer a hole worth closing for a shadow.
 ///
 /// ```
-/// assert_eq!(shadow_volume::repair::holes::MAX_HOLE_EDGES, 100_000);
+/// assert_eq!(shadow_volume::repair::MAX_HOLE_EDGES, 100_000);
 /// ```
 #[cfg(feature = "repair")]
 pub const MAX_HOLE_EDGES: usize = 100_000;
@@ -132,7 +132,7 @@ pub const MAX_HOLE_EDGES: usize = 100_000;
 /// ```
 /// use glam::Vec3;
 /// use shadow_volume::{mesh::shapes, Adjacency, Mesh, TopologyReport};
-/// use shadow_volume::repair::holes::{boundary_loops, fill_holes};
+/// use shadow_volume::repair::{boundary_loops, fill_holes};
 /// let tube = shapes::open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 12, 1);
 /// let loops = boundary_loops(&Adjacency::new(&tube));
 /// let mut t = tube.triangles().to_vec();

@@ -7,29 +7,34 @@
 //! (`orient_polygon_soup`, `orient_to_bound_a_volume`,
 //! `triangulate_hole`):
 //!
-//! 1. **Weld** exactly or within a distance ([`crate::mesh::weld`]).
+//! 1. **Weld** exactly or within a distance (`weld`).
 //! 2. **Remove** faces with a repeated welded vertex or exactly zero area,
 //!    and faces on the same three vertices as an earlier one (either
 //!    winding): one surface counts once.
-//! 3. **Orient consistently** ([`orient`]): a breadth-first search over the
+//! 3. **Orient consistently** (`orient`): a breadth-first search over the
 //!    manifold edges flips each face whose neighbour traverses their shared
 //!    edge the same way. A component where the search meets itself with
 //!    the opposite orientation (a Möbius strip) is not orientable: it is
 //!    counted and left as it was — the robust scheme serves it.
-//! 4. **Fill holes** ([`holes`], feature `repair`): each boundary loop is
+//! 4. **Fill holes** (`holes`, feature `repair`): each boundary loop is
 //!    projected onto its best-fit plane (Newell's normal) and triangulated
 //!    with spade's constrained Delaunay triangulation, keeping the
 //!    triangles inside the loop. Loops that touch themselves or are not
 //!    simple in projection are counted and left open.
 //! 5. **Outward**: every closed component whose signed volume is certainly
-//!    negative ([`crate::mesh::orientation`]) is flipped whole.
+//!    negative (`orientation`) is flipped whole.
 //!
 //! Every step is linear or `n log n` in the mesh size. The result's
 //! [`TopologyReport`] says whether the cheaper closed scheme now serves
 //! it.
 
-pub mod holes;
-pub mod orient;
+pub(crate) mod holes;
+pub(crate) mod orient;
+
+pub use self::holes::{boundary_loops, Loops};
+#[cfg(feature = "repair")]
+pub use self::holes::{fill_holes, MAX_HOLE_EDGES};
+pub use self::orient::{orient_consistently, Oriented};
 
 use glam::Vec3;
 

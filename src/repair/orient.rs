@@ -28,7 +28,7 @@ pub struct Oriented {
 ///
 /// ```
 /// use shadow_volume::{Adjacency, Mesh};
-/// use shadow_volume::repair::orient::orient_consistently;
+/// use shadow_volume::repair::orient_consistently;
 /// // a unit square split in two, the second triangle flipped
 /// let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
 /// let mesh = Mesh::from_slices(&p, &[0, 1, 2, 0, 3, 2])?;

@@ -21,7 +21,7 @@ use super::view::TruthView;
 /// infinity), the drawn triangle list, and how it is counted.
 ///
 /// ```
-/// use shadow_volume::{truth::DrawnVolume, volume::Method};
+/// use shadow_volume::{truth::DrawnVolume, Method};
 /// let empty = DrawnVolume { positions: &[], indices: &[], method: Method::ZFail };
 /// assert!(empty.indices.is_empty());
 /// ```
@@ -374,7 +374,7 @@ impl GroundTruth {
     /// ```
     /// use glam::Vec3;
     /// use shadow_volume::truth::{GroundTruth, ModelCaster, TruthView};
-    /// use shadow_volume::{mesh::shapes, volume::Method, Light};
+    /// use shadow_volume::{mesh::shapes, Method, Light};
     /// let cube = shapes::cube(Vec3::new(-1.0, -1.0, 1.0), Vec3::new(1.0, 1.0, 3.0));
     /// let floor = shapes::grid(Vec3::new(-6.0, -6.0, 0.0), Vec3::X * 12.0, Vec3::Y * 12.0, 1, 1);
     /// let mut scene = cube.clone();

@@ -6,12 +6,12 @@
 //! Volumes for Hardware-Accelerated Rendering" (NVIDIA, 2002) for what the
 //! GPU counts (z-pass, z-fail, the infinite reverse-Z far plane, depth
 //! clamping), and Woop, Benthin and Wald, "Watertight Ray/Triangle
-//! Intersection" (JCGT 2013) for the ray casting ([`ray`], [`bvh`]).
+//! Intersection" (JCGT 2013) for the ray casting (`ray`, `bvh`).
 //!
 //! | module | what it does |
 //! |---|---|
-//! | [`ray`] | the watertight ray/triangle test |
-//! | [`bvh`] | binned-SAH BVH, closest and any hit |
+//! | `ray` | the watertight ray/triangle test |
+//! | `bvh` | binned-SAH BVH, closest and any hit |
 //! | `count` | one volume triangle's crossing of a view ray, as the stencil counts it |
 //! | `pixel` | one sample: the visible surface, each light's count, the shadow truth |
 //! | `band` | the boundary band from pixel centres and corners |
@@ -35,7 +35,7 @@
 //!     included (the depth test fails): back faces +1, front faces −1;
 //!   - **the tie rule**: a light cap in the plane of the visible surface
 //!     counts as behind it. Light caps are drawn with a depth bias away
-//!     from the camera (`volume::method::cap_depth`), which the truth
+//!     from the camera (`volume::cap_depth`), which the truth
 //!     applies to the cap's exact depth (`cap_t`); a cap with the visible
 //!     triangle's three positions is behind outright. Where the bias puts
 //!     behind the surface a cap in front of it that is not in its plane,
@@ -121,13 +121,13 @@
 //!
 
 mod band;
-pub mod bvh;
+pub(crate) mod bvh;
 pub(crate) mod count;
 mod error;
 mod ground;
 mod model;
 mod pixel;
-pub mod ray;
+pub(crate) mod ray;
 mod surface;
 #[cfg(test)]
 mod tests;

@@ -44,7 +44,7 @@ use super::surface::{segment_start, OnSurface};
 /// count's input (see `GroundTruth::with_model`).
 ///
 /// ```
-/// use shadow_volume::{truth::ModelCaster, volume::Method};
+/// use shadow_volume::{truth::ModelCaster, Method};
 /// let c = ModelCaster { object: 1, robust: true, method: Method::ZFail };
 /// assert!(c.robust);
 /// ```

@@ -20,7 +20,7 @@
 //!
 //! ```
 //! use glam::Vec3;
-//! use shadow_volume::truth::ray::{intersect_triangle, Cull};
+//! use shadow_volume::truth::{intersect_triangle, Cull};
 //! let tri = [Vec3::ZERO, Vec3::X, Vec3::Y];
 //! let hit = intersect_triangle(Vec3::new(0.25, 0.25, 1.0), Vec3::NEG_Z, tri, 0.0, 2.0, Cull::Back);
 //! assert!(hit.is_some_and(|h| (h.t - 1.0).abs() < 1e-6));

@@ -240,7 +240,8 @@ fn front_faces_are_counter_clockwise_from_the_origin() {
 fn the_independent_count_agrees_with_the_builder_and_catches_a_wrong_volume() {
     use super::{DrawnVolume, GroundTruth, ModelCaster, Shadow, TruthView};
     use crate::light::Light;
-    use crate::volume::builder::{Caster, VolumeBuilder, VolumeOptions};
+    use crate::volume::builder::{VolumeBuilder, VolumeOptions};
+    use crate::volume::caster::Caster;
     use crate::volume::method::Method;
     use crate::volume::silhouette::Scheme;
 

@@ -6,16 +6,16 @@
 //! Follows Everitt and Kilgard, "Practical and Robust Stenciled Shadow
 //! Volumes for Hardware-Accelerated Rendering" (NVIDIA, 2002) for what the
 //! GPU counts, McGuire et al., "Fast, Practical and Robust Shadows" (2003)
-//! for the per-caster method choice ([`crate::volume::method`]).
+//! for the per-caster method choice (`method`).
 //!
 //! | module | what it does |
 //! |---|---|
-//! | [`scene`] | the scene model and the built-in scenes |
+//! | `scene` | the scene model and the built-in scenes |
 //! | `prepare` | welded scene triangles, volumes and methods, the ground truth over them |
-//! | [`compare`] | one frame rendered, every pixel compared, images |
-//! | [`soft`] | soft shadows by accumulation, against the CPU visible fraction |
-//! | [`technique`] | the catalogue of shadow techniques (`NAME[:SETTING]`), [`technique::TechniqueResult`] |
-//! | [`techniques`] | every technique against the same CPU truth, timed ([`techniques::TechniqueRunner`]) |
+//! | `compare` | one frame rendered, every pixel compared, images |
+//! | `soft` | soft shadows by accumulation, against the CPU visible fraction |
+//! | `technique` | the catalogue of shadow techniques (`NAME[:SETTING]`), [`technique::TechniqueResult`] |
+//! | `techniques` | every technique against the same CPU truth, timed ([`techniques::TechniqueRunner`]) |
 //! | `report` | the result table (`Display`), shared by the CLI and tests |
 //!
 //! ```no_run
@@ -34,16 +34,16 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-pub mod compare;
+pub(crate) mod compare;
 mod key;
 mod options;
 mod prepare;
 mod report;
 mod results;
-pub mod scene;
-pub mod soft;
-pub mod technique;
-pub mod techniques;
+pub(crate) mod scene;
+pub(crate) mod soft;
+pub(crate) mod technique;
+pub(crate) mod techniques;
 
 pub use self::compare::{validate, validate_with_progress, Progress, Stage};
 pub use self::key::{
@@ -54,4 +54,12 @@ pub use self::results::{
     CasterMethod, LightValidation, MismatchKind, PixelMismatch, Validation, FIRST_MISMATCHES,
 };
 pub use self::scene::{default_scene, scene_for_mesh, Scene, SceneObject};
-pub use self::soft::{validate_soft, validate_soft_with_progress, SoftValidation};
+pub use self::soft::{
+    soft_batch, validate_soft, validate_soft_with_progress, SoftValidation, BYTES_PER_SAMPLE_PIXEL,
+    SOFT_MEMORY_BUDGET,
+};
+pub use self::technique::{
+    Technique, TechniqueParseError, TechniqueResult, FALSE_SHADOW_COLOR, MAX_JITTER_SAMPLES,
+    MAX_MAP_SIZE, MISSED_SHADOW_COLOR, SOFT_MISMATCH, TECHNIQUE_NAMES,
+};
+pub use self::techniques::{pcf_bias, TechniqueOptions, TechniqueRunner};

@@ -6,10 +6,10 @@ use crate::volume::method::{CameraError, Method};
 use crate::volume::silhouette::Scheme;
 use crate::volume::sink::VolumeError;
 
-/// How [`validate`] builds and draws the volumes.
+/// How [`validate`](crate::validate) builds and draws the volumes.
 ///
 /// ```
-/// use shadow_volume::{render::Method, validate::ValidateOptions, Precision};
+/// use shadow_volume::{Method, validate::ValidateOptions, Precision};
 /// let o = ValidateOptions::DEFAULT.with_method(Some(Method::ZPass));
 /// assert_eq!(o.method, Some(Method::ZPass));
 /// assert_eq!(o.precision, Precision::Exact);
@@ -23,7 +23,7 @@ pub struct ValidateOptions {
     pub precision: Precision,
     /// Which faces contribute: `Auto` per caster, `Robust` for all,
     /// `Closed` for the closed casters (open ones, for which the closed
-    /// scheme is wrong, get `Robust`; see [`CasterMethod::scheme`]).
+    /// scheme is wrong, get `Robust`; see [`CasterMethod::scheme`](crate::validate::CasterMethod::scheme)).
     pub scheme: Scheme,
     /// Test hook (feature `test-hooks`): the GPU gets each light's first
     /// drawn volume with its largest (on screen) side quad removed, a
@@ -64,7 +64,7 @@ impl ValidateOptions {
     /// Sets (or with `None` clears) the forced method.
     ///
     /// ```
-    /// use shadow_volume::{render::Method, validate::ValidateOptions};
+    /// use shadow_volume::{Method, validate::ValidateOptions};
     /// assert_eq!(ValidateOptions::DEFAULT.with_method(Some(Method::ZFail)).method, Some(Method::ZFail));
     /// ```
     #[must_use]

@@ -16,7 +16,7 @@ use super::options::ValidateError;
 /// One caster's volume for one light.
 ///
 /// ```
-/// use shadow_volume::{render::Method, validate::CasterMethod, Scheme};
+/// use shadow_volume::{Method, validate::CasterMethod, Scheme};
 /// let c = CasterMethod { name: "torus".into(), method: Method::ZPass, scheme: Scheme::Closed, triangles: 96, triangles_saved: 1152 };
 /// assert_eq!(c.method.name(), "zpass");
 /// ```
@@ -89,7 +89,7 @@ pub struct LightValidation {
     pub model_count_mismatches: usize,
     /// [`LightValidation::model_count_mismatches`] outside the band.
     pub model_count_mismatches_outside_band: usize,
-    /// With [`ValidateOptions::shadow_map`]: surface pixels where the
+    /// With [`ValidateOptions::shadow_map`](crate::validate::ValidateOptions::shadow_map): surface pixels where the
     /// shadow-mapping baseline disagrees with the same shadow truth. Not
     /// part of [`LightValidation::is_clean`] (shadow maps are expected to
     /// miss: acne, peter-panning, aliasing).
@@ -209,7 +209,7 @@ impl LightValidation {
     }
 }
 
-/// Everything [`validate`] found, with the images.
+/// Everything [`validate`](crate::validate) found, with the images.
 ///
 /// ```no_run
 /// use shadow_volume::render::Renderer;
@@ -233,16 +233,16 @@ pub struct Validation {
     /// Per light, the stencil read back, top row first.
     pub stencils: Vec<Vec<u8>>,
     /// Per light: the lit image dimmed, the boundary band dim grey
-    /// ([`BAND_COLOR`]), count mismatches [`COUNT_MISMATCH_COLOR`],
-    /// shadow mismatches [`SHADOW_MISMATCH_COLOR`], both
-    /// [`BOTH_MISMATCH_COLOR`] (half as bright inside the band).
+    /// ([`BAND_COLOR`](crate::validate::BAND_COLOR)), count mismatches [`COUNT_MISMATCH_COLOR`](crate::validate::COUNT_MISMATCH_COLOR),
+    /// shadow mismatches [`SHADOW_MISMATCH_COLOR`](crate::validate::SHADOW_MISMATCH_COLOR), both
+    /// [`BOTH_MISMATCH_COLOR`](crate::validate::BOTH_MISMATCH_COLOR) (half as bright inside the band).
     pub mismatch_maps: Vec<Vec<[u8; 4]>>,
     /// The shadow-map baseline's parameters, with
-    /// [`ValidateOptions::shadow_map`].
+    /// [`ValidateOptions::shadow_map`](crate::validate::ValidateOptions::shadow_map).
     pub shadow_map: Option<ShadowMapParams>,
-    /// Per light, with [`ValidateOptions::shadow_map`]: the shadow map's
+    /// Per light, with [`ValidateOptions::shadow_map`](crate::validate::ValidateOptions::shadow_map): the shadow map's
     /// mismatch map (as [`Validation::mismatch_maps`], mismatches in
-    /// [`SHADOW_MISMATCH_COLOR`]); empty without.
+    /// [`SHADOW_MISMATCH_COLOR`](crate::validate::SHADOW_MISMATCH_COLOR)); empty without.
     pub shadow_map_maps: Vec<Vec<[u8; 4]>>,
     /// Where the drawn volumes were built ([`ValidateOptions::path`](super::ValidateOptions::path)).
     pub path: VolumePath,

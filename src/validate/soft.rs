@@ -37,7 +37,7 @@ pub const BYTES_PER_SAMPLE_PIXEL: usize = 85;
 /// [`SOFT_MEMORY_BUDGET`] (check this before any other work).
 ///
 /// ```
-/// use shadow_volume::validate::soft::soft_batch;
+/// use shadow_volume::validate::soft_batch;
 /// assert!(soft_batch(160, 120)? >= 80);
 /// assert!(soft_batch(4000, 4000).is_err());
 /// # Ok::<(), shadow_volume::validate::ValidateError>(())

@@ -20,12 +20,12 @@ use crate::volume::silhouette::Scheme;
 /// One shadow technique at one setting.
 ///
 /// ```
-/// use shadow_volume::validate::technique::Technique;
+/// use shadow_volume::validate::Technique;
 /// let t = Technique::parse("shadow-map:1024-nobias")?;
 /// assert_eq!(t, Technique::ShadowMap { size: 1024, bias: false });
 /// assert_eq!((t.name(), t.setting().as_str()), ("shadow-map", "1024-nobias"));
 /// assert_eq!(Technique::parse(&t.to_string())?, t);
-/// # Ok::<(), shadow_volume::validate::technique::TechniqueParseError>(())
+/// # Ok::<(), shadow_volume::validate::TechniqueParseError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Technique {
@@ -79,7 +79,7 @@ pub enum Technique {
 /// A `--technique` value that names no technique or setting.
 ///
 /// ```
-/// use shadow_volume::validate::technique::Technique;
+/// use shadow_volume::validate::Technique;
 /// let e = Technique::parse("ray-tracing").unwrap_err();
 /// assert!(e.to_string().contains("ray-tracing"));
 /// ```
@@ -143,7 +143,7 @@ impl Technique {
     /// range.
     ///
     /// ```
-    /// use shadow_volume::validate::technique::Technique;
+    /// use shadow_volume::validate::Technique;
     /// use shadow_volume::{Precision, Scheme};
     /// assert_eq!(
     ///     Technique::parse("volumes:f64-closed")?,
@@ -151,7 +151,7 @@ impl Technique {
     /// );
     /// assert_eq!(Technique::parse("pcf")?, Technique::Pcf { size: 2048, radius: 2 });
     /// assert!(Technique::parse("jitter:0").is_err());
-    /// # Ok::<(), shadow_volume::validate::technique::TechniqueParseError>(())
+    /// # Ok::<(), shadow_volume::validate::TechniqueParseError>(())
     /// ```
     pub fn parse(text: &str) -> Result<Self, TechniqueParseError> {
         let fail = |why: &str| TechniqueParseError {
@@ -245,7 +245,7 @@ impl Technique {
     /// The setting, as [`Technique::parse`] reads it back.
     ///
     /// ```
-    /// use shadow_volume::validate::technique::Technique;
+    /// use shadow_volume::validate::Technique;
     /// assert_eq!(Technique::Jitter { samples: 8 }.setting(), "8");
     /// ```
     #[must_use]
@@ -267,7 +267,7 @@ impl Technique {
     /// pixels against the shadow truth.
     ///
     /// ```
-    /// use shadow_volume::validate::technique::Technique;
+    /// use shadow_volume::validate::Technique;
     /// assert!(Technique::Jitter { samples: 4 }.is_soft());
     /// assert!(!Technique::IdMap { size: 64 }.is_soft());
     /// ```
@@ -283,7 +283,7 @@ impl Technique {
     /// 2 at 1024².
     ///
     /// ```
-    /// use shadow_volume::validate::technique::Technique;
+    /// use shadow_volume::validate::Technique;
     /// let all = Technique::chart();
     /// assert!(all.contains(&Technique::ShadowMap { size: 8192, bias: false }));
     /// assert_eq!(all.iter().filter(|t| t.name() == "jitter").count(), 7);
@@ -319,7 +319,7 @@ impl Technique {
     /// The `--technique list` text: one line per name.
     ///
     /// ```
-    /// let text = shadow_volume::validate::technique::Technique::list();
+    /// let text = shadow_volume::validate::Technique::list();
     /// assert!(text.lines().any(|l| l.starts_with("id-map")));
     /// ```
     #[must_use]
@@ -404,7 +404,7 @@ impl fmt::Display for TechniqueResult {
     ///
     /// ```no_run
     /// use shadow_volume::render::Renderer;
-    /// use shadow_volume::validate::{default_scene, technique::Technique, techniques::{TechniqueOptions, TechniqueRunner}};
+    /// use shadow_volume::validate::{default_scene, Technique, TechniqueOptions, TechniqueRunner};
     /// let renderer = Renderer::new()?;
     /// let mut runner = TechniqueRunner::new(&renderer, &default_scene(), TechniqueOptions::DEFAULT)?;
     /// print!("{}", runner.run(Technique::parse("id-map:1024")?)?);

@@ -33,7 +33,8 @@ use crate::render::{
     LightMapPass, RenderError, Renderer, VolumeDraw,
 };
 use crate::truth::{DrawnVolume, GroundTruth, LightTruth, Shadow};
-use crate::volume::builder::{Caster, VolumeBuilder, VolumeOptions};
+use crate::volume::builder::{VolumeBuilder, VolumeOptions};
+use crate::volume::caster::Caster;
 use crate::volume::silhouette::Scheme;
 
 use super::compare::{run, AMBIENT, LIGHT_COLORS};
@@ -45,7 +46,7 @@ use super::{Scene, ValidateError, ValidateOptions};
 /// How [`TechniqueRunner`] measures.
 ///
 /// ```
-/// use shadow_volume::validate::techniques::TechniqueOptions;
+/// use shadow_volume::validate::TechniqueOptions;
 /// let o = TechniqueOptions { repeats: 1, ..TechniqueOptions::DEFAULT };
 /// assert_eq!(o.reference_samples, 256);
 /// ```
@@ -104,7 +105,7 @@ struct SoftReference {
 ///
 /// ```no_run
 /// use shadow_volume::render::Renderer;
-/// use shadow_volume::validate::{default_scene, technique::Technique, techniques::{TechniqueOptions, TechniqueRunner}};
+/// use shadow_volume::validate::{default_scene, Technique, TechniqueOptions, TechniqueRunner};
 /// let renderer = Renderer::new()?;
 /// let mut scene = default_scene();
 /// scene.width = 320;

@@ -16,7 +16,8 @@
 use std::ops::Range;
 
 use crate::light::Light;
-use crate::volume::builder::{Caster, VolumeBuilder, VolumeOptions, VolumeStats};
+use crate::volume::builder::{VolumeBuilder, VolumeOptions, VolumeStats};
+use crate::volume::caster::Caster;
 use crate::volume::method::Method;
 use crate::volume::sink::{Part, VolumeBuffers, VolumeError, VolumeSink};
 
@@ -65,7 +66,7 @@ impl BatchEntry {
     /// order). Empty pieces are left out.
     ///
     /// ```
-    /// use shadow_volume::volume::{BatchEntry, Method};
+    /// use shadow_volume::{Method, volume::BatchEntry};
     /// let e = BatchEntry { method: Method::ZFail, vertices: 0..8, indices: 0..30, light_cap: 6..18, reversed: 12..18 };
     /// let draws: Vec<_> = e.draws().map(|d| (d.indices, d.light_cap, d.reversed)).collect();
     /// assert_eq!(draws, [(0..6, false, false), (6..12, true, false), (12..18, true, true), (18..30, false, false)]);
@@ -100,7 +101,7 @@ impl BatchEntry {
 /// Why a volume cannot join a batch.
 ///
 /// ```
-/// use shadow_volume::volume::{BatchError, Method, VolumeBatch, VolumeBuffers};
+/// use shadow_volume::{Method, volume::{BatchError, VolumeBatch, VolumeBuffers}};
 /// let mut bad = VolumeBuffers::default();
 /// bad.indices = vec![0, 1, 2];
 /// bad.sides = 0..3;
@@ -139,7 +140,7 @@ pub enum BatchError {
 /// ```
 /// use glam::Vec3;
 /// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
-/// use shadow_volume::volume::{Method, VolumeBatch};
+/// use shadow_volume::{Method, volume::VolumeBatch};
 /// let cube = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let ball = Caster::new(&shapes::icosphere(Vec3::new(3.0, 0.0, 0.5), 0.5, 1));
 /// let light = Light::point(Vec3::new(1.0, 1.0, 6.0))?;
@@ -229,7 +230,7 @@ impl VolumeBatch {
     /// ```
     /// use glam::Vec3;
     /// use shadow_volume::{mesh::shapes, Caster, Light, Scheme, VolumeBuilder, VolumeOptions};
-    /// use shadow_volume::volume::{Method, VolumeBatch};
+    /// use shadow_volume::{Method, volume::VolumeBatch};
     /// let tube = Caster::new(&shapes::open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 12, 1));
     /// let light = Light::point(Vec3::new(3.0, 0.5, 4.0))?;
     /// let v = VolumeBuilder::new().build_buffers(&tube, light, &VolumeOptions::DEFAULT)?;
@@ -271,7 +272,7 @@ impl VolumeBatch {
     /// [`BatchError::TooLarge`]; the batch is unchanged.
     ///
     /// ```
-    /// use shadow_volume::volume::{Method, VolumeBatch};
+    /// use shadow_volume::{Method, volume::VolumeBatch};
     /// let p = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0]];
     /// let mut batch = VolumeBatch::default();
     /// batch.push(&p, &[0, 2, 1], Method::ZFail, 0..3, 0..3)?;

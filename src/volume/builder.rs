@@ -10,7 +10,7 @@
 use crate::light::{Facing, Light};
 use crate::predicates::coplanar_point_in_triangle;
 use crate::volume::caps::{write_caps, CapFaces, CapScratch};
-pub use crate::volume::caster::{Caster, PoseError};
+use crate::volume::caster::Caster;
 use crate::volume::extrude::{emit_sides, VertexPairs};
 use crate::volume::facing::{compute_facing, FacingKernel, Precision};
 use crate::volume::silhouette::{
@@ -32,7 +32,7 @@ pub enum Caps {
     #[default]
     Both,
     /// Sides only (z-pass, valid when the near plane cannot cut the
-    /// volume; see [`crate::volume::method`]).
+    /// volume; see `method`).
     None,
 }
 
@@ -59,7 +59,7 @@ pub struct VolumeOptions {
 
 /// How the facing and silhouette passes visit the mesh. Both give the same
 /// output, bit for bit; [`Scan::Clusters`] reads a fraction of the mesh
-/// where one test decides a whole cluster (see [`crate::volume::clusters`]).
+/// where one test decides a whole cluster (see `clusters`).
 ///
 /// ```
 /// use shadow_volume::{volume::Scan, VolumeOptions};
@@ -270,7 +270,7 @@ impl VolumeBuilder {
     /// let mut b = VolumeBuilder::new();
     /// b.classify(&caster, Light::point(Vec3::splat(3.0))?, Precision::Exact, Scheme::Auto);
     /// assert_eq!(b.scheme(), Scheme::Closed);
-    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// # Ok::<(), shadow_volume::LightError>(())
     /// ```
     #[must_use]
     pub fn scheme(&self) -> Scheme {
@@ -300,7 +300,7 @@ impl VolumeBuilder {
     /// }
     /// b.classify(&caster, Light::point(Vec3::new(0.5, 0.5, 1.5))?, Precision::Exact, Scheme::Auto);
     /// assert!(!b.light_on_surface());
-    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// # Ok::<(), shadow_volume::LightError>(())
     /// ```
     #[must_use]
     pub fn light_on_surface(&self) -> bool {
@@ -318,7 +318,7 @@ impl VolumeBuilder {
     /// let mut b = VolumeBuilder::new();
     /// b.classify(&caster, Light::directional(Vec3::Z)?, Precision::Exact, Scheme::Closed);
     /// assert_eq!(b.silhouette().len(), 4);
-    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// # Ok::<(), shadow_volume::LightError>(())
     /// ```
     pub fn classify(
         &mut self,
@@ -342,7 +342,7 @@ impl VolumeBuilder {
     /// a.classify_with(&caster, light, Precision::Exact, Scheme::Closed, Scan::Clusters);
     /// b.classify_with(&caster, light, Precision::Exact, Scheme::Closed, Scan::Full);
     /// assert_eq!((a.facing(), a.silhouette()), (b.facing(), b.silhouette()));
-    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// # Ok::<(), shadow_volume::LightError>(())
     /// ```
     pub fn classify_with(
         &mut self,

@@ -58,7 +58,7 @@ pub enum PoseError {
 /// refitted per pose with [`Caster::set_positions`].
 ///
 /// The caster stores its faces **in cluster order** (see
-/// [`crate::volume::clusters`]): face `i` of [`Caster::adjacency`] (and of
+/// `volume/clusters.rs`): face `i` of [`Caster::adjacency`] (and of
 /// [`crate::VolumeBuilder::facing`]) is input face
 /// [`Caster::face_order`]`[i]`.
 ///
@@ -287,7 +287,7 @@ impl Caster {
     /// ([`TopologyReport::closed_outward`], decided on the bind pose),
     /// else `Robust` — an open or non-manifold mesh, one turned inside
     /// out, a cavity wall, a zero-volume pillow. Per light,
-    /// [`VolumeBuilder::build`](crate::volume::VolumeBuilder::build) also
+    /// [`VolumeBuilder::build`](crate::VolumeBuilder::build) also
     /// turns `Auto` to `Robust` when a point light lies on the surface.
     ///
     /// ```

@@ -115,7 +115,7 @@ impl Clusters {
     /// Number of clusters.
     ///
     /// ```
-    /// assert_eq!(shadow_volume::volume::clusters::Clusters::default().len(), 0);
+    /// assert_eq!(shadow_volume::volume::Clusters::default().len(), 0);
     /// ```
     #[must_use]
     pub fn len(&self) -> usize {
@@ -125,7 +125,7 @@ impl Clusters {
     /// Whether there are no clusters.
     ///
     /// ```
-    /// assert!(shadow_volume::volume::clusters::Clusters::default().is_empty());
+    /// assert!(shadow_volume::volume::Clusters::default().is_empty());
     /// ```
     #[must_use]
     pub fn is_empty(&self) -> bool {
@@ -135,7 +135,7 @@ impl Clusters {
     /// The faces of cluster `c` (empty when out of range).
     ///
     /// ```
-    /// assert!(shadow_volume::volume::clusters::Clusters::default().faces(3).is_empty());
+    /// assert!(shadow_volume::volume::Clusters::default().faces(3).is_empty());
     /// ```
     #[must_use]
     pub fn faces(&self, c: usize) -> std::ops::Range<usize> {
@@ -210,7 +210,7 @@ impl Clusters {
     ///     .filter(|&c| caster.clusters().classify(c, sun) != Facing::InPlane)
     ///     .count();
     /// assert!(decided > 0);
-    /// # Ok::<(), shadow_volume::light::LightError>(())
+    /// # Ok::<(), shadow_volume::LightError>(())
     /// ```
     #[must_use]
     pub fn classify(&self, c: usize, light: Light) -> Facing {

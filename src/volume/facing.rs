@@ -106,12 +106,12 @@ impl Precision {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{volume::facing::{compute_facing, FacePlanes}, mesh::shapes, Adjacency, Light, Precision};
+/// use shadow_volume::{volume::{compute_facing, FacePlanes}, mesh::shapes, Adjacency, Light, Precision};
 /// let adj = Adjacency::new(&shapes::icosphere(Vec3::ZERO, 1.0, 1));
 /// let mut f = Vec::new();
 /// let stats = compute_facing(&adj, &FacePlanes::new(&adj), Light::point(Vec3::splat(5.0))?, Precision::Exact, &mut f);
 /// assert!(stats.lit > 0 && stats.exact_fallbacks == 0);
-/// # Ok::<(), shadow_volume::light::LightError>(())
+/// # Ok::<(), shadow_volume::LightError>(())
 /// ```
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct FacingStats {
@@ -130,7 +130,7 @@ pub struct FacingStats {
 /// ```
 /// use glam::Vec3;
 /// use shadow_volume::{mesh::shapes, Adjacency, Facing, Light, Precision};
-/// use shadow_volume::volume::facing::{compute_facing, FacePlanes};
+/// use shadow_volume::volume::{compute_facing, FacePlanes};
 /// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let planes = FacePlanes::new(&adj);
 /// let mut facing = Vec::new();
@@ -138,7 +138,7 @@ pub struct FacingStats {
 /// let stats = compute_facing(&adj, &planes, light, Precision::Exact, &mut facing);
 /// assert_eq!(stats.lit, 2); // the top face's two triangles
 /// assert_eq!(facing.iter().filter(|&&s| s == Facing::Behind).count(), 10); // the rest face away
-/// # Ok::<(), shadow_volume::light::LightError>(())
+/// # Ok::<(), shadow_volume::LightError>(())
 /// ```
 pub fn compute_facing(
     adj: &Adjacency,

@@ -29,15 +29,16 @@
 use glam::{DVec3, Mat4, Vec3, Vec4};
 
 use crate::light::Light;
-use crate::volume::builder::{Caps, Caster, VolumeBuilder, VolumeOptions, VolumeStats};
+use crate::volume::builder::{Caps, VolumeBuilder, VolumeOptions, VolumeStats};
 use crate::volume::caps::cap_winding;
+use crate::volume::caster::Caster;
 use crate::volume::silhouette::Scheme;
 use crate::volume::sink::{CountingSink, VolumeBuffers, VolumeError, VolumeSink};
 
 /// How to draw one caster's volume.
 ///
 /// ```
-/// use shadow_volume::volume::method::Method;
+/// use shadow_volume::Method;
 /// assert_ne!(Method::ZPass, Method::ZFail);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -54,7 +55,7 @@ impl Method {
     /// `none`, `zpass` or `zfail`.
     ///
     /// ```
-    /// assert_eq!(shadow_volume::volume::method::Method::ZFail.name(), "zfail");
+    /// assert_eq!(shadow_volume::Method::ZFail.name(), "zfail");
     /// ```
     #[must_use]
     pub const fn name(self) -> &'static str {
@@ -69,7 +70,7 @@ impl Method {
     /// for no volume.
     ///
     /// ```
-    /// use shadow_volume::volume::{Caps, Method};
+    /// use shadow_volume::{Method, volume::Caps};
     /// assert_eq!(Method::ZFail.caps(), Caps::Both);
     /// assert_eq!(Method::ZPass.caps(), Caps::None);
     /// ```
@@ -89,7 +90,7 @@ impl Method {
     /// ```
     /// use glam::Vec3;
     /// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
-    /// use shadow_volume::volume::Method;
+    /// use shadow_volume::Method;
     /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
     /// let v = VolumeBuilder::new()
     ///     .build_buffers(&caster, Light::point(Vec3::new(0.5, 0.5, 3.0))?, &VolumeOptions::DEFAULT)?;
@@ -116,7 +117,7 @@ impl Method {
     /// ```
     /// use glam::Vec3;
     /// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
-    /// use shadow_volume::volume::Method;
+    /// use shadow_volume::Method;
     /// let tube = Caster::new(&shapes::open_cylinder(Vec3::ZERO, 1.0, 0.0, 2.0, 12, 1));
     /// let v = VolumeBuilder::new()
     ///     .build_buffers(&tube, Light::point(Vec3::new(3.0, 0.5, 4.0))?, &VolumeOptions::DEFAULT)?;
@@ -141,7 +142,7 @@ impl Method {
     /// ```
     /// use glam::Vec3;
     /// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
-    /// use shadow_volume::volume::Method;
+    /// use shadow_volume::Method;
     /// let cube = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
     /// let v = VolumeBuilder::new()
     ///     .build_buffers(&cube, Light::point(Vec3::new(0.5, 0.5, 3.0))?, &VolumeOptions::DEFAULT)?;
@@ -173,7 +174,7 @@ impl Method {
 /// applies the same numbers (docs/accuracy.md, "Ties").
 ///
 /// ```
-/// assert_eq!(shadow_volume::volume::method::CAP_BIAS_RELATIVE, 2f32.powi(-18));
+/// assert_eq!(shadow_volume::volume::CAP_BIAS_RELATIVE, 2f32.powi(-18));
 /// ```
 pub const CAP_BIAS_RELATIVE: f32 = 3.814_697_3e-6;
 
@@ -181,7 +182,7 @@ pub const CAP_BIAS_RELATIVE: f32 = 3.814_697_3e-6;
 /// change per pixel (see [`CAP_BIAS_RELATIVE`]).
 ///
 /// ```
-/// assert_eq!(shadow_volume::volume::method::CAP_BIAS_SLOPE, 0.0625);
+/// assert_eq!(shadow_volume::volume::CAP_BIAS_SLOPE, 0.0625);
 /// ```
 pub const CAP_BIAS_SLOPE: f32 = 0.0625;
 
@@ -190,7 +191,7 @@ pub const CAP_BIAS_SLOPE: f32 = 0.0625;
 /// than the depth itself, is moved a little, not to infinity.
 ///
 /// ```
-/// assert_eq!(shadow_volume::volume::method::CAP_BIAS_MAX, 2f32.powi(-10));
+/// assert_eq!(shadow_volume::volume::CAP_BIAS_MAX, 2f32.powi(-10));
 /// ```
 pub const CAP_BIAS_MAX: f32 = 9.765_625e-4;
 
@@ -199,7 +200,7 @@ pub const CAP_BIAS_MAX: f32 = 9.765_625e-4;
 /// what the renderer's cap fragment shader computes, in `f64`.
 ///
 /// ```
-/// use shadow_volume::volume::method::cap_depth;
+/// use shadow_volume::volume::cap_depth;
 /// assert!(cap_depth(0.5, 0.0) < 0.5);
 /// assert!(cap_depth(1e-3, 1.0) > 0.99e-3); // edge-on: moved at most 2⁻¹⁰
 /// ```
@@ -212,7 +213,7 @@ pub fn cap_depth(depth: f64, slope: f64) -> f64 {
 /// Why a camera is not usable.
 ///
 /// ```
-/// use shadow_volume::volume::method::{Camera, CameraError};
+/// use shadow_volume::volume::{Camera, CameraError};
 /// let e = Camera::look_at(glam::Vec3::ZERO, glam::Vec3::X, glam::Vec3::Z, 0.0, 1.0, 0.1);
 /// assert!(matches!(e, Err(CameraError::InvalidPerspective(_))));
 /// ```
@@ -233,10 +234,10 @@ pub enum CameraError {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::volume::method::Camera;
+/// use shadow_volume::volume::Camera;
 /// let cam = Camera::look_at(Vec3::new(0.0, -10.0, 2.0), Vec3::ZERO, Vec3::Z, 1.0, 4.0 / 3.0, 0.1)?;
 /// assert!((cam.near_corners()[0] - cam.eye()).length() < 0.2);
-/// # Ok::<(), shadow_volume::volume::method::CameraError>(())
+/// # Ok::<(), shadow_volume::volume::CameraError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Camera {
@@ -253,7 +254,7 @@ impl Camera {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::volume::method::Camera;
+    /// use shadow_volume::volume::Camera;
     /// assert!(Camera::look_at(Vec3::ZERO, Vec3::ZERO, Vec3::Z, 1.0, 1.0, 0.1).is_err());
     /// ```
     pub fn look_at(
@@ -305,7 +306,7 @@ impl Camera {
     ///
     /// ```
     /// use glam::Mat4;
-    /// use shadow_volume::volume::method::Camera;
+    /// use shadow_volume::volume::Camera;
     /// assert!(Camera::from_view_proj(Mat4::ZERO, false).is_err());
     /// ```
     pub fn from_view_proj(view_proj: Mat4, reverse_z: bool) -> Result<Self, CameraError> {
@@ -365,10 +366,10 @@ impl Camera {
     ///
     /// ```
     /// # use glam::{Mat4, Vec3};
-    /// # use shadow_volume::volume::method::Camera;
+    /// # use shadow_volume::volume::Camera;
     /// let cam = Camera::from_view_proj(Mat4::IDENTITY, false)?;
     /// assert_eq!(cam.view_proj(), Mat4::IDENTITY);
-    /// # Ok::<(), shadow_volume::volume::method::CameraError>(())
+    /// # Ok::<(), shadow_volume::volume::CameraError>(())
     /// ```
     #[must_use]
     pub fn view_proj(&self) -> Mat4 {
@@ -379,10 +380,10 @@ impl Camera {
     ///
     /// ```
     /// # use glam::Vec3;
-    /// # use shadow_volume::volume::method::Camera;
+    /// # use shadow_volume::volume::Camera;
     /// let cam = Camera::look_at(Vec3::new(1.0, 2.0, 3.0), Vec3::ZERO, Vec3::Z, 1.0, 1.0, 0.1)?;
     /// assert!((cam.eye() - Vec3::new(1.0, 2.0, 3.0)).length() < 1e-4);
-    /// # Ok::<(), shadow_volume::volume::method::CameraError>(())
+    /// # Ok::<(), shadow_volume::volume::CameraError>(())
     /// ```
     #[must_use]
     pub fn eye(&self) -> Vec3 {
@@ -393,10 +394,10 @@ impl Camera {
     ///
     /// ```
     /// # use glam::Vec3;
-    /// # use shadow_volume::volume::method::Camera;
+    /// # use shadow_volume::volume::Camera;
     /// let cam = Camera::look_at(Vec3::ZERO, Vec3::X, Vec3::Z, 1.0, 1.0, 0.5)?;
     /// assert!(cam.near_corners().iter().all(|c| (c.x - 0.5).abs() < 1e-5));
-    /// # Ok::<(), shadow_volume::volume::method::CameraError>(())
+    /// # Ok::<(), shadow_volume::volume::CameraError>(())
     /// ```
     #[must_use]
     pub fn near_corners(&self) -> [Vec3; 4] {
@@ -409,7 +410,7 @@ impl Camera {
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{Light, volume::method::{choose_method, Camera, Method}};
+/// use shadow_volume::{Light, Method, volume::{choose_method, Camera}};
 /// let cam = Camera::look_at(Vec3::new(0.0, -10.0, 1.0), Vec3::ZERO, Vec3::Z, 1.0, 1.0, 0.1)?;
 /// let light = Light::point(Vec3::new(0.0, 0.0, 10.0)).unwrap();
 /// let bounds = (Vec3::splat(-1.0), Vec3::splat(1.0));
@@ -421,7 +422,7 @@ impl Camera {
 /// let behind = (Vec3::new(-1.0, -30.0, -1.0), Vec3::new(1.0, -28.0, 1.0));
 /// let sun = Light::directional(Vec3::new(0.0, 1.0, 0.0)).unwrap();
 /// assert_eq!(choose_method(behind, sun, &cam, None), Method::None);
-/// # Ok::<(), shadow_volume::volume::method::CameraError>(())
+/// # Ok::<(), shadow_volume::volume::CameraError>(())
 /// ```
 #[must_use]
 pub fn choose_method(
@@ -553,14 +554,14 @@ fn interval(points: &[DVec3], a: DVec3) -> (f64, f64) {
 /// ```
 /// use glam::Vec3;
 /// use shadow_volume::{mesh::shapes, Caster, Light, Scheme};
-/// use shadow_volume::volume::method::{choose_for_caster, Camera, Method};
+/// use shadow_volume::{Method, volume::{choose_for_caster, Camera}};
 /// let cam = Camera::look_at(Vec3::new(0.0, -10.0, 1.0), Vec3::ZERO, Vec3::Z, 1.0, 1.0, 0.1)?;
 /// let light = Light::point(Vec3::new(0.0, 0.0, 10.0)).unwrap();
 /// let closed = Caster::new(&shapes::cube(Vec3::splat(-1.0), Vec3::ONE));
 /// let open = Caster::new(&shapes::open_cylinder(Vec3::ZERO, 1.0, -1.0, 1.0, 16, 1));
 /// assert_eq!(choose_for_caster(&closed, Scheme::Auto, light, &cam, None), Method::ZPass);
 /// assert_eq!(choose_for_caster(&open, Scheme::Auto, light, &cam, None), Method::ZFail);
-/// # Ok::<(), shadow_volume::volume::method::CameraError>(())
+/// # Ok::<(), shadow_volume::volume::CameraError>(())
 /// ```
 #[must_use]
 pub fn choose_for_caster(
@@ -600,7 +601,7 @@ pub struct ViewVolume {
 /// ```
 /// use glam::Vec3;
 /// use shadow_volume::{mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
-/// use shadow_volume::volume::method::{build_for_view, Camera, Method};
+/// use shadow_volume::{Method, volume::{build_for_view, Camera}};
 /// use shadow_volume::volume::VolumeBuffers;
 /// let caster = Caster::new(&shapes::cube(Vec3::splat(-1.0), Vec3::ONE));
 /// let cam = Camera::look_at(Vec3::new(0.0, -10.0, 1.0), Vec3::ZERO, Vec3::Z, 1.0, 1.0, 0.1)?;

@@ -30,7 +30,7 @@ use crate::predicates::{fmax, is_zero_area, EPS};
 ///
 /// ```
 /// use glam::Vec3;
-/// use shadow_volume::{mesh::shapes, Adjacency, volume::facing::FacePlanes};
+/// use shadow_volume::{mesh::shapes, Adjacency, volume::FacePlanes};
 /// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let planes = FacePlanes::new(&adj);
 /// assert_eq!(planes.len(), 12);
@@ -63,7 +63,7 @@ impl FacePlanes {
     /// (degenerate faces get a zero plane and are never lit).
     ///
     /// ```
-    /// # use shadow_volume::{Adjacency, Mesh, volume::facing::FacePlanes};
+    /// # use shadow_volume::{Adjacency, Mesh, volume::FacePlanes};
     /// assert!(FacePlanes::new(&Adjacency::new(&Mesh::default())).is_empty());
     /// ```
     #[must_use]
@@ -79,7 +79,7 @@ impl FacePlanes {
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::{mesh::shapes, Adjacency, volume::facing::FacePlanes};
+    /// use shadow_volume::{mesh::shapes, Adjacency, volume::FacePlanes};
     /// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
     /// let mut planes = FacePlanes::default();
     /// planes.refit(&adj);
@@ -133,7 +133,7 @@ impl FacePlanes {
     /// pose); out-of-range faces read as degenerate.
     ///
     /// ```
-    /// # use shadow_volume::{Adjacency, Mesh, volume::facing::FacePlanes};
+    /// # use shadow_volume::{Adjacency, Mesh, volume::FacePlanes};
     /// assert!(FacePlanes::default().is_degenerate(0));
     /// ```
     #[must_use]
@@ -144,7 +144,7 @@ impl FacePlanes {
     /// Number of faces.
     ///
     /// ```
-    /// # use shadow_volume::volume::facing::FacePlanes;
+    /// # use shadow_volume::volume::FacePlanes;
     /// assert_eq!(FacePlanes::default().len(), 0);
     /// ```
     #[must_use]
@@ -155,7 +155,7 @@ impl FacePlanes {
     /// Whether there are no faces.
     ///
     /// ```
-    /// # use shadow_volume::volume::facing::FacePlanes;
+    /// # use shadow_volume::volume::FacePlanes;
     /// assert!(FacePlanes::default().is_empty());
     /// ```
     #[must_use]
@@ -166,7 +166,7 @@ impl FacePlanes {
     /// The `f32` planes `[n.x, n.y, n.z, d]`.
     ///
     /// ```
-    /// # use shadow_volume::volume::facing::FacePlanes;
+    /// # use shadow_volume::volume::FacePlanes;
     /// assert!(FacePlanes::default().planes().is_empty());
     /// ```
     #[must_use]

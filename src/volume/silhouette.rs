@@ -66,7 +66,7 @@ impl Scheme {
 }
 
 /// A silhouette edge: welded endpoints `[u, v]` (`u < v`), its edge id in
-/// the [`Adjacency`], and its non-zero multiplicity `m`.
+/// the [`Adjacency`](crate::Adjacency), and its non-zero multiplicity `m`.
 ///
 /// `m > 0` means the lit side runs `u → v` (the side quad runs `v → u` at
 /// the mesh); `m < 0` the opposite.
@@ -78,7 +78,7 @@ impl Scheme {
 /// let mut b = VolumeBuilder::new();
 /// b.classify(&caster, Light::directional(Vec3::Z)?, Precision::Exact, Scheme::Closed);
 /// assert!(b.silhouette().iter().all(|e| e.vertices[0] < e.vertices[1] && e.multiplicity.abs() == 1));
-/// # Ok::<(), shadow_volume::light::LightError>(())
+/// # Ok::<(), shadow_volume::LightError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SilhouetteEdge {
@@ -284,15 +284,15 @@ const RANGE_CHUNK: usize = 2048;
 /// ```
 /// use glam::Vec3;
 /// use shadow_volume::{mesh::shapes, Adjacency, Light, Precision, Scheme};
-/// use shadow_volume::volume::facing::{compute_facing, FacePlanes};
-/// use shadow_volume::volume::{silhouette::find_silhouette, EdgeFaces};
+/// use shadow_volume::volume::{compute_facing, FacePlanes};
+/// use shadow_volume::volume::{find_silhouette, EdgeFaces};
 /// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let mut facing = Vec::new();
 /// compute_facing(&adj, &FacePlanes::new(&adj), Light::point(Vec3::new(0.5, 0.5, 9.0))?, Precision::Exact, &mut facing);
 /// let mut sil = Vec::new();
 /// find_silhouette(&EdgeFaces::new(&adj), &facing, Scheme::Closed, &mut sil);
 /// assert_eq!(sil.len(), 4); // the rim of the top face
-/// # Ok::<(), shadow_volume::light::LightError>(())
+/// # Ok::<(), shadow_volume::LightError>(())
 /// ```
 pub fn find_silhouette(
     fans: &EdgeFaces,
@@ -328,8 +328,8 @@ pub struct SilhouetteLoop {
 /// ```
 /// use glam::Vec3;
 /// use shadow_volume::{mesh::shapes, Adjacency, Light, Precision, Scheme};
-/// use shadow_volume::volume::facing::{compute_facing, FacePlanes};
-/// use shadow_volume::volume::{silhouette::{find_silhouette, silhouette_loops}, EdgeFaces};
+/// use shadow_volume::volume::{compute_facing, FacePlanes};
+/// use shadow_volume::volume::{find_silhouette, silhouette_loops, EdgeFaces};
 /// let adj = Adjacency::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
 /// let mut facing = Vec::new();
 /// compute_facing(&adj, &FacePlanes::new(&adj), Light::point(Vec3::new(0.5, 0.5, 9.0))?, Precision::Exact, &mut facing);
@@ -338,7 +338,7 @@ pub struct SilhouetteLoop {
 /// let loops = silhouette_loops(&sil);
 /// assert_eq!(loops.len(), 1);
 /// assert!(loops[0].closed && loops[0].vertices.len() == 4);
-/// # Ok::<(), shadow_volume::light::LightError>(())
+/// # Ok::<(), shadow_volume::LightError>(())
 /// ```
 #[must_use]
 pub fn silhouette_loops(edges: &[SilhouetteEdge]) -> Vec<SilhouetteLoop> {

@@ -286,7 +286,7 @@ impl<S: VolumeSink> VolumeSink for InvertWinding<'_, S> {
 
 /// Why a volume cannot be built for this light.
 ///
-/// See [`VolumeBuilder::build`](crate::volume::VolumeBuilder::build) for an example.
+/// See [`VolumeBuilder::build`](crate::VolumeBuilder::build) for an example.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum VolumeError {

@@ -74,8 +74,11 @@ pub fn renderer() -> Option<&'static Renderer> {
 #[cfg(feature = "render")]
 pub mod frames {
     use glam::{Mat4, Vec3, Vec4};
-    use shadow_volume::render::{Frame, FrameLight, Method, VolumeDraw};
     use shadow_volume::{mesh::shapes, Caster};
+    use shadow_volume::{
+        render::{Frame, FrameLight, VolumeDraw},
+        Method,
+    };
 
     /// Image width of the render tests.
     pub const W: u32 = 256;

@@ -17,7 +17,7 @@
 use glam::{Vec3, Vec4};
 use shadow_volume::mesh::shapes;
 use shadow_volume::validate::{scene_for_mesh, Scene, SceneObject};
-use shadow_volume::volume::facing::compute_facing;
+use shadow_volume::volume::compute_facing;
 use shadow_volume::{watertight, Caster, Light, Mesh, Precision, VolumeBuilder, VolumeOptions};
 
 /// The three precision modes, in table order.

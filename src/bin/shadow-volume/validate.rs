@@ -16,8 +16,8 @@ use shadow_volume::render::{Renderer, VolumePath};
 use shadow_volume::validate::{
     default_scene, scene_for_mesh, Scene, SoftValidation, ValidateOptions, Validation,
 };
-use shadow_volume::volume::Method;
 use shadow_volume::Light;
+use shadow_volume::Method;
 
 use crate::args::{
     checked, on_terminal, one_of, parse_light, parse_precision, parse_scheme, parse_vec3,
@@ -51,7 +51,7 @@ struct Opts {
     repair: Option<f32>,
     weld: f32,
     /// `--technique`: the techniques to measure besides the validation.
-    techniques: Vec<shadow_volume::validate::technique::Technique>,
+    techniques: Vec<shadow_volume::validate::Technique>,
     /// `--technique list`: print the names and exit.
     list_techniques: bool,
 }
@@ -62,13 +62,13 @@ struct Outcome {
     report: Validation,
     soft: Option<SoftValidation>,
     written: Vec<PathBuf>,
-    techniques: Vec<shadow_volume::validate::technique::TechniqueResult>,
+    techniques: Vec<shadow_volume::validate::TechniqueResult>,
 }
 
 pub(crate) fn validate(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     let opts = parse(parser)?;
     if opts.list_techniques {
-        print!("{}", shadow_volume::validate::technique::Technique::list());
+        print!("{}", shadow_volume::validate::Technique::list());
         return Ok(());
     }
     let scene = scene(&opts)?;
@@ -287,8 +287,7 @@ fn load_meshes(meshes: &[PathBuf], repair: Option<f32>) -> Result<Scene, Failure
 fn run(scene: &Scene, o: &Opts) -> Result<Outcome, Failure> {
     if o.soft.is_some() {
         // Refused before the hard-shadow pass, not after it.
-        shadow_volume::validate::soft::soft_batch(scene.width, scene.height)
-            .map_err(Failure::input)?;
+        shadow_volume::validate::soft_batch(scene.width, scene.height).map_err(Failure::input)?;
     }
     let renderer = Renderer::new().map_err(Failure::input)?;
     let progress = Reporter::new("validating", o.quiet);

@@ -177,7 +177,7 @@ fn build(opts: &Opts) -> Result<Built, Failure> {
     let v = builder
         .build_buffers(&caster, light, &opts.options)
         .map_err(Failure::input)?;
-    let loops = shadow_volume::volume::silhouette::silhouette_loops(builder.silhouette());
+    let loops = shadow_volume::volume::silhouette_loops(builder.silhouette());
     let (closed, winding) = check_volume(&v.positions, &v.indices, v.stats.triangles);
     let gpu = if opts.gpu_mesh {
         Some(gpu_mesh(&caster, light, opts)?)

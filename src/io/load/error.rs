@@ -59,7 +59,7 @@ pub enum LoadError {
         /// What was wrong.
         reason: String,
     },
-    /// A glTF primitive decoded but is not a valid [`Mesh`] (non-finite
+    /// A glTF primitive decoded but is not a valid [`Mesh`](crate::Mesh) (non-finite
     /// position, index out of range, index count not a multiple of three).
     #[error("glTF mesh {mesh} primitive {primitive}: {source}")]
     InvalidPrimitive {
@@ -71,7 +71,7 @@ pub enum LoadError {
         source: MeshError,
     },
     /// A glTF node is unusable: a cycle, a node with two parents, a hierarchy
-    /// deeper than [`LoadLimits::max_node_depth`], a dangling reference or a
+    /// deeper than [`LoadLimits::max_node_depth`](crate::io::load::LoadLimits::max_node_depth), a dangling reference or a
     /// non-finite transform.
     #[error("glTF node {node}: {reason}")]
     Node {
@@ -80,11 +80,11 @@ pub enum LoadError {
         /// What was wrong.
         reason: String,
     },
-    /// An OBJ object/group is not a valid [`Mesh`] (for example a NaN
+    /// An OBJ object/group is not a valid [`Mesh`](crate::Mesh) (for example a NaN
     /// position).
     #[error("OBJ object {object} ({name:?}): {source}")]
     InvalidObject {
-        /// Index of the object in [`LoadedScene::objects`] order.
+        /// Index of the object in [`LoadedScene::objects`](crate::io::load::LoadedScene::objects) order.
         object: usize,
         /// Its name.
         name: String,
@@ -95,7 +95,7 @@ pub enum LoadError {
     /// indices can address).
     #[error("merged mesh: {0}")]
     InvalidMesh(MeshError),
-    /// The output would exceed a [`LoadLimits`] bound.
+    /// The output would exceed a [`LoadLimits`](crate::io::load::LoadLimits) bound.
     #[error("{what} count would exceed the limit of {limit}")]
     TooLarge {
         /// `"vertex"`, `"triangle"`, `"element"` (of a zero-filled glTF
@@ -118,7 +118,7 @@ pub enum LoadError {
         /// What it is instead: `"directory"`, `"FIFO"`, `"device"`, ….
         kind: &'static str,
     },
-    /// The file is larger than [`LoadLimits::max_file_bytes`] (checked
+    /// The file is larger than [`LoadLimits::max_file_bytes`](crate::io::load::LoadLimits::max_file_bytes) (checked
     /// before reading, and again while reading, for a file that grows).
     #[error("cannot read {}: larger than the limit of {limit} bytes", path.display())]
     FileTooLarge {

@@ -1,9 +1,9 @@
 //! Mesh loaders for untrusted OBJ and glTF 2.0 / GLB files.
 //!
-//! Every loader returns a [`LoadedScene`]: one merged [`Mesh`] plus the
+//! Every loader returns a [`LoadedScene`]: one merged [`Mesh`](crate::Mesh) plus the
 //! same geometry split per OBJ object/group or per glTF mesh instance. The
-//! format-specific rules are documented in [`obj`] (tobj's parser, fan
-//! triangulation) and [`gltf`] (glTF 2.0 primitives, topology modes,
+//! format-specific rules are documented in `obj` (tobj's parser, fan
+//! triangulation) and `gltf` (glTF 2.0 primitives, topology modes,
 //! accessors, node transforms).
 //!
 //! # Untrusted input
@@ -21,7 +21,7 @@
 //!   the buffer's real length before anything is decoded;
 //! * node hierarchies are walked iteratively with a depth limit and cycle
 //!   detection, and instancing is bounded by [`LoadLimits`];
-//! * positions and indices go through [`Mesh::new`], so a NaN or an
+//! * positions and indices go through [`Mesh::new`](crate::Mesh::new), so a NaN or an
 //!   out-of-range index comes back as an error naming the primitive or object.
 //!
 //! ```
@@ -36,9 +36,9 @@ use std::path::Path;
 mod error;
 mod file;
 #[cfg(feature = "gltf")]
-pub mod gltf;
+mod gltf;
 #[cfg(feature = "obj")]
-pub mod obj;
+mod obj;
 mod scene;
 
 pub(crate) use self::error::guard;

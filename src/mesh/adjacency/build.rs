@@ -15,7 +15,7 @@ use crate::split::{map_slice, split_lengths};
 /// Sentinel for "no such half-edge / edge": a boundary or non-manifold
 /// half-edge's twin, or the edge of a degenerate face's half-edge.
 /// ```
-/// use shadow_volume::{mesh::adjacency::NO_TWIN, Adjacency, Mesh};
+/// use shadow_volume::{mesh::NO_TWIN, Adjacency, Mesh};
 /// let tri = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2])?;
 /// assert_eq!(Adjacency::new(&tri).twin(0), NO_TWIN); // a boundary edge
 /// # Ok::<(), shadow_volume::MeshError>(())
@@ -24,7 +24,7 @@ pub const NO_TWIN: u32 = NO_INDEX;
 
 /// Sentinel edge id for half-edges of degenerate faces.
 /// ```
-/// use shadow_volume::{mesh::adjacency::NO_EDGE, Adjacency, Mesh};
+/// use shadow_volume::{mesh::NO_EDGE, Adjacency, Mesh};
 /// let sliver = Mesh::from_slices(&[[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], &[0, 1, 2])?;
 /// assert_eq!(Adjacency::new(&sliver).edge(0), NO_EDGE); // degenerate face
 /// # Ok::<(), shadow_volume::MeshError>(())

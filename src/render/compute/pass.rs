@@ -36,7 +36,72 @@ const GROUP: u32 = 64;
 
 /// The compute pipelines, built once per device.
 ///
-/// See the [module docs](self) for an example.
+/// The compute path of GPU-built volumes: the caster uploaded once
+/// ([`ComputeCaster`]: planes, triangles, welded positions, the edges'
+/// face pairs and the non-manifold lists), and per light three dispatches
+/// of [`COMPUTE_WGSL`] — the facing of every face, the side quads of every
+/// edge with their multiplicity, the caps — appending triangles with
+/// atomic counters, then one thread that lays the counts out as
+/// [`wgpu::util::DrawIndirectArgs`]; the stencil pass draws them with
+/// `draw_indirect` ([`ComputeVolumes::draw`]). Raster work is proportional
+/// to the silhouette, not to the mesh.
+///
+/// Beyond the classic technique of Everitt and Kilgard (2002) and the
+/// edge-quad meshes of McGuire and Hughes ("Hardware-Determined Feature
+/// Edges", NPAR 2004): the silhouette rule with multiplicity is Aldridge
+/// and Woods (2004) and Stich, Wächter and Keller (GPU Gems 3 ch. 11), as
+/// on the CPU (`silhouette`), with the same `f32` facing
+/// formula (`Precision::Fast`), the same quad orientation and diagonal
+/// (`volume::extrude`) and the same caps
+/// (`caps`): read back ([`ComputeVolumes::read_volume`], a [`crate::volume::sink::VolumeBuffers`])
+/// the triangles are those of the CPU build with `Fast` facing, in another
+/// order.
+///
+/// **Capacity.** The output regions hold what [`ComputeCapacity`] says;
+/// [`ComputeCapacity::worst_case`] is a proven bound (every edge gets at
+/// most one quad per face on it, so at most `6F` side triangles; at most
+/// `F` triangles in each cap), so nothing can overflow it. A smaller
+/// capacity saves memory; a light that needs more draws *nothing* (the
+/// finishing thread zeroes every count) and says so in its
+/// [`ComputeCounts`] ([`ComputeCounts::check`] makes it a
+/// [`RenderError::ComputeOverflow`]) — never a partial volume.
+///
+/// ```no_run
+/// # fn frame(adapter: &wgpu::Adapter, device: &wgpu::Device, queue: &wgpu::Queue,
+/// #          depth: &wgpu::TextureView, caster: &shadow_volume::Caster,
+/// #          light: shadow_volume::Light)
+/// # -> Result<(), shadow_volume::render::RenderError> {
+/// use shadow_volume::render::{ComputeCapacity, ComputeCaster, ComputeVolumePass, ComputeVolumes,
+///     ShadowVolumePass, VolumePassConfig};
+/// use shadow_volume::{Method, Scheme};
+/// let config = VolumePassConfig::for_device(device, wgpu::TextureFormat::Depth24PlusStencil8, 1);
+/// let stencil = ShadowVolumePass::new(device, &config)?; // once
+/// let compute = ComputeVolumePass::new(device, adapter.get_downlevel_capabilities().flags)?; // once
+/// let camera = stencil.camera(device);
+/// let gpu_caster = ComputeCaster::new(device, queue, caster)?; // once per mesh
+/// let capacity = ComputeCapacity::worst_case(caster.adjacency().face_count());
+/// let volumes = ComputeVolumes::new(device, &compute, &gpu_caster, capacity)?; // once per light
+/// // per frame and light:
+/// let mut encoder = device.create_command_encoder(&Default::default());
+/// compute.record(&mut encoder, queue, &gpu_caster, &volumes, light, Scheme::Auto, Method::ZFail)?;
+/// {
+///     let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+///         label: None,
+///         color_attachments: &[],
+///         depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+///             view: depth,
+///             depth_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store }),
+///             stencil_ops: Some(wgpu::Operations { load: wgpu::LoadOp::Clear(0), store: wgpu::StoreOp::Store }),
+///         }),
+///         timestamp_writes: None,
+///         occlusion_query_set: None,
+///         multiview_mask: None,
+///     });
+///     volumes.draw(&mut pass, &stencil, &camera, Method::ZFail);
+/// }
+/// queue.submit([encoder.finish()]);
+/// # Ok(()) }
+/// ```
 #[derive(Debug)]
 pub struct ComputeVolumePass {
     pub(super) layout: wgpu::BindGroupLayout,
@@ -57,7 +122,7 @@ impl ComputeVolumePass {
     /// shaders or indirect draws, or fewer than 4 storage buffers a stage
     /// (e.g. some GLES drivers).
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`ComputeVolumePass`] for an example.
     pub fn new(
         device: &wgpu::Device,
         downlevel: wgpu::DownlevelFlags,
@@ -136,7 +201,7 @@ impl ComputeVolumePass {
     /// parameters for the next submission): clears `volumes`' counters,
     /// computes the facing, the sides and — where `method` draws them —
     /// the caps. `scheme` `Auto` is resolved by the caster's topology
-    /// ([`Caster::resolve`]); unlike the CPU build it does not turn robust
+    /// ([`Caster::resolve`](crate::Caster::resolve)); unlike the CPU build it does not turn robust
     /// for a point light on the surface — pass `Robust` for that.
     /// [`Method::None`] records nothing.
     ///
@@ -145,7 +210,7 @@ impl ComputeVolumePass {
     /// [`RenderError::InvalidFrame`] when `volumes` were made for another
     /// caster upload (nothing is recorded).
     ///
-    /// See the [module docs](self) for an example.
+    /// See [`ComputeVolumePass`] for an example.
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
@@ -229,7 +294,7 @@ fn params_bytes(
 /// [`ComputeCapacity`] triangles, bound to one [`ComputeCaster`]. Reused
 /// from frame to frame; one per light whose volume is in flight at once.
 ///
-/// See the [module docs](super) for an example.
+/// See [`ComputeVolumePass`] for an example.
 #[derive(Debug)]
 pub struct ComputeVolumes {
     pub(super) params: wgpu::Buffer,
@@ -249,7 +314,7 @@ impl ComputeVolumes {
     /// [`RenderError::InvalidFrame`] when the output would exceed the
     /// device's buffer or storage-binding size, or `u32` vertices.
     ///
-    /// See the [module docs](super) for an example.
+    /// See [`ComputeVolumePass`] for an example.
     pub fn new(
         device: &wgpu::Device,
         pass: &ComputeVolumePass,
@@ -317,16 +382,16 @@ impl ComputeVolumes {
 
     /// What the output holds.
     ///
-    /// See the [module docs](super) for an example.
+    /// See [`ComputeVolumePass`] for an example.
     #[must_use]
     pub fn capacity(&self) -> &ComputeCapacity {
         &self.capacity
     }
 
-    /// The output vertices (`vec4<f32>`, [`super::volume_vertex_layout`]),
+    /// The output vertices (`vec4<f32>`, [`volume_vertex_layout`](crate::render::volume_vertex_layout)),
     /// for an engine's own pipelines.
     ///
-    /// See the [module docs](super) for an example.
+    /// See [`ComputeVolumePass`] for an example.
     #[must_use]
     pub fn vertex_buffer(&self) -> &wgpu::Buffer {
         &self.vertices
@@ -336,7 +401,7 @@ impl ComputeVolumes {
     /// cap at 16, the reversed light cap (opposite front face) at 32, the
     /// dark cap at 48, for `draw_indirect` on [`Self::vertex_buffer`].
     ///
-    /// See the [module docs](super) for an example.
+    /// See [`ComputeVolumePass`] for an example.
     #[must_use]
     pub fn indirect_buffer(&self) -> &wgpu::Buffer {
         &self.counters
@@ -349,7 +414,7 @@ impl ComputeVolumes {
     /// [`Method::None`]. Record the dispatch
     /// ([`ComputeVolumePass::record`]) earlier in the same encoder.
     ///
-    /// See the [module docs](super) for an example.
+    /// See [`ComputeVolumePass`] for an example.
     pub fn draw(
         &self,
         pass: &mut wgpu::RenderPass<'_>,

@@ -23,7 +23,7 @@ pub const COMPUTE_COUNTERS_SIZE: u64 = 96;
 pub(super) const STATUS_OVERFLOW: u32 = 1;
 /// Status bit: a point light coincides with a vertex it extrudes.
 pub(super) const STATUS_LIGHT_AT_VERTEX: u32 = 2;
-/// How many triangles each output region of [`ComputeVolumes`] holds.
+/// How many triangles each output region of [`ComputeVolumes`](crate::render::ComputeVolumes) holds.
 ///
 /// ```
 /// use shadow_volume::render::ComputeCapacity;
@@ -48,7 +48,7 @@ impl ComputeCapacity {
     /// The bound nothing exceeds for a caster of `faces` faces: `6F` side
     /// triangles (an edge's multiplicity is at most the number of faces on
     /// it, and those number `3F` over all edges), `F` in each cap.
-    /// Saturates at `u32::MAX` (then [`ComputeVolumes::new`] refuses it).
+    /// Saturates at `u32::MAX` (then [`ComputeVolumes::new`](crate::render::ComputeVolumes::new) refuses it).
     ///
     /// See [`ComputeCapacity`] for an example.
     #[must_use]
@@ -83,7 +83,7 @@ impl ComputeCapacity {
 }
 
 /// What one light's dispatch produced, read back
-/// ([`ComputeVolumes::read_counts`]): the triangles each region asked for
+/// ([`ComputeVolumes::read_counts`](crate::render::ComputeVolumes::read_counts)): the triangles each region asked for
 /// (more than its capacity on overflow) and the status.
 ///
 /// ```

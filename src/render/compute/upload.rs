@@ -19,10 +19,10 @@ pub(super) struct Sections {
 
 /// A caster uploaded once for the compute path: one storage buffer of
 /// `u32` words (planes, positions, triangles, two-face edges, other edges
-/// and their entries; see [`COMPUTE_WGSL`]) and a facing buffer. Serves
+/// and their entries; see [`COMPUTE_WGSL`](crate::render::COMPUTE_WGSL)) and a facing buffer. Serves
 /// every light; [`ComputeCaster::refit`] uploads a new pose.
 ///
-/// See the [module docs](self) for an example.
+/// See the module docs for an example.
 #[derive(Debug)]
 pub struct ComputeCaster {
     pub(in crate::render) words: wgpu::Buffer,
@@ -65,7 +65,7 @@ impl ComputeCaster {
     /// [`RenderError::InvalidFrame`] when the words exceed the device's
     /// storage-binding or buffer size, or `u32` offsets.
     ///
-    /// See the [module docs](self) for an example.
+    /// See the module docs for an example.
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,

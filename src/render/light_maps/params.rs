@@ -46,7 +46,7 @@ impl LightMapKind {
     }
 }
 
-/// The largest PCF radius [`LightMapPass::new`] accepts (a 33×33 kernel).
+/// The largest PCF radius [`LightMapPass::new`](crate::render::LightMapPass::new) accepts (a 33×33 kernel).
 pub const MAX_PCF_RADIUS: u32 = 16;
 
 /// One technique's map: its kind and square size in texels.
@@ -64,7 +64,7 @@ pub struct LightMapParams {
     pub size: u32,
 }
 
-/// One frame of one light for a [`LightMapPass`]: the scene (world space,
+/// One frame of one light for a [`LightMapPass`](crate::render::LightMapPass): the scene (world space,
 /// counter-clockwise front faces), which object each triangle belongs to
 /// and which objects cast shadows, and the light.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -73,7 +73,7 @@ pub struct LightMapFrame<'a> {
     pub width: u32,
     /// Image height in pixels.
     pub height: u32,
-    /// World to clip, infinite reverse-Z (as [`super::Frame::view_proj`]).
+    /// World to clip, infinite reverse-Z (as [`Frame::view_proj`](crate::render::Frame::view_proj)).
     pub view_proj: Mat4,
     /// World-space vertices.
     pub positions: &'a [[f32; 3]],
@@ -87,7 +87,7 @@ pub struct LightMapFrame<'a> {
     pub light: Vec4,
 }
 
-/// What [`LightMapPass::render`] read back, per pixel, top row first.
+/// What [`LightMapPass::render`](crate::render::LightMapPass::render) read back, per pixel, top row first.
 ///
 /// ```
 /// use shadow_volume::render::LightMapOutput;

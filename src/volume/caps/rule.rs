@@ -14,7 +14,7 @@ use crate::volume::sink::{Part, VolumeError, VolumeSink};
 /// only in the robust scheme; faces in the light's plane never.
 ///
 /// ```
-/// use shadow_volume::{light::Facing, volume::caps::cap_winding};
+/// use shadow_volume::{Facing, volume::cap_winding};
 /// assert_eq!(cap_winding(Facing::Lit, false), Some(false));
 /// assert_eq!(cap_winding(Facing::Behind, true), Some(true));
 /// assert_eq!(cap_winding(Facing::Behind, false), None);

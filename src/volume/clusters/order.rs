@@ -9,7 +9,7 @@ use glam::Vec3;
 /// The most faces a cluster holds.
 ///
 /// ```
-/// assert!(shadow_volume::volume::clusters::CLUSTER_FACES >= 32);
+/// assert!(shadow_volume::volume::CLUSTER_FACES >= 32);
 /// ```
 pub const CLUSTER_FACES: usize = 128;
 

@@ -14,14 +14,14 @@
 //! # Construction
 //!
 //! Every vertex carries a welded position, a role and its face's `f32`
-//! plane, bit-identical to [`FacePlanes::planes`] of the caster. The shader
+//! plane, bit-identical to [`FacePlanes::planes`](crate::volume::FacePlanes::planes) of the caster. The shader
 //! evaluates `s = n·l + d·w_L` in `f32` exactly as
 //! [`Precision::Fast`](crate::volume::Precision::Fast) does, so one face has
 //! one facing value in every vertex that carries its plane, and keeps the
 //! vertex at `(p, 1)` or sends it to `(w_L·p − l, 0)` by its role
 //! ([`ROLE_FINITE_WHEN_LIT`], [`ROLE_FINITE_WHEN_BEHIND`],
 //! [`ROLE_ALWAYS_EXTRUDED`]). Faces excluded from the topology
-//! ([`Adjacency::is_degenerate`]: degenerate or duplicate) are left out;
+//! ([`Adjacency::is_degenerate`](crate::Adjacency::is_degenerate): degenerate or duplicate) are left out;
 //! faces that a pose collapses keep their copies, with the zero plane the
 //! caster gives them (never lit, never behind: they contribute nothing).
 //!
@@ -35,7 +35,7 @@
 //!   copies: after extrusion it is the CPU side quad `(v, u, u∞, v∞)` when
 //!   only `f` is lit, its reverse when only `g` is, and of zero area
 //!   otherwise — `m = [f lit] − [g lit]`, the rule of
-//!   [`crate::volume::silhouette`]. A face left over (a boundary edge, an
+//!   `silhouette`. A face left over (a boundary edge, an
 //!   unbalanced non-manifold fan) running `a → b` gets the quad
 //!   `(b_f, a_f, a∞, b∞)` with two [`ROLE_ALWAYS_EXTRUDED`] vertices: the
 //!   side quad when `f` is lit, nothing otherwise (stored from `a∞` when
@@ -103,10 +103,10 @@
 //! vertices, so its `4F` triangles are the Euler estimate exactly and its
 //! size is within that factor's range. The robust scheme doubles it.
 //!
-//! Faces are in the caster's order (cluster order, [`Caster::face_order`]
+//! Faces are in the caster's order (cluster order, [`Caster::face_order`](crate::Caster::face_order)
 //! maps them to input faces): the `i`-th triangle of `caps` is caster face
 //! `i` among the faces kept, so a renderer's per-face data lines up with
-//! [`Caster::adjacency`].
+//! [`Caster::adjacency`](crate::Caster::adjacency).
 //!
 //! ```
 //! use glam::Vec3;
