@@ -228,13 +228,19 @@ fn no_file_imports_one_that_imports_it_back() {
         g["volume/caster.rs"]
     );
     assert!(g["volume/mod.rs"].contains("volume/caster.rs"));
+    let edges = file_edges();
+    let mut why = Vec::new();
+    for c in &cycles {
+        why.push(c.join(" ↔ "));
+        for f in c {
+            for (d, paths) in edges[f].iter().filter(|(d, _)| c.contains(d)) {
+                why.push(format!("  {f} → {d}: {}", paths.join(", ")));
+            }
+        }
+    }
     assert!(
         cycles.is_empty(),
         "import circles among files:\n{}",
-        cycles
-            .iter()
-            .map(|c| c.join(" ↔ "))
-            .collect::<Vec<_>>()
-            .join("\n")
+        why.join("\n")
     );
 }
