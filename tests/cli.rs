@@ -375,6 +375,26 @@ fn validate_fails_loudly_on_mismatches_and_says_what_it_checked() {
         "--quiet: {}",
         String::from_utf8_lossy(&ok.stderr)
     );
+    // the table says the verdict in words, per light and overall, and
+    // the progress ends each stage at its total
+    let table = String::from_utf8_lossy(&ok.stdout);
+    let light0 = table
+        .lines()
+        .find(|l| l.trim_start().starts_with("(0.9"))
+        .unwrap_or_default();
+    assert!(light0.trim_end().ends_with("FAILED"), "{table}");
+    assert!(table.contains("\nresult: FAILED ("), "{table}");
+    assert!(table.contains("count_mis: pixels whose stencil"), "{table}");
+    let clean = bin()
+        .args(["validate", "--size", "160x120", "--out", dir])
+        .output()
+        .unwrap();
+    let table = String::from_utf8_lossy(&clean.stdout);
+    assert!(table.contains("\nresult: passed"), "{table}");
+    let progress = String::from_utf8_lossy(&clean.stderr);
+    for stage in ["volumes 2/2", "comparing 2/2"] {
+        assert!(progress.contains(stage), "{stage}: {progress}");
+    }
 }
 
 #[test]

@@ -294,6 +294,7 @@ pub(super) fn run(
         results.push(r);
         maps.push(map);
     }
+    report(Stage::Compare, prepared.lights.len(), prepared.lights.len());
     let validation = Validation {
         adapter: renderer.adapter().clone(),
         width: scene.width,

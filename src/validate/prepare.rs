@@ -205,6 +205,7 @@ impl Prepared {
             }
             lights.push(prepared);
         }
+        progress(scene.lights.len(), scene.lights.len());
         let truth_lights: Vec<(Light, Vec<DrawnVolume<'_>>)> = lights
             .iter()
             .map(|l| {

@@ -23,9 +23,34 @@ impl fmt::Display for Validation {
         if self.path != crate::render::VolumePath::Cpu {
             writeln!(f, "volumes built by: {}", self.path.name())?;
         }
+        let names: Vec<String> = self
+            .lights
+            .iter()
+            .map(|l| {
+                format!(
+                    "({}, {}, {}, {})",
+                    l.light.x, l.light.y, l.light.z, l.light.w
+                )
+            })
+            .collect();
+        // columns as wide as the longest light and caster name
+        let w = names
+            .iter()
+            .map(|n| n.chars().count())
+            .max()
+            .unwrap_or(0)
+            .max(28);
+        let cw = self
+            .lights
+            .iter()
+            .flat_map(|l| &l.casters)
+            .map(|c| c.name.chars().count())
+            .max()
+            .unwrap_or(0)
+            .max(24);
         writeln!(
             f,
-            "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>10} {:>6}",
+            "  {:<w$} {:>8} {:>9} {:>10} {:>10} {:>9} {:>10} {:>6}  result",
             "light",
             "method",
             "shadowed",
@@ -35,14 +60,10 @@ impl fmt::Display for Validation {
             "outside",
             "model"
         )?;
-        for l in &self.lights {
-            let name = format!(
-                "({}, {}, {}, {})",
-                l.light.x, l.light.y, l.light.z, l.light.w
-            );
+        for (l, name) in self.lights.iter().zip(&names) {
             writeln!(
                 f,
-                "  {:<28} {:>8} {:>9} {:>10} {:>10} {:>9} {:>4}/{:<5} {:>6}",
+                "  {:<w$} {:>8} {:>9} {:>10} {:>10} {:>9} {:>4}/{:<5} {:>6}  {}",
                 name,
                 l.method,
                 l.shadowed_pixels,
@@ -51,12 +72,13 @@ impl fmt::Display for Validation {
                 l.boundary_pixels,
                 l.count_mismatches_outside_band,
                 l.shadow_mismatches_outside_band,
-                l.model_count_mismatches_outside_band
+                l.model_count_mismatches_outside_band,
+                if l.is_clean() { "passed" } else { "FAILED" }
             )?;
             for c in &l.casters {
                 writeln!(
                     f,
-                    "      {:<24} {:>6} {:>8} triangles, {} saved",
+                    "      {:<cw$} {:>6} {:>8} triangles, {} saved",
                     c.name,
                     c.method.name(),
                     c.triangles,
@@ -66,8 +88,27 @@ impl fmt::Display for Validation {
         }
         writeln!(
             f,
-            "  (outside = count/shadow mismatches outside the boundary band; model = pixels outside it where the\n   volumes' count is not the independent count from the faces and the light)"
+            "  count_mis: pixels whose stencil is not the count the drawn volumes give (the renderer is wrong);\n  \
+             shadow_mis: surface pixels whose stencil (zero or not) disagrees with the ray-traced shadow (the\n  \
+             volumes or the method are wrong: z-pass seen from inside a shadow has few of the first, many of\n  \
+             these); outside = count/shadow mismatches outside the boundary band, where a pixel's samples all\n  \
+             agree; model = pixels outside it where the volumes' count is not the independent count from the\n  \
+             faces and the light (reported beside the verdict). A light passes with 0/0 outside."
         )?;
+        let bad = self.mismatches_outside_band();
+        if self.is_clean() {
+            writeln!(
+                f,
+                "result: passed (no mismatch outside the band for any light)"
+            )?;
+        } else {
+            writeln!(
+                f,
+                "result: FAILED ({bad} mismatches outside the band, in {} of {} lights)",
+                self.lights.iter().filter(|l| !l.is_clean()).count(),
+                self.lights.len()
+            )?;
+        }
         if let Some(p) = self.shadow_map {
             writeln!(
                 f,
