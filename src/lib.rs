@@ -74,7 +74,7 @@ mod light;
 pub mod mesh;
 mod names;
 pub mod predicates;
-#[cfg(feature = "render")]
+#[cfg(feature = "engine")]
 pub mod render;
 pub mod repair;
 mod split;
@@ -89,9 +89,9 @@ pub mod watertight;
 /// The glam this crate's API speaks (`Vec3`, `Vec4`, `Mat4`): use it to
 /// match versions.
 pub use glam;
-/// The wgpu the renderer is built on (feature `render`): use it to match
-/// versions.
-#[cfg(feature = "render")]
+/// The wgpu the passes and the renderer are built on (feature `engine`):
+/// use it to match versions.
+#[cfg(feature = "engine")]
 pub use wgpu;
 
 pub use light::{Facing, Light, LightError};

@@ -4,7 +4,6 @@
 
 use std::fmt;
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
 
 use super::depth_rules::fragment_depth;
 use super::error::RenderError;
@@ -18,13 +17,6 @@ use super::stencil::{ShadowVolumePass, VolumePassConfig};
 /// assert_eq!(shadow_volume::render::BACKEND_ENV, "SHADOW_VOLUME_BACKEND");
 /// ```
 pub const BACKEND_ENV: &str = "SHADOW_VOLUME_BACKEND";
-
-/// How long [`Renderer::render`] waits for the GPU before giving up.
-pub(super) const GPU_TIMEOUT: Duration = Duration::from_secs(120);
-
-/// How often [`Renderer::render`] polls again when the GPU is idle but the
-/// map callback has not run yet.
-pub(super) const MAX_EXTRA_POLLS: u32 = 1000;
 
 /// What [`RenderError::NoAdapter`] suggests.
 const NO_ADAPTER_HINT: &str = "install Mesa's CPU drivers: `apt-get install mesa-vulkan-drivers` \
@@ -269,6 +261,59 @@ impl fmt::Display for AdapterReport {
 ///     Ok(renderer) => println!("rendering on {}", renderer.adapter()),
 ///     Err(e) => eprintln!("{e}"), // names mesa-vulkan-drivers where nothing was found
 /// }
+/// ```
+///
+/// Per frame, one command encoder and one submission, one function per pass
+/// (`passes.rs`):
+///
+/// 1. depth + ambient pre-pass of the scene (colour = ambient × [`ALBEDO`](super::ALBEDO));
+/// 2. per light: clear the stencil, count its volumes (two-sided stencil,
+///    wrapping ops, no colour, no depth writes, no culling), read the
+///    stencil back (a copy of the stencil aspect, or on adapters without
+///    depth/stencil copies such as GL, one stencil-tested full-screen draw
+///    per bit into an R8 target), then add the light's Lambert term where
+///    the stencil is 0 (redrawing the scene at `Equal` depth, `One + One`);
+///    Where the light asks for [`FrameLight::shadow_map`](super::FrameLight::shadow_map), the
+///    shadow-mapping baseline follows: a biased depth-only pass from the
+///    light, then a camera pass at `Equal` depth testing each pixel against
+///    the map into an R8 target, read back as [`FrameOutput::shadow_maps`](super::FrameOutput::shadow_maps)
+///    (see [`ShadowMapParams`](super::ShadowMapParams));
+/// 3. read the colour target back.
+///
+/// The readback follows the wgpu examples' headless pattern (`capture`,
+/// `render_to_texture`): copy into a `MAP_READ` buffer with rows padded to
+/// [`wgpu::COPY_BYTES_PER_ROW_ALIGNMENT`], `map_async`, `Device::poll`,
+/// strip the padding.
+///
+/// ```no_run
+/// use glam::{Mat4, Vec3};
+/// use shadow_volume::render::{Frame, FrameLight, Renderer, VolumeDraw};
+/// use shadow_volume::{Method, mesh::shapes, Caster, Light, VolumeBuilder, VolumeOptions};
+///
+/// let caster = Caster::new(&shapes::cube(Vec3::new(-0.5, -0.5, 1.0), Vec3::new(0.5, 0.5, 2.0)));
+/// let light = Light::point(Vec3::new(0.0, 0.0, 6.0))?;
+/// let volume = VolumeBuilder::new().build_buffers(&caster, light, &VolumeOptions::DEFAULT)?.buffers;
+/// // The caster's welded geometry is part of the scene: its light cap then
+/// // coincides with it bit for bit.
+/// let scene: Vec<[f32; 3]> = caster.adjacency().positions().iter().map(|p| p.to_array()).collect();
+/// let indices: Vec<u32> = caster.adjacency().triangles().iter().flatten().copied().collect();
+/// let volumes = [VolumeDraw::from_buffers(&volume, Method::ZFail)?];
+/// let lights = [FrameLight { light: light.homogeneous(), color: [0.8; 3], volumes: &volumes, shadow_map: None }];
+/// let frame = Frame {
+///     width: 256,
+///     height: 192,
+///     view_proj: Mat4::perspective_infinite_reverse_rh(1.0, 4.0 / 3.0, 0.1)
+///         * Mat4::look_at_rh(Vec3::new(4.0, -5.0, 4.0), Vec3::ZERO, Vec3::Z),
+///     scene_positions: &scene,
+///     scene_indices: &indices,
+///     ambient: [0.1; 3],
+///     lights: &lights,
+/// };
+/// let renderer = Renderer::new()?;
+/// println!("{}", renderer.adapter());
+/// let out = renderer.render(&frame)?;
+/// assert_eq!(out.stencil.len(), 1);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug)]
 pub struct Renderer {

@@ -6,7 +6,7 @@ use std::ops::Range;
 
 use super::depth_rules::{provoking_last, to_draw_order};
 use super::error::RenderError;
-use super::passes;
+use super::gpu_common;
 use super::stencil::{vertex_uniform_layout, ShadowVolumePass, VolumeCamera, VolumePipelines};
 use crate::light::Light;
 use crate::volume::edge_mesh::EdgeMesh;
@@ -180,7 +180,7 @@ impl EdgeMeshPass {
     /// See [`EdgeMeshPass`] for an example.
     #[must_use]
     pub fn light(&self, device: &wgpu::Device) -> VolumeLight {
-        let (buffer, bind_group) = passes::uniform_block(
+        let (buffer, bind_group) = gpu_common::uniform_block(
             device,
             "shadow volume light",
             LIGHT_UNIFORM_SIZE,

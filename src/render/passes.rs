@@ -1,12 +1,12 @@
-//! One straight-line function per pass, recorded into one command encoder
-//! (the style of the wgpu examples), and the wgpu boilerplate every pass of
-//! `render` shares, written once: render-pass begin and attachments
-//! ([`begin`], [`color_attachment`], [`depth_attachment`]), 2D targets
-//! ([`texture_2d`]), readback copies ([`copy_to_buffer`]) and the public
-//! passes' uniform blocks ([`uniform_block`]).
+//! The crate's renderer, one straight-line function per pass, recorded into
+//! one command encoder (the style of the wgpu examples), and its readback
+//! copies ([`copy_to_buffer`]); the wgpu boilerplate it shares with the
+//! engine passes is in `gpu_common.rs`.
 
 use std::ops::Range;
 
+use super::gpu_common::stored;
+pub(super) use super::gpu_common::{begin, depth_attachment};
 use super::pipelines::Pipelines;
 
 /// The frame's render targets.
@@ -296,14 +296,6 @@ fn over_depth_stencil<'e>(
 // passes here, the light-map passes, the public stencil pass): what each
 // attachment starts from is the caller's; everything is stored.
 
-/// Operations that start from `load` and store the result.
-fn stored<T>(load: wgpu::LoadOp<T>) -> wgpu::Operations<T> {
-    wgpu::Operations {
-        load,
-        store: wgpu::StoreOp::Store,
-    }
-}
-
 /// A colour attachment of `view` (single sample), starting from `load`.
 pub(super) fn color_attachment(
     view: &wgpu::TextureView,
@@ -315,40 +307,6 @@ pub(super) fn color_attachment(
         resolve_target: None,
         ops: stored(load),
     }
-}
-
-/// A depth(-stencil) attachment of `view`: each aspect with a load op is
-/// used and stored, one without (`None`) is not touched.
-pub(super) fn depth_attachment(
-    view: &wgpu::TextureView,
-    depth: Option<wgpu::LoadOp<f32>>,
-    stencil: Option<wgpu::LoadOp<u32>>,
-) -> wgpu::RenderPassDepthStencilAttachment<'_> {
-    wgpu::RenderPassDepthStencilAttachment {
-        view,
-        depth_ops: depth.map(stored),
-        stencil_ops: stencil.map(stored),
-    }
-}
-
-/// Begins a render pass with at most one colour target and at most one
-/// depth(-stencil) attachment; no timestamps, queries or multiview.
-pub(super) fn begin<'e>(
-    encoder: &'e mut wgpu::CommandEncoder,
-    label: &str,
-    color: Option<wgpu::RenderPassColorAttachment<'_>>,
-    depth_stencil: Option<wgpu::RenderPassDepthStencilAttachment<'_>>,
-) -> wgpu::RenderPass<'e> {
-    let colors = [color];
-    let color_attachments: &[_] = if colors[0].is_some() { &colors } else { &[] };
-    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some(label),
-        color_attachments,
-        depth_stencil_attachment: depth_stencil,
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    })
 }
 
 /// A 2D texture of one mip level and one sample, `width × height`, in
@@ -374,30 +332,4 @@ pub(super) fn texture_2d(
         usage,
         view_formats: &[],
     })
-}
-
-/// A uniform buffer of `size` bytes (written with `queue.write_buffer`)
-/// and the bind group of `layout` with it whole at binding 0: the one
-/// uniform block of the public passes' cameras and lights.
-pub(super) fn uniform_block(
-    device: &wgpu::Device,
-    label: &str,
-    size: u64,
-    layout: &wgpu::BindGroupLayout,
-) -> (wgpu::Buffer, wgpu::BindGroup) {
-    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(label),
-        size,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some(label),
-        layout,
-        entries: &[wgpu::BindGroupEntry {
-            binding: 0,
-            resource: buffer.as_entire_binding(),
-        }],
-    });
-    (buffer, bind_group)
 }

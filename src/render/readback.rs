@@ -4,9 +4,10 @@
 
 use std::sync::mpsc;
 
-use super::device::{Renderer, GPU_TIMEOUT, MAX_EXTRA_POLLS};
+use super::device::Renderer;
 use super::error::RenderError;
 use super::frame::FrameOutput;
+use super::gpu_common::{GPU_TIMEOUT, MAX_EXTRA_POLLS};
 
 /// Where the images sit in the one readback buffer: colour first, then one
 /// stencil image per light, then one shadow-map image per light (only where

@@ -10,7 +10,7 @@ use wgpu::{
 
 use super::depth_rules::{VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_DEPTH_FRAGMENT_ENTRY};
 use super::error::RenderError;
-use super::passes;
+use super::gpu_common;
 pub use super::volume_upload::GpuVolumes;
 use crate::volume::batch::BatchDraw;
 #[cfg(doc)]
@@ -249,7 +249,7 @@ impl VolumePassConfig {
 /// 3. its lighting for that light with [`unshadowed_depth_stencil`]
 ///    (depth `Equal`, stencil `Equal` 0): lit where the stencil is 0.
 ///
-/// The crate's own [`Renderer`](super::Renderer) draws its volumes through
+/// The crate's own `Renderer` (feature `render`) draws its volumes through
 /// this module: there is one way to draw them.
 ///
 /// ```no_run
@@ -350,7 +350,7 @@ impl ShadowVolumePass {
     /// See [`ShadowVolumePass`] for an example.
     #[must_use]
     pub fn camera(&self, device: &wgpu::Device) -> VolumeCamera {
-        let (buffer, bind_group) = passes::uniform_block(
+        let (buffer, bind_group) = gpu_common::uniform_block(
             device,
             "shadow volume camera",
             CAMERA_UNIFORM_SIZE,
@@ -408,11 +408,11 @@ impl ShadowVolumePass {
         encoder: &'e mut wgpu::CommandEncoder,
         depth_stencil: &wgpu::TextureView,
     ) -> wgpu::RenderPass<'e> {
-        passes::begin(
+        gpu_common::begin(
             encoder,
             "shadow volumes",
             None,
-            Some(passes::depth_attachment(
+            Some(gpu_common::depth_attachment(
                 depth_stencil,
                 Some(wgpu::LoadOp::Load),
                 Some(wgpu::LoadOp::Clear(0)),

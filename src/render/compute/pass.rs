@@ -11,8 +11,8 @@ use super::sizes::{
 };
 use super::upload::ComputeCaster;
 use crate::light::Light;
-use crate::render::device::{GPU_TIMEOUT, MAX_EXTRA_POLLS};
 use crate::render::error::RenderError;
+use crate::render::gpu_common::{GPU_TIMEOUT, MAX_EXTRA_POLLS};
 use crate::render::stencil::{ShadowVolumePass, VolumeCamera};
 use crate::volume::method::Method;
 use crate::volume::silhouette::Scheme;
