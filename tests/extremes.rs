@@ -25,10 +25,7 @@ fn scene(mesh: Mesh, name: &str, lights: &[Light]) -> Scene {
 }
 
 fn run(r: &Renderer, scene: &Scene, scheme: Scheme) -> Validation {
-    let options = ValidateOptions {
-        scheme,
-        ..ValidateOptions::DEFAULT
-    };
+    let options = ValidateOptions::DEFAULT.with_scheme(scheme);
     let v = validate(r, scene, &options).expect("the scene validates");
     print!("{v}");
     // every pixel test bounds its band (the largest here: a light on a

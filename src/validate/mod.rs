@@ -49,7 +49,7 @@ pub use self::compare::{validate, validate_with_progress, Progress, Stage};
 pub use self::key::{
     color_key, BAND_COLOR, BOTH_MISMATCH_COLOR, COUNT_MISMATCH_COLOR, SHADOW_MISMATCH_COLOR,
 };
-pub use self::options::{ValidateError, ValidateOptions};
+pub use self::options::{scheme_for, ValidateError, ValidateOptions};
 pub use self::results::{
     CasterMethod, LightValidation, MismatchKind, PixelMismatch, Validation, FIRST_MISMATCHES,
 };

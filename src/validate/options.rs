@@ -1,6 +1,8 @@
 //! How a validation builds and draws the volumes, and why it can fail.
 
 use crate::render::{RenderError, VolumePath};
+use crate::volume::builder::{Caps, VolumeOptions};
+use crate::volume::caster::Caster;
 use crate::volume::facing::Precision;
 use crate::volume::method::{CameraError, Method};
 use crate::volume::silhouette::Scheme;
@@ -12,19 +14,20 @@ use crate::volume::sink::VolumeError;
 /// use shadow_volume::{Method, validate::ValidateOptions, Precision};
 /// let o = ValidateOptions::DEFAULT.with_method(Some(Method::ZPass));
 /// assert_eq!(o.method, Some(Method::ZPass));
-/// assert_eq!(o.precision, Precision::Exact);
+/// assert_eq!(o.volume.precision, Precision::Exact);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct ValidateOptions {
     /// Forces one method for every caster; `None` chooses per caster and
     /// light with [`crate::volume::method::choose_for_caster`].
     pub method: Option<Method>,
-    /// How facing is evaluated.
-    pub precision: Precision,
-    /// Which faces contribute: `Auto` per caster, `Robust` for all,
-    /// `Closed` for the closed casters (open ones, for which the closed
-    /// scheme is wrong, get `Robust`; see [`CasterMethod::scheme`](crate::validate::CasterMethod::scheme)).
-    pub scheme: Scheme,
+    /// How the volumes are built: precision, scheme and scan as for
+    /// [`VolumeBuilder`](crate::VolumeBuilder). The scheme is taken per
+    /// caster as [`scheme_for`] says (an open caster asked for the closed
+    /// scheme gets the robust one, see
+    /// [`CasterMethod::scheme`](crate::validate::CasterMethod::scheme)); the
+    /// caps are always both (each method draws what it needs).
+    pub volume: VolumeOptions,
     /// Test hook (feature `test-hooks`): the GPU gets each light's first
     /// drawn volume with its largest (on screen) side quad removed, a
     /// crack; the CPU keeps counting the intact volume.
@@ -53,8 +56,7 @@ impl ValidateOptions {
     /// ```
     pub const DEFAULT: Self = Self {
         method: None,
-        precision: Precision::Exact,
-        scheme: Scheme::Auto,
+        volume: VolumeOptions::DEFAULT,
         #[cfg(any(test, feature = "test-hooks"))]
         sabotage: false,
         shadow_map: None,
@@ -77,11 +79,11 @@ impl ValidateOptions {
     ///
     /// ```
     /// use shadow_volume::{validate::ValidateOptions, Precision};
-    /// assert_eq!(ValidateOptions::DEFAULT.with_precision(Precision::F64).precision, Precision::F64);
+    /// assert_eq!(ValidateOptions::DEFAULT.with_precision(Precision::F64).volume.precision, Precision::F64);
     /// ```
     #[must_use]
     pub const fn with_precision(mut self, precision: Precision) -> Self {
-        self.precision = precision;
+        self.volume = self.volume.with_precision(precision);
         self
     }
 
@@ -89,12 +91,21 @@ impl ValidateOptions {
     ///
     /// ```
     /// use shadow_volume::{validate::ValidateOptions, Scheme};
-    /// assert_eq!(ValidateOptions::DEFAULT.with_scheme(Scheme::Robust).scheme, Scheme::Robust);
+    /// assert_eq!(ValidateOptions::DEFAULT.with_scheme(Scheme::Robust).volume.scheme, Scheme::Robust);
     /// ```
     #[must_use]
     pub const fn with_scheme(mut self, scheme: Scheme) -> Self {
-        self.scheme = scheme;
+        self.volume = self.volume.with_scheme(scheme);
         self
+    }
+
+    /// The options each caster's volume is built with: [`Self::volume`]
+    /// with both caps and the scheme [`scheme_for`] gives `caster`.
+    #[must_use]
+    pub(crate) fn volume_for(&self, caster: &Caster) -> VolumeOptions {
+        self.volume
+            .with_caps(Caps::Both)
+            .with_scheme(scheme_for(caster, self.volume.scheme))
     }
 
     /// Sets (or with `None` clears) the shadow-map baseline's size.
@@ -130,6 +141,29 @@ impl ValidateOptions {
     pub const fn with_sabotage(mut self, sabotage: bool) -> Self {
         self.sabotage = sabotage;
         self
+    }
+}
+
+/// The scheme the validator builds `caster`'s volume with when `requested`,
+/// the one place this rule is written: the closed scheme is right only for
+/// closed casters, so an open one asked for it gets the robust one; `Auto`
+/// goes to the builder, which also looks at the light (on the surface:
+/// robust).
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::{mesh::shapes, validate::scheme_for, Caster, Scheme};
+/// let sheet = Caster::new(&shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 2, 2));
+/// assert_eq!(scheme_for(&sheet, Scheme::Closed), Scheme::Robust);
+/// assert_eq!(scheme_for(&sheet, Scheme::Auto), Scheme::Auto);
+/// let cube = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
+/// assert_eq!(scheme_for(&cube, Scheme::Closed), Scheme::Closed);
+/// ```
+#[must_use]
+pub fn scheme_for(caster: &Caster, requested: Scheme) -> Scheme {
+    match requested {
+        Scheme::Closed if !caster.report().closed => Scheme::Robust,
+        s => s,
     }
 }
 

@@ -9,7 +9,7 @@ use crate::light::Light;
 use crate::mesh::Adjacency;
 use crate::render::{GpuVolumeDraw, VolumeDraw, VolumePath};
 use crate::truth::{DrawnVolume, GroundTruth, ModelCaster, TruthError};
-use crate::volume::builder::{VolumeBuilder, VolumeOptions};
+use crate::volume::builder::VolumeBuilder;
 use crate::volume::caster::Caster;
 use crate::volume::edge_mesh::EdgeMesh;
 use crate::volume::method::{choose_for_caster, CameraError, Method};
@@ -141,9 +141,6 @@ impl Prepared {
         let casts: Vec<bool> = scene.objects.iter().map(|o| o.casts_shadow).collect();
 
         let mut builder = VolumeBuilder::new();
-        let volume_options = VolumeOptions::DEFAULT
-            .with_precision(options.precision)
-            .with_scheme(options.scheme);
         let mut lights = Vec::with_capacity(scene.lights.len());
         for (l, &light) in scene.lights.iter().enumerate() {
             progress(l, scene.lights.len());
@@ -156,16 +153,8 @@ impl Prepared {
             for (o, caster) in casters.iter().enumerate() {
                 let Some(caster) = caster else { continue };
                 let name = scene.objects[o].name.clone();
-                // The closed scheme is right only for closed casters: asked
-                // for it, an open one gets the robust scheme (reported).
-                // `Auto` goes to the builder, which also looks at the light
-                // (on the surface: robust).
-                let requested = match options.scheme {
-                    Scheme::Closed if !caster.report().closed => Scheme::Robust,
-                    s => s,
-                };
                 let built = builder
-                    .build_buffers(caster, light, &volume_options.with_scheme(requested))
+                    .build_buffers(caster, light, &options.volume_for(caster))
                     .map_err(|source| ValidateError::Volume {
                         object: name.clone(),
                         light: l,

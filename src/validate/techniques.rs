@@ -33,9 +33,8 @@ use crate::render::{
     LightMapPass, RenderError, Renderer, VolumeDraw,
 };
 use crate::truth::{DrawnVolume, GroundTruth, LightTruth, Shadow};
-use crate::volume::builder::{VolumeBuilder, VolumeOptions};
+use crate::volume::builder::VolumeBuilder;
 use crate::volume::caster::Caster;
-use crate::volume::silhouette::Scheme;
 
 use super::compare::{run, AMBIENT, LIGHT_COLORS};
 use super::prepare::Prepared;
@@ -333,16 +332,11 @@ impl<'a> TechniqueRunner<'a> {
             .map(|o| (o.name.clone(), Caster::new(&o.mesh)))
             .collect();
         let mut builder = VolumeBuilder::new();
-        let base = VolumeOptions::DEFAULT.with_precision(options.precision);
         let (_, ms) = timed(self.options.repeats, || {
             for (l, &light) in scene.lights.iter().enumerate() {
                 for (name, caster) in &casters {
-                    let scheme = match options.scheme {
-                        Scheme::Closed if !caster.report().closed => Scheme::Robust,
-                        s => s,
-                    };
                     builder
-                        .build_buffers(caster, light, &base.with_scheme(scheme))
+                        .build_buffers(caster, light, &options.volume_for(caster))
                         .map_err(|source| ValidateError::Volume {
                             object: name.clone(),
                             light: l,

@@ -152,8 +152,8 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
                     ],
                 )?
             }
-            Long("precision") => o.options.precision = parse_precision(&value(parser)?)?,
-            Long("scheme") => o.options.scheme = parse_scheme(&value(parser)?)?,
+            Long("precision") => o.options.volume.precision = parse_precision(&value(parser)?)?,
+            Long("scheme") => o.options.volume.scheme = parse_scheme(&value(parser)?)?,
             Long("path") => {
                 o.options.path = one_of(
                     &value(parser)?,
