@@ -207,7 +207,7 @@ fn compute_overflow_is_reported_and_draws_nothing() {
         Method::ZFail,
     )
     .unwrap_err();
-    assert!(matches!(e, RenderError::InvalidFrame(_)), "{e}");
+    assert!(matches!(e, RenderError::WrongUpload(_)), "{e}");
 }
 
 /// The four `DrawIndirectArgs` of `volumes`.

@@ -541,10 +541,17 @@ fn invalid_frames_are_errors() {
     let scene = scene();
     assert!(r.render(&good_frame(&scene)).is_ok());
     let mut checked = 0;
-    for_each_invalid_frame(&scene, |what, _, frame| {
+    for_each_invalid_frame(&scene, |what, beyond_adapter_limits, frame| {
         match r.render(&frame) {
-            Err(RenderError::InvalidFrame(message)) => println!("{what}: {message}"),
-            other => panic!("{what}: expected InvalidFrame, got {other:?}"),
+            Err(RenderError::InvalidFrame(message)) if !beyond_adapter_limits => {
+                println!("{what}: {message}")
+            }
+            Err(RenderError::ExceedsLimit(message)) if beyond_adapter_limits => {
+                println!("{what}: {message}")
+            }
+            other => panic!(
+                "{what} (beyond the adapter's limits: {beyond_adapter_limits}): got {other:?}"
+            ),
         }
         checked += 1;
     });

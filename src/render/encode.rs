@@ -123,7 +123,7 @@ impl Renderer {
     fn plan(&self, frame: &Frame<'_>) -> Result<FramePlan, RenderError> {
         let (width, height) = (frame.width, frame.height);
         if width > self.max_dimension || height > self.max_dimension {
-            return Err(RenderError::InvalidFrame(format!(
+            return Err(RenderError::ExceedsLimit(format!(
                 "the image is {width}×{height}; this adapter allows at most {0}×{0}",
                 self.max_dimension
             )));
@@ -138,7 +138,7 @@ impl Renderer {
         for (l, light) in frame.lights.iter().enumerate() {
             if let Some(map) = light.shadow_map {
                 if map.size > self.max_dimension {
-                    return Err(RenderError::InvalidFrame(format!(
+                    return Err(RenderError::ExceedsLimit(format!(
                         "light {l}'s shadow map is {0}²; this adapter allows at most {1}²",
                         map.size, self.max_dimension
                     )));
@@ -154,14 +154,14 @@ impl Renderer {
             ("readback", layout.total),
         ] {
             if size > self.max_buffer_size {
-                return Err(RenderError::InvalidFrame(format!(
+                return Err(RenderError::ExceedsLimit(format!(
                     "the {what} buffer would take {size} bytes; this adapter allows {}",
                     self.max_buffer_size
                 )));
             }
         }
         if uniform_bytes > u64::from(u32::MAX) {
-            return Err(RenderError::InvalidFrame(format!(
+            return Err(RenderError::ExceedsLimit(format!(
                 "{} lights are too many for one frame",
                 frame.lights.len()
             )));
@@ -504,7 +504,7 @@ impl Geometry {
     /// order ([`VolumeBatch`]), in one vertex and one index buffer.
     fn gather(frame: &Frame<'_>) -> Result<Self, RenderError> {
         let too_big = || {
-            RenderError::InvalidFrame("the frame has more than 2³² − 1 vertices or indices".into())
+            RenderError::ExceedsLimit("the frame has more than 2³² − 1 vertices or indices".into())
         };
         let mut vertices: Vec<[f32; 4]> = frame
             .scene_positions

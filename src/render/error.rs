@@ -32,6 +32,18 @@ pub enum RenderError {
     /// The frame's data is inconsistent (sizes, indices, non-finite values).
     #[error("invalid frame: {0}")]
     InvalidFrame(String),
+    /// An image, map, buffer or count is beyond what this device (or a
+    /// `u32` index) allows: nothing was allocated.
+    #[error("beyond this device's limits: {0}")]
+    ExceedsLimit(String),
+    /// GPU resources were used with, or refitted by, data of another
+    /// upload (another caster, another vertex or face count).
+    #[error("upload mismatch: {0}")]
+    WrongUpload(String),
+    /// A point light lies on a vertex of a caster: its volume is undefined
+    /// (the CPU builder's `VolumeError::LightAtVertex`).
+    #[error("the point light lies on a vertex of the caster; its volume is undefined")]
+    LightOnVertex,
     /// The adapter lacks what a path needs (the compute path: compute
     /// shaders, indirect draws, storage buffers).
     #[error("unsupported on this adapter: {0}")]

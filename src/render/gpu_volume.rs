@@ -377,7 +377,7 @@ impl GpuEdgeMesh {
     /// ```
     pub fn refit(&self, queue: &wgpu::Queue, mesh: &EdgeMesh) -> Result<(), RenderError> {
         if mesh.vertices.len() != self.vertex_count {
-            return Err(RenderError::InvalidFrame(format!(
+            return Err(RenderError::WrongUpload(format!(
                 "refit with {} vertices; the upload has {}",
                 mesh.vertices.len(),
                 self.vertex_count

@@ -36,7 +36,7 @@ impl ReadbackLayout {
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let pad = |bytes: u64| {
             u32::try_from(bytes.div_ceil(u64::from(align)) * u64::from(align)).map_err(|_| {
-                RenderError::InvalidFrame(format!("a {width}-pixel row is too long to copy"))
+                RenderError::ExceedsLimit(format!("a {width}-pixel row is too long to copy"))
             })
         };
         let color_row = pad(u64::from(width) * 4)?;
@@ -49,7 +49,7 @@ impl ReadbackLayout {
         let total = u64::from(height)
             .checked_mul(u64::from(color_row) + images * u64::from(stencil_row))
             .ok_or_else(|| {
-                RenderError::InvalidFrame(format!(
+                RenderError::ExceedsLimit(format!(
                     "{width}×{height} images for {lights} lights overflow a buffer size"
                 ))
             })?;

@@ -287,13 +287,13 @@ impl ShadowVolumePass {
     /// See [`ShadowVolumePass`] for an example.
     pub fn new(device: &wgpu::Device, config: &VolumePassConfig) -> Result<Self, RenderError> {
         if !config.depth_stencil_format.has_stencil_aspect() {
-            return Err(RenderError::InvalidFrame(format!(
+            return Err(RenderError::Config(format!(
                 "{:?} has no stencil aspect; shadow volumes count in the stencil buffer",
                 config.depth_stencil_format
             )));
         }
         if config.sample_count == 0 {
-            return Err(RenderError::InvalidFrame("the sample count is 0".into()));
+            return Err(RenderError::Config("the sample count is 0".into()));
         }
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("shadow volumes"),

@@ -76,7 +76,7 @@ impl GpuVolumes {
             (batch.indices.len() as u64 * 4).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
         for (what, bytes) in [("vertex", vertex_bytes), ("index", index_bytes)] {
             if bytes > max {
-                return Err(RenderError::InvalidFrame(format!(
+                return Err(RenderError::ExceedsLimit(format!(
                     "the volume {what} buffer would take {bytes} bytes; this device allows {max}"
                 )));
             }

@@ -3,13 +3,12 @@
 //! maps.
 
 use crate::render::{
-    Frame, FrameLight, GpuFrameVolumes, RenderError, Renderer, ShadowMapParams, VolumeDraw,
-    VolumePath,
+    Frame, FrameLight, GpuFrameVolumes, Renderer, ShadowMapParams, VolumeDraw, VolumePath,
 };
 use crate::truth::{LightTruth, Shadow};
 
 use super::key::{BAND_COLOR, BOTH_MISMATCH_COLOR, COUNT_MISMATCH_COLOR, SHADOW_MISMATCH_COLOR};
-use super::options::{ValidateError, ValidateOptions};
+use super::options::{render_error, ValidateError, ValidateOptions};
 use super::prepare::Prepared;
 use super::results::{LightValidation, MismatchKind, PixelMismatch, Validation, FIRST_MISMATCHES};
 use super::scene::Scene;
@@ -177,10 +176,7 @@ pub(super) fn run(
         true => renderer.render(&frame),
         false => renderer.render_gpu(&frame, &GpuFrameVolumes { lights: &gpu_draws }),
     };
-    let out = out.map_err(|e| match e {
-        RenderError::InvalidFrame(m) => ValidateError::InvalidScene(m),
-        e => ValidateError::Render(e),
-    })?;
+    let out = out.map_err(render_error)?;
     report(Stage::Render, 1, 1);
     let truth = prepared
         .truth

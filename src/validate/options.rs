@@ -41,7 +41,7 @@ pub struct ValidateOptions {
     /// Where the drawn volumes are built: the CPU builder (default), the
     /// vertex shader from each caster's static edge mesh, or the compute
     /// path. The truth always counts the CPU build (with
-    /// [`ValidateOptions::precision`]; use `Fast` to compare the same
+    /// `volume.precision`; use `Fast` to compare the same
     /// facing as the GPU's). The `sabotage` hook cracks CPU volumes only.
     pub path: VolumePath,
 }
@@ -164,6 +164,18 @@ pub fn scheme_for(caster: &Caster, requested: Scheme) -> Scheme {
     match requested {
         Scheme::Closed if !caster.report().closed => Scheme::Robust,
         s => s,
+    }
+}
+
+/// A renderer error as the validator reports it: a frame the renderer
+/// rejects before drawing (its data, or beyond the device's limits) is an
+/// invalid scene; everything else a render failure.
+pub(crate) fn render_error(e: RenderError) -> ValidateError {
+    match e {
+        RenderError::InvalidFrame(m) | RenderError::ExceedsLimit(m) => {
+            ValidateError::InvalidScene(m)
+        }
+        e => ValidateError::Render(e),
     }
 }
 

@@ -30,13 +30,14 @@ use glam::Vec3;
 use crate::light::Light;
 use crate::render::{
     Frame, FrameLight, FrameOutput, LightMapFrame, LightMapKind, LightMapOutput, LightMapParams,
-    LightMapPass, RenderError, Renderer, VolumeDraw,
+    LightMapPass, Renderer, VolumeDraw,
 };
 use crate::truth::{DrawnVolume, GroundTruth, LightTruth, Shadow};
 use crate::volume::builder::VolumeBuilder;
 use crate::volume::caster::Caster;
 
 use super::compare::{run, AMBIENT, LIGHT_COLORS};
+use super::options::render_error;
 use super::prepare::Prepared;
 use super::soft::soft_batch;
 use super::technique::{Technique, TechniqueResult, SOFT_MISMATCH};
@@ -123,13 +124,6 @@ pub struct TechniqueRunner<'a> {
     geometry: Geometry,
     hard: Option<HardTruth>,
     soft: Option<SoftReference>,
-}
-
-fn render_error(e: RenderError) -> ValidateError {
-    match e {
-        RenderError::InvalidFrame(m) => ValidateError::InvalidScene(m),
-        e => ValidateError::Render(e),
-    }
 }
 
 /// `f` once untimed, then `repeats` times: the last result and the median

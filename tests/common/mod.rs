@@ -157,7 +157,8 @@ pub mod frames {
     }
 
     /// Calls `check(what, beyond_adapter_limits, frame)` for each of a list
-    /// of frames that `Renderer::render` rejects with `InvalidFrame`, each
+    /// of frames that `Renderer::render` rejects (`InvalidFrame`, or
+    /// `ExceedsLimit` where `beyond_adapter_limits`), each
     /// [`good_frame`] with one thing wrong. `beyond_adapter_limits`: only the
     /// adapter's limits reject it (`Frame::validate` accepts it).
     pub fn for_each_invalid_frame(scene: &Scene, mut check: impl FnMut(&str, bool, Frame<'_>)) {

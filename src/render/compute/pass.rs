@@ -223,7 +223,7 @@ impl ComputeVolumePass {
         method: Method,
     ) -> Result<(), RenderError> {
         if volumes.caster != caster.id {
-            return Err(RenderError::InvalidFrame(
+            return Err(RenderError::WrongUpload(
                 "these ComputeVolumes were made for another ComputeCaster".into(),
             ));
         }
@@ -327,7 +327,7 @@ impl ComputeVolumes {
             .max_buffer_size
             .min(limits.max_storage_buffer_binding_size);
         if bytes > max || bytes / 16 > u64::from(u32::MAX) {
-            return Err(RenderError::InvalidFrame(format!(
+            return Err(RenderError::ExceedsLimit(format!(
                 "the compute output of {capacity:?} would take {bytes} bytes; this device allows {max}"
             )));
         }

@@ -153,9 +153,7 @@ impl ComputeCounts {
             });
         }
         if self.light_at_vertex {
-            return Err(RenderError::InvalidFrame(
-                "the point light lies on a vertex of the caster; its volume is undefined".into(),
-            ));
+            return Err(RenderError::LightOnVertex);
         }
         Ok(())
     }

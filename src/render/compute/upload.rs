@@ -73,7 +73,7 @@ impl ComputeCaster {
     ) -> Result<Self, RenderError> {
         let adj = caster.adjacency();
         let fans = caster.edge_faces();
-        let too_big = || RenderError::InvalidFrame("the caster is too large for u32 words".into());
+        let too_big = || RenderError::ExceedsLimit("the caster is too large for u32 words".into());
         let mut words = Vec::new();
         pose_words(caster, &mut words);
         let mut sections = Sections {
@@ -144,7 +144,7 @@ impl ComputeCaster {
     pub fn refit(&self, queue: &wgpu::Queue, caster: &Caster) -> Result<(), RenderError> {
         let adj = caster.adjacency();
         if adj.face_count() != self.faces as usize || adj.positions().len() != self.vertices {
-            return Err(RenderError::InvalidFrame(format!(
+            return Err(RenderError::WrongUpload(format!(
                 "refit with {} faces and {} vertices; the upload has {} and {}",
                 adj.face_count(),
                 adj.positions().len(),
@@ -177,7 +177,7 @@ fn check_size(device: &wgpu::Device, what: &str, bytes: u64) -> Result<(), Rende
         .max_buffer_size
         .min(limits.max_storage_buffer_binding_size);
     if bytes > max {
-        return Err(RenderError::InvalidFrame(format!(
+        return Err(RenderError::ExceedsLimit(format!(
             "the compute {what} buffer would take {bytes} bytes; this device allows {max}"
         )));
     }

@@ -65,7 +65,7 @@ fn tagged_vertices(frame: &LightMapFrame<'_>) -> Result<(Vec<[u32; 4]>, u32), Re
     let caster_vertices = u32::try_from(casters.len())
         .ok()
         .filter(|_| u32::try_from(casters.len() + receivers.len()).is_ok())
-        .ok_or_else(|| RenderError::InvalidFrame("too many triangles".into()))?;
+        .ok_or_else(|| RenderError::ExceedsLimit("too many triangles".into()))?;
     casters.append(&mut receivers);
     Ok((casters, caster_vertices))
 }
@@ -169,7 +169,7 @@ impl LightMapPass {
             * u64::from(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
         let readback_size = row * u64::from(h);
         if readback_size > renderer.max_buffer_size {
-            return Err(RenderError::InvalidFrame(format!(
+            return Err(RenderError::ExceedsLimit(format!(
                 "a {w}×{h} readback exceeds the adapter's buffer limit"
             )));
         }
