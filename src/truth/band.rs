@@ -1,6 +1,6 @@
 //! The boundary band: the pixels where rasterisation and ray casting may
 //! legitimately disagree, found by sampling each pixel's centre and its
-//! four corners (see the [module docs](super) for the five rules), and the
+//! four corners (docs/truth.md has the five rules), and the
 //! per-pixel truths assembled from those samples.
 
 use std::sync::atomic::{AtomicUsize, Ordering};

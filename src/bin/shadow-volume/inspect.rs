@@ -6,9 +6,7 @@ use std::path::PathBuf;
 
 use lexopt::prelude::*;
 use serde_json::{json, Map, Value};
-use shadow_volume::mesh::Orientation;
-use shadow_volume::mesh::TopologyValue;
-use shadow_volume::mesh::{weld_exact, weld_within};
+use shadow_volume::mesh::{weld_exact, weld_within, Orientation, TopologyValue};
 use shadow_volume::{Adjacency, TopologyReport};
 
 use crate::args::{parse_weld, path_json, value, WeldArg};

@@ -7,8 +7,7 @@
 use serde_json::{json, Value};
 use shadow_volume::render::Renderer;
 use shadow_volume::validate::Scene;
-use shadow_volume::validate::{Technique, TechniqueResult};
-use shadow_volume::validate::{TechniqueOptions, TechniqueRunner};
+use shadow_volume::validate::{Technique, TechniqueOptions, TechniqueResult, TechniqueRunner};
 
 use crate::progress::Reporter;
 use crate::Failure;

@@ -43,8 +43,7 @@ pub(crate) struct CapScratch {
     /// paths when there are lights enough for every core.
     #[cfg(feature = "parallel")]
     pub(crate) one_core: bool,
-    /// Test hook: the chunked writer on every mesh, in chunks of this many
-    /// faces.
+    /// Test hook: the chunked writer on every mesh, whatever its size.
     #[cfg(feature = "parallel")]
     always_split: bool,
 }
