@@ -8,40 +8,26 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 mod source;
-use source::{file_cycles, file_edges, file_graph, sources};
+use source::{file_cycles, file_edges, file_graph, library_modules, sources};
 
 /// The library's source files (the binary under `src/bin/` excluded), as
 /// (top-level module, path relative to `src/`, code lines without
 /// comments).
 fn library() -> Vec<(String, String, Vec<String>)> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut files = Vec::new();
-    sources(&src, &mut files);
-    files
+    library_modules()
         .into_iter()
-        .filter_map(|p| {
-            let rel = p
-                .strip_prefix(&src)
-                .unwrap()
-                .to_string_lossy()
-                .replace('\\', "/");
-            if rel.starts_with("bin/") || rel == "main.rs" {
-                return None;
-            }
-            let top = rel
-                .split('/')
-                .next()
-                .unwrap()
-                .trim_end_matches(".rs")
-                .to_string();
-            let text = std::fs::read_to_string(&p).unwrap();
+        .filter(|(rel, _)| rel != "main.rs")
+        .map(|(rel, module)| {
+            let top = module.first().map_or("lib", String::as_str).to_string();
+            let text = std::fs::read_to_string(src.join(&rel)).unwrap();
             let code = text
                 .lines()
                 .map(str::trim_start)
                 .filter(|l| !l.starts_with("//"))
                 .map(String::from)
                 .collect();
-            Some((top, rel, code))
+            (top, rel, code)
         })
         .collect()
 }

@@ -238,9 +238,9 @@ impl Clusters {
     }
 
     /// [`Clusters::facing_range`] of `range` (states `state`, faces `out`),
-    /// on a mesh of at least [`PARALLEL_FACES`] faces in chunks of
-    /// [`CLUSTER_CHUNK`] clusters (side by side with `parallel`), each
-    /// computed as on one core; the counts summed.
+    /// with `parallel` on a mesh of at least [`PARALLEL_FACES`] faces in
+    /// chunks of [`CLUSTER_CHUNK`] clusters side by side, each computed as
+    /// on one core; the counts summed.
     fn facing_runs(
         &self,
         kernel: &FacingKernel<'_>,
@@ -249,7 +249,11 @@ impl Clusters {
         state: &mut [Facing],
         out: &mut [Facing],
     ) -> FacingStats {
-        if range.len() > CLUSTER_CHUNK && self.face_total() >= PARALLEL_FACES {
+        // one core gains nothing by splitting: it runs the range whole
+        if cfg!(feature = "parallel")
+            && range.len() > CLUSTER_CHUNK
+            && self.face_total() >= PARALLEL_FACES
+        {
             let offsets = &self.offsets;
             let mid = range.start + range.len() / 2;
             let split = (offsets[mid] - offsets[range.start]) as usize;
@@ -279,10 +283,7 @@ impl Clusters {
     pub(crate) fn size_outputs(&self, state: &mut Vec<Facing>, facing: &mut Vec<Facing>) {
         debug_assert!(self.offsets.first().is_none_or(|&s| s == 0));
         state.resize(self.len(), Facing::InPlane);
-        facing.resize(
-            self.offsets.last().copied().unwrap_or(0) as usize,
-            Facing::InPlane,
-        );
+        facing.resize(self.face_total(), Facing::InPlane);
     }
 
     /// [`Clusters::facing`] of the clusters `range` only: their states
@@ -425,9 +426,10 @@ const PLANE_CHUNK: usize = 1 << 14;
 /// Clusters per chunk of the per-light facing pass.
 const CLUSTER_CHUNK: usize = 512;
 
-/// [`refit_clusters`] of clusters `c0..c0 + bounds.len()` in runs of
-/// clusters of about [`PLANE_CHUNK`] faces, side by side with `parallel`:
-/// every plane and bound is computed as in the single-threaded refit.
+/// [`refit_clusters`] of clusters `c0..c0 + bounds.len()`; with
+/// `parallel`, in runs of clusters of about [`PLANE_CHUNK`] faces side by
+/// side: every plane and bound is computed as in the single-threaded
+/// refit.
 fn refit_runs(
     adj: &Adjacency,
     offsets: &[u32],
@@ -435,7 +437,7 @@ fn refit_runs(
     bounds: &mut [Bound],
     chunk: FaceChunks<'_>,
 ) {
-    if bounds.len() >= 2 && chunk.planes.len() > PLANE_CHUNK {
+    if cfg!(feature = "parallel") && bounds.len() >= 2 && chunk.planes.len() > PLANE_CHUNK {
         let mid = bounds.len() / 2;
         let face_mid = (offsets[c0 + mid] - offsets[c0]) as usize;
         let (b0, b1) = bounds.split_at_mut(mid);

@@ -6,7 +6,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-use super::{is_ident, sources, strip, use_tree};
+use super::{is_ident, library_modules, strip, use_tree};
 
 /// An item, known by the module that defines it and its name.
 pub type ItemId = (Vec<String>, String);
@@ -150,26 +150,9 @@ fn declarations(code: &[char]) -> Vec<Decl> {
 /// declarations).
 fn modules() -> BTreeMap<Vec<String>, (bool, Vec<Decl>)> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut files = Vec::new();
-    sources(&src, &mut files);
     let mut decls: BTreeMap<Vec<String>, Vec<Decl>> = BTreeMap::new();
-    for p in &files {
-        let rel = p
-            .strip_prefix(&src)
-            .unwrap()
-            .to_string_lossy()
-            .replace('\\', "/");
-        if rel.starts_with("bin/") {
-            continue;
-        }
-        let stem = rel.trim_end_matches(".rs");
-        let stem = stem.strip_suffix("/mod").unwrap_or(stem);
-        let module: Vec<String> = if stem == "lib" {
-            Vec::new()
-        } else {
-            stem.split('/').map(String::from).collect()
-        };
-        let code: Vec<char> = strip(&std::fs::read_to_string(p).unwrap())
+    for (rel, module) in library_modules() {
+        let code: Vec<char> = strip(&std::fs::read_to_string(src.join(rel)).unwrap())
             .chars()
             .collect();
         decls.insert(module, declarations(&code));

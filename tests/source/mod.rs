@@ -184,29 +184,42 @@ pub fn file_graph() -> BTreeMap<String, BTreeSet<String>> {
         .collect()
 }
 
-/// [`file_graph`] with, for each edge, the paths that make it.
-pub fn file_edges() -> BTreeMap<String, BTreeMap<String, Vec<String>>> {
+/// The library's files (the binary under `src/bin/` left out), each as its
+/// path relative to `src/` and its module path (`volume/caps/mod.rs` →
+/// `[volume, caps]`, `lib.rs` → `[]`).
+pub fn library_modules() -> Vec<(String, Vec<String>)> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
     sources(&src, &mut files);
+    files
+        .iter()
+        .filter_map(|p| {
+            let rel = p
+                .strip_prefix(&src)
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
+            if rel.starts_with("bin/") {
+                return None;
+            }
+            let stem = rel.trim_end_matches(".rs");
+            let stem = stem.strip_suffix("/mod").unwrap_or(stem);
+            let module = if stem == "lib" {
+                Vec::new()
+            } else {
+                stem.split('/').map(String::from).collect()
+            };
+            Some((rel, module))
+        })
+        .collect()
+}
+
+/// [`file_graph`] with, for each edge, the paths that make it.
+pub fn file_edges() -> BTreeMap<String, BTreeMap<String, Vec<String>>> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut module_of = BTreeMap::new();
     let mut file_of: BTreeMap<Vec<String>, String> = BTreeMap::new();
-    for p in &files {
-        let rel = p
-            .strip_prefix(&src)
-            .unwrap()
-            .to_string_lossy()
-            .replace('\\', "/");
-        if rel.starts_with("bin/") {
-            continue;
-        }
-        let stem = rel.trim_end_matches(".rs");
-        let stem = stem.strip_suffix("/mod").unwrap_or(stem);
-        let module: Vec<String> = if stem == "lib" {
-            Vec::new()
-        } else {
-            stem.split('/').map(String::from).collect()
-        };
+    for (rel, module) in library_modules() {
         file_of.insert(module.clone(), rel.clone());
         module_of.insert(rel, module);
     }
