@@ -19,10 +19,8 @@
 //! the default options: the parallel bench's `pass`).
 
 use glam::Vec3;
-use shadow_volume::volume::{Caps, Scan, VolumeBuffers};
-use shadow_volume::{
-    mesh::shapes, Caster, Facing, Light, Mesh, Precision, VolumeBuilder, VolumeOptions,
-};
+use shadow_volume::volume::{Caps, ClusterState, Scan, VolumeBuffers};
+use shadow_volume::{mesh::shapes, Caster, Light, Mesh, Precision, VolumeBuilder, VolumeOptions};
 
 /// One build, kept out of line so that callgrind can count it alone.
 #[inline(never)]
@@ -99,7 +97,7 @@ fn census(caster: &Caster, light: Light) {
     let (mut decided, mut alike, mut mixed, mut per_face) = (0, 0, 0, 0);
     for c in 0..clusters.len() {
         let faces = clusters.faces(c);
-        if clusters.classify(c, light) != Facing::InPlane {
+        if clusters.classify(c, light) != ClusterState::Mixed {
             decided += 1;
             continue;
         }

@@ -8,11 +8,12 @@
 //!
 //! | stage | lifetime | module | what it does |
 //! |---|---|---|---|
+//! | vocabulary | — | the root, [`volume`] | the words every stage shares: [`Facing`], `ClusterState`, [`Precision`], [`Scheme`], `Caps`, [`Method`] (`vocabulary.rs`) |
 //! | predicates | — | [`predicates`] | exact orientation tests on `f32` inputs; crossings with triangles at infinity |
 //! | mesh | per mesh | [`mesh`] | validated [`Mesh`], welding, half-edge [`Adjacency`], [`TopologyReport`], procedural shapes |
 //! | repair | per mesh | [`repair`] | opt-in: weld, drop degenerate and duplicate faces, orient, fill holes (feature `repair`), turn outward |
-//! | light | per light | [`Light`], [`Facing`] | point and directional lights (`light.rs`) |
-//! | volume | per mesh → per light → per view | [`volume`] | [`Caster`] once per mesh; [`VolumeBuilder`] per light: facing → silhouette → `w = 0` extrusion → caps → a sink; per view: [`Method`] none / z-pass / z-fail; many casters in draw order; the GPU edge mesh |
+//! | light | per light | [`Light`] | point and directional lights (`light.rs`) |
+//! | volume | per mesh → per light → per view | [`volume`] | `per_mesh/`: [`Caster`]; `per_light/`: [`VolumeBuilder`], facing → silhouette → `w = 0` extrusion → caps → a sink; `per_view/`: [`Method`] none / z-pass / z-fail; many casters in draw order; the GPU edge mesh |
 //! | proof | — | [`watertight`] | the one watertightness checker (tests, fuzz targets, CLI) |
 //! | truth | per view | [`truth`] | the CPU ground truth per pixel: BVH, watertight rays, counts, boundary band |
 //! | render | per frame | `render` (feature `render`) | the passes an engine embeds (stencil, edge mesh, compute) and the crate's headless renderer |
@@ -25,7 +26,7 @@
 //! name); everything else has one path, in its stage's module
 //! (`tests/public-api.txt` lists them all). Where new work goes: a new
 //! kind of light in `light.rs` (and its truth in `truth/pixel.rs`);
-//! clamping or culling volumes per view beside `volume/method.rs`; a
+//! clamping or culling volumes per view in `volume/per_view/`; a
 //! baseline technique in `validate/technique.rs` and `techniques.rs`.
 //!
 //! No file imports one that imports it back, and these directions never
@@ -72,7 +73,6 @@
 pub mod io;
 mod light;
 pub mod mesh;
-mod names;
 pub mod predicates;
 #[cfg(feature = "engine")]
 pub mod render;
@@ -83,6 +83,7 @@ pub mod strategies;
 pub mod truth;
 #[cfg(feature = "render")]
 pub mod validate;
+mod vocabulary;
 pub mod volume;
 pub mod watertight;
 
@@ -94,13 +95,10 @@ pub use glam;
 #[cfg(feature = "engine")]
 pub use wgpu;
 
-pub use light::{Facing, Light, LightError};
+pub use light::{Light, LightError};
 pub use mesh::adjacency::Adjacency;
 pub use mesh::indexed::{Mesh, MeshError};
 pub use mesh::topology::TopologyReport;
-pub use names::ParseNameError;
-pub use volume::builder::{ShadowVolume, VolumeBuilder, VolumeOptions};
-pub use volume::caster::Caster;
-pub use volume::facing::Precision;
-pub use volume::method::Method;
-pub use volume::silhouette::Scheme;
+pub use vocabulary::{Facing, Method, ParseNameError, Precision, Scheme};
+pub use volume::per_light::builder::{ShadowVolume, VolumeBuilder, VolumeOptions};
+pub use volume::per_mesh::caster::Caster;

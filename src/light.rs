@@ -1,11 +1,12 @@
-//! Lights, and what a light makes of one face.
+//! Lights.
 //!
 //! A light is a homogeneous point: `w = 1` a point light, `w = 0` a
 //! directional one (a point at infinity) — the representation Everitt and
 //! Kilgard's infinite extrusion (NVIDIA 2002) and Blinn's "A Trip Down the
 //! Graphics Pipeline: The Homogeneous Perspective Transform" (1993) work
-//! in, so one formula serves both kinds. A face's [`Facing`] is the sign of
-//! its orientation against the light (computed in [`crate::volume::facing`]).
+//! in, so one formula serves both kinds. What a light makes of one face,
+//! [`Facing`](crate::Facing), is the sign of its orientation against the
+//! light (`volume/per_light/facing.rs` computes it).
 
 use glam::{Vec3, Vec4};
 
@@ -132,76 +133,5 @@ impl Light {
     #[must_use]
     pub fn is_point(&self) -> bool {
         self.v.w != 0.0
-    }
-}
-
-/// How one face stands to one light: the sign of `det(b − a, c − a, l −
-/// w·a)` for the face `(a, b, c)` and the homogeneous light `(l, w)`.
-///
-/// Stored as one byte (`repr(i8)`, the value being the sign), so a facing
-/// array is the compact per-face bit the silhouette pass reads; [`Facing::value`]
-/// gives the sign as a number. Every later decision (silhouette
-/// multiplicities, caps) reads these values, never its own arithmetic.
-///
-/// ```
-/// use shadow_volume::Facing;
-/// assert_eq!(Facing::from_sign(3.5_f32), Facing::Lit);
-/// assert_eq!(Facing::Behind.value(), -1);
-/// assert!(!Facing::InPlane.is_lit());
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-#[repr(i8)]
-pub enum Facing {
-    /// The face turns its back to the light (negative determinant).
-    Behind = -1,
-    /// The light is in the face's plane, or the face has zero area: neither
-    /// lit nor behind.
-    #[default]
-    InPlane = 0,
-    /// The light is on the face's front side (positive determinant).
-    Lit = 1,
-}
-
-impl Facing {
-    /// The facing whose sign is that of `x` (`0` and NaN: [`Facing::InPlane`]).
-    ///
-    /// ```
-    /// use shadow_volume::Facing;
-    /// assert_eq!(Facing::from_sign(-0.0_f64), Facing::InPlane);
-    /// assert_eq!(Facing::from_sign(-2_i32), Facing::Behind);
-    /// ```
-    #[inline]
-    #[must_use]
-    pub fn from_sign<T: PartialOrd + Default>(x: T) -> Self {
-        let zero = T::default();
-        if x > zero {
-            Self::Lit
-        } else if x < zero {
-            Self::Behind
-        } else {
-            Self::InPlane
-        }
-    }
-
-    /// The sign: `1` lit, `-1` behind, `0` in plane.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::Facing::Lit.value(), 1);
-    /// ```
-    #[inline]
-    #[must_use]
-    pub const fn value(self) -> i8 {
-        self as i8
-    }
-
-    /// Whether the face is lit.
-    ///
-    /// ```
-    /// assert!(shadow_volume::Facing::Lit.is_lit());
-    /// ```
-    #[inline]
-    #[must_use]
-    pub const fn is_lit(self) -> bool {
-        matches!(self, Self::Lit)
     }
 }

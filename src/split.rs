@@ -4,9 +4,11 @@
 //! and how a slice is cut into consecutive parts of given lengths (so that
 //! parts can be written side by side without sharing).
 //!
-//! Every stage that splits (planes and bounds in `volume/clusters.rs`, the
-//! facing pass there too, the silhouette scan in `volume/silhouette.rs`, the
-//! caps in `volume/caps/chunked.rs`, the adjacency's buckets) cuts its
+//! Every stage that splits (planes and bounds in
+//! `volume/per_mesh/clusters.rs`, the facing pass in
+//! `volume/per_light/cluster_facing.rs`, the silhouette scan in
+//! `volume/per_light/silhouette.rs`, the caps in
+//! `volume/per_light/caps/chunked.rs`, the adjacency's buckets) cuts its
 //! input into contiguous chunks and concatenates their results in order
 //! (rayon's fork–join: Blumofe and Leiserson's work stealing, as in Cilk),
 //! so every output is bit-identical to the single-threaded one.

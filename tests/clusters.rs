@@ -9,7 +9,7 @@
 use glam::Vec3;
 use proptest::prelude::*;
 use shadow_volume::predicates::is_zero_area;
-use shadow_volume::volume::{Caps, PoseError, Scan};
+use shadow_volume::volume::{Caps, ClusterState, PoseError, Scan};
 use shadow_volume::{
     mesh::shapes, strategies, watertight, Caster, Facing, Light, Mesh, Precision, Scheme,
     VolumeBuilder, VolumeOptions,
@@ -41,18 +41,18 @@ fn assert_scans_agree(caster: &Caster, lights: &[Light]) -> Result<usize, TestCa
                         let faces = &a.facing()[cl.faces(c)];
                         let all = |x: Facing| !faces.is_empty() && faces.iter().all(|&f| f == x);
                         let expect = if all(Facing::Lit) {
-                            Facing::Lit
+                            ClusterState::Lit
                         } else if all(Facing::Behind) {
-                            Facing::Behind
+                            ClusterState::Behind
                         } else {
-                            Facing::InPlane
+                            ClusterState::Mixed
                         };
                         prop_assert_eq!(s, expect, "state of cluster {}, {:?} {:?}", c, light, o);
                     }
                     decided += a
                         .cluster_states()
                         .iter()
-                        .filter(|&&s| s != Facing::InPlane)
+                        .filter(|&&s| s != ClusterState::Mixed)
                         .count();
                 }
             }

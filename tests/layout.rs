@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 mod source;
-use source::{file_cycles, file_edges, file_graph, library_modules, sources};
+use source::{cycles, file_cycles, file_edges, file_graph, library_modules, sources};
 
 /// The library's source files (the binary under `src/bin/` excluded), as
 /// (top-level module, path relative to `src/`, code lines without
@@ -209,11 +209,11 @@ fn no_file_imports_one_that_imports_it_back() {
     let g = file_graph();
     // the resolver sees through use groups, super and children
     assert!(
-        g["volume/caster.rs"].contains("mesh/adjacency.rs"),
+        g["volume/per_mesh/caster.rs"].contains("mesh/adjacency.rs"),
         "{:?}",
-        g["volume/caster.rs"]
+        g["volume/per_mesh/caster.rs"]
     );
-    assert!(g["volume/mod.rs"].contains("volume/caster.rs"));
+    assert!(g["volume/mod.rs"].contains("volume/per_mesh/caster.rs"));
     let edges = file_edges();
     let mut why = Vec::new();
     for c in &cycles {
@@ -228,5 +228,52 @@ fn no_file_imports_one_that_imports_it_back() {
         cycles.is_empty(),
         "import circles among files:\n{}",
         why.join("\n")
+    );
+}
+
+/// The modules inside each folder (its files and sub-folders, each taken
+/// whole) import no circle either: `volume/per_light/` may read
+/// `volume/per_mesh/`, never both ways. A folder's own `mod.rs`, which
+/// declares its children and re-exports them, is left out.
+#[test]
+fn no_module_inside_a_folder_imports_one_that_imports_it_back() {
+    let g = file_graph();
+    // the child of `folder` that `file` lies in ("x" for "folder/x.rs" and
+    // "folder/x/…"), None for the folder's own mod.rs or a file elsewhere
+    let child = |folder: &str, file: &str| -> Option<String> {
+        let rest = file.strip_prefix(folder)?;
+        let first = rest.split('/').next()?;
+        (first != "mod.rs" && first != "lib.rs").then(|| first.trim_end_matches(".rs").to_string())
+    };
+    let mut folders: BTreeSet<String> = BTreeSet::from([String::new()]);
+    for f in g.keys() {
+        let parts: Vec<&str> = f.split('/').collect();
+        for k in 1..parts.len() {
+            folders.insert(parts[..k].join("/") + "/");
+        }
+    }
+    let mut bad = Vec::new();
+    let mut checked = 0;
+    for folder in &folders {
+        let mut m: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+        for (f, deps) in &g {
+            let Some(a) = child(folder, f) else { continue };
+            let entry = m.entry(a.clone()).or_default();
+            for d in deps {
+                if let Some(b) = child(folder, d).filter(|b| *b != a) {
+                    entry.insert(b);
+                }
+            }
+        }
+        checked += usize::from(m.len() > 1);
+        for c in cycles(&m) {
+            bad.push(format!("src/{folder}: {}", c.join(" ↔ ")));
+        }
+    }
+    assert!(checked >= 10, "the walk found the folders: {folders:?}");
+    assert!(
+        bad.is_empty(),
+        "import circles among modules:\n{}",
+        bad.join("\n")
     );
 }

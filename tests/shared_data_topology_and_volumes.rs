@@ -419,7 +419,7 @@ fn every_mesh_clustered_scan_is_the_full_scan_in_the_bind_pose_and_a_bent_one() 
                         decided += a
                             .cluster_states()
                             .iter()
-                            .filter(|&&s| s != shadow_volume::Facing::InPlane)
+                            .filter(|&&s| s != shadow_volume::volume::ClusterState::Mixed)
                             .count();
                     }
                 }

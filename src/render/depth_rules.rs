@@ -3,7 +3,7 @@
 //! and its reverse copy (a two-sided surface), a volume side in the plane
 //! of a face. Light caps are drawn with a depth bias away from the camera
 //! on every backend ([`VOLUME_CAP_FRAGMENT_ENTRY`],
-//! [`cap_depth`](crate::volume::method::cap_depth)), larger than the
+//! [`cap_depth`](crate::volume::cap_depth)), larger than the
 //! rounding of two coplanar triangles' depths, so they count behind the
 //! surface they lie on; every other pass must compute the same depth for
 //! the same point and resolve well what is not a tie.
@@ -45,7 +45,7 @@ pub const VOLUME_DEPTH_FRAGMENT_ENTRY: &str = "fs_depth";
 /// [`EXTRUDE_WGSL`](super::EXTRUDE_WGSL) that light caps are drawn with on
 /// every backend: the depth `z / w` of the interpolated clip position moved
 /// away from the camera by the cap depth bias
-/// ([`cap_depth`](crate::volume::method::cap_depth)), so that a cap in the
+/// ([`cap_depth`](crate::volume::cap_depth)), so that a cap in the
 /// plane of the visible surface counts as behind it.
 ///
 /// ```
@@ -99,7 +99,7 @@ pub fn to_draw_order(backend: wgpu::Backend, indices: &mut [u32]) {
 
 #[cfg(test)]
 mod tests {
-    use crate::volume::method::{CAP_BIAS_MAX, CAP_BIAS_RELATIVE, CAP_BIAS_SLOPE};
+    use crate::volume::per_view::cap_bias::{CAP_BIAS_MAX, CAP_BIAS_RELATIVE, CAP_BIAS_SLOPE};
 
     /// The cap shader's numbers are the truth's: read back from the WGSL.
     #[test]

@@ -7,8 +7,8 @@ use std::ops::Range;
 use glam::{Mat4, Vec4};
 
 use super::error::RenderError;
-use crate::volume::method::Method;
-use crate::volume::sink::VolumeBuffers;
+use crate::vocabulary::Method;
+use crate::volume::per_light::sink::VolumeBuffers;
 
 /// The surface colour of everything in the scene (grey, linear): the
 /// ambient pass writes `ambient × ALBEDO`, each light adds

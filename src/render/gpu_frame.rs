@@ -14,10 +14,10 @@ use super::frame::{Frame, FrameOutput};
 use super::gpu_volume::{EdgeMeshPass, GpuEdgeMesh, VolumeLight};
 use super::stencil::{ShadowVolumePass, VolumeCamera};
 use crate::light::Light;
-use crate::volume::caster::Caster;
+use crate::vocabulary::Method;
+use crate::vocabulary::Scheme;
 use crate::volume::edge_mesh::EdgeMesh;
-use crate::volume::method::Method;
-use crate::volume::silhouette::Scheme;
+use crate::volume::per_mesh::caster::Caster;
 
 /// Where a volume is built: on the CPU ([`VolumeBuilder`](crate::VolumeBuilder),
 /// uploaded per light), by the vertex shader from a static edge mesh, or

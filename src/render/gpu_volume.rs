@@ -9,9 +9,9 @@ use super::error::RenderError;
 use super::gpu_common;
 use super::stencil::{vertex_uniform_layout, ShadowVolumePass, VolumeCamera, VolumePipelines};
 use crate::light::Light;
+use crate::vocabulary::Method;
+use crate::vocabulary::Scheme;
 use crate::volume::edge_mesh::EdgeMesh;
-use crate::volume::method::Method;
-use crate::volume::silhouette::Scheme;
 
 /// The extrusion vertex shader: entry point [`EXTRUDE_VERTEX_ENTRY`],
 /// group 0 binding 0 the camera (`mat4x4<f32>`, as [`super::VOLUME_WGSL`]),

@@ -12,10 +12,10 @@ use super::depth_rules::{VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_DEPTH_FRAGMENT_ENTRY}
 use super::error::RenderError;
 use super::gpu_common;
 pub use super::volume_upload::GpuVolumes;
+use crate::vocabulary::Method;
 use crate::volume::batch::BatchDraw;
 #[cfg(doc)]
 use crate::volume::batch::VolumeBatch;
-use crate::volume::method::Method;
 
 /// The WGSL that draws volumes: entry point [`VOLUME_VERTEX_ENTRY`],
 /// bind group 0 binding 0 the camera (one `mat4x4<f32>`, 64 bytes),

@@ -47,7 +47,7 @@ pub(crate) struct VolTri {
     /// side quad leaves the caster's surface at equal depth.
     pub(crate) rim: [bool; 4],
     /// A light-cap triangle (z-fail, all three vertices finite): drawn
-    /// with the cap depth bias ([`crate::volume::method::cap_depth`]).
+    /// with the cap depth bias ([`crate::volume::cap_depth`]).
     pub(crate) cap: bool,
 }
 

@@ -9,7 +9,7 @@ use glam::{DVec3, DVec4, Vec3};
 use crate::light::Light;
 use crate::mesh::weld::position_key;
 use crate::mesh::NO_INDEX;
-use crate::volume::method::Method;
+use crate::vocabulary::Method;
 
 use super::bvh::Bvh;
 use super::count::{tile_range, xyz, View, VolTri, TILE};

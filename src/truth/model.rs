@@ -34,7 +34,7 @@ use glam::Vec3;
 use crate::light::Light;
 use crate::mesh::weld::position_key;
 use crate::predicates::{coplanar, orient_light};
-use crate::volume::method::Method;
+use crate::vocabulary::Method;
 
 use super::bvh::Bvh;
 use super::error::TruthError;

@@ -8,7 +8,7 @@ use crate::light::Light;
 use crate::mesh::NO_INDEX;
 use crate::predicates::homogeneous::Crossing;
 use crate::predicates::{coplanar, orient_light};
-use crate::volume::method::cap_depth;
+use crate::volume::per_view::cap_bias::cap_depth;
 
 use super::band::{F_DEGENERATE, F_SHADOW, F_SURFACE};
 use super::count::{xyz, VolTri, RIM_DEPTH, TIE_PIXELS, TIE_RELATIVE, TILE};

@@ -240,10 +240,10 @@ fn front_faces_are_counter_clockwise_from_the_origin() {
 fn the_independent_count_agrees_with_the_builder_and_catches_a_wrong_volume() {
     use super::{DrawnVolume, GroundTruth, ModelCaster, Shadow, TruthView};
     use crate::light::Light;
-    use crate::volume::builder::{VolumeBuilder, VolumeOptions};
-    use crate::volume::caster::Caster;
-    use crate::volume::method::Method;
-    use crate::volume::silhouette::Scheme;
+    use crate::vocabulary::Method;
+    use crate::vocabulary::Scheme;
+    use crate::volume::per_light::builder::{VolumeBuilder, VolumeOptions};
+    use crate::volume::per_mesh::caster::Caster;
 
     let cube = shapes::cube(Vec3::new(-1.0, -1.0, 0.5), Vec3::new(1.0, 1.0, 2.5));
     let tube = shapes::open_cylinder(Vec3::new(2.6, 0.4, 0.0), 0.7, 0.3, 2.0, 16, 2);

@@ -1,12 +1,14 @@
 //! How a validation builds and draws the volumes, and why it can fail.
 
 use crate::render::{RenderError, VolumePath};
-use crate::volume::builder::{Caps, VolumeOptions};
-use crate::volume::caster::Caster;
-use crate::volume::facing::Precision;
-use crate::volume::method::{CameraError, Method};
-use crate::volume::silhouette::Scheme;
-use crate::volume::sink::VolumeError;
+use crate::vocabulary::Caps;
+use crate::vocabulary::Method;
+use crate::vocabulary::Precision;
+use crate::vocabulary::Scheme;
+use crate::volume::per_light::builder::VolumeOptions;
+use crate::volume::per_light::sink::VolumeError;
+use crate::volume::per_mesh::caster::Caster;
+use crate::volume::per_view::camera::CameraError;
 
 /// How [`validate`](crate::validate) builds and draws the volumes.
 ///
@@ -19,7 +21,7 @@ use crate::volume::sink::VolumeError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct ValidateOptions {
     /// Forces one method for every caster; `None` chooses per caster and
-    /// light with [`crate::volume::method::choose_for_caster`].
+    /// light with [`crate::volume::choose_for_caster`].
     pub method: Option<Method>,
     /// How the volumes are built: precision, scheme and scan as for
     /// [`VolumeBuilder`](crate::VolumeBuilder). The scheme is taken per

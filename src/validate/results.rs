@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use glam::Vec4;
 
 use crate::render::{stencil_heatmap, write_png, AdapterReport, ShadowMapParams, VolumePath};
-use crate::volume::method::Method;
-use crate::volume::silhouette::Scheme;
+use crate::vocabulary::Method;
+use crate::vocabulary::Scheme;
 
 use super::key::color_key;
 use super::options::ValidateError;

@@ -6,7 +6,7 @@ use glam::{Mat4, Vec3};
 use crate::light::Light;
 use crate::mesh::{shapes, Mesh};
 use crate::truth::TruthView;
-use crate::volume::method::{Camera, CameraError};
+use crate::volume::per_view::camera::{Camera, CameraError};
 
 /// One object of a [`Scene`].
 ///

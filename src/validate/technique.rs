@@ -14,8 +14,8 @@
 use std::fmt;
 
 use crate::render::AdapterReport;
-use crate::volume::facing::Precision;
-use crate::volume::silhouette::Scheme;
+use crate::vocabulary::Precision;
+use crate::vocabulary::Scheme;
 
 /// One shadow technique at one setting.
 ///

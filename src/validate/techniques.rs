@@ -33,8 +33,8 @@ use crate::render::{
     LightMapPass, Renderer, VolumeDraw,
 };
 use crate::truth::{DrawnVolume, GroundTruth, LightTruth, Shadow};
-use crate::volume::builder::VolumeBuilder;
-use crate::volume::caster::Caster;
+use crate::volume::per_light::builder::VolumeBuilder;
+use crate::volume::per_mesh::caster::Caster;
 
 use super::compare::{run, AMBIENT, LIGHT_COLORS};
 use super::options::render_error;

@@ -16,10 +16,10 @@
 use std::ops::Range;
 
 use crate::light::Light;
-use crate::volume::builder::{VolumeBuilder, VolumeOptions, VolumeStats};
-use crate::volume::caster::Caster;
-use crate::volume::method::Method;
-use crate::volume::sink::{Part, VolumeBuffers, VolumeError, VolumeSink};
+use crate::vocabulary::Method;
+use crate::volume::per_light::builder::{VolumeBuilder, VolumeOptions, VolumeStats};
+use crate::volume::per_light::sink::{Part, VolumeBuffers, VolumeError, VolumeSink};
+use crate::volume::per_mesh::caster::Caster;
 
 /// One index range of a batch, drawn with one stencil state.
 ///
@@ -35,7 +35,7 @@ pub struct BatchDraw {
     /// two-sided stencil operations swapped).
     pub reversed: bool,
     /// The triangles are light-cap faces: draw them with the cap depth
-    /// bias ([`CAP_BIAS_RELATIVE`](crate::volume::method::CAP_BIAS_RELATIVE)).
+    /// bias ([`CAP_BIAS_RELATIVE`](crate::volume::CAP_BIAS_RELATIVE)).
     pub light_cap: bool,
 }
 

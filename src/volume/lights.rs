@@ -7,9 +7,9 @@
 use rayon::prelude::*;
 
 use crate::light::Light;
-use crate::volume::builder::{ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
-use crate::volume::caster::Caster;
-use crate::volume::sink::{VolumeBuffers, VolumeError};
+use crate::volume::per_light::builder::{ShadowVolume, VolumeBuilder, VolumeOptions, VolumeStats};
+use crate::volume::per_light::sink::{VolumeBuffers, VolumeError};
+use crate::volume::per_mesh::caster::Caster;
 
 /// Builds the volume of `caster` for every light, one
 /// [`VolumeBuilder`] per worker; the result for each light is what

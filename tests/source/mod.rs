@@ -390,6 +390,12 @@ pub fn file_edges() -> BTreeMap<String, BTreeMap<String, Vec<String>>> {
 /// Every import circle among files (Tarjan's strongly connected
 /// components with more than one file).
 pub fn file_cycles() -> Vec<Vec<String>> {
+    cycles(&file_graph())
+}
+
+/// Every circle of `g`: its strongly connected components with more than
+/// one node (Tarjan), each sorted.
+pub fn cycles(g: &BTreeMap<String, BTreeSet<String>>) -> Vec<Vec<String>> {
     struct Tarjan<'g> {
         g: &'g BTreeMap<String, BTreeSet<String>>,
         index: BTreeMap<&'g str, usize>,
@@ -439,9 +445,8 @@ pub fn file_cycles() -> Vec<Vec<String>> {
             }
         }
     }
-    let g = file_graph();
     let mut t = Tarjan {
-        g: &g,
+        g,
         index: BTreeMap::new(),
         low: BTreeMap::new(),
         on_stack: BTreeSet::new(),

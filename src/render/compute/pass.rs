@@ -14,9 +14,9 @@ use crate::light::Light;
 use crate::render::error::RenderError;
 use crate::render::gpu_common::{GPU_TIMEOUT, MAX_EXTRA_POLLS};
 use crate::render::stencil::{ShadowVolumePass, VolumeCamera};
-use crate::volume::method::Method;
-use crate::volume::silhouette::Scheme;
-use crate::volume::sink::VolumeBuffers;
+use crate::vocabulary::Method;
+use crate::vocabulary::Scheme;
+use crate::volume::per_light::sink::VolumeBuffers;
 
 /// The compute shaders: entry points `cs_facing`, `cs_edges`, `cs_caps`
 /// (64 threads a group) and `cs_finish` (one thread); group 0 as the
@@ -53,7 +53,7 @@ const GROUP: u32 = 64;
 /// on the CPU (`silhouette`), with the same `f32` facing
 /// formula (`Precision::Fast`), the same quad orientation and diagonal
 /// (`volume::extrude`) and the same caps
-/// (`caps`): read back ([`ComputeVolumes::read_volume`], a [`crate::volume::sink::VolumeBuffers`])
+/// (`caps`): read back ([`ComputeVolumes::read_volume`], a [`crate::volume::VolumeBuffers`])
 /// the triangles are those of the CPU build with `Fast` facing, in another
 /// order.
 ///

@@ -3,8 +3,8 @@
 
 use crate::render::depth_rules::provoking_last;
 use crate::render::error::RenderError;
-use crate::volume::caster::Caster;
-use crate::volume::silhouette::Scheme;
+use crate::vocabulary::Scheme;
+use crate::volume::per_mesh::caster::Caster;
 
 /// Word offsets of the sections of the caster buffer.
 #[derive(Debug, Clone, Copy, Default)]

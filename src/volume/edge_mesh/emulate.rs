@@ -5,8 +5,8 @@
 //! operations in the same order (Rust never contracts them into FMAs):
 //! `s = plane.x·l.x + plane.y·l.y + plane.z·l.z + plane.w·l.w`, left to
 //! right, lit iff `s > 0`, behind iff `s < 0` — the
-//! [`Precision::Fast`](crate::volume::Precision::Fast) formula of
-//! [`crate::volume::facing`] — and the extruded position
+//! [`Precision::Fast`](crate::Precision::Fast) formula of
+//! [`crate::volume::per_light::facing`] — and the extruded position
 //! `(l.w·p − l.xyz, 0)` of Everitt and Kilgard (2002).
 //!
 //! [`TriangleSet`] is what a stencil count can tell apart: a signed
@@ -25,7 +25,7 @@ use crate::mesh::weld::position_key;
 use crate::volume::edge_mesh::quads::{
     EdgeMesh, EdgeMeshVertex, ROLE_FINITE_WHEN_BEHIND, ROLE_FINITE_WHEN_LIT,
 };
-use crate::volume::sink::{Part, VolumeBuffers, VolumeSink};
+use crate::volume::per_light::sink::{Part, VolumeBuffers, VolumeSink};
 
 /// The vertex shader: where `v` goes for the homogeneous light `l`
 /// ([`Light::homogeneous`]), `(p, 1)` or `(l.w·p − l.xyz, 0)`.

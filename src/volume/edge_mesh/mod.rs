@@ -16,7 +16,7 @@
 //! Every vertex carries a welded position, a role and its face's `f32`
 //! plane, bit-identical to [`FacePlanes::planes`](crate::volume::FacePlanes::planes) of the caster. The shader
 //! evaluates `s = n·l + d·w_L` in `f32` exactly as
-//! [`Precision::Fast`](crate::volume::Precision::Fast) does, so one face has
+//! [`Precision::Fast`](crate::Precision::Fast) does, so one face has
 //! one facing value in every vertex that carries its plane, and keeps the
 //! vertex at `(p, 1)` or sends it to `(w_L·p − l, 0)` by its role
 //! ([`ROLE_FINITE_WHEN_LIT`], [`ROLE_FINITE_WHEN_BEHIND`],

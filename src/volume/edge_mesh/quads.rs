@@ -6,10 +6,10 @@ use std::ops::Range;
 use bytemuck::{Pod, Zeroable};
 
 use crate::mesh::{Adjacency, NO_INDEX};
-use crate::volume::caster::Caster;
+use crate::vocabulary::Scheme;
+use crate::volume::per_mesh::caster::Caster;
 #[cfg(doc)]
-use crate::volume::planes::FacePlanes;
-use crate::volume::silhouette::Scheme;
+use crate::volume::per_mesh::planes::FacePlanes;
 
 /// The vertex stays at `(p, 1)` when its face is lit (`s > 0`), else goes
 /// to `(w_L·p − l, 0)`.

@@ -28,10 +28,10 @@ use self::rule::emit_caps;
 pub(crate) use self::rule::CapFaces;
 #[cfg(feature = "parallel")]
 use crate::split::PARALLEL_FACES;
-use crate::volume::extrude::VertexPairs;
+use crate::volume::per_light::extrude::VertexPairs;
 #[cfg(doc)]
-use crate::volume::sink::VolumeBuffers;
-use crate::volume::sink::{VolumeError, VolumeSink};
+use crate::volume::per_light::sink::VolumeBuffers;
+use crate::volume::per_light::sink::{VolumeError, VolumeSink};
 
 /// What the cap writer keeps between lights: with `parallel`, the chunked
 /// writer's scratch and when to use it; without, nothing.

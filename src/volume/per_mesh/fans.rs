@@ -27,18 +27,18 @@ use crate::mesh::Adjacency;
 /// ```
 #[derive(Debug, Clone, Default)]
 pub struct EdgeFaces {
-    pub(super) pairs: Vec<[u32; 2]>,
-    pub(super) pair_edge: Vec<u32>,
+    pub(in crate::volume) pairs: Vec<[u32; 2]>,
+    pub(in crate::volume) pair_edge: Vec<u32>,
     /// the endpoints of each pair's edge, in pair order
-    pub(super) pair_vertices: Vec<[u32; 2]>,
-    pub(super) offsets: Vec<u32>,
-    pub(super) entries: Vec<u32>,
-    pub(super) other_edge: Vec<u32>,
+    pub(in crate::volume) pair_vertices: Vec<[u32; 2]>,
+    pub(in crate::volume) offsets: Vec<u32>,
+    pub(in crate::volume) entries: Vec<u32>,
+    pub(in crate::volume) other_edge: Vec<u32>,
     /// the endpoints of each other edge, in their order
-    pub(super) other_vertices: Vec<[u32; 2]>,
+    pub(in crate::volume) other_vertices: Vec<[u32; 2]>,
     /// With clusters: the pairs grouped by the clusters `a ≤ b` of their
     /// two faces, each group ending at `end` (empty without clusters).
-    pub(super) ranges: Vec<PairRange>,
+    pub(in crate::volume) ranges: Vec<PairRange>,
 }
 
 /// A pair with its edge and the clusters of its faces (smaller first),
@@ -116,7 +116,7 @@ impl EdgeFaces {
         if clusters == 0 || out.pairs.is_empty() {
             return out;
         }
-        let of = crate::volume::clusters::face_clusters(offsets);
+        let of = crate::volume::per_mesh::cluster_order::face_clusters(offsets);
         let cl = |f: u32| of.get(f as usize).copied().unwrap_or(0) as usize;
         // Records (pair, edge, smaller cluster, larger cluster) in edge
         // order, then two stable counting passes, by the larger cluster and

@@ -34,7 +34,7 @@
 //!
 //! The exact determinant differs from the `f32` plane's value by at most
 //! the face's proven plane error `e_n·|l|₁ + e_d·|w|`
-//! ([`crate::volume::facing::FacePlanes`]). The cluster is declared lit
+//! ([`crate::volume::FacePlanes`]). The cluster is declared lit
 //! only when the lower bound, computed in `f64`, exceeds its own rounding
 //! error (`8ε` of the sum of the magnitudes of its terms) **plus three times**
 //! the largest first-stage error of its faces: then the exact determinant
@@ -47,18 +47,15 @@
 //! nor are clusters for a light so far that an `f32` evaluation of one of
 //! their planes could overflow.
 
-use glam::{DVec3, Vec3, Vec3A, Vec4};
+use glam::{DVec3, Vec3, Vec3A};
 
-use crate::light::{Facing, Light};
+use crate::light::Light;
 use crate::mesh::Adjacency;
 use crate::predicates::{fmax, fmin, EPS};
-use crate::split::{join, PARALLEL_FACES};
-use crate::volume::facing::{FacingKernel, FacingStats, TINY32};
-use crate::volume::planes::{FaceChunks, FacePlanes, PlaneView};
-
-mod order;
-pub use order::CLUSTER_FACES;
-pub(crate) use order::{cluster_order, face_clusters};
+use crate::split::join;
+use crate::vocabulary::ClusterState;
+use crate::volume::per_mesh::cluster_order::CLUSTER_FACES;
+use crate::volume::per_mesh::planes::{FaceChunks, FacePlanes, PlaneView, TINY32};
 
 /// The bound of one cluster's face planes.
 #[derive(Debug, Clone, Copy, Default)]
@@ -197,188 +194,58 @@ impl Clusters {
         planes.update_blocks();
     }
 
-    /// What one test decides for cluster `c` and `light`: `Lit` or
-    /// `Behind` for every face of the cluster, or `InPlane` for "undecided"
-    /// (the faces go through the per-face test).
+    /// What one test decides for cluster `c` and `light`: every face
+    /// lit, every face behind, or [`ClusterState::Mixed`] for "undecided"
+    /// (the faces go through the per-face test); `Mixed` when `c` is out
+    /// of range.
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::{mesh::shapes, Caster, Facing, Light};
+    /// use shadow_volume::{mesh::shapes, volume::ClusterState, Caster, Light};
     /// let caster = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE));
     /// let sun = Light::directional(Vec3::new(0.0, 0.0, 1.0))?;
     /// let decided = (0..caster.clusters().len())
-    ///     .filter(|&c| caster.clusters().classify(c, sun) != Facing::InPlane)
+    ///     .filter(|&c| caster.clusters().classify(c, sun) != ClusterState::Mixed)
     ///     .count();
     /// assert!(decided > 0);
     /// # Ok::<(), shadow_volume::LightError>(())
     /// ```
     #[must_use]
-    pub fn classify(&self, c: usize, light: Light) -> Facing {
-        match self.bounds.get(c) {
-            Some(b) => LightTerms::new(light.homogeneous()).classify(b),
-            None => Facing::InPlane,
-        }
+    pub fn classify(&self, c: usize, light: Light) -> ClusterState {
+        self.decide(&ClusterTest::new(light), c)
     }
 
-    /// Classifies every cluster into `state` (one value per cluster) and
-    /// computes the facing of every face into `facing`: clusters decided by
-    /// [`Clusters::classify`] filled, undecided ones face by face — and
-    /// then given the state [`tally`] finds in their faces, so that
-    /// `state[c]` is `Lit` (`Behind`) exactly when every face of cluster
-    /// `c` is, whichever way that was found.
-    pub(crate) fn facing(
-        &self,
-        kernel: &FacingKernel<'_>,
-        light: Light,
-        state: &mut Vec<Facing>,
-        facing: &mut Vec<Facing>,
-    ) -> FacingStats {
-        self.size_outputs(state, facing);
-        self.facing_runs(kernel, light, 0..self.len(), state, facing)
+    /// [`Clusters::classify`] with the light's terms computed once.
+    #[inline]
+    pub(crate) fn decide(&self, test: &ClusterTest, c: usize) -> ClusterState {
+        self.bounds
+            .get(c)
+            .map_or(ClusterState::Mixed, |b| test.classify(b))
     }
 
-    /// [`Clusters::facing_range`] of `range` (states `state`, faces `out`),
-    /// with `parallel` on a mesh of at least [`PARALLEL_FACES`] faces in
-    /// chunks of [`CLUSTER_CHUNK`] clusters side by side, each computed as
-    /// on one core; the counts summed.
-    fn facing_runs(
-        &self,
-        kernel: &FacingKernel<'_>,
-        light: Light,
-        range: std::ops::Range<usize>,
-        state: &mut [Facing],
-        out: &mut [Facing],
-    ) -> FacingStats {
-        // one core gains nothing by splitting: it runs the range whole
-        if cfg!(feature = "parallel")
-            && range.len() > CLUSTER_CHUNK
-            && self.face_total() >= PARALLEL_FACES
-        {
-            let offsets = &self.offsets;
-            let mid = range.start + range.len() / 2;
-            let split = (offsets[mid] - offsets[range.start]) as usize;
-            let (a, b) = out.split_at_mut(split);
-            let (sa, sb) = state.split_at_mut(mid - range.start);
-            let (x, y) = join(
-                || self.facing_runs(kernel, light, range.start..mid, sa, a),
-                || self.facing_runs(kernel, light, mid..range.end, sb, b),
-            );
-            return FacingStats {
-                lit: x.lit + y.lit,
-                exact_fallbacks: x.exact_fallbacks + y.exact_fallbacks,
-            };
-        }
-        self.facing_range(kernel, light, range, state, out)
+    /// The face ranges' starts and the end: cluster `c` holds faces
+    /// `offsets[c]..offsets[c + 1]`.
+    pub(crate) fn offsets(&self) -> &[u32] {
+        &self.offsets
     }
 
     /// Faces the clusters cover.
-    fn face_total(&self) -> usize {
+    pub(crate) fn face_total(&self) -> usize {
         self.offsets.last().copied().unwrap_or(0) as usize
     }
-
-    /// `state` and `facing` sized for one value per cluster and per face.
-    /// Values kept from an earlier light are not reset: the pass over all
-    /// clusters writes every one (the clusters' ranges start at face 0 and
-    /// follow each other), so a reused builder pays no fill per light.
-    pub(crate) fn size_outputs(&self, state: &mut Vec<Facing>, facing: &mut Vec<Facing>) {
-        debug_assert!(self.offsets.first().is_none_or(|&s| s == 0));
-        state.resize(self.len(), Facing::InPlane);
-        facing.resize(self.face_total(), Facing::InPlane);
-    }
-
-    /// [`Clusters::facing`] of the clusters `range` only: their states
-    /// into `state` and their faces' facing into `out` (exactly those
-    /// clusters' values), the one rule shared by the one-core pass and the
-    /// `parallel` chunks.
-    pub(crate) fn facing_range(
-        &self,
-        kernel: &FacingKernel<'_>,
-        light: Light,
-        range: std::ops::Range<usize>,
-        state: &mut [Facing],
-        out: &mut [Facing],
-    ) -> FacingStats {
-        let terms = LightTerms::new(light.homogeneous());
-        let offsets = &self.offsets;
-        let (c0, base) = (
-            range.start,
-            offsets.get(range.start).map_or(0, |&o| o as usize),
-        );
-        let faces = |c: usize| offsets[c] as usize - base..offsets[c + 1] as usize - base;
-        let mut stats = FacingStats::default();
-        // runs of undecided clusters go through the per-face test in one
-        // call, and then each gets the state of its faces
-        let flush = |run: std::ops::Range<usize>,
-                     state: &mut [Facing],
-                     out: &mut [Facing],
-                     stats: &mut FacingStats| {
-            if run.start < run.end {
-                let (s, e) = (offsets[run.start] as usize, offsets[run.end] as usize);
-                stats.exact_fallbacks += kernel.write(s..e, &mut out[s - base..e - base]);
-                for c in run {
-                    let (lit, s) = tally(&out[faces(c)]);
-                    stats.lit += lit;
-                    state[c - c0] = s;
-                }
-            }
-        };
-        let mut run = c0..c0;
-        for c in range {
-            let s = terms.classify(&self.bounds[c]);
-            state[c - c0] = s;
-            if s == Facing::InPlane {
-                run.end = c + 1;
-                continue;
-            }
-            flush(run, state, out, &mut stats);
-            run = c + 1..c + 1;
-            let cluster = &mut out[faces(c)];
-            cluster.fill(s);
-            if s == Facing::Lit {
-                stats.lit += cluster.len();
-            }
-        }
-        flush(run, state, out, &mut stats);
-        stats
-    }
 }
 
-/// The number of lit faces among `faces` (one cluster's), and the
-/// cluster's state: `Lit` (`Behind`) when every face is, else `InPlane`
-/// ("mixed"; also when every face is in the light's plane, which no
-/// skipping rule needs) — in one branch-free pass. Every pair of faces in
-/// two clusters with the same `Lit` or `Behind` state has multiplicity 0
-/// under either scheme, which is what the clustered silhouette scan skips
-/// on.
-pub(crate) fn tally(faces: &[Facing]) -> (usize, Facing) {
-    // u32 counts (a cluster's faces are counted in u32 offsets) pack four
-    // to a SIMD register
-    let (lit, behind) = faces.iter().fold((0u32, 0u32), |(l, b), &s| {
-        (
-            l.wrapping_add(u32::from(s == Facing::Lit)),
-            b.wrapping_add(u32::from(s == Facing::Behind)),
-        )
-    });
-    let (lit, behind) = (lit as usize, behind as usize);
-    let state = match faces.len() {
-        0 => Facing::InPlane,
-        n if lit == n => Facing::Lit,
-        n if behind == n => Facing::Behind,
-        _ => Facing::InPlane,
-    };
-    (lit, state)
-}
-
-/// The light's terms of the cluster test.
-struct LightTerms {
+/// One light's terms of the cluster test, computed once per light.
+pub(crate) struct ClusterTest {
     l: [f64; 3],
     w: f64,
     /// `|l|₁`, rounded up past the rounding of `Exact`'s `f32` copy
     l1: f64,
 }
 
-impl LightTerms {
-    fn new(l: Vec4) -> Self {
+impl ClusterTest {
+    pub(crate) fn new(light: Light) -> Self {
+        let l = light.homogeneous();
         let l1 = (l.x.abs() as f64 + l.y.abs() as f64 + l.z.abs() as f64) * (1.0 + 1.0 / 524_288.0);
         Self {
             l: [l.x as f64, l.y as f64, l.z as f64],
@@ -388,11 +255,11 @@ impl LightTerms {
     }
 
     #[inline]
-    fn classify(&self, b: &Bound) -> Facing {
+    fn classify(&self, b: &Bound) -> ClusterState {
         // no f32 product or partial sum of any face can overflow (an
         // overflow could make `Fast`'s value NaN where the sign is clear)
         if !b.valid || b.n_abs * self.l1 + b.d_abs * self.w > 1e37 {
-            return Facing::InPlane;
+            return ClusterState::Mixed;
         }
         let (mut lo, mut hi, mut mag) = (0.0f64, 0.0f64, 0.0f64);
         for k in 0..3 {
@@ -411,20 +278,17 @@ impl LightTerms {
         // makes every face's first stage decide (see the module docs)
         let err = (8.0 * EPS * mag + b.e_n * self.l1 + b.e_d * self.w + b.tiny) * (1.0 + 1e-9);
         if lo > err {
-            Facing::Lit
+            ClusterState::Lit
         } else if -hi > err {
-            Facing::Behind
+            ClusterState::Behind
         } else {
-            Facing::InPlane
+            ClusterState::Mixed
         }
     }
 }
 
 /// Faces per chunk of the plane and bound refit.
 const PLANE_CHUNK: usize = 1 << 14;
-
-/// Clusters per chunk of the per-light facing pass.
-const CLUSTER_CHUNK: usize = 512;
 
 /// [`refit_clusters`] of clusters `c0..c0 + bounds.len()`; with
 /// `parallel`, in runs of clusters of about [`PLANE_CHUNK`] faces side by

@@ -7,34 +7,19 @@
 //! light cap, dark cap, so one index buffer can be drawn in part — sides
 //! only for z-pass.
 
-use crate::light::{Facing, Light};
+use crate::light::Light;
 use crate::predicates::coplanar_point_in_triangle;
-use crate::volume::caps::{write_caps, CapFaces, CapScratch};
-use crate::volume::caster::Caster;
-use crate::volume::extrude::{emit_sides, VertexPairs};
-use crate::volume::facing::{compute_facing, FacingKernel, Precision};
-use crate::volume::silhouette::{
-    find_silhouette, find_silhouette_clustered, Scheme, SilhouetteEdge,
+use crate::vocabulary::Facing;
+use crate::vocabulary::{Caps, ClusterState, Precision, Scheme};
+use crate::volume::per_light::caps::{write_caps, CapFaces, CapScratch};
+use crate::volume::per_light::cluster_facing::cluster_facing;
+use crate::volume::per_light::extrude::{emit_sides, VertexPairs};
+use crate::volume::per_light::facing::{compute_facing, FacingKernel};
+use crate::volume::per_light::silhouette::{
+    find_silhouette, find_silhouette_clustered, SilhouetteEdge,
 };
-use crate::volume::sink::{VolumeBuffers, VolumeError, VolumeSink};
-
-/// Which caps to build.
-///
-/// ```
-/// use shadow_volume::{volume::Caps, VolumeOptions};
-/// assert_eq!(VolumeOptions::DEFAULT.caps, Caps::Both);
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
-#[non_exhaustive]
-pub enum Caps {
-    /// Light and dark cap (z-fail; the dark cap is empty for directional
-    /// lights).
-    #[default]
-    Both,
-    /// Sides only (z-pass, valid when the near plane cannot cut the
-    /// volume; see `method`).
-    None,
-}
+use crate::volume::per_light::sink::{VolumeBuffers, VolumeError, VolumeSink};
+use crate::volume::per_mesh::caster::Caster;
 
 /// Options of a build. `#[non_exhaustive]`: start from
 /// [`VolumeOptions::DEFAULT`] and use the `with_*` setters.
@@ -203,7 +188,7 @@ pub struct VolumeStats {
 #[derive(Debug, Clone, Default)]
 pub struct VolumeBuilder {
     facing: Vec<Facing>,
-    cluster_state: Vec<Facing>,
+    cluster_state: Vec<ClusterState>,
     silhouette: Vec<SilhouetteEdge>,
     pairs: VertexPairs,
     scheme: Scheme,
@@ -359,9 +344,13 @@ impl VolumeBuilder {
             && caster.planes.len() == adj.face_count();
         let stats = if clustered {
             let kernel = FacingKernel::new(adj, &caster.planes, light, precision);
-            caster
-                .clusters
-                .facing(&kernel, light, &mut self.cluster_state, &mut self.facing)
+            cluster_facing(
+                &caster.clusters,
+                &kernel,
+                light,
+                &mut self.cluster_state,
+                &mut self.facing,
+            )
         } else {
             self.cluster_state.clear();
             compute_facing(adj, &caster.planes, light, precision, &mut self.facing)
@@ -396,24 +385,24 @@ impl VolumeBuilder {
     /// The state of each cluster in the last build: `Lit` or `Behind` where
     /// every face of the cluster has that facing — decided by one test on
     /// the cluster's bound, or, where that test could not decide, found
-    /// after testing its faces one by one — and `InPlane` where its faces
+    /// after testing its faces one by one — and `Mixed` where its faces
     /// differ (empty after a full scan). Uniformly lit clusters are
-    /// contiguous face ranges ([`crate::volume::clusters::Clusters::faces`])
+    /// contiguous face ranges ([`crate::volume::Clusters::faces`])
     /// of the light cap an engine can draw straight from the caster's
     /// triangles; the silhouette scan skips the edges between two clusters
     /// of the same `Lit` or `Behind` state.
     ///
     /// ```
     /// use glam::Vec3;
-    /// use shadow_volume::{mesh::shapes, Caster, Facing, Light, VolumeBuilder, VolumeOptions};
+    /// use shadow_volume::{mesh::shapes, volume::ClusterState, Caster, Light, VolumeBuilder, VolumeOptions};
     /// let caster = Caster::new(&shapes::torus(Vec3::ZERO, 2.0, 0.5, 64, 32));
     /// let mut b = VolumeBuilder::new();
     /// b.build_buffers(&caster, Light::point(Vec3::new(0.0, 0.0, 20.0))?, &VolumeOptions::DEFAULT)?;
-    /// assert!(b.cluster_states().contains(&Facing::Lit));
+    /// assert!(b.cluster_states().contains(&ClusterState::Lit));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     #[must_use]
-    pub fn cluster_states(&self) -> &[Facing] {
+    pub fn cluster_states(&self) -> &[ClusterState] {
         &self.cluster_state
     }
 
@@ -568,7 +557,7 @@ impl VolumeBuilder {
 
 /// Whether the point `light` lies in the closed triangle of a face whose
 /// plane contains it (the faces `facing` marks in-plane).
-fn touches(caster: &Caster, facing: &[Facing], states: &[Facing], light: Light) -> bool {
+fn touches(caster: &Caster, facing: &[Facing], states: &[ClusterState], light: Light) -> bool {
     let adj = &caster.adjacency;
     let (pos, l) = (adj.positions(), light.homogeneous().truncate());
     // faces in the light's plane are rare: look for them 64 at a time with
@@ -594,7 +583,7 @@ fn touches(caster: &Caster, facing: &[Facing], states: &[Facing], light: Light) 
     let clusters = &caster.clusters;
     if !states.is_empty() && states.len() == clusters.len() {
         return (0..states.len())
-            .filter(|&c| states[c] == Facing::InPlane)
+            .filter(|&c| states[c] == ClusterState::Mixed)
             .any(|c| touches_in(clusters.faces(c)));
     }
     touches_in(0..facing.len())

@@ -29,8 +29,8 @@
 use glam::{Vec3, Vec4};
 
 use crate::mesh::NO_INDEX as UNSET;
-use crate::volume::silhouette::SilhouetteEdge;
-use crate::volume::sink::{Part, VolumeError, VolumeSink};
+use crate::volume::per_light::silhouette::SilhouetteEdge;
+use crate::volume::per_light::sink::{Part, VolumeError, VolumeSink};
 
 /// Output ids of each welded vertex's finite and infinite copies, reused
 /// between lights (only touched entries are reset).

@@ -3,9 +3,9 @@
 
 use glam::Vec3;
 
-use crate::light::Facing;
-use crate::volume::extrude::VertexPairs;
-use crate::volume::sink::{Part, VolumeError, VolumeSink};
+use crate::vocabulary::Facing;
+use crate::volume::per_light::extrude::VertexPairs;
+use crate::volume::per_light::sink::{Part, VolumeError, VolumeSink};
 
 /// The cap rule, the one place it is written: the winding a face with
 /// this facing contributes to the light cap — `Some(false)` as is,

@@ -1,7 +1,7 @@
 //! Face planes with proven error bounds: what the facing test reads,
 //! computed once per mesh and again per pose (the per-pose stage of
-//! [`crate::volume::caster::Caster::set_positions`]; the per-light test is
-//! [`crate::volume::facing`]).
+//! [`crate::Caster::set_positions`]; the per-light test is
+//! [`crate::volume::per_light::facing`]).
 //!
 //! Each plane is computed in `f64` from the `f32` vertices and rounded to
 //! `f32`, with a forward error bound in the style of Shewchuk's adaptive
@@ -26,7 +26,7 @@ use crate::predicates::{fmax, is_zero_area, EPS};
 /// A face that is degenerate — in the adjacency (the bind pose's topology)
 /// or, after a refit, in the current pose (exactly zero area, e.g. two of
 /// its vertices moved onto each other) — gets a zero plane and faces every
-/// light with [`crate::light::Facing::InPlane`] in every precision.
+/// light with [`crate::vocabulary::Facing::InPlane`] in every precision.
 ///
 /// ```
 /// use glam::Vec3;
@@ -57,6 +57,11 @@ pub struct FacePlanes {
 /// costs `Fast`'s arithmetic and memory traffic (its faces' own bounds are
 /// not read).
 pub(crate) const FACING_BLOCK: usize = 64;
+
+/// An absolute term of the facing test's first stage for products that
+/// underflow into subnormals (the planes' error bounds and the cluster
+/// bounds add it).
+pub(crate) const TINY32: f32 = 16.0 * f32::from_bits(1);
 
 impl FacePlanes {
     /// Computes planes and error bounds for every face of `adj`

@@ -31,76 +31,12 @@
 //!   own bounds (same decisions, bit for bit; instructions per build on
 //!   a 262k-triangle grid: Exact / Fast 1.33 → 1.05).
 
-use crate::light::{Facing, Light};
+use crate::light::Light;
 use crate::mesh::Adjacency;
 use crate::predicates::{orient_light_exact, EPS};
-pub use crate::volume::planes::FacePlanes;
-use crate::volume::planes::FACING_BLOCK;
-
-/// How the facing determinant is evaluated. See the module docs for when
-/// each one goes wrong.
-///
-/// # Limits: beyond these, use `Exact`
-///
-/// For a face `(a, b, c)` and a light `l`, the determinant is `|n|·h`,
-/// `n = (b − a) × (c − a)` and `h` the light's distance from the face's
-/// plane (for a directional light `l` a direction: `|n|·|l|·sin` of its
-/// angle to the plane). Measured and asserted face by face over the
-/// extremes sweep (`tests/extremes_sweep.rs`: coordinate scale 1e-4 …
-/// 1e7, offsets to 1e7, lights 1e-6 … 1e12 away, on faces, edges and
-/// vertices, slivers one `f32` ulp wide, 1e-4 next to 500-unit
-/// triangles; docs/accuracy.md has the tables and the chart):
-///
-/// - `Fast` is right on every face with
-///   `|n|·h > 8 · 2⁻²⁴ · |b − a|·|c − a| · (|l| + |a|)` — for a well-shaped
-///   face, a light farther than about `5e-7 · (|l| + |a|)` from the face's
-///   own plane. Slivers need `|b − a|·|c − a| / |n|` (one over the sine of
-///   their angle at `a`) times more. On the tilted wall of 80,000 faces,
-///   whose `f32`-rounded faces tilt their planes by ~1e-5 rad about the
-///   wall's, that means: wrong faces (up to 745) while the light is within
-///   about 1e-4 of the wall near the origin, within 0.3 at 1e4 from it, and
-///   still 10 units off at 1e6 (where rounding makes every face a sliver).
-///   Beyond that — a light on or near a face's plane, a wall lit edge-on,
-///   coordinates large against the faces — use `Exact`.
-/// - `F64` is right on every face with
-///   `|n|·h > 16 · 2⁻⁵³ · |b − a|·|c − a| · |l − a|` (about `2e-15`
-///   relative); the sweep found no face it got wrong, lights one `f32` ulp
-///   off a plane included. Use `Exact` where a wrong face matters at all:
-///   it costs little more (see docs/performance.md).
-/// - `Exact`: the true sign everywhere; zero wrong faces and zero volumes
-///   that are not watertight across the whole sweep.
-///
-/// ```
-/// use shadow_volume::{Precision, VolumeOptions};
-/// assert_eq!(VolumeOptions::DEFAULT.precision, Precision::Exact);
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
-#[non_exhaustive]
-pub enum Precision {
-    /// `f32` plane equations.
-    Fast,
-    /// `f64` determinant from the vertices.
-    F64,
-    /// Filtered `f32` planes with an exact fallback: always right.
-    #[default]
-    Exact,
-}
-
-impl Precision {
-    /// The lower-case name used by the CLI and JSON (`fast`, `f64`, `exact`).
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::Precision::Exact.name(), "exact");
-    /// ```
-    #[must_use]
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::Fast => "fast",
-            Self::F64 => "f64",
-            Self::Exact => "exact",
-        }
-    }
-}
+use crate::vocabulary::{Facing, Precision};
+use crate::volume::per_mesh::planes::FacePlanes;
+use crate::volume::per_mesh::planes::{FACING_BLOCK, TINY32};
 
 /// Counts of how a facing pass decided.
 ///
@@ -178,10 +114,6 @@ pub(crate) struct FacingKernel<'a> {
     /// stage 1 constants, in `f32`: `|l|₁` rounded up
     l1_32: f32,
 }
-
-/// An absolute term of the first stage for products that underflow into
-/// subnormals.
-pub(crate) const TINY32: f32 = 16.0 * f32::from_bits(1);
 
 impl<'a> FacingKernel<'a> {
     pub(crate) fn new(

@@ -12,8 +12,8 @@ use rayon::prelude::*;
 
 use super::rule::{cap_triples, cap_winding, CapFaces};
 use crate::split::split_lengths;
-use crate::volume::extrude::VertexPairs;
-use crate::volume::sink::{VolumeBuffers, VolumeError};
+use crate::volume::per_light::extrude::VertexPairs;
+use crate::volume::per_light::sink::{VolumeBuffers, VolumeError};
 
 /// Where the caps go in [`VolumeBuffers`] after the sides: the light cap
 /// (its kept run, then its reversed run) from `light_start`, the dark cap

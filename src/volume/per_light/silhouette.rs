@@ -18,52 +18,10 @@
 //! edges and 3-way edges need no special case (Doom 3's "dangling" faces and
 //! its warning about 3-way edges are both subsumed).
 
-use crate::light::Facing;
 #[cfg(feature = "parallel")]
 use crate::split::PARALLEL_FACES;
-use crate::volume::fans::EdgeFaces;
-
-/// Which faces contribute to the volume.
-///
-/// ```
-/// use shadow_volume::{Scheme, VolumeOptions};
-/// assert_eq!(VolumeOptions::DEFAULT.scheme, Scheme::Auto);
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
-#[non_exhaustive]
-pub enum Scheme {
-    /// `Closed` where the topology report says closed and every component
-    /// faces out (`TopologyReport::closed_outward`) and the point light is
-    /// not on the surface, `Robust` otherwise.
-    #[default]
-    Auto,
-    /// Lit faces only: correct for closed, consistently oriented meshes
-    /// with the light outside them; the stencil count is the number of lit
-    /// faces between a point and the light. (A point light *inside* a
-    /// closed caster lights no outward face, so this scheme casts nothing
-    /// there, where the robust one shadows everything outside.)
-    Closed,
-    /// Every face (unlit ones flipped): correct for any triangle soup —
-    /// open, non-manifold, non-orientable, self-intersecting — at about
-    /// twice the geometry; the count is the number of surfaces crossed.
-    Robust,
-}
-
-impl Scheme {
-    /// The lower-case name used by the CLI and JSON.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::Scheme::Robust.name(), "robust");
-    /// ```
-    #[must_use]
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::Auto => "auto",
-            Self::Closed => "closed",
-            Self::Robust => "robust",
-        }
-    }
-}
+use crate::vocabulary::{ClusterState, Facing, Scheme};
+use crate::volume::per_mesh::fans::EdgeFaces;
 
 /// A silhouette edge: welded endpoints `[u, v]` (`u < v`), its edge id in
 /// the [`Adjacency`](crate::Adjacency), and its non-zero multiplicity `m`.
@@ -173,11 +131,16 @@ fn scan<const ROBUST: bool>(fans: &EdgeFaces, facing: &[Facing], out: &mut Vec<S
 fn scan_clustered<const ROBUST: bool>(
     fans: &EdgeFaces,
     facing: &[Facing],
-    state: &[Facing],
+    state: &[ClusterState],
     ranges: std::ops::Range<usize>,
     out: &mut Vec<SilhouetteEdge>,
 ) {
-    let st = |c: u32| state.get(c as usize).copied().unwrap_or(Facing::InPlane);
+    let st = |c: u32| {
+        state
+            .get(c as usize)
+            .copied()
+            .unwrap_or(ClusterState::Mixed)
+    };
     let mut start = match ranges.start.checked_sub(1) {
         Some(r) => fans.ranges[r].end as usize,
         None => 0,
@@ -187,7 +150,7 @@ fn scan_clustered<const ROBUST: bool>(
     for r in &fans.ranges[ranges] {
         let end = r.end as usize;
         let (a, b) = (st(r.a), st(r.b));
-        if a == Facing::InPlane || a != b {
+        if a == ClusterState::Mixed || a != b {
             run.end = end;
         } else {
             scan_pairs::<ROBUST>(fans, facing, run, out);
@@ -216,7 +179,7 @@ fn scan_tail<const ROBUST: bool>(
 fn scan_clustered_part(
     fans: &EdgeFaces,
     facing: &[Facing],
-    state: &[Facing],
+    state: &[ClusterState],
     scheme: Scheme,
     ranges: std::ops::Range<usize>,
     tail: bool,
@@ -236,14 +199,14 @@ fn scan_clustered_part(
 }
 
 /// [`find_silhouette`] reading the cluster states of
-/// [`crate::volume::clusters::Clusters`] (`InPlane` = mixed): the same
+/// [`crate::volume::Clusters`]: the same
 /// output, skipping the pairs of uniform regions; with `parallel` on a
 /// mesh of at least [`PARALLEL_FACES`](crate::volume::PARALLEL_FACES)
 /// faces, chunks of pair ranges side by side.
 pub(crate) fn find_silhouette_clustered(
     fans: &EdgeFaces,
     facing: &[Facing],
-    state: &[Facing],
+    state: &[ClusterState],
     scheme: Scheme,
     out: &mut Vec<SilhouetteEdge>,
 ) {
@@ -279,7 +242,7 @@ const RANGE_CHUNK: usize = 2048;
 /// (`Auto` is treated as `Closed`; resolve it first), writing them to `out`
 /// (cleared first): two-face edges first, in the order of
 /// [`EdgeFaces::pairs`], then the others in edge order. `facing` holds one value per face from
-/// [`crate::volume::facing::compute_facing`].
+/// [`crate::volume::compute_facing`].
 ///
 /// ```
 /// use glam::Vec3;

@@ -18,10 +18,11 @@ use crate::mesh::weld::{weld_exact, Weld};
 use crate::mesh::{Adjacency, Mesh, TopologyReport, NO_INDEX};
 use crate::split::join;
 use crate::split::map_slice;
-use crate::volume::clusters::{cluster_order, Clusters};
-use crate::volume::fans::EdgeFaces;
-use crate::volume::planes::FacePlanes;
-use crate::volume::silhouette::Scheme;
+use crate::vocabulary::Scheme;
+use crate::volume::per_mesh::cluster_order::cluster_order;
+use crate::volume::per_mesh::clusters::Clusters;
+use crate::volume::per_mesh::fans::EdgeFaces;
+use crate::volume::per_mesh::planes::FacePlanes;
 
 /// Why a pose cannot be applied (see [`Caster::set_positions`]).
 ///
@@ -58,7 +59,7 @@ pub enum PoseError {
 /// refitted per pose with [`Caster::set_positions`].
 ///
 /// The caster stores its faces **in cluster order** (see
-/// `volume/clusters.rs`): face `i` of [`Caster::adjacency`] (and of
+/// `volume/per_mesh/clusters.rs`): face `i` of [`Caster::adjacency`] (and of
 /// [`crate::VolumeBuilder::facing`]) is input face
 /// [`Caster::face_order`]`[i]`.
 ///

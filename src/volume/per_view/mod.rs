@@ -1,0 +1,15 @@
+//! Per view: what a camera decides for each caster's volume — no volume,
+//! z-pass or z-fail ([`Method`](crate::Method)) — and the light caps'
+//! depth bias. Culling, scissoring or clamping volumes to a view goes here.
+//!
+//! | file | what |
+//! |---|---|
+//! | `camera.rs` | [`Camera`](crate::volume::Camera): frustum planes and the near rectangle |
+//! | `method.rs` | the choice per caster (separating axes, McGuire et al. 2003); what each method draws |
+//! | `for_view.rs` | [`build_for_view`](crate::volume::build_for_view): choose, then build only that |
+//! | `cap_bias.rs` | the light caps' depth bias ([`cap_depth`](crate::volume::cap_depth)) |
+
+pub(crate) mod camera;
+pub(crate) mod cap_bias;
+pub(crate) mod for_view;
+pub(crate) mod method;
