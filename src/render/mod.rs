@@ -1,15 +1,16 @@
-//! Shadow volumes on a GPU, in two houses:
+//! Shadow volumes on a GPU, in three houses:
 //!
-//! - **the passes an engine embeds** (feature `engine`, wgpu only): the
+//! - **the passes an engine embeds** (`engine/`, feature `engine`, wgpu only): the
 //!   stencil pass over the engine's own depth-stencil view
 //!   ([`ShadowVolumePass`], CPU-built volumes in [`GpuVolumes`]), the
 //!   vertex-shader extrusion of a static edge mesh ([`EdgeMeshPass`]) and
 //!   volumes built by compute shaders ([`ComputeVolumePass`]) — each type's
 //!   docs walk through an engine frame;
-//! - **the crate's own headless renderer** (feature `render`): `Renderer`
-//!   draws a frame the way a game would and reads the stencil counts back,
-//!   for the validator, the baselines (shadow maps, light maps) and PNG
-//!   output. Its volumes go through the same passes.
+//! - **the crate's own headless renderer** (`renderer/`, feature `render`):
+//!   `Renderer` draws a frame the way a game would and reads the stencil
+//!   counts back, for the validator, the shadow-map baseline and PNG
+//!   output. Its volumes go through the same passes;
+//! - **the light-map baselines** (`light_maps/`), run on the renderer.
 //!
 //! Follows Everitt and Kilgard, "Practical and Robust Stenciled Shadow
 //! Volumes for Hardware-Accelerated Rendering" (NVIDIA, 2002): z-pass counts
@@ -21,79 +22,59 @@
 //! Depth is cleared to 0 and tested with a strict `Greater`; every vertex
 //! shader marks its clip position `@invariant`.
 //!
-//! | file | house | what |
+//! | folder | house | what |
 //! |---|---|---|
-//! | `stencil.rs`, `volume_upload.rs` | engine | the stencil pass, its WGSL and states; CPU-built volumes uploaded |
-//! | `gpu_volume.rs` | engine | vertex-shader extrusion of the edge mesh |
-//! | `compute/` | engine | the compute path: upload (per mesh), sizes, pass (per light) |
-//! | `depth_rules.rs`, `cap_depth.wgsl` | engine | how depths agree at ties on every backend |
+//! | `engine/` | engine | `stencil.rs` + `volume_upload.rs` (the stencil pass, CPU-built volumes uploaded), `edge_mesh_pass.rs` (vertex-shader extrusion), `compute/` (upload per mesh, sizes, pass per light), `depth_rules.rs` + `cap_depth.wgsl` (depths that agree at ties on every backend) |
+//! | `renderer/` | renderer | `device.rs` (`Renderer`, backend choice), `frame.rs` (the frame API), `encode.rs` (one encoder per frame), `gpu_frame.rs` (GPU-built volumes in a frame), `passes.rs` + `pipelines.rs` + `shaders.wgsl`, `readback.rs`, `image.rs` (PNG, heat maps), `shadow_map.rs` (the shadow-map baseline, drawn in the frame beside the volumes) |
+//! | `light_maps/` | baselines | the light-map baselines, run on the renderer |
 //! | `gpu_common.rs`, `error.rs` | both | shared wgpu boilerplate; `RenderError` |
-//! | `device.rs`, `frame.rs`, `encode.rs`, `gpu_frame.rs` | renderer | `Renderer`, the frame API, one encoder per frame, GPU-built volumes in a frame |
-//! | `passes.rs`, `pipelines.rs`, `shaders.wgsl`, `readback.rs` | renderer | one function per pass, their pipelines, readback |
-//! | `shadow_map.rs`, `light_maps/` | renderer | the shadow-map and light-map baselines |
-//! | `image.rs` | renderer | PNG output, stencil heat maps |
+//!
+//! The renderer reads the engine passes, the light maps read the
+//! renderer, never the other way (`tests/layout.rs`).
 
-pub(crate) mod compute;
-mod depth_rules;
-#[cfg(feature = "render")]
-mod device;
-#[cfg(feature = "render")]
-mod encode;
+mod engine;
 mod error;
-#[cfg(feature = "render")]
-mod frame;
 mod gpu_common;
-#[cfg(feature = "render")]
-mod gpu_frame;
-pub(crate) mod gpu_volume;
-#[cfg(feature = "render")]
-mod image;
 #[cfg(feature = "render")]
 mod light_maps;
 #[cfg(feature = "render")]
-mod passes;
-#[cfg(feature = "render")]
-mod pipelines;
-#[cfg(feature = "render")]
-mod readback;
-#[cfg(feature = "render")]
-mod shadow_map;
-pub(crate) mod stencil;
-mod volume_upload;
+mod renderer;
 
-pub use self::compute::{
+pub use self::engine::compute::{
     ComputeCapacity, ComputeCaster, ComputeCounts, ComputeVolumePass, ComputeVolumes,
     COMPUTE_COUNTERS_SIZE, COMPUTE_PARAMS_SIZE, COMPUTE_WGSL,
 };
-pub use self::depth_rules::{
+pub use self::engine::depth_rules::{
     fragment_depth, to_draw_order, VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_DEPTH_FRAGMENT_ENTRY,
 };
-#[cfg(feature = "render")]
-pub use self::device::{
-    AdapterReport, BackendChoice, Renderer, RendererOptions, StencilReadback, BACKEND_ENV,
-};
-pub use self::error::RenderError;
-#[cfg(feature = "render")]
-pub use self::frame::{Frame, FrameLight, FrameOutput, ShadowMapParams, VolumeDraw, ALBEDO};
-#[cfg(feature = "render")]
-pub use self::gpu_frame::{GpuFrameVolumes, GpuVolumeDraw, VolumePath};
-pub use self::gpu_volume::{
+pub use self::engine::edge_mesh_pass::{
     edge_mesh_vertex_layout, EdgeMeshPass, GpuEdgeMesh, VolumeLight, EXTRUDE_VERTEX_ENTRY,
     EXTRUDE_WGSL, LIGHT_UNIFORM_SIZE,
 };
+pub use self::error::RenderError;
 #[cfg(feature = "render")]
-pub use self::image::{
+pub use self::renderer::device::{
+    AdapterReport, BackendChoice, Renderer, RendererOptions, StencilReadback, BACKEND_ENV,
+};
+#[cfg(feature = "render")]
+pub use self::renderer::frame::{
+    Frame, FrameLight, FrameOutput, ShadowMapParams, VolumeDraw, ALBEDO,
+};
+#[cfg(feature = "render")]
+pub use self::renderer::gpu_frame::{GpuFrameVolumes, GpuVolumeDraw, VolumePath};
+#[cfg(feature = "render")]
+pub use self::renderer::image::{
     stencil_heatmap, write_png, HEAT_MANY, HEAT_NEGATIVE, HEAT_ONE, HEAT_TWO, HEAT_ZERO,
 };
 
+pub use self::engine::stencil::{
+    unshadowed_depth_stencil, volume_depth_stencil, volume_stencil, volume_vertex_layout,
+    GpuVolumes, ShadowVolumePass, VolumeCamera, VolumePassConfig, CAMERA_UNIFORM_SIZE,
+    VOLUME_VERTEX_ENTRY, VOLUME_WGSL,
+};
 #[cfg(feature = "render")]
 pub use self::light_maps::{
     LightMapFrame, LightMapKind, LightMapOutput, LightMapParams, LightMapPass, MAX_PCF_RADIUS,
 };
 #[cfg(feature = "render")]
-pub use self::shadow_map::{light_view_proj, MAX_FOV_DEGREES};
-pub use self::stencil::{
-    unshadowed_depth_stencil, volume_depth_stencil, volume_stencil, volume_vertex_layout,
-    GpuVolumes, ShadowVolumePass, VolumeCamera, VolumePassConfig, CAMERA_UNIFORM_SIZE,
-    VOLUME_VERTEX_ENTRY, VOLUME_WGSL,
-};
+pub use self::renderer::shadow_map::{light_view_proj, MAX_FOV_DEGREES};

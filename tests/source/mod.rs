@@ -185,8 +185,8 @@ pub fn file_graph() -> BTreeMap<String, BTreeSet<String>> {
 }
 
 /// The library's files (the binary under `src/bin/` left out), each as its
-/// path relative to `src/` and its module path (`volume/caps/mod.rs` →
-/// `[volume, caps]`, `lib.rs` → `[]`).
+/// path relative to `src/` and its module path (`volume/per_light/caps/mod.rs` →
+/// `[volume, per_light, caps]`, `lib.rs` → `[]`).
 pub fn library_modules() -> Vec<(String, Vec<String>)> {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();

@@ -5,11 +5,11 @@ use glam::Vec3;
 
 use super::params::{LightMapFrame, LightMapKind, LightMapOutput, LightMapParams, MAX_PCF_RADIUS};
 use super::pipelines::{LightMapPipelines, LightUniforms, OUTPUT_FORMAT};
-use crate::render::device::{ErrorScopes, Renderer};
-use crate::render::encode::eye_of;
 use crate::render::error::RenderError;
-use crate::render::passes;
-use crate::render::shadow_map::light_view_proj;
+use crate::render::renderer::device::{ErrorScopes, Renderer};
+use crate::render::renderer::encode::eye_of;
+use crate::render::renderer::passes;
+use crate::render::renderer::shadow_map::light_view_proj;
 
 /// A light-map technique's pipelines, made once and used for many frames
 /// ([`LightMapPass::render`]).

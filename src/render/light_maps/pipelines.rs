@@ -4,7 +4,7 @@
 //! up in the map).
 
 use super::params::{LightMapKind, LightMapParams};
-use crate::render::passes;
+use crate::render::renderer::passes;
 
 /// The camera pass's target: r = lit fraction, g = 1 on casters.
 pub(in crate::render) const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg8Unorm;

@@ -8,10 +8,10 @@ use wgpu::{
     StencilOperation, StencilState, TextureFormat,
 };
 
-use super::depth_rules::{VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_DEPTH_FRAGMENT_ENTRY};
-use super::error::RenderError;
-use super::gpu_common;
-pub use super::volume_upload::GpuVolumes;
+use crate::render::engine::depth_rules::{VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_DEPTH_FRAGMENT_ENTRY};
+pub use crate::render::engine::volume_upload::GpuVolumes;
+use crate::render::error::RenderError;
+use crate::render::gpu_common;
 use crate::vocabulary::Method;
 use crate::volume::batch::BatchDraw;
 #[cfg(doc)]
@@ -188,7 +188,7 @@ pub struct VolumePassConfig {
     pub unclipped_depth: bool,
     /// Write each volume fragment's depth from the fragment shader
     /// ([`VOLUME_DEPTH_FRAGMENT_ENTRY`]), as wgpu's GL backend needs
-    /// ([`fragment_depth`](super::fragment_depth)); the scene's depth pass
+    /// ([`fragment_depth`](crate::render::fragment_depth)); the scene's depth pass
     /// must then write `z / w` of its interpolated clip position too.
     pub fragment_depth: bool,
 }
@@ -214,7 +214,7 @@ impl VolumePassConfig {
             unclipped_depth: device
                 .features()
                 .contains(wgpu::Features::DEPTH_CLIP_CONTROL),
-            fragment_depth: super::fragment_depth(device.adapter_info().backend),
+            fragment_depth: crate::render::fragment_depth(device.adapter_info().backend),
         }
     }
 }
@@ -322,7 +322,7 @@ impl ShadowVolumePass {
 
     /// The pipeline of `method` (faces swapped where `reversed`); `None`
     /// for [`Method::None`].
-    pub(super) fn pipeline(
+    pub(in crate::render) fn pipeline(
         &self,
         method: Method,
         reversed: bool,
@@ -332,7 +332,7 @@ impl ShadowVolumePass {
     }
 
     /// The camera's bind group layout (group 0 of every volume pipeline).
-    pub(super) fn camera_layout(&self) -> &wgpu::BindGroupLayout {
+    pub(in crate::render) fn camera_layout(&self) -> &wgpu::BindGroupLayout {
         &self.camera_layout
     }
 
@@ -400,7 +400,7 @@ impl ShadowVolumePass {
     /// Begins the render pass of [`ShadowVolumePass::record`] over
     /// `depth_stencil` (depth loaded and kept, the stencil cleared to 0 and
     /// kept), for draws of the caller's own ([`ShadowVolumePass::draw`],
-    /// [`super::EdgeMeshPass::draw`], [`super::ComputeVolumes::draw`]).
+    /// [`crate::render::EdgeMeshPass::draw`], [`crate::render::ComputeVolumes::draw`]).
     ///
     /// See [`ShadowVolumePass`] for an example.
     pub fn begin<'e>(
@@ -465,7 +465,7 @@ pub struct VolumeCamera {
 
 impl VolumeCamera {
     /// The bind group (group 0).
-    pub(super) fn bind_group(&self) -> &wgpu::BindGroup {
+    pub(in crate::render) fn bind_group(&self) -> &wgpu::BindGroup {
         &self.bind_group
     }
 
@@ -484,7 +484,7 @@ impl VolumeCamera {
 
 /// A vertex-stage uniform buffer binding of `size` bytes at binding 0: the
 /// layout of the camera group and of the edge mesh's light group.
-pub(super) fn vertex_uniform_layout(
+pub(in crate::render) fn vertex_uniform_layout(
     device: &wgpu::Device,
     label: &str,
     size: u64,
@@ -511,10 +511,10 @@ pub(super) fn vertex_uniform_layout(
 /// says), for one vertex shader and vertex layout: the one place that
 /// state and the pipelines' order are written.
 #[derive(Debug)]
-pub(super) struct VolumePipelines([wgpu::RenderPipeline; 6]);
+pub(in crate::render) struct VolumePipelines([wgpu::RenderPipeline; 6]);
 
 impl VolumePipelines {
-    pub(super) fn new(
+    pub(in crate::render) fn new(
         device: &wgpu::Device,
         config: &VolumePassConfig,
         layout: &wgpu::PipelineLayout,
@@ -574,7 +574,7 @@ impl VolumePipelines {
     /// The pipeline of `method` (faces swapped where `reversed`; light-cap
     /// triangles with the cap depth bias where `light_cap` and the method
     /// draws caps); `None` for [`Method::None`].
-    pub(super) fn get(
+    pub(in crate::render) fn get(
         &self,
         method: Method,
         reversed: bool,

@@ -1,19 +1,21 @@
 //! A frame whose volumes are built on the GPU: [`Renderer::render_gpu`]
 //! draws, for each light, the CPU volumes of the [`Frame`] and the
 //! [`GpuVolumeDraw`]s given beside it (edge meshes extruded by
-//! [`super::EXTRUDE_WGSL`], or casters run through the compute path),
+//! [`crate::render::EXTRUDE_WGSL`], or casters run through the compute path),
 //! through the same stencil pass. Each caster and edge mesh is uploaded
 //! once for the whole frame and serves every light.
 
 use std::collections::HashMap;
 
-use super::compute::{ComputeCapacity, ComputeCaster, ComputeVolumePass, ComputeVolumes};
-use super::device::Renderer;
-use super::error::RenderError;
-use super::frame::{Frame, FrameOutput};
-use super::gpu_volume::{EdgeMeshPass, GpuEdgeMesh, VolumeLight};
-use super::stencil::{ShadowVolumePass, VolumeCamera};
 use crate::light::Light;
+use crate::render::engine::compute::{
+    ComputeCapacity, ComputeCaster, ComputeVolumePass, ComputeVolumes,
+};
+use crate::render::engine::edge_mesh_pass::{EdgeMeshPass, GpuEdgeMesh, VolumeLight};
+use crate::render::engine::stencil::{ShadowVolumePass, VolumeCamera};
+use crate::render::error::RenderError;
+use crate::render::renderer::device::Renderer;
+use crate::render::renderer::frame::{Frame, FrameOutput};
 use crate::vocabulary::Method;
 use crate::vocabulary::Scheme;
 use crate::volume::edge_mesh::EdgeMesh;
@@ -119,7 +121,7 @@ enum Prepared {
 }
 
 /// Everything a frame's GPU volumes need on the device.
-pub(super) struct GpuFrame {
+pub(in crate::render) struct GpuFrame {
     extrude: Option<EdgeMeshPass>,
     compute: Option<ComputeVolumePass>,
     meshes: Vec<GpuEdgeMesh>,
@@ -225,7 +227,7 @@ impl GpuFrame {
     }
 
     /// Light `l`'s compute dispatches, before its stencil pass.
-    pub(super) fn record_compute(
+    pub(in crate::render) fn record_compute(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         queue: &wgpu::Queue,
@@ -256,7 +258,7 @@ impl GpuFrame {
     }
 
     /// Light `l`'s GPU volumes into its stencil pass.
-    pub(super) fn draw(
+    pub(in crate::render) fn draw(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
         volume_pass: &ShadowVolumePass,

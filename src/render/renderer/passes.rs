@@ -5,12 +5,12 @@
 
 use std::ops::Range;
 
-use super::gpu_common::stored;
-pub(super) use super::gpu_common::{begin, depth_attachment};
-use super::pipelines::Pipelines;
+use crate::render::gpu_common::stored;
+pub(in crate::render) use crate::render::gpu_common::{begin, depth_attachment};
+use crate::render::renderer::pipelines::Pipelines;
 
 /// The frame's render targets.
-pub(super) struct Targets {
+pub(in crate::render) struct Targets {
     pub width: u32,
     pub height: u32,
     pub color: wgpu::Texture,
@@ -24,7 +24,7 @@ pub(super) struct Targets {
 }
 
 /// The scene's triangles on the GPU: `vec4` positions (w = 1), `u32` indices.
-pub(super) struct GpuScene<'a> {
+pub(in crate::render) struct GpuScene<'a> {
     pub vertices: &'a wgpu::Buffer,
     pub indices: &'a wgpu::Buffer,
     pub index_range: Range<u32>,
@@ -32,7 +32,7 @@ pub(super) struct GpuScene<'a> {
 
 /// Where one uniform block sits: the bind group and its dynamic offset.
 #[derive(Clone, Copy)]
-pub(super) struct UniformSlot<'a> {
+pub(in crate::render) struct UniformSlot<'a> {
     pub bind_group: &'a wgpu::BindGroup,
     pub offset: u32,
 }
@@ -40,7 +40,7 @@ pub(super) struct UniformSlot<'a> {
 /// Where a readback copy lands: `buffer` from `offset`, rows padded to
 /// `padded_row` bytes ([`wgpu::COPY_BYTES_PER_ROW_ALIGNMENT`]).
 #[derive(Clone, Copy)]
-pub(super) struct CopyTo<'a> {
+pub(in crate::render) struct CopyTo<'a> {
     pub buffer: &'a wgpu::Buffer,
     pub offset: u64,
     pub padded_row: u32,
@@ -57,7 +57,7 @@ fn draw_scene(pass: &mut wgpu::RenderPass<'_>, scene: &GpuScene<'_>) {
 
 /// Pass 1: clear depth to 0 (infinity under reverse-Z) and colour to black,
 /// draw the scene with depth writes and the ambient term.
-pub(super) fn depth_ambient_pass(
+pub(in crate::render) fn depth_ambient_pass(
     encoder: &mut wgpu::CommandEncoder,
     pipelines: &Pipelines,
     targets: &Targets,
@@ -86,7 +86,11 @@ pub(super) fn depth_ambient_pass(
 // (`stencil.rs`), the public stencil pass engines use too.
 
 /// Pass 2b (copy): the stencil aspect straight to `to`.
-pub(super) fn copy_stencil(encoder: &mut wgpu::CommandEncoder, targets: &Targets, to: CopyTo<'_>) {
+pub(in crate::render) fn copy_stencil(
+    encoder: &mut wgpu::CommandEncoder,
+    targets: &Targets,
+    to: CopyTo<'_>,
+) {
     copy_frame(
         encoder,
         &targets.depth,
@@ -100,7 +104,7 @@ pub(super) fn copy_stencil(encoder: &mut wgpu::CommandEncoder, targets: &Targets
 /// stencil-tested full-screen triangle per bit adding 2^bit / 255, then
 /// copy that to `to`. For adapters that cannot copy a
 /// depth/stencil texture to a buffer (GL).
-pub(super) fn stencil_through_colour(
+pub(in crate::render) fn stencil_through_colour(
     encoder: &mut wgpu::CommandEncoder,
     pipelines: &Pipelines,
     targets: &Targets,
@@ -137,7 +141,7 @@ pub(super) fn stencil_through_colour(
 
 /// Pass 2c: redraw the scene at `Equal` depth where the stencil is 0,
 /// adding the light's Lambert term.
-pub(super) fn lighting_pass(
+pub(in crate::render) fn lighting_pass(
     encoder: &mut wgpu::CommandEncoder,
     pipelines: &Pipelines,
     targets: &Targets,
@@ -158,7 +162,11 @@ pub(super) fn lighting_pass(
 }
 
 /// Pass 3: the lit image to `to`.
-pub(super) fn copy_color(encoder: &mut wgpu::CommandEncoder, targets: &Targets, to: CopyTo<'_>) {
+pub(in crate::render) fn copy_color(
+    encoder: &mut wgpu::CommandEncoder,
+    targets: &Targets,
+    to: CopyTo<'_>,
+) {
     copy_frame(
         encoder,
         &targets.color,
@@ -189,7 +197,7 @@ fn copy_frame(
 /// Copies one aspect of a `width × height` texture to `to`: the one
 /// texture-to-buffer copy of the frame's passes and the light-map
 /// techniques.
-pub(super) fn copy_to_buffer(
+pub(in crate::render) fn copy_to_buffer(
     encoder: &mut wgpu::CommandEncoder,
     texture: &wgpu::Texture,
     aspect: wgpu::TextureAspect,
@@ -221,7 +229,7 @@ pub(super) fn copy_to_buffer(
 
 /// Shadow-map baseline, pass A: the scene's depth from the light into
 /// `map` (cleared to 1, standard Z), with the biased depth pipeline.
-pub(super) fn shadow_depth_pass(
+pub(in crate::render) fn shadow_depth_pass(
     encoder: &mut wgpu::CommandEncoder,
     pipeline: &wgpu::RenderPipeline,
     map: &wgpu::TextureView,
@@ -242,7 +250,7 @@ pub(super) fn shadow_depth_pass(
 /// Shadow-map baseline, pass B: the scene from the camera at `Equal`
 /// depth, each visible fragment tested against the map (group 1), 1 =
 /// shadowed / 0 = lit into the R8 target, then copied to `to`.
-pub(super) fn shadow_test_pass(
+pub(in crate::render) fn shadow_test_pass(
     encoder: &mut wgpu::CommandEncoder,
     pipelines: &Pipelines,
     targets: &Targets,
@@ -297,7 +305,7 @@ fn over_depth_stencil<'e>(
 // attachment starts from is the caller's; everything is stored.
 
 /// A colour attachment of `view` (single sample), starting from `load`.
-pub(super) fn color_attachment(
+pub(in crate::render) fn color_attachment(
     view: &wgpu::TextureView,
     load: wgpu::LoadOp<wgpu::Color>,
 ) -> wgpu::RenderPassColorAttachment<'_> {
@@ -311,7 +319,7 @@ pub(super) fn color_attachment(
 
 /// A 2D texture of one mip level and one sample, `width × height`, in
 /// `format` with `usage`: every render target and map of the crate.
-pub(super) fn texture_2d(
+pub(in crate::render) fn texture_2d(
     device: &wgpu::Device,
     label: &str,
     (width, height): (u32, u32),

@@ -1,6 +1,6 @@
 //! The shadow-mapping baseline: what users pick instead of shadow volumes.
 //!
-//! Per light that asks for it ([`super::FrameLight::shadow_map`]): a
+//! Per light that asks for it ([`crate::render::FrameLight::shadow_map`]): a
 //! depth-only render of the scene from the light into a square
 //! `Depth32Float` map (standard Z: cleared to 1, `Less`), with wgpu's
 //! slope-scaled depth bias ([`ShadowMapParams`]); then the scene again from
@@ -8,7 +8,7 @@
 //! other pass), each fragment projected into the light's clip space and
 //! compared with the map through a comparison sampler (`LessEqual`, one
 //! tap, no PCF, nearest), writing 1 = shadowed, 0 = lit into an R8 target
-//! read back as [`super::FrameOutput::shadow_maps`].
+//! read back as [`crate::render::FrameOutput::shadow_maps`].
 //!
 //! Light projection (see [`light_view_proj`]): a directional light gets an
 //! orthographic box around the scene's bounds, looking along −direction; a
@@ -23,17 +23,17 @@
 
 use glam::{Mat4, Vec3, Vec4};
 
-use super::device::Renderer;
-use super::frame::{Frame, ShadowMapParams};
-use super::passes;
-use super::pipelines::{Uniforms, SHADOW_DEPTH_FORMAT, UNIFORM_SIZE};
+use crate::render::renderer::device::Renderer;
+use crate::render::renderer::frame::{Frame, ShadowMapParams};
+use crate::render::renderer::passes;
+use crate::render::renderer::pipelines::{Uniforms, SHADOW_DEPTH_FORMAT, UNIFORM_SIZE};
 
 /// The widest point-light frustum, for lights inside the scene's bounds.
 pub const MAX_FOV_DEGREES: f32 = 170.0;
 
 /// World to the light's clip space (wgpu convention, standard Z: depth 0
 /// near, 1 far) for the shadow map of `light` (homogeneous, as
-/// [`super::FrameLight::light`]) over the box `min..max`.
+/// [`crate::render::FrameLight::light`]) over the box `min..max`.
 ///
 /// ```
 /// use glam::{Vec3, Vec4};
@@ -108,7 +108,7 @@ pub fn light_view_proj(light: Vec4, min: Vec3, max: Vec3) -> Mat4 {
 }
 
 /// One light's shadow-map baseline on the GPU.
-pub(super) struct ShadowMapResources {
+pub(in crate::render) struct ShadowMapResources {
     pub depth_view: wgpu::TextureView,
     pub pipeline: wgpu::RenderPipeline,
     /// Group 0 with the light's view_proj (depth pass).
@@ -134,7 +134,7 @@ fn scene_bounds(frame: &Frame<'_>) -> (Vec3, Vec3) {
 impl Renderer {
     /// Per light that asks for a shadow map: its depth map, biased depth
     /// pipeline, light-space uniforms and the test pass's bind group.
-    pub(super) fn shadow_map_resources(
+    pub(in crate::render) fn shadow_map_resources(
         &self,
         frame: &Frame<'_>,
     ) -> Vec<Option<ShadowMapResources>> {

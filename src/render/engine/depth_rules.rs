@@ -31,9 +31,9 @@
 //!   first-to-last ([`to_draw_order`]): `(b, c, a)` and `(c, b, a)` then
 //!   share their last vertex.
 
-/// The fragment entry point of [`VOLUME_WGSL`](super::VOLUME_WGSL) and [`EXTRUDE_WGSL`](super::EXTRUDE_WGSL)
+/// The fragment entry point of [`VOLUME_WGSL`](crate::render::VOLUME_WGSL) and [`EXTRUDE_WGSL`](crate::render::EXTRUDE_WGSL)
 /// that writes the depth `z / w` of the interpolated clip position, used
-/// where [`VolumePassConfig::fragment_depth`](super::VolumePassConfig::fragment_depth) is set (wgpu's GL backend).
+/// where [`VolumePassConfig::fragment_depth`](crate::render::VolumePassConfig::fragment_depth) is set (wgpu's GL backend).
 ///
 /// ```
 /// assert!(shadow_volume::render::VOLUME_WGSL.contains(shadow_volume::render::VOLUME_DEPTH_FRAGMENT_ENTRY));
@@ -41,8 +41,8 @@
 /// ```
 pub const VOLUME_DEPTH_FRAGMENT_ENTRY: &str = "fs_depth";
 
-/// The fragment entry point of [`VOLUME_WGSL`](super::VOLUME_WGSL) and
-/// [`EXTRUDE_WGSL`](super::EXTRUDE_WGSL) that light caps are drawn with on
+/// The fragment entry point of [`VOLUME_WGSL`](crate::render::VOLUME_WGSL) and
+/// [`EXTRUDE_WGSL`](crate::render::EXTRUDE_WGSL) that light caps are drawn with on
 /// every backend: the depth `z / w` of the interpolated clip position moved
 /// away from the camera by the cap depth bias
 /// ([`cap_depth`](crate::volume::cap_depth)), so that a cap in the
@@ -69,7 +69,7 @@ pub fn fragment_depth(backend: wgpu::Backend) -> bool {
 
 /// Whether `backend`'s provoking vertex is the last of a triangle, so that
 /// triangles are drawn rotated ([`to_draw_order`]).
-pub(super) fn provoking_last(backend: wgpu::Backend) -> bool {
+pub(in crate::render) fn provoking_last(backend: wgpu::Backend) -> bool {
     backend == wgpu::Backend::Gl
 }
 

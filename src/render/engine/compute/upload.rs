@@ -1,7 +1,7 @@
 //! A caster uploaded for the compute path: once per mesh, refitted per
 //! pose.
 
-use crate::render::depth_rules::provoking_last;
+use crate::render::engine::depth_rules::provoking_last;
 use crate::render::error::RenderError;
 use crate::vocabulary::Scheme;
 use crate::volume::per_mesh::caster::Caster;

@@ -5,10 +5,10 @@
 use std::fmt;
 use std::sync::{Arc, Mutex};
 
-use super::depth_rules::fragment_depth;
-use super::error::RenderError;
-use super::pipelines::{Pipelines, UNIFORM_SIZE};
-use super::stencil::{ShadowVolumePass, VolumePassConfig};
+use crate::render::engine::depth_rules::fragment_depth;
+use crate::render::engine::stencil::{ShadowVolumePass, VolumePassConfig};
+use crate::render::error::RenderError;
+use crate::render::renderer::pipelines::{Pipelines, UNIFORM_SIZE};
 
 /// The environment variable that forces a backend: `vulkan` or `gl`
 /// (`auto` or empty: Vulkan first, then GL).
@@ -100,7 +100,7 @@ impl BackendChoice {
 }
 
 /// How the stencil counts get from the GPU to
-/// [`FrameOutput::stencil`](super::FrameOutput::stencil).
+/// [`FrameOutput::stencil`](crate::render::FrameOutput::stencil).
 ///
 /// ```
 /// use shadow_volume::render::StencilReadback;
@@ -266,18 +266,18 @@ impl fmt::Display for AdapterReport {
 /// Per frame, one command encoder and one submission, one function per pass
 /// (`passes.rs`):
 ///
-/// 1. depth + ambient pre-pass of the scene (colour = ambient × [`ALBEDO`](super::ALBEDO));
+/// 1. depth + ambient pre-pass of the scene (colour = ambient × [`ALBEDO`](crate::render::ALBEDO));
 /// 2. per light: clear the stencil, count its volumes (two-sided stencil,
 ///    wrapping ops, no colour, no depth writes, no culling), read the
 ///    stencil back (a copy of the stencil aspect, or on adapters without
 ///    depth/stencil copies such as GL, one stencil-tested full-screen draw
 ///    per bit into an R8 target), then add the light's Lambert term where
 ///    the stencil is 0 (redrawing the scene at `Equal` depth, `One + One`);
-///    Where the light asks for [`FrameLight::shadow_map`](super::FrameLight::shadow_map), the
+///    Where the light asks for [`FrameLight::shadow_map`](crate::render::FrameLight::shadow_map), the
 ///    shadow-mapping baseline follows: a biased depth-only pass from the
 ///    light, then a camera pass at `Equal` depth testing each pixel against
-///    the map into an R8 target, read back as [`FrameOutput::shadow_maps`](super::FrameOutput::shadow_maps)
-///    (see [`ShadowMapParams`](super::ShadowMapParams));
+///    the map into an R8 target, read back as [`FrameOutput::shadow_maps`](crate::render::FrameOutput::shadow_maps)
+///    (see [`ShadowMapParams`](crate::render::ShadowMapParams));
 /// 3. read the colour target back.
 ///
 /// The readback follows the wgpu examples' headless pattern (`capture`,
@@ -317,22 +317,22 @@ impl fmt::Display for AdapterReport {
 /// ```
 #[derive(Debug)]
 pub struct Renderer {
-    pub(super) device: wgpu::Device,
-    pub(super) queue: wgpu::Queue,
+    pub(in crate::render) device: wgpu::Device,
+    pub(in crate::render) queue: wgpu::Queue,
     report: AdapterReport,
-    pub(super) depth_format: wgpu::TextureFormat,
-    pub(super) readback: StencilReadback,
-    pub(super) pipelines: Pipelines,
+    pub(in crate::render) depth_format: wgpu::TextureFormat,
+    pub(in crate::render) readback: StencilReadback,
+    pub(in crate::render) pipelines: Pipelines,
     /// The stencil pass, as an engine embeds it.
-    pub(super) volume_pass: ShadowVolumePass,
-    pub(super) uniform_stride: u64,
-    pub(super) max_dimension: u32,
-    pub(super) max_buffer_size: u64,
+    pub(in crate::render) volume_pass: ShadowVolumePass,
+    pub(in crate::render) uniform_stride: u64,
+    pub(in crate::render) max_dimension: u32,
+    pub(in crate::render) max_buffer_size: u64,
     /// The adapter's downlevel flags (compute shaders, indirect draws).
-    pub(super) downlevel: wgpu::DownlevelFlags,
+    pub(in crate::render) downlevel: wgpu::DownlevelFlags,
     /// The backend (which vertex order and depth source it draws with;
     /// `depth_rules.rs`).
-    pub(super) backend: wgpu::Backend,
+    pub(in crate::render) backend: wgpu::Backend,
     sink: Arc<Mutex<ErrorSink>>,
 }
 
@@ -361,14 +361,14 @@ fn lock(sink: &Mutex<ErrorSink>) -> std::sync::MutexGuard<'_, ErrorSink> {
 /// Validation, out-of-memory and internal error scopes, popped innermost
 /// first (fields drop in declaration order, so an early return pops them in
 /// the right order too).
-pub(super) struct ErrorScopes {
+pub(in crate::render) struct ErrorScopes {
     internal: wgpu::ErrorScopeGuard,
     out_of_memory: wgpu::ErrorScopeGuard,
     validation: wgpu::ErrorScopeGuard,
 }
 
 impl ErrorScopes {
-    pub(super) fn push(device: &wgpu::Device) -> Self {
+    pub(in crate::render) fn push(device: &wgpu::Device) -> Self {
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let out_of_memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let internal = device.push_error_scope(wgpu::ErrorFilter::Internal);
@@ -380,7 +380,7 @@ impl ErrorScopes {
     }
 
     /// The first error caught, as text.
-    pub(super) fn pop(self) -> Option<String> {
+    pub(in crate::render) fn pop(self) -> Option<String> {
         let Self {
             internal,
             out_of_memory,
@@ -590,13 +590,13 @@ impl Renderer {
     }
 
     /// [`RenderError::Device`] once the device is lost.
-    pub(super) fn check_lost(&self) -> Result<(), RenderError> {
+    pub(in crate::render) fn check_lost(&self) -> Result<(), RenderError> {
         lock(&self.sink).check_lost()
     }
 
     /// The device's loss, or the errors wgpu reported outside an error
     /// scope since the last call (taking them).
-    pub(super) fn take_uncaptured(&self) -> Result<(), RenderError> {
+    pub(in crate::render) fn take_uncaptured(&self) -> Result<(), RenderError> {
         let mut sink = lock(&self.sink);
         sink.check_lost()?;
         if sink.uncaptured.is_empty() {

@@ -1,4 +1,4 @@
-//! The render pipelines, created once per [`super::Renderer`].
+//! The render pipelines, created once per [`crate::render::Renderer`].
 
 use std::num::NonZeroU64;
 
@@ -9,18 +9,18 @@ use wgpu::{
 };
 
 /// Colour target of the lit image.
-pub(super) const COLOR_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
+pub(in crate::render) const COLOR_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
 /// Colour target of the stencil-through-colour readback.
-pub(super) const BITS_FORMAT: TextureFormat = TextureFormat::R8Unorm;
+pub(in crate::render) const BITS_FORMAT: TextureFormat = TextureFormat::R8Unorm;
 /// The light's depth map of the shadow-mapping baseline.
-pub(super) const SHADOW_DEPTH_FORMAT: TextureFormat = TextureFormat::Depth32Float;
+pub(in crate::render) const SHADOW_DEPTH_FORMAT: TextureFormat = TextureFormat::Depth32Float;
 /// Size of [`Uniforms`] in bytes.
-pub(super) const UNIFORM_SIZE: u64 = std::mem::size_of::<Uniforms>() as u64;
+pub(in crate::render) const UNIFORM_SIZE: u64 = std::mem::size_of::<Uniforms>() as u64;
 
 /// One uniform block (`Uniforms` in `shaders.wgsl`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-pub(super) struct Uniforms {
+pub(in crate::render) struct Uniforms {
     pub view_proj: [[f32; 4]; 4],
     pub eye: [f32; 4],
     /// rgb ambient, a albedo.
@@ -60,7 +60,7 @@ const fn stencil_equal(read_mask: u32) -> StencilState {
 
 /// The pipelines and the one bind group layout they share.
 #[derive(Debug)]
-pub(super) struct Pipelines {
+pub(in crate::render) struct Pipelines {
     pub bind_group_layout: wgpu::BindGroupLayout,
     /// Pass 1: depth (written, `Greater`) and ambient colour.
     pub scene: wgpu::RenderPipeline,

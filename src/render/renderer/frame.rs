@@ -6,7 +6,7 @@ use std::ops::Range;
 
 use glam::{Mat4, Vec4};
 
-use super::error::RenderError;
+use crate::render::error::RenderError;
 use crate::vocabulary::Method;
 use crate::volume::per_light::sink::VolumeBuffers;
 
@@ -22,7 +22,7 @@ pub const ALBEDO: f32 = 0.8;
 /// One shadow volume to count: homogeneous positions (`w = 0` at
 /// infinity), a counter-clockwise (outward) triangle list, the method,
 /// which of the triangles are its light cap (drawn with the cap depth
-/// bias, [`VOLUME_CAP_FRAGMENT_ENTRY`](super::VOLUME_CAP_FRAGMENT_ENTRY))
+/// bias, [`VOLUME_CAP_FRAGMENT_ENTRY`](crate::render::VOLUME_CAP_FRAGMENT_ENTRY))
 /// and which of those are faces entered reversed
 /// ([`VolumeBuffers::reversed_light_cap`]; drawn in their face's vertex
 /// order with the stencil faces swapped, so their depths match the
@@ -167,7 +167,7 @@ pub struct Frame<'a> {
 }
 
 impl Frame<'_> {
-    /// Checks what [`Renderer::render`](super::Renderer::render) checks
+    /// Checks what [`Renderer::render`](crate::render::Renderer::render) checks
     /// before touching the GPU (the adapter's size limits aside): non-empty
     /// image, finite and invertible `view_proj`, finite positions and
     /// colours, triangle lists with indices in range, lights with `w ≥ 0`
@@ -291,7 +291,7 @@ fn check_triangles(what: &str, indices: &[u32], vertices: usize) -> Result<(), R
     Ok(())
 }
 
-/// What [`Renderer::render`](super::Renderer::render) read back.
+/// What [`Renderer::render`](crate::render::Renderer::render) read back.
 ///
 /// ```
 /// use shadow_volume::render::FrameOutput;

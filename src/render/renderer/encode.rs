@@ -6,16 +6,18 @@ use std::ops::Range;
 
 use glam::{Mat4, Vec4};
 
-use super::depth_rules::to_draw_order;
-use super::device::{ErrorScopes, Renderer, StencilReadback};
-use super::error::RenderError;
-use super::frame::{Frame, FrameOutput, ALBEDO};
-use super::gpu_frame::GpuFrame;
-use super::passes::{self, CopyTo, GpuScene, Targets, UniformSlot};
-use super::pipelines::{Pipelines, Uniforms, BITS_FORMAT, COLOR_FORMAT, UNIFORM_SIZE};
-use super::readback::ReadbackLayout;
-use super::shadow_map::ShadowMapResources;
-use super::stencil::{ShadowVolumePass, VolumeCamera};
+use crate::render::engine::depth_rules::to_draw_order;
+use crate::render::engine::stencil::{ShadowVolumePass, VolumeCamera};
+use crate::render::error::RenderError;
+use crate::render::renderer::device::{ErrorScopes, Renderer, StencilReadback};
+use crate::render::renderer::frame::{Frame, FrameOutput, ALBEDO};
+use crate::render::renderer::gpu_frame::GpuFrame;
+use crate::render::renderer::passes::{self, CopyTo, GpuScene, Targets, UniformSlot};
+use crate::render::renderer::pipelines::{
+    Pipelines, Uniforms, BITS_FORMAT, COLOR_FORMAT, UNIFORM_SIZE,
+};
+use crate::render::renderer::readback::ReadbackLayout;
+use crate::render::renderer::shadow_map::ShadowMapResources;
 use crate::volume::batch::{BatchDraw, VolumeBatch};
 
 impl Renderer {
@@ -56,7 +58,7 @@ impl Renderer {
 
     /// [`Renderer::render`] of a validated frame, with its GPU-built
     /// volumes where `gpu` has them.
-    pub(super) fn render_with(
+    pub(in crate::render) fn render_with(
         &self,
         frame: &Frame<'_>,
         gpu: Option<&GpuFrame>,
@@ -473,7 +475,7 @@ impl<'a> FrameEncoding<'a> {
 /// The eye as a homogeneous point (perspective: `(x, y, z, 1)`) or, for an
 /// orthographic camera, the direction towards the viewer (`w = 0`): the
 /// point whose clip coordinates are `(0, 0, c, 0)`.
-pub(super) fn eye_of(view_proj: Mat4) -> Vec4 {
+pub(in crate::render) fn eye_of(view_proj: Mat4) -> Vec4 {
     let e = view_proj.inverse() * Vec4::Z;
     let scale = e.truncate().length().max(f32::MIN_POSITIVE);
     if e.w.abs() > 1e-6 * scale {

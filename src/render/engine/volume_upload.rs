@@ -1,10 +1,10 @@
 //! The CPU-built volumes of one light on the GPU: a vertex and an index
 //! buffer uploaded from a [`VolumeBatch`] and reused from frame to frame,
-//! and the batch's draws, for [`ShadowVolumePass::record`](super::ShadowVolumePass::record).
+//! and the batch's draws, for [`ShadowVolumePass::record`](crate::render::ShadowVolumePass::record).
 
 use crate::volume::batch::{BatchDraw, VolumeBatch};
 
-use super::error::RenderError;
+use crate::render::error::RenderError;
 
 /// One light's volumes on the GPU: a vertex and an index buffer that grow
 /// (to the next power of two) when a batch does not fit and are reused
@@ -120,12 +120,12 @@ impl GpuVolumes {
     }
 
     /// The vertex buffer (`vec4<f32>` positions).
-    pub(super) fn vertex_buffer(&self) -> &wgpu::Buffer {
+    pub(in crate::render) fn vertex_buffer(&self) -> &wgpu::Buffer {
         &self.vertices
     }
 
     /// The index buffer (`u32`).
-    pub(super) fn index_buffer(&self) -> &wgpu::Buffer {
+    pub(in crate::render) fn index_buffer(&self) -> &wgpu::Buffer {
         &self.indices
     }
 

@@ -4,17 +4,19 @@
 
 use std::ops::Range;
 
-use super::depth_rules::{provoking_last, to_draw_order};
-use super::error::RenderError;
-use super::gpu_common;
-use super::stencil::{vertex_uniform_layout, ShadowVolumePass, VolumeCamera, VolumePipelines};
 use crate::light::Light;
+use crate::render::engine::depth_rules::{provoking_last, to_draw_order};
+use crate::render::engine::stencil::{
+    vertex_uniform_layout, ShadowVolumePass, VolumeCamera, VolumePipelines,
+};
+use crate::render::error::RenderError;
+use crate::render::gpu_common;
 use crate::vocabulary::Method;
 use crate::vocabulary::Scheme;
 use crate::volume::edge_mesh::EdgeMesh;
 
 /// The extrusion vertex shader: entry point [`EXTRUDE_VERTEX_ENTRY`],
-/// group 0 binding 0 the camera (`mat4x4<f32>`, as [`super::VOLUME_WGSL`]),
+/// group 0 binding 0 the camera (`mat4x4<f32>`, as [`crate::render::VOLUME_WGSL`]),
 /// group 1 binding 0 the light (`vec4<f32>`), vertex buffer 0 the edge
 /// mesh ([`edge_mesh_vertex_layout`]); the clip position `@invariant`.
 ///
@@ -93,12 +95,12 @@ pub fn edge_mesh_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
 /// plane, in the same order, so a face's three copies always agree and the
 /// quads close the volume exactly where the CPU build would put its side
 /// quads (see the edge mesh's docs for the roles and the proof). Drawn
-/// through the same stencil states as [`super::ShadowVolumePass`]: the
+/// through the same stencil states as [`crate::render::ShadowVolumePass`]: the
 /// sides alone for z-pass, sides and caps for z-fail, the robust scheme's
 /// second face copies with the faces swapped (as `BatchDraw::reversed`).
 ///
 /// What an engine binds: group 0 binding 0 the camera (the
-/// [`super::VolumeCamera`] of its [`super::ShadowVolumePass`], one
+/// [`crate::render::VolumeCamera`] of its [`crate::render::ShadowVolumePass`], one
 /// `mat4x4<f32>`), group 1 binding 0 the light (`vec4<f32>`, 16 bytes,
 /// `Light::homogeneous`), vertex buffer 0 [`edge_mesh_vertex_layout`]
 /// (32-byte `EdgeMeshVertex`), `u32` indices.

@@ -4,15 +4,15 @@
 
 use std::sync::mpsc;
 
-use super::device::Renderer;
-use super::error::RenderError;
-use super::frame::FrameOutput;
-use super::gpu_common::{GPU_TIMEOUT, MAX_EXTRA_POLLS};
+use crate::render::error::RenderError;
+use crate::render::gpu_common::{GPU_TIMEOUT, MAX_EXTRA_POLLS};
+use crate::render::renderer::device::Renderer;
+use crate::render::renderer::frame::FrameOutput;
 
 /// Where the images sit in the one readback buffer: colour first, then one
 /// stencil image per light, then one shadow-map image per light (only where
 /// some light has one), rows padded to 256 bytes.
-pub(super) struct ReadbackLayout {
+pub(in crate::render) struct ReadbackLayout {
     width: u32,
     height: u32,
     lights: usize,
@@ -27,7 +27,7 @@ pub(super) struct ReadbackLayout {
 impl ReadbackLayout {
     /// The layout of `lights` stencil images and, where any of `maps` is
     /// set, as many shadow-map images.
-    pub(super) fn new(
+    pub(in crate::render) fn new(
         width: u32,
         height: u32,
         lights: usize,
@@ -64,18 +64,23 @@ impl ReadbackLayout {
     }
 
     /// Where light `light`'s stencil image starts.
-    pub(super) fn stencil_offset(&self, light: usize) -> u64 {
+    pub(in crate::render) fn stencil_offset(&self, light: usize) -> u64 {
         u64::from(self.color_row) * u64::from(self.height)
             + light as u64 * u64::from(self.stencil_row) * u64::from(self.height)
     }
 
     /// Where light `light`'s shadow-map image starts.
-    pub(super) fn shadow_map_offset(&self, light: usize) -> u64 {
+    pub(in crate::render) fn shadow_map_offset(&self, light: usize) -> u64 {
         self.stencil_offset(self.lights + light)
     }
 
     /// The images without their row padding.
-    pub(super) fn unpack(&self, bytes: &[u8], lights: usize, maps: &[bool]) -> FrameOutput {
+    pub(in crate::render) fn unpack(
+        &self,
+        bytes: &[u8],
+        lights: usize,
+        maps: &[bool],
+    ) -> FrameOutput {
         let (w, h) = (self.width as usize, self.height as usize);
         let rows = |offset: u64, row: u32, bpp: usize| {
             let (offset, row) = (offset as usize, row as usize);
@@ -117,7 +122,7 @@ impl Renderer {
     /// Maps `buffer` once `submission` is done and copies it out: polls
     /// until the map callback has run, failing on a lost device, a timeout
     /// ([`GPU_TIMEOUT`]) or too many idle polls ([`MAX_EXTRA_POLLS`]).
-    pub(super) fn map_and_read(
+    pub(in crate::render) fn map_and_read(
         &self,
         buffer: &wgpu::Buffer,
         submission: wgpu::SubmissionIndex,

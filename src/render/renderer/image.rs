@@ -4,7 +4,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-use super::error::RenderError;
+use crate::render::error::RenderError;
 
 /// Heat-map colour of a stencil count of 0: black.
 ///
@@ -69,7 +69,7 @@ pub fn stencil_heatmap(stencil: &[u8]) -> Vec<[u8; 4]> {
 }
 
 /// Writes an 8-bit RGBA PNG of `width × height` pixels, row-major, top
-/// row first (the layout of [`super::FrameOutput::color`]).
+/// row first (the layout of [`crate::render::FrameOutput::color`]).
 ///
 /// # Errors
 ///

@@ -11,9 +11,9 @@ use super::sizes::{
 };
 use super::upload::ComputeCaster;
 use crate::light::Light;
+use crate::render::engine::stencil::{ShadowVolumePass, VolumeCamera};
 use crate::render::error::RenderError;
 use crate::render::gpu_common::{GPU_TIMEOUT, MAX_EXTRA_POLLS};
-use crate::render::stencil::{ShadowVolumePass, VolumeCamera};
 use crate::vocabulary::Method;
 use crate::vocabulary::Scheme;
 use crate::volume::per_light::sink::VolumeBuffers;
