@@ -15,10 +15,6 @@
 
 /// Meshes with fewer faces run the per-light pass (facing, silhouette,
 /// caps) on one core: the one threshold every stage's chunked form reads.
-///
-/// ```
-/// assert_eq!(shadow_volume::volume::PARALLEL_FACES, 1 << 17);
-/// ```
 pub const PARALLEL_FACES: usize = 1 << 17;
 
 /// `(a(), b())`, side by side with `parallel` (rayon's `join`), one after

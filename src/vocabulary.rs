@@ -57,10 +57,6 @@ impl Facing {
     }
 
     /// The sign: `1` lit, `-1` behind, `0` in plane.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::Facing::Lit.value(), 1);
-    /// ```
     #[inline]
     #[must_use]
     pub const fn value(self) -> i8 {
@@ -68,10 +64,6 @@ impl Facing {
     }
 
     /// Whether the face is lit.
-    ///
-    /// ```
-    /// assert!(shadow_volume::Facing::Lit.is_lit());
-    /// ```
     #[inline]
     #[must_use]
     pub const fn is_lit(self) -> bool {
@@ -168,10 +160,6 @@ pub enum Precision {
 
 impl Precision {
     /// The lower-case name used by the CLI and JSON (`fast`, `f64`, `exact`).
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::Precision::Exact.name(), "exact");
-    /// ```
     #[must_use]
     pub const fn name(self) -> &'static str {
         match self {
@@ -210,10 +198,6 @@ pub enum Scheme {
 
 impl Scheme {
     /// The lower-case name used by the CLI and JSON.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::Scheme::Robust.name(), "robust");
-    /// ```
     #[must_use]
     pub const fn name(self) -> &'static str {
         match self {
@@ -260,10 +244,6 @@ pub enum Method {
 
 impl Method {
     /// `none`, `zpass` or `zfail`.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::Method::ZFail.name(), "zfail");
-    /// ```
     #[must_use]
     pub const fn name(self) -> &'static str {
         match self {

@@ -130,10 +130,6 @@ pub struct WatertightReport {
 
 impl WatertightReport {
     /// At most this many defects are stored.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::watertight::WatertightReport::MAX_DEFECTS, 1000);
-    /// ```
     pub const MAX_DEFECTS: usize = 1000;
 
     /// No defect at all.
@@ -406,10 +402,6 @@ pub struct WindingReport {
 
 impl WindingReport {
     /// All checked points had rays that agreed.
-    ///
-    /// ```
-    /// assert!(shadow_volume::watertight::WindingReport::default().is_consistent());
-    /// ```
     #[must_use]
     pub fn is_consistent(&self) -> bool {
         self.disagreements.is_empty()

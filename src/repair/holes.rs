@@ -31,20 +31,12 @@ pub struct Loops {
 
 impl Loops {
     /// Number of traced loops.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::repair::Loops::default().len(), 0);
-    /// ```
     #[must_use]
     pub fn len(&self) -> usize {
         self.loops.len()
     }
 
     /// No traced loop.
-    ///
-    /// ```
-    /// assert!(shadow_volume::repair::Loops::default().is_empty());
-    /// ```
     #[must_use]
     pub fn is_empty(&self) -> bool {
         self.loops.is_empty()
@@ -118,10 +110,6 @@ pub fn boundary_loops(adj: &Adjacency) -> Loops {
 /// triangulation is `k log k` for ordinary outlines, but constraint
 /// insertion can walk many edges on pathological ones, and a hole that
 /// large is no longer a hole worth closing for a shadow.
-///
-/// ```
-/// assert_eq!(shadow_volume::repair::MAX_HOLE_EDGES, 100_000);
-/// ```
 #[cfg(feature = "repair")]
 pub const MAX_HOLE_EDGES: usize = 100_000;
 

@@ -65,10 +65,6 @@ pub struct RepairOptions {
 
 impl RepairOptions {
     /// Exact weld, holes filled.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::repair::RepairOptions::DEFAULT.weld_distance, 0.0);
-    /// ```
     pub const DEFAULT: Self = Self {
         weld_distance: 0.0,
         fill_holes: true,

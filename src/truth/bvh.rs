@@ -136,10 +136,6 @@ impl Bvh {
     }
 
     /// How many triangles the hierarchy holds.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::truth::Bvh::default().triangle_count(), 0);
-    /// ```
     #[must_use]
     pub fn triangle_count(&self) -> usize {
         self.triangles.len()

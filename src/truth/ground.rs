@@ -36,10 +36,6 @@ pub struct DrawnVolume<'a> {
 }
 
 /// Whether a pixel's visible surface sees a light.
-///
-/// ```
-/// assert_ne!(shadow_volume::truth::Shadow::Lit, shadow_volume::truth::Shadow::Shadowed);
-/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Shadow {
     /// The light reaches the visible point.

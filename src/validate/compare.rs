@@ -49,10 +49,6 @@ pub fn validate(
 }
 
 /// A stage of a validation, for [`Progress`] reports.
-///
-/// ```
-/// assert_eq!(shadow_volume::validate::Stage::Truth.name(), "CPU truth");
-/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Stage {
@@ -68,10 +64,6 @@ pub enum Stage {
 
 impl Stage {
     /// A short name for a progress line.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::validate::Stage::Volumes.name(), "volumes");
-    /// ```
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {

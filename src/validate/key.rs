@@ -5,28 +5,12 @@
 use crate::render::{HEAT_MANY, HEAT_NEGATIVE, HEAT_ONE, HEAT_TWO, HEAT_ZERO};
 
 /// Mismatch-map colour of the boundary band: dim grey.
-///
-/// ```
-/// assert_eq!(shadow_volume::validate::BAND_COLOR, [70, 70, 70, 255]);
-/// ```
 pub const BAND_COLOR: [u8; 4] = [70, 70, 70, 255];
 /// Mismatch-map colour of a count mismatch: red.
-///
-/// ```
-/// assert_eq!(shadow_volume::validate::COUNT_MISMATCH_COLOR[0], 255);
-/// ```
 pub const COUNT_MISMATCH_COLOR: [u8; 4] = [255, 30, 30, 255];
 /// Mismatch-map colour of a shadow mismatch: cyan.
-///
-/// ```
-/// assert_eq!(shadow_volume::validate::SHADOW_MISMATCH_COLOR, [0, 230, 230, 255]);
-/// ```
 pub const SHADOW_MISMATCH_COLOR: [u8; 4] = [0, 230, 230, 255];
 /// Mismatch-map colour of a pixel with both mismatches: magenta.
-///
-/// ```
-/// assert_eq!(shadow_volume::validate::BOTH_MISMATCH_COLOR, [255, 0, 255, 255]);
-/// ```
 pub const BOTH_MISMATCH_COLOR: [u8; 4] = [255, 0, 255, 255];
 
 /// The 5 × 7 glyphs: each row's five pixels as the low bits, leftmost

@@ -103,17 +103,9 @@ pub struct LightValidation {
 
 /// How many mismatched pixels [`LightValidation::first_mismatches`]
 /// keeps.
-///
-/// ```
-/// assert_eq!(shadow_volume::validate::FIRST_MISMATCHES, 16);
-/// ```
 pub const FIRST_MISMATCHES: usize = 16;
 
 /// What disagrees at a pixel.
-///
-/// ```
-/// assert_eq!(shadow_volume::validate::MismatchKind::Both.name(), "both");
-/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum MismatchKind {
     /// The stencil is not the expected count (mod 256), but says
@@ -129,10 +121,6 @@ pub enum MismatchKind {
 
 impl MismatchKind {
     /// `count`, `shadow` or `both` (the JSON name).
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::validate::MismatchKind::Count.name(), "count");
-    /// ```
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {

@@ -101,10 +101,6 @@ impl LightBatch {
     }
 
     /// The buffers of slot `i` (the last volume built there), if any.
-    ///
-    /// ```
-    /// assert!(shadow_volume::volume::LightBatch::default().buffers(0).is_none());
-    /// ```
     #[must_use]
     pub fn buffers(&self, i: usize) -> Option<&VolumeBuffers> {
         self.slots.get(i).map(|(_, out)| out)

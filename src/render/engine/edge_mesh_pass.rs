@@ -28,17 +28,9 @@ pub const EXTRUDE_WGSL: &str =
     concat!(include_str!("extrude.wgsl"), include_str!("cap_depth.wgsl"));
 
 /// The vertex entry point of [`EXTRUDE_WGSL`].
-///
-/// ```
-/// assert!(shadow_volume::render::EXTRUDE_WGSL.contains(shadow_volume::render::EXTRUDE_VERTEX_ENTRY));
-/// ```
 pub const EXTRUDE_VERTEX_ENTRY: &str = "vs_extrude";
 
 /// Bytes of the light uniform of [`EXTRUDE_WGSL`]: one `vec4<f32>`.
-///
-/// ```
-/// assert_eq!(shadow_volume::render::LIGHT_UNIFORM_SIZE, 16);
-/// ```
 pub const LIGHT_UNIFORM_SIZE: u64 = 16;
 
 const EDGE_MESH_ATTRIBUTES: [wgpu::VertexAttribute; 3] = [

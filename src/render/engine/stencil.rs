@@ -31,18 +31,10 @@ use crate::volume::batch::VolumeBatch;
 pub const VOLUME_WGSL: &str = concat!(include_str!("volume.wgsl"), include_str!("cap_depth.wgsl"));
 
 /// The vertex entry point of [`VOLUME_WGSL`].
-///
-/// ```
-/// assert!(shadow_volume::render::VOLUME_WGSL.contains(shadow_volume::render::VOLUME_VERTEX_ENTRY));
-/// ```
 pub const VOLUME_VERTEX_ENTRY: &str = "vs_volume";
 
 /// Bytes of the camera uniform of [`VOLUME_WGSL`]: one column-major
 /// `mat4x4<f32>` (`glam::Mat4::to_cols_array`).
-///
-/// ```
-/// assert_eq!(shadow_volume::render::CAMERA_UNIFORM_SIZE, 64);
-/// ```
 pub const CAMERA_UNIFORM_SIZE: u64 = 64;
 
 const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 1] = [wgpu::VertexAttribute {

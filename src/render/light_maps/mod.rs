@@ -2,34 +2,16 @@
 //! lecture notes set beside them, each a render from the light into a
 //! texture and a camera pass that looks every visible point up in it.
 //!
-//! Follows:
+//! | kind | follows | a point is shadowed where |
+//! |---|---|---|
+//! | [`LightMapKind::Depth`] (shadow map, optional slope-scaled bias) | Williams, "Casting Curved Shadows on Curved Surfaces" (SIGGRAPH 1978) | it is farther from the light than the stored depth |
+//! | percentage-closer filtering of it | Reeves, Salesin and Cook, "Rendering Antialiased Shadows with Depth Maps" (SIGGRAPH 1987) | the fraction of `(2r + 1)²` bilinear comparisons that fail |
+//! | [`LightMapKind::Projective`] | the lecture notes' projective shadow texture; Segal et al. (SIGGRAPH 1992) for the projection | the casters' coverage, projected onto the non-casters (occluders are never shadowed) |
+//! | [`LightMapKind::Ids`] (priority buffer) | Hourcade and Nicolas, "Algorithms for Antialiased Cast Shadows" (1985) | the map holds another object (no depth test: no acne, no bias, no self-shadowing) |
 //!
-//! - Williams, "Casting Curved Shadows on Curved Surfaces" (SIGGRAPH
-//!   1978): **shadow maps** — the scene's depth from the light; a point is
-//!   lit where it is not farther than the stored depth
-//!   ([`LightMapKind::Depth`]), with or without **slope-scaled depth
-//!   bias** (wgpu's `DepthBiasState`, the polygon offset of the
-//!   hardware). A caster's face turned away from the light is dark (the
-//!   `N·L ≤ 0` of any shading: without it the bias leaks light past the
-//!   terminator of a faceted caster);
-//! - Reeves, Salesin and Cook, "Rendering Antialiased Shadows with Depth
-//!   Maps" (SIGGRAPH 1987): **percentage-closer filtering** — the fraction
-//!   of `(2r + 1)²` depth comparisons around the point that pass, each a
-//!   bilinear 2×2 comparison (a linear comparison sampler);
-//! - the **projective shadow texture** of the lecture notes (Nguyen's
-//!   "shadow texture"; Segal et al., "Fast Shadows and Lighting Effects
-//!   Using Texture Mapping", SIGGRAPH 1992, for the projection): the
-//!   occluders (the casters) drawn from the light into a coverage texture
-//!   that is projected onto the receivers (the non-casters). No depth
-//!   test: occluders are never shadowed, by themselves or by each other;
-//!   exact only where receivers and occluders are apart
-//!   ([`LightMapKind::Projective`]);
-//! - Hourcade and Nicolas, "Algorithms for Antialiased Cast Shadows"
-//!   (Computers & Graphics 1985), the **priority / index buffer**: object
-//!   ids instead of depths in the light's map; a point is shadowed where
-//!   the map holds another object ([`LightMapKind::Ids`]). No depth
-//!   comparison, so no acne and no bias; an object cannot shadow itself
-//!   (only its faces turned away from the light are dark).
+//! A caster's face turned away from the light is dark in every kind (the
+//! `N·L ≤ 0` of any shading: without it a bias leaks light past the
+//! terminator of a faceted caster).
 //!
 //! The light's projection is [`light_view_proj`] (the shadow-map
 //! baseline's), over the bounds of the scene. Each call of

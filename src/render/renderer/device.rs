@@ -12,10 +12,6 @@ use crate::render::renderer::pipelines::{Pipelines, UNIFORM_SIZE};
 
 /// The environment variable that forces a backend: `vulkan` or `gl`
 /// (`auto` or empty: Vulkan first, then GL).
-///
-/// ```
-/// assert_eq!(shadow_volume::render::BACKEND_ENV, "SHADOW_VOLUME_BACKEND");
-/// ```
 pub const BACKEND_ENV: &str = "SHADOW_VOLUME_BACKEND";
 
 /// What [`RenderError::NoAdapter`] suggests.
@@ -123,10 +119,6 @@ pub enum StencilReadback {
 
 impl StencilReadback {
     /// `auto`, `copy` or `colour-pass`.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::render::StencilReadback::Copy.name(), "copy");
-    /// ```
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {

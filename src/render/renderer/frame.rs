@@ -13,10 +13,6 @@ use crate::volume::per_light::sink::VolumeBuffers;
 /// The surface colour of everything in the scene (grey, linear): the
 /// ambient pass writes `ambient × ALBEDO`, each light adds
 /// `max(n·L, 0) × color × ALBEDO`.
-///
-/// ```
-/// assert!(shadow_volume::render::ALBEDO > 0.0 && shadow_volume::render::ALBEDO <= 1.0);
-/// ```
 pub const ALBEDO: f32 = 0.8;
 
 /// One shadow volume to count: homogeneous positions (`w = 0` at

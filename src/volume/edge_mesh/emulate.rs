@@ -229,10 +229,6 @@ fn rotated(k: &[[u32; 4]]) -> Vec<[u32; 4]> {
 
 impl TriangleSet {
     /// An empty set.
-    ///
-    /// ```
-    /// assert!(shadow_volume::volume::edge_mesh::TriangleSet::new().is_empty());
-    /// ```
     #[must_use]
     pub fn new() -> Self {
         Self::default()

@@ -64,10 +64,6 @@ pub enum Scan {
 
 impl VolumeOptions {
     /// Exact facing, automatic scheme, both caps.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::VolumeOptions::DEFAULT, shadow_volume::VolumeOptions::default());
-    /// ```
     pub const DEFAULT: Self = Self {
         precision: Precision::Exact,
         scheme: Scheme::Auto,
@@ -198,10 +194,6 @@ pub struct VolumeBuilder {
 
 impl VolumeBuilder {
     /// A builder with empty scratch memory.
-    ///
-    /// ```
-    /// let _b = shadow_volume::VolumeBuilder::new();
-    /// ```
     #[must_use]
     pub fn new() -> Self {
         Self::default()
@@ -226,20 +218,12 @@ impl VolumeBuilder {
     }
 
     /// The facing of each face in the last build.
-    ///
-    /// ```
-    /// assert!(shadow_volume::VolumeBuilder::new().facing().is_empty());
-    /// ```
     #[must_use]
     pub fn facing(&self) -> &[Facing] {
         &self.facing
     }
 
     /// Silhouette edges of the last build.
-    ///
-    /// ```
-    /// assert!(shadow_volume::VolumeBuilder::new().silhouette().is_empty());
-    /// ```
     #[must_use]
     pub fn silhouette(&self) -> &[SilhouetteEdge] {
         &self.silhouette

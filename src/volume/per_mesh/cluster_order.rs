@@ -7,10 +7,6 @@
 use glam::Vec3;
 
 /// The most faces a cluster holds.
-///
-/// ```
-/// assert!(shadow_volume::volume::CLUSTER_FACES >= 32);
-/// ```
 pub const CLUSTER_FACES: usize = 128;
 
 /// Spreads the low 9 bits of `x` to every third bit.

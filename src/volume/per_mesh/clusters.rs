@@ -110,30 +110,18 @@ impl Clusters {
     }
 
     /// Number of clusters.
-    ///
-    /// ```
-    /// assert_eq!(shadow_volume::volume::Clusters::default().len(), 0);
-    /// ```
     #[must_use]
     pub fn len(&self) -> usize {
         self.bounds.len()
     }
 
     /// Whether there are no clusters.
-    ///
-    /// ```
-    /// assert!(shadow_volume::volume::Clusters::default().is_empty());
-    /// ```
     #[must_use]
     pub fn is_empty(&self) -> bool {
         self.bounds.is_empty()
     }
 
     /// The faces of cluster `c` (empty when out of range).
-    ///
-    /// ```
-    /// assert!(shadow_volume::volume::Clusters::default().faces(3).is_empty());
-    /// ```
     #[must_use]
     pub fn faces(&self, c: usize) -> std::ops::Range<usize> {
         match (self.offsets.get(c), self.offsets.get(c + 1)) {

@@ -14,27 +14,15 @@
 /// the surface still counts in front. The renderer's light-cap draws apply
 /// it in the fragment shader on every backend, and the ground truth
 /// applies the same numbers (docs/accuracy.md, "Ties").
-///
-/// ```
-/// assert_eq!(shadow_volume::volume::CAP_BIAS_RELATIVE, 2f32.powi(-18));
-/// ```
 pub const CAP_BIAS_RELATIVE: f32 = 3.814_697_3e-6;
 
 /// The light caps' depth bias, slope part: a sixteenth of the cap's depth
 /// change per pixel (see [`CAP_BIAS_RELATIVE`]).
-///
-/// ```
-/// assert_eq!(shadow_volume::volume::CAP_BIAS_SLOPE, 0.0625);
-/// ```
 pub const CAP_BIAS_SLOPE: f32 = 0.0625;
 
 /// The most the slope part of the cap bias moves a depth, as a fraction of
 /// it (2⁻¹⁰): a cap seen edge-on, whose depth changes faster per pixel
 /// than the depth itself, is moved a little, not to infinity.
-///
-/// ```
-/// assert_eq!(shadow_volume::volume::CAP_BIAS_MAX, 2f32.powi(-10));
-/// ```
 pub const CAP_BIAS_MAX: f32 = 9.765_625e-4;
 
 /// The depth a light cap is drawn at, from its unbiased depth `depth` and

@@ -3,52 +3,12 @@
 //!
 //! gltf-json deserializes the JSON (inside [`std::panic::catch_unwind`]);
 //! everything after that is done here on the raw schema with checked
-//! lookups, so no index, offset or count in the file is trusted. Only what
-//! the geometry needs is checked: a dangling reference in a part this loader
-//! never reads (a material, an animation, the indices of a primitive that is
-//! skipped) is not an error. What is followed, by section of the glTF 2.0
-//! specification:
-//!
-//! * **Scenes, Nodes and Hierarchy, Transformations**: the default `scene`
-//!   is loaded, or every scene if there is none (without scenes: every root
-//!   node; without nodes: every mesh once). A node's `matrix`, or its
-//!   `translation · rotation · scale`, is composed parent-first and applied
-//!   to its mesh; a mesh used by several nodes appears once per node. The
-//!   hierarchy must be disjoint strict trees: a cycle, a node reached twice,
-//!   or a depth over [`LoadLimits::max_node_depth`] is a
-//!   [`LoadError::Node`]. Per *Skins*, the transform of a skinned mesh's node
-//!   is ignored; skinning and morph targets are not evaluated (the bind-pose
-//!   positions are used).
-//! * **Buffers and Buffer Views**: buffer 0 of a GLB without `uri` is the BIN
-//!   chunk (which may be longer than `byteLength` by padding); `data:` URIs
-//!   (RFC 2397, base64 or percent-encoded) and relative file URIs (resolved
-//!   against the glTF file's directory; absolute paths and other schemes are
-//!   refused) must hold exactly `byteLength` bytes. Buffers are read only
-//!   when a primitive needs them.
-//! * **Accessors**, *Sparse Accessors*: `byteOffset + byteStride·(count-1) +
-//!   element size` must fit the buffer view, and the view must fit the
-//!   buffer, before anything is decoded; an accessor without `bufferView` is
-//!   zeros (bounded by [`LoadLimits`]); sparse substitutions are applied with
-//!   every index checked.
-//! * **Meshes** (overview, topology types): POSITION must be `VEC3` `FLOAT`;
-//!   indices `SCALAR` unsigned byte/short/int, or none (non-indexed). Modes
-//!   TRIANGLES (4), TRIANGLE_STRIP (5), `pᵢ = {vᵢ, vᵢ₊₁₊ᵢ﹪₂, vᵢ₊₂₋ᵢ﹪₂}`, and
-//!   TRIANGLE_FAN (6), `pᵢ = {vᵢ₊₁, vᵢ₊₂, v₀}`, become triangle lists that
-//!   are all counter-clockwise; POINTS and LINES/LINE_LOOP/LINE_STRIP (and
-//!   primitives without POSITION, which the spec says to skip) are skipped
-//!   and counted. When the node's global transform has a negative
-//!   determinant the file's winding is clockwise, so triangles are reversed
-//!   to keep the output counter-clockwise.
-//! * **GLB File Format**: 12-byte header (magic, version 2, length), a JSON
-//!   chunk first, an optional BIN chunk second; any other chunk is ignored
-//!   (unknown types as the spec requires, duplicates as harmless).
-//! * **Extensions**: a required extension that changes geometry and is not
-//!   implemented (`KHR_draco_mesh_compression`, `EXT_meshopt_compression`,
-//!   `KHR_meshopt_compression`, `KHR_mesh_quantization`, or anything not
-//!   known to affect only materials, textures or lights) is
-//!   [`LoadError::UnsupportedExtension`]. Draco or meshopt that is only
-//!   *used* falls back to the plain accessors; an accessor left without data
-//!   there is reported as that extension too.
+//! lookups, so no index, offset or count in the file is trusted. Scenes and
+//! node transforms are applied (a mesh used by several nodes appears once
+//! per node), triangle strips and fans become counter-clockwise lists,
+//! points and lines are skipped and counted, and a required extension that
+//! changes geometry is [`LoadError::UnsupportedExtension`]. What is
+//! followed, section by section of the specification, is in docs/gltf.md.
 //!
 //! ```
 //! use shadow_volume::io::load::{load_gltf_from_slice, LoadError};

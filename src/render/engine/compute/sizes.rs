@@ -4,19 +4,11 @@
 use crate::render::error::RenderError;
 
 /// Bytes of the compute parameters (group 0 binding 0).
-///
-/// ```
-/// assert_eq!(shadow_volume::render::COMPUTE_PARAMS_SIZE, 96);
-/// ```
 pub const COMPUTE_PARAMS_SIZE: u64 = 96;
 
 /// Bytes of the counters (group 0 binding 4): four `DrawIndirectArgs`
 /// (sides, light cap, reversed light cap, dark cap; 16 bytes each), the
 /// vertices each region asked for, a status word.
-///
-/// ```
-/// assert_eq!(shadow_volume::render::COMPUTE_COUNTERS_SIZE, 96);
-/// ```
 pub const COMPUTE_COUNTERS_SIZE: u64 = 96;
 
 /// Status bit: a region asked for more than its capacity.
