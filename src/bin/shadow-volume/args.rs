@@ -16,6 +16,7 @@ use shadow_volume::watertight::{
 };
 use shadow_volume::{Light, Mesh, ParseNameError, Precision, Scheme, TopologyReport};
 
+use crate::budget::{self, Work};
 use crate::Failure;
 
 /// The next option's value as a string.
@@ -138,15 +139,28 @@ pub(crate) fn file_failure(path: &Path, e: impl Display) -> Failure {
     Failure::input(format!("{}: {e}", path.display()))
 }
 
-/// Loads a mesh file; the error names the file once (the I/O errors of
-/// the loader already start with it).
-pub(crate) fn load_mesh(path: &Path) -> Result<shadow_volume::io::load::LoadedScene, Failure> {
-    use shadow_volume::io::load::{load_file, LoadError};
-    load_file(path).map_err(|e| match e {
-        LoadError::Io { .. } | LoadError::NotAFile { .. } | LoadError::FileTooLarge { .. } => {
-            Failure::input(e)
+/// Loads a mesh file for `work`, `loaded` triangles being loaded for it
+/// already: at most as many triangles as the memory left pays for
+/// (`budget`). The error names the file once (the I/O errors of the
+/// loader already start with it).
+pub(crate) fn load_mesh(
+    path: &Path,
+    work: Work,
+    loaded: usize,
+) -> Result<shadow_volume::io::load::LoadedScene, Failure> {
+    use shadow_volume::io::load::{load_file_with, LoadError};
+    let left = budget::memory_left();
+    let limits = budget::limits_for(work, left, loaded);
+    load_file_with(path, &limits).map_err(|e| {
+        if let Some(refused) = budget::refusal(path, &e, work, left, &limits) {
+            return refused;
         }
-        other => file_failure(path, other),
+        match e {
+            LoadError::Io { .. } | LoadError::NotAFile { .. } | LoadError::FileTooLarge { .. } => {
+                Failure::input(e)
+            }
+            other => file_failure(path, other),
+        }
     })
 }
 

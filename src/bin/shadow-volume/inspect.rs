@@ -25,7 +25,7 @@ pub(crate) fn inspect(parser: &mut lexopt::Parser) -> Result<(), Failure> {
         }
     }
     let path = path.ok_or_else(|| Failure::usage("inspect needs a MESH file"))?;
-    let scene = crate::args::load_mesh(&path)?;
+    let scene = crate::args::load_mesh(&path, crate::budget::INSPECT, 0)?;
     let mesh = &scene.mesh;
     let w = match weld {
         WeldArg::Exact => weld_exact(mesh.positions()),

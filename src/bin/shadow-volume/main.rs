@@ -14,6 +14,7 @@ use std::process::ExitCode;
 use lexopt::prelude::*;
 
 mod args;
+mod budget;
 mod generate;
 mod inspect;
 mod progress;

@@ -7,7 +7,6 @@ use std::path::PathBuf;
 
 use lexopt::prelude::*;
 use serde_json::{json, Map, Value};
-use shadow_volume::io::load;
 
 use crate::args::{
     parse_weld_distance, path_json, refuse_overwriting, repair_mesh, require_triangles, value,
@@ -32,7 +31,7 @@ pub(crate) fn repair(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     let path = path.ok_or_else(|| Failure::usage("repair needs a MESH file"))?;
     let out = out.ok_or_else(|| Failure::usage("repair needs --out FIXED.obj"))?;
     refuse_overwriting(&path, &out)?;
-    let scene = load::load_file(&path).map_err(Failure::input)?;
+    let scene = crate::args::load_mesh(&path, crate::budget::REPAIR, 0)?;
     require_triangles(&path, &scene.mesh)?;
     let (fixed, report) = repair_mesh(&scene.mesh, weld)?;
     write_file(&out, &shadow_volume::io::export::mesh_to_obj(&fixed))?;

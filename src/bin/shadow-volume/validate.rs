@@ -266,7 +266,7 @@ fn load_meshes(meshes: &[PathBuf], repair: Option<f32>) -> Result<Scene, Failure
         if on_terminal() {
             eprint!("\rloading {}/{}: {}", i + 1, meshes.len(), p.display());
         }
-        let scene = crate::args::load_mesh(p)?;
+        let scene = crate::args::load_mesh(p, crate::budget::VALIDATE, merged.triangles().len())?;
         require_triangles(p, &scene.mesh)?;
         let mesh = match repair {
             Some(weld) => repair_mesh(&scene.mesh, weld)?.0,

@@ -152,7 +152,7 @@ fn build(opts: &Opts) -> Result<Built, Failure> {
     // point light above it.
     let (path, mesh) = match &opts.path {
         Some(p) => {
-            let scene = crate::args::load_mesh(p)?;
+            let scene = crate::args::load_mesh(p, crate::budget::VOLUME, 0)?;
             require_triangles(p, &scene.mesh)?;
             (p.clone(), scene.mesh)
         }
