@@ -95,7 +95,7 @@ pub use glam;
 #[cfg(feature = "engine")]
 pub use wgpu;
 
-pub use light::{Light, LightError};
+pub use light::{Light, LightError, MAX_POINT_COORDINATE};
 pub use mesh::adjacency::Adjacency;
 pub use mesh::indexed::{Mesh, MeshError};
 pub use mesh::topology::TopologyReport;

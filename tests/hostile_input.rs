@@ -262,7 +262,7 @@ fn obj_errors_give_the_line_and_the_cause() {
     let err = load_obj_from_bytes(b"v 0 0 0\nv 1 0 0\nv 1 2 3 4 5\nf 1 2 3\n").unwrap_err();
     assert_eq!(
         err.to_string(),
-        "OBJ: line 3: a vertex has 5 numbers; expected 3 (x y z), 4 (x y z w) or 6 (x y z r g b)"
+        "OBJ: line 3: a vertex has 5 numbers; expected 3 (x y z), 4 (x y z w), 6 (x y z r g b) or 7 (x y z r g b a)"
     );
     let err = load_obj_from_bytes(b"v 0 0 0\r\nv 1 zero 0\r\n").unwrap_err();
     assert_eq!(

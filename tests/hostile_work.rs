@@ -171,3 +171,169 @@ fn instancing_one_mesh_a_thousand_times_is_refused_before_building() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Directions were never normalised: `1e-37,0,0,0` underflowed and
+/// `1e38,0,0,0` overflowed in clip space (17–2,574 count mismatches outside
+/// the band while `volume` said watertight). Directions are now scaled
+/// exactly by a power of two, and point lights too far to extrude in `f32`
+/// are refused with their own error.
+#[test]
+fn lights_of_extreme_magnitude_validate_clean_or_are_refused() {
+    for light in ["1e-37,0,0,0", "1e38,0,0,0", "1e37,1e37,1e37,0"] {
+        let dir = scratch("extreme-light");
+        let out = cli(
+            &[
+                "validate",
+                "--light",
+                light,
+                "--size",
+                "160x120",
+                "--quiet",
+                "--out",
+                dir.to_str().unwrap(),
+            ],
+            None,
+            300,
+        );
+        assert_eq!(out.status.code(), Some(0), "{light}: {}", stderr(&out));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+    for args in [
+        vec!["volume", "--light", "1e37,1e37,1e37,1"],
+        vec!["validate", "--light", "1e37,1e37,1e37,1", "--quiet"],
+        vec![
+            "validate",
+            "--soft",
+            "4",
+            "--soft-radius",
+            "3e38",
+            "--quiet",
+        ],
+    ] {
+        let out = cli(&args, None, 120);
+        let e = stderr(&out);
+        assert_ne!(out.status.code(), Some(0), "{args:?}: {e}");
+        assert!(e.contains("farther than 2^100"), "{args:?}: {e}");
+    }
+}
+
+/// `extras` may hold any JSON value on any object (glTF 2.0, 3.4 and
+/// 5.*): arrays, strings, numbers, booleans and null were refused as
+/// "invalid type: sequence, expected unit".
+#[test]
+fn extras_of_every_json_type_load() {
+    use common::gltf::base64;
+    use shadow_volume::io::load::load_gltf_from_slice;
+    let pos: Vec<u8> = [0f32, 0., 0., 1., 0., 0., 0., 1., 0.]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    for extras in [
+        r#"[1, "two", {}]"#,
+        r#""text""#,
+        "3.5",
+        "true",
+        "null",
+        r#"{"a": [1]}"#,
+    ] {
+        let json = format!(
+            r#"{{"asset": {{"version": "2.0", "extras": {extras}}}, "extras": {extras},
+            "buffers": [{{"byteLength": 36, "uri": "data:application/octet-stream;base64,{b}", "extras": {extras}}}],
+            "bufferViews": [{{"buffer": 0, "byteLength": 36, "extras": {extras}}}],
+            "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "extras": {extras}}}],
+            "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "extras": {extras}}}], "extras": {extras}}}],
+            "nodes": [{{"mesh": 0, "extras": {extras}}}],
+            "scenes": [{{"nodes": [0], "extras": {extras}}}], "scene": 0}}"#,
+            b = base64(&pos)
+        );
+        let scene = load_gltf_from_slice(json.as_bytes(), None)
+            .unwrap_or_else(|e| panic!("extras {extras}: {e}"));
+        assert_eq!(scene.mesh.triangles().len(), 1, "extras {extras}");
+    }
+}
+
+/// `repair MESH --weld 1000` on a small mesh wrote an empty file and said
+/// `closed: true`; `volume` and `validate` with `--repair --weld 1000`
+/// passed on 0 triangles. A repair that leaves nothing is an error.
+#[test]
+fn a_weld_that_deletes_the_mesh_is_an_error() {
+    use shadow_volume::repair::{repair, RepairError, RepairOptions};
+    let cube = shadow_volume::mesh::shapes::cube(glam::Vec3::ZERO, glam::Vec3::ONE);
+    let err = repair(&cube, &RepairOptions::DEFAULT.with_weld_distance(1000.0)).unwrap_err();
+    assert!(
+        matches!(err, RepairError::NothingLeft { faces: 12, .. }),
+        "{err}"
+    );
+    let dir = scratch("weld-all");
+    let mesh = dir.join("cube.obj");
+    std::fs::write(&mesh, shadow_volume::io::export::mesh_to_obj(&cube)).unwrap();
+    let (m, fixed) = (mesh.to_str().unwrap(), dir.join("fixed.obj"));
+    for args in [
+        vec![
+            "repair",
+            m,
+            "--out",
+            fixed.to_str().unwrap(),
+            "--weld",
+            "1000",
+        ],
+        vec!["volume", m, "--repair", "--weld", "1000"],
+        vec!["validate", m, "--repair", "--weld", "1000", "--quiet"],
+    ] {
+        let out = cli(&args, None, 120);
+        let e = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {e}");
+        assert!(
+            e.contains("cube.obj: the repair leaves no triangles"),
+            "{e}"
+        );
+    }
+    assert!(!fixed.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The smaller cases: a text file with no faces is no mesh for `inspect`
+/// either; a seven-number vertex line (`x y z r g b a`) loads; a node's
+/// projective matrix and a second JSON chunk are named as what they are.
+#[test]
+fn small_careless_inputs_get_their_own_answer() {
+    use shadow_volume::io::load::{load_gltf_from_slice, load_obj_from_bytes};
+    let dir = scratch("small");
+    let text = dir.join("notes.obj");
+    std::fs::write(&text, "these are my notes\n").unwrap();
+    let out = cli(&["inspect", text.to_str().unwrap()], None, 60);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("no triangles to cast a shadow"));
+    std::fs::remove_dir_all(&dir).ok();
+
+    let s = load_obj_from_bytes(b"v 0 0 0 1 0 0 1\nv 1 0 0 0 1 0 1\nv 0 1 0 0 0 1 1\nf 1 2 3\n")
+        .unwrap();
+    assert_eq!(s.mesh.positions()[1], glam::Vec3::X);
+
+    let projective = common::gltf::quad_under(
+        r#"[{"mesh": 0, "matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0.5, 0,0,0,1]}]"#,
+        r#""scenes": [{"nodes": [0]}]"#,
+    );
+    let e = load_gltf_from_slice(projective.as_bytes(), None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("matrix is projective"), "{e}");
+
+    let json = common::gltf::valid_gltf();
+    let mut two = glb(&json, None);
+    // a second JSON chunk where the BIN chunk would be
+    let mut chunk = json.clone().into_bytes();
+    while chunk.len() % 4 != 0 {
+        chunk.push(b' ');
+    }
+    two.extend_from_slice(&(chunk.len() as u32).to_le_bytes());
+    two.extend_from_slice(b"JSON");
+    two.extend_from_slice(&chunk);
+    let len = two.len() as u32;
+    two[8..12].copy_from_slice(&len.to_le_bytes());
+    let e = load_gltf_from_slice(&two, None).unwrap_err().to_string();
+    assert!(
+        e.contains("chunk 1") && e.contains("second JSON chunk"),
+        "{e}"
+    );
+}

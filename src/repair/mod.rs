@@ -115,6 +115,16 @@ pub enum RepairError {
     /// valid input; kept so that no path panics).
     #[error(transparent)]
     Mesh(#[from] crate::mesh::MeshError),
+    /// Every one of the input's `faces` collapsed (a weld of
+    /// `weld_distance` joined their corners, or they have zero area):
+    /// nothing would be left to cast a shadow.
+    #[error("the repair leaves no triangles: all {faces} faces collapse (weld distance {weld_distance}); use a smaller --weld distance")]
+    NothingLeft {
+        /// The input's faces.
+        faces: usize,
+        /// The weld distance asked for.
+        weld_distance: f32,
+    },
 }
 
 /// What [`repair`] changed, per kind, and the topology it left.
@@ -229,6 +239,12 @@ pub fn repair(mesh: &Mesh, options: &RepairOptions) -> Result<(Mesh, RepairRepor
             )
     });
     report.degenerate_faces_removed = before - triangles.len();
+    if triangles.is_empty() && before > 0 {
+        return Err(RepairError::NothingLeft {
+            faces: before,
+            weld_distance: options.weld_distance,
+        });
+    }
     report.duplicate_faces_removed = remove_duplicates(&mut triangles);
 
     let adj = adjacency(&positions, &triangles)?;

@@ -159,7 +159,11 @@ pub fn validate_soft_with_progress(
             let r = (1.0 - z * z).max(0.0).sqrt();
             let phi = golden * k as f32;
             let p = centre + radius * Vec3::new(r * phi.cos(), r * phi.sin(), z);
-            Light::point(p).map_err(|e| ValidateError::InvalidScene(e.to_string()))
+            Light::point(p).map_err(|e| {
+                ValidateError::InvalidScene(format!(
+                    "soft-shadow sample {k} of radius {radius:e} around {centre}: {e}"
+                ))
+            })
         })
         .collect::<Result<Vec<_>, _>>()?;
     let share = 1.0 / samples as f32;

@@ -10,7 +10,7 @@ use std::str::FromStr;
 use glam::{DVec3, Vec3, Vec4};
 use lexopt::ValueExt;
 use serde_json::{json, Map, Value};
-use shadow_volume::repair::{repair, RepairOptions, RepairReport};
+use shadow_volume::repair::{repair, RepairError, RepairOptions, RepairReport};
 use shadow_volume::watertight::{
     check_closed, check_winding, Defect, WatertightReport, WindingReport,
 };
@@ -198,7 +198,11 @@ fn same_inode(_: &Path, _: &Path) -> bool {
 /// duplicate): an empty OBJ, a README, a glTF renamed `.obj` load as no
 /// triangles, and nothing about them is "watertight".
 pub(crate) fn require_triangles(path: &Path, mesh: &Mesh) -> Result<(), Failure> {
-    let r = TopologyReport::of(mesh);
+    require_casting(path, mesh, &TopologyReport::of(mesh))
+}
+
+/// [`require_triangles`] with the mesh's report already at hand.
+pub(crate) fn require_casting(path: &Path, mesh: &Mesh, r: &TopologyReport) -> Result<(), Failure> {
     if r.faces > r.degenerate_faces + r.duplicate_faces {
         return Ok(());
     }
@@ -216,9 +220,12 @@ pub(crate) fn require_triangles(path: &Path, mesh: &Mesh) -> Result<(), Failure>
 
 /// `--repair`: the repaired mesh and its report as JSON (every change per
 /// kind, then the result's closedness).
-pub(crate) fn repair_mesh(mesh: &Mesh, weld: f32) -> Result<(Mesh, Value), Failure> {
+pub(crate) fn repair_mesh(path: &Path, mesh: &Mesh, weld: f32) -> Result<(Mesh, Value), Failure> {
     let options = RepairOptions::DEFAULT.with_weld_distance(weld);
-    let (fixed, report) = repair(mesh, &options).map_err(Failure::usage)?;
+    let (fixed, report) = repair(mesh, &options).map_err(|e| match e {
+        RepairError::NothingLeft { .. } => file_failure(path, e),
+        other => Failure::usage(other),
+    })?;
     Ok((fixed, repair_json(&report)))
 }
 

@@ -33,6 +33,7 @@ pub(crate) fn inspect(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     };
     let adjacency = Adjacency::with_weld(mesh, w);
     let report = TopologyReport::from_adjacency(&adjacency);
+    crate::args::require_casting(&path, mesh, &report)?;
     // which components face in (or have no certain volume), by first face
     let listed = |o: Orientation| -> Vec<Value> {
         TopologyReport::components(&adjacency)

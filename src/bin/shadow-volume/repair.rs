@@ -33,7 +33,7 @@ pub(crate) fn repair(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     refuse_overwriting(&path, &out)?;
     let scene = crate::args::load_mesh(&path, crate::budget::REPAIR, 0)?;
     require_triangles(&path, &scene.mesh)?;
-    let (fixed, report) = repair_mesh(&scene.mesh, weld)?;
+    let (fixed, report) = repair_mesh(&path, &scene.mesh, weld)?;
     write_file(&out, &shadow_volume::io::export::mesh_to_obj(&fixed))?;
     if as_json {
         let mut obj = Map::new();

@@ -269,7 +269,7 @@ fn load_meshes(meshes: &[PathBuf], repair: Option<f32>) -> Result<Scene, Failure
         let scene = crate::args::load_mesh(p, crate::budget::VALIDATE, merged.triangles().len())?;
         require_triangles(p, &scene.mesh)?;
         let mesh = match repair {
-            Some(weld) => repair_mesh(&scene.mesh, weld)?.0,
+            Some(weld) => repair_mesh(p, &scene.mesh, weld)?.0,
             None => scene.mesh,
         };
         merged.append(&mesh).map_err(Failure::input)?;

@@ -167,7 +167,7 @@ fn build(opts: &Opts) -> Result<Built, Failure> {
     };
     let (mesh, repair) = match opts.repair {
         Some(weld) => {
-            let (fixed, report) = repair_mesh(&mesh, weld)?;
+            let (fixed, report) = repair_mesh(&path, &mesh, weld)?;
             (fixed, Some(report))
         }
         None => (mesh, None),

@@ -250,9 +250,10 @@ fn prepare_line(line: &str, number: usize, out: &mut Prepared) -> Result<(), Loa
                 )));
             }
             match rest.len() {
-                3 | 6 | 7 => {}
-                4 => {
-                    // `v x y z w`: keep x y z, drop the rational weight.
+                3 => {}
+                4 | 6 | 7 => {
+                    // `v x y z w`, `v x y z r g b`, `v x y z r g b a`:
+                    // keep the position (weights and colours are unused)
                     let line = format!("v {} {} {}", rest[0], rest[1], rest[2]);
                     push_line(&mut out.with_objects, &line);
                     push_line(&mut out.merged, &line);
@@ -261,7 +262,7 @@ fn prepare_line(line: &str, number: usize, out: &mut Prepared) -> Result<(), Loa
                 n => {
                     return Err(LoadError::Obj(format!(
                         "line {number}: a vertex has {n} numbers; expected 3 (x y z), \
-                         4 (x y z w) or 6 (x y z r g b)"
+                         4 (x y z w), 6 (x y z r g b) or 7 (x y z r g b a)"
                     )))
                 }
             }

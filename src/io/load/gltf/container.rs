@@ -112,8 +112,14 @@ pub(super) fn split_glb(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), LoadErro
             (0, JSON) => json = Some(data),
             (0, _) => return Err(err("the first chunk is not JSON".to_owned())),
             (1, BIN) => bin = Some(data),
+            (_, JSON) => {
+                return Err(err(format!(
+                    "chunk {chunk_no} at byte {at} is a second JSON chunk: a GLB holds \
+                     exactly one, first"
+                )))
+            }
             // Unknown chunk types must be ignored; so are misplaced or
-            // duplicate JSON/BIN chunks (the first ones are unambiguous).
+            // duplicate BIN chunks (the first one is unambiguous).
             _ => {}
         }
         chunk_no += 1;

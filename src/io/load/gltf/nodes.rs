@@ -164,6 +164,15 @@ impl Instancer {
 /// A node's local transform, or why it is unusable.
 fn local_transform(node: &json::Node) -> Result<DMat4, String> {
     let matrix = if let Some(m) = node.matrix {
+        // column-major: the last row is elements 3, 7, 11, 15; a node's
+        // matrix must be a TRS transform (glTF 2.0, 5.25 "Node")
+        let last = [m[3], m[7], m[11], m[15]];
+        if last != [0.0, 0.0, 0.0, 1.0] {
+            return Err(format!(
+                "matrix is projective (its last row is {last:?}, not [0, 0, 0, 1]): \
+                 a node's matrix must be translation · rotation · scale"
+            ));
+        }
         DMat4::from_cols_array(&m.map(f64::from))
     } else {
         let t = node.translation.unwrap_or([0.0; 3]).map(f64::from);
