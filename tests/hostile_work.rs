@@ -323,7 +323,7 @@ fn small_careless_inputs_get_their_own_answer() {
     let mut two = glb(&json, None);
     // a second JSON chunk where the BIN chunk would be
     let mut chunk = json.clone().into_bytes();
-    while chunk.len() % 4 != 0 {
+    while !chunk.len().is_multiple_of(4) {
         chunk.push(b' ');
     }
     two.extend_from_slice(&(chunk.len() as u32).to_le_bytes());
