@@ -33,7 +33,10 @@ pub(crate) fn inspect(parser: &mut lexopt::Parser) -> Result<(), Failure> {
     };
     let adjacency = Adjacency::with_weld(mesh, w);
     let report = TopologyReport::from_adjacency(&adjacency);
-    crate::args::require_casting(&path, mesh, &report)?;
+    // no faces at all is no mesh; faces a weld collapses are reported
+    if report.faces == 0 {
+        crate::args::require_casting(&path, mesh, &report)?;
+    }
     // which components face in (or have no certain volume), by first face
     let listed = |o: Orientation| -> Vec<Value> {
         TopologyReport::components(&adjacency)

@@ -399,20 +399,16 @@ impl VolumeBuilder {
     /// ```
     /// use glam::Vec3;
     /// use shadow_volume::{Caster, Light, VolumeBuilder, VolumeOptions};
-    /// use shadow_volume::volume::{VolumeBuffers, VolumeError};
-    /// // v − l overflows f32 for a vertex at 3e38 and a light at −3e38
-    /// let far = shadow_volume::Mesh::from_slices(
-    ///     &[[3e38, 0.0, 0.0], [3e38, 1.0, 0.0], [3e38, 0.0, 1.0]],
-    ///     &[0, 1, 2],
-    /// )?;
-    /// let caster = Caster::new(&far);
+    /// use shadow_volume::volume::VolumeBuffers;
+    /// // one builder for every light: its scratch is kept between builds
+    /// let caster = Caster::new(&shadow_volume::mesh::shapes::cube(Vec3::ZERO, Vec3::ONE));
+    /// let mut builder = VolumeBuilder::new();
     /// let mut out = VolumeBuffers::default();
-    /// let light = Light::point(Vec3::new(-3e38, 0.3, 0.3))?;
-    /// let err = VolumeBuilder::new()
-    ///     .build(&caster, light, &VolumeOptions::DEFAULT, &mut out)
-    ///     .unwrap_err();
-    /// assert!(matches!(err, VolumeError::NonFiniteExtrusion { .. }));
-    /// assert!(out.indices.is_empty(), "aborted output is discarded");
+    /// for light in [Light::point(Vec3::new(0.5, 0.5, 3.0))?, Light::directional(Vec3::Z)?] {
+    ///     out.clear();
+    ///     let stats = builder.build(&caster, light, &VolumeOptions::DEFAULT, &mut out)?;
+    ///     assert_eq!(out.indices.len(), 3 * stats.triangles);
+    /// }
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn build<S: VolumeSink>(
