@@ -337,3 +337,59 @@ fn small_careless_inputs_get_their_own_answer() {
         "{e}"
     );
 }
+
+/// A top-down view was impossible (up fixed to +Z), and eye on the
+/// target, an overflowing `target − eye` and up along the view all said
+/// "the view-projection matrix is singular or not finite"; a mesh too
+/// large to frame blamed a camera the user never gave.
+#[test]
+fn cameras_say_what_is_wrong_with_them() {
+    let dir = scratch("camera");
+    let out_dir = dir.join("out");
+    let o = out_dir.to_str().unwrap();
+    let run = |camera: &str| {
+        cli(
+            &[
+                "validate", "--camera", camera, "--size", "80x60", "--quiet", "--out", o,
+            ],
+            None,
+            120,
+        )
+    };
+    for top_down in ["0,0,8:0,0,0:60", "0,0,8:0,0,0:60:1,0,0"] {
+        let out = run(top_down);
+        assert_eq!(out.status.code(), Some(0), "{top_down}: {}", stderr(&out));
+    }
+    for (camera, cause) in [
+        ("1,2,3:1,2,3:60", "eye and target must differ"),
+        (
+            "0,0,8:0,0,0:60:0,0,1",
+            "up must not be parallel to the view",
+        ),
+        ("-3e38,0,0:3e38,0,0:60", "target − eye overflows f32"),
+    ] {
+        let out = run(camera);
+        let e = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{camera}: {e}");
+        assert!(e.contains("--camera") && e.contains(cause), "{camera}: {e}");
+    }
+    let huge = dir.join("huge.obj");
+    std::fs::write(
+        &huge,
+        "v 0 0 0\nv 2e20 0 0\nv 0 2e20 0\nv 0 0 2e20\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+    )
+    .unwrap();
+    let out = cli(
+        &["validate", huge.to_str().unwrap(), "--quiet", "--out", o],
+        None,
+        120,
+    );
+    let e = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("huge.obj: the automatic camera cannot frame this mesh")
+            && e.contains("give --camera"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

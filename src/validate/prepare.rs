@@ -107,9 +107,12 @@ impl Prepared {
         options: &ValidateOptions,
         progress: &dyn Fn(usize, usize),
     ) -> Result<Self, ValidateError> {
+        // the camera first: its errors name their cause (eye on the
+        // target, up along the view, an overflow), the view's only that
+        // the matrix is singular
+        let camera = scene.camera()?;
         let view = scene.truth_view();
         view.check().map_err(truth_error)?;
-        let camera = scene.camera()?;
 
         // The scene: every object's welded triangles.
         let mut scene_positions: Vec<[f32; 3]> = Vec::new();

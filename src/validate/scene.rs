@@ -205,8 +205,9 @@ pub fn scene_for_mesh(mesh: Mesh, name: &str) -> Scene {
         .bounds()
         .filter(|(lo, hi)| lo.is_finite() && hi.is_finite())
         .unwrap_or((Vec3::ZERO, Vec3::ONE));
-    let centre = (lo + hi) * 0.5;
-    let radius = ((hi - lo).length() * 0.5).max(1e-3);
+    let centre = lo * 0.5 + hi * 0.5;
+    // in f64: |hi − lo|² overflows f32 for meshes beyond about 1e19
+    let radius = ((hi.as_dvec3() - lo.as_dvec3()).length() * 0.5).max(1e-3) as f32;
     let fov_y = 50f32.to_radians();
     let distance = radius / (fov_y * 0.5).sin() * 1.1;
     let eye = centre + Vec3::new(0.45, -1.4, 0.85).normalize() * distance;

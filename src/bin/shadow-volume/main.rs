@@ -47,7 +47,7 @@ const COMMANDS: [(&str, &str); 6] = [
     ),
     (
         "validate",
-        "shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY]
+        "shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY[:UP]]
       [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--shadow-map SIZE]
       [--out DIR] [--json] [--allow-mismatch] [--quiet] [--repair [--weld DISTANCE]]

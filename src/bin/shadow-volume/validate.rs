@@ -35,7 +35,7 @@ struct Opts {
     meshes: Vec<PathBuf>,
     lights: Vec<Light>,
     /// Eye, target and vertical field of view (radians).
-    camera: Option<(Vec3, Vec3, f32)>,
+    camera: Option<Camera>,
     size: Option<(u32, u32)>,
     options: ValidateOptions,
     out: PathBuf,
@@ -208,24 +208,50 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
     Ok(o)
 }
 
-/// `EYE:TARGET:FOVY`, the field of view in degrees; returned in radians.
-fn parse_camera(v: &str) -> Result<(Vec3, Vec3, f32), Failure> {
+/// `EYE:TARGET:FOVY[:UP]`, the field of view in degrees (returned in
+/// radians); without UP, +Z — or +Y for a view along the Z axis (a view
+/// from straight above or below has no other up).
+fn parse_camera(v: &str) -> Result<Camera, Failure> {
     let parts: Vec<&str> = v.split(':').collect();
-    let [eye, target, fov] = parts[..] else {
-        return Err(Failure::usage(format!(
-            "--camera takes EYE:TARGET:FOVY, not '{v}'"
-        )));
+    let (eye, target, fov, up) = match parts[..] {
+        [eye, target, fov] => (eye, target, fov, None),
+        [eye, target, fov, up] => (eye, target, fov, Some(up)),
+        _ => {
+            return Err(Failure::usage(format!(
+                "--camera takes EYE:TARGET:FOVY or EYE:TARGET:FOVY:UP, not '{v}'"
+            )))
+        }
     };
     let fov: f32 = checked(
         fov,
         |f: &f32| *f > 0.0 && *f < 180.0,
         "--camera FOVY is degrees in (0, 180)",
     )?;
-    Ok((
+    let (eye, target) = (
         parse_vec3(eye, "--camera EYE")?,
         parse_vec3(target, "--camera TARGET")?,
-        fov.to_radians(),
-    ))
+    );
+    let up = match up {
+        Some(up) => parse_vec3(up, "--camera UP")?,
+        None if (target - eye).cross(Vec3::Z) == Vec3::ZERO => Vec3::Y,
+        None => Vec3::Z,
+    };
+    Ok(Camera {
+        eye,
+        target,
+        fov_y: fov.to_radians(),
+        up,
+    })
+}
+
+/// A `--camera`: where it is, where it looks, its field of view (radians)
+/// and its up direction.
+#[derive(Debug, Clone, Copy)]
+struct Camera {
+    eye: Vec3,
+    target: Vec3,
+    fov_y: f32,
+    up: Vec3,
 }
 
 /// `WxH`, each in 1..=8192.
@@ -247,14 +273,30 @@ fn scene(o: &Opts) -> Result<Scene, Failure> {
     if !o.lights.is_empty() {
         scene.lights = o.lights.clone();
     }
-    if let Some((eye, target, fov)) = o.camera {
-        scene.eye = eye;
-        scene.target = target;
-        scene.fov_y = fov;
+    if let Some(c) = o.camera {
+        scene.eye = c.eye;
+        scene.target = c.target;
+        scene.fov_y = c.fov_y;
+        scene.up = c.up;
     }
     if let Some((w, h)) = o.size {
         scene.width = w;
         scene.height = h;
+    }
+    if let Err(e) = scene.camera() {
+        return Err(match o.camera {
+            Some(_) => Failure::usage(format!("--camera: {e}")),
+            // the automatic camera of a mesh too large to frame in f32
+            None => Failure::input(format!(
+                "{}: the automatic camera cannot frame this mesh ({e}): give \
+                 --camera EYE:TARGET:FOVY",
+                o.meshes
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(" + ")
+            )),
+        });
     }
     Ok(scene)
 }
