@@ -393,3 +393,121 @@ fn cameras_say_what_is_wrong_with_them() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Outputs were written through symlinks (`--out link.obj` overwrote the
+/// link's target; `validate` wrote `key.png` and the other fixed names
+/// the same way) and in place. Each output is now a new file beside the
+/// old one, renamed over it: the link is replaced, its target untouched.
+#[cfg(unix)]
+#[test]
+fn outputs_replace_links_instead_of_writing_through_them() {
+    let dir = scratch("links");
+    let target = dir.join("precious.txt");
+    std::fs::write(&target, "keep me").unwrap();
+    let link = dir.join("volume.obj");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let out = cli(&["volume", "--out", link.to_str().unwrap()], None, 120);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep me");
+    let meta = std::fs::symlink_metadata(&link).unwrap();
+    assert!(
+        meta.file_type().is_file() && meta.len() > 1000,
+        "a new file at the link's place"
+    );
+    // the images of validate too
+    let images = dir.join("out");
+    std::fs::create_dir_all(&images).unwrap();
+    std::os::unix::fs::symlink(&target, images.join("key.png")).unwrap();
+    let out = cli(
+        &[
+            "validate",
+            "--size",
+            "40x30",
+            "--quiet",
+            "--out",
+            images.to_str().unwrap(),
+        ],
+        None,
+        120,
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep me");
+    assert!(std::fs::symlink_metadata(images.join("key.png"))
+        .unwrap()
+        .file_type()
+        .is_file());
+    // no temporary file is left beside the outputs
+    for entry in std::fs::read_dir(&dir)
+        .unwrap()
+        .chain(std::fs::read_dir(&images).unwrap())
+    {
+        let name = entry.unwrap().file_name();
+        assert!(!name.to_string_lossy().ends_with(".tmp"), "{name:?}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// With `XDG_RUNTIME_DIR` unset the CLI used `/tmp/shadow-volume-runtime-
+/// $USER`: a predictable name in a shared folder, accepted when it already
+/// existed (a planted world-writable folder was used), created even by
+/// `inspect`. Now only the GPU command makes one, fresh (mode 0700, one
+/// `mkdir`), and removes it at exit.
+#[cfg(unix)]
+#[test]
+fn the_runtime_folder_is_private_and_only_for_the_gpu() {
+    let tmp = scratch("runtime");
+    let planted = tmp.join("shadow-volume-runtime-user");
+    std::fs::create_dir(&planted).unwrap();
+    let exe = env!("CARGO_BIN_EXE_shadow-volume");
+    let cube = tmp.join("cube.obj");
+    std::fs::write(
+        &cube,
+        shadow_volume::io::export::mesh_to_obj(&shadow_volume::mesh::shapes::cube(
+            glam::Vec3::ZERO,
+            glam::Vec3::ONE,
+        )),
+    )
+    .unwrap();
+    let run = |args: &[&str]| {
+        Command::new(exe)
+            .args(args)
+            .env_remove("XDG_RUNTIME_DIR")
+            .env("TMPDIR", &tmp)
+            .env("USER", "user")
+            .output()
+            .unwrap()
+    };
+    let listing = || -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(&tmp)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let out = run(&["inspect", cube.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(listing(), ["cube.obj", "shadow-volume-runtime-user"]);
+    let images = tmp.join("images");
+    let out = run(&[
+        "validate",
+        "--size",
+        "40x30",
+        "--quiet",
+        "--out",
+        images.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        !stderr(&out).contains("XDG_RUNTIME_DIR"),
+        "{}",
+        stderr(&out)
+    );
+    // its own folder is gone again, the planted one untouched and empty
+    assert_eq!(
+        listing(),
+        ["cube.obj", "images", "shadow-volume-runtime-user"]
+    );
+    assert_eq!(std::fs::read_dir(&planted).unwrap().count(), 0);
+    std::fs::remove_dir_all(&tmp).ok();
+}

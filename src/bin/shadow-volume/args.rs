@@ -244,7 +244,8 @@ pub(crate) fn repair_json(report: &RepairReport) -> Value {
 }
 
 pub(crate) fn write_file(path: &Path, text: &str) -> Result<(), Failure> {
-    std::fs::write(path, text).map_err(|e| file_failure(path, e))
+    shadow_volume::io::replace_file(path, |w| w.write_all(text.as_bytes()))
+        .map_err(|e| file_failure(path, e))
 }
 
 /// A path as a JSON string.

@@ -114,45 +114,71 @@ impl From<lexopt::Error> for Failure {
 }
 
 fn main() -> ExitCode {
-    quiet_wsi_warnings();
+    // only the GPU command needs a runtime folder
+    let runtime = (std::env::args_os().nth(1).as_deref() == Some("validate".as_ref()))
+        .then(private_runtime_dir)
+        .flatten();
     // A panic is a bug; still, the user gets one line, not a backtrace.
     std::panic::set_hook(Box::new(|info| {
         eprintln!("shadow-volume: internal error: {info}");
     }));
-    match std::panic::catch_unwind(run) {
+    let code = match std::panic::catch_unwind(run) {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(f)) => {
             eprintln!("shadow-volume: {}", f.message);
             ExitCode::from(f.code)
         }
         Err(_) => ExitCode::from(101),
+    };
+    if let Some(dir) = runtime {
+        // empty unless a driver left something: then it stays, private
+        std::fs::remove_dir(dir).ok();
     }
+    code
 }
 
 /// Mesa's window-system code prints "error: XDG_RUNTIME_DIR is invalid or
 /// not set in the environment." when the variable is missing, although a
-/// headless renderer needs no window system: point it at a private
-/// directory (created with mode 0700) before any thread starts.
-fn quiet_wsi_warnings() {
+/// headless renderer needs no window system. For the commands that use the
+/// GPU, and only when the variable is not an existing absolute folder, it
+/// is pointed at a folder made for this run: a fresh name in the temporary
+/// folder, created with mode 0700 by one `mkdir` (which fails on anything
+/// already there, planted folders and links included), so nobody else can
+/// have placed or can enter it. Removed again at exit. Runs before any
+/// thread starts.
+fn private_runtime_dir() -> Option<std::path::PathBuf> {
     let valid = std::env::var_os("XDG_RUNTIME_DIR")
         .map(std::path::PathBuf::from)
         .is_some_and(|p| p.is_absolute() && p.is_dir());
     if valid {
-        return;
+        return None;
     }
-    let user = std::env::var("USER").unwrap_or_else(|_| "user".into());
-    let dir = std::env::temp_dir().join(format!("shadow-volume-runtime-{user}"));
-    let mut builder = std::fs::DirBuilder::new();
-    builder.recursive(true);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::DirBuilderExt;
-        builder.mode(0o700);
+    let seed = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    for attempt in 0..16u32 {
+        let dir = std::env::temp_dir().join(format!(
+            "shadow-volume-runtime-{}-{:x}",
+            std::process::id(),
+            seed.wrapping_add(u128::from(attempt) * 0x9E37_79B9)
+        ));
+        let mut builder = std::fs::DirBuilder::new();
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::DirBuilderExt;
+            builder.mode(0o700);
+        }
+        match builder.create(&dir) {
+            Ok(()) => {
+                // single-threaded here: nothing else reads the environment yet
+                std::env::set_var("XDG_RUNTIME_DIR", &dir);
+                return Some(dir);
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(_) => return None,
+        }
     }
-    if builder.create(&dir).is_ok() {
-        // single-threaded here: nothing else reads the environment yet
-        std::env::set_var("XDG_RUNTIME_DIR", &dir);
-    }
+    None
 }
 
 fn run() -> Result<(), Failure> {

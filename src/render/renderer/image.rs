@@ -1,9 +1,8 @@
 //! PNG output and a false-colour view of stencil counts.
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::Path;
 
+use crate::io::replace_file;
 use crate::render::error::RenderError;
 
 /// Heat-map colour of a stencil count of 0: black.
@@ -102,8 +101,8 @@ pub fn write_png(
             rgba.len()
         )));
     }
-    let file = File::create(path).map_err(|e| fail(format!("cannot create the file: {e}")))?;
-    let mut encoder = png::Encoder::new(BufWriter::new(file), width, height);
+    let mut encoded = Vec::new();
+    let mut encoder = png::Encoder::new(&mut encoded, width, height);
     encoder.set_color(png::ColorType::Rgba);
     encoder.set_depth(png::BitDepth::Eight);
     let mut writer = encoder
@@ -112,5 +111,8 @@ pub fn write_png(
     writer
         .write_image_data(bytemuck::cast_slice(rgba))
         .map_err(|e| fail(format!("PNG data: {e}")))?;
-    writer.finish().map_err(|e| fail(format!("PNG end: {e}")))
+    writer.finish().map_err(|e| fail(format!("PNG end: {e}")))?;
+    // beside the file, then renamed over it: no half image, links replaced
+    replace_file(path, |w| w.write_all(&encoded))
+        .map_err(|e| fail(format!("cannot write the file: {e}")))
 }
