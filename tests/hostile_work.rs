@@ -511,3 +511,32 @@ fn the_runtime_folder_is_private_and_only_for_the_gpu() {
     assert_eq!(std::fs::read_dir(&planted).unwrap().count(), 0);
     std::fs::remove_dir_all(&tmp).ok();
 }
+
+/// Soft-shadow batches were sized by pixels only, so on a tiny image all
+/// samples went into one batch: `--soft 4096 --size 1x1` aborted after
+/// 9 s at 1.9 GB, 512 samples took 761 MB. Batches now count the
+/// volumes' memory too (release: 4096 samples in 198 MB).
+#[cfg(target_os = "linux")]
+#[test]
+fn soft_shadows_on_a_tiny_image_stay_within_memory() {
+    let dir = scratch("soft-tiny");
+    let out = cli(
+        &[
+            "validate",
+            "--soft",
+            "4096",
+            "--size",
+            "1x1",
+            "--quiet",
+            "--json",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        Some(3 << 20),
+        300,
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["soft"]["samples"], 4096, "{v}");
+    std::fs::remove_dir_all(&dir).ok();
+}

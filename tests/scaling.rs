@@ -111,3 +111,55 @@ fn weld_of_two_dense_clusters_just_apart_is_fast() {
     let w = timed("weld two clusters", || weld_within(&pts, d).unwrap());
     assert_eq!(w.positions.len(), 2);
 }
+
+/// A cone whose rim — the one hole — is a square of `n` points: four
+/// collinear runs of `n / 4`, slightly bent by `bend` (0: exactly straight
+/// in f32 where the coordinates allow), the apex below it.
+#[cfg(feature = "repair")]
+fn cone_with_square_rim(n: u32, offset: Vec3, bend: f32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let side = n / 4;
+    let mut positions = Vec::with_capacity(n as usize + 1);
+    for s in 0..4 {
+        for i in 0..side {
+            let t = i as f32 / side as f32;
+            let wobble = bend * (i as f32 * 0.37).sin();
+            let (x, y) = match s {
+                0 => (t, wobble),
+                1 => (1.0 + wobble, t),
+                2 => (1.0 - t, 1.0 + wobble),
+                _ => (wobble, 1.0 - t),
+            };
+            positions.push(offset + Vec3::new(x, y, 0.0));
+        }
+    }
+    let rim = positions.len() as u32;
+    positions.push(offset + Vec3::new(0.5, 0.5, -1.0));
+    // the rim runs counter-clockwise seen from above; the cone's faces
+    // face outward (down and out), so the hole's patch faces up
+    let triangles = (0..rim).map(|i| [rim, (i + 1) % rim, i]).collect();
+    (positions, triangles)
+}
+
+/// `repair` on one hole of ~100,000 edges of long collinear runs took
+/// 39–78 s (12.5k edges 0.9 s, 25k 3.5 s, 50k 13.8 s: quadratic), two such
+/// holes 94 s: the loop's points went into the triangulation one by one in
+/// loop order. Now one bulk load per hole; two holes at the per-hole cap.
+#[cfg(feature = "repair")]
+#[test]
+fn filling_holes_at_the_cap_is_n_log_n() {
+    use shadow_volume::repair::{repair, RepairOptions, MAX_HOLE_EDGES};
+    let n = MAX_HOLE_EDGES as u32;
+    let (mut positions, mut triangles) = cone_with_square_rim(n, Vec3::ZERO, 0.0);
+    // the second hole: near-coincident points, bent by 1e-6
+    let (p2, t2) = cone_with_square_rim(n, Vec3::new(3.0, 0.0, 0.0), 1e-6);
+    let base = positions.len() as u32;
+    positions.extend(p2);
+    triangles.extend(t2.iter().map(|t| t.map(|v| v + base)));
+    let mesh = Mesh::new(positions, triangles).unwrap();
+    let (fixed, report) = timed("two 100k-edge holes", || {
+        repair(&mesh, &RepairOptions::DEFAULT).unwrap()
+    });
+    assert_eq!(report.holes_filled, 2, "{report:?}");
+    assert!(report.topology.closed_outward(), "{report:?}");
+    assert_eq!(fixed.triangles().len(), 2 * (2 * n as usize - 2));
+}

@@ -179,14 +179,15 @@ fn every_shared_mesh_loads_or_fails_and_repairs_to_a_verified_volume() {
         failures.join("\n")
     );
     assert_eq!(loaded + rejected_total, all.len());
-    // The tallies, as measured on the collection (2026-12-18; 389 holes
+    // The tallies, as measured on the collection (213 loaded since extras
+    // of any JSON type are accepted, 2026-12-22; 389 holes
     // since patches that would put a third face on an existing edge are
     // left open, 467 before): a repair
     // that skips a hole, leaves a mesh open or turns one inside out falls
     // below them. More is better and passes; update the figures with it.
     assert_eq!(
         (loaded, closed_before),
-        (212, 112),
+        (213, 112),
         "the collection changed"
     );
     assert!(holes >= 389, "holes filled: {holes}, was 389");

@@ -106,15 +106,20 @@ pub fn boundary_loops(adj: &Adjacency) -> Loops {
     out
 }
 
-/// Loops longer than this are left open (counted as such): a constrained
-/// triangulation is `k log k` for ordinary outlines, but constraint
-/// insertion can walk many edges on pathological ones, and a hole that
+/// Loops longer than this are left open (counted as such): a hole that
 /// large is no longer a hole worth closing for a shadow.
 #[cfg(feature = "repair")]
 pub const MAX_HOLE_EDGES: usize = 100_000;
 
+/// The most loop edges one repair fills over all its holes together
+/// (later holes beyond it are left open, counted as such): each hole is
+/// one bulk-loaded constrained triangulation, `k log k` in its edges, so
+/// the whole fill is bounded by about a second of work at this total.
+#[cfg(feature = "repair")]
+pub const MAX_HOLE_EDGES_TOTAL: usize = 1_000_000;
+
 /// Fills every simple loop of `loops` (of at most [`MAX_HOLE_EDGES`]
-/// edges) by appending triangles to
+/// edges each, [`MAX_HOLE_EDGES_TOTAL`] together) by appending triangles to
 /// `triangles`; returns the range of `triangles` each filled hole added.
 ///
 /// ```
@@ -148,10 +153,12 @@ pub fn fill_holes(
         .iter()
         .flat_map(|t| [key(t[0], t[1]), key(t[1], t[2]), key(t[2], t[0])])
         .collect();
+    let mut total = 0usize;
     for cycle in &loops.loops {
-        if cycle.len() > MAX_HOLE_EDGES {
-            continue; // left open: see MAX_HOLE_EDGES
+        if cycle.len() > MAX_HOLE_EDGES || total + cycle.len() > MAX_HOLE_EDGES_TOTAL {
+            continue; // left open: see MAX_HOLE_EDGES, MAX_HOLE_EDGES_TOTAL
         }
+        total += cycle.len();
         let Some(patch) = triangulate(positions, cycle) else {
             continue;
         };
@@ -208,24 +215,32 @@ fn triangulate(positions: &[Vec3], cycle: &[u32]) -> Option<Vec<[u32; 3]>> {
     let n = n.try_normalize()?;
     let u = n.any_orthonormal_vector();
     let w = n.cross(u);
-    let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
-    let mut handles: Vec<FixedVertexHandle> = Vec::with_capacity(k);
-    let mut owner = std::collections::HashMap::with_capacity(k);
-    for (i, q) in p.iter().enumerate() {
-        let d = *q - centre;
-        let h = cdt.insert(Point2::new(d.dot(u), d.dot(w))).ok()?;
-        if owner.insert(h, cycle[i]).is_some() {
-            return None; // two loop vertices on one point
-        }
-        handles.push(h);
+    // One bulk load of the loop's points and edges (spade sorts the points
+    // along a space-filling curve and inserts the constraints in one
+    // pass): n log n in the loop's length, where inserting the points one
+    // by one in loop order walked the triangulation each time (100,000
+    // edges of long collinear runs: 39–78 s, quadratic).
+    let points: Vec<Point2<f64>> = p
+        .iter()
+        .map(|q| {
+            let d = *q - centre;
+            Point2::new(d.dot(u), d.dot(w))
+        })
+        .collect();
+    let edges: Vec<[usize; 2]> = (0..k).map(|i| [i, (i + 1) % k]).collect();
+    let mut crossing = false;
+    let cdt =
+        ConstrainedDelaunayTriangulation::<Point2<f64>>::try_bulk_load_cdt(points, edges, |_| {
+            crossing = true
+        })
+        .ok()?;
+    // two loop vertices on one point (merged by the load), a crossing, or
+    // a vertex on another edge (which splits that constraint): not simple
+    if crossing || cdt.num_vertices() != k || cdt.num_constraints() != k {
+        return None;
     }
-    for i in 0..k {
-        let (a, b) = (handles[i], handles[(i + 1) % k]);
-        let added = cdt.try_add_constraint(a, b);
-        if added.len() != 1 {
-            return None; // crossing, or a vertex on the edge
-        }
-    }
+    // the vertex order is kept: handle i is loop vertex i
+    let owner = |h: FixedVertexHandle| cycle[h.index()];
     // parity flood fill from the outer face across the edges
     let faces = cdt.num_all_faces();
     let mut inside: Vec<Option<bool>> = vec![None; faces];
@@ -249,7 +264,7 @@ fn triangulate(positions: &[Vec3], cycle: &[u32]) -> Option<Vec<[u32; 3]>> {
     let mut patch = Vec::new();
     for face in cdt.inner_faces() {
         if inside[face.fix().index()] == Some(true) {
-            let [a, b, c] = face.vertices().map(|v| owner[&v.fix()]);
+            let [a, b, c] = face.vertices().map(|v| owner(v.fix()));
             let t = [a, b, c];
             if crate::predicates::is_zero_area(
                 positions[a as usize],

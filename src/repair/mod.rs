@@ -33,7 +33,7 @@ pub(crate) mod orient;
 
 pub use self::holes::{boundary_loops, Loops};
 #[cfg(feature = "repair")]
-pub use self::holes::{fill_holes, MAX_HOLE_EDGES};
+pub use self::holes::{fill_holes, MAX_HOLE_EDGES, MAX_HOLE_EDGES_TOTAL};
 pub use self::orient::{orient_consistently, Oriented};
 
 use glam::Vec3;

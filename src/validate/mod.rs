@@ -55,8 +55,8 @@ pub use self::results::{
 };
 pub use self::scene::{default_scene, scene_for_mesh, Scene, SceneObject};
 pub use self::soft::{
-    soft_batch, validate_soft, validate_soft_with_progress, SoftValidation, BYTES_PER_SAMPLE_PIXEL,
-    SOFT_MEMORY_BUDGET,
+    soft_batch, validate_soft, validate_soft_with_progress, SoftValidation, BYTES_PER_SAMPLE_FACE,
+    BYTES_PER_SAMPLE_PIXEL, SOFT_MEMORY_BUDGET,
 };
 pub use self::technique::{
     Technique, TechniqueParseError, TechniqueResult, FALSE_SHADOW_COLOR, MAX_JITTER_SAMPLES,

@@ -32,6 +32,35 @@ pub const SOFT_MEMORY_BUDGET: usize = 128 << 20;
 /// sample at 160×120).
 pub const BYTES_PER_SAMPLE_PIXEL: usize = 85;
 
+/// What one sample's volumes cost per face of the scene's casters, at
+/// peak (their CPU buffers, the truth's view of them, the renderer's
+/// copies): about 340 bytes measured on the built-in scene (3,840 caster
+/// faces: 256 samples at 1×1 pixel take 428 MB, 64 take 178 MB), rounded
+/// up. Batches are sized by this as well as by the pixels, so that many
+/// samples on a tiny image no longer go into one batch (`--soft 4096
+/// --size 1x1` aborted at 1.9 GB).
+pub const BYTES_PER_SAMPLE_FACE: usize = 512;
+
+/// How many samples [`validate_soft`] renders and compares at once for
+/// `scene`: as many as [`SOFT_MEMORY_BUDGET`] holds at
+/// [`BYTES_PER_SAMPLE_PIXEL`] per pixel plus [`BYTES_PER_SAMPLE_FACE`] per
+/// caster face, and at least one (a single sample is what the hard-shadow
+/// validation costs anyway).
+pub(crate) fn soft_batch_for(scene: &super::Scene) -> Result<usize, ValidateError> {
+    soft_batch(scene.width, scene.height)?;
+    let pixels = (scene.width as usize).saturating_mul(scene.height as usize);
+    let faces: usize = scene
+        .objects
+        .iter()
+        .filter(|o| o.casts_shadow)
+        .map(|o| o.mesh.triangles().len())
+        .sum();
+    let per_sample = pixels
+        .saturating_mul(BYTES_PER_SAMPLE_PIXEL)
+        .saturating_add(faces.saturating_mul(BYTES_PER_SAMPLE_FACE));
+    Ok((SOFT_MEMORY_BUDGET / per_sample.max(1)).max(1))
+}
+
 /// How many samples [`validate_soft`] renders and compares at once at
 /// `width × height`, or the error for an image too large for one sample in
 /// [`SOFT_MEMORY_BUDGET`] (check this before any other work).
@@ -151,7 +180,7 @@ pub fn validate_soft_with_progress(
         )));
     }
     let n = (scene.width as usize).saturating_mul(scene.height as usize);
-    let batch = soft_batch(scene.width, scene.height)?;
+    let batch = soft_batch_for(scene)?;
     let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
     let sample_lights = (0..samples)
         .map(|k| {

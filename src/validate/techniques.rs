@@ -39,7 +39,7 @@ use crate::volume::per_mesh::caster::Caster;
 use super::compare::{run, AMBIENT, LIGHT_COLORS};
 use super::options::render_error;
 use super::prepare::Prepared;
-use super::soft::soft_batch;
+use super::soft::soft_batch_for;
 use super::technique::{Technique, TechniqueResult, SOFT_MISMATCH};
 use super::{Scene, ValidateError, ValidateOptions};
 
@@ -571,7 +571,7 @@ impl<'a> TechniqueRunner<'a> {
         let n = self.scene.width as usize * self.scene.height as usize;
         let mut gpu_lit = vec![0u32; n];
         let mut r = self.result(technique, 1);
-        let batch = soft_batch(self.scene.width, self.scene.height)?;
+        let batch = soft_batch_for(&self.scene)?;
         for chunk in lights.chunks(batch) {
             let mut sub = self.scene.clone();
             sub.lights = chunk.to_vec();

@@ -371,7 +371,9 @@ impl ErrorScopes {
         }
     }
 
-    /// The first error caught, as text.
+    /// The first error caught, as text — out of memory before any other:
+    /// a buffer that could not be allocated makes every later use of it a
+    /// validation error, which would blame the wrong thing.
     pub(in crate::render) fn pop(self) -> Option<String> {
         let Self {
             internal,
@@ -381,12 +383,19 @@ impl ErrorScopes {
         let internal = internal.pop();
         let out_of_memory = out_of_memory.pop();
         let validation = validation.pop();
-        let errors = [
+        let (validation, out_of_memory, internal) = (
             pollster::block_on(validation),
             pollster::block_on(out_of_memory),
             pollster::block_on(internal),
-        ];
-        errors.into_iter().flatten().map(|e| e.to_string()).next()
+        );
+        if let Some(e) = out_of_memory {
+            return Some(format!("out of GPU memory: {e}"));
+        }
+        [validation, internal]
+            .into_iter()
+            .flatten()
+            .map(|e| e.to_string())
+            .next()
     }
 }
 
