@@ -494,7 +494,9 @@ fn parallel_caps_are_the_per_triangle_sink_output() {
     .into_iter()
     .map(Result::unwrap)
     .collect();
-    // far out, so that extrusions overflow f32: the same first error
+    // far out, near f32::MAX, lit from as far as a point light may be
+    // (2^100: no extrusion overflows any more, so the output, not an
+    // error, must be the same)
     let huge = Mesh::from_slices(
         &mesh
             .positions()
@@ -505,7 +507,8 @@ fn parallel_caps_are_the_per_triangle_sink_output() {
     )
     .unwrap();
     let huge_caster = Caster::new(&huge);
-    let far_light = Light::point(Vec3::new(-3.0e38, 0.1, 0.2)).unwrap();
+    let far_light =
+        Light::point(Vec3::new(-shadow_volume::MAX_POINT_COORDINATE, 0.1, 0.2)).unwrap();
     for threads in [1, 4] {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -534,16 +537,14 @@ fn parallel_caps_are_the_per_triangle_sink_output() {
             });
             assert_eq!(a, b, "{threads} threads, {light:?}, {scheme:?}");
             assert_eq!(direct, through, "{threads} threads, {light:?}, {scheme:?}");
-            let far = std::ptr::eq(c, &huge_caster);
-            match a {
-                Ok(s) => {
-                    assert!(!far, "the far caster's extrusions overflow");
-                    assert!(s.light_cap_triangles > 0);
-                    if scheme == Scheme::Robust {
-                        assert!(!direct.reversed_light_cap.is_empty());
-                    }
-                }
-                Err(e) => assert!(far, "only the far caster fails: {e}"),
+            let s = a.unwrap_or_else(|e| panic!("{light:?}, {scheme:?}: {e}"));
+            assert!(s.light_cap_triangles > 0);
+            assert!(direct
+                .positions
+                .iter()
+                .all(|p| p.iter().all(|c| c.is_finite())));
+            if scheme == Scheme::Robust {
+                assert!(!direct.reversed_light_cap.is_empty());
             }
         }
     }

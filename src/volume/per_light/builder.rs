@@ -392,8 +392,8 @@ impl VolumeBuilder {
 
     /// Builds the volume of `caster` for `light` into `sink`.
     ///
-    /// On error (a point light exactly on a vertex the volume uses, or an
-    /// extrusion that overflows `f32`) the sink has received part of the
+    /// On error (a point light exactly on a vertex the volume uses, a
+    /// volume beyond `u32` indices) the sink has received part of the
     /// volume and then [`VolumeSink::abort`]: discard it.
     ///
     /// ```

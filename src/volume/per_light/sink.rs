@@ -300,7 +300,10 @@ pub enum VolumeError {
         /// Welded vertex id.
         vertex: u32,
     },
-    /// `v − l` overflows `f32` for this vertex.
+    /// `v − l` overflows `f32` for this vertex. No [`Light`](crate::Light)
+    /// makes it happen any more (point lights stay within
+    /// [`MAX_POINT_COORDINATE`](crate::MAX_POINT_COORDINATE), directions
+    /// are scaled into `[1, 2)`); kept so that no path can panic.
     #[error("extruding welded vertex {vertex} away from the light overflows f32")]
     NonFiniteExtrusion {
         /// Welded vertex id.
