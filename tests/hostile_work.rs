@@ -457,7 +457,6 @@ fn outputs_replace_links_instead_of_writing_through_them() {
 fn the_runtime_folder_is_private_and_only_for_the_gpu() {
     let tmp = scratch("runtime");
     let planted = tmp.join("shadow-volume-runtime-user");
-    std::fs::create_dir(&planted).unwrap();
     let exe = env!("CARGO_BIN_EXE_shadow-volume");
     let cube = tmp.join("cube.obj");
     std::fs::write(
@@ -485,9 +484,12 @@ fn the_runtime_folder_is_private_and_only_for_the_gpu() {
         v.sort();
         v
     };
+    // inspect makes no folder (the old code made TMP/shadow-volume-runtime-$USER)
     let out = run(&["inspect", cube.to_str().unwrap()]);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert_eq!(listing(), ["cube.obj", "shadow-volume-runtime-user"]);
+    assert_eq!(listing(), ["cube.obj"]);
+    // a planted, world-writable folder of the old name is left alone
+    std::fs::create_dir(&planted).unwrap();
     let images = tmp.join("images");
     let out = run(&[
         "validate",

@@ -153,11 +153,20 @@ fn private_runtime_dir() -> Option<std::path::PathBuf> {
     if valid {
         return None;
     }
+    let dir = fresh_private_dir(&std::env::temp_dir())?;
+    // single-threaded here: nothing else reads the environment yet
+    std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    Some(dir)
+}
+
+/// A folder made for this run inside `parent`: a new name, created by one
+/// `mkdir` with mode 0700; `None` if that keeps failing.
+fn fresh_private_dir(parent: &std::path::Path) -> Option<std::path::PathBuf> {
     let seed = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos());
     for attempt in 0..16u32 {
-        let dir = std::env::temp_dir().join(format!(
+        let dir = parent.join(format!(
             "shadow-volume-runtime-{}-{:x}",
             std::process::id(),
             seed.wrapping_add(u128::from(attempt) * 0x9E37_79B9)
@@ -169,11 +178,7 @@ fn private_runtime_dir() -> Option<std::path::PathBuf> {
             builder.mode(0o700);
         }
         match builder.create(&dir) {
-            Ok(()) => {
-                // single-threaded here: nothing else reads the environment yet
-                std::env::set_var("XDG_RUNTIME_DIR", &dir);
-                return Some(dir);
-            }
+            Ok(()) => return Some(dir),
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
             Err(_) => return None,
         }
@@ -224,5 +229,32 @@ fn run() -> Result<(), Failure> {
             Ok(())
         }
         other => Err(Failure::usage(format!("unknown command '{other}'"))),
+    }
+}
+
+#[cfg(all(test, unix))]
+mod tests {
+    use std::os::unix::fs::PermissionsExt;
+
+    /// The runtime folder is new, private and never a planted one (the
+    /// old code took `TMP/shadow-volume-runtime-$USER` whatever was there).
+    #[test]
+    fn the_runtime_folder_is_fresh_and_private() {
+        let tmp = std::env::temp_dir().join(format!("sv-runtime-unit-{}", std::process::id()));
+        std::fs::create_dir_all(&tmp).unwrap();
+        let planted = tmp.join("shadow-volume-runtime-user");
+        std::fs::create_dir_all(&planted).unwrap();
+        std::fs::set_permissions(&planted, std::fs::Permissions::from_mode(0o777)).unwrap();
+        let a = super::fresh_private_dir(&tmp).unwrap();
+        let b = super::fresh_private_dir(&tmp).unwrap();
+        assert_ne!(a, planted);
+        assert_ne!(a, b, "a new folder each time");
+        for d in [&a, &b] {
+            assert_eq!(d.parent(), Some(tmp.as_path()));
+            let meta = std::fs::symlink_metadata(d).unwrap();
+            assert!(meta.is_dir());
+            assert_eq!(meta.permissions().mode() & 0o777, 0o700, "{}", d.display());
+        }
+        std::fs::remove_dir_all(&tmp).ok();
     }
 }
