@@ -16,9 +16,9 @@
 //! | volume | per mesh → per light → per view | [`volume`] | `per_mesh/`: [`Caster`]; `per_light/`: [`VolumeBuilder`], facing → silhouette → `w = 0` extrusion → caps → a sink; `per_view/`: [`Method`] none / z-pass / z-fail; many casters in draw order; the GPU edge mesh |
 //! | proof | — | [`watertight`] | the one watertightness checker (tests, fuzz targets, CLI) |
 //! | truth | per view | [`truth`] | the CPU ground truth per pixel: BVH, watertight rays, counts, boundary band |
-//! | render | per frame | `render` (feature `render`) | the passes an engine embeds (stencil, edge mesh, compute) and the crate's headless renderer |
+//! | render | per frame | `render` (feature `engine`) | `engine/`: the passes an engine embeds (stencil, edge mesh, compute); `renderer/` (feature `render`): the crate's headless renderer; `light_maps/`: the baselines |
 //! | validate | per frame | `validate` (feature `render`) | GPU stencil vs CPU truth per pixel; scenes, soft shadows, the baseline techniques |
-//! | io | — | [`io`] | OBJ and glTF/GLB in (untrusted, features `obj`, `gltf`), OBJ out |
+//! | io | — | [`io`] | OBJ and glTF/GLB in (untrusted, features `obj`, `gltf`), OBJ out; every output written beside, then renamed |
 //! | testing | — | `strategies` (feature `proptest`) | proptest strategies for meshes and lights |
 //!
 //! At the root: the types every use starts from and the named options
@@ -29,7 +29,9 @@
 //! clamping or culling volumes per view in `volume/per_view/`; a
 //! baseline technique in `validate/technique.rs` and `techniques.rs`.
 //!
-//! No file imports one that imports it back, and these directions never
+//! No file imports one that imports it back, no module inside a folder
+//! either (`volume/per_light/` reads `volume/per_mesh/`, never the
+//! reverse), and these directions never
 //! exist: `mesh` and `predicates` import nothing of `volume`, `render` or
 //! `io`; `volume` nothing of `watertight`, `truth`, `render` or
 //! `validate`; `render` nothing of `validate`; `truth` nothing of
