@@ -231,3 +231,77 @@ fn a_vertex_inside_an_open_edge_is_a_t_junction() {
         .iter()
         .any(|d| matches!(d, Defect::TJunction { vertex: 0 | 1, .. })));
 }
+
+#[test]
+fn every_way_a_triangle_degenerates_is_found_in_every_rotation() {
+    let mut p = TET.to_vec();
+    p.push(TET[1]); // vertex 4: vertex 1's finite position
+    p.push([1.0, 0.0, 0.0, 0.0]); // 5 and 6: one point at infinity
+    p.push([1.0, 0.0, 0.0, 0.0]);
+    // repeated indices (a point at infinity, where only the index test
+    // tells), then two finite vertices at one point, each in all three
+    // places of the triangle
+    let degenerate = [
+        [5, 5, 2],
+        [2, 5, 5],
+        [5, 2, 5],
+        [1, 4, 2],
+        [2, 1, 4],
+        [4, 2, 1],
+    ];
+    let flat: Vec<u32> = degenerate.iter().flatten().copied().collect();
+    let r = check_closed(&p, &flat);
+    for t in 0..degenerate.len() {
+        assert!(
+            r.defects
+                .contains(&Defect::DegenerateTriangle { triangle: t }),
+            "triangle {t} {:?}: {r:?}",
+            degenerate[t]
+        );
+    }
+    // two vertices at one point at infinity, in all three places: zero
+    // area (rounding), not degenerate
+    let at_infinity = [[0, 5, 6], [6, 0, 5], [5, 6, 0]];
+    let flat: Vec<u32> = at_infinity.iter().flatten().copied().collect();
+    let r = check_closed(&p, &flat);
+    assert_eq!(r.zero_area_triangles, [0, 1, 2], "{r:?}");
+    assert!(!r
+        .defects
+        .iter()
+        .any(|d| matches!(d, Defect::DegenerateTriangle { .. })));
+    // a collinear triangle through an invalid vertex is that vertex's
+    // defect, not a zero-area triangle
+    let bad = [
+        [0.0, 0.0, 0.0, 1.0],
+        [1.0, 1.0, 1.0, 1.0],
+        [-2.0, -2.0, -2.0, -1.0],
+    ];
+    for tri in [[0, 1, 2], [2, 0, 1], [1, 2, 0]] {
+        let r = check_closed(&bad, &tri);
+        assert!(r.zero_area_triangles.is_empty(), "{tri:?}: {r:?}");
+        assert!(r.defects.contains(&Defect::InvalidVertex { vertex: 2 }));
+    }
+}
+
+#[test]
+fn zero_area_triangles_are_listed_up_to_max_defects() {
+    // 1,500 closed pairs of collinear triangles
+    let n = 1500u32;
+    let positions: Vec<[f32; 4]> = (0..3 * n)
+        .map(|i| {
+            let (k, j) = ((i / 3) as f32, (i % 3) as f32);
+            [k, j, j, 1.0]
+        })
+        .collect();
+    let indices: Vec<u32> = (0..n)
+        .flat_map(|k| [3 * k, 3 * k + 1, 3 * k + 2, 3 * k, 3 * k + 2, 3 * k + 1])
+        .collect();
+    let r = check_closed(&positions, &indices);
+    assert!(
+        r.is_watertight(),
+        "{:?}",
+        &r.defects[..r.defects.len().min(4)]
+    );
+    assert_eq!(r.zero_area_triangles.len(), WatertightReport::MAX_DEFECTS);
+    assert_eq!(r.zero_area_triangles[..3], [0, 1, 2]);
+}
