@@ -251,12 +251,11 @@ fn every_way_a_triangle_degenerates_is_found_in_every_rotation() {
     ];
     let flat: Vec<u32> = degenerate.iter().flatten().copied().collect();
     let r = check_closed(&p, &flat);
-    for t in 0..degenerate.len() {
+    for (t, tri) in degenerate.iter().enumerate() {
         assert!(
             r.defects
                 .contains(&Defect::DegenerateTriangle { triangle: t }),
-            "triangle {t} {:?}: {r:?}",
-            degenerate[t]
+            "triangle {t} {tri:?}: {r:?}"
         );
     }
     // two vertices at one point at infinity, in all three places: zero
