@@ -54,15 +54,15 @@ pub enum LightError {
     /// A point light with a coordinate beyond [`MAX_POINT_COORDINATE`]
     /// (`2^100`, about `1.27e30`): its extrusion directions would reach
     /// the range where a rasteriser's clip-space arithmetic overflows, and
-    /// from any scene `f32` can hold it is a direction.
+    /// from a scene of any ordinary extent it casts a direction's shadow.
     #[error("point light {0} is farther than 2^100 (about 1.27e30) from the origin; use a directional light (w = 0) towards it")]
     TooFar(Vec4),
 }
 
-/// The largest coordinate a point light may have: `2^100`. Farther, a
-/// point light's shadow cannot be told from its direction's in `f32`
-/// scenes, and a volume extruded from it reaches clip coordinates near
-/// `f32`'s range (a light at `1e37` left a pixel wrong on lavapipe).
+/// The largest coordinate a point light may have: `2^100`. Farther, its
+/// shadow on a scene of any ordinary extent is its direction's, and a
+/// volume extruded from it reaches clip coordinates near `f32`'s range (a
+/// light at `1e37` left a pixel wrong on lavapipe).
 pub const MAX_POINT_COORDINATE: f32 = 1.267_650_6e30;
 
 impl Light {
