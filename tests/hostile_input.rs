@@ -7,54 +7,22 @@
 mod common;
 
 use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Output};
 
+use common::cli::stderr;
 use common::gltf::{f32_bytes, glb, quad_under, GLB_JSON, QUAD};
 use shadow_volume::io::load::{
     load_file, load_file_with, load_gltf_from_slice, load_obj_from_bytes, LoadError, LoadLimits,
 };
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sv-hostile-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::cli::scratch(&format!("hostile-{name}"))
 }
 
-/// Runs the CLI with a deadline (a blocked read would hang the test) and,
-/// if given, an address-space limit in KiB (`ulimit -v`).
+/// The CLI within 60 s (a blocked read would hang the test) and, if
+/// given, an address-space limit in KiB.
 fn cli(args: &[&str], limit_kib: Option<u64>) -> Output {
-    let exe = env!("CARGO_BIN_EXE_shadow-volume");
-    let mut cmd = match limit_kib {
-        Some(kib) => {
-            let mut c = Command::new("sh");
-            c.arg("-c")
-                .arg(format!("ulimit -v {kib} && exec \"$0\" \"$@\""))
-                .arg(exe);
-            c
-        }
-        None => Command::new(exe),
-    };
-    let mut child = cmd
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(60) {
-            child.kill().ok();
-            panic!("shadow-volume {args:?} did not finish in 60 s");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    common::cli::run(args, limit_kib, 60)
 }
 
 #[cfg(unix)]

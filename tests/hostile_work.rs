@@ -7,51 +7,13 @@
 mod common;
 
 use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
 
+use common::cli::{run as cli, stderr};
 use common::gltf::glb;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sv-work-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// Runs the CLI within `seconds` and, if given, an address-space limit in
-/// KiB (`ulimit -v`).
-fn cli(args: &[&str], limit_kib: Option<u64>, seconds: u64) -> Output {
-    let exe = env!("CARGO_BIN_EXE_shadow-volume");
-    let mut cmd = match limit_kib {
-        Some(kib) => {
-            let mut c = Command::new("sh");
-            c.arg("-c")
-                .arg(format!("ulimit -v {kib} && exec \"$0\" \"$@\""))
-                .arg(exe);
-            c
-        }
-        None => Command::new(exe),
-    };
-    let mut child = cmd
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(seconds) {
-            child.kill().ok();
-            panic!("shadow-volume {args:?} did not finish in {seconds} s");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+    common::cli::scratch(&format!("work-{name}"))
 }
 
 /// A GLB whose one accessor pair holds a 181 × 181-quad grid (65,522

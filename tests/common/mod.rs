@@ -6,6 +6,8 @@
 
 #![allow(dead_code)]
 
+#[cfg(feature = "cli")]
+pub mod cli;
 pub mod gltf;
 pub mod lights;
 pub mod mesh;

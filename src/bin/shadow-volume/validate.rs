@@ -290,15 +290,20 @@ fn scene(o: &Opts) -> Result<Scene, Failure> {
             None => Failure::input(format!(
                 "{}: the automatic camera cannot frame this mesh ({e}): give \
                  --camera EYE:TARGET:FOVY",
-                o.meshes
-                    .iter()
-                    .map(|p| p.display().to_string())
-                    .collect::<Vec<_>>()
-                    .join(" + ")
+                meshes_name(&o.meshes)
             )),
         });
     }
     Ok(scene)
+}
+
+/// The meshes' paths as one name: `a.obj + b.glb`.
+fn meshes_name(meshes: &[PathBuf]) -> String {
+    meshes
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(" + ")
 }
 
 /// The meshes merged into one, in a scene named after them all.
@@ -316,11 +321,7 @@ fn load_meshes(meshes: &[PathBuf], repair: Option<f32>) -> Result<Scene, Failure
         };
         merged.append(&mesh).map_err(Failure::input)?;
     }
-    let name = meshes
-        .iter()
-        .map(|p| p.display().to_string())
-        .collect::<Vec<_>>()
-        .join(" + ");
+    let name = meshes_name(meshes);
     Ok(scene_for_mesh(merged, &name))
 }
 
