@@ -4,26 +4,33 @@
 //! shaders; the crate builds the volumes (CPU), batches them per light,
 //! and records the stencil pass into the engine's command encoder.
 //!
-//! Three casters (a cube, a torus, an open tube) on a ground plane, two
-//! lights (a point light and a sun). Per light: the stencil pass, then the
-//! engine's lighting pass where the stencil is 0, which also writes the
+//! Four casters (a cube, a torus, a mirrored small cube above it, an open
+//! tube) on a ground plane, two
+//! lights (a point light and a sun). Every object is built once in its
+//! model space and drawn with its model matrix (rotated, translated, the
+//! tube mirrored), the way an engine draws: `clip = view_proj * (model *
+//! p)`, the crate's `CLIP_WGSL` in the engine's own shader. The whole
+//! scene can be moved far from the origin (`render_at`): it is then drawn
+//! camera-relative, every matrix and light taken relative to a
+//! `RenderOrigin` at the eye in `f64`. Per light: the stencil pass, then
+//! the engine's lighting pass where the stencil is 0, which also writes the
 //! light's "lit" mask so `tests/engine_example.rs` can check every pixel
 //! against the CPU ground truth.
 //!
 //! ```text
-//! cargo run --release --example engine [-- OUT.png]
+//! cargo run --release --example engine [-- OUT.png [OFFSET]]
 //! ```
 //!
 //! `SHADOW_VOLUME_BACKEND=gl` runs it on GL.
 
-use glam::{Mat4, Vec3};
+use glam::{DMat4, DQuat, DVec3, Mat4, Vec3};
 use shadow_volume::render::{
     fragment_depth, unshadowed_depth_stencil, volume_vertex_layout, write_png, GpuVolumes,
-    ShadowVolumePass, VolumePassConfig,
+    ShadowVolumePass, VolumePassConfig, CLIP_WGSL,
 };
-use shadow_volume::{mesh::shapes, Mesh};
+use shadow_volume::{mesh::shapes, Mesh, Placement, RenderOrigin};
 use shadow_volume::{
-    volume::{choose_for_caster, Camera, VolumeBatch},
+    volume::{choose_for_placed, Camera, VolumeBatch},
     Method, ShadowVolume,
 };
 use shadow_volume::{Caster, Light, VolumeBuilder, VolumeOptions};
@@ -34,9 +41,10 @@ pub const WIDTH: u32 = 480;
 pub const HEIGHT: u32 = 320;
 
 /// The engine's own shaders: a depth pre-pass with ambient light and a
-/// Lambert lighting pass. The clip position is computed exactly as the
-/// crate's `VOLUME_WGSL` does (`view_proj * vec4 position`, `@invariant`),
-/// so the light caps' depths equal the scene's. On wgpu's GL backend the
+/// Lambert lighting pass, each object at its model matrix (group 1). The
+/// clip position is computed by the crate's `shadow_volume_clip`
+/// (`CLIP_WGSL`, prepended), `@invariant`, as the volumes' is, so the
+/// light caps' depths equal the scene's. On wgpu's GL backend the
 /// volume pass writes its depth from the fragment shader
 /// (`VolumePassConfig::fragment_depth`), so the `*_depth` entry points
 /// write the scene's the same way: `z / w` of the interpolated clip
@@ -44,6 +52,8 @@ pub const HEIGHT: u32 = 320;
 const ENGINE_WGSL: &str = r#"
 struct Frame { view_proj: mat4x4<f32>, light: vec4<f32>, color: vec4<f32> }
 @group(0) @binding(0) var<uniform> frame: Frame;
+struct Object { model: mat4x4<f32> }
+@group(1) @binding(0) var<uniform> object: Object;
 struct Out {
     @invariant @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
@@ -51,8 +61,8 @@ struct Out {
 }
 @vertex fn vs_scene(@location(0) position: vec4<f32>) -> Out {
     var out: Out;
-    out.clip = frame.view_proj * position;
-    out.world = position.xyz;
+    out.clip = shadow_volume_clip(frame.view_proj, object.model, position);
+    out.world = (object.model * position).xyz;
     out.clip_zw = out.clip.zw;
     return out;
 }
@@ -82,8 +92,12 @@ fn lit(in: Out) -> Lit {
 }
 "#;
 
-/// The scene: `(name, mesh, casts a shadow)`.
-pub fn scene() -> Vec<(&'static str, Mesh, bool)> {
+/// The scene, near the origin: `(name, mesh in model space, casts a
+/// shadow, model matrix)`.
+pub fn scene() -> Vec<(&'static str, Mesh, bool, DMat4)> {
+    let turn = |axis: DVec3, angle: f64, at: DVec3| {
+        DMat4::from_rotation_translation(DQuat::from_axis_angle(axis.normalize(), angle), at)
+    };
     vec![
         (
             "ground",
@@ -95,51 +109,132 @@ pub fn scene() -> Vec<(&'static str, Mesh, bool)> {
                 12,
             ),
             false,
+            DMat4::IDENTITY,
         ),
         (
             "cube",
-            shapes::cube(Vec3::new(-2.4, -0.6, 0.0), Vec3::new(-1.2, 0.6, 1.2)),
+            shapes::cube(Vec3::new(-0.6, -0.6, 0.0), Vec3::new(0.6, 0.6, 1.2)),
             true,
+            turn(DVec3::Z, 0.5, DVec3::new(-1.8, 0.0, 0.0)),
         ),
         (
             "torus",
-            shapes::torus(Vec3::new(0.6, 0.4, 1.1), 0.9, 0.3, 32, 16),
+            shapes::torus(Vec3::ZERO, 0.9, 0.3, 32, 16),
             true,
+            turn(DVec3::new(1.0, 0.3, 0.0), 0.45, DVec3::new(0.6, 0.4, 1.1)),
         ),
         (
-            "tube",
-            shapes::open_cylinder(Vec3::new(2.6, -1.0, 0.0), 0.6, 0.2, 1.8, 24, 3),
+            // a mirrored, scaled instance of the cube floating between the
+            // point light and the torus: the two shadows overlap, so a
+            // mirrored volume counted with the wrong sign would cancel
+            // the torus's there
+            "mirrored cube",
+            shapes::cube(Vec3::new(-0.6, -0.6, 0.0), Vec3::new(0.6, 0.6, 1.2)),
             true,
+            DMat4::from_translation(DVec3::new(1.14, -1.04, 3.9))
+                * DMat4::from_scale(DVec3::new(-0.5, 0.5, 0.5))
+                * DMat4::from_rotation_z(0.7),
+        ),
+        (
+            // mirrored: an engine's flipped instance of an asset
+            "tube",
+            shapes::open_cylinder(Vec3::ZERO, 0.6, 0.2, 1.8, 24, 3),
+            true,
+            DMat4::from_translation(DVec3::new(2.6, -1.0, 0.0))
+                * DMat4::from_scale(DVec3::new(-1.0, 1.0, 1.0))
+                * DMat4::from_rotation_z(0.3),
         ),
     ]
 }
 
-/// The lights: a point light and a sun.
-pub fn lights() -> Vec<Light> {
+/// The lights near the origin, homogeneous: a point light and a sun.
+pub fn lights() -> [glam::DVec4; 2] {
     [
-        Light::point(Vec3::new(1.5, -2.0, 6.0)),
-        Light::directional(Vec3::new(-0.5, -0.4, 1.0)),
+        glam::DVec4::new(1.5, -2.0, 6.0, 1.0),
+        glam::DVec4::new(-0.5, -0.4, 1.0, 0.0),
     ]
-    .into_iter()
-    .flatten()
-    .collect()
 }
 
-/// The camera: eye, target, vertical field of view, near plane.
-pub fn camera() -> (Vec3, Vec3, f32, f32) {
+/// The camera near the origin: eye, target, vertical field of view, near
+/// plane.
+pub fn camera() -> (DVec3, DVec3, f32, f32) {
     (
-        Vec3::new(0.5, -7.5, 4.5),
-        Vec3::new(0.3, 0.0, 0.6),
+        DVec3::new(0.5, -7.5, 4.5),
+        DVec3::new(0.3, 0.0, 0.6),
         0.9,
         0.1,
     )
 }
 
-/// `projection × view` (infinite reverse-Z).
-pub fn view_proj() -> Mat4 {
+/// The frame as the GPU sees it, the scene moved by `offset`: every
+/// matrix and light relative to a [`RenderOrigin`] at the eye.
+pub struct View {
+    /// The origin subtracted in `f64`.
+    pub origin: RenderOrigin,
+    /// `projection × view` relative to the origin (infinite reverse-Z).
+    pub view_proj: Mat4,
+    /// The eye relative to the origin.
+    pub eye: Vec3,
+    /// Per object, its placement relative to the origin.
+    pub placements: Vec<Placement>,
+    /// The lights relative to the origin.
+    pub lights: Vec<Light>,
+    /// The camera relative to the origin, for the method choice.
+    pub camera: Camera,
+}
+
+/// The view of the scene moved by `offset`.
+///
+/// # Panics
+///
+/// When `offset` is not finite.
+pub fn view(offset: DVec3) -> View {
     let (eye, target, fov, near) = camera();
-    Mat4::perspective_infinite_reverse_rh(fov, WIDTH as f32 / HEIGHT as f32, near)
-        * Mat4::look_at_rh(eye, target, Vec3::Z)
+    let (eye, target) = (eye + offset, target + offset);
+    let origin = RenderOrigin::new(eye).expect("a finite eye");
+    let projection = DMat4::perspective_infinite_reverse_rh(
+        f64::from(fov),
+        f64::from(WIDTH) / f64::from(HEIGHT),
+        f64::from(near),
+    );
+    let view_proj = origin.view_proj(projection, DMat4::look_at_rh(eye, target, DVec3::Z));
+    let placements = scene()
+        .iter()
+        .map(|(_, _, _, model)| {
+            origin
+                .place(DMat4::from_translation(offset) * *model)
+                .expect("an invertible model matrix")
+        })
+        .collect();
+    let lights = lights()
+        .iter()
+        .map(|&l| {
+            let world = if l.w == 0.0 {
+                l
+            } else {
+                (l.truncate() + offset).extend(1.0)
+            };
+            origin.light(world).expect("a usable light")
+        })
+        .collect();
+    let rel = |p: DVec3| origin.point(p).as_vec3();
+    let camera = Camera::look_at(
+        rel(eye),
+        rel(target),
+        Vec3::Z,
+        fov,
+        WIDTH as f32 / HEIGHT as f32,
+        near,
+    )
+    .expect("a valid camera");
+    View {
+        origin,
+        view_proj,
+        eye: rel(eye),
+        placements,
+        lights,
+        camera,
+    }
 }
 
 /// What a frame produced.
@@ -150,9 +245,12 @@ pub struct Output {
     pub color: Vec<[u8; 4]>,
     /// Per light: 255 where the light was added (stencil 0), top row first.
     pub lit: Vec<Vec<u8>>,
-    /// Per light, per caster: the volume and how it was drawn.
-    pub volumes: Vec<Vec<(ShadowVolume, Method)>>,
-    /// The scene's welded positions and indices as drawn.
+    /// Per light, per caster: the volume (in the caster's model space), its
+    /// object and how it was drawn.
+    pub volumes: Vec<Vec<(ShadowVolume, usize, Method)>>,
+    /// The scene's welded positions, placed in `f64` (relative to the
+    /// origin), and its indices, wound as the engine draws them (a mirrored
+    /// object's turned over).
     pub scene_positions: Vec<[f32; 3]>,
     /// Indices into `scene_positions`.
     pub scene_indices: Vec<u32>,
@@ -218,22 +316,26 @@ fn texture(
     })
 }
 
-/// Renders the frame twice (the second time reusing every buffer) and
-/// reads back the second.
-pub fn render() -> Result<Output, Box<dyn std::error::Error>> {
+/// Renders the frame with the scene moved by `offset` twice (the second
+/// time reusing every buffer) and reads back the second.
+pub fn render_at(offset: DVec3) -> Result<Output, Box<dyn std::error::Error>> {
     let (device, queue, adapter, features) = device()?;
+    let frame_view = view(offset);
     let depth_format = wgpu::TextureFormat::Depth24PlusStencil8;
     let color_format = wgpu::TextureFormat::Rgba8Unorm;
     let mask_format = wgpu::TextureFormat::R8Unorm;
 
-    // --- the engine's scene: welded triangles, vec4 positions (w = 1)
+    // --- the engine's scene: welded model-space triangles, vec4 positions
+    // (w = 1), one index range per object
     let objects = scene();
     let casters: Vec<Option<Caster>> = objects
         .iter()
-        .map(|(_, m, casts)| casts.then(|| Caster::new(m)))
+        .map(|(_, m, casts, _)| casts.then(|| Caster::new(m)))
         .collect();
-    let (mut scene_positions, mut scene_indices, mut triangle_object) = (vec![], vec![], vec![]);
-    for (o, ((_, mesh, _), caster)) in objects.iter().zip(&casters).enumerate() {
+    let (mut model_positions, mut model_indices, mut triangle_object) = (vec![], vec![], vec![]);
+    let (mut scene_positions, mut scene_indices) = (vec![], vec![]);
+    let mut ranges = Vec::new();
+    for (o, ((_, mesh, _, _), caster)) in objects.iter().zip(&casters).enumerate() {
         let receiver;
         let adjacency = match caster {
             Some(c) => c.adjacency(),
@@ -242,16 +344,31 @@ pub fn render() -> Result<Output, Box<dyn std::error::Error>> {
                 &receiver
             }
         };
-        let base = scene_positions.len() as u32;
-        scene_positions.extend(adjacency.positions().iter().map(|p| p.to_array()));
+        let base = model_positions.len() as u32;
+        let placed = &frame_view.placements[o];
+        model_positions.extend(adjacency.positions().iter().map(|p| p.to_array()));
+        scene_positions.extend(
+            adjacency
+                .positions()
+                .iter()
+                .map(|&p| placed.place_point(p).to_array()),
+        );
+        let start = model_indices.len() as u32;
         for t in adjacency.triangles() {
-            scene_indices.extend(t.iter().map(|&i| i + base));
+            model_indices.extend(t.iter().map(|&i| i + base));
+            let [a, b, c] = t.map(|i| i + base);
+            scene_indices.extend(if placed.mirrored() {
+                [a, c, b]
+            } else {
+                [a, b, c]
+            });
             triangle_object.push(o as u32);
         }
+        ranges.push(start..model_indices.len() as u32);
     }
-    let vertices: Vec<[f32; 4]> = scene_positions
+    let vertices: Vec<[f32; 4]> = model_positions
         .iter()
-        .map(|p| [p[0], p[1], p[2], 1.0])
+        .map(|p: &[f32; 3]| [p[0], p[1], p[2], 1.0])
         .collect();
     use wgpu::util::DeviceExt;
     let scene_vb = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -261,14 +378,14 @@ pub fn render() -> Result<Output, Box<dyn std::error::Error>> {
     });
     let scene_ib = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("scene indices"),
-        contents: bytemuck::cast_slice(&scene_indices),
+        contents: bytemuck::cast_slice(&model_indices),
         usage: wgpu::BufferUsages::INDEX,
     });
 
     // --- the engine's pipelines
     let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("engine"),
-        source: wgpu::ShaderSource::Wgsl(ENGINE_WGSL.into()),
+        source: wgpu::ShaderSource::Wgsl(format!("{CLIP_WGSL}{ENGINE_WGSL}").into()),
     });
     let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: None,
@@ -283,38 +400,76 @@ pub fn render() -> Result<Output, Box<dyn std::error::Error>> {
             count: None,
         }],
     });
+    let object_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: None,
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }],
+    });
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: None,
-        bind_group_layouts: &[Some(&layout)],
+        bind_group_layouts: &[Some(&layout), Some(&object_layout)],
         immediate_size: 0,
     });
+    // each object's model matrix, exactly the one its volumes are drawn with
+    let object_groups: Vec<wgpu::BindGroup> = frame_view
+        .placements
+        .iter()
+        .map(|p| {
+            let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("model"),
+                contents: bytemuck::cast_slice(&p.draw_matrix().to_cols_array()),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &object_layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: buffer.as_entire_binding(),
+                }],
+            })
+        })
+        .collect();
     let unclipped_depth = features.contains(wgpu::Features::DEPTH_CLIP_CONTROL);
+    // [counter-clockwise, clockwise] front faces: a mirrored object's
+    // triangles turn over on screen, so an engine culls them the other way
     let pipeline =
         |fs: &str, depth: wgpu::DepthStencilState, targets: &[Option<wgpu::ColorTargetState>]| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(fs),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some("vs_scene"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(volume_vertex_layout())],
-                },
-                primitive: wgpu::PrimitiveState {
-                    cull_mode: Some(wgpu::Face::Back),
-                    unclipped_depth,
-                    ..Default::default()
-                },
-                depth_stencil: Some(depth),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some(fs),
-                    compilation_options: Default::default(),
-                    targets,
-                }),
-                multiview_mask: None,
-                cache: None,
+            [wgpu::FrontFace::Ccw, wgpu::FrontFace::Cw].map(|front_face| {
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some(fs),
+                    layout: Some(&pipeline_layout),
+                    vertex: wgpu::VertexState {
+                        module: &shader,
+                        entry_point: Some("vs_scene"),
+                        compilation_options: Default::default(),
+                        buffers: &[Some(volume_vertex_layout())],
+                    },
+                    primitive: wgpu::PrimitiveState {
+                        front_face,
+                        cull_mode: Some(wgpu::Face::Back),
+                        unclipped_depth,
+                        ..Default::default()
+                    },
+                    depth_stencil: Some(depth.clone()),
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &shader,
+                        entry_point: Some(fs),
+                        compilation_options: Default::default(),
+                        targets,
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
             })
         };
     // GL: the scene's depth from the fragment shader, as the volumes'.
@@ -361,19 +516,10 @@ pub fn render() -> Result<Output, Box<dyn std::error::Error>> {
     let config = VolumePassConfig::for_device(&device, depth_format, 1);
     let volume_pass = ShadowVolumePass::new(&device, &config)?;
     let volume_camera = volume_pass.camera(&device);
-    let lights = lights();
+    let lights = &frame_view.lights;
     let mut gpu_volumes: Vec<GpuVolumes> =
         lights.iter().map(|_| GpuVolumes::new(&device)).collect();
-    let view_proj = view_proj();
-    let (eye, target, fov, near) = camera();
-    let cam = Camera::look_at(
-        eye,
-        target,
-        Vec3::Z,
-        fov,
-        WIDTH as f32 / HEIGHT as f32,
-        near,
-    )?;
+    let view_proj = frame_view.view_proj;
 
     // --- targets
     let attach = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
@@ -416,6 +562,17 @@ pub fn render() -> Result<Output, Box<dyn std::error::Error>> {
         .map(|(l, c)| uniform(l.homogeneous().to_array(), c))
         .collect();
 
+    // the scene, object by object, each with its model matrix and culling
+    let draw_scene = |pass: &mut wgpu::RenderPass<'_>, pipelines: &[wgpu::RenderPipeline; 2]| {
+        pass.set_vertex_buffer(0, scene_vb.slice(..));
+        pass.set_index_buffer(scene_ib.slice(..), wgpu::IndexFormat::Uint32);
+        for (o, range) in ranges.iter().enumerate() {
+            let placed = &frame_view.placements[o];
+            pass.set_pipeline(&pipelines[usize::from(placed.mirrored())]);
+            pass.set_bind_group(1, &object_groups[o], &[]);
+            pass.draw_indexed(range.clone(), 0, 0..1);
+        }
+    };
     let mut builder = VolumeBuilder::new();
     let mut batch = VolumeBatch::default();
     let mut volumes = Vec::new();
@@ -449,23 +606,26 @@ pub fn render() -> Result<Output, Box<dyn std::error::Error>> {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&depth_prepass);
             pass.set_bind_group(0, &ambient_group, &[]);
-            pass.set_vertex_buffer(0, scene_vb.slice(..));
-            pass.set_index_buffer(scene_ib.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..scene_indices.len() as u32, 0, 0..1);
+            draw_scene(&mut pass, &depth_prepass);
         }
         volume_camera.set_view_proj(&queue, view_proj);
         for (l, &light) in lights.iter().enumerate() {
-            // CPU: each caster's volume with its method, batched
+            // CPU: each caster's volume in its model space, against the
+            // light brought there in f64, with its method, batched with its
+            // model matrix
             batch.clear();
             let mut per_caster = Vec::new();
-            for caster in casters.iter().flatten() {
+            for (o, caster) in casters.iter().enumerate() {
+                let Some(caster) = caster else { continue };
+                let placed = &frame_view.placements[o];
+                let scheme = VolumeOptions::DEFAULT.scheme;
                 let method =
-                    choose_for_caster(caster, VolumeOptions::DEFAULT.scheme, light, &cam, None);
-                let v = builder.build_buffers(caster, light, &VolumeOptions::DEFAULT)?;
-                batch.push_buffers(&v.buffers, method)?;
-                per_caster.push((v, method));
+                    choose_for_placed(caster, placed, scheme, light, &frame_view.camera, None);
+                let model_light = placed.light_in_model(light)?;
+                let v = builder.build_buffers(caster, model_light, &VolumeOptions::DEFAULT)?;
+                batch.push_buffers_placed(&v.buffers, method, placed)?;
+                per_caster.push((v, o, method));
             }
             volumes.push(per_caster);
             gpu_volumes[l].upload(&device, &queue, &batch)?;
@@ -509,12 +669,9 @@ pub fn render() -> Result<Output, Box<dyn std::error::Error>> {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&lighting);
             pass.set_bind_group(0, &light_groups[l], &[]);
             pass.set_stencil_reference(0);
-            pass.set_vertex_buffer(0, scene_vb.slice(..));
-            pass.set_index_buffer(scene_ib.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..scene_indices.len() as u32, 0, 0..1);
+            draw_scene(&mut pass, &lighting);
         }
         queue.submit([encoder.finish()]);
     }
@@ -585,16 +742,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out_path = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "out/engine.png".into());
+    let offset: f64 = std::env::args()
+        .nth(2)
+        .map_or(Ok(0.0), |s| s.parse())
+        .map_err(|e| format!("OFFSET: {e}"))?;
     if let Some(dir) = std::path::Path::new(&out_path).parent() {
         std::fs::create_dir_all(dir)?;
     }
     let start = std::time::Instant::now();
-    let out = render()?;
+    let offset = DVec3::new(offset, -2.0 * offset, offset);
+    let out = render_at(offset)?;
+    println!(
+        "scene moved by {offset}, drawn relative to {}",
+        view(offset).origin.origin()
+    );
     write_png(std::path::Path::new(&out_path), WIDTH, HEIGHT, &out.color)?;
     println!("adapter: {}", out.adapter);
     for (l, per_caster) in out.volumes.iter().enumerate() {
         let lit = out.lit[l].iter().filter(|&&m| m > 127).count();
-        let methods: Vec<&str> = per_caster.iter().map(|(_, m)| m.name()).collect();
+        let methods: Vec<&str> = per_caster.iter().map(|(_, _, m)| m.name()).collect();
         println!(
             "light {l}: casters drawn with {methods:?}, {lit} pixels lit, buffers allocated {}",
             out.allocations[l]

@@ -13,6 +13,7 @@
 //! | mesh | per mesh | [`mesh`] | validated [`Mesh`], welding, half-edge [`Adjacency`], [`TopologyReport`], procedural shapes |
 //! | repair | per mesh | [`repair`] | opt-in: weld, drop degenerate and duplicate faces, orient, fill holes (feature `repair`), turn outward |
 //! | light | per light | [`Light`] | point and directional lights (`light.rs`) |
+//! | placement | per object, per frame | [`Placement`], [`RenderOrigin`] | model matrices (casters built once in model space, the light brought there in `f64`) and camera-relative origins for large worlds (`placement.rs`) |
 //! | volume | per mesh → per light → per view | [`volume`] | `per_mesh/`: [`Caster`]; `per_light/`: [`VolumeBuilder`], facing → silhouette → `w = 0` extrusion → caps → a sink; `per_view/`: [`Method`] none / z-pass / z-fail; many casters in draw order; the GPU edge mesh |
 //! | proof | — | [`watertight`] | the one watertightness checker (tests, fuzz targets, CLI) |
 //! | truth | per view | [`truth`] | the CPU ground truth per pixel: BVH, watertight rays, counts, boundary band |
@@ -75,6 +76,7 @@
 pub mod io;
 mod light;
 pub mod mesh;
+mod placement;
 pub mod predicates;
 #[cfg(feature = "engine")]
 pub mod render;
@@ -101,6 +103,7 @@ pub use light::{Light, LightError, MAX_POINT_COORDINATE};
 pub use mesh::adjacency::Adjacency;
 pub use mesh::indexed::{Mesh, MeshError};
 pub use mesh::topology::TopologyReport;
+pub use placement::{Placement, PlacementError, RenderOrigin};
 pub use vocabulary::{Facing, Method, ParseNameError, Precision, Scheme};
 pub use volume::per_light::builder::{ShadowVolume, VolumeBuilder, VolumeOptions};
 pub use volume::per_mesh::caster::Caster;

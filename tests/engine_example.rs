@@ -1,15 +1,33 @@
 //! `examples/engine.rs` — an engine's own device, targets and shaders,
-//! with this crate's volumes recorded into its command encoder — checked
-//! against the CPU ground truth: wherever the truth is clear of the
+//! with this crate's volumes recorded into its command encoder, every
+//! object drawn with its model matrix (rotated, translated, mirrored) —
+//! checked against the CPU ground truth: wherever the truth is clear of the
 //! boundary band, the example's lighting pass added a light exactly where
-//! the surface sees that light. Also: the volume buffers were reused on
-//! the second frame.
+//! the surface sees that light; near the origin and with the whole scene
+//! 1e4 … 1e7 away, drawn camera-relative. Also: the volume buffers were
+//! reused on the second frame.
 
 mod common;
 #[path = "../examples/engine.rs"]
 mod engine;
 
+use glam::DVec3;
 use shadow_volume::truth::{DrawnVolume, GroundTruth, Shadow, TruthView};
+use shadow_volume::Placement;
+
+/// A volume built in model space, in the frame its placement maps to, as
+/// the truth reads it: positions placed in `f64`, triangles turned over
+/// where the matrix mirrors (the GPU swaps their faces instead).
+fn placed(p: &Placement, positions: &[[f32; 4]], indices: &[u32]) -> (Vec<[f32; 4]>, Vec<u32>) {
+    let positions = positions.iter().map(|&q| p.place_homogeneous(q)).collect();
+    let mut indices = indices.to_vec();
+    if p.mirrored() {
+        for t in indices.chunks_exact_mut(3) {
+            t.swap(1, 2);
+        }
+    }
+    (positions, indices)
+}
 
 #[test]
 fn the_engine_example_draws_the_shadows_the_cpu_truth_predicts() {
@@ -17,26 +35,45 @@ fn the_engine_example_draws_the_shadows_the_cpu_truth_predicts() {
         eprintln!("note: SHADOW_VOLUME_SKIP_GPU=1 and no adapter, skipping");
         return;
     }
-    let out = engine::render().expect("the example renders");
-    println!("adapter: {}", out.adapter);
-    let casts: Vec<bool> = engine::scene().iter().map(|(_, _, c)| *c).collect();
-    let (eye, _, _, _) = engine::camera();
+    for offset in [0.0, 1e4, 1e7] {
+        check(DVec3::new(offset, -2.0 * offset, 0.5 * offset));
+    }
+}
+
+fn check(offset: DVec3) {
+    let out = engine::render_at(offset).expect("the example renders");
+    let frame = engine::view(offset);
+    println!("adapter: {}, scene moved by {offset}", out.adapter);
+    let casts: Vec<bool> = engine::scene().iter().map(|(_, _, c, _)| *c).collect();
     let view = TruthView {
-        view_proj: engine::view_proj(),
-        eye,
+        view_proj: frame.view_proj,
+        eye: frame.eye,
         width: engine::WIDTH,
         height: engine::HEIGHT,
     };
-    let lights = engine::lights();
-    let truth_lights: Vec<_> = lights
+    let owned: Vec<Vec<_>> = out
+        .volumes
         .iter()
-        .zip(&out.volumes)
+        .map(|per_caster| {
+            per_caster
+                .iter()
+                .map(|(v, o, m)| {
+                    let drawn = m.drawn(&v.buffers).expect("consistent ranges");
+                    (placed(&frame.placements[*o], &v.positions, drawn), *m)
+                })
+                .collect()
+        })
+        .collect();
+    let truth_lights: Vec<_> = frame
+        .lights
+        .iter()
+        .zip(&owned)
         .map(|(&l, per_caster)| {
             let volumes = per_caster
                 .iter()
-                .map(|(v, m)| DrawnVolume {
-                    positions: &v.positions,
-                    indices: m.drawn(&v.buffers).expect("consistent ranges"),
+                .map(|((positions, indices), m)| DrawnVolume {
+                    positions,
+                    indices,
                     method: *m,
                 })
                 .collect();
@@ -70,19 +107,27 @@ fn the_engine_example_draws_the_shadows_the_cpu_truth_predicts() {
             shadowed += usize::from(t.shadow[i] == Shadow::Shadowed);
             wrong += usize::from(lit != (t.shadow[i] == Shadow::Lit));
         }
-        println!("light {l}: {checked} pixels checked, {shadowed} shadowed, {wrong} wrong");
-        assert_eq!(wrong, 0, "light {l}");
+        let band = t.band.iter().filter(|&&b| b).count();
+        println!(
+            "light {l}: {checked} pixels checked, {shadowed} shadowed, {wrong} wrong, {band} in the band"
+        );
+        assert_eq!(wrong, 0, "light {l}, offset {offset}");
+        // a band that hid whole faces would hide defects: bounded
+        assert!(band * 100 < t.band.len() * 3, "light {l}: band {band}");
         assert!(shadowed > 1000, "light {l} casts shadows");
         assert!(checked > engine::WIDTH as usize * engine::HEIGHT as usize / 2);
     }
-    // the second frame fitted in the first frame's buffers
+    // the second frame fitted in the first frame's buffers: 3 at creation,
+    // the vertex and the index buffer grown once each at most
     for (l, &a) in out.allocations.iter().enumerate() {
-        assert!(a <= 4, "light {l}: {a} buffer allocations for two frames");
+        assert!(a <= 5, "light {l}: {a} buffer allocations for two frames");
     }
     // the robust open tube and z-fail: some light drew reversed caps
     assert!(out
         .volumes
         .iter()
         .flatten()
-        .any(|(v, m)| *m == shadow_volume::Method::ZFail && !v.reversed_light_cap.is_empty()));
+        .any(|(v, _, m)| *m == shadow_volume::Method::ZFail && !v.reversed_light_cap.is_empty()));
+    // placed: rotated, and one caster mirrored
+    assert!(frame.placements.iter().any(Placement::mirrored));
 }

@@ -7,7 +7,7 @@
 /// let e = RenderError::InvalidFrame("the image is 0×0".into());
 /// assert_eq!(e.to_string(), "invalid frame: the image is 0×0");
 /// ```
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum RenderError {
     /// No backend produced a usable adapter.
@@ -59,6 +59,11 @@ pub enum RenderError {
         /// Triangles it holds.
         capacity: u32,
     },
+    /// A light brought into a caster's model space
+    /// ([`Placement::light_in_model`](crate::Placement::light_in_model)) is
+    /// not usable there.
+    #[error("the light in the caster's model space: {0}")]
+    Light(#[from] crate::light::LightError),
     /// A PNG could not be written.
     #[error("image output failed: {0}")]
     Image(String),

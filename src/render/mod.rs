@@ -67,9 +67,10 @@ pub use self::renderer::image::{
     stencil_heatmap, write_png, HEAT_MANY, HEAT_NEGATIVE, HEAT_ONE, HEAT_TWO, HEAT_ZERO,
 };
 
+pub use self::engine::models::VolumeModels;
 pub use self::engine::stencil::{
     unshadowed_depth_stencil, volume_depth_stencil, volume_stencil, volume_vertex_layout,
-    GpuVolumes, ShadowVolumePass, VolumeCamera, VolumePassConfig, CAMERA_UNIFORM_SIZE,
+    GpuVolumes, ShadowVolumePass, VolumeCamera, VolumePassConfig, CAMERA_UNIFORM_SIZE, CLIP_WGSL,
     VOLUME_VERTEX_ENTRY, VOLUME_WGSL,
 };
 #[cfg(feature = "render")]

@@ -123,6 +123,17 @@ pub(super) fn run(
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<(Validation, Vec<LightTruth>), ValidateError> {
     let report = |stage, done, total| progress(Progress { stage, done, total });
+    // the lights are reported as given; everything else is drawn and
+    // checked relative to the scene's origin
+    let world = scene;
+    let origin = match options.camera_relative {
+        true => world.render_origin(),
+        false => crate::placement::RenderOrigin::WORLD,
+    };
+    let moved = world
+        .relative_to(&origin)
+        .map_err(ValidateError::InvalidScene)?;
+    let scene = &moved;
     let prepared = Prepared::new(scene, options, &|done, total| {
         report(Stage::Volumes, done, total)
     })?;
@@ -184,7 +195,11 @@ pub(super) fn run(
         report(Stage::Compare, l, prepared.lights.len());
         let stencil = out.stencil.get(l).map_or(&[][..], |s| &s[..]);
         let mut r = LightValidation {
-            light: light.light.homogeneous(),
+            light: world
+                .lights
+                .get(l)
+                .map_or(light.light, |w| *w)
+                .homogeneous(),
             method: light.method_name(),
             casters: light.casters.clone(),
             pixels: n,
@@ -294,6 +309,7 @@ pub(super) fn run(
         shadow_map: shadow_map_params,
         shadow_map_maps,
         path: options.path,
+        render_origin: origin.origin(),
     };
     Ok((validation, truth))
 }

@@ -46,6 +46,13 @@ pub struct ValidateOptions {
     /// `volume.precision`; use `Fast` to compare the same
     /// facing as the GPU's). The `sabotage` hook cracks CPU volumes only.
     pub path: VolumePath,
+    /// Draw and check the scene relative to [`Scene::render_origin`]
+    /// (default): camera-relative for a scene far from the world's origin,
+    /// the scene as it is near it. `false` keeps world coordinates, where
+    /// the GPU's `f32` view transform loses the detail of a scene far away.
+    ///
+    /// [`Scene::render_origin`]: crate::validate::Scene::render_origin
+    pub camera_relative: bool,
 }
 
 impl ValidateOptions {
@@ -63,6 +70,7 @@ impl ValidateOptions {
         sabotage: false,
         shadow_map: None,
         path: VolumePath::Cpu,
+        camera_relative: true,
     };
 
     /// Sets (or with `None` clears) the forced method.

@@ -234,6 +234,11 @@ pub struct Validation {
     pub shadow_map_maps: Vec<Vec<[u8; 4]>>,
     /// Where the drawn volumes were built ([`ValidateOptions::path`](super::ValidateOptions::path)).
     pub path: VolumePath,
+    /// The world point subtracted before anything became `f32`
+    /// ([`ValidateOptions::camera_relative`](super::ValidateOptions::camera_relative),
+    /// [`Scene::render_origin`](super::Scene::render_origin)): the world's
+    /// origin for a scene near it.
+    pub render_origin: glam::DVec3,
 }
 
 impl Validation {

@@ -5,6 +5,7 @@ use glam::{Mat4, Vec3};
 
 use crate::light::Light;
 use crate::mesh::{shapes, Mesh};
+use crate::placement::RenderOrigin;
 use crate::truth::TruthView;
 use crate::volume::per_view::camera::{Camera, CameraError};
 
@@ -96,6 +97,75 @@ impl Scene {
         } else {
             self.width as f32 / self.height as f32
         }
+    }
+
+    /// The origin this view is drawn relative to
+    /// ([`RenderOrigin::near_eye`], the scene at the eye-to-target
+    /// distance): the world's origin for a scene near it, a point near the
+    /// eye far from it.
+    ///
+    /// ```
+    /// use shadow_volume::RenderOrigin;
+    /// let scene = shadow_volume::validate::default_scene();
+    /// assert_eq!(scene.render_origin(), RenderOrigin::WORLD);
+    /// ```
+    #[must_use]
+    pub fn render_origin(&self) -> RenderOrigin {
+        let d = (self.eye - self.target).as_dvec3().length();
+        RenderOrigin::near_eye(self.eye.as_dvec3(), d).unwrap_or(RenderOrigin::WORLD)
+    }
+
+    /// The same scene relative to `origin`: every position, point light,
+    /// the eye and the target with the origin subtracted in `f64` and
+    /// rounded once (exact near the origin, see [`RenderOrigin`]);
+    /// directions, the up vector and the image unchanged.
+    ///
+    /// # Errors
+    ///
+    /// A message when a moved position or light leaves `f32`'s range.
+    ///
+    /// ```
+    /// use glam::{DVec3, Vec3};
+    /// use shadow_volume::RenderOrigin;
+    /// let scene = shadow_volume::validate::default_scene();
+    /// let moved = scene.relative_to(&RenderOrigin::new(DVec3::new(1.0, 0.0, 0.0)).unwrap()).unwrap();
+    /// assert_eq!(moved.eye, scene.eye - Vec3::X);
+    /// ```
+    pub fn relative_to(&self, origin: &RenderOrigin) -> Result<Scene, String> {
+        if *origin == RenderOrigin::WORLD {
+            return Ok(self.clone());
+        }
+        let point = |p: Vec3| origin.point(p.as_dvec3()).as_vec3();
+        let mut objects = Vec::with_capacity(self.objects.len());
+        for o in &self.objects {
+            let mesh = Mesh::new(
+                origin.positions(o.mesh.positions()),
+                o.mesh.triangles().to_vec(),
+            )
+            .map_err(|e| format!("{} relative to {}: {e}", o.name, origin.origin()))?;
+            objects.push(SceneObject {
+                name: o.name.clone(),
+                mesh,
+                casts_shadow: o.casts_shadow,
+            });
+        }
+        let lights = self
+            .lights
+            .iter()
+            .enumerate()
+            .map(|(l, light)| {
+                origin
+                    .light(light.homogeneous().as_dvec4())
+                    .map_err(|e| format!("light {l} relative to {}: {e}", origin.origin()))
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Scene {
+            objects,
+            lights,
+            eye: point(self.eye),
+            target: point(self.target),
+            ..*self
+        })
     }
 
     /// The selection's camera for this view.

@@ -235,6 +235,11 @@ impl<'a> TechniqueRunner<'a> {
                 "technique options {options:?}: 1..=4096 reference samples, at most 1000 repeats, a finite radius >= 0"
             )));
         }
+        // every technique draws and is checked relative to the scene's
+        // origin, as `validate` is
+        let scene = &scene
+            .relative_to(&scene.render_origin())
+            .map_err(ValidateError::InvalidScene)?;
         let mut bare = scene.clone();
         bare.lights.clear();
         let prepared = Prepared::new(&bare, &ValidateOptions::DEFAULT, &|_, _| {})?;

@@ -15,7 +15,10 @@
 
 use std::ops::Range;
 
-use crate::light::Light;
+use glam::Mat4;
+
+use crate::light::{Light, LightError};
+use crate::placement::Placement;
 use crate::vocabulary::Method;
 use crate::volume::per_light::builder::{VolumeBuilder, VolumeOptions, VolumeStats};
 use crate::volume::per_light::sink::{Part, VolumeBuffers, VolumeError, VolumeSink};
@@ -37,6 +40,9 @@ pub struct BatchDraw {
     /// The triangles are light-cap faces: draw them with the cap depth
     /// bias ([`CAP_BIAS_RELATIVE`](crate::volume::CAP_BIAS_RELATIVE)).
     pub light_cap: bool,
+    /// The model matrix the triangles are drawn with: an index into
+    /// [`VolumeBatch::models`].
+    pub model: u32,
 }
 
 /// One volume of a batch.
@@ -57,6 +63,11 @@ pub struct BatchEntry {
     /// The part of `indices` that is reversed (see [`BatchDraw::reversed`]);
     /// empty at `indices.end` when none is.
     pub reversed: Range<u32>,
+    /// Its model matrix, an index into [`VolumeBatch::models`].
+    pub model: u32,
+    /// The model matrix mirrors ([`Placement::mirrored`]): every draw is
+    /// reversed the other way round.
+    pub mirrored: bool,
 }
 
 impl BatchEntry {
@@ -67,7 +78,7 @@ impl BatchEntry {
     ///
     /// ```
     /// use shadow_volume::{Method, volume::BatchEntry};
-    /// let e = BatchEntry { method: Method::ZFail, vertices: 0..8, indices: 0..30, light_cap: 6..18, reversed: 12..18 };
+    /// let e = BatchEntry { method: Method::ZFail, vertices: 0..8, indices: 0..30, light_cap: 6..18, reversed: 12..18, model: 0, mirrored: false };
     /// let draws: Vec<_> = e.draws().map(|d| (d.indices, d.light_cap, d.reversed)).collect();
     /// assert_eq!(draws, [(0..6, false, false), (6..12, true, false), (12..18, true, true), (18..30, false, false)]);
     /// ```
@@ -91,9 +102,10 @@ impl BatchEntry {
             .filter(|piece| !piece.is_empty())
             .map(move |piece| BatchDraw {
                 light_cap: cap.contains(&piece.start),
-                reversed: rev.contains(&piece.start),
+                reversed: rev.contains(&piece.start) != self.mirrored,
                 indices: piece,
                 method: self.method,
+                model: self.model,
             })
     }
 }
@@ -108,12 +120,16 @@ impl BatchEntry {
 /// let e = VolumeBatch::default().push_buffers(&bad, Method::ZFail).unwrap_err();
 /// assert_eq!(e, BatchError::IndexOutOfRange { index: 0, vertices: 0 });
 /// ```
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum BatchError {
     /// The volume could not be built.
     #[error(transparent)]
     Volume(#[from] VolumeError),
+    /// The light, brought into a caster's model space
+    /// ([`Placement::light_in_model`]), is not usable there.
+    #[error("the light in the caster's model space: {0}")]
+    Light(LightError),
     /// A triangle refers to a vertex the buffers do not have.
     #[error("index {index} is beyond the volume's {vertices} vertices")]
     IndexOutOfRange {
@@ -164,6 +180,10 @@ pub struct VolumeBatch {
     pub indices: Vec<u32>,
     /// One entry per volume, in the order they were added.
     pub entries: Vec<BatchEntry>,
+    /// The model matrices the entries are drawn with
+    /// ([`Placement::draw_matrix`]; the identity for volumes built in the
+    /// camera's frame), each stored once for a run of entries that share it.
+    pub models: Vec<Mat4>,
 }
 
 impl VolumeBatch {
@@ -178,6 +198,16 @@ impl VolumeBatch {
         self.positions.clear();
         self.indices.clear();
         self.entries.clear();
+        self.models.clear();
+    }
+
+    /// The index of `model` in [`VolumeBatch::models`]: the last one when
+    /// it is the same matrix, a new one otherwise.
+    fn model_slot(&mut self, model: Mat4) -> u32 {
+        if self.models.last() != Some(&model) {
+            self.models.push(model);
+        }
+        (self.models.len() - 1) as u32
     }
 
     /// Every entry's draws, in order.
@@ -205,12 +235,64 @@ impl VolumeBatch {
         method: Method,
         options: &VolumeOptions,
     ) -> Result<Option<VolumeStats>, BatchError> {
+        self.build_placed(
+            builder,
+            caster,
+            &Placement::IDENTITY,
+            light,
+            method,
+            options,
+        )
+    }
+
+    /// [`VolumeBatch::build`] for a caster drawn with a model matrix:
+    /// `light` is given in the frame the matrix maps to, brought into the
+    /// caster's model space in `f64` ([`Placement::light_in_model`]); the
+    /// volume is built there and drawn with the matrix. A rigid motion of
+    /// the caster needs no refit.
+    ///
+    /// # Errors
+    ///
+    /// As [`VolumeBatch::build`], and [`BatchError::Light`] when the
+    /// model-space light is unusable; the batch is then as it was.
+    ///
+    /// ```
+    /// use glam::{DMat4, DVec3, Vec3};
+    /// use shadow_volume::{mesh::shapes, Caster, Light, Method, Placement, VolumeBuilder, VolumeOptions};
+    /// use shadow_volume::volume::VolumeBatch;
+    /// let cube = Caster::new(&shapes::cube(Vec3::ZERO, Vec3::ONE)); // once, in model space
+    /// let light = Light::point(Vec3::new(10.5, 0.5, 6.0))?;
+    /// let mut batch = VolumeBatch::default();
+    /// for x in [0.0, 10.0] { // two instances, one caster
+    ///     let placed = Placement::new(DMat4::from_translation(DVec3::new(x, 0.0, 0.0)))?;
+    ///     batch.build_placed(&mut VolumeBuilder::new(), &cube, &placed, light, Method::ZFail, &VolumeOptions::DEFAULT)?;
+    /// }
+    /// assert_eq!(batch.models.len(), 2);
+    /// assert_eq!(batch.entries[1].model, 1);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn build_placed(
+        &mut self,
+        builder: &mut VolumeBuilder,
+        caster: &Caster,
+        placement: &Placement,
+        light: Light,
+        method: Method,
+        options: &VolumeOptions,
+    ) -> Result<Option<VolumeStats>, BatchError> {
         if method == Method::None {
             return Ok(None);
         }
-        let mut sink = Appender::new(self, method);
+        let light = placement.light_in_model(light).map_err(BatchError::Light)?;
+        let models = self.models.len();
+        let model = self.model_slot(placement.draw_matrix());
+        let mut sink = Appender::new(self, method, model, placement.mirrored());
         let stats = builder.build(caster, light, &options.with_caps(method.caps()), &mut sink);
         let failed = sink.failed;
+        let drawn = sink.drawn;
+        if failed || stats.is_err() || !drawn {
+            self.models.truncate(models);
+        }
         match stats {
             Ok(s) if !failed => Ok(Some(s)),
             Ok(_) => Err(BatchError::TooLarge),
@@ -246,16 +328,35 @@ impl VolumeBatch {
         buffers: &VolumeBuffers,
         method: Method,
     ) -> Result<(), BatchError> {
+        self.push_buffers_placed(buffers, method, &Placement::IDENTITY)
+    }
+
+    /// [`VolumeBatch::push_buffers`] for buffers built in a caster's model
+    /// space (against [`Placement::light_in_model`]), drawn with its model
+    /// matrix.
+    ///
+    /// # Errors
+    ///
+    /// As [`VolumeBatch::push_buffers`]; the batch is unchanged.
+    pub fn push_buffers_placed(
+        &mut self,
+        buffers: &VolumeBuffers,
+        method: Method,
+        placement: &Placement,
+    ) -> Result<(), BatchError> {
         let bad = || BatchError::BadRanges {
             indices: buffers.indices.len(),
         };
         let drawn = method.drawn(buffers).ok_or_else(bad)?;
-        self.push(
+        self.push_placed(
             &buffers.positions,
             drawn,
             method,
-            method.drawn_light_cap(buffers),
-            method.drawn_reversed(buffers),
+            (
+                method.drawn_light_cap(buffers),
+                method.drawn_reversed(buffers),
+            ),
+            placement,
         )
     }
 
@@ -287,6 +388,25 @@ impl VolumeBatch {
         method: Method,
         light_cap: Range<u32>,
         reversed: Range<u32>,
+    ) -> Result<(), BatchError> {
+        self.push_placed(
+            positions,
+            indices,
+            method,
+            (light_cap, reversed),
+            &Placement::IDENTITY,
+        )
+    }
+
+    /// [`VolumeBatch::push`] with a model matrix; `(light_cap, reversed)`
+    /// as there.
+    fn push_placed(
+        &mut self,
+        positions: &[[f32; 4]],
+        indices: &[u32],
+        method: Method,
+        (light_cap, reversed): (Range<u32>, Range<u32>),
+        placement: &Placement,
     ) -> Result<(), BatchError> {
         if method == Method::None || indices.is_empty() {
             return Ok(());
@@ -321,6 +441,7 @@ impl VolumeBatch {
             (start + reversed.start)..(start + reversed.end)
         };
         restore_face_order(&mut self.indices[r.start as usize..r.end as usize]);
+        let model = self.model_slot(placement.draw_matrix());
         self.entries.push(BatchEntry {
             method,
             vertices: base..vertex_end,
@@ -331,6 +452,8 @@ impl VolumeBatch {
                 start + light_cap.start..start + light_cap.end
             },
             reversed: r,
+            model,
+            mirrored: placement.mirrored(),
         });
         Ok(())
     }
@@ -348,6 +471,10 @@ fn restore_face_order(indices: &mut [u32]) {
 struct Appender<'a> {
     batch: &'a mut VolumeBatch,
     method: Method,
+    model: u32,
+    mirrored: bool,
+    /// An entry was recorded.
+    drawn: bool,
     vertex_start: usize,
     index_start: usize,
     /// Where the light cap starts and ends.
@@ -359,11 +486,14 @@ struct Appender<'a> {
 }
 
 impl<'a> Appender<'a> {
-    fn new(batch: &'a mut VolumeBatch, method: Method) -> Self {
+    fn new(batch: &'a mut VolumeBatch, method: Method, model: u32, mirrored: bool) -> Self {
         let (vertex_start, index_start) = (batch.positions.len(), batch.indices.len());
         Self {
             batch,
             method,
+            model,
+            mirrored,
+            drawn: false,
             vertex_start,
             index_start,
             light_cap: None,
@@ -425,7 +555,10 @@ impl VolumeSink for Appender<'_> {
             indices: self.index_start as u32..n as u32,
             light_cap: light_cap.start as u32..light_cap.end as u32,
             reversed,
+            model: self.model,
+            mirrored: self.mirrored,
         });
+        self.drawn = true;
     }
     fn abort(&mut self) {
         self.batch.positions.truncate(self.vertex_start);

@@ -152,42 +152,8 @@ fn case(axis: &'static str, param: String, scene: Scene) -> Case {
     }
 }
 
-/// Why world-space scenes far from the origin disagree on the GPU.
-pub const FAR_FROM_ORIGIN: &str = "f32 view transform far from the origin";
 /// Why a light within an ulp of a large face disagrees on the GPU.
 pub const GRAZING: &str = "light 1 ulp above a face: sides within 1e-7 rad of it";
-/// The budget of the pair at `k·(1, −2, 1)` in world coordinates:
-/// [`FAR_FROM_ORIGIN`] from 1e4 on, about 1.5× what was measured
-/// (2026-12-18, lavapipe; CI size: 1e6 179, 5e6 429; full size: 1e4 6,
-/// 1e5 330, 1e6 2,838, 2e6 10,108, 5e6 17,692). The same pair
-/// camera-relative is clean at every offset and both sizes.
-fn far_from_origin(k: f32) -> Option<Known> {
-    let (ci, full) = match k {
-        k if k < 1e4 => return None,
-        k if k < 1e5 => (0, 10),
-        k if k < 1e6 => (0, 500),
-        k if k < 2e6 => (270, 4_300),
-        k if k < 5e6 => (0, 15_200),
-        _ => (650, 26_500),
-    };
-    Some(Known {
-        why: FAR_FROM_ORIGIN,
-        ci,
-        full,
-    })
-}
-
-/// The 10-unit wall at (1e4, −2e4, 3e3) with the light `offset` off its
-/// plane: [`FAR_FROM_ORIGIN`] at full size only, 2 pixels at 1e-2 (clean
-/// at CI size, and at every other offset).
-fn far_wall(offset: f32) -> Option<Known> {
-    (offset == 1e-2).then_some(Known {
-        why: FAR_FROM_ORIGIN,
-        ci: 0,
-        full: 3,
-    })
-}
-
 /// A light one ulp above the graded boxes' top face: [`GRAZING`] (CI size
 /// 4 and 343 pixels on both backends; full size 111 and 3,433).
 fn grazing_budget(name: &str) -> Known {
@@ -201,32 +167,6 @@ fn grazing_budget(name: &str) -> Known {
         ci,
         full,
     }
-}
-
-/// The same scene in camera-relative coordinates: everything moved by
-/// `−eye` (for nearby `f32` values an exact subtraction), the eye at the
-/// origin — what an engine does for large worlds.
-pub fn camera_relative(scene: &Scene) -> Scene {
-    let e = scene.eye;
-    let mut s = scene.clone();
-    for o in &mut s.objects {
-        o.mesh = scaled(&o.mesh, 1.0, -e);
-    }
-    s.lights = scene
-        .lights
-        .iter()
-        .map(|l| {
-            let h = l.homogeneous();
-            if h.w == 0.0 {
-                *l
-            } else {
-                Light::point(h.truncate() - e).expect("a light")
-            }
-        })
-        .collect();
-    s.eye = Vec3::ZERO;
-    s.target = scene.target - e;
-    s
 }
 
 /// Coordinate scale 1e-4 … 1e7: the scene of [`pair`] scaled about the
@@ -251,26 +191,21 @@ fn scale_cases(size: Size) -> Vec<Case> {
         .collect()
 }
 
-/// Offsets up to 1e7: the size-2 pair moved to `k · (1, −2, 1)`.
+/// Offsets up to 1e7: the size-2 pair moved to `k · (1, −2, 1)`, drawn
+/// and checked relative to the scene's origin as `validate` does by
+/// default (`Scene::render_origin`): clean at every offset.
 fn offset_cases(size: Size) -> Vec<Case> {
     let ks: &[f32] = match size {
-        Size::Ci => &[1e3, 1e6, 5e6],
-        Size::Full => &[0.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 2e6, 5e6],
+        Size::Ci => &[1e3, 1e4, 1e6, 5e6, 1e7],
+        Size::Full => &[0.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 2e6, 5e6, 1e7],
     };
     ks.iter()
-        .flat_map(|&k| {
+        .map(|&k| {
             let o = Vec3::new(1.0, -2.0, 1.0) * k;
             let mut scene = with_size(scene_for_mesh(scaled(&pair(size), 1.0, o), "pair"), size);
             scene.lights.push(directional());
             let name = format!("({}, {}, {})", o.x, o.y, o.z);
-            let relative = case(
-                "offset, camera-relative",
-                name.clone(),
-                camera_relative(&scene),
-            );
-            let mut world = case("offset", name, scene);
-            world.known = far_from_origin(k);
-            [world, relative]
+            case("offset", name, scene)
         })
         .collect()
 }
@@ -416,16 +351,7 @@ fn on_surface_cases(size: Size) -> Vec<Case> {
             let mut scene = with_size(scene_for_mesh(wall, "wall"), size);
             scene.lights = vec![light];
             let name = format!("({}, {}, {}) +{offset:e}", origin.x, origin.y, origin.z);
-            let mut world = case("tilted wall", name.clone(), scene);
-            if origin.x > 100.0 {
-                out.push(case(
-                    "tilted wall, camera-relative",
-                    name,
-                    camera_relative(&world.scene),
-                ));
-                world.known = far_wall(offset);
-            }
-            out.push(world);
+            out.push(case("tilted wall", name, scene));
         }
     }
     out

@@ -51,14 +51,16 @@ const COMMANDS: [(&str, &str); 6] = [
       [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--shadow-map SIZE]
       [--out DIR] [--json] [--allow-mismatch] [--quiet] [--repair [--weld DISTANCE]]
-      [--path cpu|gpu|compute] [--technique list|all|NAME[:SETTING]]...
+      [--path cpu|gpu|compute] [--technique list|all|NAME[:SETTING]]... [--world-space]
     renders on the GPU and checks every pixel's stencil against the CPU truth;
     --technique also measures shadow maps, PCF, projective textures, id maps,
     jittered soft shadows against the same truth (--technique list names them);
     exit code 1 when a light has mismatches outside the boundary band
     (--allow-mismatch: report them and exit 0); progress on stderr unless --quiet;
     --path: volumes built by the CPU (default), the vertex shader from a static
-    edge mesh (gpu), or compute shaders (compute; use --precision fast to match)",
+    edge mesh (gpu), or compute shaders (compute; use --precision fast to match);
+    far from the world's origin the scene is drawn camera-relative (render_origin
+    in the JSON), --world-space draws it in world coordinates",
     ),
     (
         "repair",

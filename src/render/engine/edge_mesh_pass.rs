@@ -3,8 +3,10 @@
 //! [`EdgeMeshPass`].
 
 use std::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::light::Light;
+use crate::light::{Light, LightError};
+use crate::placement::Placement;
 use crate::render::engine::depth_rules::{provoking_last, to_draw_order};
 use crate::render::engine::stencil::{
     vertex_uniform_layout, ShadowVolumePass, VolumeCamera, VolumePipelines,
@@ -17,21 +19,26 @@ use crate::volume::edge_mesh::EdgeMesh;
 
 /// The extrusion vertex shader: entry point [`EXTRUDE_VERTEX_ENTRY`],
 /// group 0 binding 0 the camera (`mat4x4<f32>`, as [`crate::render::VOLUME_WGSL`]),
-/// group 1 binding 0 the light (`vec4<f32>`), vertex buffer 0 the edge
+/// group 1 binding 0 the light in model space (`vec4<f32>`) and the model
+/// matrix (`mat4x4<f32>`), vertex buffer 0 the edge
 /// mesh ([`edge_mesh_vertex_layout`]); the clip position `@invariant`.
 ///
 /// ```
 /// let w = shadow_volume::render::EXTRUDE_WGSL;
 /// assert!(w.contains("@invariant") && w.contains("plane.x * l.x + plane.y * l.y + plane.z * l.z + plane.w * l.w"));
 /// ```
-pub const EXTRUDE_WGSL: &str =
-    concat!(include_str!("extrude.wgsl"), include_str!("cap_depth.wgsl"));
+pub const EXTRUDE_WGSL: &str = concat!(
+    include_str!("clip.wgsl"),
+    include_str!("extrude.wgsl"),
+    include_str!("cap_depth.wgsl")
+);
 
 /// The vertex entry point of [`EXTRUDE_WGSL`].
 pub const EXTRUDE_VERTEX_ENTRY: &str = "vs_extrude";
 
-/// Bytes of the light uniform of [`EXTRUDE_WGSL`]: one `vec4<f32>`.
-pub const LIGHT_UNIFORM_SIZE: u64 = 16;
+/// Bytes of the light uniform of [`EXTRUDE_WGSL`]: the model-space light
+/// (`vec4<f32>`), then the model matrix (`mat4x4<f32>`).
+pub const LIGHT_UNIFORM_SIZE: u64 = 80;
 
 const EDGE_MESH_ATTRIBUTES: [wgpu::VertexAttribute; 3] = [
     wgpu::VertexAttribute {
@@ -75,8 +82,9 @@ pub fn edge_mesh_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
 ///
 /// Vertex-shader extrusion: one static edge mesh per caster
 /// ([`crate::volume::edge_mesh::EdgeMesh`], uploaded once as a
-/// [`GpuEdgeMesh`]) serves every light; per light only a 16-byte light
-/// uniform ([`VolumeLight`]) changes, and [`EXTRUDE_WGSL`] sends each
+/// [`GpuEdgeMesh`]) serves every light; per light only an 80-byte light
+/// uniform ([`VolumeLight`]: the light in the caster's model space and its
+/// model matrix) changes, and [`EXTRUDE_WGSL`] sends each
 /// vertex whose face does not keep it to infinity.
 ///
 /// Follows McGuire and Hughes, "Hardware-Determined Feature Edges" (NPAR
@@ -93,8 +101,9 @@ pub fn edge_mesh_vertex_layout() -> wgpu::VertexBufferLayout<'static> {
 ///
 /// What an engine binds: group 0 binding 0 the camera (the
 /// [`crate::render::VolumeCamera`] of its [`crate::render::ShadowVolumePass`], one
-/// `mat4x4<f32>`), group 1 binding 0 the light (`vec4<f32>`, 16 bytes,
-/// `Light::homogeneous`), vertex buffer 0 [`edge_mesh_vertex_layout`]
+/// `mat4x4<f32>`), group 1 binding 0 the light ([`LIGHT_UNIFORM_SIZE`]
+/// bytes: `Light::homogeneous` in model space, the model matrix), vertex
+/// buffer 0 [`edge_mesh_vertex_layout`]
 /// (32-byte `EdgeMeshVertex`), `u32` indices.
 ///
 /// ```no_run
@@ -180,14 +189,20 @@ impl EdgeMeshPass {
             LIGHT_UNIFORM_SIZE,
             &self.light_layout,
         );
-        VolumeLight { buffer, bind_group }
+        VolumeLight {
+            buffer,
+            bind_group,
+            mirrored: AtomicBool::new(false),
+        }
     }
 
     /// Draws `mesh` extruded from `light` into a render pass begun with the
     /// volume pass's depth-stencil attachment: the sides for z-pass; sides,
     /// caps (with the cap depth bias, which leaves a dark cap at infinity
     /// where it is) and the reversed caps with the faces swapped, for
-    /// z-fail; nothing for [`Method::None`].
+    /// z-fail; nothing for [`Method::None`]. Drawn with the model matrix
+    /// of `light` ([`VolumeLight::set_placed`]), faces swapped where it
+    /// mirrors.
     ///
     /// See [`EdgeMeshPass`] for an example.
     pub fn draw(
@@ -219,10 +234,12 @@ impl EdgeMeshPass {
         pass.set_bind_group(1, &light.bind_group, &[]);
         pass.set_vertex_buffer(0, mesh.vertices.slice(..));
         pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+        let mirrored = light.mirrored.load(Ordering::Relaxed);
         for (range, reversed, cap) in draws {
-            if let (false, Some(pipeline)) =
-                (range.is_empty(), self.pipelines.get(method, reversed, cap))
-            {
+            if let (false, Some(pipeline)) = (
+                range.is_empty(),
+                self.pipelines.get(method, reversed != mirrored, cap),
+            ) {
                 pass.set_pipeline(pipeline);
                 pass.draw_indexed(range, 0, 0..1);
             }
@@ -230,26 +247,54 @@ impl EdgeMeshPass {
     }
 }
 
-/// The light of [`EdgeMeshPass`]: a 16-byte uniform and its bind group
-/// (group 1).
+/// The light of [`EdgeMeshPass`] for one caster: a uniform
+/// ([`LIGHT_UNIFORM_SIZE`] bytes: the light in the caster's model space,
+/// the model matrix) and its bind group (group 1). One per caster and
+/// light in flight when casters are placed; one per light when every
+/// caster is built in the camera's frame.
 ///
 /// See [`EdgeMeshPass`] for an example.
 #[derive(Debug)]
 pub struct VolumeLight {
     buffer: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
+    /// The last placement mirrors.
+    mirrored: AtomicBool,
 }
 
 impl VolumeLight {
-    /// Writes `light` (`Light::homogeneous`) for the next submission.
+    /// Writes `light` (`Light::homogeneous`) and the identity model matrix
+    /// for the next submission: for casters built in the camera's frame.
     ///
     /// See [`EdgeMeshPass`] for an example.
     pub fn set(&self, queue: &wgpu::Queue, light: Light) {
-        queue.write_buffer(
-            &self.buffer,
-            0,
-            bytemuck::cast_slice(&light.homogeneous().to_array()),
-        );
+        self.write(queue, light, &Placement::IDENTITY);
+    }
+
+    /// Writes `light` (given in the frame the matrix maps to) brought into
+    /// the caster's model space in `f64` ([`Placement::light_in_model`]),
+    /// and the model matrix, for the next submission.
+    ///
+    /// # Errors
+    ///
+    /// What [`Placement::light_in_model`] says; nothing is written then.
+    pub fn set_placed(
+        &self,
+        queue: &wgpu::Queue,
+        light: Light,
+        placement: &Placement,
+    ) -> Result<(), LightError> {
+        let light = placement.light_in_model(light)?;
+        self.write(queue, light, placement);
+        Ok(())
+    }
+
+    fn write(&self, queue: &wgpu::Queue, light: Light, placement: &Placement) {
+        let mut words = light.homogeneous().to_array().to_vec();
+        words.extend(placement.draw_matrix().to_cols_array());
+        debug_assert_eq!(words.len() * 4, LIGHT_UNIFORM_SIZE as usize);
+        queue.write_buffer(&self.buffer, 0, bytemuck::cast_slice(&words));
+        self.mirrored.store(placement.mirrored(), Ordering::Relaxed);
     }
 }
 

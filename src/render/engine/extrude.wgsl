@@ -3,9 +3,10 @@
 //
 // Bind group 0, binding 0: the camera, one `mat4x4<f32>` (64 bytes), as in
 // `VOLUME_WGSL` (wgpu clip convention, infinite reverse-Z).
-// Bind group 1, binding 0: the light, one `vec4<f32>` (16 bytes),
-// `Light::homogeneous()`: (x, y, z, 1) a point light, (dx, dy, dz, 0) the
-// direction towards a directional light.
+// Bind group 1, binding 0: the light in the caster's model space, one
+// `vec4<f32>` (`Light::homogeneous()`: (x, y, z, 1) a point light,
+// (dx, dy, dz, 0) the direction towards a directional light), then the
+// model matrix, one `mat4x4<f32>` (80 bytes in all).
 // Vertex buffer 0: `EdgeMeshVertex`, 32 bytes a vertex:
 //   @location(0) position: vec3<f32> (offset 0),
 //   @location(1) role: u32 (offset 12),
@@ -15,8 +16,9 @@
 // s = plane.x*l.x + plane.y*l.y + plane.z*l.z + plane.w*l.w; lit iff s > 0,
 // behind iff s < 0. A vertex that stays is (position, 1); one that goes is
 // (l.w*position - l.xyz, 0), the point at infinity away from the light.
-// The clip position is `@invariant` and computed as `vs_volume` computes
-// it, so a light cap gets the scene's depths bit for bit.
+// The clip position is `@invariant` and computed by `shadow_volume_clip`
+// (`CLIP_WGSL`) as `vs_volume` computes it, so a light cap gets the
+// scene's depths bit for bit.
 
 struct Camera {
     view_proj: mat4x4<f32>,
@@ -24,6 +26,7 @@ struct Camera {
 
 struct Light {
     position: vec4<f32>,
+    model: mat4x4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> camera: Camera;
@@ -64,7 +67,7 @@ fn vs_extrude(
         );
     }
     var out: ExtrudedVertex;
-    out.clip = camera.view_proj * p;
+    out.clip = shadow_volume_clip(camera.view_proj, light.model, p);
     out.clip_zw = out.clip.zw;
     return out;
 }

@@ -9,6 +9,7 @@ use wgpu::{
 };
 
 use crate::render::engine::depth_rules::{VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_DEPTH_FRAGMENT_ENTRY};
+use crate::render::engine::models::{model_layout, VolumeModels};
 pub use crate::render::engine::volume_upload::GpuVolumes;
 use crate::render::error::RenderError;
 use crate::render::gpu_common;
@@ -17,10 +18,25 @@ use crate::volume::batch::BatchDraw;
 #[cfg(doc)]
 use crate::volume::batch::VolumeBatch;
 
+/// The clip position every volume is drawn with, as a WGSL function
+/// `shadow_volume_clip(view_proj, model, position) -> vec4<f32>`
+/// (`view_proj * (model * position)`). Include it in the scene's depth
+/// pass and compute the `@invariant` position with it, from the same
+/// matrices ([`Placement::draw_matrix`](crate::Placement::draw_matrix)
+/// and the camera's) and the same model-space `vec4`: light caps then get
+/// the scene's depths bit for bit on every backend.
+///
+/// ```
+/// assert!(shadow_volume::render::CLIP_WGSL.contains("view_proj * (model * position)"));
+/// ```
+pub const CLIP_WGSL: &str = include_str!("clip.wgsl");
+
 /// The WGSL that draws volumes: entry point [`VOLUME_VERTEX_ENTRY`],
-/// bind group 0 binding 0 the camera (one `mat4x4<f32>`, 64 bytes),
-/// vertex buffer 0 `vec4<f32>` positions (`w = 0` at infinity), the clip
-/// position `@invariant`. No fragment stage is needed (stencil only),
+/// bind group 0 binding 0 the camera (one `mat4x4<f32>`, 64 bytes), bind
+/// group 1 binding 0 the model matrix (one `mat4x4<f32>` at a dynamic
+/// offset, [`VolumeModels`]), vertex buffer 0 `vec4<f32>` model-space
+/// positions (`w = 0` at infinity), the clip position `@invariant` and
+/// computed by [`CLIP_WGSL`]. No fragment stage is needed (stencil only),
 /// except for light caps, drawn with the cap depth bias
 /// ([`VOLUME_CAP_FRAGMENT_ENTRY`]), and on GL, where
 /// [`VOLUME_DEPTH_FRAGMENT_ENTRY`] writes the depth.
@@ -28,7 +44,11 @@ use crate::volume::batch::VolumeBatch;
 /// ```
 /// assert!(shadow_volume::render::VOLUME_WGSL.contains("@invariant"));
 /// ```
-pub const VOLUME_WGSL: &str = concat!(include_str!("volume.wgsl"), include_str!("cap_depth.wgsl"));
+pub const VOLUME_WGSL: &str = concat!(
+    include_str!("clip.wgsl"),
+    include_str!("volume.wgsl"),
+    include_str!("cap_depth.wgsl")
+);
 
 /// The vertex entry point of [`VOLUME_WGSL`].
 pub const VOLUME_VERTEX_ENTRY: &str = "vs_volume";
@@ -262,6 +282,9 @@ impl VolumePassConfig {
 #[derive(Debug)]
 pub struct ShadowVolumePass {
     camera_layout: wgpu::BindGroupLayout,
+    /// The identity in every slot: the model of draws from the caller's
+    /// own buffers ([`ShadowVolumePass::draw`]).
+    identity: VolumeModels,
     /// `[z-pass, z-fail, z-pass reversed, z-fail reversed, z-fail cap,
     /// z-fail cap reversed]`.
     pipelines: VolumePipelines,
@@ -292,9 +315,10 @@ impl ShadowVolumePass {
             source: wgpu::ShaderSource::Wgsl(VOLUME_WGSL.into()),
         });
         let layout = vertex_uniform_layout(device, "shadow volume camera", CAMERA_UNIFORM_SIZE);
+        let models = model_layout(device);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("shadow volume layout"),
-            bind_group_layouts: &[Some(&layout)],
+            bind_group_layouts: &[Some(&layout), Some(&models)],
             immediate_size: 0,
         });
         let pipelines = VolumePipelines::new(
@@ -307,6 +331,7 @@ impl ShadowVolumePass {
         );
         Ok(Self {
             camera_layout: layout,
+            identity: VolumeModels::new(device),
             pipelines,
             config: *config,
         })
@@ -362,12 +387,28 @@ impl ShadowVolumePass {
         camera: &VolumeCamera,
         volumes: &GpuVolumes,
     ) {
-        self.record_buffers(
-            encoder,
-            depth_stencil,
+        let mut pass = self.begin(encoder, depth_stencil);
+        self.draw_volumes(&mut pass, camera, volumes);
+    }
+
+    /// Draws `volumes` into a render pass the caller has begun (with this
+    /// config's depth-stencil attachment and no colour target), each draw
+    /// with its model matrix ([`crate::volume::VolumeBatch::models`]):
+    /// CPU-built volumes beside edge-mesh and compute ones in one stencil
+    /// pass.
+    ///
+    /// See [`ShadowVolumePass`] for an example.
+    pub fn draw_volumes(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        camera: &VolumeCamera,
+        volumes: &GpuVolumes,
+    ) {
+        self.draw_with(
+            pass,
             camera,
-            volumes.vertex_buffer(),
-            volumes.index_buffer(),
+            volumes.models(),
+            (volumes.vertex_buffer(), volumes.index_buffer()),
             volumes.draws(),
         );
     }
@@ -412,10 +453,13 @@ impl ShadowVolumePass {
         )
     }
 
-    /// Draws volumes into a render pass the caller has begun (with this
-    /// config's depth-stencil attachment and no colour target): binds the
-    /// camera at group 0, `vertices` (`vec4<f32>`) and `indices` (`u32`),
-    /// and issues one draw per range with its stencil state.
+    /// Draws volumes built in the camera's frame (every model the
+    /// identity, whatever the draws' `model` says) into a render pass the
+    /// caller has begun (with this config's depth-stencil attachment and no
+    /// colour target): binds the camera at group 0, `vertices`
+    /// (`vec4<f32>`) and `indices` (`u32`), and issues one draw per range
+    /// with its stencil state. For placed casters use
+    /// [`ShadowVolumePass::draw_volumes`].
     ///
     /// See [`ShadowVolumePass`] for an example.
     pub fn draw(
@@ -426,18 +470,42 @@ impl ShadowVolumePass {
         indices: &wgpu::Buffer,
         draws: &[BatchDraw],
     ) {
+        let identity = draws.iter().map(|d| BatchDraw {
+            model: 0,
+            ..d.clone()
+        });
+        let identity: Vec<BatchDraw> = identity.collect();
+        self.draw_with(pass, camera, &self.identity, (vertices, indices), &identity);
+    }
+
+    /// The one draw loop: camera at group 0, each draw's model slot at
+    /// group 1, its pipeline, its range.
+    fn draw_with(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        camera: &VolumeCamera,
+        models: &VolumeModels,
+        (vertices, indices): (&wgpu::Buffer, &wgpu::Buffer),
+        draws: &[BatchDraw],
+    ) {
         if draws.iter().all(|d| d.indices.is_empty()) {
             return;
         }
         pass.set_bind_group(0, &camera.bind_group, &[]);
         pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+        let mut bound = None;
         for d in draws {
             let Some(pipeline) = self.pipelines.get(d.method, d.reversed, d.light_cap) else {
                 continue;
             };
             if d.indices.is_empty() {
                 continue;
+            }
+            if bound != Some(d.model) {
+                let (group, offset) = models.bind(d.model);
+                pass.set_bind_group(1, group, &[offset]);
+                bound = Some(d.model);
             }
             pass.set_pipeline(pipeline);
             pass.draw_indexed(d.indices.clone(), 0, 0..1);

@@ -4,17 +4,19 @@
 
 use crate::volume::batch::{BatchDraw, VolumeBatch};
 
+use crate::render::engine::models::VolumeModels;
 use crate::render::error::RenderError;
 
 /// One light's volumes on the GPU: a vertex and an index buffer that grow
 /// (to the next power of two) when a batch does not fit and are reused
-/// otherwise, and the batch's draws.
+/// otherwise, the batch's model matrices ([`VolumeModels`]) and its draws.
 ///
 /// See the `stencil` module docs for an example.
 #[derive(Debug)]
 pub struct GpuVolumes {
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
+    models: VolumeModels,
     draws: Vec<BatchDraw>,
     allocations: usize,
 }
@@ -50,6 +52,7 @@ impl GpuVolumes {
                 MIN_BUFFER,
                 wgpu::BufferUsages::INDEX,
             ),
+            models: VolumeModels::new(device),
             draws: Vec::new(),
             allocations: 2,
         }
@@ -114,9 +117,15 @@ impl GpuVolumes {
             bytes.resize(index_bytes as usize, 0);
             queue.write_buffer(&self.indices, 0, &bytes);
         }
+        self.models.upload(device, queue, &batch.models)?;
         self.draws.clear();
         self.draws.extend(batch.draws());
         Ok(())
+    }
+
+    /// The model matrices of the last upload.
+    pub(in crate::render) fn models(&self) -> &VolumeModels {
+        &self.models
     }
 
     /// The vertex buffer (`vec4<f32>` positions).
@@ -137,12 +146,12 @@ impl GpuVolumes {
         &self.draws
     }
 
-    /// Buffers created so far (2 at [`GpuVolumes::new`]); stays put while
-    /// batches fit.
+    /// Buffers created so far (3 at [`GpuVolumes::new`]: vertices,
+    /// indices, model matrices); stays put while batches fit.
     ///
     /// See the `stencil` module docs for an example.
     #[must_use]
     pub fn allocations(&self) -> usize {
-        self.allocations
+        self.allocations + self.models.allocations()
     }
 }

@@ -29,6 +29,7 @@
 use glam::{DVec3, Vec3};
 
 use crate::light::Light;
+use crate::placement::Placement;
 use crate::vocabulary::{Caps, Method, Scheme};
 use crate::volume::per_light::sink::VolumeBuffers;
 use crate::volume::per_mesh::caster::Caster;
@@ -280,11 +281,53 @@ pub fn choose_for_caster(
     camera: &Camera,
     range: Option<f32>,
 ) -> Method {
-    match caster.bounds() {
-        None => Method::None,
-        Some(b) => match choose_method(b, light, camera, range) {
-            Method::ZPass if caster.resolve(scheme) == Scheme::Robust => Method::ZFail,
-            m => m,
-        },
+    choose_for_placed(caster, &Placement::IDENTITY, scheme, light, camera, range)
+}
+
+/// [`choose_for_caster`] for a caster drawn with a model matrix: its
+/// model-space bounds placed (the box around the eight placed corners,
+/// rounded outward), `light` and `camera` in the frame the matrix maps to.
+///
+/// ```
+/// use glam::{DMat4, DVec3, Vec3};
+/// use shadow_volume::{mesh::shapes, Caster, Light, Placement, Scheme};
+/// use shadow_volume::{Method, volume::{choose_for_placed, Camera}};
+/// let cam = Camera::look_at(Vec3::new(0.0, -10.0, 1.0), Vec3::ZERO, Vec3::Z, 1.0, 1.0, 0.1)?;
+/// let light = Light::point(Vec3::new(0.0, 0.0, 10.0)).unwrap();
+/// let cube = Caster::new(&shapes::cube(Vec3::splat(-1.0), Vec3::ONE));
+/// // the same cube moved onto the segment from the eye to the light
+/// let over_eye = Placement::new(DMat4::from_translation(DVec3::new(0.0, -5.0, 5.5))).unwrap();
+/// assert_eq!(choose_for_placed(&cube, &Placement::IDENTITY, Scheme::Auto, light, &cam, None), Method::ZPass);
+/// assert_eq!(choose_for_placed(&cube, &over_eye, Scheme::Auto, light, &cam, None), Method::ZFail);
+/// # Ok::<(), shadow_volume::volume::CameraError>(())
+/// ```
+#[must_use]
+pub fn choose_for_placed(
+    caster: &Caster,
+    placement: &Placement,
+    scheme: Scheme,
+    light: Light,
+    camera: &Camera,
+    range: Option<f32>,
+) -> Method {
+    let Some((lo, hi)) = caster.bounds() else {
+        return Method::None;
+    };
+    let bounds = if placement.model() == glam::DMat4::IDENTITY {
+        (lo, hi)
+    } else {
+        let corners = box_corners(lo.as_dvec3(), hi.as_dvec3())
+            .map(|c| placement.model().transform_point3(c));
+        let (a, b) = corners.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(a, b), c| (a.min(*c), b.max(*c)),
+        );
+        // outward: a box that rounds inward could let z-pass through
+        let grow = 1e-6 * a.abs().max(b.abs()).max_element();
+        ((a - grow).as_vec3(), (b + grow).as_vec3())
+    };
+    match choose_method(bounds, light, camera, range) {
+        Method::ZPass if caster.resolve(scheme) == Scheme::Robust => Method::ZFail,
+        m => m,
     }
 }

@@ -3,6 +3,7 @@
 //! tests and statistics.
 
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
 use super::sizes::{
@@ -11,6 +12,8 @@ use super::sizes::{
 };
 use super::upload::ComputeCaster;
 use crate::light::Light;
+use crate::placement::Placement;
+use crate::render::engine::models::VolumeModels;
 use crate::render::engine::stencil::{ShadowVolumePass, VolumeCamera};
 use crate::render::error::RenderError;
 use crate::render::gpu_common::{GPU_TIMEOUT, MAX_EXTRA_POLLS};
@@ -222,6 +225,39 @@ impl ComputeVolumePass {
         scheme: Scheme,
         method: Method,
     ) -> Result<(), RenderError> {
+        self.record_placed(
+            encoder,
+            queue,
+            (caster, volumes),
+            &Placement::IDENTITY,
+            light,
+            scheme,
+            method,
+        )
+    }
+
+    /// [`ComputeVolumePass::record`] for a caster drawn with a model
+    /// matrix: `light` is given in the frame the matrix maps to and brought
+    /// into model space in `f64` ([`Placement::light_in_model`]); the
+    /// volume is built there and [`ComputeVolumes::draw`] draws it with the
+    /// matrix (faces swapped where it mirrors).
+    ///
+    /// # Errors
+    ///
+    /// As [`ComputeVolumePass::record`], and [`RenderError::Light`] when
+    /// the model-space light is unusable (nothing is recorded).
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_placed(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        queue: &wgpu::Queue,
+        (caster, volumes): (&ComputeCaster, &ComputeVolumes),
+        placement: &Placement,
+        light: Light,
+        scheme: Scheme,
+        method: Method,
+    ) -> Result<(), RenderError> {
+        let light = placement.light_in_model(light)?;
         if volumes.caster != caster.id {
             return Err(RenderError::WrongUpload(
                 "these ComputeVolumes were made for another ComputeCaster".into(),
@@ -239,6 +275,7 @@ impl ComputeVolumePass {
             0,
             &params_bytes(caster, &volumes.capacity, light, scheme),
         );
+        volumes.place(queue, placement);
         encoder.clear_buffer(&volumes.counters, 0, None);
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("shadow volume compute"),
@@ -304,6 +341,10 @@ pub struct ComputeVolumes {
     pub(super) capacity: ComputeCapacity,
     /// The [`ComputeCaster`] it is bound to.
     pub(super) caster: u64,
+    /// Slot 0: the model matrix of the last recorded light.
+    models: VolumeModels,
+    /// That matrix mirrors.
+    mirrored: AtomicBool,
 }
 
 impl ComputeVolumes {
@@ -377,7 +418,15 @@ impl ComputeVolumes {
             bind_group,
             capacity,
             caster: caster.id,
+            models: VolumeModels::new(device),
+            mirrored: AtomicBool::new(false),
         })
+    }
+
+    /// Writes `placement`'s matrix into slot 0 for the next submission.
+    fn place(&self, queue: &wgpu::Queue, placement: &Placement) {
+        self.models.write_slot(queue, 0, placement.draw_matrix());
+        self.mirrored.store(placement.mirrored(), Ordering::Relaxed);
     }
 
     /// What the output holds.
@@ -434,9 +483,12 @@ impl ComputeVolumes {
             ],
         };
         pass.set_bind_group(0, camera.bind_group(), &[]);
+        let (models, offset) = self.models.bind(0);
+        pass.set_bind_group(1, models, &[offset]);
         pass.set_vertex_buffer(0, self.vertices.slice(..));
+        let mirrored = self.mirrored.load(Ordering::Relaxed);
         for &(offset, reversed, cap) in regions {
-            if let Some(p) = volume_pass.pipeline(method, reversed, cap) {
+            if let Some(p) = volume_pass.pipeline(method, reversed != mirrored, cap) {
                 pass.set_pipeline(p);
                 pass.draw_indirect(&self.counters, offset);
             }
