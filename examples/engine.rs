@@ -25,9 +25,11 @@
 
 use glam::{DMat4, DQuat, DVec3, Mat4, Vec3};
 use shadow_volume::render::{
-    fragment_depth, unshadowed_depth_stencil, volume_vertex_layout, write_png, GpuVolumes,
-    ShadowVolumePass, VolumePassConfig, CLIP_WGSL,
+    fragment_depth, unshadowed_depth_stencil, volume_vertex_layout, write_png, ComputeCapacity,
+    ComputeCaster, ComputeVolumePass, ComputeVolumes, EdgeMeshPass, GpuEdgeMesh, GpuVolumes,
+    ShadowVolumePass, VolumeLight, VolumePassConfig, CLIP_WGSL,
 };
+use shadow_volume::volume::edge_mesh::EdgeMesh;
 use shadow_volume::{mesh::shapes, Mesh, Placement, RenderOrigin};
 use shadow_volume::{
     volume::{choose_for_placed, Camera, VolumeBatch},
@@ -260,8 +262,29 @@ pub struct Output {
     pub allocations: Vec<usize>,
 }
 
+/// Where a caster's volume is built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Path {
+    /// On the CPU, batched (`VolumeBatch`, `GpuVolumes`).
+    Cpu,
+    /// By the vertex shader from the caster's static edge mesh.
+    EdgeMesh,
+    /// By compute shaders.
+    Compute,
+}
+
+/// The engine's device: Vulkan (or GL with `SHADOW_VOLUME_BACKEND=gl`),
+/// with its name, the features it was given and its downlevel flags.
+type Device = (
+    wgpu::Device,
+    wgpu::Queue,
+    String,
+    wgpu::Features,
+    wgpu::DownlevelFlags,
+);
+
 /// The engine's device: Vulkan (or GL with `SHADOW_VOLUME_BACKEND=gl`).
-fn device() -> Result<(wgpu::Device, wgpu::Queue, String, wgpu::Features), String> {
+fn device() -> Result<Device, String> {
     let gl = std::env::var("SHADOW_VOLUME_BACKEND").is_ok_and(|b| b.eq_ignore_ascii_case("gl"));
     for backends in if gl {
         vec![wgpu::Backends::GL]
@@ -290,6 +313,7 @@ fn device() -> Result<(wgpu::Device, wgpu::Queue, String, wgpu::Features), Strin
             queue,
             format!("{} ({:?})", info.name, info.backend),
             features,
+            adapter.get_downlevel_capabilities().flags,
         ));
     }
     Err("no adapter: install mesa-vulkan-drivers".into())
@@ -316,10 +340,19 @@ fn texture(
     })
 }
 
-/// Renders the frame with the scene moved by `offset` twice (the second
-/// time reusing every buffer) and reads back the second.
+/// Renders the frame with the scene moved by `offset`, every caster's
+/// volume built on the CPU.
 pub fn render_at(offset: DVec3) -> Result<Output, Box<dyn std::error::Error>> {
-    let (device, queue, adapter, features) = device()?;
+    render_with(offset, &[Path::Cpu])
+}
+
+/// Renders the frame with the scene moved by `offset` twice (the second
+/// time reusing every buffer) and reads back the second; caster `k` (in
+/// scene order, receivers skipped) builds its volume on
+/// `paths[k % paths.len()]`, and every light's volumes, whatever their
+/// path, are counted in one stencil pass.
+pub fn render_with(offset: DVec3, paths: &[Path]) -> Result<Output, Box<dyn std::error::Error>> {
+    let (device, queue, adapter, features, downlevel) = device()?;
     let frame_view = view(offset);
     let depth_format = wgpu::TextureFormat::Depth24PlusStencil8;
     let color_format = wgpu::TextureFormat::Rgba8Unorm;
@@ -520,6 +553,50 @@ pub fn render_at(offset: DVec3) -> Result<Output, Box<dyn std::error::Error>> {
     let mut gpu_volumes: Vec<GpuVolumes> =
         lights.iter().map(|_| GpuVolumes::new(&device)).collect();
     let view_proj = frame_view.view_proj;
+    // each caster's path, and what the GPU paths keep per caster (once)
+    // and per caster and light (reused every frame)
+    let mut path_of = vec![None; objects.len()];
+    for (k, o) in (0..objects.len())
+        .filter(|&o| casters[o].is_some())
+        .enumerate()
+    {
+        path_of[o] = Some(paths[k % paths.len()]);
+    }
+    let extrude = EdgeMeshPass::new(&device, &volume_pass);
+    let compute = if path_of.contains(&Some(Path::Compute)) {
+        Some(ComputeVolumePass::new(&device, downlevel)?)
+    } else {
+        None
+    };
+    let mut edge_meshes = Vec::new();
+    let mut compute_casters = Vec::new();
+    for (o, caster) in casters.iter().enumerate() {
+        let (mut edge, mut comp) = (None, None);
+        if let Some(caster) = caster {
+            match path_of[o] {
+                Some(Path::EdgeMesh) => {
+                    let mesh = EdgeMesh::new(caster, VolumeOptions::DEFAULT.scheme)?;
+                    let gpu = GpuEdgeMesh::new(&device, &queue, &mesh)?;
+                    let per_light: Vec<VolumeLight> =
+                        lights.iter().map(|_| extrude.light(&device)).collect();
+                    edge = Some((gpu, per_light));
+                }
+                Some(Path::Compute) => {
+                    let pass = compute.as_ref().expect("the compute pipelines");
+                    let gpu = ComputeCaster::new(&device, &queue, caster)?;
+                    let capacity = ComputeCapacity::worst_case(caster.adjacency().face_count());
+                    let per_light = lights
+                        .iter()
+                        .map(|_| ComputeVolumes::new(&device, pass, &gpu, capacity))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    comp = Some((gpu, per_light));
+                }
+                _ => {}
+            }
+        }
+        edge_meshes.push(edge);
+        compute_casters.push(comp);
+    }
 
     // --- targets
     let attach = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
@@ -611,9 +688,10 @@ pub fn render_at(offset: DVec3) -> Result<Output, Box<dyn std::error::Error>> {
         }
         volume_camera.set_view_proj(&queue, view_proj);
         for (l, &light) in lights.iter().enumerate() {
-            // CPU: each caster's volume in its model space, against the
-            // light brought there in f64, with its method, batched with its
-            // model matrix
+            // each caster's volume in its model space, against the light
+            // brought there in f64, with its method: CPU casters batched
+            // with their model matrices, edge-mesh casters given the
+            // model-space light and the matrix, compute casters dispatched
             batch.clear();
             let mut per_caster = Vec::new();
             for (o, caster) in casters.iter().enumerate() {
@@ -623,14 +701,51 @@ pub fn render_at(offset: DVec3) -> Result<Output, Box<dyn std::error::Error>> {
                 let method =
                     choose_for_placed(caster, placed, scheme, light, &frame_view.camera, None);
                 let model_light = placed.light_in_model(light)?;
-                let v = builder.build_buffers(caster, model_light, &VolumeOptions::DEFAULT)?;
-                batch.push_buffers_placed(&v.buffers, method, placed)?;
+                // the GPU paths decide facing with `Fast`: the CPU volume
+                // kept for the truth does too
+                let options = match path_of[o] {
+                    Some(Path::Cpu) => VolumeOptions::DEFAULT,
+                    _ => VolumeOptions::DEFAULT.with_precision(shadow_volume::Precision::Fast),
+                };
+                let v = builder.build_buffers(caster, model_light, &options)?;
+                match path_of[o] {
+                    Some(Path::EdgeMesh) => {
+                        let (_, per_light) = edge_meshes[o].as_ref().expect("an edge mesh");
+                        per_light[l].set_placed(&queue, light, placed)?;
+                    }
+                    Some(Path::Compute) => {
+                        let (gpu, per_light) = compute_casters[o].as_ref().expect("a caster");
+                        let pass = compute.as_ref().expect("the compute pipelines");
+                        pass.record_placed(
+                            &mut encoder,
+                            &queue,
+                            (gpu, &per_light[l]),
+                            placed,
+                            light,
+                            scheme,
+                            method,
+                        )?;
+                    }
+                    _ => batch.push_buffers_placed(&v.buffers, method, placed)?,
+                }
                 per_caster.push((v, o, method));
             }
-            volumes.push(per_caster);
             gpu_volumes[l].upload(&device, &queue, &batch)?;
-            // GPU: the stencil pass, then this light where the stencil is 0
-            volume_pass.record(&mut encoder, &depth_view, &volume_camera, &gpu_volumes[l]);
+            // GPU: one stencil pass for every path, then this light where
+            // the stencil is 0
+            {
+                let mut pass = volume_pass.begin(&mut encoder, &depth_view);
+                volume_pass.draw_volumes(&mut pass, &volume_camera, &gpu_volumes[l]);
+                for &(_, o, method) in &per_caster {
+                    if let Some((mesh, per_light)) = &edge_meshes[o] {
+                        extrude.draw(&mut pass, &volume_camera, &per_light[l], mesh, method);
+                    }
+                    if let Some((_, per_light)) = &compute_casters[o] {
+                        per_light[l].draw(&mut pass, &volume_pass, &volume_camera, method);
+                    }
+                }
+            }
+            volumes.push(per_caster);
             let mask_view = view(&masks[l]);
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("lighting"),

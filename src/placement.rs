@@ -323,7 +323,7 @@ impl RenderOrigin {
     ///
     /// As [`Light::from_homogeneous`].
     pub fn light(&self, world: DVec4) -> Result<Light, LightError> {
-        if !(world.w > 0.0) {
+        if world.w.is_nan() || world.w <= 0.0 {
             // a direction, or what `from_homogeneous` refuses
             return Light::from_homogeneous(world.as_vec4());
         }

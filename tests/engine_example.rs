@@ -35,15 +35,25 @@ fn the_engine_example_draws_the_shadows_the_cpu_truth_predicts() {
         eprintln!("note: SHADOW_VOLUME_SKIP_GPU=1 and no adapter, skipping");
         return;
     }
+    use engine::Path::{Compute, Cpu, EdgeMesh};
+    let far = |k: f64| DVec3::new(k, -2.0 * k, 0.5 * k);
     for offset in [0.0, 1e4, 1e7] {
-        check(DVec3::new(offset, -2.0 * offset, 0.5 * offset));
+        check(far(offset), &[Cpu]);
     }
+    // every path placed, and all of them in one stencil pass
+    check(far(0.0), &[Cpu, EdgeMesh, Compute]);
+    check(far(1e7), &[Compute, Cpu, EdgeMesh]);
+    check(far(0.0), &[EdgeMesh]);
+    check(far(0.0), &[Compute]);
 }
 
-fn check(offset: DVec3) {
-    let out = engine::render_at(offset).expect("the example renders");
+fn check(offset: DVec3, paths: &[engine::Path]) {
+    let out = engine::render_with(offset, paths).expect("the example renders");
     let frame = engine::view(offset);
-    println!("adapter: {}, scene moved by {offset}", out.adapter);
+    println!(
+        "adapter: {}, scene moved by {offset}, paths {paths:?}",
+        out.adapter
+    );
     let casts: Vec<bool> = engine::scene().iter().map(|(_, _, c, _)| *c).collect();
     let view = TruthView {
         view_proj: frame.view_proj,
@@ -111,7 +121,7 @@ fn check(offset: DVec3) {
         println!(
             "light {l}: {checked} pixels checked, {shadowed} shadowed, {wrong} wrong, {band} in the band"
         );
-        assert_eq!(wrong, 0, "light {l}, offset {offset}");
+        assert_eq!(wrong, 0, "light {l}, offset {offset}, paths {paths:?}");
         // a band that hid whole faces would hide defects: bounded
         assert!(band * 100 < t.band.len() * 3, "light {l}: band {band}");
         assert!(shadowed > 1000, "light {l} casts shadows");

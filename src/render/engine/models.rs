@@ -12,7 +12,7 @@ use crate::render::error::RenderError;
 const MATRIX_BYTES: u64 = 64;
 
 /// Model matrices a [`VolumeModels`] holds before it first grows.
-pub const INITIAL_SLOTS: u64 = 16;
+const INITIAL_SLOTS: u64 = 16;
 
 /// The bind group layout of group 1: one uniform `mat4x4<f32>` at a
 /// dynamic offset, read by the vertex stage. Every [`VolumeModels`] and
@@ -51,7 +51,7 @@ pub struct VolumeModels {
 }
 
 impl VolumeModels {
-    /// Room for [`INITIAL_SLOTS`] matrices, every slot the identity.
+    /// Room for 16 matrices, every slot the identity.
     #[must_use]
     pub fn new(device: &wgpu::Device) -> Self {
         let layout = model_layout(device);
