@@ -26,8 +26,8 @@
 use glam::{DMat4, DQuat, DVec3, Mat4, Vec3};
 use shadow_volume::render::{
     fragment_depth, unshadowed_depth_stencil, volume_vertex_layout, write_png, ComputeCapacity,
-    ComputeCaster, ComputeVolumePass, ComputeVolumes, EdgeMeshPass, GpuEdgeMesh, GpuVolumes,
-    ShadowVolumePass, VolumeLight, VolumePassConfig, CLIP_WGSL,
+    ComputeCaster, ComputeVolumePass, ComputeVolumes, DepthConvention, EdgeMeshPass, GpuEdgeMesh,
+    GpuVolumes, ShadowVolumePass, VolumeLight, VolumePassConfig, CLIP_WGSL,
 };
 use shadow_volume::volume::edge_mesh::EdgeMesh;
 use shadow_volume::{mesh::shapes, Mesh, Placement, RenderOrigin};
@@ -173,8 +173,12 @@ pub fn camera() -> (DVec3, DVec3, f32, f32) {
 pub struct View {
     /// The origin subtracted in `f64`.
     pub origin: RenderOrigin,
-    /// `projection × view` relative to the origin (infinite reverse-Z).
+    /// `projection × view` relative to the origin, in the frame's depth
+    /// convention.
     pub view_proj: Mat4,
+    /// The same with infinite reverse-Z: what the ground truth casts rays
+    /// with (the truth is geometric; the convention is the GPU's encoding).
+    pub truth_view_proj: Mat4,
     /// The eye relative to the origin.
     pub eye: Vec3,
     /// Per object, its placement relative to the origin.
@@ -185,21 +189,25 @@ pub struct View {
     pub camera: Camera,
 }
 
-/// The view of the scene moved by `offset`.
+/// The view of the scene moved by `offset`, projected with `depth`'s
+/// infinite projection.
 ///
 /// # Panics
 ///
 /// When `offset` is not finite.
-pub fn view(offset: DVec3) -> View {
+pub fn view(offset: DVec3, depth: DepthConvention) -> View {
     let (eye, target, fov, near) = camera();
     let (eye, target) = (eye + offset, target + offset);
     let origin = RenderOrigin::new(eye).expect("a finite eye");
-    let projection = DMat4::perspective_infinite_reverse_rh(
-        f64::from(fov),
-        f64::from(WIDTH) / f64::from(HEIGHT),
-        f64::from(near),
-    );
-    let view_proj = origin.view_proj(projection, DMat4::look_at_rh(eye, target, DVec3::Z));
+    let (fovd, aspect) = (f64::from(fov), f64::from(WIDTH) / f64::from(HEIGHT));
+    let reverse = DMat4::perspective_infinite_reverse_rh(fovd, aspect, f64::from(near));
+    let projection = match depth {
+        DepthConvention::Standard => DMat4::perspective_infinite_rh(fovd, aspect, f64::from(near)),
+        _ => reverse,
+    };
+    let look = DMat4::look_at_rh(eye, target, DVec3::Z);
+    let view_proj = origin.view_proj(projection, look);
+    let truth_view_proj = origin.view_proj(reverse, look);
     let placements = scene()
         .iter()
         .map(|(_, _, _, model)| {
@@ -232,6 +240,7 @@ pub fn view(offset: DVec3) -> View {
     View {
         origin,
         view_proj,
+        truth_view_proj,
         eye: rel(eye),
         placements,
         lights,
@@ -343,17 +352,21 @@ fn texture(
 /// Renders the frame with the scene moved by `offset`, every caster's
 /// volume built on the CPU.
 pub fn render_at(offset: DVec3) -> Result<Output, Box<dyn std::error::Error>> {
-    render_with(offset, &[Path::Cpu])
+    render_with(offset, &[Path::Cpu], DepthConvention::ReverseZ)
 }
 
 /// Renders the frame with the scene moved by `offset` twice (the second
 /// time reusing every buffer) and reads back the second; caster `k` (in
 /// scene order, receivers skipped) builds its volume on
 /// `paths[k % paths.len()]`, and every light's volumes, whatever their
-/// path, are counted in one stencil pass.
-pub fn render_with(offset: DVec3, paths: &[Path]) -> Result<Output, Box<dyn std::error::Error>> {
+/// path, are counted in one stencil pass; depth in the `depth` convention.
+pub fn render_with(
+    offset: DVec3,
+    paths: &[Path],
+    depth: DepthConvention,
+) -> Result<Output, Box<dyn std::error::Error>> {
     let (device, queue, adapter, features, downlevel) = device()?;
-    let frame_view = view(offset);
+    let frame_view = view(offset, depth);
     let depth_format = wgpu::TextureFormat::Depth24PlusStencil8;
     let color_format = wgpu::TextureFormat::Rgba8Unorm;
     let mask_format = wgpu::TextureFormat::R8Unorm;
@@ -517,7 +530,7 @@ pub fn render_with(offset: DVec3, paths: &[Path]) -> Result<Output, Box<dyn std:
         wgpu::DepthStencilState {
             format: depth_format,
             depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Greater),
+            depth_compare: Some(depth.compare()),
             stencil: Default::default(),
             bias: Default::default(),
         },
@@ -546,7 +559,10 @@ pub fn render_with(offset: DVec3, paths: &[Path]) -> Result<Output, Box<dyn std:
     );
 
     // --- the crate's stencil pass, built for the engine's device
-    let config = VolumePassConfig::for_device(&device, depth_format, 1);
+    let config = VolumePassConfig {
+        depth,
+        ..VolumePassConfig::for_device(&device, depth_format, 1)
+    };
     let volume_pass = ShadowVolumePass::new(&device, &config)?;
     let volume_camera = volume_pass.camera(&device);
     let lights = &frame_view.lights;
@@ -601,7 +617,7 @@ pub fn render_with(offset: DVec3, paths: &[Path]) -> Result<Output, Box<dyn std:
     // --- targets
     let attach = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
     let color = texture(&device, color_format, attach);
-    let depth = texture(
+    let depth_texture = texture(
         &device,
         depth_format,
         wgpu::TextureUsages::RENDER_ATTACHMENT,
@@ -611,7 +627,7 @@ pub fn render_with(offset: DVec3, paths: &[Path]) -> Result<Output, Box<dyn std:
         .map(|_| texture(&device, mask_format, attach))
         .collect();
     let view = |t: &wgpu::Texture| t.create_view(&Default::default());
-    let (color_view, depth_view) = (view(&color), view(&depth));
+    let (color_view, depth_view) = (view(&color), view(&depth_texture));
 
     let uniform = |light: [f32; 4], rgb: [f32; 3]| {
         let mut bytes = view_proj.to_cols_array().to_vec();
@@ -671,7 +687,7 @@ pub fn render_with(offset: DVec3, paths: &[Path]) -> Result<Output, Box<dyn std:
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &depth_view,
                     depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(0.0),
+                        load: wgpu::LoadOp::Clear(depth.clear_depth()),
                         store: wgpu::StoreOp::Store,
                     }),
                     stencil_ops: Some(wgpu::Operations {
@@ -869,7 +885,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = render_at(offset)?;
     println!(
         "scene moved by {offset}, drawn relative to {}",
-        view(offset).origin.origin()
+        view(offset, DepthConvention::ReverseZ).origin.origin()
     );
     write_png(std::path::Path::new(&out_path), WIDTH, HEIGHT, &out.color)?;
     println!("adapter: {}", out.adapter);

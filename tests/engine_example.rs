@@ -12,6 +12,7 @@ mod common;
 mod engine;
 
 use glam::DVec3;
+use shadow_volume::render::DepthConvention;
 use shadow_volume::truth::{DrawnVolume, GroundTruth, Shadow, TruthView};
 use shadow_volume::Placement;
 
@@ -36,27 +37,31 @@ fn the_engine_example_draws_the_shadows_the_cpu_truth_predicts() {
         return;
     }
     use engine::Path::{Compute, Cpu, EdgeMesh};
+    use shadow_volume::render::DepthConvention::{ReverseZ, Standard};
     let far = |k: f64| DVec3::new(k, -2.0 * k, 0.5 * k);
     for offset in [0.0, 1e4, 1e7] {
-        check(far(offset), &[Cpu]);
+        check(far(offset), &[Cpu], ReverseZ);
     }
     // every path placed, and all of them in one stencil pass
-    check(far(0.0), &[Cpu, EdgeMesh, Compute]);
-    check(far(1e7), &[Compute, Cpu, EdgeMesh]);
-    check(far(0.0), &[EdgeMesh]);
-    check(far(0.0), &[Compute]);
+    check(far(0.0), &[Cpu, EdgeMesh, Compute], ReverseZ);
+    check(far(1e7), &[Compute, Cpu, EdgeMesh], ReverseZ);
+    check(far(0.0), &[EdgeMesh], ReverseZ);
+    check(far(0.0), &[Compute], ReverseZ);
+    // standard Z (near 0, infinity 1, `Less`) on every path
+    check(far(0.0), &[Cpu, EdgeMesh, Compute], Standard);
+    check(far(1e7), &[EdgeMesh, Compute, Cpu], Standard);
 }
 
-fn check(offset: DVec3, paths: &[engine::Path]) {
-    let out = engine::render_with(offset, paths).expect("the example renders");
-    let frame = engine::view(offset);
+fn check(offset: DVec3, paths: &[engine::Path], depth: DepthConvention) {
+    let out = engine::render_with(offset, paths, depth).expect("the example renders");
+    let frame = engine::view(offset, depth);
     println!(
-        "adapter: {}, scene moved by {offset}, paths {paths:?}",
+        "adapter: {}, scene moved by {offset}, paths {paths:?}, {depth:?}",
         out.adapter
     );
     let casts: Vec<bool> = engine::scene().iter().map(|(_, _, c, _)| *c).collect();
     let view = TruthView {
-        view_proj: frame.view_proj,
+        view_proj: frame.truth_view_proj,
         eye: frame.eye,
         width: engine::WIDTH,
         height: engine::HEIGHT,
@@ -121,7 +126,10 @@ fn check(offset: DVec3, paths: &[engine::Path]) {
         println!(
             "light {l}: {checked} pixels checked, {shadowed} shadowed, {wrong} wrong, {band} in the band"
         );
-        assert_eq!(wrong, 0, "light {l}, offset {offset}, paths {paths:?}");
+        assert_eq!(
+            wrong, 0,
+            "light {l}, offset {offset}, paths {paths:?}, {depth:?}"
+        );
         // a band that hid whole faces would hide defects: bounded
         assert!(band * 100 < t.band.len() * 3, "light {l}: band {band}");
         assert!(shadowed > 1000, "light {l} casts shadows");

@@ -45,7 +45,8 @@ pub use self::engine::compute::{
     COMPUTE_COUNTERS_SIZE, COMPUTE_PARAMS_SIZE, COMPUTE_WGSL,
 };
 pub use self::engine::depth_rules::{
-    fragment_depth, to_draw_order, VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_DEPTH_FRAGMENT_ENTRY,
+    fragment_depth, to_draw_order, VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_CAP_STANDARD_FRAGMENT_ENTRY,
+    VOLUME_DEPTH_FRAGMENT_ENTRY,
 };
 pub use self::engine::edge_mesh_pass::{
     edge_mesh_vertex_layout, EdgeMeshPass, GpuEdgeMesh, VolumeLight, EXTRUDE_VERTEX_ENTRY,
@@ -70,8 +71,8 @@ pub use self::renderer::image::{
 pub use self::engine::models::VolumeModels;
 pub use self::engine::stencil::{
     unshadowed_depth_stencil, volume_depth_stencil, volume_stencil, volume_vertex_layout,
-    GpuVolumes, ShadowVolumePass, VolumeCamera, VolumePassConfig, CAMERA_UNIFORM_SIZE, CLIP_WGSL,
-    VOLUME_VERTEX_ENTRY, VOLUME_WGSL,
+    DepthConvention, GpuVolumes, ShadowVolumePass, VolumeCamera, VolumePassConfig,
+    CAMERA_UNIFORM_SIZE, CLIP_WGSL, VOLUME_VERTEX_ENTRY, VOLUME_WGSL,
 };
 #[cfg(feature = "render")]
 pub use self::light_maps::{

@@ -21,3 +21,21 @@ fn fs_cap(@location(0) clip_zw: vec2<f32>) -> @builtin(frag_depth) f32 {
     let bias = min(CAP_BIAS_SLOPE * slope, CAP_BIAS_MAX * depth);
     return max(depth * (1.0 - CAP_BIAS_RELATIVE) - bias, 0.0);
 }
+
+// Light caps under standard Z (`DepthConvention::Standard`: near = 0,
+// infinity = 1): the same bias applied to `1 − depth`, the distance from
+// the far end (what reverse-Z stores), and at least CAP_STANDARD_ULPS
+// steps of the depth itself — near 1 a float's spacing is an absolute
+// 2^-24, coarser than the relative bias there. Never beyond 1.
+const CAP_STANDARD_ULPS: u32 = 4u;
+
+@fragment
+fn fs_cap_standard(@location(0) clip_zw: vec2<f32>) -> @builtin(frag_depth) f32 {
+    let depth = clip_zw.x / clip_zw.y;
+    let far = 1.0 - depth;
+    let slope = max(abs(dpdx(depth)), abs(dpdy(depth)));
+    let bias = min(CAP_BIAS_SLOPE * slope, CAP_BIAS_MAX * far);
+    let moved = 1.0 - max(far * (1.0 - CAP_BIAS_RELATIVE) - bias, 0.0);
+    let steps = bitcast<f32>(bitcast<u32>(max(depth, 0.0)) + CAP_STANDARD_ULPS);
+    return min(max(moved, steps), 1.0);
+}

@@ -54,6 +54,17 @@ pub const VOLUME_DEPTH_FRAGMENT_ENTRY: &str = "fs_depth";
 /// ```
 pub const VOLUME_CAP_FRAGMENT_ENTRY: &str = "fs_cap";
 
+/// [`VOLUME_CAP_FRAGMENT_ENTRY`] under standard Z
+/// ([`DepthConvention::Standard`](crate::render::DepthConvention::Standard)):
+/// the same bias on `1 − depth`, and at least four `f32` steps of the
+/// depth, whose spacing near 1 is an absolute 2⁻²⁴.
+///
+/// ```
+/// use shadow_volume::render::{VOLUME_CAP_STANDARD_FRAGMENT_ENTRY, VOLUME_WGSL};
+/// assert!(VOLUME_WGSL.contains(VOLUME_CAP_STANDARD_FRAGMENT_ENTRY));
+/// ```
+pub const VOLUME_CAP_STANDARD_FRAGMENT_ENTRY: &str = "fs_cap_standard";
+
 /// Whether depth-tested passes on `backend` write their depth from the
 /// fragment shader (the GL depth-range round trip; see the module docs).
 ///

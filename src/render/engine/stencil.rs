@@ -8,7 +8,9 @@ use wgpu::{
     StencilOperation, StencilState, TextureFormat,
 };
 
-use crate::render::engine::depth_rules::{VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_DEPTH_FRAGMENT_ENTRY};
+use crate::render::engine::depth_rules::{
+    VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_CAP_STANDARD_FRAGMENT_ENTRY, VOLUME_DEPTH_FRAGMENT_ENTRY,
+};
 use crate::render::engine::models::{model_layout, VolumeModels};
 pub use crate::render::engine::volume_upload::GpuVolumes;
 use crate::render::error::RenderError;
@@ -122,13 +124,68 @@ pub fn volume_stencil(method: Method, reversed: bool) -> Option<StencilState> {
     })
 }
 
-/// The depth-stencil state of a volume draw: depth tested with `Greater`
-/// (reverse-Z), not written, and [`volume_stencil`]. `None` for
+/// Which end of the depth range is near, for an infinite far plane: the
+/// engine's projection, depth clear and depth test.
+///
+/// ```
+/// use shadow_volume::render::DepthConvention;
+/// assert_eq!(DepthConvention::default(), DepthConvention::ReverseZ);
+/// assert_eq!(DepthConvention::Standard.clear_depth(), 1.0);
+/// assert_eq!(DepthConvention::ReverseZ.compare(), wgpu::CompareFunction::Greater);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum DepthConvention {
+    /// Near = 1, infinity = 0 (glam's `perspective_infinite_reverse_rh`),
+    /// cleared to 0, tested with `Greater`. The default: floating-point
+    /// depth is then about as precise, relatively, at every distance.
+    #[default]
+    ReverseZ,
+    /// Near = 0, infinity = 1 (glam's `perspective_infinite_rh`), cleared
+    /// to 1, tested with `Less`. Near 1 a depth's spacing is an absolute
+    /// 2⁻²⁴, so distant surfaces share depths: the light caps are pushed at
+    /// least four steps back ([`VOLUME_CAP_STANDARD_FRAGMENT_ENTRY`]), and
+    /// a cap that far in front of a distant surface counts as behind it
+    /// (docs/engine-frame.md, "Standard Z").
+    Standard,
+}
+
+impl DepthConvention {
+    /// The scene's depth test: `Greater` or `Less`.
+    #[must_use]
+    pub fn compare(self) -> CompareFunction {
+        match self {
+            Self::ReverseZ => CompareFunction::Greater,
+            Self::Standard => CompareFunction::Less,
+        }
+    }
+
+    /// The depth the engine clears to: infinity, 0 or 1.
+    #[must_use]
+    pub fn clear_depth(self) -> f32 {
+        match self {
+            Self::ReverseZ => 0.0,
+            Self::Standard => 1.0,
+        }
+    }
+
+    /// The fragment entry point light caps are drawn with.
+    fn cap_entry(self) -> &'static str {
+        match self {
+            Self::ReverseZ => VOLUME_CAP_FRAGMENT_ENTRY,
+            Self::Standard => VOLUME_CAP_STANDARD_FRAGMENT_ENTRY,
+        }
+    }
+}
+
+/// The depth-stencil state of a volume draw: depth tested with the
+/// convention's strict test (`Greater` under reverse-Z, `Less` under
+/// standard Z), not written, and [`volume_stencil`]. `None` for
 /// [`Method::None`].
 ///
 /// ```
-/// use shadow_volume::{render::volume_depth_stencil, Method};
-/// let s = volume_depth_stencil(wgpu::TextureFormat::Depth32FloatStencil8, Method::ZPass, false).unwrap();
+/// use shadow_volume::{render::{volume_depth_stencil, DepthConvention}, Method};
+/// let format = wgpu::TextureFormat::Depth32FloatStencil8;
+/// let s = volume_depth_stencil(format, Method::ZPass, false, DepthConvention::ReverseZ).unwrap();
 /// assert_eq!(s.depth_write_enabled, Some(false));
 /// assert_eq!(s.depth_compare, Some(wgpu::CompareFunction::Greater));
 /// ```
@@ -137,11 +194,12 @@ pub fn volume_depth_stencil(
     format: TextureFormat,
     method: Method,
     reversed: bool,
+    depth: DepthConvention,
 ) -> Option<DepthStencilState> {
     Some(DepthStencilState {
         format,
         depth_write_enabled: Some(false),
-        depth_compare: Some(CompareFunction::Greater),
+        depth_compare: Some(depth.compare()),
         stencil: volume_stencil(method, reversed)?,
         bias: DepthBiasState::default(),
     })
@@ -180,13 +238,15 @@ pub fn unshadowed_depth_stencil(format: TextureFormat) -> DepthStencilState {
 }
 
 /// What the volume pipelines are built for: the engine's depth-stencil
-/// format and sample count, and whether to clamp depth instead of
-/// clipping at the near plane (needs `Features::DEPTH_CLIP_CONTROL`).
+/// format, sample count and depth convention, and whether to clamp depth
+/// instead of clipping at the near plane (needs
+/// `Features::DEPTH_CLIP_CONTROL`).
 ///
 /// ```
-/// use shadow_volume::render::VolumePassConfig;
+/// use shadow_volume::render::{DepthConvention, VolumePassConfig};
 /// let format = wgpu::TextureFormat::Depth24PlusStencil8;
-/// let c = VolumePassConfig { depth_stencil_format: format, sample_count: 4, unclipped_depth: false, fragment_depth: false };
+/// let c = VolumePassConfig { depth_stencil_format: format, sample_count: 4, unclipped_depth: false,
+///     fragment_depth: false, depth: DepthConvention::Standard };
 /// assert_eq!(c.sample_count, 4);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -203,11 +263,14 @@ pub struct VolumePassConfig {
     /// ([`fragment_depth`](crate::render::fragment_depth)); the scene's depth pass
     /// must then write `z / w` of its interpolated clip position too.
     pub fragment_depth: bool,
+    /// Which end of the depth range is near ([`DepthConvention`]).
+    pub depth: DepthConvention,
 }
 
 impl VolumePassConfig {
-    /// For `device`: depth clamping where its features allow it, and the
-    /// fragment depth on GL.
+    /// For `device`: depth clamping where its features allow it, the
+    /// fragment depth on GL, reverse-Z (set [`VolumePassConfig::depth`] for
+    /// standard Z).
     ///
     /// ```no_run
     /// # fn f(device: &wgpu::Device) {
@@ -227,6 +290,7 @@ impl VolumePassConfig {
                 .features()
                 .contains(wgpu::Features::DEPTH_CLIP_CONTROL),
             fragment_depth: crate::render::fragment_depth(device.adapter_info().backend),
+            depth: DepthConvention::ReverseZ,
         }
     }
 }
@@ -584,7 +648,7 @@ impl VolumePipelines {
     ) -> Self {
         let pipeline = |method: Method, reversed: bool, cap: bool| {
             let fragment = if cap {
-                Some(VOLUME_CAP_FRAGMENT_ENTRY)
+                Some(config.depth.cap_entry())
             } else {
                 config.fragment_depth.then_some(VOLUME_DEPTH_FRAGMENT_ENTRY)
             };
@@ -606,7 +670,12 @@ impl VolumePipelines {
                     polygon_mode: wgpu::PolygonMode::Fill,
                     conservative: false,
                 },
-                depth_stencil: volume_depth_stencil(config.depth_stencil_format, method, reversed),
+                depth_stencil: volume_depth_stencil(
+                    config.depth_stencil_format,
+                    method,
+                    reversed,
+                    config.depth,
+                ),
                 multisample: wgpu::MultisampleState {
                     count: config.sample_count,
                     ..wgpu::MultisampleState::default()

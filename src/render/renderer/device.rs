@@ -6,7 +6,7 @@ use std::fmt;
 use std::sync::{Arc, Mutex};
 
 use crate::render::engine::depth_rules::fragment_depth;
-use crate::render::engine::stencil::{ShadowVolumePass, VolumePassConfig};
+use crate::render::engine::stencil::{DepthConvention, ShadowVolumePass, VolumePassConfig};
 use crate::render::error::RenderError;
 use crate::render::renderer::pipelines::{Pipelines, UNIFORM_SIZE};
 
@@ -542,6 +542,7 @@ impl Renderer {
                 sample_count: 1,
                 unclipped_depth,
                 fragment_depth,
+                depth: DepthConvention::ReverseZ,
             },
         )?;
         if let Some(e) = scopes.pop() {
