@@ -59,7 +59,7 @@ struct Object { model: mat4x4<f32> }
 struct Out {
     @invariant @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
-    @location(1) clip_zw: vec2<f32>,
+    @location(1) @interpolate(perspective, center) clip_zw: vec2<f32>,
 }
 @vertex fn vs_scene(@location(0) position: vec4<f32>) -> Out {
     var out: Out;
@@ -332,6 +332,7 @@ fn texture(
     device: &wgpu::Device,
     format: wgpu::TextureFormat,
     usage: wgpu::TextureUsages,
+    sample_count: u32,
 ) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
         label: None,
@@ -341,7 +342,7 @@ fn texture(
             depth_or_array_layers: 1,
         },
         mip_level_count: 1,
-        sample_count: 1,
+        sample_count,
         dimension: wgpu::TextureDimension::D2,
         format,
         usage,
@@ -349,22 +350,43 @@ fn texture(
     })
 }
 
+/// How a frame is drawn.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Settings {
+    /// Caster `k` (in scene order, receivers skipped) builds its volume on
+    /// `paths[k % paths.len()]`.
+    pub paths: Vec<Path>,
+    /// The depth convention.
+    pub depth: DepthConvention,
+    /// Samples per pixel (1, or 4 for MSAA: every target multisampled, the
+    /// colour and the lit masks resolved).
+    pub samples: u32,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            paths: vec![Path::Cpu],
+            depth: DepthConvention::ReverseZ,
+            samples: 1,
+        }
+    }
+}
+
 /// Renders the frame with the scene moved by `offset`, every caster's
 /// volume built on the CPU.
 pub fn render_at(offset: DVec3) -> Result<Output, Box<dyn std::error::Error>> {
-    render_with(offset, &[Path::Cpu], DepthConvention::ReverseZ)
+    render_with(offset, &Settings::default())
 }
 
 /// Renders the frame with the scene moved by `offset` twice (the second
-/// time reusing every buffer) and reads back the second; caster `k` (in
-/// scene order, receivers skipped) builds its volume on
-/// `paths[k % paths.len()]`, and every light's volumes, whatever their
-/// path, are counted in one stencil pass; depth in the `depth` convention.
+/// time reusing every buffer) and reads back the second; every light's
+/// volumes, whatever their path, are counted in one stencil pass.
 pub fn render_with(
     offset: DVec3,
-    paths: &[Path],
-    depth: DepthConvention,
+    settings: &Settings,
 ) -> Result<Output, Box<dyn std::error::Error>> {
+    let (paths, depth, samples) = (&settings.paths, settings.depth, settings.samples);
     let (device, queue, adapter, features, downlevel) = device()?;
     let frame_view = view(offset, depth);
     let depth_format = wgpu::TextureFormat::Depth24PlusStencil8;
@@ -431,7 +453,20 @@ pub fn render_with(
     // --- the engine's pipelines
     let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("engine"),
-        source: wgpu::ShaderSource::Wgsl(format!("{CLIP_WGSL}{ENGINE_WGSL}").into()),
+        // under MSAA the depth the GL path writes is taken per sample, as
+        // the volumes' is
+        source: wgpu::ShaderSource::Wgsl(
+            format!("{CLIP_WGSL}{ENGINE_WGSL}")
+                .replace(
+                    "@interpolate(perspective, center)",
+                    if samples > 1 {
+                        "@interpolate(perspective, sample)"
+                    } else {
+                        "@interpolate(perspective, center)"
+                    },
+                )
+                .into(),
+        ),
     });
     let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: None,
@@ -506,7 +541,10 @@ pub fn render_with(
                         ..Default::default()
                     },
                     depth_stencil: Some(depth.clone()),
-                    multisample: Default::default(),
+                    multisample: wgpu::MultisampleState {
+                        count: samples,
+                        ..Default::default()
+                    },
                     fragment: Some(wgpu::FragmentState {
                         module: &shader,
                         entry_point: Some(fs),
@@ -561,7 +599,7 @@ pub fn render_with(
     // --- the crate's stencil pass, built for the engine's device
     let config = VolumePassConfig {
         depth,
-        ..VolumePassConfig::for_device(&device, depth_format, 1)
+        ..VolumePassConfig::for_device(&device, depth_format, samples)
     };
     let volume_pass = ShadowVolumePass::new(&device, &config)?;
     let volume_camera = volume_pass.camera(&device);
@@ -614,20 +652,42 @@ pub fn render_with(
         compute_casters.push(comp);
     }
 
-    // --- targets
+    // --- targets: with MSAA, multisampled ones drawn into and resolved
+    // into the single-sampled ones read back
     let attach = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
-    let color = texture(&device, color_format, attach);
+    let color = texture(&device, color_format, attach, 1);
     let depth_texture = texture(
         &device,
         depth_format,
         wgpu::TextureUsages::RENDER_ATTACHMENT,
+        samples,
     );
     let masks: Vec<wgpu::Texture> = lights
         .iter()
-        .map(|_| texture(&device, mask_format, attach))
+        .map(|_| texture(&device, mask_format, attach, 1))
         .collect();
     let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+    let multisampled = |format| {
+        (samples > 1).then(|| {
+            let t = texture(
+                &device,
+                format,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+                samples,
+            );
+            view(&t)
+        })
+    };
+    let color_ms = multisampled(color_format);
+    let masks_ms: Vec<Option<wgpu::TextureView>> =
+        lights.iter().map(|_| multisampled(mask_format)).collect();
     let (color_view, depth_view) = (view(&color), view(&depth_texture));
+    // (the view drawn into, the view resolved into)
+    let target = |ms: &Option<wgpu::TextureView>, single: wgpu::TextureView| match ms {
+        Some(ms) => (ms.clone(), Some(single)),
+        None => (single, None),
+    };
+    let (color_draw, color_resolve) = target(&color_ms, color_view.clone());
 
     let uniform = |light: [f32; 4], rgb: [f32; 3]| {
         let mut bytes = view_proj.to_cols_array().to_vec();
@@ -676,9 +736,9 @@ pub fn render_with(
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("depth + ambient"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &color_view,
+                    view: &color_draw,
                     depth_slice: None,
-                    resolve_target: None,
+                    resolve_target: color_resolve.as_ref(),
                     ops: wgpu::Operations {
                         load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
                         store: wgpu::StoreOp::Store,
@@ -762,23 +822,23 @@ pub fn render_with(
                 }
             }
             volumes.push(per_caster);
-            let mask_view = view(&masks[l]);
+            let (mask_draw, mask_resolve) = target(&masks_ms[l], view(&masks[l]));
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("lighting"),
                 color_attachments: &[
                     Some(wgpu::RenderPassColorAttachment {
-                        view: &color_view,
+                        view: &color_draw,
                         depth_slice: None,
-                        resolve_target: None,
+                        resolve_target: color_resolve.as_ref(),
                         ops: wgpu::Operations {
                             load: wgpu::LoadOp::Load,
                             store: wgpu::StoreOp::Store,
                         },
                     }),
                     Some(wgpu::RenderPassColorAttachment {
-                        view: &mask_view,
+                        view: &mask_draw,
                         depth_slice: None,
-                        resolve_target: None,
+                        resolve_target: mask_resolve.as_ref(),
                         ops: wgpu::Operations {
                             load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
                             store: wgpu::StoreOp::Store,

@@ -12,7 +12,6 @@ mod common;
 mod engine;
 
 use glam::DVec3;
-use shadow_volume::render::DepthConvention;
 use shadow_volume::truth::{DrawnVolume, GroundTruth, Shadow, TruthView};
 use shadow_volume::Placement;
 
@@ -39,24 +38,32 @@ fn the_engine_example_draws_the_shadows_the_cpu_truth_predicts() {
     use engine::Path::{Compute, Cpu, EdgeMesh};
     use shadow_volume::render::DepthConvention::{ReverseZ, Standard};
     let far = |k: f64| DVec3::new(k, -2.0 * k, 0.5 * k);
+    let with = |paths: &[engine::Path], depth, samples| engine::Settings {
+        paths: paths.to_vec(),
+        depth,
+        samples,
+    };
     for offset in [0.0, 1e4, 1e7] {
-        check(far(offset), &[Cpu], ReverseZ);
+        check(far(offset), &with(&[Cpu], ReverseZ, 1));
     }
     // every path placed, and all of them in one stencil pass
-    check(far(0.0), &[Cpu, EdgeMesh, Compute], ReverseZ);
-    check(far(1e7), &[Compute, Cpu, EdgeMesh], ReverseZ);
-    check(far(0.0), &[EdgeMesh], ReverseZ);
-    check(far(0.0), &[Compute], ReverseZ);
+    check(far(0.0), &with(&[Cpu, EdgeMesh, Compute], ReverseZ, 1));
+    check(far(1e7), &with(&[Compute, Cpu, EdgeMesh], ReverseZ, 1));
+    check(far(0.0), &with(&[EdgeMesh], ReverseZ, 1));
+    check(far(0.0), &with(&[Compute], ReverseZ, 1));
     // standard Z (near 0, infinity 1, `Less`) on every path
-    check(far(0.0), &[Cpu, EdgeMesh, Compute], Standard);
-    check(far(1e7), &[EdgeMesh, Compute, Cpu], Standard);
+    check(far(0.0), &with(&[Cpu, EdgeMesh, Compute], Standard, 1));
+    check(far(1e7), &with(&[EdgeMesh, Compute, Cpu], Standard, 1));
+    // 4x MSAA, the lit masks resolved, both conventions
+    check(far(0.0), &with(&[Cpu, EdgeMesh, Compute], ReverseZ, 4));
+    check(far(1e7), &with(&[Compute, EdgeMesh, Cpu], Standard, 4));
 }
 
-fn check(offset: DVec3, paths: &[engine::Path], depth: DepthConvention) {
-    let out = engine::render_with(offset, paths, depth).expect("the example renders");
-    let frame = engine::view(offset, depth);
+fn check(offset: DVec3, settings: &engine::Settings) {
+    let out = engine::render_with(offset, settings).expect("the example renders");
+    let frame = engine::view(offset, settings.depth);
     println!(
-        "adapter: {}, scene moved by {offset}, paths {paths:?}, {depth:?}",
+        "adapter: {}, scene moved by {offset}, {settings:?}",
         out.adapter
     );
     let casts: Vec<bool> = engine::scene().iter().map(|(_, _, c, _)| *c).collect();
@@ -126,10 +133,7 @@ fn check(offset: DVec3, paths: &[engine::Path], depth: DepthConvention) {
         println!(
             "light {l}: {checked} pixels checked, {shadowed} shadowed, {wrong} wrong, {band} in the band"
         );
-        assert_eq!(
-            wrong, 0,
-            "light {l}, offset {offset}, paths {paths:?}, {depth:?}"
-        );
+        assert_eq!(wrong, 0, "light {l}, offset {offset}, {settings:?}");
         // a band that hid whole faces would hide defects: bounded
         assert!(band * 100 < t.band.len() * 3, "light {l}: band {band}");
         assert!(shadowed > 1000, "light {l} casts shadows");

@@ -15,7 +15,7 @@ const CAP_BIAS_SLOPE: f32 = 0.0625;
 const CAP_BIAS_MAX: f32 = 0.0009765625;
 
 @fragment
-fn fs_cap(@location(0) clip_zw: vec2<f32>) -> @builtin(frag_depth) f32 {
+fn fs_cap(@location(0) @interpolate(perspective, center) clip_zw: vec2<f32>) -> @builtin(frag_depth) f32 {
     let depth = clip_zw.x / clip_zw.y;
     let slope = max(abs(dpdx(depth)), abs(dpdy(depth)));
     let bias = min(CAP_BIAS_SLOPE * slope, CAP_BIAS_MAX * depth);
@@ -30,7 +30,7 @@ fn fs_cap(@location(0) clip_zw: vec2<f32>) -> @builtin(frag_depth) f32 {
 const CAP_STANDARD_ULPS: u32 = 4u;
 
 @fragment
-fn fs_cap_standard(@location(0) clip_zw: vec2<f32>) -> @builtin(frag_depth) f32 {
+fn fs_cap_standard(@location(0) @interpolate(perspective, center) clip_zw: vec2<f32>) -> @builtin(frag_depth) f32 {
     let depth = clip_zw.x / clip_zw.y;
     let far = 1.0 - depth;
     let slope = max(abs(dpdx(depth)), abs(dpdy(depth)));

@@ -65,6 +65,26 @@ pub const VOLUME_CAP_FRAGMENT_ENTRY: &str = "fs_cap";
 /// ```
 pub const VOLUME_CAP_STANDARD_FRAGMENT_ENTRY: &str = "fs_cap_standard";
 
+/// How the volume shaders interpolate the clip position's z and w for the
+/// depths they write, and what MSAA makes of it ([`per_sample`]).
+const CENTER: &str = "@interpolate(perspective, center)";
+
+/// `wgsl` with every clip z and w a fragment stage reads interpolated at
+/// each sample instead of the pixel centre: what the volume pipelines are
+/// built from when the sample count is above 1. A depth written from the
+/// fragment shader (the light caps everywhere, every volume on GL) is one
+/// value for all of a fragment's samples unless the shader runs per sample;
+/// the scene's depth is per sample, so a cap on its own face would stand
+/// up to half a pixel's slope in front of it at some samples (368 wrong
+/// pixels in `tests/engine_example.rs` at 4×). On GL the scene's depth pass
+/// must then interpolate its clip z and w per sample too
+/// (`@interpolate(perspective, sample)`). Needs sample-rate shading
+/// (`DownlevelFlags::MULTISAMPLED_SHADING`: every Vulkan, Metal and DX12
+/// device; GL ES 3.2).
+pub(in crate::render) fn per_sample(wgsl: &str) -> String {
+    wgsl.replace(CENTER, "@interpolate(perspective, sample)")
+}
+
 /// Whether depth-tested passes on `backend` write their depth from the
 /// fragment shader (the GL depth-range round trip; see the module docs).
 ///
@@ -110,6 +130,18 @@ pub fn to_draw_order(backend: wgpu::Backend, indices: &mut [u32]) {
 
 #[cfg(test)]
 mod tests {
+    /// Every fragment input of the volume shaders is a clip z and w that
+    /// [`super::per_sample`] turns per sample: none is left at the default.
+    #[test]
+    fn every_volume_depth_input_can_be_made_per_sample() {
+        for wgsl in [crate::render::VOLUME_WGSL, crate::render::EXTRUDE_WGSL] {
+            let inputs = wgsl.matches("clip_zw: vec2<f32>").count();
+            assert!(inputs >= 3);
+            assert_eq!(wgsl.matches(super::CENTER).count(), inputs);
+            assert!(!super::per_sample(wgsl).contains(super::CENTER));
+        }
+    }
+
     use crate::volume::per_view::cap_bias::{CAP_BIAS_MAX, CAP_BIAS_RELATIVE, CAP_BIAS_SLOPE};
 
     /// The cap shader's numbers are the truth's: read back from the WGSL.

@@ -157,7 +157,7 @@ impl EdgeMeshPass {
         let config = *volume_pass.config();
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("shadow volume extrusion"),
-            source: wgpu::ShaderSource::Wgsl(EXTRUDE_WGSL.into()),
+            source: wgpu::ShaderSource::Wgsl(config.wgsl(EXTRUDE_WGSL)),
         });
         let light_layout = vertex_uniform_layout(device, "shadow volume light", LIGHT_UNIFORM_SIZE);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

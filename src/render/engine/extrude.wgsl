@@ -38,7 +38,7 @@ const ROLE_FINITE_WHEN_BEHIND: u32 = 1u;
 struct ExtrudedVertex {
     @invariant @builtin(position) clip: vec4<f32>,
     // The clip position's z and w, for `fs_depth`.
-    @location(0) clip_zw: vec2<f32>,
+    @location(0) @interpolate(perspective, center) clip_zw: vec2<f32>,
 }
 
 @vertex
@@ -77,6 +77,6 @@ fn vs_extrude(
 // pass must write it too there (GL's depth-range round trip keeps only an
 // absolute 2^-25 under reverse-Z). No colour.
 @fragment
-fn fs_depth(@location(0) clip_zw: vec2<f32>) -> @builtin(frag_depth) f32 {
+fn fs_depth(@location(0) @interpolate(perspective, center) clip_zw: vec2<f32>) -> @builtin(frag_depth) f32 {
     return clip_zw.x / clip_zw.y;
 }

@@ -9,7 +9,8 @@ use wgpu::{
 };
 
 use crate::render::engine::depth_rules::{
-    VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_CAP_STANDARD_FRAGMENT_ENTRY, VOLUME_DEPTH_FRAGMENT_ENTRY,
+    per_sample, VOLUME_CAP_FRAGMENT_ENTRY, VOLUME_CAP_STANDARD_FRAGMENT_ENTRY,
+    VOLUME_DEPTH_FRAGMENT_ENTRY,
 };
 use crate::render::engine::models::{model_layout, VolumeModels};
 pub use crate::render::engine::volume_upload::GpuVolumes;
@@ -254,7 +255,11 @@ pub struct VolumePassConfig {
     /// A format with a stencil aspect (e.g. `Depth24PlusStencil8`,
     /// `Depth32FloatStencil8`).
     pub depth_stencil_format: TextureFormat,
-    /// The depth-stencil target's sample count (1 without MSAA).
+    /// The depth-stencil target's sample count (1 without MSAA). Above 1
+    /// the volumes write their depths per sample (sample-rate shading,
+    /// `DownlevelFlags::MULTISAMPLED_SHADING`), and on GL the scene's
+    /// depth pass must interpolate its clip z and w per sample too
+    /// (`@interpolate(perspective, sample)`; docs/engine-frame.md, "MSAA").
     pub sample_count: u32,
     /// Clamp depth instead of clipping (`unclipped_depth`).
     pub unclipped_depth: bool,
@@ -268,6 +273,17 @@ pub struct VolumePassConfig {
 }
 
 impl VolumePassConfig {
+    /// The volume shader `wgsl` as these pipelines are built from it: as
+    /// it is, or under MSAA with its fragment depths per sample
+    /// (`depth_rules::per_sample`).
+    pub(in crate::render) fn wgsl(&self, wgsl: &str) -> std::borrow::Cow<'static, str> {
+        if self.sample_count > 1 {
+            per_sample(wgsl).into()
+        } else {
+            wgsl.to_owned().into()
+        }
+    }
+
     /// For `device`: depth clamping where its features allow it, the
     /// fragment depth on GL, reverse-Z (set [`VolumePassConfig::depth`] for
     /// standard Z).
@@ -376,7 +392,7 @@ impl ShadowVolumePass {
         }
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("shadow volumes"),
-            source: wgpu::ShaderSource::Wgsl(VOLUME_WGSL.into()),
+            source: wgpu::ShaderSource::Wgsl(config.wgsl(VOLUME_WGSL)),
         });
         let layout = vertex_uniform_layout(device, "shadow volume camera", CAMERA_UNIFORM_SIZE);
         let models = model_layout(device);

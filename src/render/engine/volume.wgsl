@@ -29,7 +29,7 @@ struct Model {
 struct VolumeVertex {
     @invariant @builtin(position) clip: vec4<f32>,
     // The clip position's z and w, for `fs_depth`.
-    @location(0) clip_zw: vec2<f32>,
+    @location(0) @interpolate(perspective, center) clip_zw: vec2<f32>,
 }
 
 @vertex
@@ -45,6 +45,6 @@ fn vs_volume(@location(0) position: vec4<f32>) -> VolumeVertex {
 // pass must write it too there (GL's depth-range round trip keeps only an
 // absolute 2^-25 under reverse-Z). No colour.
 @fragment
-fn fs_depth(@location(0) clip_zw: vec2<f32>) -> @builtin(frag_depth) f32 {
+fn fs_depth(@location(0) @interpolate(perspective, center) clip_zw: vec2<f32>) -> @builtin(frag_depth) f32 {
     return clip_zw.x / clip_zw.y;
 }
