@@ -697,3 +697,87 @@ fn a_face_ties_with_itself_as_is_and_reversed_on_every_backend() {
         }
     }
 }
+
+/// `GpuVolumes` stores `u16` indices while a batch's vertices fit them
+/// (half the index bytes), `u32` past 65,536, and switches back; the
+/// model matrices of a placed batch grow their buffer once.
+#[test]
+fn gpu_volumes_narrow_their_indices_while_the_batch_fits() {
+    use shadow_volume::render::GpuVolumes;
+    use shadow_volume::volume::VolumeBatch;
+    let Some(r) = renderer() else { return };
+    let (device, queue) = (r.device(), r.queue());
+    let mut gpu = GpuVolumes::new(device);
+    let small = |n: usize| {
+        let mut b = VolumeBatch::default();
+        let p = vec![[0.0, 0.0, 0.0, 1.0]; n];
+        b.push(&p, &[0, 1, n as u32 - 1], Method::ZFail, 0..0, 0..0)
+            .expect("a valid volume");
+        b
+    };
+    for (n, format) in [
+        (3, wgpu::IndexFormat::Uint16),
+        (1 << 16, wgpu::IndexFormat::Uint16),
+        ((1 << 16) + 1, wgpu::IndexFormat::Uint32),
+        (8, wgpu::IndexFormat::Uint16),
+    ] {
+        gpu.upload(device, queue, &small(n)).expect("uploads");
+        assert_eq!(gpu.index_format(), format, "{n} vertices");
+    }
+    // 40 placed entries: more model slots than the first buffer holds
+    let mut b = VolumeBatch::default();
+    let caster =
+        shadow_volume::Caster::new(&shadow_volume::mesh::shapes::cube(Vec3::ZERO, Vec3::ONE));
+    let light = Light::point(Vec3::new(0.5, 0.5, 9.0)).unwrap();
+    for k in 0..40 {
+        let placed = shadow_volume::Placement::new(glam::DMat4::from_translation(
+            glam::DVec3::X * f64::from(k),
+        ))
+        .expect("a translation");
+        b.build_placed(
+            &mut VolumeBuilder::new(),
+            &caster,
+            &placed,
+            light,
+            Method::ZFail,
+            &VolumeOptions::DEFAULT,
+        )
+        .expect("builds");
+    }
+    assert_eq!(b.models.len(), 40);
+    let before = gpu.allocations();
+    gpu.upload(device, queue, &b).expect("uploads");
+    // the model buffer grew (and the index buffer, for the 40 volumes)
+    let grown = gpu.allocations() - before;
+    assert!((1..=2).contains(&grown), "{grown} buffers grew");
+    gpu.upload(device, queue, &b).expect("uploads again");
+    assert_eq!(gpu.allocations(), before + grown, "reused the second time");
+    // and every draw binds a model slot inside it: no validation error
+    use shadow_volume::render::{ShadowVolumePass, VolumePassConfig};
+    let format = wgpu::TextureFormat::Depth24PlusStencil8;
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let pass = ShadowVolumePass::new(device, &VolumePassConfig::for_device(device, format, 1))
+        .expect("the pipelines");
+    let camera = pass.camera(device);
+    camera.set_view_proj(queue, glam::Mat4::IDENTITY);
+    let depth = device.create_texture(&wgpu::TextureDescriptor {
+        label: None,
+        size: wgpu::Extent3d {
+            width: 16,
+            height: 16,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    let view = depth.create_view(&Default::default());
+    let mut encoder = device.create_command_encoder(&Default::default());
+    pass.record(&mut encoder, &view, &camera, &gpu);
+    queue.submit([encoder.finish()]);
+    let error = pollster::block_on(scope.pop());
+    assert!(error.is_none(), "{error:?}");
+}

@@ -177,10 +177,20 @@ impl Adjacency {
     /// (through the weld's remap; of input vertices welded into one, the
     /// first wins).
     pub(crate) fn set_input_positions(&mut self, positions: &[glam::Vec3]) {
+        self.set_input_positions_with(|i| positions.get(i).copied());
+    }
+
+    /// [`Adjacency::set_input_positions`] with input vertex `i` at
+    /// `position(i)` (`None`: left as it was); the first input vertex of a
+    /// welded one wins.
+    pub(crate) fn set_input_positions_with(
+        &mut self,
+        position: impl Fn(usize) -> Option<glam::Vec3>,
+    ) {
         let welded = &mut self.weld.positions;
-        for (&w, p) in self.weld.remap.iter().zip(positions).rev() {
-            if let Some(slot) = welded.get_mut(w as usize) {
-                *slot = *p;
+        for (i, &w) in self.weld.remap.iter().enumerate().rev() {
+            if let (Some(slot), Some(p)) = (welded.get_mut(w as usize), position(i)) {
+                *slot = p;
             }
         }
     }

@@ -16,12 +16,14 @@ pub(crate) mod adjacency;
 pub(crate) mod indexed;
 pub(crate) mod orientation;
 pub mod shapes;
+pub(crate) mod strided;
 pub(crate) mod topology;
 pub(crate) mod weld;
 
 pub use self::adjacency::{NO_EDGE, NO_TWIN};
 pub use self::indexed::NO_INDEX;
 pub use self::orientation::{orientation_of, Orientation, SignedVolume};
+pub use self::strided::StridedPositions;
 pub use self::topology::{ComponentReport, TopologyValue};
 pub use self::weld::{position_key, weld_exact, weld_within, Weld, WeldError};
 // at the crate root: Adjacency, Mesh, MeshError, TopologyReport

@@ -488,7 +488,11 @@ impl ShadowVolumePass {
             pass,
             camera,
             volumes.models(),
-            (volumes.vertex_buffer(), volumes.index_buffer()),
+            (
+                volumes.vertex_buffer(),
+                volumes.index_buffer(),
+                volumes.index_format(),
+            ),
             volumes.draws(),
         );
     }
@@ -555,7 +559,13 @@ impl ShadowVolumePass {
             ..d.clone()
         });
         let identity: Vec<BatchDraw> = identity.collect();
-        self.draw_with(pass, camera, &self.identity, (vertices, indices), &identity);
+        self.draw_with(
+            pass,
+            camera,
+            &self.identity,
+            (vertices, indices, wgpu::IndexFormat::Uint32),
+            &identity,
+        );
     }
 
     /// The one draw loop: camera at group 0, each draw's model slot at
@@ -565,7 +575,7 @@ impl ShadowVolumePass {
         pass: &mut wgpu::RenderPass<'_>,
         camera: &VolumeCamera,
         models: &VolumeModels,
-        (vertices, indices): (&wgpu::Buffer, &wgpu::Buffer),
+        (vertices, indices, format): (&wgpu::Buffer, &wgpu::Buffer, wgpu::IndexFormat),
         draws: &[BatchDraw],
     ) {
         if draws.iter().all(|d| d.indices.is_empty()) {
@@ -573,7 +583,7 @@ impl ShadowVolumePass {
         }
         pass.set_bind_group(0, &camera.bind_group, &[]);
         pass.set_vertex_buffer(0, vertices.slice(..));
-        pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.set_index_buffer(indices.slice(..), format);
         let mut bound = None;
         for d in draws {
             let Some(pipeline) = self.pipelines.get(d.method, d.reversed, d.light_cap) else {

@@ -17,9 +17,14 @@ pub struct GpuVolumes {
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     models: VolumeModels,
+    /// `Uint16` while the last batch's vertices fit it, else `Uint32`.
+    index_format: wgpu::IndexFormat,
     draws: Vec<BatchDraw>,
     allocations: usize,
 }
+
+/// The most vertices a batch may have for `u16` indices.
+const U16_VERTICES: usize = 1 << 16;
 
 /// Smallest buffer, in bytes.
 const MIN_BUFFER: u64 = 4096;
@@ -53,6 +58,7 @@ impl GpuVolumes {
                 wgpu::BufferUsages::INDEX,
             ),
             models: VolumeModels::new(device),
+            index_format: wgpu::IndexFormat::Uint32,
             draws: Vec::new(),
             allocations: 2,
         }
@@ -74,9 +80,11 @@ impl GpuVolumes {
         batch: &VolumeBatch,
     ) -> Result<(), RenderError> {
         let max = device.limits().max_buffer_size;
+        let short = batch.positions.len() <= U16_VERTICES;
+        let index_size = if short { 2 } else { 4 };
         let vertex_bytes = batch.positions.len() as u64 * 16;
         let index_bytes =
-            (batch.indices.len() as u64 * 4).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
+            (batch.indices.len() as u64 * index_size).next_multiple_of(wgpu::COPY_BUFFER_ALIGNMENT);
         for (what, bytes) in [("vertex", vertex_bytes), ("index", index_bytes)] {
             if bytes > max {
                 return Err(RenderError::ExceedsLimit(format!(
@@ -113,10 +121,21 @@ impl GpuVolumes {
             queue.write_buffer(&self.vertices, 0, bytemuck::cast_slice(&batch.positions));
         }
         if !batch.indices.is_empty() {
-            let mut bytes: Vec<u8> = bytemuck::cast_slice(&batch.indices).to_vec();
+            let mut bytes: Vec<u8> = if short {
+                // every index < 2^16: the batch's vertices fit
+                let narrow: Vec<u16> = batch.indices.iter().map(|&i| i as u16).collect();
+                bytemuck::cast_slice(&narrow).to_vec()
+            } else {
+                bytemuck::cast_slice(&batch.indices).to_vec()
+            };
             bytes.resize(index_bytes as usize, 0);
             queue.write_buffer(&self.indices, 0, &bytes);
         }
+        self.index_format = if short {
+            wgpu::IndexFormat::Uint16
+        } else {
+            wgpu::IndexFormat::Uint32
+        };
         self.models.upload(device, queue, &batch.models)?;
         self.draws.clear();
         self.draws.extend(batch.draws());
@@ -133,9 +152,16 @@ impl GpuVolumes {
         &self.vertices
     }
 
-    /// The index buffer (`u32`).
+    /// The index buffer.
     pub(in crate::render) fn index_buffer(&self) -> &wgpu::Buffer {
         &self.indices
+    }
+
+    /// How the last upload's indices are stored: `u16` when the batch has
+    /// at most 65,536 vertices (half the index bytes), `u32` otherwise.
+    #[must_use]
+    pub fn index_format(&self) -> wgpu::IndexFormat {
+        self.index_format
     }
 
     /// The draws of the last upload.

@@ -14,6 +14,7 @@
 
 use glam::Vec3;
 
+use crate::mesh::strided::StridedPositions;
 use crate::mesh::weld::{weld_exact, Weld};
 use crate::mesh::{Adjacency, Mesh, TopologyReport, NO_INDEX};
 use crate::split::join;
@@ -181,6 +182,47 @@ impl Caster {
         let expected = self.adjacency.weld().remap.len();
         check_pose(positions, expected)?;
         self.adjacency.set_input_positions(positions);
+        self.refit();
+        Ok(())
+    }
+
+    /// [`Caster::set_positions`] read in place from an interleaved vertex
+    /// buffer (an engine's own, e.g. after CPU skinning): no `Vec<Vec3>`
+    /// gathered first.
+    ///
+    /// # Errors
+    ///
+    /// As [`Caster::set_positions`]; on error nothing changes.
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::{mesh::{shapes, StridedPositions}, Caster};
+    /// let mesh = shapes::cube(Vec3::ZERO, Vec3::ONE);
+    /// let mut caster = Caster::new(&mesh);
+    /// // the engine's vertices: position, then a 4-byte colour
+    /// let bytes: Vec<u8> = mesh.positions().iter()
+    ///     .flat_map(|p| (*p * 3.0).to_array().into_iter().flat_map(f32::to_le_bytes).chain([0; 4]))
+    ///     .collect();
+    /// caster.set_strided_positions(StridedPositions::new(&bytes, 16, 0)?)?;
+    /// assert_eq!(caster.bounds(), Some((Vec3::ZERO, Vec3::splat(3.0))));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn set_strided_positions(
+        &mut self,
+        positions: StridedPositions<'_>,
+    ) -> Result<(), PoseError> {
+        let expected = self.adjacency.weld().remap.len();
+        if positions.len() != expected {
+            return Err(PoseError::WrongLength {
+                expected,
+                found: positions.len(),
+            });
+        }
+        if let Some(vertex) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(PoseError::NonFinite { vertex });
+        }
+        self.adjacency
+            .set_input_positions_with(|i| positions.get(i));
         self.refit();
         Ok(())
     }
