@@ -748,3 +748,58 @@ fn the_readme_table_names_every_flag_of_the_usage() {
     assert!(commands >= 6, "{usage}");
     assert!(missing.is_empty(), "the README's table lacks: {missing:?}");
 }
+
+/// A mesh far from the origin (the built-in torus moved 1e6 and 1e7, and
+/// scaled 1e-3 at 1e3) validates clean: `validate` draws it relative to
+/// an origin near the eye and says which (`render_origin`); in world
+/// coordinates (`--world-space`) the origin is the world's.
+#[test]
+fn validate_draws_a_far_scene_camera_relative() {
+    use shadow_volume::mesh::shapes;
+    let torus = shapes::torus(glam::Vec3::ZERO, 2.0, 0.5, 32, 16);
+    for (name, scale, offset) in [
+        ("far-1e6.obj", 1.0, glam::DVec3::new(1e6, -2e6, 1e6)),
+        ("far-1e7.obj", 1.0, glam::DVec3::new(1e7, 1e7, 0.0)),
+        ("small-far.obj", 1e-3, glam::DVec3::new(1e3, 0.0, 0.0)),
+    ] {
+        let positions: Vec<[f64; 3]> = torus
+            .positions()
+            .iter()
+            .map(|p| (p.as_dvec3() * scale + offset).to_array())
+            .collect();
+        let triangles: Vec<[usize; 3]> = torus
+            .triangles()
+            .iter()
+            .map(|t| t.map(|i| i as usize))
+            .collect();
+        let mesh = write_obj(name, &positions, &triangles);
+        let out = tmp(&format!("{name}-out"));
+        let args = [
+            "validate", &mesh, "--size", "200x150", "--json", "--quiet", "--out",
+        ];
+        let v = json_of(&[&args[..], &[out.to_str().unwrap()]].concat());
+        assert_eq!(v["passed"], true, "{name}: {v}");
+        let origin: Vec<f64> = v["render_origin"]
+            .as_array()
+            .expect("render_origin")
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert!(
+            (glam::DVec3::from_slice(&origin) - offset).length() < 0.5 * offset.length(),
+            "{name}: the origin {origin:?} is near the scene at {offset}"
+        );
+        let world = json_of(
+            &[
+                &args[..],
+                &[out.to_str().unwrap(), "--world-space", "--allow-mismatch"],
+            ]
+            .concat(),
+        );
+        assert_eq!(
+            world["render_origin"],
+            serde_json::json!([0.0, 0.0, 0.0]),
+            "{name}"
+        );
+    }
+}
