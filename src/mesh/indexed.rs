@@ -5,7 +5,6 @@
 //! coordinates, an index count divisible by three, and no more vertices than
 //! a `u32` can address.
 
-use super::strided::StridedPositions;
 use glam::Vec3;
 
 /// "No such index": the one sentinel the crate uses wherever a `u32` index
@@ -129,33 +128,6 @@ impl Mesh {
         Self::new(positions, triangles_from_flat(indices)?)
     }
 
-    /// Builds a mesh from positions read in place from an interleaved
-    /// vertex buffer and a flat index buffer.
-    ///
-    /// ```
-    /// use shadow_volume::{mesh::StridedPositions, Mesh};
-    /// // three 20-byte vertices: a 4-byte colour, then the position
-    /// let mut bytes = vec![0u8; 60];
-    /// for (v, p) in [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]].iter().enumerate() {
-    ///     for (k, x) in p.iter().enumerate() {
-    ///         bytes[20 * v + 4 + 4 * k..][..4].copy_from_slice(&x.to_le_bytes());
-    ///     }
-    /// }
-    /// let mesh = Mesh::from_strided(StridedPositions::new(&bytes, 20, 4)?, &[0, 1, 2])?;
-    /// assert_eq!(mesh.positions()[1], glam::Vec3::X);
-    /// # Ok::<(), shadow_volume::MeshError>(())
-    /// ```
-    ///
-    /// # Errors
-    ///
-    /// As [`Mesh::new`].
-    pub fn from_strided(
-        positions: StridedPositions<'_>,
-        indices: &[u32],
-    ) -> Result<Self, MeshError> {
-        Self::new(positions.iter().collect(), triangles_from_flat(indices)?)
-    }
-
     /// Builds a mesh from `Vec3` positions and a flat index buffer.
     ///
     /// ```
@@ -269,7 +241,7 @@ impl Mesh {
     }
 }
 
-fn triangles_from_flat(indices: &[u32]) -> Result<Vec<[u32; 3]>, MeshError> {
+pub(super) fn triangles_from_flat(indices: &[u32]) -> Result<Vec<[u32; 3]>, MeshError> {
     if !indices.len().is_multiple_of(3) {
         return Err(MeshError::IndexCountNotMultipleOfThree { len: indices.len() });
     }

@@ -6,7 +6,7 @@
 
 use glam::Vec3;
 
-use super::indexed::MeshError;
+use super::indexed::{triangles_from_flat, Mesh, MeshError};
 
 /// `len()` positions, each three little-endian `f32` at `offset` bytes into
 /// its `stride`-byte record; the last record may end right after its
@@ -105,5 +105,34 @@ impl<'a> StridedPositions<'a> {
     /// Every position, in order.
     pub fn iter(&self) -> impl ExactSizeIterator<Item = Vec3> + '_ {
         (0..self.len).map(|i| self.get(i).unwrap_or(Vec3::NAN))
+    }
+}
+
+impl Mesh {
+    /// Builds a mesh from positions read in place from an interleaved
+    /// vertex buffer and a flat index buffer.
+    ///
+    /// ```
+    /// use shadow_volume::{mesh::StridedPositions, Mesh};
+    /// // three 20-byte vertices: a 4-byte colour, then the position
+    /// let mut bytes = vec![0u8; 60];
+    /// for (v, p) in [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]].iter().enumerate() {
+    ///     for (k, x) in p.iter().enumerate() {
+    ///         bytes[20 * v + 4 + 4 * k..][..4].copy_from_slice(&x.to_le_bytes());
+    ///     }
+    /// }
+    /// let mesh = Mesh::from_strided(StridedPositions::new(&bytes, 20, 4)?, &[0, 1, 2])?;
+    /// assert_eq!(mesh.positions()[1], glam::Vec3::X);
+    /// # Ok::<(), shadow_volume::MeshError>(())
+    /// ```
+    ///
+    /// # Errors
+    ///
+    /// As [`Mesh::new`].
+    pub fn from_strided(
+        positions: StridedPositions<'_>,
+        indices: &[u32],
+    ) -> Result<Self, MeshError> {
+        Self::new(positions.iter().collect(), triangles_from_flat(indices)?)
     }
 }

@@ -69,9 +69,11 @@ pub use self::renderer::image::{
 };
 
 pub use self::engine::models::VolumeModels;
+pub use self::engine::states::{
+    unshadowed_depth_stencil, volume_depth_stencil, volume_stencil, DepthConvention,
+};
 pub use self::engine::stencil::{
-    unshadowed_depth_stencil, volume_depth_stencil, volume_stencil, volume_vertex_layout,
-    DepthConvention, GpuVolumes, ShadowVolumePass, VolumeCamera, VolumePassConfig,
+    volume_vertex_layout, GpuVolumes, ShadowVolumePass, VolumeCamera, VolumePassConfig,
     CAMERA_UNIFORM_SIZE, CLIP_WGSL, VOLUME_VERTEX_ENTRY, VOLUME_WGSL,
 };
 #[cfg(feature = "render")]

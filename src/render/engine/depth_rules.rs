@@ -134,7 +134,12 @@ mod tests {
     /// [`super::per_sample`] turns per sample: none is left at the default.
     #[test]
     fn every_volume_depth_input_can_be_made_per_sample() {
-        for wgsl in [crate::render::VOLUME_WGSL, crate::render::EXTRUDE_WGSL] {
+        let cap = include_str!("cap_depth.wgsl");
+        for wgsl in [
+            [include_str!("volume.wgsl"), cap].concat(),
+            [include_str!("extrude.wgsl"), cap].concat(),
+        ] {
+            let wgsl = wgsl.as_str();
             let inputs = wgsl.matches("clip_zw: vec2<f32>").count();
             assert!(inputs >= 3);
             assert_eq!(wgsl.matches(super::CENTER).count(), inputs);

@@ -7,5 +7,6 @@ pub(crate) mod compute;
 pub(crate) mod depth_rules;
 pub(crate) mod edge_mesh_pass;
 pub(crate) mod models;
+pub(crate) mod states;
 pub(crate) mod stencil;
 pub(crate) mod volume_upload;

@@ -6,7 +6,8 @@ use std::fmt;
 use std::sync::{Arc, Mutex};
 
 use crate::render::engine::depth_rules::fragment_depth;
-use crate::render::engine::stencil::{DepthConvention, ShadowVolumePass, VolumePassConfig};
+use crate::render::engine::states::DepthConvention;
+use crate::render::engine::stencil::{ShadowVolumePass, VolumePassConfig};
 use crate::render::error::RenderError;
 use crate::render::renderer::pipelines::{Pipelines, UNIFORM_SIZE};
 
