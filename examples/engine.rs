@@ -361,6 +361,10 @@ pub struct Settings {
     /// Samples per pixel (1, or 4 for MSAA: every target multisampled, the
     /// colour and the lit masks resolved).
     pub samples: u32,
+    /// A method forced on every closed caster (the open tube keeps the
+    /// choice, z-fail: z-pass is only valid for closed volumes); `None`:
+    /// chosen per caster and light.
+    pub method: Option<Method>,
 }
 
 impl Default for Settings {
@@ -369,6 +373,7 @@ impl Default for Settings {
             paths: vec![Path::Cpu],
             depth: DepthConvention::ReverseZ,
             samples: 1,
+            method: None,
         }
     }
 }
@@ -774,8 +779,12 @@ pub fn render_with(
                 let Some(caster) = caster else { continue };
                 let placed = &frame_view.placements[o];
                 let scheme = VolumeOptions::DEFAULT.scheme;
-                let method =
+                let chosen =
                     choose_for_placed(caster, placed, scheme, light, &frame_view.camera, None);
+                let method = match settings.method {
+                    Some(m) if caster.report().closed => m,
+                    _ => chosen,
+                };
                 let model_light = placed.light_in_model(light)?;
                 // the GPU paths decide facing with `Fast`: the CPU volume
                 // kept for the truth does too

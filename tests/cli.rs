@@ -779,6 +779,11 @@ fn validate_draws_a_far_scene_camera_relative() {
         ];
         let v = json_of(&[&args[..], &[out.to_str().unwrap()]].concat());
         assert_eq!(v["passed"], true, "{name}: {v}");
+        let shadowed = v["lights"][0]["shadowed_pixels"].as_u64().unwrap();
+        assert!(
+            shadowed > 500,
+            "{name}: the shadow is visible ({shadowed} pixels)"
+        );
         let origin: Vec<f64> = v["render_origin"]
             .as_array()
             .expect("render_origin")

@@ -42,6 +42,11 @@ fn the_engine_example_draws_the_shadows_the_cpu_truth_predicts() {
         paths: paths.to_vec(),
         depth,
         samples,
+        method: None,
+    };
+    let forced = |method| engine::Settings {
+        method: Some(method),
+        ..with(&[Cpu, EdgeMesh, Compute], ReverseZ, 1)
     };
     for offset in [0.0, 1e4, 1e7] {
         check(far(offset), &with(&[Cpu], ReverseZ, 1));
@@ -54,6 +59,10 @@ fn the_engine_example_draws_the_shadows_the_cpu_truth_predicts() {
     // standard Z (near 0, infinity 1, `Less`) on every path
     check(far(0.0), &with(&[Cpu, EdgeMesh, Compute], Standard, 1));
     check(far(1e7), &with(&[EdgeMesh, Compute, Cpu], Standard, 1));
+    // every closed caster forced to z-fail, and to z-pass (valid here: the
+    // eye is in no shadow and the near plane cuts no volume)
+    check(far(0.0), &forced(shadow_volume::Method::ZFail));
+    check(far(1e7), &forced(shadow_volume::Method::ZPass));
     // 4x MSAA, the lit masks resolved, both conventions
     check(far(0.0), &with(&[Cpu, EdgeMesh, Compute], ReverseZ, 4));
     check(far(1e7), &with(&[Compute, EdgeMesh, Cpu], Standard, 4));
