@@ -779,9 +779,11 @@ fn validate_draws_a_far_scene_camera_relative() {
         ];
         let v = json_of(&[&args[..], &[out.to_str().unwrap()]].concat());
         assert_eq!(v["passed"], true, "{name}: {v}");
+        // (at 1e7 the OBJ's f32 spacing is 1: the torus is a lattice blob of
+        // itself, its shadow smaller)
         let shadowed = v["lights"][0]["shadowed_pixels"].as_u64().unwrap();
         assert!(
-            shadowed > 500,
+            shadowed > 200,
             "{name}: the shadow is visible ({shadowed} pixels)"
         );
         let origin: Vec<f64> = v["render_origin"]
