@@ -1,0 +1,234 @@
+//! Every count `repair` reports, on the smallest mesh that has it: what a
+//! mutation run found unchecked (docs/mutation.md) — the report's
+//! `changed` and `entries`, each way a face degenerates, duplicates, the
+//! sheet whose outline is no hole, turning closed components outward and
+//! leaving open or non-manifold ones alone.
+
+#![cfg(feature = "repair")]
+
+use glam::Vec3;
+use shadow_volume::mesh::shapes;
+use shadow_volume::repair::{boundary_loops, repair, RepairError, RepairOptions, RepairReport};
+use shadow_volume::{Adjacency, Mesh, TopologyReport};
+
+fn cube() -> Mesh {
+    shapes::cube(Vec3::ZERO, Vec3::ONE)
+}
+
+fn with_triangles(mesh: &Mesh, triangles: Vec<[u32; 3]>) -> Mesh {
+    Mesh::new(mesh.positions().to_vec(), triangles).unwrap()
+}
+
+fn fixed(mesh: &Mesh) -> (Mesh, RepairReport) {
+    repair(mesh, &RepairOptions::DEFAULT).expect("repairs")
+}
+
+#[test]
+fn the_report_names_its_counts_and_says_when_anything_changed() {
+    let names: Vec<&str> = RepairReport::default()
+        .entries()
+        .iter()
+        .map(|e| e.0)
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "vertices_merged",
+            "degenerate_faces_removed",
+            "duplicate_faces_removed",
+            "faces_flipped",
+            "holes_filled",
+            "triangles_added",
+            "components_turned_outward",
+            "non_orientable_components",
+            "holes_left_open",
+        ]
+    );
+    assert!(!RepairReport::default().changed());
+    assert!(RepairReport::default().entries().iter().all(|e| e.1 == 0));
+    // each of the first seven counts is a change; the last two are not
+    for k in 0..9 {
+        let mut r = RepairReport::default();
+        let field = match k {
+            0 => &mut r.vertices_merged,
+            1 => &mut r.degenerate_faces_removed,
+            2 => &mut r.duplicate_faces_removed,
+            3 => &mut r.faces_flipped,
+            4 => &mut r.holes_filled,
+            5 => &mut r.triangles_added,
+            6 => &mut r.components_turned_outward,
+            7 => &mut r.non_orientable_components,
+            _ => &mut r.holes_left_open,
+        };
+        *field = 3;
+        assert_eq!(r.entries()[k].1, 3, "entry {k}");
+        assert_eq!(r.changed(), k < 7, "entry {k}");
+    }
+    let (_, r) = fixed(&cube());
+    assert!(!r.changed(), "{r:?}");
+}
+
+#[test]
+fn every_way_a_face_degenerates_is_removed_and_counted() {
+    let c = cube();
+    let mut t = c.triangles().to_vec();
+    let n = t.len();
+    let [a, b, _] = t[0];
+    // a repeated index in each place, and three distinct collinear points
+    t.extend([[a, a, b], [b, a, a], [a, b, a]]);
+    let mut positions = c.positions().to_vec();
+    positions.push((positions[a as usize] + positions[b as usize]) * 0.5);
+    let mid = (positions.len() - 1) as u32;
+    t.push([a, mid, b]);
+    let mesh = Mesh::new(positions, t).unwrap();
+    let (out, r) = fixed(&mesh);
+    assert_eq!(r.degenerate_faces_removed, 4, "{r:?}");
+    assert_eq!(out.triangles().len(), n);
+    assert!(r.topology.closed_outward());
+}
+
+#[test]
+fn a_mesh_of_nothing_but_degenerate_faces_is_an_error_and_an_empty_one_is_not() {
+    let c = cube();
+    let [a, b, _] = c.triangles()[0];
+    let flat = with_triangles(&c, vec![[a, a, b], [b, b, a]]);
+    assert!(matches!(
+        repair(&flat, &RepairOptions::DEFAULT),
+        Err(RepairError::NothingLeft { faces: 2, .. })
+    ));
+    let (out, r) = fixed(&Mesh::default());
+    assert!(out.triangles().is_empty());
+    assert!(!r.changed());
+}
+
+#[test]
+fn duplicate_faces_in_any_rotation_or_winding_are_removed_and_counted() {
+    let c = cube();
+    let mut t = c.triangles().to_vec();
+    let [x, y, z] = t[3];
+    t.extend([[y, z, x], [x, z, y]]);
+    let (out, r) = fixed(&with_triangles(&c, t));
+    assert_eq!(r.duplicate_faces_removed, 2, "{r:?}");
+    assert_eq!(out.triangles().len(), 12);
+    assert!(r.topology.closed_outward());
+}
+
+#[test]
+fn a_sheets_outline_is_no_hole_but_a_missing_face_is() {
+    // an open square sheet: filling its outline would make a pillow of
+    // zero volume, so it is left open
+    let sheet = shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 1, 1);
+    let (out, r) = fixed(&sheet);
+    assert_eq!(
+        (r.holes_filled, r.triangles_added, r.holes_left_open),
+        (0, 0, 1),
+        "{r:?}"
+    );
+    assert_eq!(out.triangles().len(), sheet.triangles().len());
+    // a cube without its two-triangle top face: one hole, two triangles
+    let c = cube();
+    let mut t = c.triangles().to_vec();
+    let top: Vec<usize> = (0..t.len())
+        .filter(|&f| t[f].iter().all(|&v| c.positions()[v as usize].z == 1.0))
+        .collect();
+    assert_eq!(top.len(), 2);
+    for &f in top.iter().rev() {
+        t.remove(f);
+    }
+    let holed = with_triangles(&c, t.clone());
+    let (out, r) = fixed(&holed);
+    assert_eq!(
+        (r.holes_filled, r.triangles_added, r.holes_left_open),
+        (1, 2, 0),
+        "{r:?}"
+    );
+    assert_eq!(out.triangles().len(), 12);
+    assert!(r.topology.closed_outward());
+    // both in one mesh: the sheet's outline stays open, the hole is
+    // filled, and the sheet keeps its faces
+    let mut both = holed.clone();
+    let moved: Vec<Vec3> = sheet
+        .positions()
+        .iter()
+        .map(|p| *p + Vec3::new(5.0, 0.0, 0.0))
+        .collect();
+    both.append(&Mesh::new(moved, sheet.triangles().to_vec()).unwrap())
+        .unwrap();
+    let (out, r) = fixed(&both);
+    assert_eq!(
+        (r.holes_filled, r.triangles_added, r.holes_left_open),
+        (1, 2, 1),
+        "{r:?}"
+    );
+    assert_eq!(out.triangles().len(), 12 + sheet.triangles().len());
+    assert_eq!(boundary_loops(&Adjacency::new(&out)).len(), 1);
+}
+
+#[test]
+fn closed_components_turn_outward_open_and_nonmanifold_ones_stay() {
+    let c = cube();
+    let inverted: Vec<[u32; 3]> = c.triangles().iter().map(|t| [t[0], t[2], t[1]]).collect();
+    let inside_out = with_triangles(&c, inverted.clone());
+    let (out, r) = fixed(&inside_out);
+    assert_eq!(r.components_turned_outward, 1, "{r:?}");
+    assert!(TopologyReport::of(&out).closed_outward());
+    // with a second, outward cube beside it: one of two turned
+    let mut two = inside_out.clone();
+    two.append(&shapes::cube(Vec3::splat(3.0), Vec3::splat(4.0)))
+        .unwrap();
+    let (_, r) = fixed(&two);
+    assert_eq!(r.components_turned_outward, 1, "{r:?}");
+    // an inside-out cube with a fin on one edge is not closed (the edge
+    // has three faces): it is not turned
+    let mut positions = c.positions().to_vec();
+    positions.push(Vec3::new(0.5, -1.0, -1.0));
+    let fin_tip = (positions.len() - 1) as u32;
+    let [a, b, _] = inverted[0];
+    let mut t = inverted;
+    t.push([a, b, fin_tip]);
+    let (_, r) = fixed(&Mesh::new(positions, t).unwrap());
+    assert_eq!(r.components_turned_outward, 0, "{r:?}");
+    // an open sheet seen from below is not turned either
+    let sheet = shapes::grid(Vec3::ZERO, Vec3::Y, Vec3::X, 2, 2);
+    let (out, r) = fixed(&sheet);
+    assert_eq!(r.components_turned_outward, 0, "{r:?}");
+    assert_eq!(faces(&out), faces(&sheet));
+}
+
+/// Each face as its three positions' bits, rotated to start at the
+/// smallest, sorted: the faces with their winding, whatever the numbering.
+fn faces(mesh: &Mesh) -> Vec<[[u32; 3]; 3]> {
+    let mut out: Vec<[[u32; 3]; 3]> = mesh
+        .triangles()
+        .iter()
+        .map(|t| {
+            let mut f = t.map(|v| mesh.positions()[v as usize].to_array().map(f32::to_bits));
+            let k = (0..3).min_by_key(|&k| f[k]).unwrap();
+            f.rotate_left(k);
+            f
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+#[test]
+fn welded_vertices_are_counted() {
+    // the cube with vertex 0 duplicated and one face using the copy
+    let c = cube();
+    let mut positions = c.positions().to_vec();
+    positions.push(positions[0]);
+    let copy = (positions.len() - 1) as u32;
+    let mut t = c.triangles().to_vec();
+    let f = t.iter().position(|t| t.contains(&0)).unwrap();
+    for v in &mut t[f] {
+        if *v == 0 {
+            *v = copy;
+        }
+    }
+    let (out, r) = fixed(&Mesh::new(positions, t).unwrap());
+    assert_eq!(r.vertices_merged, 1, "{r:?}");
+    assert!(r.changed());
+    assert_eq!(out.positions().len(), 8);
+    assert!(r.topology.closed_outward());
+}
