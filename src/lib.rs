@@ -12,7 +12,7 @@
 //! | predicates | — | [`predicates`] | exact orientation tests on `f32` inputs; crossings with triangles at infinity |
 //! | mesh | per mesh | [`mesh`] | validated [`Mesh`], welding, half-edge [`Adjacency`], [`TopologyReport`], procedural shapes |
 //! | repair | per mesh | [`repair`] | opt-in: weld, drop degenerate and duplicate faces, orient, fill holes (feature `repair`), turn outward |
-//! | light | per light | [`Light`] | point and directional lights (`light.rs`) |
+//! | light | per light | [`Light`] | point, directional and spot lights (a point light with a [`Cone`]) (`light.rs`) |
 //! | placement | per object, per frame | [`Placement`], [`RenderOrigin`] | model matrices (casters built once in model space, the light brought there in `f64`) and camera-relative origins for large worlds (`placement.rs`) |
 //! | volume | per mesh → per light → per view | [`volume`] | `per_mesh/`: [`Caster`]; `per_light/`: [`VolumeBuilder`], facing → silhouette → `w = 0` extrusion → caps → a sink; `per_view/`: [`Method`] none / z-pass / z-fail; many casters in draw order; the GPU edge mesh |
 //! | proof | — | [`watertight`] | the one watertightness checker (tests, fuzz targets, CLI) |
@@ -99,7 +99,7 @@ pub use glam;
 #[cfg(feature = "engine")]
 pub use wgpu;
 
-pub use light::{Light, LightError, MAX_POINT_COORDINATE};
+pub use light::{Cone, Light, LightError, MAX_POINT_COORDINATE, MAX_SPOT_ANGLE};
 pub use mesh::adjacency::Adjacency;
 pub use mesh::indexed::{Mesh, MeshError};
 pub use mesh::topology::TopologyReport;

@@ -6,9 +6,12 @@
 //! Graphics Pipeline: The Homogeneous Perspective Transform" (1993) work
 //! in, so one formula serves both kinds. What a light makes of one face,
 //! [`Facing`](crate::Facing), is the sign of its orientation against the
-//! light (`volume/per_light/facing.rs` computes it).
+//! light (`volume/per_light/facing.rs` computes it). A spot light is a
+//! point light with a [`Cone`]: its volumes are the point light's; the cone
+//! says where it lights (the truth, the renderer) and which casters it can
+//! reach at all (culling).
 
-use glam::{Vec3, Vec4};
+use glam::{DVec3, Vec3, Vec4};
 
 /// A point or directional light in homogeneous coordinates.
 ///
@@ -27,6 +30,122 @@ use glam::{Vec3, Vec4};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Light {
     v: Vec4,
+    /// A spot light's cone; `None` for point and directional lights.
+    cone: Option<Cone>,
+}
+
+/// Where a spot light lights: the points within `range` of it whose
+/// direction from it is within the outer angle of its axis. The inner
+/// angle is where its falloff begins (renderers shade between the two;
+/// for shadows only the outer cone counts).
+///
+/// ```
+/// use glam::{DVec3, Vec3};
+/// use shadow_volume::Light;
+/// let spot = Light::spot(Vec3::new(0.0, 0.0, 5.0), Vec3::NEG_Z, 30f32.to_radians())?;
+/// let cone = spot.cone().unwrap();
+/// assert!(cone.lights(DVec3::new(0.0, 0.0, 5.0), DVec3::new(1.0, 0.0, 0.0)));
+/// assert!(!cone.lights(DVec3::new(0.0, 0.0, 5.0), DVec3::new(4.0, 0.0, 0.0)));
+/// # Ok::<(), shadow_volume::LightError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cone {
+    direction: Vec3,
+    outer: f32,
+    inner: f32,
+    range: f32,
+}
+
+/// The widest outer angle a spot light may have: a half-space (the cone is
+/// then still convex, which culling relies on).
+pub const MAX_SPOT_ANGLE: f32 = std::f32::consts::FRAC_PI_2;
+
+impl Cone {
+    /// The unit axis the spot points along.
+    #[must_use]
+    pub fn direction(&self) -> Vec3 {
+        self.direction
+    }
+
+    /// The outer half-angle, radians.
+    #[must_use]
+    pub fn outer_angle(&self) -> f32 {
+        self.outer
+    }
+
+    /// The inner half-angle (where the falloff begins), radians.
+    #[must_use]
+    pub fn inner_angle(&self) -> f32 {
+        self.inner
+    }
+
+    /// How far it lights (`f32::INFINITY`: no limit).
+    #[must_use]
+    pub fn range(&self) -> f32 {
+        self.range
+    }
+
+    /// Whether the spot at `apex` lights `p`: `|p − apex| ≤ range` and the
+    /// angle between `p − apex` and the axis at most the outer angle (the
+    /// boundary lights), in `f64`. The apex itself lights nothing.
+    ///
+    /// See [`Cone`] for an example.
+    #[must_use]
+    pub fn lights(&self, apex: DVec3, p: DVec3) -> bool {
+        let v = p - apex;
+        let len = v.length();
+        len > 0.0
+            && len <= f64::from(self.range)
+            && v.dot(self.direction.as_dvec3()) >= len * f64::from(self.outer).cos()
+    }
+
+    /// Whether the spot at `apex` may light any point of the box
+    /// `lo..=hi`: `false` only when the box's bounding sphere lies outside
+    /// the cone or beyond the range (with a relative margin of 1e-6), so
+    /// a caster it says `false` for casts no shadow the spot shows (every
+    /// ray from the apex through the caster stays outside the cone).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::Light;
+    /// let spot = Light::spot(Vec3::new(0.0, 0.0, 5.0), Vec3::NEG_Z, 0.3)?.with_range(10.0)?;
+    /// let cone = spot.cone().unwrap();
+    /// let apex = Vec3::new(0.0, 0.0, 5.0);
+    /// assert!(cone.may_reach(apex, Vec3::splat(-0.5), Vec3::splat(0.5)));
+    /// assert!(!cone.may_reach(apex, Vec3::new(5.0, 0.0, 0.0), Vec3::new(6.0, 1.0, 1.0))); // beside
+    /// assert!(!cone.may_reach(apex, Vec3::new(-1.0, -1.0, -9.0), Vec3::new(1.0, 1.0, -8.0))); // beyond range
+    /// # Ok::<(), shadow_volume::LightError>(())
+    /// ```
+    #[must_use]
+    pub fn may_reach(&self, apex: Vec3, lo: Vec3, hi: Vec3) -> bool {
+        let (lo, hi) = (lo.as_dvec3(), hi.as_dvec3());
+        if !(lo.is_finite() && hi.is_finite()) {
+            return true;
+        }
+        let centre = (lo + hi) * 0.5;
+        let apex = apex.as_dvec3();
+        let half = (hi - lo).length() * 0.5;
+        let scale = apex
+            .abs()
+            .max_element()
+            .max(centre.abs().max_element())
+            .max(half);
+        let radius = half + 1e-6 * scale;
+        let v = centre - apex;
+        let dist = v.length();
+        if dist <= radius {
+            return true; // the apex is in the sphere
+        }
+        if dist - radius > f64::from(self.range) {
+            return false;
+        }
+        // the sphere seen from the apex spans asin(radius / dist) around v
+        let spread = (radius / dist).asin() + f64::from(self.outer);
+        if spread >= std::f64::consts::PI {
+            return true;
+        }
+        v.dot(self.direction.as_dvec3()) >= dist * spread.cos()
+    }
 }
 
 /// Why a light is not usable.
@@ -51,6 +170,11 @@ pub enum LightError {
     /// A directional light with a zero direction.
     #[error("directional light has a zero direction")]
     ZeroDirection,
+    /// A spot light whose axis is zero or not finite, whose outer angle is
+    /// not in `(0, π/2]` ([`MAX_SPOT_ANGLE`]), whose inner angle is not in
+    /// `[0, outer]`, or whose range is not positive.
+    #[error("spot light: {0}")]
+    Spot(&'static str),
     /// A point light with a coordinate beyond [`MAX_POINT_COORDINATE`]
     /// (`2^100`, about `1.27e30`): its extrusion directions would reach
     /// the range where a rasteriser's clip-space arithmetic overflows, and
@@ -117,6 +241,7 @@ impl Light {
             // -0.0 is 0.0: a direction keeps w exactly 0.
             return Ok(Self {
                 v: unit_scale(v.truncate()).extend(0.0),
+                cone: None,
             });
         }
         let p = v.truncate() / v.w;
@@ -126,7 +251,112 @@ impl Light {
         if p.abs().max_element() > MAX_POINT_COORDINATE {
             return Err(LightError::TooFar(v));
         }
-        Ok(Self { v: p.extend(1.0) })
+        Ok(Self {
+            v: p.extend(1.0),
+            cone: None,
+        })
+    }
+
+    /// A spot light at `position` pointing along `direction`, lighting
+    /// within `outer_angle` (radians, a half-angle in `(0, π/2]`) of its
+    /// axis; the inner angle equals the outer, the range is unlimited
+    /// ([`Light::with_inner_angle`], [`Light::with_range`]). Its volumes
+    /// are the point light's.
+    ///
+    /// # Errors
+    ///
+    /// As [`Light::point`], and [`LightError::Spot`].
+    ///
+    /// See [`Cone`] for an example.
+    pub fn spot(position: Vec3, direction: Vec3, outer_angle: f32) -> Result<Self, LightError> {
+        let mut light = Self::point(position)?;
+        let len = direction.length();
+        if !(len.is_finite() && len > 0.0) {
+            return Err(LightError::Spot("the axis must be finite and non-zero"));
+        }
+        if !(outer_angle > 0.0 && outer_angle <= MAX_SPOT_ANGLE) {
+            return Err(LightError::Spot("the outer angle must be in (0, π/2]"));
+        }
+        light.cone = Some(Cone {
+            direction: direction / len,
+            outer: outer_angle,
+            inner: outer_angle,
+            range: f32::INFINITY,
+        });
+        Ok(light)
+    }
+
+    /// This spot light with its falloff starting at `inner_angle`.
+    ///
+    /// # Errors
+    ///
+    /// [`LightError::Spot`] for a light that is not a spot or an angle not
+    /// in `[0, outer]`.
+    pub fn with_inner_angle(mut self, inner_angle: f32) -> Result<Self, LightError> {
+        let cone = self
+            .cone
+            .as_mut()
+            .ok_or(LightError::Spot("only a spot light has an inner angle"))?;
+        if !(inner_angle >= 0.0 && inner_angle <= cone.outer) {
+            return Err(LightError::Spot("the inner angle must be in [0, outer]"));
+        }
+        cone.inner = inner_angle;
+        Ok(self)
+    }
+
+    /// This spot light lighting only within `range` of itself.
+    ///
+    /// # Errors
+    ///
+    /// [`LightError::Spot`] for a light that is not a spot or a range that
+    /// is not positive (infinity is no limit).
+    ///
+    /// See [`Cone::may_reach`] for an example.
+    pub fn with_range(mut self, range: f32) -> Result<Self, LightError> {
+        let cone = self
+            .cone
+            .as_mut()
+            .ok_or(LightError::Spot("only a spot light has a range here"))?;
+        if range.is_nan() || range <= 0.0 {
+            return Err(LightError::Spot("the range must be positive"));
+        }
+        cone.range = range;
+        Ok(self)
+    }
+
+    /// A spot light's cone; `None` for point and directional lights.
+    #[must_use]
+    pub fn cone(&self) -> Option<&Cone> {
+        self.cone.as_ref()
+    }
+
+    /// This light's position (or direction) with `other`'s cone: a spot
+    /// light moved, e.g. relative to a render origin. A directional light
+    /// takes none.
+    #[must_use]
+    pub fn with_cone_of(mut self, other: &Light) -> Self {
+        if self.is_point() {
+            self.cone = other.cone;
+        }
+        self
+    }
+
+    /// `"point"`, `"directional"` or `"spot"` (the CLI's JSON `kind`).
+    ///
+    /// ```
+    /// use glam::Vec3;
+    /// use shadow_volume::Light;
+    /// assert_eq!(Light::directional(Vec3::Z)?.kind(), "directional");
+    /// assert_eq!(Light::spot(Vec3::Z, Vec3::NEG_Z, 0.5)?.kind(), "spot");
+    /// # Ok::<(), shadow_volume::LightError>(())
+    /// ```
+    #[must_use]
+    pub fn kind(&self) -> &'static str {
+        match (self.is_point(), self.cone.is_some()) {
+            (false, _) => "directional",
+            (true, false) => "point",
+            (true, true) => "spot",
+        }
     }
 
     /// The normalised homogeneous coordinates (`w` is 0 or 1; a direction's

@@ -810,3 +810,54 @@ fn validate_draws_a_far_scene_camera_relative() {
         );
     }
 }
+
+/// `--spot` adds a spot light: JSON `kind` and `spot` per light (besides
+/// `kind` for the others), a caster outside the cone culled, clean; a bad
+/// cone is a usage error.
+#[test]
+fn validate_spot_lights_report_their_kind_and_cone() {
+    let out = tmp("spot-out");
+    let v = json_of(&[
+        "validate",
+        "--spot",
+        "2.6,2.4,6:0,0,-1:10",
+        "--light",
+        "0.9,-1.2,7,1",
+        "--size",
+        "128x96",
+        "--json",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(v["passed"], true, "{v}");
+    let spot = &v["lights"][0];
+    assert_eq!(spot["kind"], "spot");
+    assert_eq!(
+        spot["spot"]["direction"],
+        serde_json::json!([0.0, 0.0, -1.0])
+    );
+    assert!((spot["spot"]["outer_angle_deg"].as_f64().unwrap() - 10.0).abs() < 1e-4);
+    assert_eq!(spot["spot"]["range"], serde_json::Value::Null);
+    let methods: Vec<&str> = spot["casters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["method"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        methods,
+        ["none", "zpass", "none"],
+        "the torus and the tube culled"
+    );
+    assert_eq!(v["lights"][1]["kind"], "point");
+    assert_eq!(v["lights"][1]["spot"], serde_json::Value::Null);
+    for bad in [
+        "1,2,3:0,0,-1",
+        "1,2,3:0,0,0:10",
+        "1,2,3:0,0,-1:95",
+        "1,2,3:0,0,-1:10:-2",
+    ] {
+        fails(&["validate", "--spot", bad], 2, "--spot");
+    }
+}

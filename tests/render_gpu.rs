@@ -86,6 +86,7 @@ fn stencil_of(
         color: [0.8; 3],
         volumes: &volumes,
         shadow_map: None,
+        spot: None,
     }];
     let out = render(renderer, view_proj, scene, &lights);
     save(name, &out);
@@ -332,6 +333,7 @@ fn the_lit_image_is_darker_in_shadow() {
         color: colour,
         volumes: &volumes,
         shadow_map: None,
+        spot: None,
     }];
     let out = render(r, cam, &scene, &lights);
     save("e", &out);
@@ -386,12 +388,14 @@ fn two_lights_give_two_stencils_and_add_up() {
         color: [0.4, 0.2, 0.1],
         volumes: &draws_a,
         shadow_map: None,
+        spot: None,
     };
     let light_b = FrameLight {
         light: b.homogeneous(),
         color: [0.1, 0.2, 0.4],
         volumes: &draws_b,
         shadow_map: None,
+        spot: None,
     };
     let cam = outside_camera();
     let both = render(r, cam, &scene, &[light_a, light_b]);
@@ -478,6 +482,7 @@ fn colour_pass_readback_matches_the_copy() {
             color: [0.8; 3],
             volumes,
             shadow_map: None,
+            spot: None,
         }];
         let reference = render(r, cam, &scene, &lights);
         let through_colour = render(&colour_pass, cam, &scene, &lights);
@@ -574,6 +579,7 @@ fn an_empty_frame_is_black() {
                 color: [1.0; 3],
                 volumes: &[],
                 shadow_map: None,
+                spot: None,
             }],
         })
         .expect("an empty frame renders");
@@ -598,12 +604,14 @@ fn shadow_map_marks_the_ground_under_the_cube() {
                 color: [0.8; 3],
                 volumes: &[],
                 shadow_map: Some(ShadowMapParams::with_size(512)),
+                spot: None,
             },
             FrameLight {
                 light,
                 color: [0.1; 3],
                 volumes: &[],
                 shadow_map: None,
+                spot: None,
             },
         ];
         let out = render(r, cam, &scene, &lights);
@@ -656,6 +664,7 @@ fn self_count(r: &Renderer, order: [usize; 3], near: f32) -> (Vec<u8>, usize) {
         color: [0.8; 3],
         volumes: &volumes,
         shadow_map: None,
+        spot: None,
     }];
     let frame = Frame {
         width: 200,

@@ -24,6 +24,8 @@ pub(crate) struct Grid {
 pub(crate) const F_SHADOW: u8 = 1;
 pub(crate) const F_SURFACE: u8 = 2;
 pub(crate) const F_DEGENERATE: u8 = 4;
+/// The visible point is outside the light's cone or range.
+pub(crate) const F_UNLIT: u8 = 8;
 
 impl Grid {
     fn at(&self, x: usize, y: usize, l: usize) -> (u32, i32, u8) {
@@ -201,6 +203,7 @@ impl GroundTruth {
                         }
                         t.shadow.push(match (surface, flags & F_SHADOW != 0) {
                             (false, _) => Shadow::NoSurface,
+                            _ if flags & F_UNLIT != 0 => Shadow::Unlit,
                             (true, true) => Shadow::Shadowed,
                             (true, false) => Shadow::Lit,
                         });

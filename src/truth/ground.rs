@@ -44,6 +44,10 @@ pub enum Shadow {
     Shadowed,
     /// The pixel shows no surface (background).
     NoSurface,
+    /// The light does not shine there at all: outside a spot light's cone
+    /// or beyond its range. Shadowed or not makes no difference; the
+    /// validator compares only the stencil count there.
+    Unlit,
 }
 
 /// One light's truth per pixel, top row first.

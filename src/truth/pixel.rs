@@ -10,7 +10,7 @@ use crate::predicates::homogeneous::Crossing;
 use crate::predicates::{coplanar, orient_light};
 use crate::volume::per_view::cap_bias::cap_depth;
 
-use super::band::{F_DEGENERATE, F_SHADOW, F_SURFACE};
+use super::band::{F_DEGENERATE, F_SHADOW, F_SURFACE, F_UNLIT};
 use super::count::{xyz, VolTri, RIM_DEPTH, TIE_PIXELS, TIE_RELATIVE, TILE};
 use super::ray::Cull;
 use super::surface::{segment_start, OnSurface};
@@ -203,10 +203,19 @@ impl GroundTruth {
                     // the shadow is a tie the boundary band holds
                     flags |= F_DEGENERATE;
                 }
-                match self.shadowed(p, hit_tri, object, light.light) {
-                    Some(true) => flags |= F_SHADOW,
-                    Some(false) => {}
-                    None => flags |= F_DEGENERATE,
+                let apex = light.light.homogeneous().truncate().as_dvec3();
+                let unlit = light
+                    .light
+                    .cone()
+                    .is_some_and(|cone| !cone.lights(apex, p.as_dvec3()));
+                if unlit {
+                    flags |= F_UNLIT;
+                } else {
+                    match self.shadowed(p, hit_tri, object, light.light) {
+                        Some(true) => flags |= F_SHADOW,
+                        Some(false) => {}
+                        None => flags |= F_DEGENERATE,
+                    }
                 }
             }
             let mut model = 0;

@@ -162,6 +162,7 @@ pub(super) fn run(
                 .unwrap_or(LIGHT_COLORS[i.min(LIGHT_COLORS.len() - 1)]),
             volumes,
             shadow_map: shadow_map_params,
+            spot: l.light.cone().copied(),
         })
         .collect();
     let frame = Frame {
@@ -200,6 +201,7 @@ pub(super) fn run(
                 .get(l)
                 .map_or(light.light, |w| *w)
                 .homogeneous(),
+            spot: light.light.cone().copied(),
             method: light.method_name(),
             casters: light.casters.clone(),
             pixels: n,
@@ -220,7 +222,7 @@ pub(super) fn run(
             let gpu = stencil.get(i).copied();
             let count_bad = gpu != Some(t.expected[i].rem_euclid(256) as u8);
             let shadow_bad = match t.shadow[i] {
-                Shadow::NoSurface => false,
+                Shadow::NoSurface | Shadow::Unlit => false,
                 s => gpu.is_none_or(|g| (g != 0) != (s == Shadow::Shadowed)),
             };
             let band = t.band[i];
@@ -249,7 +251,7 @@ pub(super) fn run(
                         got: gpu.unwrap_or(0),
                         shadowed: match t.shadow[i] {
                             Shadow::NoSurface => None,
-                            s => Some(s == Shadow::Shadowed),
+                            s => Some(s != Shadow::Lit),
                         },
                         kind,
                     });
@@ -273,7 +275,7 @@ pub(super) fn run(
             let mut sm_map = Vec::with_capacity(n);
             for i in 0..n {
                 let bad = match t.shadow[i] {
-                    Shadow::NoSurface => false,
+                    Shadow::NoSurface | Shadow::Unlit => false,
                     s => sm
                         .get(i)
                         .is_none_or(|&g| (g != 0) != (s == Shadow::Shadowed)),

@@ -42,6 +42,7 @@ pub struct CasterMethod {
 /// use shadow_volume::validate::LightValidation;
 /// let l = LightValidation {
 ///     light: glam::Vec4::new(0.0, 0.0, 5.0, 1.0),
+///     spot: None,
 ///     method: "zfail".into(),
 ///     casters: vec![],
 ///     pixels: 100,
@@ -64,6 +65,8 @@ pub struct LightValidation {
     /// The light, homogeneous (`w = 1` point, `w = 0` direction towards
     /// it).
     pub light: Vec4,
+    /// A spot light's cone; `None` for point and directional lights.
+    pub spot: Option<crate::light::Cone>,
     /// `zfail`, `zpass` or `none` when every caster used it, else `mixed`.
     pub method: String,
     /// Per shadow caster: its method and triangle counts.
@@ -164,6 +167,7 @@ impl LightValidation {
     /// use shadow_volume::validate::LightValidation;
     /// let mut l = LightValidation {
     ///     light: glam::Vec4::new(0.3, 0.2, 1.0, 0.0),
+    ///     spot: None,
     ///     method: "zpass".into(),
     ///     casters: vec![],
     ///     pixels: 4,

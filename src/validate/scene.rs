@@ -156,6 +156,7 @@ impl Scene {
             .map(|(l, light)| {
                 origin
                     .light(light.homogeneous().as_dvec4())
+                    .map(|moved| moved.with_cone_of(light))
                     .map_err(|e| format!("light {l} relative to {}: {e}", origin.origin()))
             })
             .collect::<Result<_, _>>()?;

@@ -150,7 +150,7 @@ fn hard_image(t: &LightTruth, shadowed: impl Fn(usize) -> bool) -> Vec<[u8; 4]> 
         .map(|i| {
             let truth = match t.shadow[i] {
                 Shadow::NoSurface => return [0, 0, 0, 255],
-                s => s == Shadow::Shadowed,
+                s => s != Shadow::Lit,
             };
             let c = match (shadowed(i), truth) {
                 (true, true) => [60, 60, 60, 255],
@@ -365,6 +365,7 @@ impl<'a> TechniqueRunner<'a> {
                 color: LIGHT_COLORS[0].map(|c| c * 1.6 * share),
                 volumes,
                 shadow_map: None,
+                spot: l.light.cone().copied(),
             })
             .collect();
         let frame = Frame {

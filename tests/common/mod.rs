@@ -179,12 +179,14 @@ pub mod frames {
             color: [1.0; 3],
             volumes: &volumes,
             shadow_map: None,
+            spot: None,
         }];
         let zero_light = [FrameLight {
             light: Vec4::ZERO,
             color: [1.0; 3],
             volumes: &[],
             shadow_map: None,
+            spot: None,
         }];
         for (what, beyond_adapter_limits, frame) in [
             ("zero width", false, Frame { width: 0, ..good }),

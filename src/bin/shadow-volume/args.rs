@@ -114,6 +114,50 @@ pub(crate) fn parse_light(s: &str) -> Result<Light, Failure> {
     Light::from_homogeneous(Vec4::new(x, y, z, w)).map_err(Failure::usage)
 }
 
+/// `X,Y,Z:DX,DY,DZ:ANGLE_DEG[:RANGE]`: a spot light at X,Y,Z pointing
+/// along DX,DY,DZ, lighting within ANGLE_DEG degrees of its axis (a
+/// half-angle in (0, 90]) and, with RANGE, only that far.
+pub(crate) fn parse_spot(s: &str) -> Result<Light, Failure> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let (at, dir, angle, range) = match parts[..] {
+        [at, dir, angle] => (at, dir, angle, None),
+        [at, dir, angle, range] => (at, dir, angle, Some(range)),
+        _ => {
+            return Err(Failure::usage(format!(
+                "--spot takes X,Y,Z:DX,DY,DZ:ANGLE_DEG[:RANGE], not '{s}'"
+            )))
+        }
+    };
+    let (at, dir) = (
+        parse_vec3(at, "--spot X,Y,Z")?,
+        parse_vec3(dir, "--spot DX,DY,DZ")?,
+    );
+    let angle: f32 = angle
+        .trim()
+        .parse()
+        .ok()
+        .filter(|a: &f32| *a > 0.0 && *a <= 90.0)
+        .ok_or_else(|| {
+            Failure::usage(format!(
+                "--spot ANGLE_DEG is degrees in (0, 90], not '{angle}'"
+            ))
+        })?;
+    let light = Light::spot(at, dir, angle.to_radians())
+        .map_err(|e| Failure::usage(format!("--spot: {e}")))?;
+    match range {
+        None => Ok(light),
+        Some(r) => {
+            let r: f32 = r
+                .trim()
+                .parse()
+                .map_err(|_| Failure::usage(format!("--spot RANGE is a distance, not '{r}'")))?;
+            light
+                .with_range(r)
+                .map_err(|e| Failure::usage(format!("--spot: {e}")))
+        }
+    }
+}
+
 /// Three finite numbers X,Y,Z; `what` names the value in errors.
 pub(crate) fn parse_vec3(s: &str, what: &str) -> Result<Vec3, Failure> {
     let v =

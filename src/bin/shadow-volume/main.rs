@@ -47,7 +47,8 @@ const COMMANDS: [(&str, &str); 6] = [
     ),
     (
         "validate",
-        "shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--camera EYE:TARGET:FOVY[:UP]]
+        "shadow-volume validate [MESH ...] [--light X,Y,Z,W]... [--spot X,Y,Z:DX,DY,DZ:ANGLE_DEG[:RANGE]]...
+      [--camera EYE:TARGET:FOVY[:UP]]
       [--size WxH] [--method auto|zpass|zfail] [--precision fast|f64|exact]
       [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--shadow-map SIZE]
       [--out DIR] [--json] [--allow-mismatch] [--quiet] [--repair [--weld DISTANCE]]
@@ -59,7 +60,8 @@ const COMMANDS: [(&str, &str); 6] = [
     (--allow-mismatch: report them and exit 0); progress on stderr unless --quiet;
     --path: volumes built by the CPU (default), the vertex shader from a static
     edge mesh (gpu), or compute shaders (compute; use --precision fast to match);
-    far from the world's origin the scene is drawn camera-relative (render_origin
+    --spot adds a spot light (a half-angle in degrees, an optional range), lit
+    only inside its cone; far from the world's origin the scene is drawn camera-relative (render_origin
     in the JSON), --world-space draws it in world coordinates",
     ),
     (

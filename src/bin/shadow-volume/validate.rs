@@ -139,6 +139,7 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
     while let Some(arg) = parser.next()? {
         match arg {
             Long("light") => o.lights.push(parse_light(&value(parser)?)?),
+            Long("spot") => o.lights.push(crate::args::parse_spot(&value(parser)?)?),
             Long("camera") => o.camera = Some(parse_camera(&value(parser)?)?),
             Long("size") => o.size = Some(parse_size(&value(parser)?)?),
             Long("method") => {
@@ -390,6 +391,16 @@ fn json(outcome: &Outcome) -> Value {
         .map(|l| {
             json!({
                 "light": vec4_json(l.light),
+                "kind": match (l.light.w == 0.0, &l.spot) {
+                    (true, _) => "directional",
+                    (false, None) => "point",
+                    (false, Some(_)) => "spot",
+                },
+                "spot": l.spot.map(|c| json!({
+                    "direction": c.direction().to_array(),
+                    "outer_angle_deg": c.outer_angle().to_degrees(),
+                    "range": if c.range().is_finite() { json!(c.range()) } else { Value::Null },
+                })),
                 "method": l.method,
                 "pixels": l.pixels,
                 "shadowed_pixels": l.shadowed_pixels,

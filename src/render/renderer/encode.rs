@@ -251,13 +251,29 @@ impl Renderer {
             ambient: [frame.ambient[0], frame.ambient[1], frame.ambient[2], ALBEDO],
             light: [0.0; 4],
             color: [0.0; 4],
+            spot: [0.0; 4],
+            spot_falloff: [0.0; 4],
         };
         let stride = self.uniform_stride as usize;
         let mut bytes = vec![0u8; stride * (1 + frame.lights.len())];
-        let blocks = std::iter::once(base).chain(frame.lights.iter().map(|l| Uniforms {
-            light: l.light.to_array(),
-            color: [l.color[0], l.color[1], l.color[2], 0.0],
-            ..base
+        let blocks = std::iter::once(base).chain(frame.lights.iter().map(|l| {
+            let (spot, spot_falloff) = match &l.spot {
+                Some(c) => {
+                    let d = c.direction();
+                    (
+                        [d.x, d.y, d.z, c.outer_angle().cos()],
+                        [c.inner_angle().cos(), c.range().min(f32::MAX), 0.0, 0.0],
+                    )
+                }
+                None => ([0.0; 4], [0.0; 4]),
+            };
+            Uniforms {
+                light: l.light.to_array(),
+                color: [l.color[0], l.color[1], l.color[2], 0.0],
+                spot,
+                spot_falloff,
+                ..base
+            }
         }));
         for (chunk, block) in bytes.chunks_exact_mut(stride).zip(blocks) {
             chunk[..UNIFORM_SIZE as usize].copy_from_slice(bytemuck::bytes_of(&block));

@@ -107,6 +107,7 @@ impl<'a> VolumeDraw<'a> {
 ///     color: [1.0, 0.9, 0.8],
 ///     volumes: &[],
 ///     shadow_map: None,
+///     spot: None,
 /// };
 /// assert_eq!(sun.light.w, 0.0); // directional
 /// ```
@@ -122,6 +123,9 @@ pub struct FrameLight<'a> {
     /// Also render the shadow-mapping baseline for this light (see
     /// [`ShadowMapParams`]) into [`FrameOutput::shadow_maps`]; `None`: not.
     pub shadow_map: Option<ShadowMapParams>,
+    /// A spot light's cone ([`Light::cone`](crate::Light::cone)): the light
+    /// is added only inside it; `None` for point and directional lights.
+    pub spot: Option<crate::light::Cone>,
 }
 
 /// Everything one image needs. Positions are world space; the scene is

@@ -113,7 +113,7 @@ enum Prepared {
     },
     Compute {
         caster: usize,
-        volumes: ComputeVolumes,
+        volumes: Box<ComputeVolumes>,
         light: Light,
         scheme: Scheme,
         method: Method,
@@ -213,7 +213,7 @@ impl GpuFrame {
                             ComputeVolumes::new(device, pass, &out.casters[id], capacity)?;
                         prepared.push(Prepared::Compute {
                             caster: id,
-                            volumes,
+                            volumes: Box::new(volumes),
                             light,
                             scheme,
                             method,
@@ -317,7 +317,7 @@ impl Renderer {
     /// let light = Light::point(Vec3::new(0.0, 0.0, 6.0))?;
     /// let scene: Vec<[f32; 3]> = caster.adjacency().positions().iter().map(|p| p.to_array()).collect();
     /// let indices: Vec<u32> = caster.adjacency().triangles().iter().flatten().copied().collect();
-    /// let lights = [FrameLight { light: light.homogeneous(), color: [0.8; 3], volumes: &[], shadow_map: None }];
+    /// let lights = [FrameLight { light: light.homogeneous(), color: [0.8; 3], volumes: &[], shadow_map: None, spot: None }];
     /// let frame = Frame {
     ///     width: 64,
     ///     height: 48,

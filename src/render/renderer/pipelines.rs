@@ -27,6 +27,11 @@ pub(in crate::render) struct Uniforms {
     pub ambient: [f32; 4],
     pub light: [f32; 4],
     pub color: [f32; 4],
+    /// A spot light's unit axis and the cosine of its outer angle; all
+    /// zero for other lights.
+    pub spot: [f32; 4],
+    /// The cosine of its inner angle and its range (`f32::MAX`: none).
+    pub spot_falloff: [f32; 4],
 }
 
 const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 1] = [wgpu::VertexAttribute {

@@ -23,6 +23,11 @@ struct Uniforms {
     light: vec4<f32>,
     // rgb: the light's colour.
     color: vec4<f32>,
+    // A spot light: xyz its unit axis, w the cosine of its outer angle;
+    // all zero for other lights.
+    spot: vec4<f32>,
+    // x: the cosine of its inner angle, y: its range.
+    spot_falloff: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> u: Uniforms;
@@ -98,6 +103,17 @@ fn lambert(in: VertexOutput) -> vec4<f32> {
     var lambert = 0.0;
     if l_len > 0.0 {
         lambert = max(dot(n, to_light / l_len), 0.0);
+    }
+    // a spot light lights only inside its cone and range, fading from the
+    // inner to the outer angle
+    if any(u.spot.xyz != vec3<f32>(0.0)) {
+        let along = dot(-to_light, u.spot.xyz);
+        var cone = 0.0;
+        if l_len > 0.0 && l_len <= u.spot_falloff.y && along >= l_len * u.spot.w {
+            let c = along / l_len;
+            cone = select(1.0, smoothstep(u.spot.w, u.spot_falloff.x, c), u.spot_falloff.x > u.spot.w);
+        }
+        lambert = lambert * cone;
     }
     return vec4<f32>(u.color.rgb * (u.ambient.a * lambert), 0.0);
 }

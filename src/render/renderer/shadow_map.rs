@@ -165,6 +165,8 @@ impl Renderer {
             ambient: [0.0; 4],
             light: light.to_array(),
             color: [0.0; 4],
+            spot: [0.0; 4],
+            spot_falloff: [0.0; 4],
         };
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shadow map uniforms"),

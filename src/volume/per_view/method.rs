@@ -116,7 +116,11 @@ impl Method {
 }
 
 /// Chooses none / z-pass / z-fail for a caster with bounds `(min, max)`.
-/// `range` is a point light's reach (ignored for directional lights).
+/// `range` is a point light's reach (ignored for directional lights); a
+/// spot light that cannot reach the box ([`Cone::may_reach`]) culls it
+/// (none).
+///
+/// [`Cone::may_reach`]: crate::Cone::may_reach
 ///
 /// ```
 /// use glam::Vec3;
@@ -146,6 +150,12 @@ pub fn choose_method(
         return Method::ZFail;
     }
     let l = light.homogeneous();
+    // a spot light that cannot reach the box casts nothing the spot shows
+    if let Some(cone) = light.cone() {
+        if !cone.may_reach(l.truncate(), bounds.0, bounds.1) {
+            return Method::None;
+        }
+    }
     let lp = l.truncate().as_dvec3();
     let point = light.is_point();
     if let (true, Some(r)) = (point, range) {
