@@ -10,7 +10,8 @@
 //! [`MAX_MODEL`] pixels where the independent count differs from the
 //! volumes',
 //! and at most [`MAX_WRONG`] of the pixels wrong in all, band included — so
-//! the band cannot hide a face shaded wrong. The meshes that are known to
+//! the band cannot hide a face shaded wrong. Each scene has its point light
+//! and a spot light from the same place, 20° wide, aimed at the mesh. The meshes that are known to
 //! miss are listed in [`KNOWN`] with a budget, and an entry fails once it
 //! is within the bounds, so the list can only shrink.
 
@@ -97,8 +98,17 @@ fn every_loadable_shared_mesh_validates_as_it_is() {
             .mesh
             .bounds()
             .map_or(0.0, |(lo, hi)| (hi - lo).abs().max_element());
+        let centre = scene.mesh.bounds().map(|(lo, hi)| (lo + hi) * 0.5);
         let mut s = scene_for_mesh(scene.mesh, &name);
         (s.width, s.height) = (256, 192);
+        // and a spot light from the point light's place at the mesh's
+        // centre, 20° wide: its cone's edge crosses the mesh and the ground
+        if let (Some(c), Some(point)) = (centre, s.lights.first().copied()) {
+            let at = point.homogeneous().truncate();
+            if let Ok(spot) = shadow_volume::Light::spot(at, c - at, 20f32.to_radians()) {
+                s.lights.push(spot);
+            }
+        }
         let v = match validate(r, &s, &ValidateOptions::DEFAULT) {
             Ok(v) => v,
             // a mesh spanning most of the f32 range has no f32 camera:

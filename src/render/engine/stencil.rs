@@ -327,7 +327,7 @@ impl ShadowVolumePass {
         self.draw_with(
             pass,
             camera,
-            volumes.models(),
+            Some(volumes.models()),
             (
                 volumes.vertex_buffer(),
                 volumes.index_buffer(),
@@ -394,27 +394,23 @@ impl ShadowVolumePass {
         indices: &wgpu::Buffer,
         draws: &[BatchDraw],
     ) {
-        let identity = draws.iter().map(|d| BatchDraw {
-            model: 0,
-            ..d.clone()
-        });
-        let identity: Vec<BatchDraw> = identity.collect();
         self.draw_with(
             pass,
             camera,
-            &self.identity,
+            None,
             (vertices, indices, wgpu::IndexFormat::Uint32),
-            &identity,
+            draws,
         );
     }
 
     /// The one draw loop: camera at group 0, each draw's model slot at
-    /// group 1, its pipeline, its range.
+    /// group 1 (`None`: the identity for every draw), its pipeline, its
+    /// range.
     fn draw_with(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
         camera: &VolumeCamera,
-        models: &VolumeModels,
+        models: Option<&VolumeModels>,
         (vertices, indices, format): (&wgpu::Buffer, &wgpu::Buffer, wgpu::IndexFormat),
         draws: &[BatchDraw],
     ) {
@@ -432,10 +428,11 @@ impl ShadowVolumePass {
             if d.indices.is_empty() {
                 continue;
             }
-            if bound != Some(d.model) {
-                let (group, offset) = models.bind(d.model);
+            let slot = models.map_or(0, |_| d.model);
+            if bound != Some(slot) {
+                let (group, offset) = models.unwrap_or(&self.identity).bind(slot);
                 pass.set_bind_group(1, group, &[offset]);
-                bound = Some(d.model);
+                bound = Some(slot);
             }
             pass.set_pipeline(pipeline);
             pass.draw_indexed(d.indices.clone(), 0, 0..1);
