@@ -8,8 +8,9 @@
 //! - `cpu_1_core`: the poses refitted, then per light a `VolumeBatch` of
 //!   every caster's placed volume (`choose_for_placed`, `build_placed`, the
 //!   spot culling what its cone misses) — what the CPU path costs;
-//! - `cpu_2_threads`: the same with the lights split over two threads
-//!   (a builder and a batch each);
+//! - `cpu_2_threads`: the same on two threads, each building every
+//!   light's volumes of every other caster (a builder and one batch per
+//!   light each: two batches per light to upload);
 //! - `gpu_paths_cpu_part`: what the edge-mesh and compute paths leave on
 //!   the CPU: the poses refitted and, per caster and light, the method and
 //!   the light brought into model space (the uniform an engine writes).
@@ -139,17 +140,17 @@ fn frame(objects: &mut [Object], t: f64) -> (Vec<Placement>, Camera) {
     (placements, camera)
 }
 
-/// One light's batch: every caster's placed volume with its method.
+/// One light's batch: the placed volume of every `step`-th caster from
+/// `first`, with its method.
 fn batch_for(
-    objects: &[Object],
-    placements: &[Placement],
-    camera: &Camera,
+    (objects, placements, camera): (&[Object], &[Placement], &Camera),
+    (first, step): (usize, usize),
     light: Light,
     builder: &mut VolumeBuilder,
     batch: &mut VolumeBatch,
 ) -> usize {
     batch.clear();
-    for (o, p) in objects.iter().zip(placements) {
+    for (o, p) in objects.iter().zip(placements).skip(first).step_by(step) {
         let method = choose_for_placed(&o.caster, p, Scheme::Auto, light, camera, None);
         if method != Method::None {
             batch
@@ -188,32 +189,35 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             t += 1.0 / 60.0;
             let (placements, camera) = frame(&mut objects, t);
+            let scene = (&objects[..], &placements[..], &camera);
             lights
                 .iter()
-                .map(|&l| batch_for(&objects, &placements, &camera, l, &mut builder, &mut batch))
+                .map(|&l| batch_for(scene, (0, 1), l, &mut builder, &mut batch))
                 .sum::<usize>()
         })
     });
-    let mut workers = [
-        (VolumeBuilder::new(), VolumeBatch::default()),
-        (VolumeBuilder::new(), VolumeBatch::default()),
-    ];
+    let mut workers: [(VolumeBuilder, Vec<VolumeBatch>); 2] = std::array::from_fn(|_| {
+        (
+            VolumeBuilder::new(),
+            lights.iter().map(|_| VolumeBatch::default()).collect(),
+        )
+    });
     g.bench_function("cpu_2_threads", |b| {
         b.iter(|| {
             t += 1.0 / 60.0;
             let (placements, camera) = frame(&mut objects, t);
-            let (objects, placements, camera, lights) = (&objects, &placements, &camera, &lights);
+            let scene = (&objects[..], &placements[..], &camera);
+            let lights = &lights;
             std::thread::scope(|s| {
                 let handles: Vec<_> = workers
                     .iter_mut()
                     .enumerate()
-                    .map(|(k, (builder, batch))| {
+                    .map(|(k, (builder, batches))| {
                         s.spawn(move || {
                             lights
                                 .iter()
-                                .skip(k)
-                                .step_by(2)
-                                .map(|&l| batch_for(objects, placements, camera, l, builder, batch))
+                                .zip(batches.iter_mut())
+                                .map(|(&l, batch)| batch_for(scene, (k, 2), l, builder, batch))
                                 .sum::<usize>()
                         })
                     })
