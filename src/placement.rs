@@ -317,7 +317,8 @@ impl RenderOrigin {
     }
 
     /// A world light relative to the origin: a point light moved, a
-    /// directional one unchanged.
+    /// directional one unchanged. A spot light keeps its cone with
+    /// `.with_cone_of(&spot)` ([`Light::with_cone_of`]).
     ///
     /// # Errors
     ///

@@ -130,10 +130,16 @@ pub(super) fn run(
         true => world.render_origin(),
         false => crate::placement::RenderOrigin::WORLD,
     };
-    let moved = world
-        .relative_to(&origin)
-        .map_err(ValidateError::InvalidScene)?;
-    let scene = &moved;
+    // a scene near the world's origin is used as it is (no copy)
+    let moved;
+    let scene = if origin == crate::placement::RenderOrigin::WORLD {
+        world
+    } else {
+        moved = world
+            .relative_to(&origin)
+            .map_err(ValidateError::InvalidScene)?;
+        &moved
+    };
     let prepared = Prepared::new(scene, options, &|done, total| {
         report(Stage::Volumes, done, total)
     })?;

@@ -237,7 +237,7 @@ impl<'a> TechniqueRunner<'a> {
         }
         // every technique draws and is checked relative to the scene's
         // origin, as `validate` is
-        let scene = &scene
+        let scene = scene
             .relative_to(&scene.render_origin())
             .map_err(ValidateError::InvalidScene)?;
         let mut bare = scene.clone();
@@ -251,7 +251,7 @@ impl<'a> TechniqueRunner<'a> {
         };
         Ok(Self {
             renderer,
-            scene: scene.clone(),
+            scene,
             options,
             geometry,
             hard: None,

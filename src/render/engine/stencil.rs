@@ -38,7 +38,7 @@ pub const CLIP_WGSL: &str = include_str!("clip.wgsl");
 /// positions (`w = 0` at infinity), the clip position `@invariant` and
 /// computed by [`CLIP_WGSL`]. No fragment stage is needed (stencil only),
 /// except for light caps, drawn with the cap depth bias
-/// ([`VOLUME_CAP_FRAGMENT_ENTRY`]), and on GL, where
+/// ([`VOLUME_CAP_FRAGMENT_ENTRY`](crate::render::VOLUME_CAP_FRAGMENT_ENTRY)), and on GL, where
 /// [`VOLUME_DEPTH_FRAGMENT_ENTRY`] writes the depth.
 ///
 /// ```
@@ -493,7 +493,7 @@ pub(in crate::render) fn vertex_uniform_layout(
 
 /// The six pipelines every volume source draws with — z-pass and z-fail,
 /// each as stored and with the faces swapped, and z-fail light caps with
-/// the cap depth bias ([`VOLUME_CAP_FRAGMENT_ENTRY`]) both ways — and their
+/// the cap depth bias ([`VOLUME_CAP_FRAGMENT_ENTRY`](crate::render::VOLUME_CAP_FRAGMENT_ENTRY)) both ways — and their
 /// fixed state (no culling, no colour, depth clamped where the config
 /// says), for one vertex shader and vertex layout: the one place that
 /// state and the pipelines' order are written.
