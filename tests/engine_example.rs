@@ -3,9 +3,11 @@
 //! object drawn with its model matrix (rotated, translated, mirrored) —
 //! checked against the CPU ground truth: wherever the truth is clear of the
 //! boundary band, the example's lighting pass added a light exactly where
-//! the surface sees that light; near the origin and with the whole scene
-//! 1e4 … 1e7 away, drawn camera-relative. Also: the volume buffers were
-//! reused on the second frame.
+//! the surface sees that light: near the origin and with the whole scene
+//! 1e4 … 1e7 away (drawn camera-relative), on the CPU, edge-mesh and
+//! compute paths alone and mixed in one stencil pass, in reverse-Z and
+//! standard Z, with methods chosen or forced, with and without 4× MSAA.
+//! Also: the volume buffers were reused on the second frame.
 
 mod common;
 #[path = "../examples/engine.rs"]

@@ -232,3 +232,46 @@ fn welded_vertices_are_counted() {
     assert_eq!(out.positions().len(), 8);
     assert!(r.topology.closed_outward());
 }
+
+#[test]
+fn a_triangular_hole_is_filled_with_one_triangle() {
+    let c = cube();
+    let mut t = c.triangles().to_vec();
+    t.pop();
+    let (out, r) = fixed(&with_triangles(&c, t));
+    assert_eq!(
+        (r.holes_filled, r.triangles_added, r.holes_left_open),
+        (1, 1, 0),
+        "{r:?}"
+    );
+    assert_eq!(out.triangles().len(), 12);
+    assert!(r.topology.closed_outward());
+}
+
+/// Two open squares touching at one corner: that corner has two boundary
+/// edges leaving it, so neither outline can be traced — none is a loop,
+/// and the ambiguous count is its documented upper bound: the four walks
+/// that fail (two per square) and the corner itself; `repair` leaves all
+/// of them open.
+#[test]
+fn loops_through_a_bowtie_vertex_are_ambiguous_and_left_open() {
+    let a = shapes::grid(Vec3::ZERO, Vec3::X, Vec3::Y, 1, 1);
+    let mut both = a.clone();
+    let b: Vec<Vec3> = a
+        .positions()
+        .iter()
+        .map(|p| *p + Vec3::new(1.0, 1.0, 0.0))
+        .collect();
+    both.append(&Mesh::new(b, a.triangles().to_vec()).unwrap())
+        .unwrap();
+    let (welded, _) = fixed(&both);
+    let loops = boundary_loops(&Adjacency::new(&welded));
+    assert_eq!((loops.len(), loops.ambiguous), (0, 5), "{loops:?}");
+    assert!(loops.is_empty());
+    let (_, r) = fixed(&both);
+    assert_eq!((r.holes_filled, r.holes_left_open), (0, 5), "{r:?}");
+    // one square alone: one loop, traced, none ambiguous
+    let one = boundary_loops(&Adjacency::new(&a));
+    assert_eq!((one.len(), one.ambiguous), (1, 0));
+    assert!(!one.is_empty());
+}

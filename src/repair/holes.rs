@@ -25,7 +25,10 @@ pub struct Loops {
     /// Each loop's welded vertices, in order.
     pub loops: Vec<Vec<u32>>,
     /// Loops through a vertex with more than one boundary edge leaving it
-    /// (not traced, so not fillable).
+    /// (not traced, so not fillable), counted as an upper bound: each walk
+    /// along the boundary that fails (it reaches such a vertex, or one an
+    /// earlier failed walk passed), and each such vertex (two squares
+    /// touching at a corner: 5).
     pub ambiguous: usize,
 }
 

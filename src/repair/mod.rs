@@ -148,7 +148,8 @@ pub struct RepairReport {
     /// Triangles added by hole filling.
     pub triangles_added: usize,
     /// Boundary loops left open: not simple (in projection or in 3D), or
-    /// hole filling off.
+    /// hole filling off; loops through a vertex with several boundary
+    /// edges are counted as an upper bound (`Loops::ambiguous`).
     pub holes_left_open: usize,
     /// Closed components turned outward (every face flipped).
     pub components_turned_outward: usize,
