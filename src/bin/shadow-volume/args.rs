@@ -132,25 +132,21 @@ pub(crate) fn parse_spot(s: &str) -> Result<Light, Failure> {
         parse_vec3(at, "--spot X,Y,Z")?,
         parse_vec3(dir, "--spot DX,DY,DZ")?,
     );
-    let angle: f32 = angle
-        .trim()
-        .parse()
-        .ok()
-        .filter(|a: &f32| *a > 0.0 && *a <= 90.0)
-        .ok_or_else(|| {
-            Failure::usage(format!(
-                "--spot ANGLE_DEG is degrees in (0, 90], not '{angle}'"
-            ))
-        })?;
+    let angle: f32 = checked(
+        angle.trim(),
+        |a: &f32| *a > 0.0 && *a <= 90.0,
+        "--spot ANGLE_DEG is degrees in (0, 90]",
+    )?;
     let light = Light::spot(at, dir, angle.to_radians())
         .map_err(|e| Failure::usage(format!("--spot: {e}")))?;
     match range {
         None => Ok(light),
         Some(r) => {
-            let r: f32 = r
-                .trim()
-                .parse()
-                .map_err(|_| Failure::usage(format!("--spot RANGE is a distance, not '{r}'")))?;
+            let r: f32 = checked(
+                r.trim(),
+                |r: &f32| *r > 0.0,
+                "--spot RANGE is a distance > 0",
+            )?;
             light
                 .with_range(r)
                 .map_err(|e| Failure::usage(format!("--spot: {e}")))
