@@ -50,6 +50,7 @@ pub use self::per_view::camera::{Camera, CameraError};
 pub use self::per_view::cap_bias::{cap_depth, CAP_BIAS_MAX, CAP_BIAS_RELATIVE, CAP_BIAS_SLOPE};
 pub use self::per_view::for_view::{build_for_view, ViewVolume};
 pub use self::per_view::method::{choose_for_caster, choose_for_placed, choose_method};
+pub use self::per_view::screen_bounds::{light_bounds, volume_bounds, ScreenBounds, ScreenRect};
 // at the crate root: Caster, Method, Precision, Scheme, ShadowVolume,
 // VolumeBuilder, VolumeOptions
 pub use crate::split::PARALLEL_FACES;

@@ -8,8 +8,10 @@
 //! | `method.rs` | the choice per caster (separating axes, McGuire et al. 2003); what each method draws |
 //! | `for_view.rs` | [`build_for_view`](crate::volume::build_for_view): choose, then build only that |
 //! | `cap_bias.rs` | the light caps' depth bias ([`cap_depth`](crate::volume::cap_depth)) |
+//! | `screen_bounds.rs` | the pixels and depths a light can reach and a volume can cover ([`light_bounds`](crate::volume::light_bounds), [`volume_bounds`](crate::volume::volume_bounds)): scissor rectangles and depth bounds |
 
 pub(crate) mod camera;
 pub(crate) mod cap_bias;
 pub(crate) mod for_view;
 pub(crate) mod method;
+pub(crate) mod screen_bounds;
