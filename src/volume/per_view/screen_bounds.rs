@@ -151,7 +151,8 @@ fn project(points: &[DVec4], view_proj: DMat4, width: u32, height: u32) -> Optio
     for &p in points {
         let clip = view_proj * p;
         // not in front of the eye: the projection bounds nothing
-        if !(clip.w > 1e-12 * clip.truncate().abs().max_element().max(1.0)) {
+        let least = 1e-12 * clip.truncate().abs().max_element().max(1.0);
+        if clip.w.is_nan() || clip.w <= least {
             return None;
         }
         let (x, y, z) = (clip.x / clip.w, clip.y / clip.w, clip.z / clip.w);
