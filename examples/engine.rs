@@ -32,7 +32,7 @@ use shadow_volume::render::{
 use shadow_volume::volume::edge_mesh::EdgeMesh;
 use shadow_volume::{mesh::shapes, Mesh, Placement, RenderOrigin};
 use shadow_volume::{
-    volume::{choose_for_placed, Camera, VolumeBatch},
+    volume::{choose_for_placed, volume_bounds, Camera, ScreenRect, VolumeBatch},
     Method, ShadowVolume,
 };
 use shadow_volume::{Caster, Light, VolumeBuilder, VolumeOptions};
@@ -271,6 +271,23 @@ pub struct Output {
     pub allocations: Vec<usize>,
 }
 
+/// The box around a placed caster (its eight corners placed, in `f64`,
+/// rounded outward).
+fn placed_box(caster: &Caster, placed: &Placement) -> Option<(Vec3, Vec3)> {
+    let (lo, hi) = caster.bounds()?;
+    let corners = (0..8).map(|i| {
+        let c = Vec3::new(
+            if i & 1 != 0 { hi.x } else { lo.x },
+            if i & 2 != 0 { hi.y } else { lo.y },
+            if i & 4 != 0 { hi.z } else { lo.z },
+        );
+        placed.model().transform_point3(c.as_dvec3())
+    });
+    let (a, b) = corners.fold((DVec3::MAX, DVec3::MIN), |(a, b), c| (a.min(c), b.max(c)));
+    let grow = 1e-6 * a.abs().max(b.abs()).max_element();
+    Some(((a - grow).as_vec3(), (b + grow).as_vec3()))
+}
+
 /// Where a caster's volume is built.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Path {
@@ -365,6 +382,9 @@ pub struct Settings {
     /// choice, z-fail: z-pass is only valid for closed volumes); `None`:
     /// chosen per caster and light.
     pub method: Option<Method>,
+    /// Scissor each edge-mesh and compute caster's volume to the pixels it
+    /// can cover (`volume::volume_bounds`); culled where that is empty.
+    pub scissor: bool,
 }
 
 impl Default for Settings {
@@ -374,6 +394,7 @@ impl Default for Settings {
             depth: DepthConvention::ReverseZ,
             samples: 1,
             method: None,
+            scissor: false,
         }
     }
 }
@@ -822,6 +843,29 @@ pub fn render_with(
                 let mut pass = volume_pass.begin(&mut encoder, &depth_view);
                 volume_pass.draw_volumes(&mut pass, &volume_camera, &gpu_volumes[l]);
                 for &(_, o, method) in &per_caster {
+                    // the pixels this caster's volume can cover, or the
+                    // whole image
+                    let rect = settings
+                        .scissor
+                        .then(|| {
+                            let caster = casters[o].as_ref()?;
+                            let box_ = placed_box(caster, &frame_view.placements[o])?;
+                            volume_bounds(box_, &light, view_proj, WIDTH, HEIGHT)
+                        })
+                        .flatten()
+                        .map_or(
+                            ScreenRect {
+                                x: 0,
+                                y: 0,
+                                width: WIDTH,
+                                height: HEIGHT,
+                            },
+                            |b| b.rect,
+                        );
+                    if rect.is_empty() {
+                        continue; // off screen: nothing to count
+                    }
+                    pass.set_scissor_rect(rect.x, rect.y, rect.width, rect.height);
                     if let Some((mesh, per_light)) = &edge_meshes[o] {
                         extrude.draw(&mut pass, &volume_camera, &per_light[l], mesh, method);
                     }

@@ -45,6 +45,7 @@ fn the_engine_example_draws_the_shadows_the_cpu_truth_predicts() {
         depth,
         samples,
         method: None,
+        scissor: false,
     };
     let forced = |method| engine::Settings {
         method: Some(method),
@@ -65,6 +66,14 @@ fn the_engine_example_draws_the_shadows_the_cpu_truth_predicts() {
     // eye is in no shadow and the near plane cuts no volume)
     check(far(0.0), &forced(shadow_volume::Method::ZFail));
     check(far(1e7), &forced(shadow_volume::Method::ZPass));
+    // the GPU-built volumes scissored to the pixels each can cover
+    check(
+        far(1e7),
+        &engine::Settings {
+            scissor: true,
+            ..with(&[EdgeMesh, Compute], ReverseZ, 1)
+        },
+    );
     // 4x MSAA, the lit masks resolved, both conventions
     check(far(0.0), &with(&[Cpu, EdgeMesh, Compute], ReverseZ, 4));
     check(far(1e7), &with(&[Compute, EdgeMesh, Cpu], Standard, 4));
