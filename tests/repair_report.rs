@@ -275,3 +275,86 @@ fn loops_through_a_bowtie_vertex_are_ambiguous_and_left_open() {
     assert_eq!((one.len(), one.ambiguous), (1, 0));
     assert!(!one.is_empty());
 }
+
+#[test]
+fn flipped_faces_are_turned_back_and_counted() {
+    let c = cube();
+    let mut t = c.triangles().to_vec();
+    for f in [0, 5, 9] {
+        t[f].swap(1, 2);
+    }
+    let (out, r) = fixed(&with_triangles(&c, t));
+    assert_eq!(r.faces_flipped, 3, "{r:?}");
+    assert_eq!(
+        faces(&out),
+        faces(&c),
+        "the cube's own faces, wound as they were"
+    );
+    assert!(r.topology.closed_outward());
+}
+
+/// A closed tent — a 3 × 3 grid on top, a fan of triangles down to an apex
+/// — with an L of three top cells removed, and a U of seven: the holes are
+/// not convex (the U's notch is two cells deep), and the patch must cover
+/// exactly the hole (its area, and every patch triangle's centroid inside
+/// it), closing the tent outward.
+#[test]
+fn a_hole_that_is_not_convex_is_filled_inside_its_outline() {
+    let l_shape = |x: f32, y: f32| (x < 2.0 && y < 1.0) || (x < 1.0 && y < 2.0);
+    let u_shape = |x: f32, y: f32| !(x > 1.0 && x < 2.0 && y > 1.0);
+    fill_inside(&l_shape, 3.0);
+    fill_inside(&u_shape, 7.0);
+}
+
+fn fill_inside(shape: &dyn Fn(f32, f32) -> bool, cells: f32) {
+    let top = shapes::grid(Vec3::new(0.0, 0.0, 1.0), Vec3::X * 3.0, Vec3::Y * 3.0, 3, 3);
+    let mut positions = top.positions().to_vec();
+    positions.push(Vec3::new(1.5, 1.5, -1.0));
+    let apex = (positions.len() - 1) as u32;
+    let mut t = top.triangles().to_vec();
+    // the fan: every boundary edge a → b of the top gets (b, a, apex)
+    let edges: std::collections::HashSet<(u32, u32)> = t
+        .iter()
+        .flat_map(|f| [(f[0], f[1]), (f[1], f[2]), (f[2], f[0])])
+        .collect();
+    for &(a, b) in &edges {
+        if !edges.contains(&(b, a)) {
+            t.push([b, a, apex]);
+        }
+    }
+    let tent = Mesh::new(positions.clone(), t.clone()).unwrap();
+    assert!(
+        TopologyReport::of(&tent).closed_outward(),
+        "the tent is closed"
+    );
+    let in_l = |p: Vec3| p.z == 1.0 && shape(p.x, p.y);
+    let centroid = |f: &[u32; 3]| f.iter().map(|&v| positions[v as usize]).sum::<Vec3>() / 3.0;
+    let kept: Vec<[u32; 3]> = t.iter().filter(|f| !in_l(centroid(f))).copied().collect();
+    assert_eq!(kept.len(), t.len() - 2 * cells as usize);
+    let (out, r) = fixed(&Mesh::new(positions, kept).unwrap());
+    assert_eq!((r.holes_filled, r.holes_left_open), (1, 0), "{r:?}");
+    assert!(r.topology.closed_outward(), "{:?}", r.topology);
+    let p = out.positions();
+    let patch: Vec<&[u32; 3]> = out
+        .triangles()
+        .iter()
+        .filter(|f| f.iter().all(|&v| p[v as usize].z == 1.0))
+        .filter(|f| in_l(f.iter().map(|&v| p[v as usize]).sum::<Vec3>() / 3.0))
+        .collect();
+    assert_eq!(
+        patch.len(),
+        r.triangles_added,
+        "every patch triangle inside the L"
+    );
+    let area: f32 = patch
+        .iter()
+        .map(|f| {
+            let [a, b, c] = f.map(|v| p[v as usize]);
+            (b - a).cross(c - a).z * 0.5
+        })
+        .sum();
+    assert!(
+        (area - cells).abs() < 1e-5,
+        "the patch covers the hole, facing up: {area}"
+    );
+}
