@@ -358,3 +358,59 @@ fn fill_inside(shape: &dyn Fn(f32, f32) -> bool, cells: f32) {
         "the patch covers the hole, facing up: {area}"
     );
 }
+
+#[test]
+fn a_weld_distance_merges_near_vertices() {
+    // the cube with vertex 0's copy moved by 1e-4 and used by one face
+    let c = cube();
+    let mut positions = c.positions().to_vec();
+    positions.push(positions[0] + Vec3::new(1e-4, 0.0, 0.0));
+    let copy = (positions.len() - 1) as u32;
+    let mut t = c.triangles().to_vec();
+    let f = t.iter().position(|t| t.contains(&0)).unwrap();
+    for v in &mut t[f] {
+        if *v == 0 {
+            *v = copy;
+        }
+    }
+    let mesh = Mesh::new(positions, t).unwrap();
+    let (_, exact) = fixed(&mesh);
+    assert_eq!(exact.vertices_merged, 0, "apart: not merged exactly");
+    assert!(!exact.topology.closed);
+    let options = RepairOptions::DEFAULT.with_weld_distance(1e-3);
+    let (out, r) = repair(&mesh, &options).unwrap();
+    assert_eq!(r.vertices_merged, 1, "{r:?}");
+    assert_eq!(out.positions().len(), 8);
+    assert!(r.topology.closed_outward());
+}
+
+/// A Möbius strip has no consistent orientation: counted, left as it is.
+#[test]
+fn a_moebius_strip_is_counted_non_orientable() {
+    let n = 24;
+    let mut positions = Vec::new();
+    for i in 0..n {
+        let a = std::f32::consts::TAU * i as f32 / n as f32;
+        let centre = Vec3::new(a.cos(), a.sin(), 0.0) * 3.0;
+        // the strip's width turns half a turn on the way round
+        let across = Vec3::new(a.cos(), a.sin(), 0.0) * (a / 2.0).cos() + Vec3::Z * (a / 2.0).sin();
+        positions.push(centre + across * 0.5);
+        positions.push(centre - across * 0.5);
+    }
+    let mut t = Vec::new();
+    for i in 0..n as u32 {
+        let (a, b) = (2 * i, 2 * i + 1);
+        // at the seam the strip comes back turned over
+        let (c, d) = if i + 1 == n as u32 {
+            (1, 0)
+        } else {
+            (2 * i + 2, 2 * i + 3)
+        };
+        t.push([a, b, c]);
+        t.push([b, d, c]);
+    }
+    let strip = Mesh::new(positions, t).unwrap();
+    let (_, r) = fixed(&strip);
+    assert_eq!(r.non_orientable_components, 1, "{r:?}");
+    assert_eq!(r.components_turned_outward, 0);
+}
