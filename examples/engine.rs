@@ -271,23 +271,6 @@ pub struct Output {
     pub allocations: Vec<usize>,
 }
 
-/// The box around a placed caster (its eight corners placed, in `f64`,
-/// rounded outward).
-fn placed_box(caster: &Caster, placed: &Placement) -> Option<(Vec3, Vec3)> {
-    let (lo, hi) = caster.bounds()?;
-    let corners = (0..8).map(|i| {
-        let c = Vec3::new(
-            if i & 1 != 0 { hi.x } else { lo.x },
-            if i & 2 != 0 { hi.y } else { lo.y },
-            if i & 4 != 0 { hi.z } else { lo.z },
-        );
-        placed.model().transform_point3(c.as_dvec3())
-    });
-    let (a, b) = corners.fold((DVec3::MAX, DVec3::MIN), |(a, b), c| (a.min(c), b.max(c)));
-    let grow = 1e-6 * a.abs().max(b.abs()).max_element();
-    Some(((a - grow).as_vec3(), (b + grow).as_vec3()))
-}
-
 /// Where a caster's volume is built.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Path {
@@ -849,7 +832,7 @@ pub fn render_with(
                         .scissor
                         .then(|| {
                             let caster = casters[o].as_ref()?;
-                            let box_ = placed_box(caster, &frame_view.placements[o])?;
+                            let box_ = frame_view.placements[o].place_box(caster.bounds()?);
                             volume_bounds(box_, &light, view_proj, WIDTH, HEIGHT)
                         })
                         .flatten()

@@ -141,6 +141,38 @@ impl Placement {
         self.model.transform_point3(p.as_dvec3()).as_vec3()
     }
 
+    /// The box around a model-space box `(lo, hi)` placed: its eight
+    /// corners placed in `f64`, bounded, rounded outward (a relative 1e-6),
+    /// so nothing of the placed caster lies outside it. The box itself for
+    /// the identity.
+    ///
+    /// ```
+    /// use glam::{DMat4, Vec3};
+    /// use shadow_volume::Placement;
+    /// let turned = Placement::new(DMat4::from_rotation_z(std::f64::consts::FRAC_PI_4))?;
+    /// let (lo, hi) = turned.place_box((Vec3::splat(-1.0), Vec3::splat(1.0)));
+    /// assert!(hi.x > 1.414 && lo.x < -1.414);
+    /// # Ok::<(), shadow_volume::PlacementError>(())
+    /// ```
+    #[must_use]
+    pub fn place_box(&self, (lo, hi): (Vec3, Vec3)) -> (Vec3, Vec3) {
+        if self.model == DMat4::IDENTITY {
+            return (lo, hi);
+        }
+        let (mut a, mut b) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for i in 0..8 {
+            let c = Vec3::new(
+                if i & 1 != 0 { hi.x } else { lo.x },
+                if i & 2 != 0 { hi.y } else { lo.y },
+                if i & 4 != 0 { hi.z } else { lo.z },
+            );
+            let p = self.model.transform_point3(c.as_dvec3());
+            (a, b) = (a.min(p), b.max(p));
+        }
+        let grow = 1e-6 * a.abs().max(b.abs()).max_element();
+        ((a - grow).as_vec3(), (b + grow).as_vec3())
+    }
+
     /// A model-space homogeneous position in the frame the matrix maps to:
     /// `w = 1` a point ([`Placement::place_point`]), `w = 0` a direction
     /// (the linear part alone), in `f64`, rounded once.

@@ -323,20 +323,8 @@ pub fn choose_for_placed(
     let Some((lo, hi)) = caster.bounds() else {
         return Method::None;
     };
-    let bounds = if placement.model() == glam::DMat4::IDENTITY {
-        (lo, hi)
-    } else {
-        let corners = box_corners(lo.as_dvec3(), hi.as_dvec3())
-            .map(|c| placement.model().transform_point3(c));
-        let (a, b) = corners.iter().fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(a, b), c| (a.min(*c), b.max(*c)),
-        );
-        // outward: a box that rounds inward could let z-pass through
-        let grow = 1e-6 * a.abs().max(b.abs()).max_element();
-        ((a - grow).as_vec3(), (b + grow).as_vec3())
-    };
-    match choose_method(bounds, light, camera, range) {
+    // outward: a box that rounds inward could let z-pass through
+    match choose_method(placement.place_box((lo, hi)), light, camera, range) {
         Method::ZPass if caster.resolve(scheme) == Scheme::Robust => Method::ZFail,
         m => m,
     }
