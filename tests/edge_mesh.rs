@@ -122,10 +122,29 @@ fn check(caster: &Caster, light: Light, scheme: Scheme) -> Result<(), TestCaseEr
             .take(4)
             .collect::<Vec<_>>()
     );
+    // the buffers are laid out as the CPU builder lays them out: each cap
+    // part, and the reversed run at the light cap's end, holds the same
+    // triangles
+    prop_assert_eq!(
+        range_set(&gpu, &gpu.light_cap),
+        range_set(&reference, &reference.light_cap),
+        "light caps differ"
+    );
+    prop_assert_eq!(
+        range_set(&gpu, &gpu.reversed_light_cap),
+        range_set(&reference, &reference.reversed_light_cap),
+        "reversed light-cap runs differ"
+    );
+    prop_assert_eq!(gpu.reversed_light_cap.end, gpu.light_cap.end);
     if mesh.scheme == Scheme::Robust || mesh.far_cap_triangles() > 0 {
         prop_assert_eq!(
             emulation.triangle_set(&ALL),
             TriangleSet::from_buffers(&reference, &ALL, light)
+        );
+        prop_assert_eq!(
+            range_set(&gpu, &gpu.dark_cap),
+            range_set(&reference, &reference.dark_cap),
+            "dark caps differ"
         );
     } else {
         prop_assert!(
@@ -134,6 +153,17 @@ fn check(caster: &Caster, light: Light, scheme: Scheme) -> Result<(), TestCaseEr
         );
     }
     Ok(())
+}
+
+/// The triangles of the index range `r` of `b`, as a canonical set.
+fn range_set(b: &VolumeBuffers, r: &std::ops::Range<u32>) -> TriangleSet {
+    let mut set = TriangleSet::new();
+    set.add_triangles(
+        &b.positions,
+        &b.indices[r.start as usize..r.end as usize],
+        false,
+    );
+    set
 }
 
 /// [`check`] under both schemes.
