@@ -8,7 +8,10 @@
 
 use glam::Vec3;
 use shadow_volume::mesh::shapes;
-use shadow_volume::repair::{boundary_loops, repair, RepairError, RepairOptions, RepairReport};
+use shadow_volume::repair::{
+    boundary_loops, fill_holes, repair, Loops, RepairError, RepairOptions, RepairReport,
+    MAX_HOLE_EDGES, MAX_HOLE_EDGES_TOTAL,
+};
 use shadow_volume::{Adjacency, Mesh, TopologyReport};
 
 fn cube() -> Mesh {
@@ -413,4 +416,113 @@ fn a_moebius_strip_is_counted_non_orientable() {
     let (_, r) = fixed(&strip);
     assert_eq!(r.non_orientable_components, 1, "{r:?}");
     assert_eq!(r.components_turned_outward, 0);
+}
+
+/// Loops handed to `fill_holes` as they are: the unit square `0..4` in
+/// the plane z = 0 as a real hole, and what makes a loop not simple.
+fn plane_points() -> Vec<Vec3> {
+    [
+        // 0..4: the unit square, counter-clockwise from above
+        (0.0, 0.0),
+        (1.0, 0.0),
+        (1.0, 1.0),
+        (0.0, 1.0),
+        // 4..8: a bow-tie of unequal lobes (its Newell normal is not zero)
+        (3.0, 0.0),
+        (5.0, 2.0),
+        (5.0, 0.0),
+        (3.0, 1.0),
+        // 8..12: two triangles touching at one point, 8 and 11 coincide
+        (6.0, 0.0),
+        (7.0, 0.0),
+        (7.0, 1.0),
+        (6.0, 0.0),
+        (5.0, -1.0),
+        (5.5, -2.0),
+        // 14..18: a triangle whose loop comes back along its first edge
+        // to a vertex in its middle (a T-junction on the hole's rim)
+        (8.0, 0.0),
+        (9.0, 0.0),
+        (9.0, 1.0),
+        (8.5, 0.0),
+        // 18..24: a pinched outline: vertex 22 on the edge 18 → 19, its
+        // own edges leaving it upward
+        (10.0, 0.0),
+        (14.0, 0.0),
+        (14.0, 4.0),
+        (13.0, 4.0),
+        (12.0, 0.0),
+        (11.0, 4.0),
+    ]
+    .iter()
+    .map(|&(x, y)| Vec3::new(x, y, 0.0))
+    .collect()
+}
+
+fn loops(cycles: Vec<Vec<u32>>) -> Loops {
+    let mut l = Loops::default();
+    l.loops = cycles;
+    l
+}
+
+#[test]
+fn loops_that_are_not_simple_in_projection_are_left_open() {
+    let p = plane_points();
+    let square = vec![0, 1, 2, 3];
+    let bowtie = vec![4, 5, 6, 7];
+    let touching = vec![8, 9, 10, 11, 12, 13];
+    let back_along = vec![14, 15, 16, 17];
+    let pinched = vec![18, 19, 20, 21, 22, 23];
+    for bad in [&bowtie, &touching, &back_along, &pinched] {
+        let mut t = Vec::new();
+        let added = fill_holes(&p, &loops(vec![bad.clone(), square.clone()]), &mut t);
+        // only the square is filled: two triangles, wound like the loop
+        assert_eq!(added, vec![0..2], "{bad:?}");
+        assert_eq!(t.len(), 2);
+        assert!(t.iter().flatten().all(|v| square.contains(v)), "{t:?}");
+        for tri in &t {
+            let [a, b, c] = tri.map(|v| p[v as usize]);
+            assert!((b - a).cross(c - a).z > 0.0, "{tri:?} faces down");
+        }
+        let mut alone = Vec::new();
+        assert!(fill_holes(&p, &loops(vec![bad.clone()]), &mut alone).is_empty());
+        assert!(alone.is_empty(), "{bad:?} filled: {alone:?}");
+    }
+}
+
+/// The size limits, with loops that fail at once (every vertex on one
+/// point: no normal) to reach them without triangulating a million edges:
+/// they count towards the total all the same, as a loop tried is work
+/// done.
+#[test]
+fn holes_beyond_the_size_limits_are_left_open() {
+    let p = plane_points();
+    let square = vec![0, 1, 2, 3];
+    let fill = |cycles: Vec<Vec<u32>>| {
+        let mut t = Vec::new();
+        fill_holes(&p, &loops(cycles), &mut t).len()
+    };
+    // one loop at the per-hole limit is tried (and fails: no normal), one
+    // edge more is not tried; neither costs the square its fill
+    assert_eq!(fill(vec![vec![0; MAX_HOLE_EDGES], square.clone()]), 1);
+    assert_eq!(fill(vec![vec![0; MAX_HOLE_EDGES + 1], square.clone()]), 1);
+    // the total: the square fits exactly at the limit, one edge over it
+    // does not, and a loop skipped for its own size does not count
+    let before = MAX_HOLE_EDGES_TOTAL - square.len();
+    let mut at_limit: Vec<Vec<u32>> = (0..before / MAX_HOLE_EDGES)
+        .map(|_| vec![0; MAX_HOLE_EDGES])
+        .collect();
+    at_limit.push(vec![0; before % MAX_HOLE_EDGES]);
+    assert_eq!(
+        at_limit.iter().map(Vec::len).sum::<usize>() + 4,
+        MAX_HOLE_EDGES_TOTAL
+    );
+    let mut fits = at_limit.clone();
+    fits.push(vec![0; MAX_HOLE_EDGES + 1]);
+    fits.push(square.clone());
+    assert_eq!(fill(fits), 1);
+    let mut over = at_limit;
+    over.push(vec![0]);
+    over.push(square.clone());
+    assert_eq!(fill(over), 0);
 }

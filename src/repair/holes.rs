@@ -4,7 +4,8 @@
 //! (feature `repair`); the triangles inside the loop, found by the parity
 //! of constraint edges crossed from the outer face, close the hole. Loops
 //! that are not simple in projection — two vertices on one point, a
-//! vertex on another edge, crossing edges — are left open, as are loops
+//! vertex on another edge, crossing edges, a patch whose outline is not
+//! the loop — are left open, as are loops
 //! through a vertex with several boundary edges, and loops whose patch
 //! would need a chord that is already an edge of the mesh (a coarse mesh
 //! around a small hole): a third face on that edge would make it
@@ -279,5 +280,22 @@ fn triangulate(positions: &[Vec3], cycle: &[u32]) -> Option<Vec<[u32; 3]>> {
             patch.push(t);
         }
     }
-    (patch.len() == k - 2).then_some(patch)
+    if patch.len() != k - 2 {
+        return None;
+    }
+    // The patch must close exactly this loop: its boundary — the directed
+    // edges left once each chord's two directions cancel — is the loop's
+    // edges. A loop that runs back along its own edge (a vertex on it, a
+    // T-junction) passes every test above and triangulates to a patch
+    // with another boundary, which would leave the hole open around it.
+    let mut open = std::collections::HashSet::with_capacity(k);
+    for t in &patch {
+        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            if !open.remove(&(b, a)) && !open.insert((a, b)) {
+                return None;
+            }
+        }
+    }
+    let closes = open.len() == k && (0..k).all(|i| open.contains(&(cycle[i], cycle[(i + 1) % k])));
+    closes.then_some(patch)
 }
