@@ -104,6 +104,6 @@ pub use mesh::adjacency::Adjacency;
 pub use mesh::indexed::{Mesh, MeshError};
 pub use mesh::topology::TopologyReport;
 pub use placement::{Placement, PlacementError, RenderOrigin};
-pub use vocabulary::{Facing, Method, ParseNameError, Precision, Scheme};
+pub use vocabulary::{Cull, Facing, Method, ParseNameError, Precision, Scheme};
 pub use volume::per_light::builder::{ShadowVolume, VolumeBuilder, VolumeOptions};
 pub use volume::per_mesh::caster::Caster;

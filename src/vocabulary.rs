@@ -270,6 +270,42 @@ impl Method {
     }
 }
 
+/// How much of each volume to draw: what a scene needs, modelled (Doom 3's
+/// per-light scissor; Lloyd et al.'s CC shadow volumes, 2004).
+///
+/// ```
+/// use shadow_volume::Cull;
+/// assert_eq!("clamp".parse::<Cull>(), Ok(Cull::Clamp));
+/// assert!(Cull::Clamp > Cull::Scissor && Cull::Scissor > Cull::None);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
+pub enum Cull {
+    /// Every volume whole, on the whole screen (only the frustum cull of
+    /// [`Method::None`]).
+    None,
+    /// Each volume scissored to the screen rectangle its light can reach
+    /// and the volume can cover ([`crate::volume::light_bounds`],
+    /// [`crate::volume::volume_bounds`]).
+    Scissor,
+    /// Scissored, and cut at a plane beyond the last receiver its shadow
+    /// can fall on ([`crate::volume::clamp_plane`]); a caster whose shadow
+    /// falls on no receiver is culled.
+    #[default]
+    Clamp,
+}
+
+impl Cull {
+    /// `none`, `scissor` or `clamp`.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Scissor => "scissor",
+            Self::Clamp => "clamp",
+        }
+    }
+}
+
 /// A name that is not one of an option's: what was parsed, what was given
 /// and the names it takes.
 ///
@@ -354,6 +390,7 @@ names!(
     "the method",
     [Method::None, Method::ZPass, Method::ZFail]
 );
+names!(Cull, "the cull", [Cull::None, Cull::Scissor, Cull::Clamp]);
 
 #[cfg(test)]
 mod tests {
@@ -377,6 +414,7 @@ mod tests {
         round_trip(&[Precision::Fast, Precision::F64, Precision::Exact]);
         round_trip(&[Scheme::Auto, Scheme::Closed, Scheme::Robust]);
         round_trip(&[Method::None, Method::ZPass, Method::ZFail]);
+        round_trip(&[Cull::None, Cull::Scissor, Cull::Clamp]);
         assert_eq!(
             "zfil".parse::<Method>().unwrap_err().to_string(),
             "the method takes none, zpass or zfail, not 'zfil'"

@@ -46,8 +46,8 @@ pub(crate) struct VolTri {
     /// belong to their finite–finite edges: the silhouette edge, where the
     /// side quad leaves the caster's surface at equal depth.
     pub(crate) rim: [bool; 4],
-    /// A light-cap triangle (z-fail, all three vertices finite): drawn
-    /// with the cap depth bias ([`crate::volume::cap_depth`]).
+    /// A light-cap triangle (z-fail, in the volume's light-cap range):
+    /// drawn with the cap depth bias ([`crate::volume::cap_depth`]).
     pub(crate) cap: bool,
 }
 
@@ -92,6 +92,7 @@ impl VolTri {
         eye: [f32; 4],
         steps: (DVec3, DVec3),
         zfail: bool,
+        cap: bool,
     ) -> Option<Self> {
         if collinear(a, b, c) {
             return None;
@@ -111,7 +112,7 @@ impl VolTri {
             nforms: 0,
             grads: [0.0; 4],
             rim: [false; 4],
-            cap: zfail && a[3] != 0.0 && b[3] != 0.0 && c[3] != 0.0,
+            cap: zfail && cap,
         };
         if infinite {
             let (p, q, r) = (xyz(a), xyz(b), xyz(c));

@@ -18,14 +18,16 @@ use super::model::{ModelCaster, ModelFaces, ModelLight, ModelScene};
 use super::view::TruthView;
 
 /// One volume as the GPU draws it: homogeneous positions (`w = 0` at
-/// infinity), the drawn triangle list, and how it is counted.
+/// infinity), the drawn triangle list, how it is counted, and which of
+/// its triangles are the light cap (drawn with the cap depth bias,
+/// [`crate::volume::cap_depth`]), as [`crate::render::VolumeDraw`] says.
 ///
 /// ```
 /// use shadow_volume::{truth::DrawnVolume, Method};
-/// let empty = DrawnVolume { positions: &[], indices: &[], method: Method::ZFail };
+/// let empty = DrawnVolume { positions: &[], indices: &[], method: Method::ZFail, light_cap: 0..0 };
 /// assert!(empty.indices.is_empty());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct DrawnVolume<'a> {
     /// Homogeneous positions.
     pub positions: &'a [[f32; 4]],
@@ -33,6 +35,11 @@ pub struct DrawnVolume<'a> {
     pub indices: &'a [u32],
     /// z-pass or z-fail ([`Method::None`] counts nothing).
     pub method: Method,
+    /// The index range (into `indices`) of the light cap, which z-fail
+    /// draws with the cap depth bias; `0..0` when it has none. (A clamped
+    /// volume, [`crate::volume::clamp_volume`], has finite sides and dark
+    /// cap: only this range says which triangles are the cap.)
+    pub light_cap: std::ops::Range<u32>,
 }
 
 /// Whether a pixel's visible surface sees a light.
@@ -214,6 +221,7 @@ impl GroundTruth {
                 model: None,
             };
             for volume in volumes.iter().filter(|v| v.method != Method::None) {
+                let caps = volume.light_cap.start as usize / 3..volume.light_cap.end as usize / 3;
                 for (t, tri) in volume.indices.chunks_exact(3).enumerate() {
                     let mut p = [[0.0; 4]; 3];
                     for (k, &i) in tri.iter().enumerate() {
@@ -228,10 +236,11 @@ impl GroundTruth {
                     }
                     let [a, b, c] = p;
                     let zfail = volume.method == Method::ZFail;
-                    let Some(mut vt) = VolTri::new(a, b, c, eye4, steps, zfail) else {
+                    let cap = zfail && caps.contains(&t);
+                    let Some(mut vt) = VolTri::new(a, b, c, eye4, steps, zfail, cap) else {
                         continue;
                     };
-                    if a[3] == 1.0 && b[3] == 1.0 && c[3] == 1.0 {
+                    if cap && a[3] == 1.0 && b[3] == 1.0 && c[3] == 1.0 {
                         let key = tri_key(xyz(a), xyz(b), xyz(c));
                         vt.coincident = by_key.get(&key).copied().unwrap_or(NO_INDEX);
                     }
@@ -327,7 +336,7 @@ impl GroundTruth {
     ) -> usize {
         use crate::predicates::homogeneous::Crossing;
         let eye4 = self.eye.extend(1.0).to_array();
-        let Some(tri) = VolTri::new(a, b, c, eye4, self.steps, zfail) else {
+        let Some(tri) = VolTri::new(a, b, c, eye4, self.steps, zfail, false) else {
             return 0;
         };
         rays.iter()

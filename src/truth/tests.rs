@@ -327,10 +327,17 @@ fn the_independent_count_agrees_with_the_builder_and_catches_a_wrong_volume() {
                 .iter()
                 .zip(&volumes)
                 .zip(methods)
-                .map(|((b, v), method)| DrawnVolume {
-                    positions: &b.buffers.positions,
-                    indices: v,
-                    method,
+                .map(|((b, v), method)| {
+                    // side quads removed move the cap back
+                    let full = method.drawn(&b.buffers).unwrap().len() as u32;
+                    let removed = full - v.len() as u32;
+                    let cap = method.drawn_light_cap(&b.buffers);
+                    DrawnVolume {
+                        positions: &b.buffers.positions,
+                        indices: v,
+                        method,
+                        light_cap: cap.start - removed..cap.end - removed,
+                    }
                 })
                 .collect();
             let objects = [true, true, false];

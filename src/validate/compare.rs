@@ -222,6 +222,7 @@ pub(super) fn run(
             shadow_map_mismatches: None,
             shadow_map_mismatches_outside_band: None,
             first_mismatches: Vec::new(),
+            volume_fragments: light.fragments,
         };
         let mut map = Vec::with_capacity(n);
         for i in 0..n {

@@ -51,7 +51,8 @@ pub use self::key::{
 };
 pub use self::options::{scheme_for, ValidateError, ValidateOptions};
 pub use self::results::{
-    CasterMethod, LightValidation, MismatchKind, PixelMismatch, Validation, FIRST_MISMATCHES,
+    CasterMethod, LightValidation, MismatchKind, PixelMismatch, Validation, VolumeFragments,
+    FIRST_MISMATCHES,
 };
 pub use self::scene::{default_scene, scene_for_mesh, Scene, SceneObject};
 pub use self::soft::{

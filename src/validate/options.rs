@@ -2,6 +2,7 @@
 
 use crate::render::{RenderError, VolumePath};
 use crate::vocabulary::Caps;
+use crate::vocabulary::Cull;
 use crate::vocabulary::Method;
 use crate::vocabulary::Precision;
 use crate::vocabulary::Scheme;
@@ -53,6 +54,12 @@ pub struct ValidateOptions {
     ///
     /// [`Scene::render_origin`]: crate::validate::Scene::render_origin
     pub camera_relative: bool,
+    /// How much of each volume is drawn (the CPU path; the GPU paths draw
+    /// whole volumes): [`Cull::Clamp`] (default) cuts each at a plane
+    /// beyond the last object its shadow can fall on and culls a caster
+    /// whose shadow falls on none; the fill both cost is reported per
+    /// light ([`LightValidation::volume_fragments`](crate::validate::LightValidation::volume_fragments)).
+    pub cull: Cull,
 }
 
 impl ValidateOptions {
@@ -71,6 +78,7 @@ impl ValidateOptions {
         shadow_map: None,
         path: VolumePath::Cpu,
         camera_relative: true,
+        cull: Cull::Clamp,
     };
 
     /// Sets (or with `None` clears) the forced method.
@@ -141,6 +149,19 @@ impl ValidateOptions {
     #[must_use]
     pub const fn with_path(mut self, path: VolumePath) -> Self {
         self.path = path;
+        self
+    }
+
+    /// Sets how much of each volume is drawn.
+    ///
+    /// ```
+    /// use shadow_volume::{validate::ValidateOptions, Cull};
+    /// assert_eq!(ValidateOptions::DEFAULT.with_cull(Cull::None).cull, Cull::None);
+    /// assert_eq!(ValidateOptions::DEFAULT.cull, Cull::Clamp);
+    /// ```
+    #[must_use]
+    pub const fn with_cull(mut self, cull: Cull) -> Self {
+        self.cull = cull;
         self
     }
 

@@ -9,6 +9,7 @@ use crate::light::Light;
 use crate::mesh::Adjacency;
 use crate::render::{GpuVolumeDraw, VolumeDraw, VolumePath};
 use crate::truth::{DrawnVolume, GroundTruth, ModelCaster, TruthError};
+use crate::vocabulary::Cull;
 use crate::vocabulary::Method;
 use crate::vocabulary::Scheme;
 use crate::volume::edge_mesh::EdgeMesh;
@@ -16,10 +17,12 @@ use crate::volume::per_light::builder::VolumeBuilder;
 use crate::volume::per_light::sink::VolumeBuffers;
 use crate::volume::per_mesh::caster::Caster;
 use crate::volume::per_view::camera::CameraError;
+use crate::volume::per_view::clamp::{clamp_plane, clamp_volume, Clamp};
+use crate::volume::per_view::fill::volume_fragments;
 use crate::volume::per_view::method::choose_for_caster;
 
 use super::options::{ValidateError, ValidateOptions};
-use super::results::CasterMethod;
+use super::results::{CasterMethod, VolumeFragments};
 use super::scene::Scene;
 
 /// One drawn volume.
@@ -67,6 +70,9 @@ pub(super) struct PreparedLight {
     pub(super) volumes: Vec<PreparedVolume>,
     /// The independent count's view of the casters (`truth/model.rs`).
     pub(super) model: Vec<ModelCaster>,
+    /// The fill of the volumes as [`Cull::None`] would draw them and as
+    /// drawn.
+    pub(super) fragments: VolumeFragments,
 }
 
 impl PreparedLight {
@@ -144,6 +150,13 @@ impl Prepared {
             casters.push(caster);
         }
         let casts: Vec<bool> = scene.objects.iter().map(|o| o.casts_shadow).collect();
+        // every object receives shadows: the boxes a clamped volume keeps
+        let boxes: Vec<(glam::Vec3, glam::Vec3)> = scene
+            .objects
+            .iter()
+            .filter_map(|o| o.mesh.bounds())
+            .collect();
+        let size = (scene.width, scene.height);
 
         let mut builder = VolumeBuilder::new();
         let mut lights = Vec::with_capacity(scene.lights.len());
@@ -154,6 +167,11 @@ impl Prepared {
                 casters: Vec::new(),
                 volumes: Vec::new(),
                 model: Vec::new(),
+                fragments: VolumeFragments {
+                    cull: options.cull,
+                    none: 0,
+                    drawn: 0,
+                },
             };
             for (o, caster) in casters.iter().enumerate() {
                 let Some(caster) = caster else { continue };
@@ -166,10 +184,33 @@ impl Prepared {
                         source,
                     })?;
                 let scheme = built.stats.scheme;
-                let buffers = built.buffers;
-                let method = options
+                let mut buffers = built.buffers;
+                let mut method = options
                     .method
                     .unwrap_or_else(|| choose_for_caster(caster, scheme, light, &camera, None));
+                let fill = |b: &VolumeBuffers, m: Method| {
+                    let drawn = m.drawn(b).unwrap_or(&[]);
+                    volume_fragments(&b.positions, drawn, view.view_proj, size.0, size.1, None)
+                };
+                prepared.fragments.none += fill(&buffers, method);
+                if options.cull == Cull::Clamp && method != Method::None {
+                    // z-pass counts from the eye: keep it in front too
+                    let eye = (method == Method::ZPass).then(|| camera.eye());
+                    let bounds = caster.bounds();
+                    match bounds.map(|b| clamp_plane(&light, b, &boxes, eye)) {
+                        Some(Clamp::Plane(plane)) => {
+                            buffers = clamp_volume(&buffers, &light, &plane).map_err(|e| {
+                                ValidateError::InvalidScene(format!(
+                                    "clamping the volume of {name:?} for light {l}: {e}"
+                                ))
+                            })?;
+                        }
+                        // its shadow falls on no receiver: culled
+                        Some(Clamp::NoReceiver) => method = Method::None,
+                        Some(Clamp::Infinite) | None => {}
+                    }
+                }
+                prepared.fragments.drawn += fill(&buffers, method);
                 let drawn = VolumeDraw::from_buffers(&buffers, method)
                     .map_err(|e| ValidateError::InvalidScene(e.to_string()))?
                     .indices
@@ -210,6 +251,7 @@ impl Prepared {
                         positions: &v.buffers.positions,
                         indices: v.drawn(),
                         method: v.method,
+                        light_cap: v.method.drawn_light_cap(&v.buffers),
                     })
                     .collect();
                 (l.light, volumes)

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec4;
 
 use crate::render::{stencil_heatmap, write_png, AdapterReport, ShadowMapParams, VolumePath};
+use crate::vocabulary::Cull;
 use crate::vocabulary::Method;
 use crate::vocabulary::Scheme;
 
@@ -36,6 +37,37 @@ pub struct CasterMethod {
     pub triangles_saved: usize,
 }
 
+/// The fill a light's volumes cost: fragments their triangles rasterise
+/// (both windings, no depth test; [`crate::volume::volume_fragments`]),
+/// as [`Cull::None`] draws them and as drawn under `cull`.
+///
+/// ```
+/// use shadow_volume::{validate::VolumeFragments, Cull};
+/// let f = VolumeFragments { cull: Cull::Clamp, none: 1000, drawn: 400 };
+/// assert_eq!(f.ratio(), 0.4);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct VolumeFragments {
+    /// How the drawn volumes were culled.
+    pub cull: Cull,
+    /// Fragments of the whole volumes.
+    pub none: u64,
+    /// Fragments of the volumes as drawn.
+    pub drawn: u64,
+}
+
+impl VolumeFragments {
+    /// `drawn / none` (1 when nothing would be drawn).
+    #[must_use]
+    pub fn ratio(&self) -> f64 {
+        if self.none == 0 {
+            1.0
+        } else {
+            self.drawn as f64 / self.none as f64
+        }
+    }
+}
+
 /// The comparison for one light.
 ///
 /// ```
@@ -57,6 +89,7 @@ pub struct CasterMethod {
 ///     shadow_map_mismatches: None,
 ///     shadow_map_mismatches_outside_band: None,
 ///     first_mismatches: vec![],
+///     volume_fragments: shadow_volume::validate::VolumeFragments { cull: shadow_volume::Cull::Clamp, none: 0, drawn: 0 },
 /// };
 /// assert!(l.is_clean());
 /// ```
@@ -102,6 +135,9 @@ pub struct LightValidation {
     /// The first [`FIRST_MISMATCHES`] mismatched pixels outside the band,
     /// top row first: where to look.
     pub first_mismatches: Vec<PixelMismatch>,
+    /// The fill the volumes cost, whole and as drawn
+    /// ([`ValidateOptions::cull`](crate::validate::ValidateOptions::cull)).
+    pub volume_fragments: VolumeFragments,
 }
 
 /// How many mismatched pixels [`LightValidation::first_mismatches`]
@@ -182,6 +218,7 @@ impl LightValidation {
     ///     shadow_map_mismatches: Some(40),
     ///     shadow_map_mismatches_outside_band: Some(30),
     ///     first_mismatches: vec![],
+    ///     volume_fragments: shadow_volume::validate::VolumeFragments { cull: shadow_volume::Cull::Clamp, none: 0, drawn: 0 },
     /// };
     /// assert!(l.is_clean());
     /// l.shadow_mismatches_outside_band = 1;

@@ -48,6 +48,8 @@ pub use self::per_mesh::fans::EdgeFaces;
 pub use self::per_mesh::planes::FacePlanes;
 pub use self::per_view::camera::{Camera, CameraError};
 pub use self::per_view::cap_bias::{cap_depth, CAP_BIAS_MAX, CAP_BIAS_RELATIVE, CAP_BIAS_SLOPE};
+pub use self::per_view::clamp::{clamp_plane, clamp_volume, Clamp, ClampError, ClampPlane};
+pub use self::per_view::fill::volume_fragments;
 pub use self::per_view::for_view::{build_for_view, ViewVolume};
 pub use self::per_view::method::{choose_for_caster, choose_for_placed, choose_method};
 pub use self::per_view::screen_bounds::{light_bounds, volume_bounds, ScreenBounds, ScreenRect};

@@ -174,6 +174,10 @@ pub(crate) fn parse_scheme(s: &str) -> Result<Scheme, Failure> {
     named(s, "--scheme")
 }
 
+pub(crate) fn parse_cull(s: &str) -> Result<shadow_volume::Cull, Failure> {
+    named(s, "--cull")
+}
+
 /// An I/O or parse error about a file: "PATH: ERROR", exit code 1.
 pub(crate) fn file_failure(path: &Path, e: impl Display) -> Failure {
     Failure::input(format!("{}: {e}", path.display()))

@@ -53,6 +53,7 @@ const COMMANDS: [(&str, &str); 6] = [
       [--scheme auto|closed|robust] [--soft N [--soft-radius R]] [--shadow-map SIZE]
       [--out DIR] [--json] [--allow-mismatch] [--quiet] [--repair [--weld DISTANCE]]
       [--path cpu|gpu|compute] [--technique list|all|NAME[:SETTING]]... [--world-space]
+      [--cull none|scissor|clamp]
     renders on the GPU and checks every pixel's stencil against the CPU truth;
     --technique also measures shadow maps, PCF, projective textures, id maps,
     jittered soft shadows against the same truth (--technique list names them);
@@ -62,7 +63,10 @@ const COMMANDS: [(&str, &str); 6] = [
     edge mesh (gpu), or compute shaders (compute; use --precision fast to match);
     --spot adds a spot light (a half-angle in degrees, an optional range), lit
     only inside its cone; far from the world's origin the scene is drawn camera-relative (render_origin
-    in the JSON), --world-space draws it in world coordinates",
+    in the JSON), --world-space draws it in world coordinates;
+    --cull: how much of each volume is drawn (default clamp: cut beyond the last
+    object its shadow can fall on; volume_fragments in the JSON: the fill of
+    whole volumes and of those drawn)",
     ),
     (
         "repair",

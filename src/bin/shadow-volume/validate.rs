@@ -195,6 +195,7 @@ fn parse(parser: &mut lexopt::Parser) -> Result<Opts, Failure> {
             Long("json") => o.as_json = true,
             Long("allow-mismatch") => o.allow_mismatch = true,
             Long("world-space") => o.options.camera_relative = false,
+            Long("cull") => o.options.cull = crate::args::parse_cull(&value(parser)?)?,
             Long("quiet") | Short('q') => o.quiet = true,
             Long("repair") => o.repair = Some(0.0),
             Long("weld") => o.weld = parse_weld_distance(&value(parser)?)?,
@@ -412,6 +413,11 @@ fn json(outcome: &Outcome) -> Value {
                 "model_count_mismatches": l.model_count_mismatches,
                 "model_count_mismatches_outside_band": l.model_count_mismatches_outside_band,
                 "passed": l.is_clean(),
+                "volume_fragments": json!({
+                    "cull": l.volume_fragments.cull.name(),
+                    "none": l.volume_fragments.none,
+                    "drawn": l.volume_fragments.drawn,
+                }),
                 "first_defects": l.first_mismatches.iter().map(|m| json!({
                     "pixel": [m.x, m.y],
                     "expected": m.expected,
