@@ -101,7 +101,8 @@ fn check(offset: DVec3, settings: &engine::Settings) {
                 .iter()
                 .map(|(v, o, m)| {
                     let drawn = m.drawn(&v.buffers).expect("consistent ranges");
-                    (placed(&frame.placements[*o], &v.positions, drawn), *m)
+                    let cap = m.drawn_light_cap(&v.buffers);
+                    (placed(&frame.placements[*o], &v.positions, drawn), *m, cap)
                 })
                 .collect()
         })
@@ -113,10 +114,11 @@ fn check(offset: DVec3, settings: &engine::Settings) {
         .map(|(&l, per_caster)| {
             let volumes = per_caster
                 .iter()
-                .map(|((positions, indices), m)| DrawnVolume {
+                .map(|((positions, indices), m, cap)| DrawnVolume {
                     positions,
                     indices,
                     method: *m,
+                    light_cap: cap.clone(),
                 })
                 .collect();
             (l, volumes)

@@ -87,6 +87,7 @@ fn stencil_of(
         volumes: &volumes,
         shadow_map: None,
         spot: None,
+        scissor: None,
     }];
     let out = render(renderer, view_proj, scene, &lights);
     save(name, &out);
@@ -334,6 +335,7 @@ fn the_lit_image_is_darker_in_shadow() {
         volumes: &volumes,
         shadow_map: None,
         spot: None,
+        scissor: None,
     }];
     let out = render(r, cam, &scene, &lights);
     save("e", &out);
@@ -389,6 +391,7 @@ fn two_lights_give_two_stencils_and_add_up() {
         volumes: &draws_a,
         shadow_map: None,
         spot: None,
+        scissor: None,
     };
     let light_b = FrameLight {
         light: b.homogeneous(),
@@ -396,6 +399,7 @@ fn two_lights_give_two_stencils_and_add_up() {
         volumes: &draws_b,
         shadow_map: None,
         spot: None,
+        scissor: None,
     };
     let cam = outside_camera();
     let both = render(r, cam, &scene, &[light_a, light_b]);
@@ -483,6 +487,7 @@ fn colour_pass_readback_matches_the_copy() {
             volumes,
             shadow_map: None,
             spot: None,
+            scissor: None,
         }];
         let reference = render(r, cam, &scene, &lights);
         let through_colour = render(&colour_pass, cam, &scene, &lights);
@@ -580,6 +585,7 @@ fn an_empty_frame_is_black() {
                 volumes: &[],
                 shadow_map: None,
                 spot: None,
+                scissor: None,
             }],
         })
         .expect("an empty frame renders");
@@ -605,6 +611,7 @@ fn shadow_map_marks_the_ground_under_the_cube() {
                 volumes: &[],
                 shadow_map: Some(ShadowMapParams::with_size(512)),
                 spot: None,
+                scissor: None,
             },
             FrameLight {
                 light,
@@ -612,6 +619,7 @@ fn shadow_map_marks_the_ground_under_the_cube() {
                 volumes: &[],
                 shadow_map: None,
                 spot: None,
+                scissor: None,
             },
         ];
         let out = render(r, cam, &scene, &lights);
@@ -665,6 +673,7 @@ fn self_count(r: &Renderer, order: [usize; 3], near: f32) -> (Vec<u8>, usize) {
         volumes: &volumes,
         shadow_map: None,
         spot: None,
+        scissor: None,
     }];
     let frame = Frame {
         width: 200,

@@ -118,6 +118,7 @@ mod gpu {
                 volumes: &[],
                 shadow_map: None,
                 spot: light.cone().copied(),
+                scissor: None,
             }];
             r.render(&Frame {
                 width: w,

@@ -25,9 +25,12 @@ use shadow_volume::{
 
 const W: u32 = 320;
 const H: u32 = 240;
-/// The band's bound at 320 × 240 (about 4 % on the default scene, whose
-/// band is about 1.3 % at 1024 × 768).
-const SMALL_BAND: f64 = 0.05;
+/// The band's bound at 320 × 240 (4.7 % and 5.1 % for the default scene's
+/// two lights with clamped volumes, 4.8 % and 4.9 % whole: a clamped
+/// directional volume's sides are quads ending at the plane, whose edges
+/// the band keeps clear; the default scene's band is about 1.5 % at
+/// 1024 × 768).
+const SMALL_BAND: f64 = 0.055;
 
 mod common;
 use common::renderer;
@@ -485,4 +488,81 @@ fn shadow_maps_miss_where_volumes_do_not() {
         outside[1] < outside[0],
         "2048² is not better than 256²: {outside:?}"
     );
+}
+
+/// Every cull mode validates clean on the default scene, an open mesh and
+/// a spot light with a range; whole volumes draw the fill they cost,
+/// clamped ones less (at most 0.8 of it on the default scene, 0.74 and
+/// 0.81 measured for its two lights), and a spot light's scissor keeps
+/// its volumes inside the rectangle its range reaches.
+#[test]
+fn every_cull_mode_validates_and_clamping_saves_fill() {
+    use shadow_volume::Cull;
+    let Some(r) = renderer() else { return };
+    let default = sized(default_scene(), W, H);
+    let mut open = sized(
+        scene_for_mesh(
+            shapes::open_cylinder(Vec3::ZERO, 0.8, 0.0, 1.6, 24, 4),
+            "tube",
+        ),
+        W,
+        H,
+    );
+    open.lights
+        .push(Light::directional(Vec3::new(0.4, -0.3, 1.0)).unwrap());
+    let mut spot = sized(default_scene(), W, H);
+    spot.lights = vec![
+        // over the sphere, in front of the eye: its range's box projects
+        // to the top right of the image
+        Light::spot(Vec3::new(2.2, 3.6, 3.2), Vec3::new(0.2, -0.6, -1.0), 0.5)
+            .unwrap()
+            .with_range(2.5)
+            .unwrap(),
+    ];
+    for (name, scene) in [("default", &default), ("open", &open), ("spot", &spot)] {
+        let mut bands = Vec::new();
+        for cull in [Cull::None, Cull::Scissor, Cull::Clamp] {
+            let v = run(
+                r,
+                &format!("cull-{name}-{}", cull.name()),
+                scene,
+                &ValidateOptions::DEFAULT.with_cull(cull),
+            );
+            assert_clean(&v, SMALL_BAND);
+            bands.push(
+                v.lights
+                    .iter()
+                    .map(|l| l.boundary_pixels)
+                    .collect::<Vec<_>>(),
+            );
+            for l in &v.lights {
+                let f = l.volume_fragments;
+                assert_eq!(f.cull, cull);
+                assert!(f.none > 0, "{name}: no fill at all");
+                match cull {
+                    Cull::None => assert_eq!(f.drawn, f.none),
+                    Cull::Scissor if l.spot.is_some() => {
+                        assert!(f.drawn < f.none, "{name}: the scissor saved nothing: {f:?}")
+                    }
+                    Cull::Scissor => assert_eq!(f.drawn, f.none, "{name}: no rectangle to cut"),
+                    Cull::Clamp => {
+                        assert!(f.drawn < f.none, "{name}: clamping saved nothing: {f:?}")
+                    }
+                }
+            }
+            if name == "default" && cull == Cull::Clamp {
+                let (none, drawn) = v.lights.iter().fold((0, 0), |(n, d), l| {
+                    (n + l.volume_fragments.none, d + l.volume_fragments.drawn)
+                });
+                assert!(drawn as f64 <= 0.8 * none as f64, "{drawn} of {none}");
+            }
+        }
+        // a clamped volume's band stays within 5 % of the whole one's
+        for (l, (&whole, &clamped)) in bands[0].iter().zip(&bands[2]).enumerate() {
+            assert!(
+                clamped as f64 <= 1.05 * whole as f64,
+                "{name} light {l}: band {clamped} clamped against {whole} whole"
+            );
+        }
+    }
 }

@@ -169,6 +169,7 @@ pub(super) fn run(
             volumes,
             shadow_map: shadow_map_params,
             spot: l.light.cone().copied(),
+            scissor: l.scissor,
         })
         .collect();
     let frame = Frame {
@@ -188,12 +189,27 @@ pub(super) fn run(
     };
     let out = out.map_err(render_error)?;
     report(Stage::Render, 1, 1);
-    let truth = prepared
+    let mut truth = prepared
         .truth
         .compute_with_progress(renderer.adapter().unclipped_depth, &|done, total| {
             report(Stage::Truth, done, total)
         });
     let (width, height) = prepared.truth.size();
+    // outside a light's scissor nothing is counted: the expected count
+    // there is 0 (and the light reaches none of those pixels, so the
+    // shadow truth says unlit, and no count is compared with the model)
+    for (light, t) in prepared.lights.iter().zip(&mut truth) {
+        if let Some(r) = light.scissor {
+            for i in 0..width * height {
+                if !r.contains((i % width) as u32, (i / width) as u32) {
+                    t.expected[i] = 0;
+                    if let Some(m) = t.model.get_mut(i) {
+                        *m = 0;
+                    }
+                }
+            }
+        }
+    }
     let n = width * height;
     let mut results = Vec::with_capacity(prepared.lights.len());
     let mut maps = Vec::with_capacity(prepared.lights.len());

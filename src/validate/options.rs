@@ -54,8 +54,8 @@ pub struct ValidateOptions {
     ///
     /// [`Scene::render_origin`]: crate::validate::Scene::render_origin
     pub camera_relative: bool,
-    /// How much of each volume is drawn (the CPU path; the GPU paths draw
-    /// whole volumes): [`Cull::Clamp`] (default) cuts each at a plane
+    /// How much of each volume is drawn (the GPU paths build whole volumes,
+    /// scissored at most): [`Cull::Clamp`] (default) cuts each at a plane
     /// beyond the last object its shadow can fall on and culls a caster
     /// whose shadow falls on none; the fill both cost is reported per
     /// light ([`LightValidation::volume_fragments`](crate::validate::LightValidation::volume_fragments)).

@@ -20,6 +20,7 @@ use crate::volume::per_view::camera::CameraError;
 use crate::volume::per_view::clamp::{clamp_plane, clamp_volume, Clamp};
 use crate::volume::per_view::fill::volume_fragments;
 use crate::volume::per_view::method::choose_for_caster;
+use crate::volume::per_view::screen_bounds::{light_bounds, ScreenRect};
 
 use super::options::{ValidateError, ValidateOptions};
 use super::results::{CasterMethod, VolumeFragments};
@@ -73,6 +74,9 @@ pub(super) struct PreparedLight {
     /// The fill of the volumes as [`Cull::None`] would draw them and as
     /// drawn.
     pub(super) fragments: VolumeFragments,
+    /// The pixels the volumes are counted in ([`Cull::Scissor`] and up:
+    /// what a spot light's range can reach); `None`: all of them.
+    pub(super) scissor: Option<ScreenRect>,
 }
 
 impl PreparedLight {
@@ -157,18 +161,28 @@ impl Prepared {
             .filter_map(|o| o.mesh.bounds())
             .collect();
         let size = (scene.width, scene.height);
+        // the GPU paths build whole volumes: scissored at most
+        let cull = match options.path {
+            VolumePath::Cpu => options.cull,
+            _ => options.cull.min(Cull::Scissor),
+        };
 
         let mut builder = VolumeBuilder::new();
         let mut lights = Vec::with_capacity(scene.lights.len());
         for (l, &light) in scene.lights.iter().enumerate() {
             progress(l, scene.lights.len());
+            let scissor = (cull >= Cull::Scissor)
+                .then(|| light_bounds(&light, view.view_proj, size.0, size.1))
+                .flatten()
+                .map(|b| b.rect);
             let mut prepared = PreparedLight {
                 light,
+                scissor,
                 casters: Vec::new(),
                 volumes: Vec::new(),
                 model: Vec::new(),
                 fragments: VolumeFragments {
-                    cull: options.cull,
+                    cull,
                     none: 0,
                     drawn: 0,
                 },
@@ -188,12 +202,12 @@ impl Prepared {
                 let mut method = options
                     .method
                     .unwrap_or_else(|| choose_for_caster(caster, scheme, light, &camera, None));
-                let fill = |b: &VolumeBuffers, m: Method| {
+                let fill = |b: &VolumeBuffers, m: Method, scissor| {
                     let drawn = m.drawn(b).unwrap_or(&[]);
-                    volume_fragments(&b.positions, drawn, view.view_proj, size.0, size.1, None)
+                    volume_fragments(&b.positions, drawn, view.view_proj, size.0, size.1, scissor)
                 };
-                prepared.fragments.none += fill(&buffers, method);
-                if options.cull == Cull::Clamp && method != Method::None {
+                prepared.fragments.none += fill(&buffers, method, None);
+                if cull == Cull::Clamp && method != Method::None {
                     // z-pass counts from the eye: keep it in front too
                     let eye = (method == Method::ZPass).then(|| camera.eye());
                     let bounds = caster.bounds();
@@ -210,7 +224,7 @@ impl Prepared {
                         Some(Clamp::Infinite) | None => {}
                     }
                 }
-                prepared.fragments.drawn += fill(&buffers, method);
+                prepared.fragments.drawn += fill(&buffers, method, scissor);
                 let drawn = VolumeDraw::from_buffers(&buffers, method)
                     .map_err(|e| ValidateError::InvalidScene(e.to_string()))?
                     .indices

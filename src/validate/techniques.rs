@@ -366,6 +366,7 @@ impl<'a> TechniqueRunner<'a> {
                 volumes,
                 shadow_map: None,
                 spot: l.light.cone().copied(),
+                scissor: None,
             })
             .collect();
         let frame = Frame {

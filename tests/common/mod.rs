@@ -180,6 +180,7 @@ pub mod frames {
             volumes: &volumes,
             shadow_map: None,
             spot: None,
+            scissor: None,
         }];
         let zero_light = [FrameLight {
             light: Vec4::ZERO,
@@ -187,6 +188,7 @@ pub mod frames {
             volumes: &[],
             shadow_map: None,
             spot: None,
+            scissor: None,
         }];
         for (what, beyond_adapter_limits, frame) in [
             ("zero width", false, Frame { width: 0, ..good }),

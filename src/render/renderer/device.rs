@@ -291,7 +291,7 @@ impl fmt::Display for AdapterReport {
 /// let scene: Vec<[f32; 3]> = caster.adjacency().positions().iter().map(|p| p.to_array()).collect();
 /// let indices: Vec<u32> = caster.adjacency().triangles().iter().flatten().copied().collect();
 /// let volumes = [VolumeDraw::from_buffers(&volume, Method::ZFail)?];
-/// let lights = [FrameLight { light: light.homogeneous(), color: [0.8; 3], volumes: &volumes, shadow_map: None, spot: None }];
+/// let lights = [FrameLight { light: light.homogeneous(), color: [0.8; 3], volumes: &volumes, shadow_map: None, spot: None, scissor: None }];
 /// let frame = Frame {
 ///     width: 256,
 ///     height: 192,

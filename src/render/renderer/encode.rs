@@ -95,6 +95,11 @@ impl Renderer {
             layout: &plan.layout,
             gpu,
             queue: &self.queue,
+            scissors: frame
+                .lights
+                .iter()
+                .map(|l| l.scissor.map(|r| clamp_rect(r, frame.width, frame.height)))
+                .collect(),
         };
 
         let mut encoder = self
@@ -329,6 +334,18 @@ struct FramePlan {
     uniform_bytes: u64,
 }
 
+/// `r` within a `width × height` image (wgpu refuses a scissor beyond
+/// the target).
+fn clamp_rect(r: crate::volume::ScreenRect, width: u32, height: u32) -> crate::volume::ScreenRect {
+    let (x, y) = (r.x.min(width), r.y.min(height));
+    crate::volume::ScreenRect {
+        x,
+        y,
+        width: r.width.min(width - x),
+        height: r.height.min(height - y),
+    }
+}
+
 /// The frame's buffers on the GPU.
 struct FrameBuffers {
     vertices: wgpu::Buffer,
@@ -352,6 +369,9 @@ struct FrameEncoding<'a> {
     /// The frame's GPU-built volumes, where it has them.
     gpu: Option<&'a GpuFrame>,
     queue: &'a wgpu::Queue,
+    /// Per light, the pixels its volumes are counted in, clamped to the
+    /// image (`None`: all of it).
+    scissors: Vec<Option<crate::volume::ScreenRect>>,
 }
 
 impl<'a> FrameEncoding<'a> {
@@ -401,6 +421,12 @@ impl<'a> FrameEncoding<'a> {
             gpu.record_compute(encoder, self.queue, l);
         }
         let mut pass = self.volume_pass.begin(encoder, &self.targets.depth_view);
+        if let Some(Some(r)) = self.scissors.get(l) {
+            if r.is_empty() {
+                return; // nothing of the light on screen: nothing counted
+            }
+            pass.set_scissor_rect(r.x, r.y, r.width, r.height);
+        }
         self.volume_pass.draw(
             &mut pass,
             self.camera,

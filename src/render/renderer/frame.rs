@@ -108,6 +108,7 @@ impl<'a> VolumeDraw<'a> {
 ///     volumes: &[],
 ///     shadow_map: None,
 ///     spot: None,
+///     scissor: None,
 /// };
 /// assert_eq!(sun.light.w, 0.0); // directional
 /// ```
@@ -126,6 +127,11 @@ pub struct FrameLight<'a> {
     /// A spot light's cone ([`Light::cone`](crate::Light::cone)): the light
     /// is added only inside it; `None` for point and directional lights.
     pub spot: Option<crate::light::Cone>,
+    /// The pixels this light's volumes are counted in (Doom 3's per-light
+    /// scissor; [`light_bounds`](crate::volume::light_bounds) gives a spot
+    /// light's): outside it the stencil stays 0, which is right where the
+    /// light cannot reach. `None`: the whole image.
+    pub scissor: Option<crate::volume::ScreenRect>,
 }
 
 /// Everything one image needs. Positions are world space; the scene is

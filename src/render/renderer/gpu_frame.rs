@@ -317,7 +317,7 @@ impl Renderer {
     /// let light = Light::point(Vec3::new(0.0, 0.0, 6.0))?;
     /// let scene: Vec<[f32; 3]> = caster.adjacency().positions().iter().map(|p| p.to_array()).collect();
     /// let indices: Vec<u32> = caster.adjacency().triangles().iter().flatten().copied().collect();
-    /// let lights = [FrameLight { light: light.homogeneous(), color: [0.8; 3], volumes: &[], shadow_map: None, spot: None }];
+    /// let lights = [FrameLight { light: light.homogeneous(), color: [0.8; 3], volumes: &[], shadow_map: None, spot: None, scissor: None }];
     /// let frame = Frame {
     ///     width: 64,
     ///     height: 48,

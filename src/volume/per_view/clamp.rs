@@ -27,8 +27,9 @@
 //!   light's sides meet at one point at infinity, so they become quads and
 //!   the light cap gets the dark cap it never needed.
 //!
-//! z-pass counts from the eye: the eye must be in front of the plane too
-//! (`eye` in [`clamp_plane`]). Where the light is inside or beside the
+//! z-pass counts along the segments from the eye, which must not cross the
+//! moved dark cap: the eye and every receiver whole must be in front of
+//! the plane (`eye` in [`clamp_plane`]). Where the light is inside or beside the
 //! caster's box (some corner not ahead of it along `a`) there is no such
 //! plane and the volume stays infinite ([`Clamp::Infinite`]).
 
@@ -152,9 +153,11 @@ fn max_over(lo: DVec3, hi: DVec3, cuts: &[Half], a: DVec3) -> Option<f64> {
 
 /// The plane to clamp `light`'s volume of a caster with bounds `caster`
 /// (`(min, max)`) to the receivers `receivers` (their boxes; include the
-/// caster's own if it shadows itself), keeping the point `eye` in front
-/// of it (pass the eye for z-pass, which counts from it; `None` for
-/// z-fail).
+/// caster's own if it shadows itself). For a z-pass volume pass the `eye`:
+/// z-pass counts along the segment from the eye to each visible point, so
+/// the eye and every receiver whole, in the shadow or not, must be in
+/// front of the plane; z-fail (`None`) needs only the receivers' parts in
+/// the shadow.
 ///
 /// ```
 /// use glam::Vec3;
@@ -277,10 +280,21 @@ pub fn clamp_plane(
             continue;
         };
         reached = true;
+        // z-pass counts along the segment from the eye to each visible
+        // point, which must not cross the moved dark cap: every receiver,
+        // in the shadow or not, and the eye in front of the plane
+        let reach = match eye {
+            None => reach,
+            Some(e) => finite
+                .iter()
+                .flat_map(|&(rlo, rhi)| corners(rlo, rhi))
+                .chain([e.as_dvec3()])
+                .map(|x| n.dot(x - origin))
+                .fold(reach, f64::max),
+        };
         let along: Vec<f64> = box_corners.iter().map(|k| n.dot(*k - origin)).collect();
         let n_near = along.iter().copied().fold(f64::MAX, f64::min);
         let n_far = along.iter().copied().fold(f64::MIN, f64::max);
-        let reach = eye.map_or(reach, |e| reach.max(n.dot(e.as_dvec3() - origin)));
         // beyond the caster too (its own caps must stay whole), and a
         // margin beyond the last receiver so that no surface is near the
         // plane (where the counts would come to a depth tie)

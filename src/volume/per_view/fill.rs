@@ -96,7 +96,7 @@ pub fn volume_fragments(
         // to pixels; a vertex left at w = 0 is at x = y = 0 and bounds
         // nothing: drop the polygon (its area is a sliver at the horizon)
         let least = 1e-12 * poly.iter().map(|p| p.w.abs()).fold(0.0, f64::max);
-        if poly.iter().any(|p| !(p.w > least) || !p.is_finite()) {
+        if poly.iter().any(|p| p.w <= least || !p.is_finite()) {
             continue;
         }
         let pts: Vec<(f64, f64)> = poly
