@@ -1,7 +1,7 @@
 //! Clamped volumes (`volume::clamp_plane`, `volume::clamp_volume`, CC
 //! shadow volumes): the cut volume is closed, finite, on the kept side of
-//! its plane, and has the same winding number as the same volume cut
-//! farther away at every point in front of the plane — for random closed,
+//! its plane, and has the whole infinite volume's winding number (the
+//! count z-fail takes) at every point in front of the plane — for random closed,
 //! open and non-manifold meshes under point and directional lights; the
 //! plane lies beyond every receiver the shadow can reach; casters whose
 //! shadow reaches no receiver are culled. The pixels are in
@@ -11,29 +11,9 @@
 
 use glam::{DVec3, Vec3};
 use proptest::prelude::*;
-use shadow_volume::volume::{
-    clamp_plane, clamp_volume, Clamp, ClampError, ClampPlane, VolumeBuffers,
-};
-use shadow_volume::watertight::check_closed;
+use shadow_volume::volume::{clamp_plane, clamp_volume, Clamp, ClampError, ClampPlane};
+use shadow_volume::watertight::{check_closed, winding_number};
 use shadow_volume::{mesh::shapes, strategies, Caster, Light, VolumeBuilder, VolumeOptions};
-
-/// The generalised winding number of the closed triangle set at `p`
-/// (finite vertices), by solid angles (Van Oosterom and Strackee, 1983).
-fn winding(b: &VolumeBuffers, p: DVec3) -> f64 {
-    let at = |i: u32| {
-        let q = b.positions[i as usize];
-        DVec3::new(f64::from(q[0]), f64::from(q[1]), f64::from(q[2])) - p
-    };
-    let mut sum = 0.0;
-    for t in b.indices.chunks_exact(3) {
-        let (x, y, z) = (at(t[0]), at(t[1]), at(t[2]));
-        let (lx, ly, lz) = (x.length(), y.length(), z.length());
-        let num = x.dot(y.cross(z));
-        let den = lx * ly * lz + x.dot(y) * lz + x.dot(z) * ly + y.dot(z) * lx;
-        sum += 2.0 * num.atan2(den);
-    }
-    sum / (4.0 * std::f64::consts::PI)
-}
 
 /// The ground under `(lo, hi)`: a slab twice as wide, a unit below.
 fn ground_under(lo: Vec3, hi: Vec3) -> (Vec3, Vec3) {
@@ -109,19 +89,8 @@ fn check(caster: &Caster, light: Light, seed: u64) -> Result<bool, TestCaseError
         clamped.light_cap.end - clamped.reversed_light_cap.start,
         built.light_cap.end - built.reversed_light_cap.start
     );
-    // the same volume cut four times farther: the same winding number in
-    // front of the nearer plane (points where either is not near an
-    // integer are near a surface, skipped)
-    let far = ClampPlane {
-        normal: plane.normal,
-        offset: plane.offset
-            + 3.0
-                * (plane.offset - plane.normal.dot(lo.as_dvec3().min(hi.as_dvec3())))
-                    .abs()
-                    .max(1.0),
-    };
-    let farther =
-        clamp_volume(&built, &light, &far).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    // the same winding number (the count z-fail takes) as the whole,
+    // infinite volume at points in front of the plane
     let (glo, ghi) = ground;
     let (slo, shi) = (
         glo.min(lo).as_dvec3(),
@@ -132,19 +101,24 @@ fn check(caster: &Caster, light: Light, seed: u64) -> Result<bool, TestCaseError
         state ^= state << 13;
         state ^= state >> 7;
         state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
+        (state >> 11) as f32 / (1u64 << 53) as f32
     };
     let mut compared = 0;
     for _ in 0..48 {
-        let p = slo + (shi - slo) * DVec3::new(next(), next(), next());
-        if plane.normal.dot(p) >= plane.offset {
+        let p = (slo
+            + (shi - slo) * DVec3::new(f64::from(next()), f64::from(next()), f64::from(next())))
+        .as_vec3();
+        if plane.normal.dot(p.as_dvec3()) >= plane.offset {
             continue;
         }
-        let (w1, w2) = (winding(&clamped, p), winding(&farther, p));
-        if (w1 - w1.round()).abs() > 1e-3 || (w2 - w2.round()).abs() > 1e-3 {
-            continue;
-        }
-        prop_assert_eq!(w1.round(), w2.round(), "winding at {} differs", p);
+        let d = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5);
+        let (Some(whole), Some(cut)) = (
+            winding_number(&built.positions, &built.indices, p, d),
+            winding_number(&clamped.positions, &clamped.indices, p, d),
+        ) else {
+            continue; // the path touched an edge: another point
+        };
+        prop_assert_eq!(whole, cut, "winding at {} differs", p);
         compared += 1;
     }
     prop_assert!(compared > 0);

@@ -206,25 +206,47 @@ impl Prepared {
                     let drawn = m.drawn(b).unwrap_or(&[]);
                     volume_fragments(&b.positions, drawn, view.view_proj, size.0, size.1, scissor)
                 };
-                prepared.fragments.none += fill(&buffers, method, None);
+                let whole = fill(&buffers, method, None);
+                prepared.fragments.none += whole;
                 if cull == Cull::Clamp && method != Method::None {
-                    // z-pass counts from the eye: keep it in front too
-                    let eye = (method == Method::ZPass).then(|| camera.eye());
-                    let bounds = caster.bounds();
-                    match bounds.map(|b| clamp_plane(&light, b, &boxes, eye)) {
-                        Some(Clamp::Plane(plane)) => {
-                            buffers = clamp_volume(&buffers, &light, &plane).map_err(|e| {
-                                ValidateError::InvalidScene(format!(
-                                    "clamping the volume of {name:?} for light {l}: {e}"
-                                ))
-                            })?;
+                    let clamp = |method: Method| {
+                        // z-pass counts from the eye: keep it, and every
+                        // receiver whole, in front too
+                        let eye = (method == Method::ZPass).then(|| camera.eye());
+                        match caster.bounds().map(|b| clamp_plane(&light, b, &boxes, eye)) {
+                            Some(Clamp::Plane(plane)) => clamp_volume(&buffers, &light, &plane)
+                                .map(|b| (Some(b), method))
+                                .map_err(|e| {
+                                    ValidateError::InvalidScene(format!(
+                                        "clamping the volume of {name:?} for light {l}: {e}"
+                                    ))
+                                }),
+                            // its shadow falls on no receiver: culled
+                            Some(Clamp::NoReceiver) => Ok((None, Method::None)),
+                            Some(Clamp::Infinite) | None => Ok((None, method)),
                         }
-                        // its shadow falls on no receiver: culled
-                        Some(Clamp::NoReceiver) => method = Method::None,
-                        Some(Clamp::Infinite) | None => {}
+                    };
+                    let (mut cut, mut chosen) = clamp(method)?;
+                    // a z-pass volume clamps only beyond everything; z-fail,
+                    // right everywhere, clamps to its shadow: draw the one
+                    // that costs less fill (a method chosen by the caller
+                    // stays)
+                    if method == Method::ZPass && options.method.is_none() {
+                        let (zfail, m) = clamp(Method::ZFail)?;
+                        let cost = |b: &Option<VolumeBuffers>, m| {
+                            fill(b.as_ref().unwrap_or(&buffers), m, scissor)
+                        };
+                        if cost(&zfail, m) < cost(&cut, chosen) {
+                            (cut, chosen) = (zfail, m);
+                        }
                     }
+                    if let Some(b) = cut {
+                        buffers = b;
+                    }
+                    method = chosen;
                 }
-                prepared.fragments.drawn += fill(&buffers, method, scissor);
+                let drawn_fill = fill(&buffers, method, scissor);
+                prepared.fragments.drawn += drawn_fill;
                 let drawn = VolumeDraw::from_buffers(&buffers, method)
                     .map_err(|e| ValidateError::InvalidScene(e.to_string()))?
                     .indices
@@ -241,6 +263,11 @@ impl Prepared {
                     scheme,
                     triangles: drawn,
                     triangles_saved: buffers.indices.len() / 3 - drawn,
+                    volume_fragments: VolumeFragments {
+                        cull,
+                        none: whole,
+                        drawn: drawn_fill,
+                    },
                 });
                 if method != Method::None && drawn > 0 {
                     prepared.volumes.push(PreparedVolume {

@@ -18,7 +18,11 @@ use super::options::ValidateError;
 ///
 /// ```
 /// use shadow_volume::{Method, validate::CasterMethod, Scheme};
-/// let c = CasterMethod { name: "torus".into(), method: Method::ZPass, scheme: Scheme::Closed, triangles: 96, triangles_saved: 1152 };
+/// use shadow_volume::{validate::VolumeFragments, Cull};
+/// let c = CasterMethod {
+///     name: "torus".into(), method: Method::ZPass, scheme: Scheme::Closed, triangles: 96, triangles_saved: 1152,
+///     volume_fragments: VolumeFragments { cull: Cull::None, none: 5000, drawn: 5000 },
+/// };
 /// assert_eq!(c.method.name(), "zpass");
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -35,6 +39,8 @@ pub struct CasterMethod {
     pub triangles: usize,
     /// Triangles a full z-fail volume has beyond those drawn.
     pub triangles_saved: usize,
+    /// The fill of its volume, whole and as drawn.
+    pub volume_fragments: VolumeFragments,
 }
 
 /// The fill a light's volumes cost: fragments their triangles rasterise

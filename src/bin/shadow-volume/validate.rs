@@ -430,6 +430,10 @@ fn json(outcome: &Outcome) -> Value {
                     "method": c.method.name(),
                     "triangles": c.triangles,
                     "triangles_saved": c.triangles_saved,
+                    "volume_fragments": json!({
+                        "none": c.volume_fragments.none,
+                        "drawn": c.volume_fragments.drawn,
+                    }),
                     "scheme": c.scheme.name(),
                 })).collect::<Vec<_>>(),
             })

@@ -168,7 +168,7 @@ fn max_over(lo: DVec3, hi: DVec3, cuts: &[Half], a: DVec3) -> Option<f64> {
 /// // the plane lies just below the ground: nothing below it can be in shadow
 /// let Clamp::Plane(p) = clamp_plane(&sun, caster, &[caster, ground], None) else { panic!() };
 /// assert_eq!(p.normal, glam::DVec3::NEG_Z);
-/// assert!(p.offset > 0.1 && p.offset < 0.11);
+/// assert!(p.offset > 0.1 && p.offset < 0.2); // 2 % of the shadow's depth below
 /// // a receiver out of the shadow's way does not count
 /// let aside = (Vec3::new(5.0, 5.0, -3.0), Vec3::new(6.0, 6.0, -2.0));
 /// assert_eq!(clamp_plane(&sun, caster, &[aside], None), Clamp::NoReceiver);
