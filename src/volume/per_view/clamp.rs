@@ -111,6 +111,22 @@ fn corners(lo: DVec3, hi: DVec3) -> [DVec3; 8] {
 /// coincident faces give singular triples, skipped; a flat box still has
 /// its vertices where two of its side planes meet the flat one).
 fn max_over(lo: DVec3, hi: DVec3, cuts: &[Half], a: DVec3) -> Option<f64> {
+    // the two common cases first: a box wholly outside one cut, and one
+    // wholly inside every cut (its best corner is the answer)
+    let box_corners = corners(lo, hi);
+    let slack = 1e-9 * lo.abs().max(hi.abs()).max_element().max(1.0);
+    let mut inside = true;
+    for &(n, c) in cuts {
+        let tolerance = slack * n.length().max(1.0);
+        let outside = box_corners.iter().filter(|k| n.dot(**k) > c + tolerance).count();
+        if outside == 8 {
+            return None;
+        }
+        inside &= outside == 0;
+    }
+    if inside {
+        return box_corners.iter().map(|k| a.dot(*k)).reduce(f64::max);
+    }
     let mut planes: Vec<Half> = Vec::with_capacity(6 + cuts.len());
     for (axis, (l, h)) in [
         (DVec3::X, (lo.x, hi.x)),
