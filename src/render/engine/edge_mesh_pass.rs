@@ -312,6 +312,7 @@ pub struct GpuEdgeMesh {
     caps: Range<u32>,
     reversed_caps: Range<u32>,
     scheme: Scheme,
+    writable: bool,
 }
 
 impl GpuEdgeMesh {
@@ -370,10 +371,17 @@ impl GpuEdgeMesh {
                 mapped_at_creation: false,
             })
         };
+        // a shader may rewrite the vertices (`EdgeMeshRefit`) and a test
+        // read them back, where the device has storage buffers
+        let writable = device.limits().max_storage_buffers_per_shader_stage >= 4;
+        let extra = match writable {
+            true => wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            false => wgpu::BufferUsages::empty(),
+        };
         let vertices = buffer(
             "edge mesh vertices",
             vertex_bytes,
-            wgpu::BufferUsages::VERTEX,
+            wgpu::BufferUsages::VERTEX | extra,
         );
         let indices = buffer("edge mesh indices", index_bytes, wgpu::BufferUsages::INDEX);
         if !mesh.vertices.is_empty() {
@@ -396,7 +404,29 @@ impl GpuEdgeMesh {
             caps: mesh.caps.clone(),
             reversed_caps: mesh.reversed_caps.clone(),
             scheme: mesh.scheme,
+            writable,
         })
+    }
+
+    /// The vertex buffer (32 bytes a vertex, [`EdgeMeshVertex`]'s layout),
+    /// which [`crate::render::EdgeMeshRefit`] rewrites; `STORAGE` and
+    /// `COPY_SRC` too where the device has storage buffers.
+    ///
+    /// [`EdgeMeshVertex`]: crate::volume::edge_mesh::EdgeMeshVertex
+    #[must_use]
+    pub fn vertex_buffer(&self) -> &wgpu::Buffer {
+        &self.vertices
+    }
+
+    /// Number of vertices uploaded.
+    #[must_use]
+    pub fn vertex_count(&self) -> usize {
+        self.vertex_count
+    }
+
+    /// Whether a shader can write the vertex buffer.
+    pub(crate) fn writable(&self) -> bool {
+        self.writable
     }
 
     /// Uploads the vertices of `mesh` refitted to a new pose

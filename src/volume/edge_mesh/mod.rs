@@ -21,7 +21,10 @@
 //! with always-extruded vertices, and the faces themselves are the caps —
 //! once for the closed scheme, twice (one copy drawn reversed) for the
 //! robust one. The extruded mesh is closed for every light and pose;
-//! [`emulate`] and [`TriangleSet`] prove it in the tests.
+//! [`emulate`] and [`TriangleSet`] prove it in the tests. An animated
+//! caster can be refitted on the GPU from the engine's own position
+//! buffer (`render::EdgeMeshRefit`); [`RefitSources`] says what each
+//! vertex reads and [`emulate_refit`] is that shader on the CPU.
 //! docs/edge-mesh.md has the construction, the argument, the WGSL layout
 //! and the sizes (closed scheme: `3F` vertices, `4F` triangles, 144 bytes
 //! per face with `u32` indices — 8× the indexed mesh).
@@ -48,9 +51,11 @@
 
 mod emulate;
 mod quads;
+mod refit;
 
 pub use self::emulate::{emulate, extrude_vertex, Emulation, TriangleSet};
 pub use self::quads::{
     EdgeMesh, EdgeMeshError, EdgeMeshVertex, ROLE_ALWAYS_EXTRUDED, ROLE_FINITE_WHEN_BEHIND,
     ROLE_FINITE_WHEN_LIT,
 };
+pub use self::refit::{emulate_refit, RefitSources};

@@ -414,6 +414,14 @@ impl EdgeMesh {
     ///
     /// See [`EdgeMeshError`] for an example.
     pub fn try_refit(&mut self, caster: &Caster) -> Result<(), EdgeMeshError> {
+        self.check_topology(caster)?;
+        self.refit(caster);
+        Ok(())
+    }
+
+    /// Whether `caster` has the welded vertex and face counts this mesh was
+    /// built from.
+    pub(crate) fn check_topology(&self, caster: &Caster) -> Result<(), EdgeMeshError> {
         let adj = caster.adjacency();
         let found = [adj.vertex_count(), adj.face_count()];
         if found != self.topology {
@@ -424,8 +432,13 @@ impl EdgeMesh {
                 found_faces: found[1],
             });
         }
-        self.refit(caster);
         Ok(())
+    }
+
+    /// Per vertex: `[welded vertex, face]` (`NO_INDEX` face for the
+    /// always-extruded ones).
+    pub(crate) fn sources(&self) -> &[[u32; 2]] {
+        &self.sources
     }
 
     /// Number of vertices.

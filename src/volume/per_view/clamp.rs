@@ -118,7 +118,10 @@ fn max_over(lo: DVec3, hi: DVec3, cuts: &[Half], a: DVec3) -> Option<f64> {
     let mut inside = true;
     for &(n, c) in cuts {
         let tolerance = slack * n.length().max(1.0);
-        let outside = box_corners.iter().filter(|k| n.dot(**k) > c + tolerance).count();
+        let outside = box_corners
+            .iter()
+            .filter(|k| n.dot(**k) > c + tolerance)
+            .count();
         if outside == 8 {
             return None;
         }
