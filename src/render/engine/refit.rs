@@ -143,7 +143,7 @@ impl EdgeMeshRefit {
         stride: u64,
     ) -> Result<RefitBinding, RenderError> {
         let bad = |m: String| Err(RenderError::InvalidFrame(m));
-        if offset % 4 != 0 || stride % 4 != 0 || stride < 12 {
+        if !offset.is_multiple_of(4) || !stride.is_multiple_of(4) || stride < 12 {
             return bad(format!(
                 "positions at offset {offset}, stride {stride}: both must be multiples of 4, the stride at least 12"
             ));
