@@ -210,21 +210,21 @@ fn the_gpu_refit_is_its_cpu_twin_and_stays_closed() {
         ("sphere", &sphere),
     ] {
         check(
-            &r,
+            r,
             &refit,
             mesh,
             mesh.positions(),
             &format!("{name}, bind pose"),
         );
         check(
-            &r,
+            r,
             &refit,
             mesh,
             &wobble(mesh, 0.15, Vec3::ZERO),
             &format!("{name}, wobbled"),
         );
         check(
-            &r,
+            r,
             &refit,
             mesh,
             &wobble(mesh, 0.05, Vec3::new(1e4, -3e4, 2e3)),
@@ -232,14 +232,14 @@ fn the_gpu_refit_is_its_cpu_twin_and_stays_closed() {
         );
         // degenerate: every vertex on one point, and half of them on it
         let point = vec![Vec3::new(0.3, 0.2, 0.1); mesh.positions().len()];
-        check(&r, &refit, mesh, &point, &format!("{name}, collapsed"));
+        check(r, &refit, mesh, &point, &format!("{name}, collapsed"));
         let half: Vec<Vec3> = mesh
             .positions()
             .iter()
             .enumerate()
             .map(|(i, p)| if i % 2 == 0 { Vec3::ZERO } else { *p })
             .collect();
-        check(&r, &refit, mesh, &half, &format!("{name}, half collapsed"));
+        check(r, &refit, mesh, &half, &format!("{name}, half collapsed"));
     }
 }
 
