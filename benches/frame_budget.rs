@@ -13,7 +13,9 @@
 //!   light each: two batches per light to upload);
 //! - `gpu_paths_cpu_part`: what the edge-mesh and compute paths leave on
 //!   the CPU: the poses refitted and, per caster and light, the method and
-//!   the light brought into model space (the uniform an engine writes).
+//!   the light brought into model space (the uniform an engine writes);
+//! - `gpu_refit_cpu_part`: the same with the poses refitted on the GPU
+//!   (`render::EdgeMeshRefit`): no refit on the CPU at all.
 //!
 //! Run: `cargo bench --bench frame_budget` (figures in
 //! docs/performance.md, "Frame budget"). Without `../shared/data` the
@@ -115,6 +117,12 @@ fn lights() -> Vec<Light> {
 /// Frame `t`: the animated poses (a wave through the torus) and every
 /// object's placement, and the camera circling at 18 units.
 fn frame(objects: &mut [Object], t: f64) -> (Vec<Placement>, Camera) {
+    pose(objects, t);
+    placed(objects, t)
+}
+
+/// The animated casters' poses at `t`, refitted on the CPU.
+fn pose(objects: &mut [Object], t: f64) {
     for o in objects.iter_mut() {
         if let Some(pose) = &o.pose {
             let bent: Vec<Vec3> = pose
@@ -124,6 +132,10 @@ fn frame(objects: &mut [Object], t: f64) -> (Vec<Placement>, Camera) {
             o.caster.set_positions(&bent).expect("a finite pose");
         }
     }
+}
+
+/// Every object's placement at `t`, and the camera circling at 18 units.
+fn placed(objects: &[Object], t: f64) -> (Vec<Placement>, Camera) {
     let placements = objects
         .iter()
         .map(|o| {
@@ -233,6 +245,26 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             t += 1.0 / 60.0;
             let (placements, camera) = frame(&mut objects, t);
+            let mut drawn = 0;
+            for &l in &lights {
+                for (o, p) in objects.iter().zip(&placements) {
+                    let method = choose_for_placed(&o.caster, p, Scheme::Auto, l, &camera, None);
+                    if method != Method::None {
+                        drawn += usize::from(p.light_in_model(l).is_ok());
+                    }
+                }
+            }
+            drawn
+        })
+    });
+    g.bench_function("gpu_refit_cpu_part", |b| {
+        // the animated poses refitted on the GPU (`EdgeMeshRefit`, one
+        // dispatch a caster recorded): per caster and light only the method
+        // (from the bind pose's box; an engine passes its animation's) and
+        // the light in model space
+        b.iter(|| {
+            t += 1.0 / 60.0;
+            let (placements, camera) = placed(&objects, t);
             let mut drawn = 0;
             for &l in &lights {
                 for (o, p) in objects.iter().zip(&placements) {
