@@ -20,7 +20,7 @@ use super::view::TruthView;
 /// One volume as the GPU draws it: homogeneous positions (`w = 0` at
 /// infinity), the drawn triangle list, how it is counted, and which of
 /// its triangles are the light cap (drawn with the cap depth bias,
-/// [`crate::volume::cap_depth`]), as [`crate::render::VolumeDraw`] says.
+/// [`crate::volume::cap_depth`]), as `render::VolumeDraw` says.
 ///
 /// ```
 /// use shadow_volume::{truth::DrawnVolume, Method};
