@@ -15,7 +15,7 @@
 //!   the CPU: the poses refitted and, per caster and light, the method and
 //!   the light brought into model space (the uniform an engine writes);
 //! - `gpu_refit_cpu_part`: the same with the poses refitted on the GPU
-//!   (`render::EdgeMeshRefit`): no refit on the CPU at all.
+//!   (`render::GpuRefit`): no refit on the CPU at all.
 //!
 //! Run: `cargo bench --bench frame_budget` (figures in
 //! docs/performance.md, "Frame budget"). Without `../shared/data` the
@@ -258,7 +258,7 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.bench_function("gpu_refit_cpu_part", |b| {
-        // the animated poses refitted on the GPU (`EdgeMeshRefit`, one
+        // the animated poses refitted on the GPU (`GpuRefit`, one
         // dispatch a caster recorded): per caster and light only the method
         // (from the bind pose's box; an engine passes its animation's) and
         // the light in model space

@@ -1,5 +1,5 @@
 //! The edge mesh refitted on the GPU from an engine's own interleaved
-//! position buffer (`render::EdgeMeshRefit`): the read-back vertices are
+//! position buffer (`render::GpuRefit`): the read-back vertices are
 //! the CPU twin's (`volume::edge_mesh::emulate_refit`) — positions bit for
 //! bit, planes to the ulp a GPU's fused multiply-add may move them — the
 //! positions are the CPU refit's, the extruded mesh is closed for every
@@ -11,7 +11,7 @@
 
 use glam::Vec3;
 use shadow_volume::mesh::{shapes, StridedPositions};
-use shadow_volume::render::{EdgeMeshRefit, GpuEdgeMesh, RenderError, Renderer};
+use shadow_volume::render::{GpuEdgeMesh, GpuRefit, RenderError, Renderer};
 use shadow_volume::volume::edge_mesh::{
     emulate, emulate_refit, EdgeMesh, EdgeMeshVertex, RefitSources,
 };
@@ -88,14 +88,14 @@ fn lights() -> Vec<Light> {
 }
 
 /// Refits `mesh`'s edge mesh to `pose` on the GPU and checks it.
-fn check(r: &Renderer, refit: &EdgeMeshRefit, mesh: &Mesh, pose: &[Vec3], what: &str) {
+fn check(r: &Renderer, refit: &GpuRefit, mesh: &Mesh, pose: &[Vec3], what: &str) {
     let caster = Caster::new(mesh);
     for scheme in [Scheme::Closed, Scheme::Robust] {
         let edge = EdgeMesh::new(&caster, scheme).unwrap();
         let gpu = GpuEdgeMesh::new(r.device(), r.queue(), &edge).unwrap();
         let (source, bytes) = engine_buffer(r, pose);
         let binding = refit
-            .bind(
+            .bind_edge_mesh(
                 r.device(),
                 r.queue(),
                 &edge,
@@ -181,7 +181,7 @@ fn wobble(mesh: &Mesh, amount: f32, offset: Vec3) -> Vec<Vec3> {
 #[test]
 fn the_gpu_refit_is_its_cpu_twin_and_stays_closed() {
     let Some(r) = renderer() else { return };
-    let refit = match EdgeMeshRefit::new(r.device()) {
+    let refit = match GpuRefit::new(r.device()) {
         Ok(p) => p,
         Err(RenderError::Unsupported(m)) => {
             println!("skipped: {m}");
@@ -246,7 +246,7 @@ fn the_gpu_refit_is_its_cpu_twin_and_stays_closed() {
 #[test]
 fn bad_bindings_are_errors() {
     let Some(r) = renderer() else { return };
-    let Ok(refit) = EdgeMeshRefit::new(r.device()) else {
+    let Ok(refit) = GpuRefit::new(r.device()) else {
         return;
     };
     let torus = shapes::torus(Vec3::ZERO, 2.0, 0.5, 12, 6);
@@ -255,7 +255,7 @@ fn bad_bindings_are_errors() {
     let gpu = GpuEdgeMesh::new(r.device(), r.queue(), &edge).unwrap();
     let (source, _) = engine_buffer(r, torus.positions());
     let bind = |source: &wgpu::Buffer, offset: u64, stride: u64, caster: &Caster| {
-        refit.bind(
+        refit.bind_edge_mesh(
             r.device(),
             r.queue(),
             &edge,
@@ -303,4 +303,118 @@ fn bad_bindings_are_errors() {
         bind(&plain, 8, 32, &caster),
         Err(RenderError::InvalidFrame(_))
     ));
+}
+
+/// The compute path with its pose refitted on the GPU (`bind_compute`)
+/// builds, for every light, the CPU's `Fast` volume of the same pose
+/// wherever the two planes' facings agree, closed always.
+#[test]
+fn the_compute_path_refitted_on_the_gpu_builds_the_posed_volume() {
+    use shadow_volume::render::{
+        ComputeCapacity, ComputeCaster, ComputeVolumePass, ComputeVolumes,
+    };
+    use shadow_volume::volume::edge_mesh::{refit_plane, TriangleSet};
+    use shadow_volume::{Method, Precision, VolumeBuilder, VolumeOptions};
+    let Some(r) = renderer() else { return };
+    let Ok(refit) = GpuRefit::new(r.device()) else {
+        return;
+    };
+    let pass = match ComputeVolumePass::new(r.device(), r.downlevel_flags()) {
+        Ok(p) => p,
+        Err(RenderError::Unsupported(m)) => {
+            println!("skipped: {m}");
+            return;
+        }
+        Err(e) => panic!("{e}"),
+    };
+    let all = [Part::Sides, Part::LightCap, Part::DarkCap];
+    let mut compared = 0;
+    for (name, mesh) in [
+        ("torus", shapes::torus(Vec3::ZERO, 2.0, 0.5, 24, 12)),
+        (
+            "grid",
+            shapes::grid(Vec3::new(-1.0, -1.0, 0.0), Vec3::X, Vec3::Y, 5, 4),
+        ),
+        (
+            "sphere",
+            shapes::icosphere(Vec3::new(0.0, 0.0, 1.0), 1.0, 2),
+        ),
+    ] {
+        let caster = Caster::new(&mesh);
+        let gpu = ComputeCaster::new(r.device(), r.queue(), &caster).unwrap();
+        let capacity = ComputeCapacity::worst_case(caster.adjacency().face_count());
+        let volumes = ComputeVolumes::new(r.device(), &pass, &gpu, capacity).unwrap();
+        for (what, pose) in [
+            ("wobbled", wobble(&mesh, 0.15, Vec3::ZERO)),
+            ("far away", wobble(&mesh, 0.05, Vec3::new(1e4, -3e4, 2e3))),
+        ] {
+            let (source, _) = engine_buffer(r, &pose);
+            let binding = refit
+                .bind_compute(
+                    r.device(),
+                    r.queue(),
+                    &caster,
+                    &gpu,
+                    &source,
+                    OFFSET as u64,
+                    STRIDE as u64,
+                )
+                .unwrap();
+            let mut posed = caster.clone();
+            posed.set_positions(&pose).unwrap();
+            let scheme = caster.resolve(Scheme::Auto);
+            for light in lights() {
+                let mut encoder = r.device().create_command_encoder(&Default::default());
+                binding.record(&mut encoder);
+                pass.record(
+                    &mut encoder,
+                    r.queue(),
+                    &gpu,
+                    &volumes,
+                    light,
+                    scheme,
+                    Method::ZFail,
+                )
+                .unwrap();
+                r.queue().submit([encoder.finish()]);
+                let got = volumes.read_volume(r.device(), r.queue()).unwrap();
+                let report = check_closed(&got.positions, &got.indices);
+                assert!(
+                    report.is_watertight(),
+                    "{name} {what} {light:?}: {report:?}"
+                );
+                // the facings of the GPU's f32 planes and the caster's
+                let l = light.homogeneous();
+                let s = |p: [f32; 4]| p[0] * l.x + p[1] * l.y + p[2] * l.z + p[3] * l.w;
+                let p = posed.adjacency().positions();
+                let agree = posed
+                    .adjacency()
+                    .triangles()
+                    .iter()
+                    .zip(posed.planes().planes())
+                    .all(|(t, &cpu)| {
+                        let g = refit_plane(p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]);
+                        (s(g) > 0.0) == (s(cpu) > 0.0) && (s(g) < 0.0) == (s(cpu) < 0.0)
+                    });
+                if agree {
+                    let cpu = VolumeBuilder::new()
+                        .build_buffers(
+                            &posed,
+                            light,
+                            &VolumeOptions::DEFAULT
+                                .with_precision(Precision::Fast)
+                                .with_scheme(scheme),
+                        )
+                        .unwrap();
+                    assert_eq!(
+                        TriangleSet::from_buffers(&got, &all, light),
+                        TriangleSet::from_buffers(&cpu, &all, light),
+                        "{name} {what} {light:?}"
+                    );
+                    compared += 1;
+                }
+            }
+        }
+    }
+    assert!(compared >= 18, "only {compared} of 24 compared");
 }

@@ -69,7 +69,7 @@ pub use self::renderer::image::{
 };
 
 pub use self::engine::models::VolumeModels;
-pub use self::engine::refit::{EdgeMeshRefit, RefitBinding, REFIT_WGSL};
+pub use self::engine::refit::{GpuRefit, RefitBinding, REFIT_WGSL};
 pub use self::engine::states::{
     unshadowed_depth_stencil, volume_depth_stencil, volume_stencil, DepthConvention,
 };

@@ -371,7 +371,7 @@ impl GpuEdgeMesh {
                 mapped_at_creation: false,
             })
         };
-        // a shader may rewrite the vertices (`EdgeMeshRefit`) and a test
+        // a shader may rewrite the vertices (`GpuRefit`) and a test
         // read them back, where the device has storage buffers
         let writable = device.limits().max_storage_buffers_per_shader_stage >= 4;
         let extra = match writable {
@@ -409,7 +409,7 @@ impl GpuEdgeMesh {
     }
 
     /// The vertex buffer (32 bytes a vertex, [`EdgeMeshVertex`]'s layout),
-    /// which [`crate::render::EdgeMeshRefit`] rewrites; `STORAGE` and
+    /// which [`crate::render::GpuRefit`] rewrites; `STORAGE` and
     /// `COPY_SRC` too where the device has storage buffers.
     ///
     /// [`EdgeMeshVertex`]: crate::volume::edge_mesh::EdgeMeshVertex

@@ -1,13 +1,18 @@
-//! An edge mesh refitted on the GPU from the engine's own position buffer
-//! — the output of its compute skinning, say — so an animated caster on
-//! the edge-mesh path costs no CPU work per frame but a dispatch: per
-//! vertex its position and its face's plane (`refit.wgsl`, `cs_refit`;
-//! the CPU twin is [`crate::volume::edge_mesh::emulate_refit`]).
+//! A caster's pose refitted on the GPU from the engine's own position
+//! buffer — the output of its compute skinning, say — so an animated
+//! caster on the edge-mesh or compute path costs no CPU work per frame but
+//! a dispatch: positions copied and face planes computed in `f32`
+//! (`refit.wgsl`, `cs_refit`; the CPU twin is
+//! [`crate::volume::edge_mesh::refit_plane`] and
+//! [`crate::volume::edge_mesh::emulate_refit`]), written where each path
+//! reads them (a [`GpuEdgeMesh`]'s vertices, a [`ComputeCaster`]'s planes
+//! and positions).
 //!
-//! [`EdgeMeshRefit`] is the pipeline (one per device); [`RefitBinding`]
-//! ties one caster's [`GpuEdgeMesh`] to one position buffer, offset and
-//! stride (made once, checked once), and records the dispatch each frame.
+//! [`GpuRefit`] is the pipeline (one per device); a [`RefitBinding`] ties
+//! one caster's upload to one position buffer, offset and stride (made
+//! once, checked once) and records the dispatch each frame.
 
+use crate::render::engine::compute::ComputeCaster;
 use crate::render::engine::edge_mesh_pass::GpuEdgeMesh;
 use crate::render::error::RenderError;
 use crate::volume::edge_mesh::{EdgeMesh, RefitSources};
@@ -25,48 +30,75 @@ const GROUP: u32 = 64;
 /// # fn f(device: &wgpu::Device, queue: &wgpu::Queue, encoder: &mut wgpu::CommandEncoder,
 /// #      caster: &shadow_volume::Caster, mesh: &shadow_volume::volume::edge_mesh::EdgeMesh,
 /// #      skinned: &wgpu::Buffer) -> Result<(), shadow_volume::render::RenderError> {
-/// use shadow_volume::render::{EdgeMeshRefit, GpuEdgeMesh};
+/// use shadow_volume::render::{GpuEdgeMesh, GpuRefit};
 /// let gpu = GpuEdgeMesh::new(device, queue, mesh)?;
-/// let refit = EdgeMeshRefit::new(device)?;
+/// let refit = GpuRefit::new(device)?;
 /// // the engine's skinned vertices: 32 bytes each, the position first
-/// let binding = refit.bind(device, queue, mesh, caster, &gpu, skinned, 0, 32)?;
+/// let binding = refit.bind_edge_mesh(device, queue, mesh, caster, &gpu, skinned, 0, 32)?;
 /// // every frame, after the skinning pass and before the volumes:
 /// binding.record(encoder);
 /// # Ok(()) }
 /// ```
 #[derive(Debug)]
-pub struct EdgeMeshRefit {
+pub struct GpuRefit {
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
     max_groups: u32,
 }
 
-/// One caster's refit: its edge mesh's vertex buffer bound to a position
-/// buffer. See [`EdgeMeshRefit`].
+/// One caster's refit: its upload bound to a position buffer. See
+/// [`GpuRefit`].
 #[derive(Debug)]
 pub struct RefitBinding {
     pipeline: wgpu::ComputePipeline,
     bind_group: wgpu::BindGroup,
     /// The buffers the bind group holds, kept alive with it.
-    _buffers: [wgpu::Buffer; 3],
+    _buffers: [wgpu::Buffer; 2],
     groups: u32,
 }
 
-impl EdgeMeshRefit {
+/// Where each position and plane goes, in words of the target buffer.
+struct Targets {
+    /// `(input vertex, destination word)`.
+    positions: Vec<[u32; 2]>,
+    /// `(face, destination word)`.
+    planes: Vec<[u32; 2]>,
+    /// Per face, its three input vertices.
+    faces: Vec<[u32; 3]>,
+    /// The largest input vertex read.
+    max_input: Option<u32>,
+}
+
+/// The position buffer's layout, checked: offset and stride in words.
+fn layout_words(offset: u64, stride: u64) -> Result<(u32, u32), RenderError> {
+    if !offset.is_multiple_of(4) || !stride.is_multiple_of(4) || stride < 12 {
+        return Err(RenderError::InvalidFrame(format!(
+            "positions at offset {offset}, stride {stride}: both must be multiples of 4, the stride at least 12"
+        )));
+    }
+    match (u32::try_from(offset / 4), u32::try_from(stride / 4)) {
+        (Ok(o), Ok(s)) => Ok((o, s)),
+        _ => Err(RenderError::InvalidFrame(format!(
+            "offset {offset} or stride {stride} is beyond 16 GiB"
+        ))),
+    }
+}
+
+impl GpuRefit {
     /// The pipeline.
     ///
     /// # Errors
     ///
     /// [`RenderError::Unsupported`] on a device without compute shaders
-    /// and five storage buffers a stage.
+    /// and three storage buffers a stage.
     pub fn new(device: &wgpu::Device) -> Result<Self, RenderError> {
         let limits = device.limits();
-        if limits.max_storage_buffers_per_shader_stage < 4
+        if limits.max_storage_buffers_per_shader_stage < 3
             || limits.max_compute_invocations_per_workgroup < GROUP
             || limits.max_compute_workgroup_size_x < GROUP
         {
             return Err(RenderError::Unsupported(format!(
-                "the GPU refit needs 4 storage buffers and {GROUP} threads a workgroup; \
+                "the GPU refit needs 3 storage buffers and {GROUP} threads a workgroup; \
                  this device allows {} and {}",
                 limits.max_storage_buffers_per_shader_stage,
                 limits.max_compute_invocations_per_workgroup
@@ -93,8 +125,7 @@ impl EdgeMeshRefit {
                 entry(0, wgpu::BufferBindingType::Uniform),
                 entry(1, storage(true)),
                 entry(2, storage(true)),
-                entry(3, storage(true)),
-                entry(4, storage(false)),
+                entry(3, storage(false)),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -126,12 +157,12 @@ impl EdgeMeshRefit {
     ///
     /// [`RenderError::InvalidFrame`] when `offset` or `stride` is not a
     /// multiple of 4, `stride` < 12, `source` is too short for the
-    /// vertices the mesh reads, `gpu` is not `mesh`'s upload or its buffer
-    /// cannot be written by a shader, or `caster` is not the mesh's;
-    /// [`RenderError::ExceedsLimit`] when the mesh needs more workgroups
-    /// than the device dispatches at once.
+    /// vertices the mesh reads or not a storage buffer, `gpu` is not
+    /// `mesh`'s upload or its buffer cannot be written by a shader, or
+    /// `caster` is not the mesh's; [`RenderError::ExceedsLimit`] when the
+    /// mesh needs more workgroups than the device dispatches at once.
     #[allow(clippy::too_many_arguments)]
-    pub fn bind(
+    pub fn bind_edge_mesh(
         &self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -142,28 +173,125 @@ impl EdgeMeshRefit {
         offset: u64,
         stride: u64,
     ) -> Result<RefitBinding, RenderError> {
-        let bad = |m: String| Err(RenderError::InvalidFrame(m));
-        if !offset.is_multiple_of(4) || !stride.is_multiple_of(4) || stride < 12 {
-            return bad(format!(
-                "positions at offset {offset}, stride {stride}: both must be multiples of 4, the stride at least 12"
-            ));
-        }
         if gpu.vertex_count() != mesh.vertices.len() {
-            return bad(format!(
+            return Err(RenderError::InvalidFrame(format!(
                 "the GPU edge mesh has {} vertices, the mesh {}",
                 gpu.vertex_count(),
                 mesh.vertices.len()
-            ));
+            )));
         }
         if !gpu.writable() {
-            return bad("this edge mesh's vertex buffer cannot be written by a shader (the device has no storage buffers)".into());
-        }
-        if !source.usage().contains(wgpu::BufferUsages::STORAGE) {
-            return bad("the position buffer needs STORAGE usage".into());
+            return Err(RenderError::InvalidFrame(
+                "this edge mesh's vertex buffer cannot be written by a shader (the device has no storage buffers)".into(),
+            ));
         }
         let sources = RefitSources::new(mesh, caster)
             .map_err(|e| RenderError::InvalidFrame(e.to_string()))?;
-        if let Some(max) = sources.max_input {
+        // 8 words a vertex: the position at 0, the plane at 4
+        let targets = Targets {
+            positions: (0u32..)
+                .zip(&sources.vertices)
+                .map(|(k, v)| [v[0], 8 * k])
+                .collect(),
+            planes: (0u32..)
+                .zip(&sources.vertices)
+                .filter(|(_, v)| (v[1] as usize) < sources.faces.len())
+                .map(|(k, v)| [v[1], 8 * k + 4])
+                .collect(),
+            faces: sources.faces,
+            max_input: sources.max_input,
+        };
+        self.bind(
+            device,
+            queue,
+            targets,
+            gpu.vertex_buffer(),
+            source,
+            offset,
+            stride,
+        )
+    }
+
+    /// Binds `gpu` (the compute-path upload of `caster`) to the positions
+    /// in `source`, laid out as for [`GpuRefit::bind_edge_mesh`]: each
+    /// frame's dispatch rewrites the upload's planes and positions, which
+    /// [`crate::render::ComputeVolumePass`] then reads.
+    ///
+    /// # Errors
+    ///
+    /// As [`GpuRefit::bind_edge_mesh`]; `gpu` must be `caster`'s upload.
+    #[allow(clippy::too_many_arguments)]
+    pub fn bind_compute(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        caster: &Caster,
+        gpu: &ComputeCaster,
+        source: &wgpu::Buffer,
+        offset: u64,
+        stride: u64,
+    ) -> Result<RefitBinding, RenderError> {
+        let adj = caster.adjacency();
+        if adj.face_count() != gpu.face_count()
+            || adj.positions().len() != gpu.welded_vertex_count()
+        {
+            return Err(RenderError::InvalidFrame(format!(
+                "the caster has {} faces and {} vertices; the upload {} and {}",
+                adj.face_count(),
+                adj.positions().len(),
+                gpu.face_count(),
+                gpu.welded_vertex_count()
+            )));
+        }
+        let first = first_inputs(caster);
+        let (planes_at, positions_at) = gpu.pose_words();
+        let faces: Vec<[u32; 3]> = adj
+            .triangles()
+            .iter()
+            .map(|t| t.map(|w| first[w as usize]))
+            .collect();
+        let targets = Targets {
+            positions: (0u32..)
+                .zip(&first)
+                .map(|(w, &i)| [i, positions_at + 3 * w])
+                .collect(),
+            // a face degenerate in the topology keeps its zero plane
+            planes: (0u32..faces.len() as u32)
+                .filter(|&f| !adj.is_degenerate(f as usize))
+                .map(|f| [f, planes_at + 4 * f])
+                .collect(),
+            max_input: first.iter().copied().max(),
+            faces,
+        };
+        self.bind(
+            device,
+            queue,
+            targets,
+            gpu.words_buffer(),
+            source,
+            offset,
+            stride,
+        )
+    }
+
+    /// The one binding: `targets` into `target` from `source`.
+    #[allow(clippy::too_many_arguments)]
+    fn bind(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        targets: Targets,
+        target: &wgpu::Buffer,
+        source: &wgpu::Buffer,
+        offset: u64,
+        stride: u64,
+    ) -> Result<RefitBinding, RenderError> {
+        let bad = |m: String| Err(RenderError::InvalidFrame(m));
+        let (offset_words, stride_words) = layout_words(offset, stride)?;
+        if !source.usage().contains(wgpu::BufferUsages::STORAGE) {
+            return bad("the position buffer needs STORAGE usage".into());
+        }
+        if let Some(max) = targets.max_input {
             let end = u64::from(max)
                 .checked_mul(stride)
                 .and_then(|b| b.checked_add(offset + 12));
@@ -174,25 +302,40 @@ impl EdgeMeshRefit {
                 ));
             }
         }
-        let count = mesh.vertices.len() as u32;
-        let groups = count.div_ceil(GROUP);
+        let too_many = || RenderError::ExceedsLimit("the refit needs more than u32 words".into());
+        let count = |n: usize| u32::try_from(n).map_err(|_| too_many());
+        let (positions, planes) = (
+            count(targets.positions.len())?,
+            count(targets.planes.len())?,
+        );
+        let groups = positions.max(planes).div_ceil(GROUP);
         if groups > self.max_groups {
             return Err(RenderError::ExceedsLimit(format!(
-                "the refit of {count} vertices needs {groups} workgroups; this device dispatches {}",
+                "the refit of {} positions needs {groups} workgroups; this device dispatches {}",
+                positions.max(planes),
                 self.max_groups
             )));
         }
-        let words = |b: u64| u32::try_from(b / 4).ok();
-        let (Some(offset_words), Some(stride_words)) = (words(offset), words(stride)) else {
-            return bad(format!(
-                "offset {offset} or stride {stride} is beyond 16 GiB"
-            ));
-        };
-        let params: [u32; 4] = [offset_words, stride_words, count, 0];
+        let mut map: Vec<u32> = targets.positions.iter().flatten().copied().collect();
+        let plane_base = count(map.len())?;
+        map.extend(targets.planes.iter().flatten());
+        let face_base = count(map.len())?;
+        map.extend(targets.faces.iter().flatten());
+        count(map.len())?;
+        let params: [u32; 8] = [
+            offset_words,
+            stride_words,
+            positions,
+            planes,
+            plane_base,
+            face_base,
+            0,
+            0,
+        ];
         let upload = |label: &str, bytes: &[u8], usage: wgpu::BufferUsages| {
             let buffer = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
-                size: (bytes.len() as u64).max(16),
+                size: (bytes.len() as u64).max(32),
                 usage: usage | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
@@ -202,22 +345,17 @@ impl EdgeMeshRefit {
             buffer
         };
         let params = upload(
-            "edge mesh refit params",
+            "refit params",
             bytemuck::cast_slice(&params),
             wgpu::BufferUsages::UNIFORM,
         );
         let map = upload(
-            "edge mesh refit sources",
-            bytemuck::cast_slice(&sources.vertices),
-            wgpu::BufferUsages::STORAGE,
-        );
-        let faces = upload(
-            "edge mesh refit faces",
-            bytemuck::cast_slice(&sources.faces),
+            "refit map",
+            bytemuck::cast_slice(&map),
             wgpu::BufferUsages::STORAGE,
         );
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("edge mesh refit"),
+            label: Some("refit"),
             layout: &self.layout,
             entries: &[
                 wgpu::BindGroupEntry {
@@ -234,32 +372,41 @@ impl EdgeMeshRefit {
                 },
                 wgpu::BindGroupEntry {
                     binding: 3,
-                    resource: faces.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: gpu.vertex_buffer().as_entire_binding(),
+                    resource: target.as_entire_binding(),
                 },
             ],
         });
         Ok(RefitBinding {
             pipeline: self.pipeline.clone(),
             bind_group,
-            _buffers: [params, map, faces],
+            _buffers: [params, map],
             groups,
         })
     }
 }
 
+/// The first input vertex of each of `caster`'s welded vertices (what
+/// [`Caster::set_positions`] keeps).
+fn first_inputs(caster: &Caster) -> Vec<u32> {
+    let adj = caster.adjacency();
+    let mut first = vec![0u32; adj.vertex_count()];
+    for (i, &w) in adj.weld().remap.iter().enumerate().rev() {
+        if let Some(slot) = first.get_mut(w as usize) {
+            *slot = i as u32;
+        }
+    }
+    first
+}
+
 impl RefitBinding {
     /// Records the refit: after whatever writes the positions, before the
-    /// volumes are drawn (wgpu orders the passes of one encoder).
+    /// volumes are built or drawn (wgpu orders the passes of one encoder).
     pub fn record(&self, encoder: &mut wgpu::CommandEncoder) {
         if self.groups == 0 {
             return;
         }
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("edge mesh refit"),
+            label: Some("refit"),
             timestamp_writes: None,
         });
         pass.set_pipeline(&self.pipeline);

@@ -23,7 +23,7 @@
 //! robust one. The extruded mesh is closed for every light and pose;
 //! [`emulate`] and [`TriangleSet`] prove it in the tests. An animated
 //! caster can be refitted on the GPU from the engine's own position
-//! buffer (`render::EdgeMeshRefit`); [`RefitSources`] says what each
+//! buffer (`render::GpuRefit`); [`RefitSources`] says what each
 //! vertex reads and [`emulate_refit`] is that shader on the CPU.
 //! docs/edge-mesh.md has the construction, the argument, the WGSL layout
 //! and the sizes (closed scheme: `3F` vertices, `4F` triangles, 144 bytes
@@ -58,4 +58,4 @@ pub use self::quads::{
     EdgeMesh, EdgeMeshError, EdgeMeshVertex, ROLE_ALWAYS_EXTRUDED, ROLE_FINITE_WHEN_BEHIND,
     ROLE_FINITE_WHEN_LIT,
 };
-pub use self::refit::{emulate_refit, RefitSources};
+pub use self::refit::{emulate_refit, refit_plane, RefitSources};

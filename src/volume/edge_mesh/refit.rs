@@ -1,8 +1,8 @@
-//! Refitting an edge mesh from the engine's own positions: which input
-//! vertex each edge-mesh vertex reads ([`RefitSources`], built once), and
-//! the arithmetic the GPU refit (`render::EdgeMeshRefit`, WGSL
-//! `cs_refit`) does per vertex, on the CPU ([`emulate_refit`]) — the
-//! twin its read-back is compared with.
+//! Refitting from the engine's own positions: which input vertex each
+//! edge-mesh vertex reads ([`RefitSources`], built once), and the
+//! arithmetic the GPU refit (`render::GpuRefit`, WGSL `cs_refit`) does,
+//! on the CPU ([`refit_plane`] per face, [`emulate_refit`] for an edge
+//! mesh) — the twin its read-back is compared with.
 //!
 //! A welded vertex reads the first input vertex welded into it (what
 //! [`Caster::set_positions`] keeps), so the engine's buffer is indexed as
@@ -124,13 +124,25 @@ pub fn emulate_refit(
         let Some(&[ia, ib, ic]) = sources.faces.get(face as usize) else {
             continue; // always extruded: no plane
         };
-        let (a, b, c) = (at(ia)?, at(ib)?, at(ic)?);
-        let (e, f) = (b - a, c - a);
-        let nx = e.y * f.z - e.z * f.y;
-        let ny = e.z * f.x - e.x * f.z;
-        let nz = e.x * f.y - e.y * f.x;
-        let d = -(nx * a.x + ny * a.y + nz * a.z);
-        v.plane = [nx, ny, nz, d];
+        v.plane = refit_plane(at(ia)?, at(ib)?, at(ic)?);
     }
     Ok(out)
+}
+
+/// The plane a GPU refit gives the face `(a, b, c)`: `n = (b − a) × (c − a)`,
+/// `d = −n·a`, in `f32`, in the shader's order of operations (`cs_refit`).
+///
+/// ```
+/// use glam::Vec3;
+/// use shadow_volume::volume::edge_mesh::refit_plane;
+/// assert_eq!(refit_plane(Vec3::ZERO, Vec3::X, Vec3::Y), [0.0, 0.0, 1.0, -0.0]);
+/// ```
+#[must_use]
+pub fn refit_plane(a: Vec3, b: Vec3, c: Vec3) -> [f32; 4] {
+    let (e, f) = (b - a, c - a);
+    let nx = e.y * f.z - e.z * f.y;
+    let ny = e.z * f.x - e.x * f.z;
+    let nz = e.x * f.y - e.y * f.x;
+    let d = -(nx * a.x + ny * a.y + nz * a.z);
+    [nx, ny, nz, d]
 }

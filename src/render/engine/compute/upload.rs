@@ -169,6 +169,23 @@ impl ComputeCaster {
     pub fn face_count(&self) -> usize {
         self.faces as usize
     }
+
+    /// Number of welded vertices uploaded.
+    pub(crate) fn welded_vertex_count(&self) -> usize {
+        self.vertices
+    }
+
+    /// Where the pose lies in the words: the first plane's word (4 a
+    /// face) and the first position's (3 a welded vertex).
+    pub(crate) fn pose_words(&self) -> (u32, u32) {
+        (self.sections.plane, self.sections.pos)
+    }
+
+    /// The words buffer (planes, positions, topology), which
+    /// [`crate::render::GpuRefit`] rewrites the pose of.
+    pub(crate) fn words_buffer(&self) -> &wgpu::Buffer {
+        &self.words
+    }
 }
 
 fn check_size(device: &wgpu::Device, what: &str, bytes: u64) -> Result<(), RenderError> {
