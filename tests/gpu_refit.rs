@@ -1,11 +1,14 @@
-//! The edge mesh refitted on the GPU from an engine's own interleaved
-//! position buffer (`render::GpuRefit`): the read-back vertices are
-//! the CPU twin's (`volume::edge_mesh::emulate_refit`) — positions bit for
-//! bit, planes to the ulp a GPU's fused multiply-add may move them — the
+//! Casters refitted on the GPU from an engine's own interleaved position
+//! buffer (`render::GpuRefit`). The edge mesh: the read-back vertices are
+//! the CPU twin's (`volume::edge_mesh::emulate_refit`) — bit for bit on
+//! llvmpipe (Vulkan and GL), planes to the few ulps a hardware GPU's
+//! fused multiply-add may move them — the
 //! positions are the CPU refit's, the extruded mesh is closed for every
 //! light, and it extrudes to the CPU refit's volume wherever the two
 //! planes' facings agree; for closed, open and non-manifold casters, in
-//! ordinary, degenerate and far-away poses. Bad bindings are errors.
+//! ordinary, degenerate and far-away poses. The compute path: it builds
+//! the CPU's `Fast` volume of the pose wherever the facings agree. Bad
+//! bindings are errors.
 
 #![cfg(feature = "render")]
 
