@@ -421,3 +421,102 @@ fn the_compute_path_refitted_on_the_gpu_builds_the_posed_volume() {
     }
     assert!(compared >= 18, "only {compared} of 24 compared");
 }
+
+/// In pixels: the edge mesh refitted on the GPU draws the stencil of the
+/// CPU refit of the same pose, pixel for pixel, for every light where the
+/// two planes' facings agree — the stencil `validate --path gpu` proves
+/// against the CPU truth (`tests/gpu_paths.rs`).
+#[test]
+fn the_gpu_refit_draws_the_cpu_refits_stencil() {
+    use shadow_volume::render::{Frame, FrameLight, GpuFrameVolumes, GpuVolumeDraw};
+    use shadow_volume::validate::scene_for_mesh;
+    use shadow_volume::Method;
+    let Some(r) = renderer() else { return };
+    let Ok(refit) = GpuRefit::new(r.device()) else {
+        return;
+    };
+    let torus = shapes::torus(Vec3::new(0.0, 0.0, 1.5), 1.3, 0.45, 32, 16);
+    let caster = Caster::new(&torus);
+    let pose = wobble(&torus, 0.12, Vec3::ZERO);
+    let mut posed = caster.clone();
+    posed.set_positions(&pose).unwrap();
+    let mut scene = scene_for_mesh(
+        Mesh::new(pose.clone(), torus.triangles().to_vec()).unwrap(),
+        "posed torus",
+    );
+    (scene.width, scene.height) = (200, 150);
+    let (mut positions, mut indices) = (Vec::<[f32; 3]>::new(), Vec::<u32>::new());
+    for o in &scene.objects {
+        let base = positions.len() as u32;
+        positions.extend(o.mesh.positions().iter().map(|p| p.to_array()));
+        indices.extend(o.mesh.triangles().iter().flatten().map(|i| i + base));
+    }
+    for scheme in [Scheme::Closed, Scheme::Robust] {
+        let edge = EdgeMesh::new(&caster, scheme).unwrap();
+        let gpu = GpuEdgeMesh::new(r.device(), r.queue(), &edge).unwrap();
+        let (source, _) = engine_buffer(r, &pose);
+        let binding = refit
+            .bind_edge_mesh(
+                r.device(),
+                r.queue(),
+                &edge,
+                &caster,
+                &gpu,
+                &source,
+                OFFSET as u64,
+                STRIDE as u64,
+            )
+            .unwrap();
+        let mut encoder = r.device().create_command_encoder(&Default::default());
+        binding.record(&mut encoder);
+        r.queue().submit([encoder.finish()]);
+        let mut on_gpu = edge.clone();
+        on_gpu.vertices = read_vertices(r, &gpu);
+        let mut on_cpu = edge.clone();
+        on_cpu.refit(&posed);
+        let all = [Part::Sides, Part::LightCap, Part::DarkCap];
+        let mut shadowed = 0;
+        for light in lights() {
+            if emulate(&on_gpu, light).triangle_set(&all)
+                != emulate(&on_cpu, light).triangle_set(&all)
+            {
+                continue; // a facing near a tie: the planes' rounding decides
+            }
+            let stencil = |mesh: &EdgeMesh| {
+                let lights = [FrameLight {
+                    light: light.homogeneous(),
+                    color: [0.8; 3],
+                    volumes: &[],
+                    shadow_map: None,
+                    spot: None,
+                    scissor: None,
+                }];
+                let frame = Frame {
+                    width: scene.width,
+                    height: scene.height,
+                    view_proj: scene.view_proj(),
+                    scene_positions: &positions,
+                    scene_indices: &indices,
+                    ambient: [0.1; 3],
+                    lights: &lights,
+                };
+                let draws = [vec![GpuVolumeDraw::EdgeMesh {
+                    mesh,
+                    method: Method::ZFail,
+                }]];
+                r.render_gpu(&frame, &GpuFrameVolumes { lights: &draws })
+                    .unwrap()
+                    .stencil
+                    .remove(0)
+            };
+            let (a, b) = (stencil(&on_gpu), stencil(&on_cpu));
+            let differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+            assert_eq!(differ, 0, "{scheme:?} {light:?}: {differ} pixels differ");
+            shadowed += a.iter().filter(|&&s| s != 0).count();
+        }
+        assert!(
+            shadowed > 1000,
+            "{scheme:?}: only {shadowed} pixels in shadow"
+        );
+    }
+}
