@@ -5,6 +5,7 @@
 //! cargo run --release --example figures -- pareto     # from docs/data/techniques.csv
 //! cargo run --release --example figures -- scaling    # measures, writes docs/data/scaling.csv
 //! cargo run --release --example figures -- precision  # measures, writes docs/data/precision.csv
+//! cargo run --release --example figures -- fill       # validates, writes docs/data/fill.csv
 //! ```
 //!
 //! `pareto [CSV]` draws time per frame against mismatched pixels (and,
@@ -16,11 +17,14 @@
 //! on tori of 1k … 4M triangles (`--max N` for a shorter run,
 //! `--plot-only` to redraw from the CSV).
 //! `precision` counts the faces `Fast` and `F64` misclassify on the
-//! tilted wall against the light's distance from its plane.
+//! tilted wall against the light's distance from its plane. `fill`
+//! validates five scenes under each `--cull` and draws the fragments
+//! their volumes rasterise (needs a GPU adapter and `../shared/data`).
 //!
 //! Text is drawn with plotters' ab_glyph backend and the Ubuntu Light font
 //! that `epaint_default_fonts` embeds: no system font is needed.
 
+mod fill;
 mod pareto;
 mod plot;
 mod precision;
@@ -37,7 +41,9 @@ fn root() -> PathBuf {
 fn main() -> Result<(), Error> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(name) = args.first() else {
-        eprintln!("usage: figures pareto [CSV] | scaling [--max N] [--plot-only] | precision");
+        eprintln!(
+            "usage: figures pareto [CSV] | scaling [--max N] [--plot-only] | precision | fill"
+        );
         std::process::exit(2);
     };
     plot::register_font()?;
@@ -90,8 +96,17 @@ fn main() -> Result<(), Error> {
             done(&csv);
             done(&out);
         }
+        "fill" => {
+            let rows = fill::measure()?;
+            let csv = data.join("fill.csv");
+            fill::write_csv(&rows, &csv)?;
+            let out = images.join("fill.png");
+            fill::draw(&rows, &out)?;
+            done(&csv);
+            done(&out);
+        }
         other => {
-            eprintln!("unknown figure {other:?}: pareto, scaling or precision");
+            eprintln!("unknown figure {other:?}: pareto, scaling, precision or fill");
             std::process::exit(2);
         }
     }
