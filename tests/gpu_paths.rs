@@ -267,9 +267,14 @@ fn three_paths_agree(r: &Renderer, name: &str, scene: &Scene) {
             eprintln!("note: {name}: no compute path on {}", r.adapter());
             continue;
         }
+        // whole volumes (scissored at most) on every path: the GPU paths
+        // build no clamped ones, and a clamped volume's finite dark cap
+        // leaves the background's count (crossings at infinity) unlike a
+        // whole one's
         let options = ValidateOptions::DEFAULT
             .with_precision(Precision::Fast)
-            .with_path(path);
+            .with_path(path)
+            .with_cull(shadow_volume::Cull::Scissor);
         let v = validate(r, scene, &options).unwrap_or_else(|e| panic!("{name} {path:?}: {e}"));
         print!("{name}, {}:\n{v}", path.name());
         assert_eq!(v.path, path);
