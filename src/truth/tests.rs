@@ -336,7 +336,8 @@ fn the_independent_count_agrees_with_the_builder_and_catches_a_wrong_volume() {
                         positions: &b.buffers.positions,
                         indices: v,
                         method,
-                        light_cap: cap.start - removed..cap.end - removed,
+                        light_cap: cap.start.saturating_sub(removed)
+                            ..cap.end.saturating_sub(removed),
                     }
                 })
                 .collect();
