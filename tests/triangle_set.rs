@@ -147,3 +147,36 @@ fn the_difference_is_what_one_set_has_over_the_other() {
     assert_eq!(twice.difference(&abc), abc);
     assert_eq!(listed(&abc.difference(&twice)), vec![(vec![A, B, C], -1)]);
 }
+
+/// The CPU builder's side quads come as two triangles a quad; read back
+/// they are one polygon whichever edge the two share — not only the
+/// diagonal the builder happens to use.
+#[test]
+fn two_triangles_of_a_quad_read_as_the_quad_whatever_their_diagonal() {
+    use shadow_volume::volume::{Part, VolumeBuffers};
+    use shadow_volume::Light;
+    let positions = vec![A, B, C, D];
+    let quad = set(&[&[A, B, C, D]]);
+    let light = Light::point(glam::Vec3::new(0.0, 0.0, 5.0)).unwrap();
+    // the same quad split along each diagonal, each triangle in each rotation
+    for sides in [
+        [0, 1, 2, 0, 2, 3],
+        [2, 0, 1, 3, 0, 2],
+        [1, 2, 0, 2, 3, 0],
+        [0, 1, 3, 1, 2, 3],
+        [3, 0, 1, 2, 3, 1],
+        [1, 3, 0, 3, 1, 2],
+    ] {
+        let b = VolumeBuffers {
+            positions: positions.clone(),
+            indices: sides.to_vec(),
+            sides: 0..6,
+            light_cap: 6..6,
+            reversed_light_cap: 6..6,
+            dark_cap: 6..6,
+        };
+        let read = TriangleSet::from_buffers(&b, &[Part::Sides], light);
+        assert_eq!(read, quad, "{sides:?}");
+        assert_eq!(read.len(), 1);
+    }
+}
