@@ -245,16 +245,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             t += 1.0 / 60.0;
             let (placements, camera) = frame(&mut objects, t);
-            let mut drawn = 0;
-            for &l in &lights {
-                for (o, p) in objects.iter().zip(&placements) {
-                    let method = choose_for_placed(&o.caster, p, Scheme::Auto, l, &camera, None);
-                    if method != Method::None {
-                        drawn += usize::from(p.light_in_model(l).is_ok());
-                    }
-                }
-            }
-            drawn
+            uniforms(&objects, &placements, &camera, &lights)
         })
     });
     g.bench_function("gpu_refit_cpu_part", |b| {
@@ -265,19 +256,31 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             t += 1.0 / 60.0;
             let (placements, camera) = placed(&objects, t);
-            let mut drawn = 0;
-            for &l in &lights {
-                for (o, p) in objects.iter().zip(&placements) {
-                    let method = choose_for_placed(&o.caster, p, Scheme::Auto, l, &camera, None);
-                    if method != Method::None {
-                        drawn += usize::from(p.light_in_model(l).is_ok());
-                    }
-                }
-            }
-            drawn
+            uniforms(&objects, &placements, &camera, &lights)
         })
     });
     g.finish();
+}
+
+/// What the GPU paths leave on the CPU per frame once the poses are in:
+/// per caster and light the method and the light in model space (the
+/// uniform an engine writes); returns the volumes drawn.
+fn uniforms(
+    objects: &[Object],
+    placements: &[Placement],
+    camera: &Camera,
+    lights: &[Light],
+) -> usize {
+    let mut drawn = 0;
+    for &l in lights {
+        for (o, p) in objects.iter().zip(placements) {
+            let method = choose_for_placed(&o.caster, p, Scheme::Auto, l, camera, None);
+            if method != Method::None {
+                drawn += usize::from(p.light_in_model(l).is_ok());
+            }
+        }
+    }
+    drawn
 }
 
 fn main() {

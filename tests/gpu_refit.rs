@@ -81,6 +81,35 @@ fn ulps(a: f32, b: f32) -> u32 {
     a.to_bits().abs_diff(b.to_bits())
 }
 
+/// `edge` (of `caster`) uploaded, refitted on the GPU to `pose` from an
+/// engine buffer, read back; and that buffer's bytes.
+fn refitted(
+    r: &Renderer,
+    refit: &GpuRefit,
+    edge: &EdgeMesh,
+    caster: &Caster,
+    pose: &[Vec3],
+) -> (Vec<EdgeMeshVertex>, Vec<u8>) {
+    let gpu = GpuEdgeMesh::new(r.device(), r.queue(), edge).unwrap();
+    let (source, bytes) = engine_buffer(r, pose);
+    let binding = refit
+        .bind_edge_mesh(
+            r.device(),
+            r.queue(),
+            edge,
+            caster,
+            &gpu,
+            &source,
+            OFFSET as u64,
+            STRIDE as u64,
+        )
+        .unwrap();
+    let mut encoder = r.device().create_command_encoder(&Default::default());
+    binding.record(&mut encoder);
+    r.queue().submit([encoder.finish()]);
+    (read_vertices(r, &gpu), bytes)
+}
+
 fn lights() -> Vec<Light> {
     vec![
         Light::point(Vec3::new(1.3, 2.1, 7.0)).unwrap(),
@@ -95,24 +124,7 @@ fn check(r: &Renderer, refit: &GpuRefit, mesh: &Mesh, pose: &[Vec3], what: &str)
     let caster = Caster::new(mesh);
     for scheme in [Scheme::Closed, Scheme::Robust] {
         let edge = EdgeMesh::new(&caster, scheme).unwrap();
-        let gpu = GpuEdgeMesh::new(r.device(), r.queue(), &edge).unwrap();
-        let (source, bytes) = engine_buffer(r, pose);
-        let binding = refit
-            .bind_edge_mesh(
-                r.device(),
-                r.queue(),
-                &edge,
-                &caster,
-                &gpu,
-                &source,
-                OFFSET as u64,
-                STRIDE as u64,
-            )
-            .unwrap();
-        let mut encoder = r.device().create_command_encoder(&Default::default());
-        binding.record(&mut encoder);
-        r.queue().submit([encoder.finish()]);
-        let read = read_vertices(r, &gpu);
+        let (read, bytes) = refitted(r, refit, &edge, &caster, pose);
         // the CPU twin of the same arithmetic
         let sources = RefitSources::new(&edge, &caster).unwrap();
         let strided = StridedPositions::new(&bytes, STRIDE, OFFSET).unwrap();
@@ -453,25 +465,8 @@ fn the_gpu_refit_draws_the_cpu_refits_stencil() {
     }
     for scheme in [Scheme::Closed, Scheme::Robust] {
         let edge = EdgeMesh::new(&caster, scheme).unwrap();
-        let gpu = GpuEdgeMesh::new(r.device(), r.queue(), &edge).unwrap();
-        let (source, _) = engine_buffer(r, &pose);
-        let binding = refit
-            .bind_edge_mesh(
-                r.device(),
-                r.queue(),
-                &edge,
-                &caster,
-                &gpu,
-                &source,
-                OFFSET as u64,
-                STRIDE as u64,
-            )
-            .unwrap();
-        let mut encoder = r.device().create_command_encoder(&Default::default());
-        binding.record(&mut encoder);
-        r.queue().submit([encoder.finish()]);
         let mut on_gpu = edge.clone();
-        on_gpu.vertices = read_vertices(r, &gpu);
+        on_gpu.vertices = refitted(r, &refit, &edge, &caster, &pose).0;
         let mut on_cpu = edge.clone();
         on_cpu.refit(&posed);
         let all = [Part::Sides, Part::LightCap, Part::DarkCap];

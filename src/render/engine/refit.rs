@@ -12,6 +12,7 @@
 //! one caster's upload to one position buffer, offset and stride (made
 //! once, checked once) and records the dispatch each frame.
 
+use crate::render::engine::compute::pass::{compute_layout, GROUP};
 use crate::render::engine::compute::ComputeCaster;
 use crate::render::engine::edge_mesh_pass::GpuEdgeMesh;
 use crate::render::error::RenderError;
@@ -20,9 +21,6 @@ use crate::volume::per_mesh::caster::Caster;
 
 /// The WGSL of the GPU refit (entry `cs_refit`).
 pub const REFIT_WGSL: &str = include_str!("refit.wgsl");
-
-/// Threads per workgroup of `cs_refit`.
-const GROUP: u32 = 64;
 
 /// The refit pipeline: one per device, for every caster.
 ///
@@ -92,46 +90,20 @@ impl GpuRefit {
     /// [`RenderError::Unsupported`] on a device without compute shaders
     /// and three storage buffers a stage.
     pub fn new(device: &wgpu::Device) -> Result<Self, RenderError> {
-        let limits = device.limits();
-        if limits.max_storage_buffers_per_shader_stage < 3
-            || limits.max_compute_invocations_per_workgroup < GROUP
-            || limits.max_compute_workgroup_size_x < GROUP
-        {
-            return Err(RenderError::Unsupported(format!(
-                "the GPU refit needs 3 storage buffers and {GROUP} threads a workgroup; \
-                 this device allows {} and {}",
-                limits.max_storage_buffers_per_shader_stage,
-                limits.max_compute_invocations_per_workgroup
-            )));
-        }
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("edge mesh refit"),
-            source: wgpu::ShaderSource::Wgsl(REFIT_WGSL.into()),
-        });
-        let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
         let storage = |read_only| wgpu::BufferBindingType::Storage { read_only };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("edge mesh refit"),
-            entries: &[
-                entry(0, wgpu::BufferBindingType::Uniform),
-                entry(1, storage(true)),
-                entry(2, storage(true)),
-                entry(3, storage(false)),
+        let (layout, pipeline_layout) = compute_layout(
+            device,
+            "the GPU refit",
+            &[
+                wgpu::BufferBindingType::Uniform,
+                storage(true),
+                storage(true),
+                storage(false),
             ],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("edge mesh refit"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
+        )?;
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("refit"),
+            source: wgpu::ShaderSource::Wgsl(REFIT_WGSL.into()),
         });
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("cs_refit"),
@@ -144,7 +116,7 @@ impl GpuRefit {
         Ok(Self {
             pipeline,
             layout,
-            max_groups: limits.max_compute_workgroups_per_dimension.max(1),
+            max_groups: device.limits().max_compute_workgroups_per_dimension.max(1),
         })
     }
 

@@ -4,7 +4,7 @@
 //! `pass.rs` the pipelines and each light's output. The walkthrough and
 //! the example are on [`ComputeVolumePass`].
 
-mod pass;
+pub(in crate::render) mod pass;
 mod sizes;
 mod upload;
 

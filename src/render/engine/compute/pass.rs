@@ -35,7 +35,7 @@ use crate::volume::per_light::sink::VolumeBuffers;
 pub const COMPUTE_WGSL: &str = include_str!("compute.wgsl");
 
 /// Threads per workgroup of the per-face and per-edge passes.
-const GROUP: u32 = 64;
+pub(in crate::render) const GROUP: u32 = 64;
 
 /// The compute pipelines, built once per device.
 ///
@@ -139,46 +139,21 @@ impl ComputeVolumePass {
                 needs - downlevel
             )));
         }
-        if limits.max_storage_buffers_per_shader_stage < 4
-            || limits.max_compute_invocations_per_workgroup < GROUP
-            || limits.max_compute_workgroup_size_x < GROUP
-        {
-            return Err(RenderError::Unsupported(format!(
-                "the compute path needs 4 storage buffers and {GROUP} threads a workgroup; \
-                 this device allows {} and {}",
-                limits.max_storage_buffers_per_shader_stage,
-                limits.max_compute_invocations_per_workgroup
-            )));
-        }
+        let storage = |read_only| wgpu::BufferBindingType::Storage { read_only };
+        let (layout, pipeline_layout) = compute_layout(
+            device,
+            "shadow volume compute",
+            &[
+                wgpu::BufferBindingType::Uniform,
+                storage(true),
+                storage(false),
+                storage(false),
+                storage(false),
+            ],
+        )?;
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("shadow volume compute"),
             source: wgpu::ShaderSource::Wgsl(COMPUTE_WGSL.into()),
-        });
-        let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let storage = |read_only| wgpu::BufferBindingType::Storage { read_only };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("shadow volume compute"),
-            entries: &[
-                entry(0, wgpu::BufferBindingType::Uniform),
-                entry(1, storage(true)),
-                entry(2, storage(false)),
-                entry(3, storage(false)),
-                entry(4, storage(false)),
-            ],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("shadow volume compute"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
         });
         let pipeline = |name: &str| {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -647,4 +622,61 @@ pub(super) fn read_buffer(
     Err(RenderError::Readback(
         "the compute readback was never mapped".into(),
     ))
+}
+
+/// The bind group layout (group 0, compute stage, one buffer per entry of
+/// `entries`, in binding order) and pipeline layout of a compute pass of
+/// [`GROUP`] threads a workgroup, after checking the device can run it:
+/// the one place the compute path and the GPU refit
+/// ([`crate::render::GpuRefit`]) state what they need.
+///
+/// # Errors
+///
+/// [`RenderError::Unsupported`] when the device has fewer storage buffers
+/// a stage than `entries` holds, or fewer than [`GROUP`] threads a
+/// workgroup.
+pub(in crate::render) fn compute_layout(
+    device: &wgpu::Device,
+    label: &str,
+    entries: &[wgpu::BufferBindingType],
+) -> Result<(wgpu::BindGroupLayout, wgpu::PipelineLayout), RenderError> {
+    let limits = device.limits();
+    let storage = entries
+        .iter()
+        .filter(|e| matches!(e, wgpu::BufferBindingType::Storage { .. }))
+        .count() as u32;
+    if limits.max_storage_buffers_per_shader_stage < storage
+        || limits.max_compute_invocations_per_workgroup < GROUP
+        || limits.max_compute_workgroup_size_x < GROUP
+    {
+        return Err(RenderError::Unsupported(format!(
+            "{label} needs {storage} storage buffers and {GROUP} threads a workgroup; \
+             this device allows {} and {}",
+            limits.max_storage_buffers_per_shader_stage,
+            limits.max_compute_invocations_per_workgroup
+        )));
+    }
+    let layout_entries: Vec<wgpu::BindGroupLayoutEntry> = (0u32..)
+        .zip(entries)
+        .map(|(binding, &ty)| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &layout_entries,
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    Ok((layout, pipeline_layout))
 }
